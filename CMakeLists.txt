@@ -1,0 +1,70 @@
+cmake_minimum_required(VERSION 3.18)
+project(vlcloc VERSION 0.1.0 DESCRIPTION "Camera-based visible light positioning" LANGUAGES CXX)
+
+# ---- Options ------------------------------------------------------------------
+set(_vlcloc_top OFF)
+if(CMAKE_SOURCE_DIR STREQUAL PROJECT_SOURCE_DIR)
+  set(_vlcloc_top ON)
+endif()
+option(VLCLOC_BUILD_APPS "Build the command-line apps" ${_vlcloc_top})
+option(VLCLOC_BUILD_TESTS "Build the test suite" ${_vlcloc_top})
+option(VLCLOC_BUILD_BENCHMARKS "Build the Google Benchmark suite" OFF)
+option(VLCLOC_BUILD_PYTHON "Build the Python module vlcloc._core" OFF)
+option(VLCLOC_BUILD_FUZZERS "Build libFuzzer targets (needs clang)" OFF)
+option(VLCLOC_WARNINGS_AS_ERRORS "Treat warnings as errors in vlcloc's own targets" OFF)
+set(VLCLOC_WITH_CERES "AUTO" CACHE STRING "Build the Ceres refinement: AUTO (when found), ON, OFF")
+set_property(CACHE VLCLOC_WITH_CERES PROPERTY STRINGS AUTO ON OFF)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)  # the static library also goes into the Python module
+
+list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
+include(GNUInstallDirs)
+include(VlclocWarnings)
+
+# ---- Dependencies (all from Debian bookworm packages) --------------------------
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
+find_package(yaml-cpp REQUIRED)
+set(VLCLOC_HAVE_CERES OFF)
+if(NOT VLCLOC_WITH_CERES STREQUAL "OFF")
+  if(VLCLOC_WITH_CERES STREQUAL "ON")
+    find_package(Ceres 2 REQUIRED)
+  else()
+    find_package(Ceres 2 QUIET)
+  endif()
+  if(Ceres_FOUND)
+    set(VLCLOC_HAVE_CERES ON)
+  endif()
+endif()
+message(STATUS "vlcloc: Ceres refinement ${VLCLOC_HAVE_CERES}")
+
+# ---- Library ---------------------------------------------------------------------
+add_subdirectory(src)
+
+if(VLCLOC_BUILD_APPS)
+  add_subdirectory(apps)
+endif()
+if(VLCLOC_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(VLCLOC_BUILD_BENCHMARKS)
+  add_subdirectory(benchmarks)
+endif()
+if(VLCLOC_BUILD_PYTHON)
+  add_subdirectory(bindings)
+endif()
+
+# ---- Install + package config ------------------------------------------------------
+include(CMakePackageConfigHelpers)
+install(DIRECTORY include/vlcloc DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT vlclocTargets NAMESPACE vlcloc:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/vlcloc)
+configure_package_config_file(cmake/vlclocConfig.cmake.in ${PROJECT_BINARY_DIR}/vlclocConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/vlcloc)
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/vlclocConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/vlclocConfig.cmake ${PROJECT_BINARY_DIR}/vlclocConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/vlcloc)

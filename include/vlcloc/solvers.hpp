@@ -1,0 +1,4 @@
+// All pose solvers.
+#pragma once
+
+#include <vlcloc/solvers/patent.hpp>

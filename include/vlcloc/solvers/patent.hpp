@@ -1,0 +1,199 @@
+// The closed-form two-LED + angle-sensor solver of patent CN111812585B, implemented
+// as the text states it (docs/patent-solver.md, shared/spec/patent-algorithm.md).
+//
+// It is approximate by construction: it treats each ellipse's semi-major axis as
+// the image of an unforeshortened lamp diameter and the ellipse centre as the image
+// of the lamp centre, and it chooses between two mirror solutions with a heuristic
+// on ROLL. solve_two_led_exact (solvers/exact.hpp) is the exact replacement; this
+// one is kept faithful so that every gain is measured against it.
+#pragma once
+
+#include <vlcloc/attitude.hpp>
+#include <vlcloc/common.hpp>
+
+#include <Eigen/Core>
+
+#include <array>
+#include <cmath>
+
+namespace vlcloc {
+
+// One lamp as the patent's step S1 delivers it.
+struct PatentLampObservation {
+  Eigen::Vector2d ellipse_center_px = Eigen::Vector2d::Zero();  // absolute pixel (undistorted)
+  double semi_major_px = 0.0;                                    // a
+  Eigen::Vector3d lamp_position = Eigen::Vector3d::Zero();       // (x, y, z) in the map
+};
+
+struct PatentProblem {
+  std::array<PatentLampObservation, 2> lamps;
+  double lamp_radius = 0.0;                                  // r, metres
+  double focal_px = 0.0;                                     // f
+  Eigen::Vector2d principal_point = Eigen::Vector2d::Zero(); // the patent's "image centre"
+  PatentAngles angles;                                       // t, AZIMUTH, ROLL
+  double map_north_rad = 0.0;                                // angle 3
+};
+
+// S2.3 says to take "the absolute differences of the four values two by two"; it
+// does not say whether two values of the same lamp may pair.
+enum class PatentZPairing {
+  kAllPairs,    // all six pairs of {Z1..Z4}: the text read literally
+  kCrossLamps,  // only the four pairs (one of lamp 1, one of lamp 2)
+};
+
+// Which ROLL S3.5's left/right rule reads. The patent gives ROLL in [-90, 90]
+// degrees, the range of Android's legacy orientation sensor (TYPE_ORIENTATION),
+// whose roll is positive "when the x-axis moves toward the z-axis", i.e. the
+// negative of SensorManager.getOrientation's roll (PatentAngles::roll_rad). Read
+// that way the rule picks the camera on the side away from which it leans, which
+// is right whenever the camera leans towards the lamps it sees; read with
+// getOrientation's sign it picks the mirror point in those same scenes.
+enum class PatentRollConvention {
+  kLegacyOrientationSensor,  // ROLL = -getOrientation roll (the reading that works)
+  kGetOrientation,           // ROLL = getOrientation roll, taken literally
+};
+
+struct PatentOptions {
+  PatentZPairing z_pairing = PatentZPairing::kCrossLamps;
+  PatentRollConvention roll_convention = PatentRollConvention::kLegacyOrientationSensor;
+  // When the two circles of S3.2 miss each other (noise), use the point on the
+  // line of centres between them instead of failing. Off: the text has no such step.
+  bool snap_when_circles_miss = false;
+};
+
+struct PatentSolution {
+  Reason reason = Reason::kInvalidInput;
+  const char* why = "";  // one sentence on the decision or the failure
+
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  // camera optical centre, map frame
+
+  // Intermediates, in the patent's names.
+  std::array<double, 4> h{};            // h11, h12, h21, h22 (pixels)
+  std::array<double, 4> z_candidates{}; // Z1..Z4 (metres below the lamp plane)
+  std::array<int, 2> chosen_pair{{-1, -1}};
+  double Z = 0.0;                       // depth of the camera below the lamp plane
+  std::array<double, 2> circle_radius{};  // horizontal distance to lamp 1 and lamp 2
+  std::array<Eigen::Vector2d, 2> intersections{{Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero()}};
+  bool circles_missed = false;
+  int left_index = -1;                  // which intersection lies left of vector 1
+  int picked = -1;                      // which intersection is the camera
+  double angle4_rad = 0.0;              // bearing of vector 1 from north
+  double azimuth_minus_angle4_rad = 0.0;
+
+  bool ok() const noexcept { return reason == Reason::kOk; }
+};
+
+inline PatentSolution solve_two_led_patent(const PatentProblem& p, const PatentOptions& opt = {}) noexcept {
+  PatentSolution s;
+  const auto fail = [&s](Reason r, const char* why) {
+    s.reason = r;
+    s.why = why;
+    s.position.setZero();
+    return s;
+  };
+  const double f = p.focal_px, r = p.lamp_radius, t = p.angles.tilt_rad;
+  if (!is_finite(f) || !(f > 0.0)) return fail(Reason::kInvalidInput, "focal length must be > 0");
+  if (!is_finite(r) || !(r > 0.0)) return fail(Reason::kInvalidInput, "lamp radius must be > 0");
+  if (!is_finite(p.principal_point) || !is_finite(p.map_north_rad) || !is_finite(t) ||
+      !is_finite(p.angles.azimuth_rad) || !is_finite(p.angles.roll_rad))
+    return fail(Reason::kInvalidInput, "an angle or the principal point is not finite");
+  if (!(t >= 0.0) || !(t < kPi / 2.0)) return fail(Reason::kInvalidInput, "tilt must be in [0, 90) degrees");
+  for (const auto& l : p.lamps) {
+    if (!is_finite(l.ellipse_center_px) || !is_finite(l.lamp_position) || !is_finite(l.semi_major_px))
+      return fail(Reason::kInvalidInput, "a lamp observation is not finite");
+    if (!(l.semi_major_px > 0.0)) return fail(Reason::kInvalidInput, "semi-major axis must be > 0");
+  }
+  const Eigen::Vector2d v1 = (p.lamps[0].lamp_position - p.lamps[1].lamp_position).head<2>();
+  if (!(v1.norm() > 1e-9)) return fail(Reason::kDegenerateGeometry, "the two lamps are at one position");
+
+  // S2.2: h = (f -+ d tan t) cos t, the height of the image point at distance d from
+  // the image centre on the raised (-) or lowered (+) side of the tilted image plane.
+  std::array<Eigen::Vector2d, 2> ij;
+  std::array<double, 2> a{};
+  for (int k = 0; k < 2; ++k) {
+    ij[k] = p.lamps[k].ellipse_center_px - p.principal_point;
+    a[k] = p.lamps[k].semi_major_px;
+    const double d = ij[k].norm();
+    s.h[2 * k] = (f - d * std::tan(t)) * std::cos(t);
+    s.h[2 * k + 1] = (f + d * std::tan(t)) * std::cos(t);
+  }
+  // S2.3: similar triangles Z / h = r / a.
+  for (int m = 0; m < 4; ++m) s.z_candidates[m] = s.h[m] * r / a[m / 2];
+  double best = INFINITY;
+  for (int m = 0; m < 4; ++m)
+    for (int n = m + 1; n < 4; ++n) {
+      if (opt.z_pairing == PatentZPairing::kCrossLamps && m / 2 == n / 2) continue;
+      const double diff = std::abs(s.z_candidates[m] - s.z_candidates[n]);
+      if (diff < best) {
+        best = diff;
+        s.chosen_pair = {m, n};
+      }
+    }
+  s.Z = 0.5 * (s.z_candidates[s.chosen_pair[0]] + s.z_candidates[s.chosen_pair[1]]);
+  if (!(s.Z > 0.0)) return fail(Reason::kDegenerateGeometry, "height Z is not positive");
+
+  // S3.1: r / |camera - lamp| = a / sqrt(f^2 + i^2 + j^2), so the horizontal distance
+  // to each lamp is sqrt(range^2 - Z^2): two circles about the lamps.
+  for (int k = 0; k < 2; ++k) {
+    const double range = r * std::sqrt(f * f + ij[k].squaredNorm()) / a[k];
+    const double rho2 = range * range - s.Z * s.Z;
+    if (!(rho2 >= 0.0)) return fail(Reason::kNoIntersection, "a lamp's range is shorter than Z");
+    s.circle_radius[k] = std::sqrt(rho2);
+  }
+  // S3.2: intersect the two circles.
+  const Eigen::Vector2d c1 = p.lamps[0].lamp_position.head<2>(), c2 = p.lamps[1].lamp_position.head<2>();
+  const Eigen::Vector2d c21 = c2 - c1;
+  const double D = c21.norm(), r1 = s.circle_radius[0], r2 = s.circle_radius[1];
+  const Eigen::Vector2d u = c21 / D, n(-u.y(), u.x());
+  double along = (D * D + r1 * r1 - r2 * r2) / (2.0 * D);
+  double across2 = r1 * r1 - along * along;
+  if (across2 < 0.0) {
+    if (!opt.snap_when_circles_miss) return fail(Reason::kNoIntersection, "the two circles do not meet");
+    s.circles_missed = true;
+    across2 = 0.0;
+    // Midpoint of the circles' closest approach, on the line of centres.
+    if (D > r1 + r2) along = 0.5 * (r1 + D - r2);          // apart
+    else if (r1 > r2) along = 0.5 * (r1 + D + r2);         // circle 2 inside circle 1
+    else along = 0.5 * (-r1 + D - r2);                     // circle 1 inside circle 2
+  }
+  const double across = std::sqrt(across2);
+  s.intersections[0] = c1 + along * u + across * n;
+  s.intersections[1] = c1 + along * u - across * n;
+
+  // S3.3: vector 1 points from lamp 2 to lamp 1; rotate by -angle0 so it lies on +X,
+  // then the point with the larger Y is on its left.
+  const double angle0 = std::atan2(v1.y(), v1.x());
+  const auto rotated_y = [angle0](const Eigen::Vector2d& q) {
+    return -std::sin(angle0) * q.x() + std::cos(angle0) * q.y();
+  };
+  s.left_index = rotated_y(s.intersections[0]) > rotated_y(s.intersections[1]) ? 0 : 1;
+
+  // S3.4: angle 1 = vector 1 from the map's +Y (eastward positive), angle 3 = map
+  // north, so angle 4 (vector 1 from north) = angle 1 + angle 3; angle 2 = AZIMUTH.
+  const double angle1 = std::atan2(v1.x(), v1.y());
+  s.angle4_rad = wrap_2pi(angle1 + p.map_north_rad);
+  s.azimuth_minus_angle4_rad = wrap_2pi(s.angle4_rad - p.angles.azimuth_rad);
+  if (s.circles_missed) {
+    s.picked = 0;
+    s.why = "circles missed; took their closest approach";
+  } else {
+    // S3.5: ROLL > 0: |angle 4 - angle 2| in (90, 270) degrees -> left point, else
+    // right; ROLL < 0: the reverse. ROLL = 0 is not covered by the text.
+    const double roll = opt.roll_convention == PatentRollConvention::kLegacyOrientationSensor
+                            ? -p.angles.roll_rad
+                            : p.angles.roll_rad;
+    if (roll == 0.0) return fail(Reason::kAmbiguous, "ROLL = 0: the patent's side rule cannot decide");
+    const double dd = s.azimuth_minus_angle4_rad;
+    const bool behind = dd > kPi / 2.0 && dd < 1.5 * kPi;
+    const bool left = (roll > 0.0) ? behind : !behind;
+    s.picked = left ? s.left_index : 1 - s.left_index;
+    s.why = left ? "side rule: camera is left of vector 1" : "side rule: camera is right of vector 1";
+  }
+  const double z_plane = 0.5 * (p.lamps[0].lamp_position.z() + p.lamps[1].lamp_position.z());
+  s.position = Eigen::Vector3d(s.intersections[s.picked].x(), s.intersections[s.picked].y(), z_plane - s.Z);
+  if (!is_finite(s.position)) return fail(Reason::kDegenerateGeometry, "non-finite position");
+  s.reason = Reason::kOk;
+  return s;
+}
+
+}  // namespace vlcloc

@@ -1,0 +1,11 @@
+// Umbrella header: everything vlcloc offers.
+#pragma once
+
+#include <vlcloc/attitude.hpp>
+#include <vlcloc/camera.hpp>
+#include <vlcloc/common.hpp>
+#include <vlcloc/conic.hpp>
+#include <vlcloc/led_map.hpp>
+#include <vlcloc/pose.hpp>
+#include <vlcloc/solvers.hpp>
+#include <vlcloc/version.hpp>

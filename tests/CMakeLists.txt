@@ -1,0 +1,33 @@
+find_package(Catch2 2 REQUIRED)
+include(Catch)
+
+# One test executable per concept header keeps rebuilds local; all share a main.
+add_library(vlcloc_test_main STATIC main.cpp)
+target_link_libraries(vlcloc_test_main PUBLIC Catch2::Catch2)
+target_include_directories(vlcloc_test_main PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+
+function(vlcloc_add_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE vlcloc_test_main vlcloc::vlcloc ${T_LIBS})
+  vlcloc_set_warnings(${name})
+  target_compile_definitions(${name} PRIVATE VLCLOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  catch_discover_tests(${name} TEST_PREFIX "${name}: ")
+endfunction()
+
+vlcloc_add_test(test_camera SOURCES test_camera.cpp LIBS ${OpenCV_LIBS})
+vlcloc_add_test(test_conic SOURCES test_conic.cpp)
+vlcloc_add_test(test_attitude SOURCES test_attitude.cpp)
+vlcloc_add_test(test_solver_patent SOURCES test_solver_patent.cpp)
+
+# An outside project that does find_package(vlcloc CONFIG REQUIRED) against an
+# installed tree, then builds and runs.
+add_test(NAME find_package_consumer
+  COMMAND ${CMAKE_COMMAND}
+    -DVLCLOC_BINARY_DIR=${PROJECT_BINARY_DIR}
+    -DCONSUMER_SOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/find_package
+    -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/find_package_work
+    -DCONFIG=$<CONFIG>
+    -DGENERATOR=${CMAKE_GENERATOR}
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/find_package/run.cmake)
+set_tests_properties(find_package_consumer PROPERTIES TIMEOUT 600)
