@@ -118,6 +118,15 @@ inline Eigen::Matrix3d attitude_from_patent_angles(const PatentAngles& a, const 
   return enu_from_android(o) * mount.R_dev_cam;
 }
 
+// What the angle sensor says about the camera's attitude, in the map frame: the
+// gravity part (tilt) is accurate, the yaw comes from a compass and is noisy.
+struct AttitudeMeasurement {
+  Eigen::Matrix3d R_map_cam = Eigen::Matrix3d::Identity();
+  double gravity_sigma_rad = deg_to_rad(0.3);  // 1 sigma per tilt axis
+  double yaw_sigma_rad = deg_to_rad(3.0);      // 1 sigma of the compass
+  bool has_yaw = true;                         // false: only gravity is meaningful
+};
+
 // Gravity direction helpers. "Up" (map/ENU +z) expressed in the camera frame.
 inline Eigen::Vector3d up_in_camera(const Eigen::Matrix3d& R_world_cam) {
   return R_world_cam.transpose() * Eigen::Vector3d::UnitZ();

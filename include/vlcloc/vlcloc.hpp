@@ -5,7 +5,9 @@
 #include <vlcloc/camera.hpp>
 #include <vlcloc/common.hpp>
 #include <vlcloc/conic.hpp>
+#include <vlcloc/image.hpp>
 #include <vlcloc/led_map.hpp>
+#include <vlcloc/observation.hpp>
 #include <vlcloc/pose.hpp>
 #include <vlcloc/solvers.hpp>
 #include <vlcloc/version.hpp>
