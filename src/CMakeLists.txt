@@ -2,6 +2,9 @@
 # OpenCV decoding and rendering). OpenCV and yaml-cpp stay private.
 add_library(vlcloc STATIC
   version.cpp
+  calibration_yaml.cpp
+  dataset.cpp
+  image_io.cpp
 )
 add_library(vlcloc::vlcloc ALIAS vlcloc)
 target_include_directories(vlcloc PUBLIC

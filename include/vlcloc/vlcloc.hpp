@@ -5,6 +5,7 @@
 #include <vlcloc/camera.hpp>
 #include <vlcloc/common.hpp>
 #include <vlcloc/conic.hpp>
+#include <vlcloc/dataset.hpp>
 #include <vlcloc/image.hpp>
 #include <vlcloc/led_map.hpp>
 #include <vlcloc/observation.hpp>
