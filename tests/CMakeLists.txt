@@ -19,6 +19,7 @@ vlcloc_add_test(test_camera SOURCES test_camera.cpp LIBS ${OpenCV_LIBS})
 vlcloc_add_test(test_conic SOURCES test_conic.cpp)
 vlcloc_add_test(test_attitude SOURCES test_attitude.cpp)
 vlcloc_add_test(test_solver_patent SOURCES test_solver_patent.cpp)
+vlcloc_add_test(test_dataset SOURCES test_dataset.cpp LIBS ${OpenCV_LIBS})
 vlcloc_add_test(test_conic_fit SOURCES test_conic_fit.cpp)
 
 # An outside project that does find_package(vlcloc CONFIG REQUIRED) against an
