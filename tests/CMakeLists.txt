@@ -21,6 +21,9 @@ vlcloc_add_test(test_attitude SOURCES test_attitude.cpp)
 vlcloc_add_test(test_solver_patent SOURCES test_solver_patent.cpp)
 vlcloc_add_test(test_dataset SOURCES test_dataset.cpp LIBS ${OpenCV_LIBS})
 vlcloc_add_test(test_conic_fit SOURCES test_conic_fit.cpp)
+vlcloc_add_test(test_solver_exact SOURCES test_solver_exact.cpp)
+vlcloc_add_test(test_simulator SOURCES test_simulator.cpp LIBS ${OpenCV_LIBS})
+vlcloc_add_test(test_refinement SOURCES test_refinement.cpp LIBS vlcloc::refine)
 
 # An outside project that does find_package(vlcloc CONFIG REQUIRED) against an
 # installed tree, then builds and runs.

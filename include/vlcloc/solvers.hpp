@@ -1,4 +1,5 @@
 // All pose solvers.
 #pragma once
 
+#include <vlcloc/solvers/exact.hpp>
 #include <vlcloc/solvers/patent.hpp>
