@@ -5,6 +5,7 @@ add_library(vlcloc STATIC
   calibration_yaml.cpp
   dataset.cpp
   image_io.cpp
+  simulator.cpp
 )
 add_library(vlcloc::vlcloc ALIAS vlcloc)
 target_include_directories(vlcloc PUBLIC

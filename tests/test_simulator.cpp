@@ -1,0 +1,434 @@
+// The renderer's physics against independent measurements: image moments of the
+// rendered blobs, stripe periods from level crossings of the line profile,
+// cv::projectPoints for the distorted geometry, and a brute-force time integral of
+// the PWM wave for the rolling-shutter exposure.
+#include <vlcloc/simulator.hpp>
+
+#include <support/scenes.hpp>
+
+#include <catch2/catch.hpp>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <cstring>
+#include <random>
+
+using namespace vlcloc;
+using vlcloc::testing::random_scene;
+using vlcloc::testing::SceneOptions;
+using vlcloc::testing::test_camera;
+
+namespace {
+
+// Intensity of pixel (x, y) as a fraction of full scale (first channel).
+double pixel(const Image& im, int x, int y) {
+  if (im.depth == PixelDepth::k8U) return im.bytes[(static_cast<std::size_t>(y) * im.width + x) * im.channels] / 255.0;
+  std::uint16_t v;
+  std::memcpy(&v, &im.bytes[(static_cast<std::size_t>(y) * im.width + x) * im.channels * 2], 2);
+  return v / 65535.0;
+}
+
+cv::Mat to_float(const Image& im) {
+  cv::Mat m(im.height, im.width, CV_32F);
+  for (int y = 0; y < im.height; ++y)
+    for (int x = 0; x < im.width; ++x) m.at<float>(y, x) = static_cast<float>(pixel(im, x, y));
+  return m;
+}
+
+RenderOptions clean_options() {
+  RenderOptions o;
+  o.ambient = 0.0;
+  o.lamp_brightness = 1.0;
+  o.bit_depth = 16;
+  return o;
+}
+
+// Brute-force: fraction of [t0, t0 + E] a PWM (on for the first `duty` of each
+// cycle, cycle count f t + phase) is on, by midpoint sampling.
+double brute_on_fraction(double phase, double f, double t0, double E, double duty, int steps) {
+  int on = 0;
+  for (int i = 0; i < steps; ++i) {
+    const double t = t0 + (i + 0.5) * E / steps;
+    const double c = phase + f * t;
+    if (c - std::floor(c) < duty) ++on;
+  }
+  return static_cast<double>(on) / steps;
+}
+
+// A lamp so large and close that it covers the whole frame.
+LedMap covering_lamp(double f, double duty) {
+  LedMap m;
+  m.lamps.push_back(Lamp{"BIG", Eigen::Vector3d(0, 0, 0.5), 5.0, f, duty});
+  return m;
+}
+
+Pose upward_pose() {
+  Pose p;
+  p.R = vlcloc::testing::upward_camera_rotation(0.0, 0.0, 0.0);
+  return p;
+}
+
+}  // namespace
+
+TEST_CASE("pwm_on_fraction equals a brute-force time integral", "[simulator]") {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  for (int k = 0; k < 2000; ++k) {
+    const double c0 = -50.0 + 100.0 * U(rng), width = 3.0 * U(rng) + 1e-3, duty = U(rng);
+    const double exact = pwm_on_fraction(c0, width, duty);
+    // Brute force in cycles (f = 1, t0 = 0, phase = c0).
+    const double brute = brute_on_fraction(c0, 1.0, 0.0, width, duty, 200000);
+    REQUIRE(exact == Approx(brute).margin(2e-5));
+  }
+  CHECK(pwm_on_fraction(0.25, 0.0, 0.5) == 1.0);
+  CHECK(pwm_on_fraction(0.75, 0.0, 0.5) == 0.0);
+  CHECK(pwm_on_fraction(0.3, 1.0, 0.37) == Approx(0.37));  // a whole period: the duty
+}
+
+TEST_CASE("duty-1 blobs have the moments of the exact ellipse", "[simulator]") {
+  std::mt19937_64 rng(11);
+  SceneOptions so;
+  so.lamps = 2;
+  so.min_spacing = 1.0;
+  int checked = 0;
+  double worst_centre = 0.0, worst_axis = 0.0;
+  for (int trial = 0; trial < 40; ++trial) {
+    const auto scene = random_scene(rng, so);
+    LedMap map;
+    for (std::size_t i = 0; i < scene.lamp_positions.size(); ++i)
+      map.lamps.push_back(Lamp{"L" + std::to_string(i), scene.lamp_positions[i], scene.lamp_radius, 1000.0, 1.0});
+    const RenderedFrame fr = render_frame(scene.camera, map, scene.map_from_cam, 0.0, clean_options(), 1);
+    const cv::Mat img = to_float(fr.image);
+    for (std::size_t i = 0; i < scene.ellipses.size(); ++i) {
+      const Ellipse& e = scene.ellipses[i];  // ellipse_from_conic(disk_image_conic) from the test scene
+      if (e.semi_minor < 15.0) continue;
+      const int m = static_cast<int>(e.semi_major) + 4;
+      cv::Rect roi(static_cast<int>(e.center.x()) - m, static_cast<int>(e.center.y()) - m, 2 * m + 1, 2 * m + 1);
+      roi &= cv::Rect(0, 0, img.cols, img.rows);
+      bool overlaps = false;
+      for (std::size_t j = 0; j < scene.ellipses.size(); ++j) {
+        if (j == i) continue;
+        const auto& o = scene.ellipses[j];
+        const int mo = static_cast<int>(o.semi_major) + 4;
+        const cv::Rect r2(static_cast<int>(o.center.x()) - mo, static_cast<int>(o.center.y()) - mo, 2 * mo + 1,
+                          2 * mo + 1);
+        if ((roi & r2).area() > 0) overlaps = true;
+      }
+      if (overlaps) continue;
+      const cv::Moments mo = cv::moments(img(roi));
+      const Eigen::Vector2d c(roi.x + mo.m10 / mo.m00, roi.y + mo.m01 / mo.m00);
+      Eigen::Matrix2d S;
+      S << mo.mu20 / mo.m00, mo.mu11 / mo.m00, mo.mu11 / mo.m00, mo.mu02 / mo.m00;
+      // A uniform filled ellipse has covariance R diag(a^2, b^2) R^T / 4.
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(S);
+      const double b = 2.0 * std::sqrt(es.eigenvalues()(0)), a = 2.0 * std::sqrt(es.eigenvalues()(1));
+      const double dc = (c - e.center).norm();
+      const double da = std::max(std::abs(a / e.semi_major - 1.0), std::abs(b / e.semi_minor - 1.0));
+      worst_centre = std::max(worst_centre, dc);
+      worst_axis = std::max(worst_axis, da);
+      CHECK(dc < 0.3);
+      CHECK(da < 0.005);
+      // The area is pi a b as well.
+      CHECK(mo.m00 == Approx(kPi * e.semi_major * e.semi_minor).epsilon(0.005));
+      ++checked;
+    }
+  }
+  INFO("worst centre " << worst_centre << " px, worst axis " << worst_axis);
+  CHECK(checked > 30);
+  CHECK(worst_centre < 0.05);  // what the renderer achieves (0.3 px is the contract)
+}
+
+TEST_CASE("stripe period equals 1 / (f * line_time), rows and columns", "[simulator]") {
+  for (const Readout readout : {Readout::kRows, Readout::kColumns}) {
+    for (const double f : {1000.0, 2300.0, 4100.0}) {
+      Camera cam = test_camera();
+      cam.readout = readout;
+      RenderOptions o = clean_options();
+      o.exposure_s = 40e-6;
+      const LedMap map = covering_lamp(f, 0.4);
+      const RenderedFrame fr = render_frame(cam, map, upward_pose(), 0.123, o, 3);
+      REQUIRE(fr.lamps[0].visible);
+      const int lines = cam.line_count();
+      std::vector<double> profile(lines, 0.0);
+      for (int y = 0; y < cam.height; ++y)
+        for (int x = 0; x < cam.width; ++x)
+          profile[readout == Readout::kRows ? y : x] +=
+              pixel(fr.image, x, y) / (readout == Readout::kRows ? cam.width : cam.height);
+      // Upward crossings of the mid level, interpolated; period = mean spacing.
+      const auto [lo, hi] = std::minmax_element(profile.begin(), profile.end());
+      const double mid = 0.5 * (*lo + *hi);
+      std::vector<double> ups;
+      for (int k = 0; k + 1 < lines; ++k)
+        if (profile[k] < mid && profile[k + 1] >= mid)
+          ups.push_back(k + (mid - profile[k]) / (profile[k + 1] - profile[k]));
+      REQUIRE(ups.size() >= 5);
+      const double measured = (ups.back() - ups.front()) / (ups.size() - 1);
+      const double expected = 1.0 / (f * cam.line_time_s);
+      INFO("f " << f << " measured " << measured << " expected " << expected);
+      CHECK(std::abs(measured / expected - 1.0) < 0.01);
+      CHECK(fr.lamps[0].stripe_period_lines == Approx(expected).epsilon(1e-12));
+    }
+  }
+}
+
+TEST_CASE("mean line intensity is the exposure-integrated duty", "[simulator]") {
+  const Camera cam = test_camera();
+  for (const double exposure : {20e-6, 90e-6, 400e-6}) {
+    RenderOptions o = clean_options();
+    o.lamp_brightness = 0.8;
+    o.exposure_s = exposure;
+    const double f = 2750.0, duty = 0.3, t0 = 12.3456;
+    const RenderedFrame fr = render_frame(cam, covering_lamp(f, duty), upward_pose(), t0, o, 5);
+    const double phase = fr.lamps[0].phase;  // cycle position at t0, line 0
+    double worst = 0.0;
+    for (int y = 0; y < cam.height; y += 7) {
+      double mean = 0.0;
+      for (int x = 0; x < cam.width; ++x) mean += pixel(fr.image, x, y);
+      mean /= cam.width;
+      const double expected =
+          brute_on_fraction(phase, f, y * cam.line_time_s, exposure, duty, 20000);
+      worst = std::max(worst, std::abs(mean / 0.8 - expected));
+    }
+    INFO("exposure " << exposure << " worst |mean - integral| " << worst);
+    CHECK(worst < 2e-4);
+  }
+}
+
+TEST_CASE("PWM phase advances with frame time", "[simulator]") {
+  const Camera cam = test_camera();
+  const LedMap map = covering_lamp(1234.0, 0.5);
+  RenderOptions o = clean_options();
+  const auto a = render_frame(cam, map, upward_pose(), 1.0, o, 1);
+  const auto b = render_frame(cam, map, upward_pose(), 1.0 + 0.1e-3, o, 1);
+  double d = b.lamps[0].phase - a.lamps[0].phase;
+  d -= std::floor(d);
+  CHECK(d == Approx(0.1234).margin(1e-9));
+  // A whole number of periods later the frame is the same.
+  const auto c = render_frame(cam, map, upward_pose(), 1.0 + 10.0 / 1234.0, o, 1);
+  CHECK(c.image.bytes == a.image.bytes);
+  // Another phase_seed gives another free-running offset.
+  o.phase_seed = 99;
+  const auto e = render_frame(cam, map, upward_pose(), 1.0, o, 1);
+  CHECK(std::abs(e.lamps[0].phase - a.lamps[0].phase) > 1e-6);
+}
+
+TEST_CASE("distorted rendering agrees with cv::projectPoints", "[simulator]") {
+  Camera cam = test_camera();
+  cam.distortion << -0.28, 0.09, 0.0007, -0.0005, -0.012, 0, 0, 0;
+  const cv::Matx33d K(cam.K(0, 0), cam.K(0, 1), cam.K(0, 2), cam.K(1, 0), cam.K(1, 1), cam.K(1, 2), 0, 0, 1);
+  std::vector<double> dist(cam.distortion.data(), cam.distortion.data() + 8);
+  std::mt19937_64 rng(21);
+  SceneOptions so;
+  so.lamps = 3;
+  so.margin_px = 80.0;
+  double worst_centre = 0.0, worst_level = 0.0, sum_level = 0.0, worst_fit = 0.0;
+  int n_level = 0;
+  for (int trial = 0; trial < 25; ++trial) {
+    auto scene = random_scene(rng, so);
+    scene.camera = cam;
+    LedMap map;
+    for (std::size_t i = 0; i < scene.lamp_positions.size(); ++i)
+      map.lamps.push_back(Lamp{"L" + std::to_string(i), scene.lamp_positions[i], scene.lamp_radius, 1000.0, 1.0});
+    const RenderedFrame fr = render_frame(cam, map, scene.map_from_cam, 0.0, clean_options(), 1);
+    const cv::Mat img = to_float(fr.image);
+    const Eigen::Matrix3d R_cw = scene.map_from_cam.R.transpose();
+    const Eigen::Vector3d t_cw = -R_cw * scene.map_from_cam.t;
+    cv::Mat R_cv(3, 3, CV_64F), rvec;
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) R_cv.at<double>(r, c) = R_cw(r, c);
+    cv::Rodrigues(R_cv, rvec);
+    const cv::Vec3d tvec(t_cw.x(), t_cw.y(), t_cw.z());
+    for (std::size_t i = 0; i < map.lamps.size(); ++i) {
+      const auto& truth = fr.lamps[i];
+      if (!truth.visible || truth.on_border) continue;
+      const Eigen::Vector3d& P = map.lamps[i].position;
+      std::vector<cv::Point3d> obj{{P.x(), P.y(), P.z()}};
+      for (int k = 0; k < 180; ++k) {
+        const double th = 2 * kPi * k / 180;
+        obj.emplace_back(P.x() + scene.lamp_radius * std::cos(th), P.y() + scene.lamp_radius * std::sin(th), P.z());
+      }
+      std::vector<cv::Point2d> img_pts;
+      cv::projectPoints(obj, rvec, tvec, K, dist, img_pts);
+      worst_centre = std::max(worst_centre, std::hypot(truth.center_px.x() - img_pts[0].x,
+                                                       truth.center_px.y() - img_pts[0].y));
+      bool overlaps = false;
+      for (std::size_t j = 0; j < map.lamps.size(); ++j)
+        if (j != i && (fr.lamps[j].center_px - truth.center_px).norm() <
+                          truth.ellipse.semi_major + fr.lamps[j].ellipse.semi_major + 6.0)
+          overlaps = true;
+      if (overlaps) continue;
+      // The rendered rim: where the anti-aliased image crosses half level along the
+      // ray from the centre, against the projected rim point.
+      const auto level_at = [&img](const Eigen::Vector2d& p) {
+        cv::Mat patch;
+        cv::getRectSubPix(img, cv::Size(1, 1), cv::Point2f(static_cast<float>(p.x()), static_cast<float>(p.y())),
+                          patch);
+        return static_cast<double>(patch.at<float>(0, 0));
+      };
+      for (std::size_t k = 1; k < img_pts.size(); ++k) {
+        const Eigen::Vector2d rim_px(img_pts[k].x, img_pts[k].y);
+        const Eigen::Vector2d dir = (rim_px - truth.center_px).normalized();
+        double crossing = 1e9;
+        for (int s = -300; s < 300; ++s) {  // 0.005 px steps over +-1.5 px
+          const double d0 = s * 0.005, d1 = d0 + 0.005;
+          const double l0 = level_at(rim_px + d0 * dir), l1 = level_at(rim_px + d1 * dir);
+          if (l0 >= 0.5 && l1 < 0.5) {
+            crossing = d0 + 0.005 * (l0 - 0.5) / (l0 - l1);
+            break;
+          }
+        }
+        const double err = std::abs(crossing);
+        worst_level = std::max(worst_level, err);
+        sum_level += err;
+        ++n_level;
+      }
+      // The truth ellipse against an OpenCV fit of the projected rim.
+      std::vector<cv::Point2f> rim;
+      for (std::size_t k = 1; k < img_pts.size(); ++k)
+        rim.emplace_back(static_cast<float>(img_pts[k].x), static_cast<float>(img_pts[k].y));
+      const cv::RotatedRect rr = cv::fitEllipseDirect(rim);
+      worst_fit = std::max(worst_fit, std::hypot(truth.ellipse.center.x() - rr.center.x,
+                                                 truth.ellipse.center.y() - rr.center.y));
+      CHECK(2.0 * truth.ellipse.semi_major == Approx(std::max(rr.size.width, rr.size.height)).epsilon(0.002));
+      CHECK(2.0 * truth.ellipse.semi_minor == Approx(std::min(rr.size.width, rr.size.height)).epsilon(0.002));
+    }
+  }
+  INFO("centre " << worst_centre << " px; rim edge error worst " << worst_level << " px, mean "
+                   << sum_level / n_level << " px; ellipse fit centre " << worst_fit);
+  CHECK(n_level > 1000);
+  CHECK(worst_centre < 1e-6);
+  // The half-level crossing of a bilinearly interpolated, box-filtered edge is itself
+  // off by up to ~0.2 px (mean 0.05 px): the same measurement on an undistorted
+  // camera gives mean 0.050 / worst 0.21 px, so these bounds test the distortion.
+  CHECK(sum_level / n_level < 0.06);
+  CHECK(worst_level < 0.25);
+  CHECK(worst_fit < 0.05);
+}
+
+TEST_CASE("rendering is deterministic by seed; noise has the requested sigma", "[simulator]") {
+  std::mt19937_64 rng(5);
+  const auto scene = random_scene(rng);
+  LedMap map;
+  for (std::size_t i = 0; i < scene.lamp_positions.size(); ++i)
+    map.lamps.push_back(Lamp{"L" + std::to_string(i), scene.lamp_positions[i], scene.lamp_radius,
+                             1500.0 + 400.0 * i, 0.3 + 0.2 * i});
+  RenderOptions o;
+  o.read_noise = 0.01;
+  o.full_well_electrons = 5000;
+  o.ambient = 0.1;
+  o.bit_depth = 16;
+  o.blur_sigma_px = 1.2;
+  const auto a = render_frame(scene.camera, map, scene.map_from_cam, 0.5, o, 42);
+  const auto b = render_frame(scene.camera, map, scene.map_from_cam, 0.5, o, 42);
+  const auto c = render_frame(scene.camera, map, scene.map_from_cam, 0.5, o, 43);
+  CHECK(a.image.bytes == b.image.bytes);
+  CHECK(a.image.bytes != c.image.bytes);
+  // Away from the lamps: ambient with sigma^2 = ambient / full_well + read^2.
+  double sum = 0, sum2 = 0;
+  int n = 0;
+  for (int y = 0; y < 40; ++y)
+    for (int x = 0; x < scene.camera.width; ++x) {
+      bool near = false;
+      for (const auto& e : scene.ellipses)
+        if ((Eigen::Vector2d(x, y) - e.center).norm() < e.semi_major + 10) near = true;
+      if (near) continue;
+      const double v = pixel(a.image, x, y);
+      sum += v, sum2 += v * v, ++n;
+    }
+  const double mean = sum / n, sd = std::sqrt(sum2 / n - mean * mean);
+  CHECK(mean == Approx(0.1).epsilon(0.002));
+  CHECK(sd == Approx(std::sqrt(0.1 / 5000 + 1e-4)).epsilon(0.03));
+}
+
+TEST_CASE("8-bit and 3-channel output, saturation and gain", "[simulator]") {
+  const Camera cam = test_camera();
+  RenderOptions o;
+  o.bit_depth = 8;
+  o.channels = 3;
+  o.ambient = 0.2;
+  o.gain = 2.0;
+  o.lamp_brightness = 0.9;
+  const auto fr = render_frame(cam, covering_lamp(1000.0, 1.0), upward_pose(), 0.0, o, 1);
+  REQUIRE(fr.image.channels == 3);
+  REQUIRE(fr.image.depth == PixelDepth::k8U);
+  REQUIRE(fr.image.bytes.size() == static_cast<std::size_t>(cam.width) * cam.height * 3);
+  CHECK(fr.image.bytes[0] == 255);  // 2 * (0.2 + 0.9) saturates
+  o.lamp_brightness = 0.0;
+  const auto amb = render_frame(cam, covering_lamp(1000.0, 1.0), upward_pose(), 0.0, o, 1);
+  CHECK(amb.image.bytes[100] == 102);  // round(2 * 0.2 * 255)
+}
+
+TEST_CASE("distractors: window, unmodulated lamp and a reflection carrying a lamp's PWM", "[simulator]") {
+  const Camera cam = test_camera();
+  LedMap map;
+  map.lamps.push_back(Lamp{"A", Eigen::Vector3d(0.0, 0.0, 2.0), 0.1, 2000.0, 0.5});
+  Pose pose = upward_pose();
+  RenderOptions o = clean_options();
+  o.exposure_s = 30e-6;
+  o.distractors.push_back({Distractor::Kind::kWindow, Eigen::Vector3d(-0.9, 0.0, 2.0), 0.05,
+                           Eigen::Vector2d(0.3, 0.5), 0.0, 1.0, 0, 0.0});
+  o.distractors.push_back({Distractor::Kind::kUnmodulatedLamp, Eigen::Vector3d(0.7, 0.0, 2.0), 0.06,
+                           Eigen::Vector2d::Zero(), 0.0, 0.7, 0, 0.0});
+  o.distractors.push_back({Distractor::Kind::kReflection, Eigen::Vector3d(0.0, 0.45, 2.0), 0.08,
+                           Eigen::Vector2d::Zero(), 0.0, 0.3, 0, 1.5});
+  const auto fr = render_frame(cam, map, pose, 0.0, o, 1);
+  // R_map_cam = I: camera x = map x, camera y = map y, optical axis up; 700 px per metre at 2 m.
+  const double cx = cam.cx(), cy = cam.cy(), s = cam.fx() / 2.0;
+  CHECK(pixel(fr.image, static_cast<int>(cx - 0.9 * s), static_cast<int>(cy)) == Approx(1.0));
+  CHECK(pixel(fr.image, static_cast<int>(cx + 0.7 * s), static_cast<int>(cy)) == Approx(0.7).margin(1e-4));
+  // The window's area is 0.3 x 0.5 m at 2 m: (0.15 * 1400) x (0.25 * 1400) px.
+  double area = 0;
+  for (int y = 0; y < cam.height; ++y)
+    for (int x = 0; x < static_cast<int>(cx - 0.5 * s); ++x) area += pixel(fr.image, x, y);
+  CHECK(area == Approx(0.15 * 1400 * 0.25 * 1400).epsilon(0.002));
+  // The reflection's column profile alternates like its lamp (period 1/(f line_time)).
+  const int u = static_cast<int>(cx);
+  const int v0 = static_cast<int>(cy + 0.45 * s);
+  double lo = 1, hi = 0;
+  for (int v = v0 - 15; v <= v0 + 15; ++v) {
+    lo = std::min(lo, pixel(fr.image, u, v));
+    hi = std::max(hi, pixel(fr.image, u, v));
+  }
+  CHECK(hi > 0.2);
+  CHECK(lo < 0.1);
+}
+
+TEST_CASE("truth flags: behind the camera, out of view, cut by the border", "[simulator]") {
+  const Camera cam = test_camera();
+  LedMap map;
+  map.lamps.push_back(Lamp{"behind", Eigen::Vector3d(0, 0, -2), 0.1, 1000, 0.5});
+  map.lamps.push_back(Lamp{"far", Eigen::Vector3d(10, 0, 2), 0.1, 1100, 0.5});
+  // Half out of the right border: u = cx + 700 x / 2 = 1919.5.
+  map.lamps.push_back(Lamp{"border", Eigen::Vector3d(960.0 / 700.0, 0, 2), 0.1, 1200, 0.5});
+  map.lamps.push_back(Lamp{"inside", Eigen::Vector3d(0, 0, 2), 0.1, 1300, 0.5});
+  const auto fr = render_frame(cam, map, upward_pose(), 0.0, RenderOptions{}, 1);
+  CHECK_FALSE(fr.lamps[0].in_front);
+  CHECK_FALSE(fr.lamps[0].visible);
+  CHECK(fr.lamps[1].in_front);
+  CHECK_FALSE(fr.lamps[1].visible);
+  CHECK(fr.lamps[2].visible);
+  CHECK(fr.lamps[2].on_border);
+  CHECK(fr.lamps[3].visible);
+  CHECK_FALSE(fr.lamps[3].on_border);
+  CHECK(fr.lamps[3].ellipse.semi_major == Approx(70.0));
+  CHECK(fr.lamps[3].center_px.x() == Approx(cam.cx()));
+}
+
+TEST_CASE("invalid input throws with the field named", "[simulator]") {
+  const Camera cam = test_camera();
+  LedMap map = covering_lamp(1000, 0.5);
+  RenderOptions o;
+  o.bit_depth = 12;
+  CHECK_THROWS_WITH(render_frame(cam, map, upward_pose(), 0.0, o, 1), Catch::Contains("bit_depth"));
+  o = RenderOptions{};
+  map.lamps[0].duty_cycle = 1.5;
+  CHECK_THROWS_WITH(render_frame(cam, map, upward_pose(), 0.0, o, 1), Catch::Contains("duty_cycle"));
+  map.lamps[0].duty_cycle = 0.5;
+  Camera bad = cam;
+  bad.K(0, 0) = std::nan("");
+  CHECK_THROWS_AS(render_frame(bad, map, upward_pose(), 0.0, o, 1), std::invalid_argument);
+  o.distractors.push_back({Distractor::Kind::kReflection, Eigen::Vector3d(0, 0, 2), 0.1,
+                           Eigen::Vector2d::Zero(), 0.0, 0.3, 5, 0.0});
+  CHECK_THROWS_WITH(render_frame(cam, map, upward_pose(), 0.0, o, 1), Catch::Contains("source_lamp"));
+}
