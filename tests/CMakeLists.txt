@@ -22,6 +22,7 @@ vlcloc_add_test(test_solver_patent SOURCES test_solver_patent.cpp)
 vlcloc_add_test(test_dataset SOURCES test_dataset.cpp LIBS ${OpenCV_LIBS})
 vlcloc_add_test(test_conic_fit SOURCES test_conic_fit.cpp)
 vlcloc_add_test(test_solver_exact SOURCES test_solver_exact.cpp)
+vlcloc_add_test(test_solver_pnp SOURCES test_solver_pnp.cpp)
 vlcloc_add_test(test_simulator SOURCES test_simulator.cpp LIBS ${OpenCV_LIBS})
 vlcloc_add_test(test_refinement SOURCES test_refinement.cpp LIBS vlcloc::refine)
 

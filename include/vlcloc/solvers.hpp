@@ -3,3 +3,4 @@
 
 #include <vlcloc/solvers/exact.hpp>
 #include <vlcloc/solvers/patent.hpp>
+#include <vlcloc/solvers/pnp.hpp>
