@@ -6,6 +6,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <string>
@@ -120,6 +121,27 @@ struct YamlFile {
   }
 };
 
+// yaml-cpp keeps the first of two equal keys silently; YAML forbids them, and a
+// doubled key in a calibration file is a mistake worth naming.
+// `budget` bounds the walk: aliases can make a small file expand exponentially.
+void check_unique_keys(const YamlFile& f, const YAML::Node& n, const std::string& where, long& budget) {
+  if (--budget < 0) f.fail(n, "yaml", "file too large or its aliases expand too far");
+  if (n.IsMap()) {
+    std::vector<std::string> keys;
+    for (const auto& kv : n) {
+      const std::string k = kv.first.IsScalar() ? kv.first.Scalar() : std::string();
+      const std::string field = where.empty() ? k : where + "." + k;
+      if (!k.empty() && std::find(keys.begin(), keys.end(), k) != keys.end())
+        f.fail(kv.first, field, "duplicate key '" + k + "'");
+      keys.push_back(k);
+      check_unique_keys(f, kv.second, field, budget);
+    }
+  } else if (n.IsSequence()) {
+    for (std::size_t i = 0; i < n.size(); ++i)
+      check_unique_keys(f, n[i], where + "[" + std::to_string(i) + "]", budget);
+  }
+}
+
 // OpenCV's FileStorage writes "%YAML:1.0", which is not a YAML directive
 // yaml-cpp accepts; blank that line (keeping line numbers) before parsing.
 YamlFile parse_yaml_file(const std::string& path, const std::string& what) {
@@ -142,6 +164,8 @@ YamlFile parse_yaml_file(const std::string& path, const std::string& what) {
   if (!f.root.IsMap())
     throw DatasetError(path, YamlFile::line_of(f.root), "yaml",
                        f.root.IsNull() || !f.root.IsDefined() ? "file is empty" : "expected a map of keys at the top level");
+  long budget = 1'000'000;  // nodes; a calibration file has a few hundred
+  check_unique_keys(f, f.root, "", budget);
   return f;
 }
 
@@ -182,32 +206,45 @@ void read_size(const YamlFile& f, const YAML::Node& map, Camera& cam) {
   if (cam.height <= 0) f.fail(h, "image_height", "must be > 0, found " + std::to_string(cam.height));
 }
 
-// line_time_s (required), readout and exposure_s, looked up in `primary` then `fallback`.
+// line_time_s (required), readout and exposure_s, looked up in `primary` then
+// `fallback`. `alias` is another name for line_time_s (Kalibr's rolling-shutter
+// calibration writes cam0.line_delay, in seconds, the same quantity).
 void read_rolling_shutter(const YamlFile& f, const YAML::Node& primary, const YAML::Node& fallback,
-                          const std::string& prefix, Camera& cam) {
-  auto find = [&](const std::string& key) {
+                          const std::string& prefix, const char* alias, Camera& cam) {
+  // The key's value and its full name for messages (prefix only when found in `primary`).
+  auto find = [&](const std::string& key, std::string* field = nullptr) {
     YAML::Node v = YamlFile::optional(primary, key);
-    if (!v.IsDefined() && fallback.IsDefined()) v = YamlFile::optional(fallback, key);
+    if (field) *field = prefix + key;
+    if (!v.IsDefined() && fallback.IsDefined()) {
+      v = YamlFile::optional(fallback, key);
+      if (field) *field = key;
+    }
     return v;
   };
-  const YAML::Node lt = find("line_time_s");
+  std::string lt_field;
+  YAML::Node lt = find("line_time_s", &lt_field);
+  if (!lt.IsDefined() && alias) {
+    lt = YamlFile::optional(primary, alias);
+    lt_field = prefix + alias;
+  }
   if (!lt.IsDefined())
     f.fail(primary, prefix + "line_time_s",
            "missing key 'line_time_s' (the rolling-shutter line period in seconds; add it to the "
            "calibration file)");
-  cam.line_time_s = f.number(lt, "line_time_s");
+  cam.line_time_s = f.number(lt, lt_field);
   if (!std::isfinite(cam.line_time_s) || cam.line_time_s < 0.0)
-    f.fail(lt, "line_time_s", "must be a finite number >= 0, found '" + lt.Scalar() + "'");
-  if (const YAML::Node ro = find("readout"); ro.IsDefined()) {
-    const std::string s = f.scalar(ro, "readout");
+    f.fail(lt, lt_field, "must be a finite number >= 0, found '" + lt.Scalar() + "'");
+  std::string field;
+  if (const YAML::Node ro = find("readout", &field); ro.IsDefined()) {
+    const std::string s = f.scalar(ro, field);
     if (s == "rows") cam.readout = Readout::kRows;
     else if (s == "columns") cam.readout = Readout::kColumns;
-    else f.fail(ro, "readout", "expected 'rows' or 'columns', found '" + s + "'");
+    else f.fail(ro, field, "expected 'rows' or 'columns', found '" + s + "'");
   }
-  if (const YAML::Node ex = find("exposure_s"); ex.IsDefined()) {
-    cam.exposure_s = f.number(ex, "exposure_s");
+  if (const YAML::Node ex = find("exposure_s", &field); ex.IsDefined()) {
+    cam.exposure_s = f.number(ex, field);
     if (!std::isfinite(cam.exposure_s) || cam.exposure_s < 0.0)
-      f.fail(ex, "exposure_s", "must be a finite number >= 0, found '" + ex.Scalar() + "'");
+      f.fail(ex, field, "must be a finite number >= 0, found '" + ex.Scalar() + "'");
   }
 }
 
@@ -230,7 +267,7 @@ CameraFile read_opencv(const YamlFile& f) {
   check_intrinsics(f, K, "camera_matrix", cam);
   if (const YAML::Node d = YamlFile::optional(f.root, "distortion_coefficients"); d.IsDefined())
     set_distortion(f, d, "distortion_coefficients", distortion_vector(f, d, "distortion_coefficients"), cam);
-  read_rolling_shutter(f, f.root, YAML::Node(YAML::NodeType::Undefined), "", cam);
+  read_rolling_shutter(f, f.root, YAML::Node(YAML::NodeType::Undefined), "", nullptr, cam);
   return out;
 }
 
@@ -257,7 +294,7 @@ CameraFile read_ros(const YamlFile& f) {
       f.fail(d, "distortion_coefficients", "plumb_bob has at most 5 coefficients, found " + std::to_string(v.size()));
     set_distortion(f, d, "distortion_coefficients", v, cam);
   }
-  read_rolling_shutter(f, f.root, YAML::Node(YAML::NodeType::Undefined), "", cam);
+  read_rolling_shutter(f, f.root, YAML::Node(YAML::NodeType::Undefined), "", nullptr, cam);
   return out;
 }
 
@@ -291,12 +328,12 @@ CameraFile read_kalibr(const YamlFile& f) {
     const std::vector<double> v = f.numbers(d, "cam0.distortion_coeffs");
     if (model == "radtan" && v.size() != 4)
       f.fail(d, "cam0.distortion_coeffs", "radtan needs [k1, k2, r1, r2], found " + std::to_string(v.size()) + " numbers");
-    if (model == "none" && !v.empty())
-      for (double x : v)
-        if (x != 0.0) f.fail(d, "cam0.distortion_coeffs", "distortion_model none with non-zero coefficients");
+    for (double x : v)
+      if (model == "none" && x != 0.0)
+        f.fail(d, "cam0.distortion_coeffs", "distortion_model none with non-zero coefficients");
     if (model == "radtan") set_distortion(f, d, "cam0.distortion_coeffs", v, cam);
   }
-  read_rolling_shutter(f, c, f.root, "cam0.", cam);
+  read_rolling_shutter(f, c, f.root, "cam0.", "line_delay", cam);
   return out;
 }
 

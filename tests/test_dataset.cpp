@@ -387,6 +387,15 @@ TEST_CASE("a Kalibr camchain.yaml with line_time_s is read and named") {
   }
 }
 
+TEST_CASE("Kalibr's rolling-shutter output: cam0.line_delay is line_time_s") {
+  // Layout of kalibr_calibrate_rs_cameras' result (ethz-asl/kalibr PR #416).
+  const CameraFile f = load_camera_file((kData / "camera" / "kalibr_rs_line_delay.yaml").string());
+  CHECK(f.format == CalibrationFormat::kKalibr);
+  CHECK(f.camera.line_time_s == 3.3966922363735363e-05);
+  CHECK(f.camera.distortion[3] == 0.000820039786788532);  // sequence continued on the next line
+  CHECK(f.camera.width == 640);
+}
+
 // --- Broken configuration and index: one clear error each ----------------------------
 
 TEST_CASE("missing or empty dataset folder") {
@@ -554,6 +563,10 @@ TEST_CASE("broken leds.yaml") {
   SECTION("missing frequency") {
     replace("frequency_hz: 1600.0, ", "");
     expect_error(read, "leds.yaml", 6, "leds[1].frequency_hz", "missing key 'frequency_hz'");
+  }
+  SECTION("duplicate key in a lamp") {
+    replace("duty_cycle: 0.3 }", "duty_cycle: 0.3, radius: 0.1 }");
+    expect_error(read, "leds.yaml", 6, "leds[1].radius", "duplicate key 'radius'");
   }
   SECTION("two-number position") {
     replace("[ 1.2, 0.0, 3.0 ]", "[ 1.2, 0.0 ]");
@@ -769,4 +782,49 @@ TEST_CASE("write_tum writes seconds with 9 decimals and the quaternion w last") 
   bad.t.x() = std::nan("");
   std::ostringstream sink;
   CHECK_THROWS_AS(write_tum(sink, 0, bad), std::invalid_argument);
+}
+
+// --- Robustness: mutated files give a DatasetError or a valid result, never anything else ---
+
+TEST_CASE("randomly mutated index files never crash the reader") {
+  ContractCopy ds;
+  const char* files[] = {"camera.yaml", "leds.yaml", "frames.csv", "imu.csv", "groundtruth.csv"};
+  std::vector<std::string> originals;
+  for (const char* f : files) originals.push_back(read_file(ds / f));
+  const std::string alphabet = ":{}[],-\n\"'#&*!%|>. 0123456789e+nax\t";
+  std::mt19937 rng(42);
+  int errors = 0, reads = 0;
+  for (int trial = 0; trial < 500; ++trial) {
+    const std::size_t which = static_cast<std::size_t>(trial) % originals.size();
+    std::string s = originals[which];
+    const int edits = 1 + static_cast<int>(rng() % 3);
+    for (int k = 0; k < edits && !s.empty(); ++k) {
+      const std::size_t at = rng() % s.size();
+      switch (rng() % 4) {
+        case 0: s.erase(at, 1 + rng() % 4); break;
+        case 1: s.insert(at, 1, alphabet[rng() % alphabet.size()]); break;
+        case 2: s[at] = alphabet[rng() % alphabet.size()]; break;
+        default: s.resize(at); break;
+      }
+    }
+    write_file(ds / files[which], s);
+    try {
+      const Dataset d = read_dataset(ds.dir.str());
+      ++reads;
+      // Whatever reads is valid.
+      CHECK_FALSE(validate(d.camera));
+      CHECK_FALSE(validate(d.leds));
+      CHECK_FALSE(d.frames.empty());
+    } catch (const DatasetError& e) {
+      ++errors;
+      CHECK_FALSE(e.field.empty());
+      CHECK(e.line >= 0);
+    } catch (const std::exception& e) {
+      FAIL_CHECK("not a DatasetError from " << files[which] << ": " << e.what() << "\n---\n" << s);
+    }
+    write_file(ds / files[which], originals[which]);
+  }
+  INFO(reads << " mutated datasets read, " << errors << " rejected");
+  CHECK(errors > 0);
+  CHECK(reads > 0);
 }
