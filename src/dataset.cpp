@@ -189,11 +189,17 @@ void require_file(const std::string& p) {
   if (!fs::is_regular_file(p, ec)) throw DatasetError(p, 0, "file", "is not a regular file");
 }
 
-// The quaternion as the CSVs write it: w first, w >= 0 (q and -q are the same rotation).
-std::string quaternion_cells(Eigen::Quaterniond q) {
-  if (q.w() < 0.0) q.coeffs() = -q.coeffs();
+// The quaternion as the CSVs write it: w first, the sign as given (so imu.csv
+// reads back coefficient for coefficient).
+std::string quaternion_cells(const Eigen::Quaterniond& q) {
   return format_double(q.w()) + "," + format_double(q.x()) + "," + format_double(q.y()) + "," +
          format_double(q.z());
+}
+
+// q and -q are the same rotation; from a matrix, write the one with w >= 0.
+Eigen::Quaterniond canonical(Eigen::Quaterniond q) {
+  if (q.w() < 0.0) q.coeffs() = -q.coeffs();
+  return q;
 }
 
 // Everything write_dataset_index will write must read back; check it before
@@ -309,7 +315,7 @@ void write_dataset_index(const std::string& dir, const Dataset& ds) {
     for (const GroundTruthSample& g : ds.groundtruth) {
       const Eigen::Vector3d& t = g.map_from_cam.t;
       s += std::to_string(g.timestamp_ns) + "," + format_double(t.x()) + "," + format_double(t.y()) + "," +
-           format_double(t.z()) + "," + quaternion_cells(g.map_from_cam.quaternion()) + "\n";
+           format_double(t.z()) + "," + quaternion_cells(canonical(g.map_from_cam.quaternion())) + "\n";
     }
     detail::write_text_file(gt_csv, s, "file");
   }

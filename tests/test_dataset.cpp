@@ -84,7 +84,7 @@ Eigen::Quaterniond random_unit_quaternion(std::mt19937& rng) {
   std::normal_distribution<double> n;
   Eigen::Quaterniond q(n(rng), n(rng), n(rng), n(rng));
   q.normalize();
-  if (q.w() < 0.0) q.coeffs() = -q.coeffs();  // the writer's canonical sign
+  if (q.w() < 0.0) q.coeffs() = -q.coeffs();
   return q;
 }
 
@@ -120,7 +120,9 @@ Dataset random_dataset(std::mt19937& rng) {
   std::int64_t ti = 1'700'000'000'100'000'000;
   for (int i = 0; i < 150; ++i) {
     ti += 5'000'000;
-    ds.imu.push_back({ti, random_unit_quaternion(rng)});
+    Eigen::Quaterniond q = random_unit_quaternion(rng);
+    if (i % 2) q.coeffs() = -q.coeffs();  // imu.csv keeps the sign it is given
+    ds.imu.push_back({ti, q});
   }
   return ds;
 }
