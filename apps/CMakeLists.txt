@@ -6,3 +6,4 @@ function(vlcloc_add_app name)
 endfunction()
 
 vlcloc_add_app(vlcloc_demo)
+vlcloc_add_app(vlcloc_simulate)

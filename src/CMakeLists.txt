@@ -6,6 +6,7 @@ add_library(vlcloc STATIC
   dataset.cpp
   image_io.cpp
   simulator.cpp
+  simulation.cpp
 )
 add_library(vlcloc::vlcloc ALIAS vlcloc)
 target_include_directories(vlcloc PUBLIC

@@ -108,4 +108,77 @@ double pwm_on_fraction(double c0, double width_cycles, double duty) noexcept;
 RenderedFrame render_frame(const Camera& camera, const LedMap& leds, const Pose& map_from_cam,
                            double frame_time_s, const RenderOptions& options, std::uint64_t seed);
 
+// ---- Scenes and datasets (what vlcloc_simulate runs) --------------------------------
+
+// Errors of the angle sensor, applied to the true R_enu_cam as
+//   R_measured = Rz(e_yaw) Rx(e_x) Ry(e_y) R_enu_cam,
+// each error the sum of a first-order Gauss-Markov process (the slowly wandering,
+// bias-like error a phone's sensor fusion makes; stationary from the first sample)
+// and white noise. Sigmas are of the total: sigma^2 = sigma_bias^2 + sigma_white^2.
+struct AttitudeNoise {
+  double gravity_sigma_rad = deg_to_rad(0.3);  // per horizontal axis (e_x, e_y)
+  double yaw_sigma_rad = deg_to_rad(3.0);      // compass (e_yaw)
+  double correlation_time_s = 5.0;             // of the Gauss-Markov part
+  double white_fraction = 0.2;                 // share of the variance that is white
+};
+
+// The camera's path. kStatic: frame i is taken at poses[i / frames_per_pose] (the
+// camera holds each pose from halfway since the previous frame to halfway to the
+// next). kWalk: the optical centre moves along the polyline `waypoints` at speed_mps
+// (ping-pong at the ends), looking up, heading along the path, with a step-rhythm
+// sway of the tilt (|tilt| <= max_tilt_rad) and a 2 cm vertical bob.
+struct Trajectory {
+  enum class Kind { kStatic, kWalk };
+  Kind kind = Kind::kStatic;
+  std::vector<Pose> poses;
+  int frames_per_pose = 1;
+  std::vector<Eigen::Vector3d> waypoints;
+  double speed_mps = 0.7;
+  double max_tilt_rad = deg_to_rad(20.0);
+  double sway_period_s = 1.1;
+};
+
+struct SimulationScene {
+  std::string name;
+  Camera camera;
+  LedMap leds;
+  RenderOptions render;
+  Trajectory trajectory;
+  double frame_rate_hz = 30.0;
+  int frames = 0;               // 0: static -> poses * frames_per_pose; walk -> 150
+  double start_time_s = 1000.0;  // timestamp of the first frame
+  bool write_imu = true;
+  double imu_rate_hz = 100.0;
+  AttitudeNoise attitude_noise;
+};
+
+// Pose of the camera at time t_s (seconds since the first frame).
+Pose trajectory_pose(const Trajectory& trajectory, double frame_rate_hz, double t_s);
+// Number of frames the scene renders (SimulationScene::frames, or its default).
+int scene_frame_count(const SimulationScene& scene);
+
+// Built-in scenes: two-lamps-static, grid-walk, hard, one-lamp, no-imu.
+std::vector<std::string> simulation_preset_names();
+// Throws std::invalid_argument for an unknown name.
+SimulationScene simulation_preset(const std::string& name);
+// Reads a scene YAML file (docs/simulator.md). Throws DatasetError naming file,
+// line and field.
+SimulationScene load_simulation_scene(const std::string& path);
+
+struct SimulationSummary {
+  int frames = 0;
+  int imu_samples = 0;
+  double mean_lamps_visible = 0.0;  // per frame
+  int frames_without_lamp = 0;
+};
+
+// Writes the dataset folder (camera.yaml, leds.yaml, frames.csv, frames/*.png,
+// imu.csv unless !write_imu, groundtruth.csv) plus truth.csv, the per-frame, per-lamp
+// ground truth of the rendered lamps (docs/simulator.md). frames_override > 0
+// replaces the scene's frame count. progress(done, total) is called after each frame.
+// Deterministic by seed: the same scene and seed give the same bytes.
+SimulationSummary simulate_dataset(const SimulationScene& scene, const std::string& out_dir,
+                                   std::uint64_t seed, int frames_override = 0,
+                                   const std::function<void(int, int)>& progress = {});
+
 }  // namespace vlcloc

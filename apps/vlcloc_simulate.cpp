@@ -1,0 +1,131 @@
+// vlcloc_simulate: writes a dataset folder (dataset-format.md) of rendered
+// rolling-shutter frames, from a built-in preset or a scene YAML file.
+#include <vlcloc/dataset.hpp>
+#include <vlcloc/simulator.hpp>
+
+#include <cerrno>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <exception>
+#include <string>
+#include <unistd.h>
+
+using namespace vlcloc;
+
+namespace {
+
+void usage(std::FILE* out) {
+  std::fprintf(out,
+               "usage: vlcloc_simulate --preset NAME --out DIR [--seed N] [--frames N]\n"
+               "       vlcloc_simulate SCENE.yaml --out DIR [--seed N] [--frames N]\n"
+               "       vlcloc_simulate --list-presets\n"
+               "\n"
+               "Renders rolling-shutter frames of PWM-modulated ceiling lamps and writes a\n"
+               "dataset folder: camera.yaml, leds.yaml, frames.csv + frames/*.png, imu.csv\n"
+               "(attitude with gravity/compass errors), groundtruth.csv, and truth.csv (the\n"
+               "exact ellipse, centre image and stripe period of every visible lamp per frame).\n"
+               "The same scene and seed give the same bytes. Scene format: docs/simulator.md.\n"
+               "\n"
+               "  --preset NAME     a built-in scene (--list-presets)\n"
+               "  --out DIR         output folder (created; existing index files are replaced)\n"
+               "  --seed N          random seed (default 1)\n"
+               "  --frames N        number of frames (default: the scene's)\n"
+               "  --list-presets    print the preset names, one per line\n"
+               "  --quiet           no progress bar\n");
+}
+
+bool parse_u64(const char* s, std::uint64_t& v) {
+  char* end = nullptr;
+  errno = 0;
+  const unsigned long long x = std::strtoull(s, &end, 10);
+  if (errno || end == s || *end || s[0] == '-') return false;
+  v = x;
+  return true;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string preset, scene_file, out;
+  std::uint64_t seed = 1, frames = 0;
+  bool quiet = false;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    const auto value = [&](const char* what) -> const char* {
+      if (i + 1 >= argc) {
+        std::fprintf(stderr, "vlcloc_simulate: %s needs a value\n", what);
+        std::exit(2);
+      }
+      return argv[++i];
+    };
+    if (a == "--help" || a == "-h") {
+      usage(stdout);
+      return 0;
+    } else if (a == "--list-presets") {
+      for (const auto& n : simulation_preset_names()) std::printf("%s\n", n.c_str());
+      return 0;
+    } else if (a == "--preset") {
+      preset = value("--preset");
+    } else if (a == "--out") {
+      out = value("--out");
+    } else if (a == "--seed") {
+      if (!parse_u64(value("--seed"), seed)) {
+        std::fprintf(stderr, "vlcloc_simulate: --seed must be a non-negative integer\n");
+        return 2;
+      }
+    } else if (a == "--frames") {
+      if (!parse_u64(value("--frames"), frames) || frames == 0 || frames > 1000000) {
+        std::fprintf(stderr, "vlcloc_simulate: --frames must be an integer in [1, 1000000]\n");
+        return 2;
+      }
+    } else if (a == "--quiet") {
+      quiet = true;
+    } else if (!a.empty() && a[0] == '-') {
+      std::fprintf(stderr, "vlcloc_simulate: unknown option %s\n", a.c_str());
+      usage(stderr);
+      return 2;
+    } else if (scene_file.empty()) {
+      scene_file = a;
+    } else {
+      std::fprintf(stderr, "vlcloc_simulate: more than one scene file given\n");
+      return 2;
+    }
+  }
+  if (preset.empty() == scene_file.empty() || out.empty()) {
+    std::fprintf(stderr, "vlcloc_simulate: give exactly one of --preset NAME or SCENE.yaml, and --out DIR\n");
+    usage(stderr);
+    return 2;
+  }
+  try {
+    const SimulationScene scene = preset.empty() ? load_simulation_scene(scene_file) : simulation_preset(preset);
+    const bool tty = isatty(fileno(stderr));
+    const auto t0 = std::chrono::steady_clock::now();
+    int last_decile = -1;
+    // On a terminal a bar redrawn with \r; in a log one line per 10%.
+    const auto progress = [&](int done, int total) {
+      if (quiet) return;
+      if (tty) {
+        const int width = 30, filled = done * width / total;
+        std::fprintf(stderr, "\r[%.*s%.*s] %d/%d frames", filled, "##############################",
+                     width - filled, "                              ", done, total);
+        if (done == total) std::fprintf(stderr, "\n");
+      } else if (done * 10 / total != last_decile) {
+        last_decile = done * 10 / total;
+        std::fprintf(stderr, "vlcloc_simulate: %d/%d frames\n", done, total);
+      }
+    };
+    const SimulationSummary s = simulate_dataset(scene, out, seed, static_cast<int>(frames), progress);
+    const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::fprintf(stderr,
+                 "vlcloc_simulate: %s: %d frames, %d imu samples, %.2f lamps visible per frame, "
+                 "%d frames without a lamp, %.1f s -> %s\n",
+                 scene.name.c_str(), s.frames, s.imu_samples, s.mean_lamps_visible, s.frames_without_lamp, secs,
+                 out.c_str());
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "vlcloc_simulate: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
