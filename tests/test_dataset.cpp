@@ -305,6 +305,20 @@ TEST_CASE("camera.yaml with and without %YAML:1.0, opencv-matrix or plain sequen
   CHECK(without.camera.line_time_s == with.camera.line_time_s);
 }
 
+TEST_CASE("leds.yaml with and without %YAML:1.0, and with a standard %YAML 1.2 directive") {
+  const LedMap with = load_led_map((kData / "contract" / "leds.yaml").string());
+  std::string text = read_file(kData / "contract" / "leds.yaml");
+  text.erase(0, text.find('\n') + 1);  // drop "%YAML:1.0"
+  TempDir dir;
+  SECTION("no directive") { write_file(dir.path / "leds.yaml", text); }
+  SECTION("no directive, no ---") { write_file(dir.path / "leds.yaml", text.substr(text.find('\n') + 1)); }
+  SECTION("%YAML 1.2") { write_file(dir.path / "leds.yaml", "%YAML 1.2\n" + text); }
+  const LedMap m = load_led_map((dir.path / "leds.yaml").string());
+  REQUIRE(m.lamps.size() == with.lamps.size());
+  CHECK(m.map_north_rad == with.map_north_rad);
+  CHECK(m.lamps[1].position == with.lamps[1].position);
+}
+
 TEST_CASE("camera files: distortion with 0, 4, 5 and 8 coefficients") {
   SECTION("plain sequences, no %YAML line, N = 4") {
     const CameraFile f = load_camera_file((kData / "camera" / "opencv_plain_no_directive.yaml").string());
