@@ -24,3 +24,23 @@ install(TARGETS vlcloc EXPORT vlclocTargets
 if(VLCLOC_HAVE_CERES)
   target_compile_definitions(vlcloc PRIVATE VLCLOC_HAVE_CERES)
 endif()
+
+# vlcloc::refine: the optional Ceres refinement (include/vlcloc/refinement.hpp).
+# Without Ceres the same API lives in vlcloc and reports Reason::kUnavailable, and
+# vlcloc::refine is an interface target, so consumers can always link it.
+target_sources(vlcloc PRIVATE refinement_unavailable.cpp)
+if(VLCLOC_HAVE_CERES)
+  add_library(vlcloc_refine STATIC refinement.cpp)
+  target_link_libraries(vlcloc_refine PUBLIC vlcloc PRIVATE Ceres::ceres)
+  target_compile_definitions(vlcloc_refine PUBLIC VLCLOC_HAVE_CERES=1)
+  vlcloc_set_warnings(vlcloc_refine)
+else()
+  add_library(vlcloc_refine INTERFACE)
+  target_link_libraries(vlcloc_refine INTERFACE vlcloc)
+endif()
+add_library(vlcloc::refine ALIAS vlcloc_refine)
+set_target_properties(vlcloc_refine PROPERTIES EXPORT_NAME refine)
+install(TARGETS vlcloc_refine EXPORT vlclocTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

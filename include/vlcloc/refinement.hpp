@@ -1,0 +1,79 @@
+// Maximum-likelihood pose refinement over the lamps' rim points (the optional
+// Ceres component, target vlcloc::refine), with the angle sensor as a prior and
+// the 6x6 pose covariance. docs/refinement.md states the model.
+//
+// Model: each rim point is the image of a point on the lamp's circular rim plus
+// isotropic Gaussian pixel noise of rim_sigma_px per axis (raw, distorted pixels).
+// The residual of a point is its Sampson distance to the projected disk conic,
+// measured in raw pixels (the conic is evaluated in ideal pixels and the gradient
+// carried through the local distortion Jacobian), so distortion is handled
+// consistently with the noise. Gravity enters as a prior on the two tilt angles
+// (gravity_sigma_rad each), the compass as a weak prior on yaw (yaw_sigma_rad).
+//
+// Built only with Ceres (VLCLOC_HAVE_CERES); without it refine_pose returns
+// Reason::kUnavailable and refinement_available() is false, so callers may call
+// it unconditionally.
+#pragma once
+
+#include <vlcloc/attitude.hpp>
+#include <vlcloc/camera.hpp>
+#include <vlcloc/common.hpp>
+#include <vlcloc/observation.hpp>
+#include <vlcloc/pose.hpp>
+
+#include <Eigen/Core>
+
+#include <string>
+#include <vector>
+
+namespace vlcloc {
+
+struct RefinementOptions {
+  double rim_sigma_px = 0.3;       // 1 sigma of a rim point, per image axis, raw pixels
+  double huber_px = 1.0;           // Huber loss threshold on a point's distance (stray rim points)
+  int max_iterations = 20;         // Levenberg-Marquardt iterations
+  bool estimate_covariance = true;
+  // Acceptance: the refined tilt must stay within this many gravity sigmas of
+  // the sensor's (and the yaw within as many yaw sigmas when the yaw prior is used).
+  double prior_bound_sigmas = 4.0;
+  bool use_yaw_prior = true;       // only when the measurement has_yaw
+  // Acceptance: the refined fit's rms distance must not exceed this (raw pixels);
+  // a wrong local minimum leaves rim points pixels away from the conic.
+  double max_rms_px = 3.0;
+  int min_rim_points_per_lamp = 6; // lamps with fewer usable points are skipped
+};
+
+struct RefinementResult {
+  // kOk: refined. kRejected: the start is returned unchanged, `why` says why.
+  // kUnavailable (built without Ceres), kInvalidInput, kNotEnoughLamps,
+  // kNotConverged (numerical failure; the start is returned).
+  Reason reason = Reason::kInvalidInput;
+  std::string why;
+  Pose map_from_cam;
+  // Covariance of (x, y, z, rot x, rot y, rot z) in the map frame (REP-103
+  // order, metres and radians). The rotation part is a small rotation vector
+  // dtheta applied on the left in the map frame: R_map_cam = Exp(dtheta) * R_hat.
+  // Inverse Gauss-Newton normal matrix at the solution (rim noise and priors as
+  // stated in the options/measurement; not rescaled by the residual).
+  Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Zero();
+  bool has_covariance = false;
+  double initial_cost = 0.0;  // 0.5 * sum of squared whitened residuals at the start
+  double final_cost = 0.0;    // same at the returned pose
+  int iterations = 0;
+  double rms_px = 0.0;        // rms point-to-conic distance at the returned pose, raw pixels
+  int rim_points_used = 0;
+};
+
+// True when the library was built with the Ceres refinement.
+bool refinement_available() noexcept;
+
+// Refines `start` (e.g. the exact closed-form solution) using every lamp's
+// rim_points_px, lamp_position and lamp_radius (the conic field is not used).
+// `attitude` may be null (no prior: a pure 6-DoF fit, needs enough lamps).
+// Never returns a pose with a higher cost than the start's.
+// Thread-safe on distinct data.
+RefinementResult refine_pose(const Camera& camera, const std::vector<LampObservation>& lamps,
+                             const Pose& start, const AttitudeMeasurement* attitude,
+                             const RefinementOptions& options = {});
+
+}  // namespace vlcloc

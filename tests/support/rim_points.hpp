@@ -1,0 +1,60 @@
+// Rim points as a decoder reports them, built independently of the refinement:
+// 3-D points on the lamp's rim projected through the full camera model
+// (vlcloc::project, distortion included), plus isotropic Gaussian pixel noise;
+// and an angle-sensor reading with Gaussian tilt and yaw errors.
+#pragma once
+
+#include <vlcloc/attitude.hpp>
+#include <vlcloc/camera.hpp>
+#include <vlcloc/pose.hpp>
+
+#include <Eigen/Geometry>
+
+#include <cmath>
+
+#include <random>
+#include <vector>
+
+namespace vlcloc::testing {
+
+// n points at rim angles 2 pi k / n + phase; noise sigma_px per image axis.
+template <typename Rng>
+std::vector<Eigen::Vector2d> noisy_rim_pixels(const Camera& cam, const Pose& map_from_cam,
+                                              const Eigen::Vector3d& center, double radius, int n,
+                                              double sigma_px, Rng& rng, double phase = 0.0) {
+  std::normal_distribution<double> N(0.0, 1.0);
+  std::vector<Eigen::Vector2d> out;
+  out.reserve(n);
+  for (int k = 0; k < n; ++k) {
+    const double th = phase + 2.0 * kPi * k / n;
+    const Eigen::Vector3d X = center + radius * Eigen::Vector3d(std::cos(th), std::sin(th), 0.0);
+    const auto px = project(cam, map_from_cam.to_camera(X));
+    if (!px) continue;
+    out.push_back(*px + sigma_px * Eigen::Vector2d(N(rng), N(rng)));
+  }
+  return out;
+}
+
+// R_sensor = Exp(n) R_true, n = (gx, gy, yz) in the map frame with gx, gy ~ N(0, g^2)
+// (tilt about map x and y) and yz ~ N(0, y^2) (compass yaw).
+template <typename Rng>
+AttitudeMeasurement noisy_attitude(const Eigen::Matrix3d& R_true, double gravity_sigma_rad, double yaw_sigma_rad,
+                                   Rng& rng) {
+  std::normal_distribution<double> N(0.0, 1.0);
+  const Eigen::Vector3d n(gravity_sigma_rad * N(rng), gravity_sigma_rad * N(rng), yaw_sigma_rad * N(rng));
+  AttitudeMeasurement a;
+  a.R_map_cam = (n.norm() > 0.0 ? Eigen::AngleAxisd(n.norm(), n.normalized()).toRotationMatrix()
+                                : Eigen::Matrix3d::Identity()) *
+                R_true;
+  a.gravity_sigma_rad = gravity_sigma_rad;
+  a.yaw_sigma_rad = yaw_sigma_rad;
+  a.has_yaw = true;
+  return a;
+}
+
+inline Eigen::Matrix3d small_rotation(const Eigen::Vector3d& v) {
+  return v.norm() > 0.0 ? Eigen::AngleAxisd(v.norm(), v.normalized()).toRotationMatrix()
+                        : Eigen::Matrix3d::Identity();
+}
+
+}  // namespace vlcloc::testing

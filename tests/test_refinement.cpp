@@ -1,0 +1,317 @@
+// Tests of the Ceres refinement (refinement.hpp) and the Cramer-Rao bound (crlb.hpp).
+// Rim points come from projecting 3-D rim points through the camera model
+// (support/rim_points.hpp), never from the refinement's conic formulas.
+#include <vlcloc/crlb.hpp>
+#include <vlcloc/refinement.hpp>
+
+#include <support/rim_points.hpp>
+#include <support/scenes.hpp>
+
+#include <catch2/catch.hpp>
+
+#include <array>
+#include <cmath>
+#include <limits>
+#include <random>
+
+using namespace vlcloc;
+
+namespace {
+
+std::vector<LampObservation> observations(const testing::Scene& s, int points, double sigma_px, std::mt19937& rng) {
+  std::vector<LampObservation> obs;
+  for (const auto& L : s.lamp_positions) {
+    LampObservation o;
+    o.lamp_position = L;
+    o.lamp_radius = s.lamp_radius;
+    o.rim_points_px = testing::noisy_rim_pixels(s.camera, s.map_from_cam, L, s.lamp_radius, points, sigma_px, rng);
+    obs.push_back(o);
+  }
+  return obs;
+}
+
+Pose perturbed(const Pose& p, double rot_rad, double pos_m, std::mt19937& rng) {
+  std::normal_distribution<double> N(0.0, 1.0);
+  const Eigen::Vector3d w(N(rng), N(rng), N(rng)), d(N(rng), N(rng), N(rng));
+  return Pose{testing::small_rotation(rot_rad * w.normalized()) * p.R, p.t + pos_m * d.normalized()};
+}
+
+double rotation_error_rad(const Eigen::Matrix3d& A, const Eigen::Matrix3d& B) {
+  return Eigen::AngleAxisd(A * B.transpose()).angle();
+}
+
+bool finite_pose(const Pose& p) { return is_finite(p.R) && is_finite(p.t); }
+
+// A camera with noticeable barrel distortion, to check that distortion is handled consistently.
+Camera distorted_camera() {
+  Camera c = testing::test_camera();
+  c.distortion << -0.12, 0.05, 0.0008, -0.0005, 0.0, 0.0, 0.0, 0.0;
+  return c;
+}
+
+}  // namespace
+
+TEST_CASE("refinement: availability matches the build", "[refinement]") {
+#ifdef VLCLOC_HAVE_CERES
+  CHECK(refinement_available());
+#else
+  CHECK_FALSE(refinement_available());
+  std::mt19937 rng(1);
+  const auto s = testing::random_scene(rng);
+  const auto obs = observations(s, 50, 0.0, rng);
+  const auto r = refine_pose(s.camera, obs, s.map_from_cam, nullptr);
+  CHECK(r.reason == Reason::kUnavailable);
+  CHECK_FALSE(r.why.empty());
+  CHECK(r.map_from_cam.t == s.map_from_cam.t);
+#endif
+}
+
+#ifdef VLCLOC_HAVE_CERES
+
+TEST_CASE("refinement: recovers the truth from a perturbed start on exact points", "[refinement][property]") {
+  std::mt19937 rng(401);
+  for (const bool distort : {false, true}) {
+    int ok = 0, n = 0;
+    double worst_t = 0.0, worst_r = 0.0;
+    for (int i = 0; i < 200; ++i) {
+      auto s = testing::random_scene(rng);
+      if (distort) s.camera = distorted_camera();
+      const auto obs = observations(s, 100, 0.0, rng);
+      // Sensor exact (its prior is then centred on the truth); start 0.5 deg / 2 cm off
+      // (the closed forms are ~0.3 deg / 1 cm off).
+      AttitudeMeasurement att;
+      att.R_map_cam = s.map_from_cam.R;
+      const Pose start = perturbed(s.map_from_cam, deg_to_rad(0.5), 0.02, rng);
+      const auto r = refine_pose(s.camera, obs, start, &att);
+      ++n;
+      if (r.reason != Reason::kOk) {
+        WARN(to_string(r.reason) << ": " << r.why << " iters " << r.iterations << " cost " << r.initial_cost);
+        continue;
+      }
+      ++ok;
+      worst_t = std::max(worst_t, (r.map_from_cam.t - s.map_from_cam.t).norm());
+      worst_r = std::max(worst_r, rotation_error_rad(r.map_from_cam.R, s.map_from_cam.R));
+    }
+    INFO("distortion " << distort << ": ok " << ok << "/" << n << ", worst " << worst_t << " m, " << worst_r << " rad");
+    CHECK(ok == n);
+    CHECK(worst_t < 1e-6);
+    CHECK(worst_r < 1e-7);
+  }
+}
+
+TEST_CASE("refinement: never ends worse than the start", "[refinement][property]") {
+  std::mt19937 rng(402);
+  std::normal_distribution<double> N(0.0, 1.0);
+  int accepted = 0, rejected = 0;
+  for (int i = 0; i < 300; ++i) {
+    const auto s = testing::random_scene(rng);
+    const auto obs = observations(s, 60, 0.3, rng);
+    const auto att = testing::noisy_attitude(s.map_from_cam.R, deg_to_rad(0.3), deg_to_rad(3.0), rng);
+    // Starts from good to poor, including the truth itself.
+    const double scale = (i % 4) * 0.5;
+    const Pose start = i % 4 == 0 ? s.map_from_cam : perturbed(s.map_from_cam, deg_to_rad(2.0 * scale), 0.1 * scale, rng);
+    const auto r = refine_pose(s.camera, obs, start, &att);
+    INFO(r.why);
+    REQUIRE((r.reason == Reason::kOk || r.reason == Reason::kRejected));
+    CHECK(r.final_cost <= r.initial_cost);
+    CHECK(finite_pose(r.map_from_cam));
+    if (r.reason == Reason::kOk) {
+      ++accepted;
+    } else {
+      ++rejected;
+      CHECK(r.map_from_cam.t == start.t);
+      CHECK(r.map_from_cam.R == start.R);
+      CHECK(r.final_cost == r.initial_cost);
+    }
+  }
+  INFO("accepted " << accepted << ", rejected " << rejected);
+  CHECK(accepted > 0);
+}
+
+TEST_CASE("refinement: an absurd start is rejected and returned", "[refinement]") {
+  std::mt19937 rng(403);
+  for (int i = 0; i < 20; ++i) {
+    const auto s = testing::random_scene(rng);
+    const auto obs = observations(s, 100, 0.3, rng);
+    const auto att = testing::noisy_attitude(s.map_from_cam.R, deg_to_rad(0.3), deg_to_rad(3.0), rng);
+    // Above the lamp plane, looking down: the lamps' images would be mirrored.
+    Pose start = s.map_from_cam;
+    start.t.z() = s.lamp_positions[0].z() + 1.5;
+    start.R = rot_x(kPi) * s.map_from_cam.R;
+    const auto r = refine_pose(s.camera, obs, start, &att);
+    INFO(r.why);
+    CHECK(r.reason == Reason::kRejected);
+    CHECK_FALSE(r.why.empty());
+    CHECK(r.map_from_cam.t == start.t);
+    CHECK(r.map_from_cam.R == start.R);
+    CHECK_FALSE(r.has_covariance);
+  }
+}
+
+TEST_CASE("refinement: invalid input gives a reason and no NaN", "[refinement]") {
+  std::mt19937 rng(404);
+  const auto s = testing::random_scene(rng);
+  const auto obs = observations(s, 50, 0.3, rng);
+  AttitudeMeasurement att;
+  att.R_map_cam = s.map_from_cam.R;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const auto expect_invalid = [](const RefinementResult& r) {
+    INFO(r.why);
+    CHECK(r.reason == Reason::kInvalidInput);
+    CHECK_FALSE(r.why.empty());
+    CHECK(finite_pose(r.map_from_cam));
+    CHECK(is_finite(r.covariance));
+    CHECK_FALSE(r.has_covariance);
+  };
+  {
+    auto bad = obs;
+    bad[1].rim_points_px[3].x() = nan;
+    expect_invalid(refine_pose(s.camera, bad, s.map_from_cam, &att));
+  }
+  {
+    Pose start = s.map_from_cam;
+    start.t.y() = nan;
+    expect_invalid(refine_pose(s.camera, obs, start, &att));
+  }
+  {
+    Pose start = s.map_from_cam;
+    start.R(0, 0) = std::numeric_limits<double>::infinity();
+    expect_invalid(refine_pose(s.camera, obs, start, &att));
+  }
+  {
+    auto a = att;
+    a.R_map_cam(1, 2) = nan;
+    expect_invalid(refine_pose(s.camera, obs, s.map_from_cam, &a));
+    a = att;
+    a.gravity_sigma_rad = 0.0;
+    expect_invalid(refine_pose(s.camera, obs, s.map_from_cam, &a));
+  }
+  {
+    auto bad = obs;
+    bad[0].lamp_radius = nan;
+    expect_invalid(refine_pose(s.camera, bad, s.map_from_cam, &att));
+    bad = obs;
+    bad[0].lamp_position.z() = nan;
+    expect_invalid(refine_pose(s.camera, bad, s.map_from_cam, &att));
+  }
+  {
+    Camera c = s.camera;
+    c.K(0, 0) = nan;
+    expect_invalid(refine_pose(c, obs, s.map_from_cam, &att));
+  }
+  {
+    RefinementOptions o;
+    o.rim_sigma_px = nan;
+    expect_invalid(refine_pose(s.camera, obs, s.map_from_cam, &att, o));
+  }
+  {
+    // One lamp without a compass leaves the rotation about its axis free.
+    std::vector<LampObservation> one{obs[0]};
+    auto a = att;
+    a.has_yaw = false;
+    const auto r = refine_pose(s.camera, one, s.map_from_cam, &a);
+    CHECK(r.reason == Reason::kNotEnoughLamps);
+    CHECK(refine_pose(s.camera, {}, s.map_from_cam, &att).reason == Reason::kNotEnoughLamps);
+  }
+}
+
+TEST_CASE("refinement: covariance is symmetric positive definite", "[refinement]") {
+  std::mt19937 rng(405);
+  for (int i = 0; i < 100; ++i) {
+    const auto s = testing::random_scene(rng);
+    const auto obs = observations(s, 80, 0.3, rng);
+    const auto att = testing::noisy_attitude(s.map_from_cam.R, deg_to_rad(0.3), deg_to_rad(3.0), rng);
+    const auto r = refine_pose(s.camera, obs, s.map_from_cam, i % 2 ? &att : nullptr);
+    INFO(r.why);
+    REQUIRE(r.reason == Reason::kOk);
+    REQUIRE(r.has_covariance);
+    CHECK((r.covariance - r.covariance.transpose()).norm() <= 1e-12 * r.covariance.norm());
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> es(r.covariance);
+    CHECK(es.eigenvalues().minCoeff() > 0.0);
+  }
+}
+
+TEST_CASE("refinement: reported sigma is calibrated", "[refinement][property]") {
+  // 68% of the errors must fall within 1 reported sigma, per axis (x, y, z, and
+  // the three rotation axes). 1500 samples: the fraction's own sd is 1.2%.
+  std::mt19937 rng(406);
+  const int n = 1500;
+  std::array<int, 6> inside{};
+  int used = 0;
+  for (int i = 0; i < n; ++i) {
+    testing::SceneOptions so;
+    so.max_tilt_rad = deg_to_rad(35.0);
+    const auto s = testing::random_scene(rng, so);
+    const auto obs = observations(s, 100, 0.3, rng);
+    const auto att = testing::noisy_attitude(s.map_from_cam.R, deg_to_rad(0.3), deg_to_rad(3.0), rng);
+    const auto r = refine_pose(s.camera, obs, perturbed(s.map_from_cam, deg_to_rad(0.5), 0.02, rng), &att);
+    if (r.reason != Reason::kOk || !r.has_covariance) continue;
+    ++used;
+    Eigen::Matrix<double, 6, 1> err;
+    err.head<3>() = r.map_from_cam.t - s.map_from_cam.t;
+    const Eigen::AngleAxisd aa(s.map_from_cam.R * r.map_from_cam.R.transpose());  // truth = Exp(err) * estimate
+    err.tail<3>() = aa.angle() * aa.axis();
+    for (int k = 0; k < 6; ++k)
+      if (std::abs(err[k]) <= std::sqrt(r.covariance(k, k))) ++inside[k];
+  }
+  REQUIRE(used > n * 0.95);
+  for (int k = 0; k < 6; ++k) {
+    const double f = static_cast<double>(inside[k]) / used;
+    INFO("axis " << k << ": " << f << " within 1 sigma (" << used << " samples)");
+    CHECK(f > 0.63);
+    CHECK(f < 0.73);
+  }
+}
+
+TEST_CASE("crlb: matches the refinement's Monte Carlo scatter on one scene", "[crlb][refinement]") {
+  std::mt19937 rng(407);
+  testing::SceneOptions so;
+  so.min_tilt_rad = deg_to_rad(15.0);
+  so.max_tilt_rad = deg_to_rad(25.0);
+  const auto s = testing::random_scene(rng, so);
+  AttitudeMeasurement prior;  // 0.3 deg gravity, 3 deg compass
+  const int points = 120;
+  const auto bound = pose_crlb(s.camera, s.lamp_positions, s.lamp_radius, s.map_from_cam, points, 0.3, &prior);
+  REQUIRE(bound.valid);
+  double se = 0.0;
+  int m = 0;
+  for (int i = 0; i < 400; ++i) {
+    std::vector<LampObservation> obs;
+    for (const auto& L : s.lamp_positions) {
+      LampObservation o;
+      o.lamp_position = L;
+      o.lamp_radius = s.lamp_radius;
+      o.rim_points_px = testing::noisy_rim_pixels(s.camera, s.map_from_cam, L, s.lamp_radius, points, 0.3, rng);
+      obs.push_back(o);
+    }
+    const auto att = testing::noisy_attitude(s.map_from_cam.R, prior.gravity_sigma_rad, prior.yaw_sigma_rad, rng);
+    const auto r = refine_pose(s.camera, obs, s.map_from_cam, &att);
+    if (r.reason != Reason::kOk) continue;
+    se += (r.map_from_cam.t - s.map_from_cam.t).squaredNorm();
+    ++m;
+  }
+  REQUIRE(m > 390);
+  const double rmse = std::sqrt(se / m);
+  INFO("rmse " << rmse << " m, bound " << bound.position_rmse_bound_m << " m");
+  // An efficient estimator: ratio 1 up to the Monte Carlo scatter (~4% here).
+  CHECK(rmse / bound.position_rmse_bound_m > 0.88);
+  CHECK(rmse / bound.position_rmse_bound_m < 1.12);
+}
+
+#endif  // VLCLOC_HAVE_CERES
+
+TEST_CASE("crlb: distortion-aware and monotone in the noise", "[crlb]") {
+  std::mt19937 rng(408);
+  const auto s = testing::random_scene(rng);
+  AttitudeMeasurement prior;
+  const auto a = pose_crlb(s.camera, s.lamp_positions, s.lamp_radius, s.map_from_cam, 100, 0.3, &prior);
+  const auto b = pose_crlb(s.camera, s.lamp_positions, s.lamp_radius, s.map_from_cam, 100, 0.6, &prior);
+  const auto c = pose_crlb(s.camera, s.lamp_positions, s.lamp_radius, s.map_from_cam, 400, 0.3, &prior);
+  const auto d = pose_crlb(s.camera, s.lamp_positions, s.lamp_radius, s.map_from_cam, 100, 0.3, nullptr);
+  REQUIRE((a.valid && b.valid && c.valid && d.valid));
+  CHECK(b.position_rmse_bound_m > a.position_rmse_bound_m);
+  CHECK(c.position_rmse_bound_m < a.position_rmse_bound_m);
+  CHECK(d.position_rmse_bound_m > a.position_rmse_bound_m);  // the sensor only adds information
+  CHECK((a.covariance_bound - a.covariance_bound.transpose()).norm() < 1e-12 * a.covariance_bound.norm());
+  CHECK_FALSE(pose_crlb(s.camera, s.lamp_positions, -1.0, s.map_from_cam, 100, 0.3, &prior).valid);
+}
