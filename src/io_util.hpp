@@ -4,6 +4,7 @@
 
 #include <vlcloc/dataset.hpp>
 
+#include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstdint>
@@ -39,10 +40,12 @@ inline std::string trim(const std::string& s) {
 inline std::optional<double> parse_double(const std::string& text) {
   const std::string s = trim(text);
   if (s.empty()) return std::nullopt;
-  if (s == ".nan" || s == ".NaN" || s == ".NAN") return std::nan("");
-  if (s == ".inf" || s == ".Inf" || s == ".INF" || s == "+.inf" || s == "+.Inf" || s == "+.INF")
-    return HUGE_VAL;
-  if (s == "-.inf" || s == "-.Inf" || s == "-.INF") return -HUGE_VAL;
+  // YAML spells them .nan/.inf in any case (OpenCV writes .Nan, .Inf).
+  std::string lower = s;
+  for (char& c : lower) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (lower == ".nan") return std::nan("");
+  if (lower == ".inf" || lower == "+.inf") return HUGE_VAL;
+  if (lower == "-.inf") return -HUGE_VAL;
   char* end = nullptr;
   errno = 0;
   const double v = std::strtod(s.c_str(), &end);

@@ -560,6 +560,14 @@ TEST_CASE("broken leds.yaml") {
     replace("radius: 0.075", "radius: .nan");
     expect_error(read, "leds.yaml", 6, "leds[1].radius", "must be a finite number");
   }
+  SECTION("NaN radius, OpenCV's spelling") {
+    replace("radius: 0.075", "radius: .Nan");
+    expect_error(read, "leds.yaml", 6, "leds[1].radius", "must be a finite number");
+  }
+  SECTION("infinite frequency") {
+    replace("frequency_hz: 1600.0", "frequency_hz: .Inf");
+    expect_error(read, "leds.yaml", 6, "leds[1].frequency_hz", "must be a finite number");
+  }
   SECTION("nan radius, C spelling") {
     replace("radius: 0.075", "radius: nan");
     expect_error(read, "leds.yaml", 6, "leds[1].radius", "must be a finite number");
