@@ -358,18 +358,27 @@ std::string quoted(const std::string& s) {
   return out + "\"";
 }
 
-// A degree value d with deg_to_rad(d) == rad exactly, when a nearby double has
-// that property (it almost always does), so map_north round-trips bit-exactly.
+// A degree value d with deg_to_rad(d) == rad exactly (a nearby double almost
+// always has that property), the one with the shortest text among those, so that
+// map_north round-trips bit-exactly and 30 degrees is written "30", not "29.999999999999996".
 double degrees_for_exact_radians(double rad) {
   const double d0 = rad_to_deg(rad);
+  double best = d0;
+  std::size_t best_len = std::string::npos;
   double lo = d0, hi = d0;
-  for (int i = 0; i < 8; ++i) {
-    if (deg_to_rad(lo) == rad) return lo;
-    if (deg_to_rad(hi) == rad) return hi;
+  for (int i = 0; i <= 8; ++i) {
+    for (const double c : {lo, hi}) {
+      if (deg_to_rad(c) != rad) continue;
+      const std::size_t len = format_double(c).size();
+      if (best_len == std::string::npos || len < best_len) {
+        best = c;
+        best_len = len;
+      }
+    }
     lo = std::nextafter(lo, -HUGE_VAL);
     hi = std::nextafter(hi, HUGE_VAL);
   }
-  return d0;
+  return best;
 }
 
 }  // namespace

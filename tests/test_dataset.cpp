@@ -221,6 +221,23 @@ TEST_CASE("write_dataset_index refuses what would not read back, before writing"
   CHECK_FALSE(fs::exists(out));
 }
 
+TEST_CASE("save_led_map writes map_north_deg short and exact") {
+  TempDir dir;
+  const std::string p = (dir.path / "leds.yaml").string();
+  LedMap m;
+  m.lamps.push_back({"A", Eigen::Vector3d(0, 0, 3), 0.075, 1000.0, 0.5});
+  for (const double deg : {0.0, 30.0, 123.456, 359.9, -12.5}) {
+    m.map_north_rad = deg_to_rad(deg);
+    save_led_map(m, p);
+    CHECK(read_file(p).find("map_north_deg: " + [&] {
+      std::ostringstream os;
+      os << deg;
+      return os.str();
+    }() + "\n") != std::string::npos);
+    CHECK(load_led_map(p).map_north_rad == m.map_north_rad);
+  }
+}
+
 TEST_CASE("save_camera writes a file OpenCV's FileStorage reads") {
   Camera cam;
   cam.width = 1920;
