@@ -16,18 +16,18 @@ int main(int argc, char** argv) {
         "recovered position beside the truth.\n");
     return 0;
   }
-  // Two lamps 1.2 m apart on a 3 m ceiling; the camera 1.6 m high, tilted by 12 degrees.
+  // Two lamps 1.2 m apart on a 3 m ceiling; the camera 1.2 m high, tilted by about 10 degrees.
   const Eigen::Matrix3d K = (Eigen::Matrix3d() << 1400, 0, 959.5, 0, 1400, 539.5, 0, 0, 1).finished();
   const double radius = 0.075, map_north = deg_to_rad(30.0);
   const Eigen::Vector3d lamp1(0.0, 0.0, 3.0), lamp2(1.2, 0.0, 3.0);
   PatentAngles truth_angles;
-  truth_angles.azimuth_rad = deg_to_rad(100.0);
+  truth_angles.azimuth_rad = deg_to_rad(0.0);
   truth_angles.roll_rad = deg_to_rad(-10.0);
-  truth_angles.pitch_rad = deg_to_rad(6.0);
+  truth_angles.pitch_rad = deg_to_rad(2.0);
   const Eigen::Matrix3d R_enu_cam = attitude_from_patent_angles(truth_angles);
   Pose truth;
   truth.R = map_from_enu(map_north) * R_enu_cam;
-  truth.t = {0.9, 0.35, 1.6};
+  truth.t = {0.6, -0.15, 1.2};
 
   PatentProblem problem;
   problem.focal_px = K(0, 0);
@@ -47,7 +47,7 @@ int main(int argc, char** argv) {
     std::printf("lamp %d: ellipse centre (%.2f, %.2f) px, semi-axes %.2f x %.2f px\n", k + 1, e->center.x(),
                 e->center.y(), e->semi_major, e->semi_minor);
   }
-  std::printf("angle sensor: tilt %.2f deg, AZIMUTH %.2f deg, ROLL %.2f deg\n", rad_to_deg(problem.angles.tilt_rad),
+  std::printf("angle sensor: tilt %.2f deg, 0.0IMUTH %.2f deg, -10.0 %.2f deg\n", rad_to_deg(problem.angles.tilt_rad),
               rad_to_deg(problem.angles.azimuth_rad), rad_to_deg(problem.angles.roll_rad));
   const PatentSolution s = solve_two_led_patent(problem);
   if (!s.ok()) {

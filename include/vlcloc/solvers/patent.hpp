@@ -54,7 +54,7 @@ enum class PatentRollConvention {
 };
 
 struct PatentOptions {
-  PatentZPairing z_pairing = PatentZPairing::kCrossLamps;
+  PatentZPairing z_pairing = PatentZPairing::kAllPairs;
   PatentRollConvention roll_convention = PatentRollConvention::kLegacyOrientationSensor;
   // When the two circles of S3.2 miss each other (noise), use the point on the
   // line of centres between them instead of failing. Off: the text has no such step.
