@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <locale>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -413,6 +414,7 @@ void save_camera(const Camera& cam, const std::string& path) {
   // 5 coefficients as OpenCV's calibrateCamera writes; 8 when the rational part is used.
   const int n = (cam.distortion.tail<3>().isZero(0.0)) ? 5 : 8;
   std::ostringstream os;
+  os.imbue(std::locale::classic());  // ints without digit grouping, whatever the global locale
   os << "%YAML:1.0\n---\n";
   os << "image_width: " << cam.width << "\n";
   os << "image_height: " << cam.height << "\n";
@@ -473,6 +475,7 @@ void save_led_map(const LedMap& map, const std::string& path) {
   if (const auto why = validate(map)) throw DatasetError(path, 0, "leds", *why);
   if (map.lamps.empty()) throw DatasetError(path, 0, "leds", "no lamps");
   std::ostringstream os;
+  os.imbue(std::locale::classic());  // ints without digit grouping, whatever the global locale
   os << "%YAML:1.0\n---\n";
   os << "map_north_deg: " << num(degrees_for_exact_radians(map.map_north_rad)) << "\n";
   os << "leds:\n";

@@ -5,7 +5,6 @@
 #include "io_util.hpp"
 
 #include <algorithm>
-#include <cinttypes>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -381,10 +380,13 @@ void write_tum(std::ostream& os, std::int64_t timestamp_ns, const Pose& p) {
   // Seconds from integer nanoseconds without rounding through a double.
   const bool neg = timestamp_ns < 0;
   const std::uint64_t a = neg ? 0 - static_cast<std::uint64_t>(timestamp_ns) : static_cast<std::uint64_t>(timestamp_ns);
-  char buf[256];
-  std::snprintf(buf, sizeof buf, "%s%" PRIu64 ".%09" PRIu64 " %.9f %.9f %.9f %.9f %.9f %.9f %.9f\n", neg ? "-" : "",
-                a / 1'000'000'000u, a % 1'000'000'000u, p.t.x(), p.t.y(), p.t.z(), q.x(), q.y(), q.z(), q.w());
-  os << buf;
+  std::string frac = std::to_string(a % 1'000'000'000u);
+  frac.insert(0, 9 - frac.size(), '0');
+  std::string line = (neg ? "-" : "") + std::to_string(a / 1'000'000'000u) + "." + frac;
+  // to_chars, not printf: a decimal-comma locale must not change the file.
+  for (const double v : {p.t.x(), p.t.y(), p.t.z(), q.x(), q.y(), q.z(), q.w()}) line += " " + detail::format_fixed(v, 9);
+  line += "\n";
+  os << line;
 }
 
 }  // namespace vlcloc

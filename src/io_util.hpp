@@ -5,27 +5,33 @@
 #include <vlcloc/dataset.hpp>
 
 #include <cctype>
-#include <cerrno>
+#include <charconv>
 #include <cmath>
 #include <cstdint>
-#include <cstdio>
-#include <cstdlib>
 #include <fstream>
 #include <optional>
 #include <sstream>
 #include <string>
+#include <system_error>
 
 namespace vlcloc::detail {
 
-// The shortest of %.15g/%.16g/%.17g that reads back to the same double, so a
-// written file reads back bit-identical and stays readable (0.075, not 0.0749999...).
+// Numbers go through std::to_chars/from_chars: locale-independent (an application
+// that sets a decimal-comma locale must not turn 0.075 into "0,075"), and
+// to_chars' shortest form reads back to the same double, so a written file reads
+// back bit-identical and stays readable (0.075, not 0.07499999999999999).
 inline std::string format_double(double v) {
-  char buf[40];
-  for (int prec = 15; prec <= 17; ++prec) {
-    std::snprintf(buf, sizeof buf, "%.*g", prec, v);
-    if (std::strtod(buf, nullptr) == v) break;
-  }
-  return buf;
+  char buf[64];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
+}
+
+// Fixed notation with `decimals` digits after the point (TUM output).
+inline std::string format_fixed(double v, int decimals) {
+  char buf[400];  // |v| up to 1e308 in fixed notation
+  const auto r = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::fixed, decimals);
+  if (r.ec != std::errc()) return format_double(v);
+  return std::string(buf, r.ptr);
 }
 
 inline std::string trim(const std::string& s) {
@@ -35,10 +41,11 @@ inline std::string trim(const std::string& s) {
   return s.substr(b, e - b + 1);
 }
 
-// A whole string as a double (strtod syntax plus YAML's .inf/.nan spellings);
-// nullopt when it is not a number at all. NaN/Inf are returned: callers check.
+// A whole string as a double (decimal or scientific, nan/inf, YAML's .nan/.inf);
+// nullopt when it is not a number at all or out of double's range. NaN/Inf are
+// returned: callers check.
 inline std::optional<double> parse_double(const std::string& text) {
-  const std::string s = trim(text);
+  std::string s = trim(text);
   if (s.empty()) return std::nullopt;
   // YAML spells them .nan/.inf in any case (OpenCV writes .Nan, .Inf).
   std::string lower = s;
@@ -46,22 +53,27 @@ inline std::optional<double> parse_double(const std::string& text) {
   if (lower == ".nan") return std::nan("");
   if (lower == ".inf" || lower == "+.inf") return HUGE_VAL;
   if (lower == "-.inf") return -HUGE_VAL;
-  char* end = nullptr;
-  errno = 0;
-  const double v = std::strtod(s.c_str(), &end);
-  if (end != s.c_str() + s.size()) return std::nullopt;
-  // strtod also takes hex floats; accept them, they are exact.
+  if (s[0] == '+') {  // from_chars takes no '+'
+    s.erase(0, 1);
+    if (s.empty() || s[0] == '+' || s[0] == '-') return std::nullopt;
+  }
+  double v = 0.0;
+  const auto r = std::from_chars(s.data(), s.data() + s.size(), v, std::chars_format::general);
+  if (r.ec != std::errc() || r.ptr != s.data() + s.size()) return std::nullopt;
   return v;
 }
 
 inline std::optional<std::int64_t> parse_int64(const std::string& text) {
-  const std::string s = trim(text);
+  std::string s = trim(text);
+  if (!s.empty() && s[0] == '+') {
+    s.erase(0, 1);
+    if (s.empty() || s[0] == '+' || s[0] == '-') return std::nullopt;
+  }
   if (s.empty()) return std::nullopt;
-  char* end = nullptr;
-  errno = 0;
-  const long long v = std::strtoll(s.c_str(), &end, 10);
-  if (end != s.c_str() + s.size() || errno == ERANGE) return std::nullopt;
-  return static_cast<std::int64_t>(v);
+  std::int64_t v = 0;
+  const auto r = std::from_chars(s.data(), s.data() + s.size(), v, 10);
+  if (r.ec != std::errc() || r.ptr != s.data() + s.size()) return std::nullopt;
+  return v;
 }
 
 inline std::string read_text_file(const std::string& path, const std::string& field) {

@@ -8,10 +8,12 @@
 #include <opencv2/core/persistence.hpp>
 
 #include <chrono>
+#include <clocale>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <locale>
 #include <random>
 #include <sstream>
 #include <string>
@@ -245,6 +247,7 @@ TEST_CASE("save_camera writes a file OpenCV's FileStorage reads") {
   cam.K << 1400.123456789, 0.0, 959.5, 0.0, 1400.5, 539.25, 0.0, 0.0, 1.0;
   cam.distortion << -0.1, 0.02, 0.001, -0.002, 0.003, 0.0, 0.0, 0.0;
   cam.line_time_s = 1.0 / 33750.0;
+  cam.exposure_s = 1e-4;  // written "1e-04"
   TempDir dir;
   const std::string p = (dir.path / "camera.yaml").string();
   save_camera(cam, p);
@@ -263,6 +266,40 @@ TEST_CASE("save_camera writes a file OpenCV's FileStorage reads") {
   for (int i = 0; i < 5; ++i) CHECK(d.at<double>(i) == cam.distortion[i]);
   CHECK(static_cast<double>(fs["line_time_s"]) == cam.line_time_s);
   CHECK(static_cast<std::string>(fs["readout"]) == "rows");
+  CHECK(static_cast<double>(fs["exposure_s"]) == 1e-4);
+}
+
+namespace {
+// A locale as a German desktop has it: decimal comma, '.' grouping every 3 digits.
+struct GermanNumbers : std::numpunct<char> {
+  char do_decimal_point() const override { return ','; }
+  char do_thousands_sep() const override { return '.'; }
+  std::string do_grouping() const override { return "\3"; }
+};
+}  // namespace
+
+TEST_CASE("files do not depend on the application's locale") {
+  std::mt19937 rng(9);
+  const Dataset a = random_dataset(rng);
+  TempDir plain, german;
+  write_dataset_index(plain.str(), a);
+  const std::locale before = std::locale::global(std::locale(std::locale::classic(), new GermanNumbers));
+  // The C library's locale too, when the system has one with a decimal comma.
+  std::string c_before = std::setlocale(LC_ALL, nullptr);
+  const bool have_c_locale = std::setlocale(LC_ALL, "de_DE.UTF-8") || std::setlocale(LC_ALL, "de_DE.utf8");
+  std::ostringstream tum;
+  write_tum(tum, 1'500'000'000, a.groundtruth[0].map_from_cam);
+  write_dataset_index(german.str(), a);
+  const Dataset b = read_dataset(german.str());
+  std::setlocale(LC_ALL, c_before.c_str());
+  std::locale::global(before);
+  if (!have_c_locale) WARN("no de_DE C locale installed: only the C++ global locale was switched");
+  for (const char* f : {"camera.yaml", "leds.yaml", "frames.csv", "imu.csv", "groundtruth.csv"})
+    CHECK(read_file(plain.path / f) == read_file(german.path / f));
+  CHECK(b.camera.K == a.camera.K);
+  CHECK(b.leds.lamps[0].radius == a.leds.lamps[0].radius);
+  CHECK(tum.str().find(',') == std::string::npos);
+  CHECK(tum.str().rfind("1.500000000 ", 0) == 0);
 }
 
 TEST_CASE("the contract's example dataset reads") {
