@@ -88,7 +88,7 @@ SimulationScene grid_walk() {
   SimulationScene s;
   s.name = "grid-walk";
   s.camera = phone_camera();
-  s.leds = lamp_grid(3, 4, 1.2, 3.0, 0.075, 1500.0, 1.09, deg_to_rad(30.0));
+  s.leds = lamp_grid(3, 4, 1.2, 3.0, 0.05, 1500.0, 1.09, deg_to_rad(30.0));  // 10 cm downlights
   s.render.ambient = 0.05;
   s.render.lamp_brightness = 0.85;
   s.render.blur_sigma_px = 0.7;
@@ -96,7 +96,9 @@ SimulationScene grid_walk() {
   s.render.full_well_electrons = 8000.0;
   s.trajectory.kind = Trajectory::Kind::kWalk;
   // A loop under the grid; the camera 1.0-2.7 m below the lamps.
-  s.trajectory.waypoints = {{-1.6, -0.7, 1.3}, {1.6, -0.7, 2.0}, {1.7, 0.6, 1.0}, {-0.3, 0.8, 0.3}, {-1.7, 0.5, 1.6}};
+  // Between the lamp rows mostly, dipping to 1.0 m below lamp L04 and rising to
+  // 2.7 m below at the far side.
+  s.trajectory.waypoints = {{-1.8, -0.6, 1.0}, {0.6, -0.6, 1.2}, {1.8, -1.2, 2.0}, {1.2, 0.6, 0.3}, {-1.2, 0.6, 0.8}};
   s.trajectory.speed_mps = 0.8;
   s.trajectory.max_tilt_rad = deg_to_rad(25.0);
   s.frame_rate_hz = 30.0;
@@ -182,11 +184,11 @@ SimulationScene simulation_preset(const std::string& name) {
                       Lamp{"L02", {1.2, 0.0, 3.0}, 0.075, 2600.0, 0.6}};
       // Poses under the pair, both lamps in view: 1.2-2.4 m below, tilt <= 20 deg.
       const double P[][6] = {{0.6, 0.0, 1.0, 0, 0, 0},     {0.6, 0.1, 1.4, 20, 8, 90},
-                             {0.5, -0.1, 0.8, -15, 12, 0}, {0.7, 0.2, 1.6, 170, 15, 45},
+                             {0.5, -0.1, 0.8, -15, 12, 0}, {0.7, 0.2, 1.6, 170, 8, 45},
                              {0.6, 0.0, 1.2, 95, 5, 180},  {0.4, 0.05, 0.6, 10, 10, 200},
-                             {0.8, -0.05, 1.1, -40, 18, 270}, {0.6, 0.3, 1.5, 60, 20, 120},
-                             {0.55, -0.25, 1.3, 200, 6, 300}, {0.65, 0.0, 1.8, 5, 14, 30},
-                             {0.6, 0.15, 0.9, -90, 9, 60}, {0.5, 0.0, 1.0, 135, 16, 330}};
+                             {0.8, -0.05, 1.1, -20, 10, 270}, {0.6, 0.1, 1.4, 10, 5, 120},
+                             {0.55, -0.25, 1.3, 200, 6, 300}, {0.65, 0.0, 1.7, 5, 6, 30},
+                             {0.6, 0.15, 0.9, -20, 9, 60}, {0.6, 0.0, 1.0, 160, 10, 330}};
       for (const auto& p : P) s.trajectory.poses.push_back(upward_pose({p[0], p[1], p[2]}, p[3], p[4], p[5]));
     } else {
       s.leds.map_north_rad = deg_to_rad(-20.0);

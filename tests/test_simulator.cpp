@@ -2,6 +2,7 @@
 // rendered blobs, stripe periods from level crossings of the line profile,
 // cv::projectPoints for the distorted geometry, and a brute-force time integral of
 // the PWM wave for the rolling-shutter exposure.
+#include <vlcloc/dataset.hpp>
 #include <vlcloc/simulator.hpp>
 
 #include <support/scenes.hpp>
@@ -12,7 +13,11 @@
 #include <opencv2/imgproc.hpp>
 
 #include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <random>
+#include <set>
+#include <sstream>
 
 using namespace vlcloc;
 using vlcloc::testing::random_scene;
@@ -431,4 +436,252 @@ TEST_CASE("invalid input throws with the field named", "[simulator]") {
   o.distractors.push_back({Distractor::Kind::kReflection, Eigen::Vector3d(0, 0, 2), 0.1,
                            Eigen::Vector2d::Zero(), 0.0, 0.3, 5, 0.0});
   CHECK_THROWS_WITH(render_frame(cam, map, upward_pose(), 0.0, o, 1), Catch::Contains("source_lamp"));
+}
+
+// ---- Scenes, presets and the dataset writer ------------------------------------------
+namespace {
+
+namespace fs = std::filesystem;
+
+struct TempDir {
+  fs::path path;
+  explicit TempDir(const std::string& tag) {
+    path = fs::temp_directory_path() /
+           ("vlcloc_test_simulator_" + tag + "_" + std::to_string(std::random_device{}()));
+    fs::remove_all(path);
+    fs::create_directories(path);
+  }
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(path, ec);
+  }
+  std::string str() const { return path.string(); }
+};
+
+std::string slurp(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+// Rotation vector of R (small angles: the three error angles).
+Eigen::Vector3d rotation_vector(const Eigen::Matrix3d& R) {
+  const Eigen::AngleAxisd aa(R);
+  return aa.angle() * aa.axis();
+}
+
+}  // namespace
+
+TEST_CASE("simulated datasets read back identically", "[simulator][dataset]") {
+  TempDir dir("roundtrip");
+  const SimulationScene scene = simulation_preset("grid-walk");
+  const auto summary = simulate_dataset(scene, dir.str(), 3, 4);
+  REQUIRE(summary.frames == 4);
+  const Dataset ds = read_dataset(dir.str());
+  // Camera and map exactly.
+  CHECK(ds.camera.width == scene.camera.width);
+  CHECK(ds.camera.height == scene.camera.height);
+  CHECK(ds.camera.K == scene.camera.K);
+  CHECK(ds.camera.distortion == scene.camera.distortion);
+  CHECK(ds.camera.line_time_s == scene.camera.line_time_s);
+  CHECK(ds.camera.exposure_s == scene.camera.exposure_s);
+  CHECK(ds.camera.readout == scene.camera.readout);
+  REQUIRE(ds.leds.lamps.size() == scene.leds.lamps.size());
+  CHECK(ds.leds.map_north_rad == Approx(scene.leds.map_north_rad).margin(1e-15));
+  for (std::size_t i = 0; i < ds.leds.lamps.size(); ++i) {
+    CHECK(ds.leds.lamps[i].id == scene.leds.lamps[i].id);
+    CHECK(ds.leds.lamps[i].position == scene.leds.lamps[i].position);
+    CHECK(ds.leds.lamps[i].radius == scene.leds.lamps[i].radius);
+    CHECK(ds.leds.lamps[i].frequency_hz == scene.leds.lamps[i].frequency_hz);
+    CHECK(ds.leds.lamps[i].duty_cycle == scene.leds.lamps[i].duty_cycle);
+  }
+  // Frames at 30 Hz from start_time_s, ground truth on the trajectory.
+  REQUIRE(ds.frames.size() == 4);
+  REQUIRE(ds.groundtruth.size() == 4);
+  for (std::size_t i = 0; i < 4; ++i) {
+    CHECK(ds.frames[i].timestamp_ns == 1000000000000LL + std::llround(i * 1e9 / 30.0));
+    CHECK(ds.groundtruth[i].timestamp_ns == ds.frames[i].timestamp_ns);
+    const Pose truth = trajectory_pose(scene.trajectory, scene.frame_rate_hz,
+                                       (ds.frames[i].timestamp_ns - ds.frames[0].timestamp_ns) * 1e-9);
+    CHECK((ds.groundtruth[i].map_from_cam.t - truth.t).norm() < 1e-12);
+    CHECK((ds.groundtruth[i].map_from_cam.R - truth.R).norm() < 1e-12);
+    const Image im = read_image(ds.frame_path(i));
+    CHECK(im.width == 1920);
+    CHECK(im.height == 1080);
+    CHECK(im.depth == PixelDepth::k8U);
+  }
+  // IMU at 100 Hz, covering every frame's timestamp so replay can interpolate.
+  REQUIRE(ds.has_imu());
+  CHECK(ds.imu.size() == static_cast<std::size_t>(summary.imu_samples));
+  CHECK(ds.imu.front().timestamp_ns <= ds.frames.front().timestamp_ns - 100000000);
+  CHECK(ds.imu.back().timestamp_ns >= ds.frames.back().timestamp_ns + 100000000);
+  CHECK(ds.imu[1].timestamp_ns - ds.imu[0].timestamp_ns == 10000000);
+  for (const auto& f : ds.frames) CHECK(interpolate_attitude(ds.imu, f.timestamp_ns).has_value());
+  // truth.csv: a header and one row per visible lamp and frame.
+  std::ifstream truth(dir.path / "truth.csv");
+  std::string header, line;
+  std::getline(truth, header);
+  CHECK(header.rfind("timestamp_ns,frame,lamp_id,map_index,on_border,center_u,center_v", 0) == 0);
+  int rows = 0;
+  while (std::getline(truth, line)) ++rows;
+  CHECK(rows == std::lround(summary.mean_lamps_visible * 4));
+
+  // no-imu writes no imu.csv and reads back without attitude.
+  TempDir dir2("noimu");
+  simulate_dataset(simulation_preset("no-imu"), dir2.str(), 3, 2);
+  CHECK_FALSE(fs::exists(dir2.path / "imu.csv"));
+  CHECK_FALSE(read_dataset(dir2.str()).has_imu());
+}
+
+TEST_CASE("simulate_dataset is deterministic by seed", "[simulator][dataset]") {
+  TempDir a("det_a"), b("det_b"), c("det_c");
+  SimulationScene scene = simulation_preset("hard");
+  scene.camera.width = 640;  // a small sensor keeps the test fast
+  scene.camera.height = 360;
+  scene.camera.K << 467, 0, 319.5, 0, 467, 179.5, 0, 0, 1;
+  simulate_dataset(scene, a.str(), 11, 3);
+  simulate_dataset(scene, b.str(), 11, 3);
+  simulate_dataset(scene, c.str(), 12, 3);
+  for (const char* f : {"camera.yaml", "leds.yaml", "frames.csv", "imu.csv", "groundtruth.csv", "truth.csv",
+                        "frames/000000.png", "frames/000002.png"})
+    CHECK(slurp(a.path / f) == slurp(b.path / f));
+  CHECK(slurp(a.path / "frames/000001.png") != slurp(c.path / "frames/000001.png"));
+  CHECK(slurp(a.path / "imu.csv") != slurp(c.path / "imu.csv"));
+  CHECK(slurp(a.path / "groundtruth.csv") == slurp(c.path / "groundtruth.csv"));  // the path is the scene's
+}
+
+TEST_CASE("imu.csv errors: the requested sigmas, wandering like a bias", "[simulator][dataset]") {
+  // One held pose for 600 s at a tiny sensor: the attitude errors alone.
+  SimulationScene scene = simulation_preset("one-lamp");
+  scene.camera.width = 64;
+  scene.camera.height = 48;
+  scene.camera.K << 60, 0, 31.5, 0, 60, 23.5, 0, 0, 1;
+  scene.trajectory.poses.resize(1);
+  scene.frame_rate_hz = 0.1;
+  scene.frames = 61;
+  scene.trajectory.frames_per_pose = 61;
+  TempDir dir("imu");
+  simulate_dataset(scene, dir.str(), 5);
+  const Dataset ds = read_dataset(dir.str());
+  const Eigen::Matrix3d R_true = enu_from_map(scene.leds.map_north_rad) * scene.trajectory.poses[0].R;
+  std::vector<Eigen::Vector3d> e;
+  for (const auto& s : ds.imu) e.push_back(rotation_vector(s.q_enu_cam.toRotationMatrix() * R_true.transpose()));
+  REQUIRE(e.size() > 50000);
+  Eigen::Vector3d var = Eigen::Vector3d::Zero(), lag = Eigen::Vector3d::Zero();
+  for (std::size_t i = 0; i < e.size(); ++i) {
+    var += e[i].cwiseProduct(e[i]);
+    if (i >= 100) lag += e[i].cwiseProduct(e[i - 100]);  // 1 s apart
+  }
+  var /= static_cast<double>(e.size());
+  lag /= static_cast<double>(e.size() - 100);
+  const Eigen::Vector3d sd = var.cwiseSqrt();
+  INFO("sd (deg) " << rad_to_deg(sd.x()) << " " << rad_to_deg(sd.y()) << " " << rad_to_deg(sd.z()));
+  // 600 s holds ~60 correlation times: the sample sigma is within ~20%.
+  CHECK(rad_to_deg(sd.x()) == Approx(0.3).epsilon(0.25));
+  CHECK(rad_to_deg(sd.y()) == Approx(0.3).epsilon(0.25));
+  CHECK(rad_to_deg(sd.z()) == Approx(3.0).epsilon(0.25));
+  // Bias-like: errors 1 s apart correlate (0.8 * exp(-1/5) = 0.65 expected), white noise would not.
+  for (int k = 0; k < 3; ++k) CHECK(lag[k] / var[k] > 0.45);
+}
+
+TEST_CASE("presets: distinct separable lamps, lamps in view, tilt within bounds", "[simulator]") {
+  const auto names = simulation_preset_names();
+  CHECK(names == std::vector<std::string>{"two-lamps-static", "grid-walk", "hard", "one-lamp", "no-imu"});
+  CHECK_THROWS_AS(simulation_preset("nope"), std::invalid_argument);
+  for (const auto& name : names) {
+    INFO(name);
+    const SimulationScene s = simulation_preset(name);
+    CHECK_FALSE(validate(s.camera).has_value());
+    CHECK_FALSE(validate(s.leds).has_value());
+    // Frequencies >= 8% apart and duty cycles all different.
+    std::vector<double> f;
+    std::set<double> duties;
+    for (const auto& l : s.leds.lamps) f.push_back(l.frequency_hz), duties.insert(l.duty_cycle);
+    std::sort(f.begin(), f.end());
+    for (std::size_t i = 1; i < f.size(); ++i) CHECK(f[i] / f[i - 1] > 1.079);
+    CHECK(duties.size() == s.leds.lamps.size());
+    // Every frame sees a lamp; tilt <= 30 deg; camera 1-2.7 m below the lamps.
+    const int n = scene_frame_count(s);
+    int border = 0;
+    double min_r = 1e9, max_r = 0.0;
+    for (int i = 0; i < n; i += (n > 40 ? 3 : 1)) {
+      const Pose p = trajectory_pose(s.trajectory, s.frame_rate_hz, i / s.frame_rate_hz);
+      CHECK(std::acos(std::clamp(p.R(2, 2), -1.0, 1.0)) <= deg_to_rad(30.0) + 1e-9);
+      const double below = s.leds.lamps[0].position.z() - p.t.z();
+      CHECK(below >= 0.95);
+      CHECK(below <= 2.75);
+      RenderOptions o = s.render;
+      o.read_noise = 0.0;
+      o.full_well_electrons = 0.0;
+      o.blur_sigma_px = 0.0;
+      o.distractors.clear();
+      const auto fr = render_frame(s.camera, s.leds, p, 0.0, o, 1);
+      int visible = 0, whole = 0;
+      for (const auto& l : fr.lamps) {
+        visible += l.visible;
+        whole += l.visible && !l.on_border;
+        border += l.on_border;
+        if (l.visible && !l.on_border) min_r = std::min(min_r, l.ellipse.semi_minor), max_r = std::max(max_r, l.ellipse.semi_major);
+      }
+      INFO("frame " << i << " at " << p.t.transpose());
+      CHECK(visible >= 1);
+      if (name == "two-lamps-static") CHECK(whole == 2);
+      if (name == "one-lamp") CHECK(whole == 1);
+    }
+    INFO("lamp radius " << min_r << " - " << max_r << " px");
+    CHECK(min_r > 12.0);
+    if (name == "hard") CHECK(border > 0);
+  }
+}
+
+TEST_CASE("scene YAML: the documented example loads; broken files name file, line and field", "[simulator]") {
+  const std::string example = std::string(VLCLOC_SOURCE_DIR) + "/docs/examples/scene_office.yaml";
+  const SimulationScene s = load_simulation_scene(example);
+  CHECK(s.name == "office-walk");
+  CHECK(s.camera.distortion[0] == 0.06);
+  CHECK(s.camera.exposure_s == 6e-5);
+  REQUIRE(s.leds.lamps.size() == 6);
+  CHECK(s.leds.lamps[4].id == "B2");
+  CHECK(s.leds.map_north_rad == Approx(deg_to_rad(30.0)));
+  CHECK(s.trajectory.kind == Trajectory::Kind::kWalk);
+  CHECK(s.trajectory.waypoints.size() == 4);
+  CHECK(scene_frame_count(s) == 60);
+  CHECK(s.render.distractors.size() == 3);
+  CHECK(s.render.distractors[2].kind == Distractor::Kind::kReflection);
+  CHECK(s.render.distractors[2].source_lamp == 1);
+  CHECK(s.attitude_noise.yaw_sigma_rad == Approx(deg_to_rad(3.0)));
+
+  TempDir dir("yaml");
+  const auto write = [&](const std::string& text) {
+    const std::string p = (dir.path / "scene.yaml").string();
+    std::ofstream(p) << text;
+    return p;
+  };
+  const auto expect_error = [&](const std::string& text, int line, const std::string& field) {
+    try {
+      load_simulation_scene(write(text));
+      FAIL("no error for: " << text);
+    } catch (const DatasetError& e) {
+      INFO(e.what());
+      CHECK(e.line == line);
+      CHECK(e.field == field);
+      CHECK(e.file == (dir.path / "scene.yaml").string());
+    }
+  };
+  expect_error("preset: hard\nrender:\n  bit_depth: 12\n", 3, "render.bit_depth");
+  expect_error("leds:\n  - { id: A, position: [0, 0], radius: 0.1, frequency_hz: 1000, duty_cycle: 0.5 }\n", 2,
+               "leds[0].position");
+  expect_error("trajectory:\n  type: jump\n", 2, "trajectory.type");
+  expect_error("distractors:\n  - { kind: reflection, position: [0, 0, 3], source_lamp: X }\n", 2,
+               "distractors[0].source_lamp");
+  expect_error("camera:\n  readout: diagonal\n", 2, "camera.readout");
+  expect_error("preset: nope\n", 1, "preset");
+  // A static scene with a quaternion pose.
+  const SimulationScene st = load_simulation_scene(write(
+      "preset: one-lamp\ntrajectory:\n  type: static\n  frames_per_pose: 2\n  poses:\n"
+      "    - { position: [0, 0, 1], q_wxyz: [1, 0, 0, 0] }\n    - { position: [0.1, 0, 1], yaw_deg: 90 }\n"));
+  CHECK(scene_frame_count(st) == 4);
+  CHECK(trajectory_pose(st.trajectory, st.frame_rate_hz, 0.0).R.isIdentity());
+  CHECK(trajectory_pose(st.trajectory, st.frame_rate_hz, 2.0 / st.frame_rate_hz).t.x() == 0.1);
 }
