@@ -73,20 +73,19 @@ inline bool is_rotation(const Eigen::Matrix3d& R) noexcept {
 }
 }  // namespace detail
 
-// Locates one lamp from its image conic and the camera's attitude w.r.t. gravity.
-// R_grav_cam maps camera vectors to a frame whose z axis is up (e.g. the angle
-// sensor's R_map_cam, yaw included or not). Pure, no allocation.
-inline LampRelative locate_lamp_gravity(const Eigen::Matrix3d& K, const ImageConic& conic,
-                                        const Eigen::Matrix3d& R_grav_cam, double radius) noexcept {
+namespace detail {
+// locate_lamp_gravity with P = K R_grav_cam^T precomputed (shared between lamps).
+inline LampRelative locate_lamp_gravity_P(const Eigen::Matrix3d& K, const Eigen::Matrix3d& P,
+                                          const ImageConic& conic, const Eigen::Matrix3d& R_grav_cam,
+                                          double radius) noexcept {
   LampRelative out;
-  if (!detail::valid_K(K) || !is_finite(conic.C) || !is_finite(radius) || !(radius > 0.0) ||
-      !is_finite(R_grav_cam))
-    return out;  // kInvalidInput
+  if (!is_finite(conic.C) || !is_finite(radius) || !(radius > 0.0)) return out;  // kInvalidInput
   out.reason = Reason::kDegenerateGeometry;
-  // Cone of rays through the rim, in the virtual camera G: a ray X (camera) is
-  // Y = R X in G, so Y^T (R C_n R^T) Y = 0. Its section by the plane Y_z = 1 is
-  // the conic the virtual camera (optical axis up, focal 1) sees (step b).
-  const Eigen::Matrix3d Q = R_grav_cam * detail::normalized_conic(K, conic.C) * R_grav_cam.transpose();
+  // Cone of rays through the rim, in the virtual camera G: a pixel x = K X of a
+  // camera ray X = R^T Y, so Y^T (P^T C P) Y = 0 with P = K R^T. Its section by
+  // the plane Y_z = 1 is the conic the virtual camera (optical axis up, focal 1)
+  // sees (step b).
+  const Eigen::Matrix3d Q = P.transpose() * (conic.C * P);
   double a = Q(0, 0), b = Q(0, 1), c = Q(1, 1), d = Q(0, 2), e = Q(1, 2), g = Q(2, 2);
   if (a + c < 0.0) a = -a, b = -b, c = -c, d = -d, e = -e, g = -g;  // orientation: A positive definite
   const double detA = a * c - b * b;
@@ -119,6 +118,16 @@ inline LampRelative locate_lamp_gravity(const Eigen::Matrix3d& K, const ImageCon
   out.reason = Reason::kOk;
   return out;
 }
+}  // namespace detail
+
+// Locates one lamp from its image conic and the camera's attitude w.r.t. gravity.
+// R_grav_cam maps camera vectors to a frame whose z axis is up (e.g. the angle
+// sensor's R_map_cam, yaw included or not). Pure, no allocation.
+inline LampRelative locate_lamp_gravity(const Eigen::Matrix3d& K, const ImageConic& conic,
+                                        const Eigen::Matrix3d& R_grav_cam, double radius) noexcept {
+  if (!detail::valid_K(K) || !is_finite(R_grav_cam)) return LampRelative{};
+  return detail::locate_lamp_gravity_P(K, K * R_grav_cam.transpose(), conic, R_grav_cam, radius);
+}
 
 // Same, with only the up direction in the camera frame (gravity frame with an
 // arbitrary but deterministic yaw, gravity_frame_from_up).
@@ -145,20 +154,24 @@ inline double conic_reprojection_residual_px(const Eigen::Matrix3d& K, const Pos
   H.col(1) = obs.lamp_radius * KRt.col(1);
   H.col(2) = KRt * (obs.lamp_position - map_from_cam.t);
   const Eigen::Matrix3d CH = obs.conic.C * H;
+  // Eight rim points at 45 degree steps, in opposite pairs u = (+-c, +-s, 1).
   constexpr double kS = 0.70710678118654752440;  // cos 45 deg
-  constexpr std::array<double, 8> kCos{1.0, kS, 0.0, -kS, -1.0, -kS, 0.0, kS};
-  constexpr std::array<double, 8> kSin{0.0, kS, 1.0, kS, 0.0, -kS, -1.0, -kS};
+  constexpr std::array<double, 4> kCos{1.0, kS, 0.0, -kS};
+  constexpr std::array<double, 4> kSin{0.0, kS, 1.0, kS};
   double sum = 0.0;
-  for (std::size_t k = 0; k < 8; ++k) {
-    const Eigen::Vector3d u(kCos[k], kSin[k], 1.0);
-    const Eigen::Vector3d x = H * u;
-    if (!(x.z() > 0.0)) return kInf;
-    const Eigen::Vector3d Cx = CH * u;
-    // Sampson distance of the pixel x / w: (x^T C x / w^2) / (2 |(C x)_12| / w).
-    const double grad = 2.0 * Cx.head<2>().norm();
-    if (!(grad > 0.0)) return kInf;
-    const double dist = x.dot(Cx) / (x.z() * grad);
-    sum += dist * dist;
+  for (std::size_t k = 0; k < 4; ++k) {
+    const Eigen::Vector3d hx = kCos[k] * H.col(0) + kSin[k] * H.col(1);
+    const Eigen::Vector3d cx = kCos[k] * CH.col(0) + kSin[k] * CH.col(1);
+    for (const double sign : {1.0, -1.0}) {
+      const Eigen::Vector3d x = H.col(2) + sign * hx;
+      if (!(x.z() > 0.0)) return kInf;
+      const Eigen::Vector3d Cx = CH.col(2) + sign * cx;
+      // Squared Sampson distance of the pixel x / w: (x^T C x / w^2)^2 / (4 |(C x)_12|^2 / w^2).
+      const double g2 = Cx.head<2>().squaredNorm();
+      if (!(g2 > 0.0)) return kInf;
+      const double v = x.dot(Cx);
+      sum += v * v / (4.0 * x.z() * x.z() * g2);
+    }
   }
   const double r = std::sqrt(sum / 8.0);
   return is_finite(r) ? r : kInf;
@@ -222,7 +235,7 @@ inline ExactSolution exact_fail(Reason r, const char* why) noexcept {
 // psi = atan2(sum w (p x q), sum w (p . q))), height as the weighted mean of
 // L_z - p_z. Returns false when the lamps' horizontal spread is degenerate.
 struct YawFit {
-  double psi = 0.0;
+  double psi = 0.0, cos_psi = 1.0, sin_psi = 0.0;
   Eigen::Vector3d t = Eigen::Vector3d::Zero();
 };
 
@@ -251,15 +264,18 @@ inline bool fit_yaw_translation(const LampRelative* rel, const LampObservation* 
   }
   // Lamps (nearly) on one spot, in the image or in the map: yaw is undefined.
   if (!(spp > 1e-12 * W) || !(sqq > 1e-12 * W) || !(std::hypot(sdot, scross) > 0.0)) return false;
+  const double h = std::hypot(sdot, scross);
   fit.psi = std::atan2(scross, sdot);
-  const double cs = std::cos(fit.psi), sn = std::sin(fit.psi);
+  fit.cos_psi = sdot / h;
+  fit.sin_psi = scross / h;
+  const double cs = fit.cos_psi, sn = fit.sin_psi;
   fit.t = Eigen::Vector3d(qm.x() - (cs * pm.x() - sn * pm.y()), qm.y() - (sn * pm.x() + cs * pm.y()), qm.z() - pm.z());
   return is_finite(fit.t) && is_finite(fit.psi);
 }
 
 // Miss of lamp i under a fit, as seen from the camera (pixels at focal f).
 inline double lamp_miss_px(const LampRelative& rel, const LampObservation& obs, const YawFit& fit, double f) noexcept {
-  const double cs = std::cos(fit.psi), sn = std::sin(fit.psi);
+  const double cs = fit.cos_psi, sn = fit.sin_psi;
   const Eigen::Vector3d pred(cs * rel.p_grav.x() - sn * rel.p_grav.y() + fit.t.x(),
                              sn * rel.p_grav.x() + cs * rel.p_grav.y() + fit.t.y(), rel.p_grav.z() + fit.t.z());
   return (pred - obs.lamp_position).norm() * f / rel.range;
@@ -269,10 +285,13 @@ inline ExactSolution finish(const Eigen::Matrix3d& K, const LampObservation* obs
                             const Eigen::Matrix3d& R_grav_cam, const YawFit& fit, std::uint64_t mask,
                             const AttitudeMeasurement& att, const ExactOptions& opt) noexcept {
   ExactSolution s;
-  s.map_from_cam.R = rot_z(fit.psi) * R_grav_cam;  // R_map_cam = Rz(yaw) * (gravity part)
+  Eigen::Matrix3d Rz;
+  Rz << fit.cos_psi, -fit.sin_psi, 0.0, fit.sin_psi, fit.cos_psi, 0.0, 0.0, 0.0, 1.0;
+  s.map_from_cam.R = Rz * R_grav_cam;  // R_map_cam = Rz(yaw) * (gravity part)
   s.map_from_cam.t = fit.t;
   s.yaw_rad = yaw_of(s.map_from_cam.R);
-  s.compass_disagreement_rad = wrap_pi(s.yaw_rad - yaw_of(att.R_map_cam));
+  // R_grav_cam is the sensor's attitude (yaw included) or has no yaw meaning.
+  s.compass_disagreement_rad = att.has_yaw ? fit.psi : 0.0;
   s.inlier_mask = mask;
   for (std::size_t i = 0; i < n; ++i) s.lamps_used += static_cast<int>((mask >> i) & 1u);
   if (opt.compute_residual) s.residual_px = conic_reprojection_residual_px(K, s.map_from_cam, obs, n, mask);
@@ -301,8 +320,7 @@ inline ExactSolution solve_one_led_compass(const Eigen::Matrix3d& K, const LampO
   if (!is_finite(obs.lamp_position)) return detail::exact_fail(Reason::kInvalidInput, "lamp position not finite");
   const LampRelative rel = locate_lamp_gravity(K, obs.conic, att.R_map_cam, obs.lamp_radius);
   if (!rel.ok()) return detail::exact_fail(rel.reason, "the lamp's conic cannot be located");
-  detail::YawFit fit;
-  fit.psi = 0.0;
+  detail::YawFit fit;  // no yaw correction: the compass's
   fit.t = obs.lamp_position - rel.p_grav;
   ExactOptions o = opt;
   o.max_compass_disagreement_rad = 0.0;  // the yaw is the compass's
@@ -318,8 +336,10 @@ inline ExactSolution solve_two_led_exact(const Eigen::Matrix3d& K, const LampObs
   if (!detail::check_attitude(att)) return detail::exact_fail(Reason::kInvalidInput, "attitude is not a rotation");
   if (!is_finite(a.lamp_position) || !is_finite(b.lamp_position))
     return detail::exact_fail(Reason::kInvalidInput, "lamp position not finite");
-  const std::array<LampRelative, 2> rel{locate_lamp_gravity(K, a.conic, att.R_map_cam, a.lamp_radius),
-                                        locate_lamp_gravity(K, b.conic, att.R_map_cam, b.lamp_radius)};
+  if (!detail::valid_K(K)) return detail::exact_fail(Reason::kInvalidInput, "bad camera matrix");
+  const Eigen::Matrix3d P = K * att.R_map_cam.transpose();
+  const std::array<LampRelative, 2> rel{detail::locate_lamp_gravity_P(K, P, a.conic, att.R_map_cam, a.lamp_radius),
+                                        detail::locate_lamp_gravity_P(K, P, b.conic, att.R_map_cam, b.lamp_radius)};
   for (const auto& r : rel)
     if (!r.ok()) return detail::exact_fail(r.reason, "a lamp's conic cannot be located");
   // Two-lamp Procrustes: with two points the rotation is the angle between the
@@ -329,11 +349,14 @@ inline ExactSolution solve_two_led_exact(const Eigen::Matrix3d& K, const LampObs
   if (!(dq.squaredNorm() > 1e-12) || !(dp.squaredNorm() > 1e-12))
     return detail::exact_fail(Reason::kDegenerateGeometry, "the two lamps coincide");
   detail::YawFit fit;
-  fit.psi = std::atan2(dp.x() * dq.y() - dp.y() * dq.x(), dp.dot(dq));
+  const double cross = dp.x() * dq.y() - dp.y() * dq.x(), dot = dp.dot(dq), h = std::hypot(dot, cross);
+  fit.psi = std::atan2(cross, dot);
+  fit.cos_psi = dot / h;
+  fit.sin_psi = cross / h;
   const double w0 = rel[0].weight / (rel[0].weight + rel[1].weight), w1 = 1.0 - w0;
   const Eigen::Vector3d pm = w0 * rel[0].p_grav + w1 * rel[1].p_grav;
   const Eigen::Vector3d qm = w0 * a.lamp_position + w1 * b.lamp_position;
-  const double cs = std::cos(fit.psi), sn = std::sin(fit.psi);
+  const double cs = fit.cos_psi, sn = fit.sin_psi;
   fit.t = Eigen::Vector3d(qm.x() - (cs * pm.x() - sn * pm.y()), qm.y() - (sn * pm.x() + cs * pm.y()),
                           qm.z() - pm.z());
   ExactOptions o = opt;
@@ -369,6 +392,8 @@ inline ExactSolution solve_multi_led_gravity(const Eigen::Matrix3d& K, const Lam
   if (obs == nullptr || n == 0) return detail::exact_fail(Reason::kNotEnoughLamps, "no lamps");
   if (n > kMaxExactLamps) return detail::exact_fail(Reason::kInvalidInput, "more than 64 lamps");
   if (n == 1) return solve_one_led_compass(K, obs[0], att, opt);
+  if (!detail::valid_K(K)) return detail::exact_fail(Reason::kInvalidInput, "bad camera matrix");
+  const Eigen::Matrix3d P = K * att.R_map_cam.transpose();
   std::array<LampRelative, kMaxExactLamps> rel;
   std::uint64_t valid = 0;
   std::size_t n_valid = 0;
@@ -378,7 +403,7 @@ inline ExactSolution solve_multi_led_gravity(const Eigen::Matrix3d& K, const Lam
       if (first_failure == Reason::kOk) first_failure = Reason::kInvalidInput;
       continue;
     }
-    rel[i] = locate_lamp_gravity(K, obs[i].conic, att.R_map_cam, obs[i].lamp_radius);
+    rel[i] = detail::locate_lamp_gravity_P(K, P, obs[i].conic, att.R_map_cam, obs[i].lamp_radius);
     if (rel[i].ok()) {
       valid |= std::uint64_t{1} << i;
       ++n_valid;
