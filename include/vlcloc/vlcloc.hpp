@@ -10,5 +10,6 @@
 #include <vlcloc/led_map.hpp>
 #include <vlcloc/observation.hpp>
 #include <vlcloc/pose.hpp>
+#include <vlcloc/simulator.hpp>
 #include <vlcloc/solvers.hpp>
 #include <vlcloc/version.hpp>
