@@ -10,7 +10,8 @@
 // N(0, 3 deg). Scenes: tests/support/scenes.hpp, 1920x1080, f = 1400 px, lamps
 // of radius 0.075 m 0.5-2 m apart, camera 1-3 m below them, tilt 0-45 deg.
 //
-//   build/<dir>/benchmarks/closed_form_accuracy [trials=20000] [seed=1] > trials.csv
+//   build/<dir>/benchmarks/closed_form_accuracy [trials=20000] [seed=1] [noise_scale=1] > trials.csv
+// (noise_scale multiplies all three noise levels; 0 gives exact data, a self-check.)
 #include <vlcloc/conic_fit.hpp>
 #include <vlcloc/solvers/exact.hpp>
 #include <vlcloc/solvers/patent.hpp>
@@ -28,12 +29,12 @@ using namespace vlcloc;
 namespace {
 std::vector<LampObservation> noisy_observations(const testing::Scene& s, std::mt19937& rng, double sigma_px,
                                                 bool& ok) {
-  std::normal_distribution<double> N(0.0, sigma_px);
+  std::normal_distribution<double> N(0.0, 1.0);
   std::vector<LampObservation> obs;
   ok = true;
   for (std::size_t k = 0; k < s.lamp_positions.size(); ++k) {
     auto pts = testing::sampled_rim_pixels(s.camera, s.map_from_cam, s.lamp_positions[k], s.lamp_radius, 64);
-    for (auto& p : pts) p += Eigen::Vector2d(N(rng), N(rng));
+    for (auto& p : pts) p += sigma_px * Eigen::Vector2d(N(rng), N(rng));
     const auto fit = fit_conic_direct(pts);
     if (!fit) {
       ok = false;
@@ -52,6 +53,7 @@ double tilt_of(const Eigen::Matrix3d& R_map_cam) {
 int main(int argc, char** argv) {
   const int trials = argc > 1 ? std::atoi(argv[1]) : 20000;
   const unsigned seed = argc > 2 ? static_cast<unsigned>(std::atoi(argv[2])) : 1u;
+  const double noise = argc > 3 ? std::atof(argv[3]) : 1.0;
   std::mt19937 rng(seed);
   std::normal_distribution<double> grav(0.0, deg_to_rad(0.3)), compass(0.0, deg_to_rad(3.0));
   std::uniform_real_distribution<double> U(0.0, 2.0 * kPi);
@@ -74,11 +76,12 @@ int main(int argc, char** argv) {
     for (int t = 0; t < n_trials; ++t) {
       const auto s = testing::random_scene(rng, o);
       bool fitted = false;
-      const auto obs = noisy_observations(s, rng, 0.3, fitted);
+      const auto obs = noisy_observations(s, rng, 0.3 * noise, fitted);
       if (!fitted) continue;  // never seen: the fit fails only on degenerate points
       // The angle sensor: gravity tilted about the map's horizontal axes, compass yaw.
       AttitudeMeasurement att;
-      att.R_map_cam = rot_z(compass(rng)) * rot_x(grav(rng)) * rot_y(grav(rng)) * s.map_from_cam.R;
+      const double dz = noise * compass(rng), dx = noise * grav(rng), dy = noise * grav(rng);
+      att.R_map_cam = rot_z(dz) * rot_x(dx) * rot_y(dy) * s.map_from_cam.R;
       const Eigen::Vector3d& tc = s.map_from_cam.t;
       const double depth = o.lamp_z - tc.z();
       const double true_yaw = yaw_of(s.map_from_cam.R);
