@@ -1,0 +1,173 @@
+// vlcloc_replay: localizes every frame of a dataset folder and compares with the
+// ground truth when present (shared/spec/dataset-format.md).
+#include <vlcloc/replay.hpp>
+
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <iostream>
+#include <string>
+#include <unistd.h>
+
+using namespace vlcloc;
+
+namespace {
+
+void usage(std::FILE* out) {
+  std::fprintf(out,
+               "usage: vlcloc_replay DATASET [options]\n"
+               "Localizes every frame of a dataset folder (camera.yaml, leds.yaml, frames.csv,\n"
+               "frames/, optional imu.csv and groundtruth.csv) and prints a summary.\n\n"
+               "options:\n"
+               "  --out FILE        TUM trajectory (timestamp_s x y z qx qy qz qw, w last)\n"
+               "  --csv FILE        per-frame table (lamps, method, residual, sigma, reason)\n"
+               "  --report FILE     JSON summary (coverage, error statistics, timing)\n"
+               "  --plot FILE       PNG with the position error over time and the top view\n"
+               "  --overlay DIR     one PNG per frame with the decoded lamps drawn\n"
+               "  --solver NAME     patent | exact | refined (default: refined when built with Ceres)\n"
+               "  --threads N       worker threads (default: all cores)\n"
+               "  --quiet           no progress bar\n"
+               "  -h, --help        this text\n"
+               "Exit status: 0 on success, 1 for a broken dataset (the message names file, line, field),\n"
+               "2 for bad arguments. Frames that cannot be read or localized are reported and skipped.\n");
+}
+
+struct Progress {
+  bool enabled = true;
+  std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
+  std::size_t last_drawn = 0;
+  void operator()(std::size_t done, std::size_t total) {
+    if (!enabled || total == 0) return;
+    const bool tty = isatty(STDERR_FILENO);
+    const std::size_t step = std::max<std::size_t>(1, total / (tty ? 200 : 10));
+    if (done != total && done - last_drawn < step) return;
+    last_drawn = done;
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const int width = 30, filled = static_cast<int>(width * done / total);
+    std::fprintf(stderr, "%s[%.*s%*s] %zu/%zu frames, %.1f frames/s%s", tty ? "\r" : "", filled,
+                 "##############################", width - filled, "", done, total, s > 0 ? done / s : 0.0,
+                 tty && done != total ? "" : "\n");
+    std::fflush(stderr);
+  }
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string dataset_dir, out, csv, report, plot, overlay;
+  ReplayOptions opt;
+  opt.localizer.solver = refinement_available() ? SolverChoice::kRefined : SolverChoice::kExact;
+  bool quiet = false;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    const auto value = [&](const char* name) -> std::string {
+      if (i + 1 >= argc) {
+        std::fprintf(stderr, "vlcloc_replay: %s needs a value\n", name);
+        std::exit(2);
+      }
+      return argv[++i];
+    };
+    if (a == "-h" || a == "--help") {
+      usage(stdout);
+      return 0;
+    } else if (a == "--out") {
+      out = value("--out");
+    } else if (a == "--csv") {
+      csv = value("--csv");
+    } else if (a == "--report") {
+      report = value("--report");
+    } else if (a == "--plot") {
+      plot = value("--plot");
+    } else if (a == "--overlay") {
+      overlay = value("--overlay");
+    } else if (a == "--solver") {
+      const auto s = parse_solver_choice(value("--solver"));
+      if (!s) {
+        std::fprintf(stderr, "vlcloc_replay: --solver takes patent, exact or refined\n");
+        return 2;
+      }
+      opt.localizer.solver = *s;
+    } else if (a == "--threads") {
+      const std::string v = value("--threads");
+      char* end = nullptr;
+      const long n = std::strtol(v.c_str(), &end, 10);
+      if (!end || *end || n < 0 || n > 1024) {
+        std::fprintf(stderr, "vlcloc_replay: --threads takes a whole number from 0 to 1024\n");
+        return 2;
+      }
+      opt.threads = static_cast<int>(n);
+    } else if (a == "--quiet") {
+      quiet = true;
+    } else if (!a.empty() && a[0] == '-') {
+      std::fprintf(stderr, "vlcloc_replay: unknown option %s (see --help)\n", a.c_str());
+      return 2;
+    } else if (dataset_dir.empty()) {
+      dataset_dir = a;
+    } else {
+      std::fprintf(stderr, "vlcloc_replay: one dataset folder only (see --help)\n");
+      return 2;
+    }
+  }
+  if (dataset_dir.empty()) {
+    usage(stderr);
+    return 2;
+  }
+  if (opt.localizer.solver == SolverChoice::kRefined && !refinement_available())
+    std::fprintf(stderr, "vlcloc_replay: built without Ceres; the refined solver falls back to exact\n");
+
+  Dataset ds;
+  try {
+    ds = read_dataset(dataset_dir);
+  } catch (const DatasetError& e) {
+    std::fprintf(stderr, "vlcloc_replay: %s\n", e.what());
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "vlcloc_replay: %s: %s\n", dataset_dir.c_str(), e.what());
+    return 1;
+  }
+  std::printf("dataset %s: %zu frames, %zu lamps, camera %dx%d (%s), %s, %s\n", dataset_dir.c_str(), ds.frames.size(),
+              ds.leds.lamps.size(), ds.camera.width, ds.camera.height, std::string(to_string(ds.camera_format)).c_str(),
+              ds.has_imu() ? "imu.csv" : "no imu.csv", ds.has_groundtruth() ? "groundtruth.csv" : "no groundtruth.csv");
+  opt.keep_decodes = !overlay.empty();
+  Progress progress;
+  progress.enabled = !quiet;
+  opt.progress = [&progress](std::size_t d, std::size_t t) { progress(d, t); };
+
+  ReplayResult result;
+  try {
+    result = replay_dataset(ds, opt);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "vlcloc_replay: %s\n", e.what());
+    return 1;
+  }
+  std::size_t warned = 0;
+  for (const auto& f : result.frames) {
+    if (!f.warning.empty() && warned < 20) {
+      std::fprintf(stderr, "warning: frame %zu (%s): %s\n", f.index, f.filename.c_str(), f.warning.c_str());
+      ++warned;
+    }
+  }
+  std::printf("%s", summary_text(result.summary).c_str());
+  try {
+    if (!out.empty()) write_tum_trajectory(out, result), std::printf("trajectory: %s\n", out.c_str());
+    if (!csv.empty()) write_frame_table_csv(csv, result), std::printf("per-frame table: %s\n", csv.c_str());
+    if (!report.empty()) write_report_json(report, result, ds), std::printf("report: %s\n", report.c_str());
+    if (!plot.empty()) write_error_plot(plot, result, ds), std::printf("plot: %s\n", plot.c_str());
+    if (!overlay.empty()) {
+      std::filesystem::create_directories(overlay);
+      for (const auto& f : result.frames) {
+        if (!f.image_read) continue;
+        const Image img = read_image(ds.frame_path(f.index));
+        const Image drawn = draw_decode_overlay(img.view(), f.result.decode);
+        const std::string name = std::filesystem::path(f.filename).stem().string() + "_overlay.png";
+        write_png((std::filesystem::path(overlay) / name).string(), drawn);
+      }
+      std::printf("overlays: %s\n", overlay.c_str());
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "vlcloc_replay: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,125 @@
+// The per-frame localizer a robot calls: frame (+ attitude, + timestamp) ->
+// camera pose with covariance, the lamps used, the method and a quality figure.
+// Per-frame failures come back as a Reason, never as an exception.
+//
+//   decode (StripeDecoder, tracking between frames)
+//     -> lamps matched to the map, conics in ideal pixels
+//     -> method by what is in view:
+//          2+ lamps + gravity      solve_multi_led_gravity (exact, no mirror ambiguity)
+//          1 lamp + compass        solve_one_led_compass
+//          3+ lamps, no attitude   solve_pnp_lamps
+//     -> Ceres refinement on the rim points with the angle sensor as a prior
+//        (when built with Ceres and the solver is kRefined)
+#pragma once
+
+#include <vlcloc/attitude.hpp>
+#include <vlcloc/camera.hpp>
+#include <vlcloc/decoder.hpp>
+#include <vlcloc/led_map.hpp>
+#include <vlcloc/pose.hpp>
+#include <vlcloc/refinement.hpp>
+#include <vlcloc/solvers/exact.hpp>
+#include <vlcloc/solvers/patent.hpp>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace vlcloc {
+
+enum class SolverChoice {
+  kPatent,   // the patent's closed form (two lamps + angle sensor); orientation from the sensor
+  kExact,    // the exact gravity-aware closed forms
+  kRefined,  // exact, then the Ceres refinement (falls back to kExact without Ceres)
+};
+
+enum class LocalizationMethod {
+  kNone,
+  kPatentTwoLed,
+  kTwoLedGravity,    // 2 lamps + gravity
+  kMultiLedGravity,  // 3+ lamps + gravity
+  kOneLedCompass,    // 1 lamp + gravity + compass yaw
+  kPnpNoAttitude,    // 3+ lamps, no angle sensor
+};
+
+std::string_view to_string(SolverChoice s) noexcept;
+std::string_view to_string(LocalizationMethod m) noexcept;
+// "patent", "exact", "refined" -> SolverChoice; nullopt otherwise.
+std::optional<SolverChoice> parse_solver_choice(std::string_view name) noexcept;
+
+struct LocalizerOptions {
+  SolverChoice solver = SolverChoice::kRefined;
+  DecoderOptions decoder;
+  ExactOptions exact;
+  RefinementOptions refinement;
+  PatentOptions patent;
+  // The angle sensor's accuracy (1 sigma), used for the priors and the covariance
+  // of the closed forms: a phone's gravity is good to ~0.3 deg, its compass to ~3 deg.
+  double gravity_sigma_rad = deg_to_rad(0.3);
+  double yaw_sigma_rad = deg_to_rad(3.0);
+  bool use_tracking = true;       // search around the previous frame's lamps
+  int full_search_every = 15;     // with tracking: a full-frame search every N frames (new lamps)
+  bool use_border_lamps = false;  // lamps cut by the border only when too few others
+};
+
+struct LocalizationResult {
+  Reason reason = Reason::kNoLamp;
+  std::string why;                        // one line: what happened (also on success)
+  std::int64_t timestamp_ns = 0;
+  Pose map_from_cam;                      // camera-to-map (valid when ok())
+  // 6x6 over (x, y, z, rot x, rot y, rot z) in the map frame, REP-103; rotation as a
+  // small rotation vector applied on the left. From the refinement's Gauss-Newton
+  // normal matrix, or a first-order model of the closed form (docs/localizer.md).
+  Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Zero();
+  LocalizationMethod method = LocalizationMethod::kNone;
+  bool refined = false;
+  std::vector<std::string> lamp_ids;      // lamps used in the solution
+  int lamps_detected = 0;                 // modulated lamps the decoder found
+  int lamps_matched = 0;                  // of those, matched to the map
+  double residual_px = 0.0;               // RMS conic/rim reprojection residual
+  double position_sigma_m = 0.0;          // sqrt(trace of the position covariance)
+  double decode_ms = 0.0;
+  double solve_ms = 0.0;
+  DecodeResult decode;                    // what the decoder saw (overlays, tracking)
+
+  bool ok() const noexcept { return reason == Reason::kOk; }
+};
+
+// Solves a pose from lamps that are already decoded and matched (the second half
+// of Localizer::localize). `R_enu_cam` is the angle sensor's attitude, if any.
+LocalizationResult localize_lamps(const Camera& camera, const LedMap& map, const DecodeResult& decoded,
+                                  const std::optional<Eigen::Quaterniond>& q_enu_cam,
+                                  const LocalizerOptions& options = {});
+
+// One Localizer per camera stream. localize() is const and thread-safe; the
+// tracking state lives in a LocalizerTrack that the caller owns, one per stream.
+struct LocalizerTrack {
+  std::optional<DecodeResult> previous;
+  int frames_since_full_search = 0;
+};
+
+class Localizer {
+ public:
+  // Throws std::invalid_argument for an invalid camera or map.
+  Localizer(Camera camera, LedMap map, LocalizerOptions options = {});
+
+  // Decodes the frame and solves its pose. With a track, searches around the
+  // previous frame's lamps first and updates the track.
+  LocalizationResult localize(const ImageView& image, std::int64_t timestamp_ns,
+                              const std::optional<Eigen::Quaterniond>& q_enu_cam,
+                              LocalizerTrack* track = nullptr) const;
+
+  const Camera& camera() const noexcept { return decoder_.camera(); }
+  const LedMap& map() const noexcept { return decoder_.map(); }
+  const LocalizerOptions& options() const noexcept { return options_; }
+
+ private:
+  LocalizerOptions options_;
+  StripeDecoder decoder_;
+};
+
+}  // namespace vlcloc

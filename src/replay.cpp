@@ -1,0 +1,341 @@
+// Dataset replay: frames in parallel (contiguous chunks so tracking works inside
+// each), results in frame order, summary against the ground truth.
+#include <vlcloc/replay.hpp>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iomanip>
+#include <map>
+#include <mutex>
+#include <sstream>
+#include <thread>
+
+namespace vlcloc {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+// Yaw part of the rotation error R_est R_true^T (about map z).
+double yaw_error(const Eigen::Matrix3d& R_est, const Eigen::Matrix3d& R_true) {
+  const Eigen::Matrix3d E = R_est * R_true.transpose();
+  return std::atan2(E(1, 0) - E(0, 1), E(0, 0) + E(1, 1));
+}
+
+void process_frame(const Dataset& ds, const Localizer& loc, const ReplayOptions& opt, std::size_t i,
+                   LocalizerTrack& track, FrameOutcome& out) {
+  const FrameRecord& f = ds.frames[i];
+  out.index = i;
+  out.timestamp_ns = f.timestamp_ns;
+  out.filename = f.filename;
+  const auto t0 = Clock::now();
+  Image img;
+  try {
+    img = read_image(ds.frame_path(i));
+    out.image_read = true;
+  } catch (const std::exception& e) {
+    out.warning = e.what();
+    out.result.reason = Reason::kInvalidInput;
+    out.result.why = "image not read";
+    out.result.timestamp_ns = f.timestamp_ns;
+    track = LocalizerTrack{};
+    return;
+  }
+  out.read_ms = ms_since(t0);
+  std::optional<Eigen::Quaterniond> q;
+  if (ds.has_imu()) {
+    q = interpolate_attitude(ds.imu, f.timestamp_ns);
+    if (!q) out.warning = "no attitude within one sample of this frame";
+  }
+  out.attitude_used = q.has_value();
+  out.result = loc.localize(img.view(), f.timestamp_ns, q, &track);
+  if (!opt.keep_decodes) out.result.decode = DecodeResult{};
+  if (out.result.ok() && ds.has_groundtruth()) {
+    if (const auto gt = groundtruth_at(ds, f.timestamp_ns)) {
+      out.position_error_m = (out.result.map_from_cam.t - gt->t).norm();
+      out.yaw_error_rad = yaw_error(out.result.map_from_cam.R, gt->R);
+    }
+  }
+}
+
+std::string json_escape(const std::string& s) {
+  std::string o;
+  for (const char c : s) {
+    switch (c) {
+      case '"': o += "\\\""; break;
+      case '\\': o += "\\\\"; break;
+      case '\n': o += "\\n"; break;
+      case '\t': o += "\\t"; break;
+      default:
+        if (static_cast<unsigned char>(c) < 0x20) {
+          char buf[8];
+          std::snprintf(buf, sizeof buf, "\\u%04x", c);
+          o += buf;
+        } else {
+          o += c;
+        }
+    }
+  }
+  return o;
+}
+
+std::ofstream open_out(const std::string& path) {
+  std::ofstream os(path);
+  if (!os) throw std::runtime_error("cannot write " + path);
+  return os;
+}
+
+}  // namespace
+
+ErrorStats error_stats(std::vector<double> v) {
+  ErrorStats s;
+  s.count = v.size();
+  if (v.empty()) return s;
+  std::sort(v.begin(), v.end());
+  const auto q = [&v](double p) {
+    const double pos = p * (v.size() - 1);
+    const std::size_t k = static_cast<std::size_t>(pos);
+    const double f = pos - k;
+    return k + 1 < v.size() ? v[k] * (1 - f) + v[k + 1] * f : v[k];
+  };
+  s.median = q(0.5);
+  s.p90 = q(0.9);
+  s.max = v.back();
+  double ss = 0.0;
+  for (const double x : v) ss += x * x;
+  s.rmse = std::sqrt(ss / v.size());
+  return s;
+}
+
+ReplayResult replay_dataset(const Dataset& ds, const ReplayOptions& opt) {
+  const auto t0 = Clock::now();
+  const Localizer loc(ds.camera, ds.leds, opt.localizer);
+  ReplayResult r;
+  const std::size_t n = ds.frames.size();
+  r.frames.resize(n);
+  int threads = opt.threads > 0 ? opt.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  threads = static_cast<int>(std::min<std::size_t>(threads, std::max<std::size_t>(n, 1)));
+  std::atomic<std::size_t> done{0};
+  std::mutex progress_mutex;
+  const std::size_t chunk = (n + threads - 1) / std::max(threads, 1);
+  const auto work = [&](std::size_t begin, std::size_t end) {
+    LocalizerTrack track;
+    for (std::size_t i = begin; i < end; ++i) {
+      process_frame(ds, loc, opt, i, track, r.frames[i]);
+      const std::size_t d = ++done;
+      if (opt.progress) {
+        std::lock_guard<std::mutex> lock(progress_mutex);
+        opt.progress(d, n);
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < threads; ++t) {
+    const std::size_t b = t * chunk, e = std::min(n, b + chunk);
+    if (b < e) pool.emplace_back(work, b, e);
+  }
+  work(0, std::min(n, chunk));
+  for (auto& th : pool) th.join();
+
+  ReplaySummary& s = r.summary;
+  s.frames = n;
+  s.threads = threads;
+  s.solver = std::string(to_string(opt.localizer.solver));
+  if (opt.localizer.solver == SolverChoice::kRefined && !refinement_available()) s.solver += " (unavailable: exact)";
+  s.has_groundtruth = ds.has_groundtruth();
+  std::vector<double> pos, yaw;
+  for (const auto& f : r.frames) {
+    if (!f.image_read) ++s.unreadable_images;
+    const bool two = f.result.lamps_matched >= 2;
+    if (two) ++s.frames_with_2plus_lamps;
+    if (f.result.ok()) {
+      ++s.localized;
+      if (two) ++s.localized_with_2plus_lamps;
+    }
+    s.read_s += f.read_ms * 1e-3;
+    s.decode_s += f.result.decode_ms * 1e-3;
+    s.solve_s += f.result.solve_ms * 1e-3;
+    if (f.position_error_m) pos.push_back(*f.position_error_m);
+    if (f.yaw_error_rad) yaw.push_back(std::abs(rad_to_deg(*f.yaw_error_rad)));
+  }
+  s.position_error_m = error_stats(pos);
+  s.yaw_error_deg = error_stats(yaw);
+  s.wall_s = ms_since(t0) * 1e-3;
+  s.frames_per_s = s.wall_s > 0 ? n / s.wall_s : 0.0;
+  return r;
+}
+
+void write_tum_trajectory(const std::string& path, const ReplayResult& r) {
+  auto os = open_out(path);
+  for (const auto& f : r.frames)
+    if (f.result.ok()) write_tum(os, f.timestamp_ns, f.result.map_from_cam);
+}
+
+void write_frame_table_csv(const std::string& path, const ReplayResult& r) {
+  auto os = open_out(path);
+  os << "index,timestamp_ns,filename,ok,reason,method,refined,lamps_detected,lamps_matched,lamp_ids,"
+        "residual_px,sigma_m,x,y,z,qw,qx,qy,qz,position_error_m,yaw_error_deg,read_ms,decode_ms,solve_ms,why\n";
+  os << std::setprecision(9);
+  for (const auto& f : r.frames) {
+    const auto& res = f.result;
+    std::string ids;
+    for (const auto& id : res.lamp_ids) ids += (ids.empty() ? "" : ";") + id;
+    std::string why = res.why + (f.warning.empty() ? "" : " [" + f.warning + "]");
+    std::replace(why.begin(), why.end(), '"', '\'');
+    const Eigen::Quaterniond q = res.map_from_cam.quaternion();
+    os << f.index << ',' << f.timestamp_ns << ',' << f.filename << ',' << (res.ok() ? 1 : 0) << ','
+       << to_string(res.reason) << ',' << to_string(res.method) << ',' << (res.refined ? 1 : 0) << ','
+       << res.lamps_detected << ',' << res.lamps_matched << ',' << ids << ',' << res.residual_px << ','
+       << res.position_sigma_m << ',';
+    if (res.ok())
+      os << res.map_from_cam.t.x() << ',' << res.map_from_cam.t.y() << ',' << res.map_from_cam.t.z() << ',' << q.w()
+         << ',' << q.x() << ',' << q.y() << ',' << q.z() << ',';
+    else
+      os << ",,,,,,,";
+    if (f.position_error_m) os << *f.position_error_m;
+    os << ',';
+    if (f.yaw_error_rad) os << rad_to_deg(*f.yaw_error_rad);
+    os << ',' << f.read_ms << ',' << res.decode_ms << ',' << res.solve_ms << ",\"" << why << "\"\n";
+  }
+}
+
+std::string summary_text(const ReplaySummary& s) {
+  std::ostringstream o;
+  o << std::fixed << std::setprecision(1);
+  o << "frames: " << s.frames << ", localized: " << s.localized << " (" << 100.0 * s.coverage() << "%)";
+  o << "; with >= 2 lamps matched: " << s.localized_with_2plus_lamps << "/" << s.frames_with_2plus_lamps << " ("
+    << 100.0 * s.coverage_2plus() << "%)\n";
+  if (s.unreadable_images) o << "unreadable images: " << s.unreadable_images << "\n";
+  o << "solver: " << s.solver << ", threads: " << s.threads << ", " << s.frames_per_s << " frames/s";
+  const double busy = s.read_s + s.decode_s + s.solve_s;
+  if (busy > 0)
+    o << " (time: " << 100.0 * s.read_s / busy << "% reading images, " << 100.0 * s.decode_s / busy
+      << "% stripe decoding, " << 100.0 * s.solve_s / busy << "% solving)";
+  o << "\n";
+  if (s.has_groundtruth && s.position_error_m.count) {
+    o << "position error: median " << 1e3 * s.position_error_m.median << " mm, p90 " << 1e3 * s.position_error_m.p90
+      << " mm, max " << 1e3 * s.position_error_m.max << " mm, rmse " << 1e3 * s.position_error_m.rmse << " mm\n";
+    o << std::setprecision(2) << "yaw error: median " << s.yaw_error_deg.median << " deg, p90 " << s.yaw_error_deg.p90
+      << " deg, max " << s.yaw_error_deg.max << " deg\n";
+  } else if (!s.has_groundtruth) {
+    o << "no groundtruth.csv: no error statistics\n";
+  }
+  return o.str();
+}
+
+void write_report_json(const std::string& path, const ReplayResult& r, const Dataset& ds) {
+  auto os = open_out(path);
+  const ReplaySummary& s = r.summary;
+  os << std::setprecision(10);
+  const auto stats = [&os](const char* name, const ErrorStats& e, double scale) {
+    os << "\"" << name << "\": {\"count\": " << e.count << ", \"median\": " << e.median * scale
+       << ", \"p90\": " << e.p90 * scale << ", \"max\": " << e.max * scale << ", \"rmse\": " << e.rmse * scale << "}";
+  };
+  os << "{\n  \"dataset\": \"" << json_escape(ds.root) << "\",\n  \"camera_format\": \""
+     << to_string(ds.camera_format) << "\",\n  \"solver\": \"" << json_escape(s.solver) << "\",\n  \"threads\": "
+     << s.threads << ",\n  \"frames\": " << s.frames << ",\n  \"localized\": " << s.localized
+     << ",\n  \"coverage\": " << s.coverage() << ",\n  \"frames_with_2plus_lamps\": " << s.frames_with_2plus_lamps
+     << ",\n  \"coverage_2plus_lamps\": " << s.coverage_2plus() << ",\n  \"unreadable_images\": "
+     << s.unreadable_images << ",\n  \"has_groundtruth\": " << (s.has_groundtruth ? "true" : "false") << ",\n  ";
+  stats("position_error_mm", s.position_error_m, 1e3);
+  os << ",\n  ";
+  stats("yaw_error_deg", s.yaw_error_deg, 1.0);
+  os << ",\n  \"wall_s\": " << s.wall_s << ",\n  \"frames_per_s\": " << s.frames_per_s << ",\n  \"time_s\": {\"read_images\": "
+     << s.read_s << ", \"decode\": " << s.decode_s << ", \"solve\": " << s.solve_s << "},\n  \"failures\": {";
+  std::map<std::string, int> reasons;
+  for (const auto& f : r.frames)
+    if (!f.result.ok()) ++reasons[std::string(to_string(f.result.reason))];
+  bool first = true;
+  for (const auto& [k, v] : reasons) {
+    os << (first ? "" : ", ") << "\"" << k << "\": " << v;
+    first = false;
+  }
+  os << "}\n}\n";
+}
+
+void write_error_plot(const std::string& path, const ReplayResult& r, const Dataset& ds) {
+  const int W = 1400, H = 560, pad = 60;
+  cv::Mat img(H, W, CV_8UC3, cv::Scalar(255, 255, 255));
+  const cv::Scalar black(0, 0, 0), grey(170, 170, 170), blue(200, 90, 20), red(40, 40, 220), green(60, 160, 60);
+  const auto text = [&](const std::string& s, cv::Point p, double scale = 0.5, cv::Scalar c = cv::Scalar(0, 0, 0)) {
+    cv::putText(img, s, p, cv::FONT_HERSHEY_SIMPLEX, scale, c, 1, cv::LINE_AA);
+  };
+  // Left: position error (mm) over time.
+  const cv::Rect L(pad, pad, 620, H - 2 * pad);
+  cv::rectangle(img, L, black);
+  std::vector<std::pair<double, double>> pts;
+  double tmin = INFINITY, tmax = -INFINITY, emax = 1.0;
+  for (const auto& f : r.frames) {
+    const double t = f.timestamp_ns * 1e-9;
+    tmin = std::min(tmin, t);
+    tmax = std::max(tmax, t);
+    if (f.position_error_m) {
+      pts.emplace_back(t, 1e3 * *f.position_error_m);
+      emax = std::max(emax, 1e3 * *f.position_error_m);
+    }
+  }
+  const double ecap = std::max(1.0, std::min(emax, 5.0 * std::max(1.0, 1e3 * r.summary.position_error_m.p90)));
+  if (!(tmax > tmin)) tmax = tmin + 1.0;
+  const auto to_L = [&](double t, double e) {
+    return cv::Point(L.x + static_cast<int>((t - tmin) / (tmax - tmin) * L.width),
+                     L.y + L.height - static_cast<int>(std::min(e, ecap) / ecap * L.height));
+  };
+  for (int k = 0; k <= 4; ++k) {
+    const double e = ecap * k / 4.0;
+    const cv::Point p = to_L(tmin, e);
+    cv::line(img, p, cv::Point(L.x + L.width, p.y), cv::Scalar(230, 230, 230));
+    std::ostringstream s;
+    s << std::fixed << std::setprecision(ecap < 10 ? 1 : 0) << e;
+    text(s.str(), cv::Point(8, p.y + 4), 0.4);
+  }
+  for (std::size_t k = 1; k < pts.size(); ++k)
+    cv::line(img, to_L(pts[k - 1].first, pts[k - 1].second), to_L(pts[k].first, pts[k].second), blue, 1, cv::LINE_AA);
+  for (const auto& p : pts) cv::circle(img, to_L(p.first, p.second), 2, blue, cv::FILLED, cv::LINE_AA);
+  for (const auto& f : r.frames)
+    if (!f.result.ok()) cv::line(img, to_L(f.timestamp_ns * 1e-9, 0), to_L(f.timestamp_ns * 1e-9, ecap * 0.04), red);
+  std::ostringstream title;
+  title << std::fixed << std::setprecision(1) << "position error [mm] over time [s]  (median "
+        << 1e3 * r.summary.position_error_m.median << ", p90 " << 1e3 * r.summary.position_error_m.p90
+        << "; red ticks: not localized)";
+  text(title.str(), cv::Point(L.x, L.y - 15), 0.45);
+  // Right: top view, truth (grey) and estimates (blue), lamps (green).
+  const cv::Rect R(L.x + L.width + 80, pad, W - (L.x + L.width + 80) - 30, H - 2 * pad);
+  cv::rectangle(img, R, black);
+  double xmin = INFINITY, xmax = -INFINITY, ymin = INFINITY, ymax = -INFINITY;
+  const auto grow = [&](const Eigen::Vector3d& p) {
+    xmin = std::min(xmin, p.x()), xmax = std::max(xmax, p.x()), ymin = std::min(ymin, p.y()), ymax = std::max(ymax, p.y());
+  };
+  for (const auto& l : ds.leds.lamps) grow(l.position);
+  for (const auto& g : ds.groundtruth) grow(g.map_from_cam.t);
+  for (const auto& f : r.frames)
+    if (f.result.ok()) grow(f.result.map_from_cam.t);
+  if (!(xmax > xmin)) xmax = xmin + 1;
+  if (!(ymax > ymin)) ymax = ymin + 1;
+  const double scale = std::min(R.width / (xmax - xmin), R.height / (ymax - ymin)) * 0.9;
+  const auto to_R = [&](const Eigen::Vector3d& p) {
+    return cv::Point(R.x + R.width / 2 + static_cast<int>((p.x() - 0.5 * (xmin + xmax)) * scale),
+                     R.y + R.height / 2 - static_cast<int>((p.y() - 0.5 * (ymin + ymax)) * scale));
+  };
+  for (const auto& l : ds.leds.lamps) {
+    cv::circle(img, to_R(l.position), 6, green, 2, cv::LINE_AA);
+    text(l.id, to_R(l.position) + cv::Point(8, -6), 0.35, green);
+  }
+  for (std::size_t k = 1; k < ds.groundtruth.size(); ++k)
+    cv::line(img, to_R(ds.groundtruth[k - 1].map_from_cam.t), to_R(ds.groundtruth[k].map_from_cam.t), grey, 2, cv::LINE_AA);
+  for (const auto& f : r.frames)
+    if (f.result.ok()) cv::circle(img, to_R(f.result.map_from_cam.t), 2, blue, cv::FILLED, cv::LINE_AA);
+  text("top view, map x-y: truth (grey), estimates (blue), lamps (green)", cv::Point(R.x, R.y - 15), 0.45);
+  if (!cv::imwrite(path, img)) throw std::runtime_error("cannot write " + path);
+}
+
+}  // namespace vlcloc

@@ -1,0 +1,201 @@
+// The Localizer and replay end to end on rendered frames (simulator.hpp): real
+// stripe decoding, real solvers, real files on disk.
+#include <vlcloc/localizer.hpp>
+#include <vlcloc/replay.hpp>
+#include <vlcloc/simulator.hpp>
+
+#include <support/scenes.hpp>
+
+#include <catch2/catch.hpp>
+
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <thread>
+
+using namespace vlcloc;
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Shot {
+  Camera camera;
+  LedMap map;
+  Pose truth;
+  Image image;
+  Eigen::Quaterniond q_enu_cam;
+};
+
+// Two lamps 1.2 m apart, 2 m above a camera tilted by 8 degrees; noise-free render.
+Shot two_lamp_shot(double tilt_deg = 8.0, std::uint64_t seed = 1) {
+  Shot s;
+  s.camera = testing::test_camera();
+  s.camera.exposure_s = 0.25 * s.camera.line_time_s * 40;
+  s.map.map_north_rad = deg_to_rad(30.0);
+  s.map.lamps = {{"A", {0.0, 0.0, 3.0}, 0.1, 1000.0, 0.5}, {"B", {1.2, 0.0, 3.0}, 0.1, 1600.0, 0.3}};
+  s.truth.R = testing::upward_camera_rotation(0.3, deg_to_rad(tilt_deg), 1.0);
+  s.truth.t = {0.55, -0.1, 1.0};
+  RenderOptions ro;
+  s.image = render_frame(s.camera, s.map, s.truth, 0.0, ro, seed).image;
+  s.q_enu_cam = Eigen::Quaterniond(enu_from_map(s.map.map_north_rad) * s.truth.R);
+  return s;
+}
+
+fs::path scratch(const std::string& name) {
+  const fs::path p = fs::temp_directory_path() / ("vlcloc_test_localizer_" + name);
+  fs::remove_all(p);
+  return p;
+}
+
+}  // namespace
+
+TEST_CASE("localizer: two lamps + gravity on a rendered frame", "[localizer]") {
+  const Shot s = two_lamp_shot();
+  for (const SolverChoice solver : {SolverChoice::kExact, SolverChoice::kRefined, SolverChoice::kPatent}) {
+    LocalizerOptions o;
+    o.solver = solver;
+    const Localizer loc(s.camera, s.map, o);
+    const auto r = loc.localize(s.image.view(), 42, s.q_enu_cam);
+    INFO(to_string(solver) << ": " << r.why);
+    REQUIRE(r.ok());
+    CHECK(r.timestamp_ns == 42);
+    CHECK(r.lamps_matched == 2);
+    CHECK(r.lamp_ids.size() == 2);
+    CHECK(r.covariance.allFinite());
+    CHECK(r.position_sigma_m > 0.0);
+    const double err = (r.map_from_cam.t - s.truth.t).norm();
+    if (solver == SolverChoice::kPatent) {
+      CHECK(r.method == LocalizationMethod::kPatentTwoLed);
+      CHECK(err < 1.0);  // decimetres on exact data too (docs/patent-solver.md)
+    } else {
+      CHECK(r.method == LocalizationMethod::kTwoLedGravity);
+      // Exact attitude, noise-free render: what is left is the decoder's
+      // sub-pixel rim error (<= 0.1 px centre), millimetres at 2 m.
+      CHECK(err < 0.005);
+      CHECK(Eigen::AngleAxisd(r.map_from_cam.R * s.truth.R.transpose()).angle() < deg_to_rad(0.2));
+    }
+    if (solver == SolverChoice::kRefined) CHECK(r.refined == refinement_available());
+  }
+}
+
+TEST_CASE("localizer: per-frame outcomes are reasons", "[localizer]") {
+  const Shot s = two_lamp_shot();
+  const Localizer loc(s.camera, s.map);
+  SECTION("no attitude and only two lamps") {
+    const auto r = loc.localize(s.image.view(), 0, std::nullopt);
+    CHECK(r.reason == Reason::kNoAttitude);
+    CHECK_FALSE(r.why.empty());
+  }
+  SECTION("a black frame has no lamp") {
+    Image black(s.camera.width, s.camera.height, 1, PixelDepth::k8U);
+    const auto r = loc.localize(black.view(), 0, s.q_enu_cam);
+    CHECK(r.reason == Reason::kNoLamp);
+  }
+  SECTION("lamps that the map does not know") {
+    LedMap other = s.map;
+    for (auto& l : other.lamps) l.frequency_hz *= 2.2;
+    const Localizer stranger(s.camera, other);
+    const auto r = stranger.localize(s.image.view(), 0, s.q_enu_cam);
+    CHECK(r.reason == Reason::kUnknownLamp);
+  }
+  SECTION("an empty image") {
+    const auto r = loc.localize(ImageView{}, 0, s.q_enu_cam);
+    CHECK_FALSE(r.ok());
+    CHECK(r.map_from_cam.t.allFinite());
+  }
+  SECTION("a NaN attitude") {
+    const Eigen::Quaterniond q(std::nan(""), 0, 0, 0);
+    const auto r = loc.localize(s.image.view(), 0, q);
+    CHECK(r.reason == Reason::kInvalidInput);
+  }
+}
+
+TEST_CASE("localizer: tracking gives the full search's answer, threads agree", "[localizer]") {
+  const Shot s = two_lamp_shot(12.0, 3);
+  LocalizerOptions o;
+  o.solver = SolverChoice::kExact;
+  const Localizer loc(s.camera, s.map, o);
+  const auto full = loc.localize(s.image.view(), 0, s.q_enu_cam);
+  REQUIRE(full.ok());
+  LocalizerTrack track;
+  for (int k = 0; k < 3; ++k) {
+    const auto r = loc.localize(s.image.view(), k, s.q_enu_cam, &track);
+    REQUIRE(r.ok());
+    CHECK((r.map_from_cam.t - full.map_from_cam.t).norm() < 1e-3);
+    if (k > 0) CHECK(r.decode.used_tracking);
+  }
+  // Distinct tracks on two threads, one Localizer.
+  std::vector<Eigen::Vector3d> out(2);
+  std::vector<std::thread> pool;
+  for (int t = 0; t < 2; ++t)
+    pool.emplace_back([&, t] {
+      LocalizerTrack own;
+      for (int k = 0; k < 5; ++k) out[t] = loc.localize(s.image.view(), k, s.q_enu_cam, &own).map_from_cam.t;
+    });
+  for (auto& th : pool) th.join();
+  CHECK((out[0] - out[1]).norm() < 1e-12);
+}
+
+TEST_CASE("replay: a simulated dataset, files written, outputs in frame order", "[replay]") {
+  const fs::path dir = scratch("walk");
+  SimulationScene scene = simulation_preset("grid-walk");
+  simulate_dataset(scene, dir.string(), 7, 12);
+  const Dataset ds = read_dataset(dir.string());
+  ReplayOptions o;
+  o.threads = 2;
+  o.localizer.solver = SolverChoice::kExact;
+  std::size_t calls = 0;
+  o.progress = [&calls](std::size_t, std::size_t) { ++calls; };
+  const ReplayResult r = replay_dataset(ds, o);
+  CHECK(calls == 12);
+  REQUIRE(r.frames.size() == 12);
+  for (std::size_t i = 0; i < r.frames.size(); ++i) CHECK(r.frames[i].index == i);
+  CHECK(r.summary.localized >= 11);
+  CHECK(r.summary.position_error_m.count == r.summary.localized);
+  CHECK(r.summary.position_error_m.median < 0.05);
+  // Same answers with one thread.
+  o.threads = 1;
+  const ReplayResult r1 = replay_dataset(ds, o);
+  for (std::size_t i = 0; i < r.frames.size(); ++i) {
+    CHECK(r1.frames[i].result.ok() == r.frames[i].result.ok());
+    if (r.frames[i].result.ok())
+      CHECK((r1.frames[i].result.map_from_cam.t - r.frames[i].result.map_from_cam.t).norm() < 1e-3);
+  }
+  write_tum_trajectory((dir / "t.tum").string(), r);
+  write_frame_table_csv((dir / "f.csv").string(), r);
+  write_report_json((dir / "r.json").string(), r, ds);
+  write_error_plot((dir / "e.png").string(), r, ds);
+  std::ifstream tum(dir / "t.tum");
+  std::string line;
+  std::size_t lines = 0;
+  while (std::getline(tum, line)) {
+    ++lines;
+    std::istringstream is(line);
+    double v[8];
+    for (double& x : v) REQUIRE(static_cast<bool>(is >> x));
+    CHECK(std::abs(Eigen::Vector4d(v[4], v[5], v[6], v[7]).norm() - 1.0) < 1e-6);  // qx qy qz qw
+  }
+  CHECK(lines == r.summary.localized);
+  CHECK(fs::file_size(dir / "e.png") > 1000);
+  CHECK(fs::file_size(dir / "r.json") > 100);
+}
+
+TEST_CASE("replay: an unreadable frame is skipped with a warning", "[replay]") {
+  const fs::path dir = scratch("broken_frame");
+  simulate_dataset(simulation_preset("two-lamps-static"), dir.string(), 3, 4);
+  Dataset ds = read_dataset(dir.string());
+  {
+    std::ofstream trunc(ds.frame_path(1), std::ios::binary | std::ios::trunc);
+    trunc << "\x89PNG\r\n";  // a truncated PNG
+  }
+  fs::remove(ds.frame_path(2));
+  ReplayOptions o;
+  o.localizer.solver = SolverChoice::kExact;
+  const ReplayResult r = replay_dataset(ds, o);
+  CHECK_FALSE(r.frames[1].image_read);
+  CHECK_FALSE(r.frames[2].image_read);
+  CHECK_FALSE(r.frames[1].warning.empty());
+  CHECK(r.summary.unreadable_images == 2);
+  CHECK(r.frames[0].result.ok());
+  CHECK(r.frames[3].result.ok());
+}
