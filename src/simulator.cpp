@@ -11,6 +11,7 @@
 #include <random>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 
 namespace vlcloc {
 namespace {
@@ -392,17 +393,18 @@ RenderedFrame render_frame(const Camera& cam, const LedMap& leds, const Pose& ma
     return m;
   };
 
-  std::vector<float> light(static_cast<std::size_t>(W) * H, 0.0f);
-  bool any_light = false;
+  // The light of all sources, one lazily allocated row per image row that any
+  // source touches (most of a frame is ambient only).
+  std::vector<std::vector<float>> light(static_cast<std::size_t>(H));
   // Adds a source's box buffer, blurred by sigma, into the frame.
   const auto add_source = [&](SourceRaster&& s, double sigma) {
     gaussian_blur(s.light, s.box.w(), s.box.h(), sigma);
     for (int y = std::max(0, s.box.y0); y <= std::min(H - 1, s.box.y1); ++y) {
       const float* src = &s.light[static_cast<std::size_t>(y - s.box.y0) * s.box.w()];
-      float* dst = &light[static_cast<std::size_t>(y) * W];
-      for (int x = std::max(0, s.box.x0); x <= std::min(W - 1, s.box.x1); ++x) dst[x] += src[x - s.box.x0];
+      auto& row = light[static_cast<std::size_t>(y)];
+      if (row.empty()) row.assign(static_cast<std::size_t>(W), 0.0f);
+      for (int x = std::max(0, s.box.x0); x <= std::min(W - 1, s.box.x1); ++x) row[x] += src[x - s.box.x0];
     }
-    any_light = true;
   };
 
   // Rasterises a horizontal disk; fills truth when asked. Returns whether it was drawn.
@@ -562,23 +564,43 @@ RenderedFrame render_frame(const Camera& cam, const LedMap& leds, const Pose& ma
   const float sigma_ambient = sigma_at(ambient);
   NormalStream normal(splitmix64(seed));
   const int C = o.channels;
-  for (int y = 0; y < H; ++y) {
-    const float* lrow = &light[static_cast<std::size_t>(y) * W];
-    std::uint8_t* row8 = out.image.row(y);
-    for (int x = 0; x < W; ++x) {
-      const float l = any_light ? lrow[x] : 0.0f;
-      const float s = ambient + l;
-      float v = gain * s;
-      if (noisy) v += (l == 0.0f ? sigma_ambient : sigma_at(s)) * normal();
-      v = std::min(std::max(v, 0.0f), 1.0f) * full + 0.5f;
-      if (depth == PixelDepth::k8U) {
-        const auto q = static_cast<std::uint8_t>(v);
-        for (int c = 0; c < C; ++c) row8[x * C + c] = q;
-      } else {
-        const auto q = static_cast<std::uint16_t>(v);  // native byte order, as Image documents
-        for (int c = 0; c < C; ++c) std::memcpy(row8 + 2 * (x * C + c), &q, 2);
+  // One loop per (sample type, noise) combination, so the pixel loop has no branches
+  // on them.
+  const auto emit = [&](auto sample, auto with_noise) {
+    using T = decltype(sample);
+    constexpr bool kNoisy = decltype(with_noise)::value;
+    const auto quantise = [full](float v) { return static_cast<T>(std::min(std::max(v, 0.0f), 1.0f) * full + 0.5f); };
+    const float base = gain * ambient;
+    for (int y = 0; y < H; ++y) {
+      std::uint8_t* row = out.image.row(y);
+      const auto put = [row, C](int x, T q) {
+        for (int c = 0; c < C; ++c) std::memcpy(row + sizeof(T) * (static_cast<std::size_t>(x) * C + c), &q, sizeof(T));
+      };
+      const auto& lrow = light[static_cast<std::size_t>(y)];
+      if (lrow.empty()) {  // ambient only
+        if constexpr (kNoisy) {
+          for (int x = 0; x < W; ++x) put(x, quantise(base + sigma_ambient * normal()));
+        } else {
+          const T q = quantise(base);
+          for (int x = 0; x < W; ++x) put(x, q);
+        }
+        continue;
+      }
+      for (int x = 0; x < W; ++x) {
+        const float l = lrow[static_cast<std::size_t>(x)];
+        float v = gain * (ambient + l);
+        if constexpr (kNoisy) v += (l == 0.0f ? sigma_ambient : sigma_at(ambient + l)) * normal();
+        put(x, quantise(v));
       }
     }
+  };
+  // 16-bit samples are stored in native byte order (write_png handles it).
+  if (depth == PixelDepth::k8U) {
+    if (noisy) emit(std::uint8_t{}, std::true_type{});
+    else emit(std::uint8_t{}, std::false_type{});
+  } else {
+    if (noisy) emit(std::uint16_t{}, std::true_type{});
+    else emit(std::uint16_t{}, std::false_type{});
   }
   return out;
 }
