@@ -2,6 +2,9 @@
 # OpenCV decoding and rendering). OpenCV and yaml-cpp stay private.
 add_library(vlcloc STATIC
   version.cpp
+  decoder.cpp
+  decoder_overlay.cpp
+  stripe_fit.cpp
   calibration_yaml.cpp
   dataset.cpp
   image_io.cpp

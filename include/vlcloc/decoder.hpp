@@ -1,0 +1,181 @@
+// The stripe decoder (the patent's step S1): finds each PWM lamp in a rolling-
+// shutter frame, measures its ellipse on sub-pixel rim points, reads its stripe
+// features (frequency, duty, white-stripe count, area) and matches them to the
+// LED map. Method and measured accuracy: docs/decoding.md.
+//
+// Pixel coordinates are raw (distorted) image pixels, (0,0) the centre of the
+// top-left pixel, as in the dataset contract. OpenCV stays in src/.
+//
+// Threads: StripeDecoder is immutable after construction; decode() and track()
+// are const and keep no state between calls, so one decoder serves any number
+// of threads at once.
+#pragma once
+
+#include <vlcloc/camera.hpp>
+#include <vlcloc/common.hpp>
+#include <vlcloc/conic.hpp>
+#include <vlcloc/image.hpp>
+#include <vlcloc/led_map.hpp>
+
+#include <Eigen/Core>
+
+#include <cstddef>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace vlcloc {
+
+struct DecoderOptions {
+  // Blobs smaller than a disk of this radius are ignored.
+  double min_radius_px = 4.0;
+  // ID matching: a lamp matches when |f - f_i| / f_i <= frequency_tolerance and
+  // |duty - duty_i| <= duty_tolerance, combined as an ellipse in (f, duty).
+  double frequency_tolerance = 0.04;
+  double duty_tolerance = 0.08;
+  // The second-best lamp must be this much farther (in units of the tolerance
+  // ellipse) than the best, otherwise the blob is kAmbiguous.
+  double ambiguity_margin = 0.5;
+  double min_confidence = 0.2;
+  // Fewer stripe periods than this along the lamp and the frequency is not measured.
+  double min_periods = 1.5;
+  // A blob is modulated when its line profile's fitted square wave swings by at
+  // least this fraction of the lamp's brightness above ambient, and the fit
+  // explains at least min_fit_r2 of the profile's variance. Below: a window, an
+  // ordinary light, a reflection without stripes -> not a lamp.
+  double min_modulation = 0.15;
+  double min_fit_r2 = 0.6;
+  // Rim points farther than this from the fitted ellipse RMS -> the blob is not an
+  // ellipse (reported with Reason::kOutlier).
+  double max_rim_rms_px = 1.0;
+  // Morphological close along the readout axis that merges a lamp's bright bands
+  // across its dark stripes, in lines. 0 = from the map: the widest dark stripe,
+  // max over lamps of (1 - duty) / (frequency * line_time_s), plus 2 lines.
+  int close_lines = 0;
+  // Candidate search runs on the frame downscaled (integer factor) to at most
+  // this many pixels; the rim and stripes are always measured at full resolution.
+  double max_search_pixels = 0.6e6;
+  int max_candidates = 64;  // largest blobs kept; bounds the work on any image
+  // Tracking: search boxes = previous ellipse's box grown by this fraction of its
+  // size on each side, plus roi_margin_px.
+  double roi_growth = 0.6;
+  double roi_margin_px = 8.0;
+  // Line exposure used to undo the exposure smoothing of the stripes; 0 = use
+  // Camera::exposure_s, and when that is 0 too it is fitted from the profile.
+  double exposure_s = 0.0;
+  // The stripes are also smoothed along the readout axis by the blur measured on
+  // the rim edges (true of rendered frames, which blur after the readout, and of
+  // JPEG pipelines that denoise; a raw sensor behind a lens only sees the exposure).
+  bool stripe_blur_from_rim = true;
+};
+
+struct DetectedLamp {
+  std::optional<std::size_t> map_index;  // index into LedMap::lamps, when matched
+  std::string id;                        // empty if unknown
+  double confidence = 0.0;               // [0, 1]; 0 when not matched
+  Reason reason = Reason::kUnknownLamp;  // kOk, kUnknownLamp, kAmbiguous, kOutlier
+  std::string note;                      // why, in words ("matches no lamp: 1234 Hz, duty 0.41")
+
+  Ellipse ellipse;                            // raw image pixels
+  std::vector<Eigen::Vector2d> rim_points_px; // sub-pixel rim points (inliers), raw pixels
+  // Ellipse fitted to the undistorted rim points (ideal camera K), what the
+  // solvers take; nullopt when undistortion failed.
+  std::optional<ImageConic> conic_undistorted;
+  double rim_rms_px = 0.0;                    // RMS distance of the rim points to the ellipse
+
+  double frequency_hz = 0.0;  // 0 when line_time_s is unknown or too few periods
+  double duty_cycle = 0.0;    // exposure-smoothing corrected
+  double period_lines = 0.0;  // stripe period along the readout axis, in lines
+  double phase = 0.0;         // PWM cycle position at the start of exposure of line 0, [0, 1)
+  double periods_in_view = 0.0;
+  int stripes = 0;            // white (on) stripes crossing the lamp
+  double area_px = 0.0;       // pi a b of the ellipse
+  double modulation = 0.0;    // profile swing / lamp brightness above ambient
+  double blur_sigma_px = 0.0; // optics blur measured on the rim edges
+  bool on_border = false;     // the lamp touches the image border (ellipse less reliable)
+};
+
+// A bright blob that was looked at and not reported as a lamp (for overlays).
+struct RejectedBlob {
+  Eigen::Vector2d center_px = Eigen::Vector2d::Zero();
+  Eigen::Vector2d size_px = Eigen::Vector2d::Zero();  // bounding box width, height
+  std::string why;
+};
+
+struct DecodeResult {
+  std::vector<DetectedLamp> lamps;
+  std::vector<RejectedBlob> rejected;
+  int width = 0;
+  int height = 0;
+  double decode_ms = 0.0;
+  bool used_tracking = false;  // track() found every previous lamp in its search box
+};
+
+class StripeDecoder {
+ public:
+  // Throws std::invalid_argument for an invalid camera or map (validate()).
+  StripeDecoder(Camera camera, LedMap map, DecoderOptions options = {});
+
+  // Full-frame search. Any image (empty, 1x1, 8000x8000, black, saturated,
+  // noise; 8/16-bit, grey/BGR/BGRA) returns cleanly; a frame of a different size
+  // than the camera is decoded as is.
+  DecodeResult decode(const ImageView& image) const;
+  // Searches only boxes around the previous frame's lamps; runs the full-frame
+  // search when a previous lamp is not found again (or there was none). New lamps
+  // entering the view are found by that fallback or by calling decode() now and then.
+  DecodeResult track(const ImageView& image, const DecodeResult& previous) const;
+
+  const Camera& camera() const noexcept { return camera_; }
+  const LedMap& map() const noexcept { return map_; }
+  const DecoderOptions& options() const noexcept { return options_; }
+
+ private:
+  Camera camera_;
+  LedMap map_;
+  DecoderOptions options_;
+};
+
+// Rolling-shutter calibration: the line time from a photo of a lamp of known PWM
+// frequency, line_time_s = 1 / (frequency * stripe period in lines). Uses the
+// modulated blob with the most stripe periods in view.
+struct LineTimeEstimate {
+  Reason reason = Reason::kNoLamp;  // kOk, kInvalidInput, kNoLamp (no modulated blob)
+  double line_time_s = 0.0;
+  double period_lines = 0.0;
+  double periods_in_view = 0.0;
+  int lamps_used = 0;  // modulated blobs found (the best one is used)
+};
+
+LineTimeEstimate estimate_line_time_s(const ImageView& image, double lamp_frequency_hz,
+                                      Readout readout = Readout::kRows, double exposure_s = 0.0,
+                                      const DecoderOptions& options = {});
+
+// A BGR 8-bit picture of the frame for a person to check the decoder at a glance:
+// each lamp's ellipse (green: identified, orange: ambiguous, red: unknown or not
+// an ellipse), its id and confidence, its rim points (cyan), a border flag, and
+// the bright blobs that were rejected (grey boxes with the reason).
+Image draw_decode_overlay(const ImageView& image, const DecodeResult& result);
+
+// Features of one line profile (intensity per line across a lamp), exposed for
+// tests and tools: fits a box-smoothed square wave by Levenberg-Marquardt.
+struct StripeFit {
+  bool ok = false;
+  double period_lines = 0.0;
+  double phase = 0.0;   // cycle position at line 0 (start of exposure), [0, 1)
+  double duty = 0.0;
+  double amplitude = 0.0;
+  double offset = 0.0;
+  double exposure_lines = 0.0;
+  double r2 = 0.0;      // fraction of the profile's variance explained
+};
+// profile[i] is the mean intensity of line first_line + i. exposure_lines <= 0:
+// the exposure smoothing is fitted too. clip_level > 0: samples at or above it are
+// treated as saturated (the model is clipped there). blur_sigma_lines > 0: the
+// profile is also blurred along the lines by a Gaussian of that sigma.
+// off_level >= 0: the lamp's off level (the ambient around it) as a prior on the
+// offset; needed when the smoothing leaves little more than the fundamental.
+StripeFit fit_stripe_profile(const std::vector<double>& profile, double first_line,
+                             double exposure_lines, double clip_level = 0.0,
+                             double blur_sigma_lines = 0.0, double off_level = -1.0);
+
+}  // namespace vlcloc

@@ -1,0 +1,910 @@
+// The stripe decoder (docs/decoding.md).
+//
+// 1. Search (cheap, possibly on a downscaled frame): threshold adaptive to the
+//    frame's statistics (median + MAD), morphological close along the readout axis
+//    only (merges a lamp's bright bands across its dark stripes, not neighbours
+//    side by side), connected components.
+// 2. Measure each candidate at full resolution, in "line coordinates" (one row per
+//    rolling-shutter line): within a line a lamp's brightness is constant, so its
+//    two rim crossings on every bright enough line are clean half-level edges that
+//    interpolate to sub-pixel; dark stripes simply contribute no points. A direct
+//    (Halir-Flusser) ellipse fit inside a few rounds of outlier rejection.
+// 3. The line profile (mean over the inner chord of each line) -> box-smoothed
+//    square-wave fit (stripe_fit.cpp) -> period, duty, phase; unmodulated blobs
+//    are rejected here.
+// 4. ID: nearest lamp in (frequency, duty) scaled by the tolerances.
+#include <vlcloc/conic_fit.hpp>
+#include <vlcloc/decoder.hpp>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+namespace vlcloc {
+namespace {
+
+constexpr int kMaxSide = 1 << 15;  // larger images are refused (kInvalidInput -> empty result)
+
+// Single-channel 8U or 16U view of any supported input; copies only for colour.
+bool to_grey(const ImageView& v, cv::Mat& grey) {
+  if (v.empty() || v.width > kMaxSide || v.height > kMaxSide) return false;
+  if (v.channels != 1 && v.channels != 3 && v.channels != 4) return false;
+  const int bps = bytes_per_sample(v.depth);
+  if (v.stride_bytes < static_cast<std::ptrdiff_t>(v.width) * v.channels * bps) return false;
+  const int depth = v.depth == PixelDepth::k8U ? CV_8U : CV_16U;
+  const cv::Mat m(v.height, v.width, CV_MAKETYPE(depth, v.channels), const_cast<void*>(v.data),
+                  static_cast<std::size_t>(v.stride_bytes));
+  if (v.channels == 1)
+    grey = m;
+  else if (v.channels == 3)
+    cv::cvtColor(m, grey, cv::COLOR_BGR2GRAY);
+  else
+    cv::cvtColor(m, grey, cv::COLOR_BGRA2GRAY);
+  return true;
+}
+
+// A horizontal run of above-threshold pixels in the search image.
+struct Run {
+  int y = 0, x0 = 0, x1 = 0;  // inclusive
+};
+
+struct Candidate {
+  cv::Rect box;           // full-resolution pixels of the component's bounding box
+  int area = 0;           // search-scale pixels
+  std::vector<int> runs;  // indices into Search::runs
+};
+
+// The result of the search over one region of the frame.
+struct Search {
+  cv::Rect region;  // full-resolution region searched
+  int scale = 1;    // search image pixel = scale x scale full-resolution pixels
+  std::vector<Run> runs;
+  std::vector<Candidate> candidates;
+};
+
+// Median and robust sigma (1.4826 MAD) of an 8-bit image from a subsampled
+// histogram, and its exact maximum (a lamp may be a few pixels).
+void median_sigma_8u(const cv::Mat& m, double& median, double& sigma, double& maxv) {
+  std::array<std::uint32_t, 256> hist{};
+  const int step = std::max(1, static_cast<int>(std::sqrt(m.total() / 60000.0)));
+  std::uint32_t count = 0;
+  std::uint8_t mx = 0;
+  for (int y = 0; y < m.rows; ++y) {
+    const std::uint8_t* r = m.ptr<std::uint8_t>(y);
+    std::uint8_t rm = 0;
+    for (int x = 0; x < m.cols; ++x) rm = std::max(rm, r[x]);
+    mx = std::max(mx, rm);
+    if (y % step) continue;
+    for (int x = 0; x < m.cols; x += step) {
+      ++hist[r[x]];
+      ++count;
+    }
+  }
+  const auto quantile = [&](const std::array<std::uint32_t, 256>& h, double q) {
+    const double target = q * count;
+    double acc = 0.0;
+    for (int i = 0; i < 256; ++i) {
+      acc += h[i];
+      if (acc >= target) return i;
+    }
+    return 255;
+  };
+  const int med = quantile(hist, 0.5);
+  std::array<std::uint32_t, 256> dev{};
+  for (int i = 0; i < 256; ++i) dev[std::abs(i - med)] += hist[i];
+  const int mad = quantile(dev, 0.5);
+  median = med;
+  sigma = std::max(1.0, 1.4826 * mad);
+  maxv = mx;
+}
+
+struct UnionFind {
+  std::vector<int> parent;
+  explicit UnionFind(std::size_t n) : parent(n) {
+    for (std::size_t i = 0; i < n; ++i) parent[i] = static_cast<int>(i);
+  }
+  int find(int a) {
+    while (parent[a] != a) a = parent[a] = parent[parent[a]];
+    return a;
+  }
+  void unite(int a, int b) {
+    a = find(a);
+    b = find(b);
+    if (a != b) parent[std::max(a, b)] = std::min(a, b);
+  }
+};
+
+constexpr std::size_t kMaxRuns = 200000;  // more bright runs than this: clutter, not lamps
+
+// Threshold, then group runs: runs merge when they are within close_lines of each
+// other along the readout axis and touch (8-connected) across it. That is a
+// morphological close along the readout axis followed by connected components,
+// computed on runs (cost ~ the number of runs, not close_lines x pixels).
+Search search_region(const cv::Mat& grey, const cv::Rect& region, Readout readout, int close_lines,
+                     const DecoderOptions& o) {
+  Search s;
+  s.region = region;
+  const double px = static_cast<double>(region.area());
+  s.scale = std::max(1, static_cast<int>(std::ceil(std::sqrt(px / std::max(1.0, o.max_search_pixels)))));
+  const int sw = region.width / s.scale, sh = region.height / s.scale;
+  if (sw < 1 || sh < 1) return s;
+  cv::Mat small;
+  const cv::Mat sub = grey(cv::Rect(region.x, region.y, sw * s.scale, sh * s.scale));
+  if (s.scale > 1)
+    cv::resize(sub, small, cv::Size(sw, sh), 0, 0, cv::INTER_AREA);
+  else
+    small = sub;
+  cv::Mat small8;
+  if (small.depth() == CV_16U) {
+    double mx = 0.0;
+    cv::minMaxLoc(small, nullptr, &mx);
+    small.convertTo(small8, CV_8U, 255.0 / std::max(mx, 1.0));
+  } else {
+    small8 = small;
+  }
+  double med = 0.0, sigma = 1.0, mx = 0.0;
+  median_sigma_8u(small8, med, sigma, mx);
+  // Lamps are far above the ceiling: 20% of the way to the brightest pixel, and
+  // well out of the noise (6 sigma: ~1 false pixel per 10^9).
+  const double thr = med + std::max({0.2 * (mx - med), 6.0 * sigma, 4.0});
+  if (!(thr < mx)) return s;
+  const std::uint8_t t8 = static_cast<std::uint8_t>(std::min(255.0, std::floor(thr)));
+  std::vector<int> row_start(sh + 1, 0);
+  for (int y = 0; y < sh; ++y) {
+    row_start[y] = static_cast<int>(s.runs.size());
+    const std::uint8_t* r = small8.ptr<std::uint8_t>(y);
+    int x = 0;
+    while (x < sw) {
+      if (r[x] > t8) {
+        const int x0 = x;
+        while (x < sw && r[x] > t8) ++x;
+        s.runs.push_back({y, x0, x - 1});
+      } else {
+        ++x;
+      }
+    }
+    if (s.runs.size() > kMaxRuns) {
+      s.runs.clear();
+      return s;
+    }
+  }
+  row_start[sh] = static_cast<int>(s.runs.size());
+  const int k = std::max(1, (close_lines + s.scale - 1) / s.scale);
+  const int ky = readout == Readout::kRows ? k : 1;
+  const int kx = readout == Readout::kRows ? 1 : k;
+  UnionFind uf(s.runs.size());
+  for (int y = 0; y < sh; ++y) {
+    for (int a = row_start[y]; a < row_start[y + 1]; ++a) {
+      const Run& ra = s.runs[a];
+      if (a > row_start[y] && ra.x0 - s.runs[a - 1].x1 <= kx) uf.unite(a, a - 1);
+      for (int dy = 1; dy <= ky && y - dy >= 0; ++dy)
+        for (int b = row_start[y - dy]; b < row_start[y - dy + 1]; ++b) {
+          const Run& rb = s.runs[b];
+          if (rb.x0 > ra.x1 + kx) break;
+          if (rb.x1 + kx >= ra.x0) uf.unite(a, b);
+        }
+    }
+  }
+  std::vector<int> comp_of(s.runs.size(), -1);
+  std::vector<Candidate> comps;
+  std::vector<std::array<int, 4>> ext;  // x0, y0, x1, y1 (search scale)
+  for (std::size_t i = 0; i < s.runs.size(); ++i) {
+    const int root = uf.find(static_cast<int>(i));
+    if (comp_of[root] < 0) {
+      comp_of[root] = static_cast<int>(comps.size());
+      comps.emplace_back();
+      ext.push_back({s.runs[i].x0, s.runs[i].y, s.runs[i].x1, s.runs[i].y});
+    }
+    const int c = comp_of[root];
+    const Run& r = s.runs[i];
+    comps[c].runs.push_back(static_cast<int>(i));
+    comps[c].area += r.x1 - r.x0 + 1;
+    auto& e = ext[c];
+    e[0] = std::min(e[0], r.x0);
+    e[1] = std::min(e[1], r.y);
+    e[2] = std::max(e[2], r.x1);
+    e[3] = std::max(e[3], r.y);
+  }
+  const double min_r = std::max(0.5, o.min_radius_px / s.scale);
+  const int min_area = std::max(2, static_cast<int>(0.5 * kPi * min_r * min_r * 0.5));
+  for (std::size_t c = 0; c < comps.size(); ++c) {
+    if (comps[c].area < min_area) continue;
+    const auto& e = ext[c];
+    comps[c].box = cv::Rect(region.x + e[0] * s.scale, region.y + e[1] * s.scale, (e[2] - e[0] + 1) * s.scale,
+                            (e[3] - e[1] + 1) * s.scale);
+    s.candidates.push_back(std::move(comps[c]));
+  }
+  std::sort(s.candidates.begin(), s.candidates.end(),
+            [](const Candidate& a, const Candidate& b) { return a.area > b.area; });
+  if (static_cast<int>(s.candidates.size()) > o.max_candidates) s.candidates.resize(std::max(0, o.max_candidates));
+  return s;
+}
+
+// A candidate cut out in line coordinates: row i = rolling-shutter line
+// line0 + i, column j = position along the line pos0 + j.
+struct LinePatch {
+  int lines = 0, len = 0;
+  int line0 = 0, pos0 = 0;
+  bool columns = false;                 // readout along columns: line = image x
+  std::vector<float> v;                 // lines x len
+  std::vector<int> lo, hi;              // component span per line (-1 if none)
+  std::vector<char> bright;             // the line has a run of the component (not a filled gap)
+  bool at_start = false, at_end = false;   // patch touches the image edge in position (left/right of lines)
+  int image_lines = 0;
+  float at(int i, int j) const { return v[static_cast<std::size_t>(i) * len + j]; }
+  Eigen::Vector2d to_image(double pos, double line) const {
+    return columns ? Eigen::Vector2d(line0 + line, pos0 + pos) : Eigen::Vector2d(pos0 + pos, line0 + line);
+  }
+};
+
+LinePatch cut_patch(const cv::Mat& grey, const Search& s, const Candidate& c, bool columns, int margin) {
+  LinePatch p;
+  p.columns = columns;
+  cv::Rect r(c.box.x - margin, c.box.y - margin, c.box.width + 2 * margin, c.box.height + 2 * margin);
+  r &= cv::Rect(0, 0, grey.cols, grey.rows);
+  p.lines = columns ? r.width : r.height;
+  p.len = columns ? r.height : r.width;
+  p.line0 = columns ? r.x : r.y;
+  p.pos0 = columns ? r.y : r.x;
+  p.image_lines = columns ? grey.cols : grey.rows;
+  p.at_start = p.pos0 == 0;
+  p.at_end = p.pos0 + p.len == (columns ? grey.rows : grey.cols);
+  p.v.resize(static_cast<std::size_t>(p.lines) * p.len);
+  p.lo.assign(p.lines, -1);
+  p.hi.assign(p.lines, -1);
+  p.bright.assign(p.lines, 0);
+  const bool is16 = grey.depth() == CV_16U;
+  for (int y = r.y; y < r.y + r.height; ++y) {
+    if (is16) {
+      const std::uint16_t* g = grey.ptr<std::uint16_t>(y);
+      for (int x = r.x; x < r.x + r.width; ++x) {
+        const int i = columns ? x - r.x : y - r.y, j = columns ? y - r.y : x - r.x;
+        p.v[static_cast<std::size_t>(i) * p.len + j] = g[x];
+      }
+    } else {
+      const std::uint8_t* g = grey.ptr<std::uint8_t>(y);
+      for (int x = r.x; x < r.x + r.width; ++x) {
+        const int i = columns ? x - r.x : y - r.y, j = columns ? y - r.y : x - r.x;
+        p.v[static_cast<std::size_t>(i) * p.len + j] = g[x];
+      }
+    }
+  }
+  // Spans of the component per line, from its runs (full-resolution pixels).
+  const int S = s.scale;
+  for (int ri : c.runs) {
+    const Run& run = s.runs[ri];
+    const int y0 = s.region.y + run.y * S, y1 = y0 + S - 1;
+    const int x0 = s.region.x + run.x0 * S, x1 = s.region.x + run.x1 * S + S - 1;
+    // Line range and position range of this run in patch coordinates.
+    const int la = (columns ? x0 - r.x : y0 - r.y), lb = (columns ? x1 - r.x : y1 - r.y);
+    const int pa = (columns ? y0 - r.y : x0 - r.x), pb = (columns ? y1 - r.y : x1 - r.x);
+    for (int i = std::max(0, la); i <= std::min(p.lines - 1, lb); ++i) {
+      const int a = std::max(0, pa), b = std::min(p.len - 1, pb);
+      if (b < a) continue;
+      p.lo[i] = p.lo[i] < 0 ? a : std::min(p.lo[i], a);
+      p.hi[i] = std::max(p.hi[i], b);
+      p.bright[i] = 1;
+    }
+  }
+  // Dark stripes between bands: the union of the spans of the nearest bright lines.
+  int prev = -1;
+  for (int i = 0; i < p.lines; ++i) {
+    if (!p.bright[i]) continue;
+    if (prev >= 0 && i - prev > 1)
+      for (int g = prev + 1; g < i; ++g) {
+        p.lo[g] = std::min(p.lo[prev], p.lo[i]);
+        p.hi[g] = std::max(p.hi[prev], p.hi[i]);
+      }
+    prev = i;
+  }
+  return p;
+}
+
+// Ellipse (conic C in line coordinates) chord on line y: [x1, x2], false if none.
+bool chord(const Eigen::Matrix3d& C, double y, double& x1, double& x2) {
+  const double a = C(0, 0), b = 2.0 * (C(0, 1) * y + C(0, 2)), c = C(1, 1) * y * y + 2.0 * C(1, 2) * y + C(2, 2);
+  const double disc = b * b - 4.0 * a * c;
+  if (!(disc > 0.0) || !(a > 0.0)) return false;
+  const double sq = std::sqrt(disc);
+  x1 = (-b - sq) / (2.0 * a);
+  x2 = (-b + sq) / (2.0 * a);
+  return true;
+}
+
+double median_of(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  const std::size_t m = v.size() / 2;
+  std::nth_element(v.begin(), v.begin() + m, v.end());
+  return v[m];
+}
+
+struct Measured {
+  bool ok = false;
+  std::string why;  // when !ok: why this blob is not a lamp
+  DetectedLamp lamp;
+  double brightness = 0.0;  // plateau above ambient (for duplicate resolution)
+};
+
+Measured measure(const cv::Mat& grey, const Search& s, const Candidate& c, const Camera& cam,
+                 const DecoderOptions& o, double full_scale) {
+  Measured out;
+  const bool columns = cam.readout == Readout::kColumns;
+  const int margin = 2 * s.scale + 4;
+  const LinePatch p = cut_patch(grey, s, c, columns, margin);
+  if (p.lines < 3 || p.len < 3) {
+    out.why = "too small";
+    return out;
+  }
+  // Ambient: median of the patch outside the component (search-scale label 0 area).
+  std::vector<double> bg;
+  bg.reserve(1024);
+  const int stride = std::max(1, static_cast<int>(std::sqrt(p.v.size() / 2000.0)));
+  for (int i = 0; i < p.lines; i += stride)
+    for (int j = 0; j < p.len; j += stride) {
+      const bool inside = p.lo[i] >= 0 && j >= p.lo[i] - margin && j <= p.hi[i] + margin;
+      if (!inside) bg.push_back(p.at(i, j));
+    }
+  double ambient;
+  if (bg.size() >= 8) {
+    ambient = median_of(bg);
+  } else {
+    ambient = *std::min_element(p.v.begin(), p.v.end());
+  }
+  // Per-line maxima over the component span (+ margin for blur and search quantisation).
+  const int ext = s.scale + 3;
+  std::vector<float> lmax(p.lines, 0.0f);
+  float amax = 0.0f;
+  for (int i = 0; i < p.lines; ++i) {
+    if (p.lo[i] < 0) continue;
+    const int a = std::max(0, p.lo[i] - ext), b = std::min(p.len - 1, p.hi[i] + ext);
+    float m = p.at(i, a);
+    for (int j = a; j <= b; ++j) m = std::max(m, p.at(i, j));
+    lmax[i] = m;
+    amax = std::max(amax, m - static_cast<float>(ambient));
+  }
+  if (!(amax > 0.0f)) {
+    out.why = "no contrast";
+    return out;
+  }
+  // Rim points: on every line bright enough, the two half-level crossings of the
+  // line's own plateau (within a line the lamp is uniformly lit).
+  std::vector<Eigen::Vector2d> rim;  // (pos, line), patch coordinates
+  std::vector<double> rim_sigma;     // edge width: amplitude / (slope sqrt(2 pi)), along the line
+  rim.reserve(2 * p.lines);
+  rim_sigma.reserve(2 * p.lines);
+  bool cut_by_edge = false;
+  for (int i = 0; i < p.lines; ++i) {
+    if (p.lo[i] < 0 || lmax[i] - ambient < 0.3 * amax) continue;
+    const int a = std::max(0, p.lo[i] - ext), b = std::min(p.len - 1, p.hi[i] + ext);
+    const float h0 = static_cast<float>(ambient + 0.5 * (lmax[i] - ambient));
+    int jf = -1, jl = -1;
+    for (int j = a; j <= b; ++j)
+      if (p.at(i, j) >= h0) {
+        if (jf < 0) jf = j;
+        jl = j;
+      }
+    if (jf < 0 || jl - jf < 1) continue;
+    const int q = (jl - jf) / 4;
+    double sum = 0.0;
+    for (int j = jf + q; j <= jl - q; ++j) sum += p.at(i, j);
+    const double plateau = sum / (jl - jf - 2 * q + 1);
+    const float h = static_cast<float>(ambient + 0.5 * (plateau - ambient));
+    int j = jf;
+    while (j >= a && p.at(i, j) >= h) --j;
+    if (j >= a) {
+      const double f0 = p.at(i, j), f1 = p.at(i, j + 1);
+      rim.emplace_back(j + (h - f0) / (f1 - f0), i);
+      rim_sigma.push_back((plateau - ambient) / ((f1 - f0) * std::sqrt(2.0 * kPi)));
+    } else if (a == 0 && p.at_start) {
+      cut_by_edge = true;
+    }
+    j = jl;
+    while (j <= b && p.at(i, j) >= h) ++j;
+    if (j <= b) {
+      const double f0 = p.at(i, j), f1 = p.at(i, j - 1);
+      rim.emplace_back(j - (h - f0) / (f1 - f0), i);
+      rim_sigma.push_back((plateau - ambient) / ((f1 - f0) * std::sqrt(2.0 * kPi)));
+    } else if (b == p.len - 1 && p.at_end) {
+      cut_by_edge = true;
+    }
+  }
+  // Lines: does the lamp reach the first or last line of the image?
+  for (int i = 0; i < p.lines; ++i)
+    if (p.lo[i] >= 0 && ((p.line0 + i) == 0 || (p.line0 + i) == p.image_lines - 1)) cut_by_edge = true;
+  if (rim.size() < 8) {
+    out.why = "too few rim points";
+    return out;
+  }
+  // Robust direct fit: rounds of Sampson-distance outlier rejection.
+  std::optional<ImageConic> conic;
+  std::vector<Eigen::Vector2d> inliers = rim;
+  double rms = 0.0;
+  for (int round = 0; round < 4; ++round) {
+    conic = fit_conic_direct(inliers);
+    if (!conic) break;
+    std::vector<double> ad(rim.size());
+    for (std::size_t k = 0; k < rim.size(); ++k) ad[k] = std::abs(sampson_distance(*conic, rim[k]));
+    const double sigma = 1.4826 * median_of(ad);
+    const double lim = std::max(3.0 * sigma, 0.3);
+    std::vector<Eigen::Vector2d> next;
+    next.reserve(rim.size());
+    double ss = 0.0;
+    for (std::size_t k = 0; k < rim.size(); ++k)
+      if (ad[k] <= lim) {
+        next.push_back(rim[k]);
+        ss += ad[k] * ad[k];
+      }
+    if (next.size() < 8) break;
+    rms = std::sqrt(ss / next.size());
+    const bool same = next.size() == inliers.size();
+    inliers.swap(next);
+    if (same && round > 0) break;
+  }
+  if (!conic) {
+    out.why = "no ellipse fits the rim";
+    return out;
+  }
+  conic = fit_conic_direct(inliers);
+  const auto ell_local = conic ? ellipse_from_conic(*conic) : std::nullopt;
+  if (!ell_local) {
+    out.why = "no ellipse fits the rim";
+    return out;
+  }
+  const Eigen::Matrix3d& C = conic->C;
+  // Blur sigma from the rim edges where the rim is nearly normal to the line (the
+  // edge seen along the line is widened by 1 / cos of that angle); the pixel
+  // aperture's share (~0.4 px for a sharp edge) is removed in quadrature.
+  double blur_sigma = 0.0;
+  {
+    std::vector<double> sig;
+    for (std::size_t k = 0; k < rim.size(); ++k) {
+      if (std::abs(sampson_distance(*conic, rim[k])) > 1.0) continue;
+      const Eigen::Vector3d g = C * Eigen::Vector3d(rim[k].x(), rim[k].y(), 1.0);
+      const double cth = std::abs(g.x()) / std::max(1e-12, g.head<2>().norm());
+      if (cth > 0.8) sig.push_back(rim_sigma[k] * cth);
+    }
+    if (sig.size() >= 4) {
+      const double se = median_of(sig);
+      blur_sigma = std::sqrt(std::max(0.0, se * se - 0.16));
+      blur_sigma = std::min(blur_sigma, 6.0);
+    }
+  }
+  // Extent of the ellipse along the lines: where the chord exists.
+  // Lines y with disc(y) = 0 solve a quadratic in y.
+  const double A = C(0, 0), B = C(0, 1), Cc = C(1, 1), D = C(0, 2), E = C(1, 2), F = C(2, 2);
+  // disc/4 = (B y + D)^2 - A (Cc y^2 + 2 E y + F) = (B^2 - A Cc) y^2 + 2 (B D - A E) y + D^2 - A F
+  const double qa = B * B - A * Cc, qb = 2.0 * (B * D - A * E), qc = D * D - A * F;
+  const double qdisc = qb * qb - 4.0 * qa * qc;
+  if (!(qa < 0.0) || !(qdisc > 0.0)) {
+    out.why = "no ellipse fits the rim";
+    return out;
+  }
+  const double y1 = (-qb + std::sqrt(qdisc)) / (2.0 * qa), y2 = (-qb - std::sqrt(qdisc)) / (2.0 * qa);
+  const double ymin = std::min(y1, y2), ymax = std::max(y1, y2);
+  double wmax = 0.0;
+  {
+    double x1, x2;
+    if (chord(C, 0.5 * (ymin + ymax), x1, x2)) wmax = 0.5 * (x2 - x1);
+  }
+  // Line profile: mean over the inner chord, lines away from the caps (vertical
+  // blur) and inside the patch.
+  std::vector<double> prof;
+  int first = -1;
+  float pmax = 0.0f;
+  const int lfirst = std::max(0, static_cast<int>(std::ceil(ymin + 2.0)));
+  const int llast = std::min(p.lines - 1, static_cast<int>(std::floor(ymax - 2.0)));
+  for (int i = lfirst; i <= llast; ++i) {
+    double x1, x2;
+    if (!chord(C, i, x1, x2)) {
+      if (first >= 0) break;
+      continue;
+    }
+    const double w = 0.5 * (x2 - x1), xc = 0.5 * (x1 + x2);
+    const double wi = std::min(0.7 * w, w - 2.0);
+    if (w < 0.25 * wmax || wi < 0.5) {
+      if (first >= 0) break;
+      continue;
+    }
+    const int ja = std::max(0, static_cast<int>(std::ceil(xc - wi)));
+    const int jb = std::min(p.len - 1, static_cast<int>(std::floor(xc + wi)));
+    if (jb < ja) {
+      if (first >= 0) break;
+      continue;
+    }
+    double sum = 0.0;
+    for (int j = ja; j <= jb; ++j) {
+      sum += p.at(i, j);
+      pmax = std::max(pmax, p.at(i, j));
+    }
+    if (first < 0) first = i;
+    prof.push_back(sum / (jb - ja + 1));
+  }
+  // Ellipse in image pixels: map (pos, line) -> image; for column readout x and y swap.
+  DetectedLamp& L = out.lamp;
+  {
+    Eigen::Matrix3d T;  // image = T * local (homogeneous)
+    if (columns)
+      T << 0, 1, p.line0, 1, 0, p.pos0, 0, 0, 1;
+    else
+      T << 1, 0, p.pos0, 0, 1, p.line0, 0, 0, 1;
+    const Eigen::Matrix3d Ti = T.inverse();
+    const auto ci = normalize_conic(Ti.transpose() * C * Ti);
+    const auto ei = ci ? ellipse_from_conic(*ci) : std::nullopt;
+    if (!ei) {
+      out.why = "no ellipse fits the rim";
+      return out;
+    }
+    L.ellipse = *ei;
+  }
+  L.rim_points_px.reserve(inliers.size());
+  for (const auto& q : inliers) L.rim_points_px.push_back(p.to_image(q.x(), q.y()));
+  L.rim_rms_px = rms;
+  L.area_px = kPi * L.ellipse.semi_major * L.ellipse.semi_minor;
+  {
+    const double W = grey.cols, H = grey.rows;
+    const Ellipse& e = L.ellipse;
+    const double ca = std::cos(e.angle_rad), sa = std::sin(e.angle_rad);
+    const double hx = std::sqrt(std::pow(e.semi_major * ca, 2) + std::pow(e.semi_minor * sa, 2));
+    const double hy = std::sqrt(std::pow(e.semi_major * sa, 2) + std::pow(e.semi_minor * ca, 2));
+    L.on_border = cut_by_edge || e.center.x() - hx < -0.5 || e.center.y() - hy < -0.5 ||
+                  e.center.x() + hx > W - 0.5 || e.center.y() + hy > H - 0.5;
+  }
+  out.brightness = amax;
+
+  // Stripes.
+  if (prof.size() < 6) {
+    out.why = "too few lines to read stripes";
+    return out;
+  }
+  double pmin_v = prof[0], pmax_v = prof[0];
+  for (double v : prof) {
+    pmin_v = std::min(pmin_v, v);
+    pmax_v = std::max(pmax_v, v);
+  }
+  const double modulation = (pmax_v - pmin_v) / std::max(pmax_v - ambient, 1e-9);
+  L.modulation = modulation;
+  L.blur_sigma_px = blur_sigma;
+  if (modulation < o.min_modulation) {
+    out.why = "no stripes (unmodulated light)";
+    return out;
+  }
+  const double exposure_s = o.exposure_s > 0.0 ? o.exposure_s : cam.exposure_s;
+  const double exposure_lines = exposure_s > 0.0 && cam.line_time_s > 0.0 ? exposure_s / cam.line_time_s : -1.0;
+  // Saturated lamps: the profile is clipped; model it (the duty is read below the clip).
+  const double clip = pmax >= 0.98 * full_scale ? 0.98 * full_scale : 0.0;
+  const StripeFit fit =
+      fit_stripe_profile(prof, p.line0 + first, exposure_lines, clip, o.stripe_blur_from_rim ? blur_sigma : 0.0, ambient);
+  if (!fit.ok || fit.r2 < o.min_fit_r2) {
+    out.why = "no periodic stripes";
+    return out;
+  }
+  const double profile_periods = prof.size() / fit.period_lines;
+  if (profile_periods < 1.0) {
+    out.why = "no periodic stripes";
+    return out;
+  }
+  L.period_lines = fit.period_lines;
+  L.phase = fit.phase;
+  L.duty_cycle = fit.duty;
+  L.periods_in_view = (ymax - ymin) / fit.period_lines;
+  // White stripes: on-interval centres (c = n + duty/2 at the window centre) inside the lamp.
+  {
+    const double P = fit.period_lines, w = fit.exposure_lines;
+    const double g0 = p.line0 + ymin, g1 = p.line0 + ymax;
+    // line k has window centre cycle k / P + phase + w / (2P)
+    const double c0 = g0 / P + fit.phase + 0.5 * w / P, c1 = g1 / P + fit.phase + 0.5 * w / P;
+    const double n0 = std::ceil(c0 - 0.5 * fit.duty), n1 = std::floor(c1 - 0.5 * fit.duty);
+    L.stripes = static_cast<int>(std::max(0.0, n1 - n0 + 1.0));
+  }
+  if (profile_periods >= o.min_periods && cam.line_time_s > 0.0)
+    L.frequency_hz = 1.0 / (fit.period_lines * cam.line_time_s);
+  out.ok = true;
+  return out;
+}
+
+// Nearest lamp in (frequency, duty), distances in units of the tolerances.
+void match(DetectedLamp& L, const LedMap& map, const DecoderOptions& o) {
+  L.map_index.reset();
+  L.id.clear();
+  L.confidence = 0.0;
+  std::ostringstream why;
+  why.precision(4);
+  if (L.frequency_hz <= 0.0) {
+    L.reason = Reason::kUnknownLamp;
+    why << "frequency not measured (" << L.periods_in_view << " periods in view)";
+    L.note = why.str();
+    return;
+  }
+  double d1 = std::numeric_limits<double>::infinity(), d2 = d1;
+  std::size_t best = 0;
+  for (std::size_t i = 0; i < map.lamps.size(); ++i) {
+    const Lamp& m = map.lamps[i];
+    const double df = (L.frequency_hz - m.frequency_hz) / (o.frequency_tolerance * m.frequency_hz);
+    const double dd = (L.duty_cycle - m.duty_cycle) / o.duty_tolerance;
+    const double d = std::sqrt(df * df + dd * dd);
+    if (d < d1) {
+      d2 = d1;
+      d1 = d;
+      best = i;
+    } else if (d < d2) {
+      d2 = d;
+    }
+  }
+  if (!(d1 <= 1.0)) {
+    L.reason = Reason::kUnknownLamp;
+    why << "matches no lamp: " << L.frequency_hz << " Hz, duty " << L.duty_cycle;
+    L.note = why.str();
+    return;
+  }
+  // Confidence: closeness to the best lamp times separation from the second.
+  const double sep = std::isfinite(d2) ? d2 - d1 : std::numeric_limits<double>::infinity();
+  const double conf = std::exp(-0.5 * d1 * d1) *
+                      (std::isfinite(sep) ? 1.0 - std::exp(-0.5 * sep * sep / (o.ambiguity_margin * o.ambiguity_margin + 1e-12)) : 1.0);
+  if (sep < o.ambiguity_margin) {
+    L.reason = Reason::kAmbiguous;
+    why << "ambiguous: " << L.frequency_hz << " Hz, duty " << L.duty_cycle << " fits "
+        << map.lamps[best].id << " and another lamp";
+    L.note = why.str();
+    return;
+  }
+  if (conf < o.min_confidence) {
+    L.reason = Reason::kUnknownLamp;
+    why << "low confidence " << conf << " for " << map.lamps[best].id;
+    L.note = why.str();
+    return;
+  }
+  L.map_index = best;
+  L.id = map.lamps[best].id;
+  L.confidence = conf;
+  L.reason = Reason::kOk;
+  L.note.clear();
+}
+
+int close_lines_for(const Camera& cam, const LedMap& map, const DecoderOptions& o, int image_lines) {
+  if (o.close_lines > 0) return o.close_lines;
+  double gap = 0.0;
+  if (cam.line_time_s > 0.0)
+    for (const Lamp& l : map.lamps) gap = std::max(gap, (1.0 - l.duty_cycle) / (l.frequency_hz * cam.line_time_s));
+  if (!(gap > 0.0)) gap = 40.0;  // unknown line time: wide enough for typical stripes
+  return std::clamp(static_cast<int>(std::ceil(gap)) + 2, 1, std::max(1, image_lines / 4));
+}
+
+struct Pipeline {
+  const Camera& cam;
+  const LedMap& map;
+  const DecoderOptions& o;
+  double full_scale;
+};
+
+void measure_region(const cv::Mat& grey, const cv::Rect& region, const Pipeline& pl, DecodeResult& res,
+                    std::vector<double>& brightness, const std::optional<cv::Rect>& must_be_inside) {
+  const int close = close_lines_for(pl.cam, pl.map, pl.o, pl.cam.readout == Readout::kRows ? grey.rows : grey.cols);
+  const Search s = search_region(grey, region, pl.cam.readout, close, pl.o);
+  const int s_scale_slack = s.scale;
+  for (const Candidate& c : s.candidates) {
+    Measured m = measure(grey, s, c, pl.cam, pl.o, pl.full_scale);
+    if (!m.ok) {
+      res.rejected.push_back({Eigen::Vector2d(c.box.x + 0.5 * c.box.width - 0.5, c.box.y + 0.5 * c.box.height - 0.5),
+                              Eigen::Vector2d(c.box.width, c.box.height), m.why});
+      continue;
+    }
+    if (must_be_inside) {
+      // Tracking box: a lamp touching the box edge (not the image edge) may be cut
+      // by the box; treat it as lost so that the full-frame search runs.
+      const cv::Rect& r = *must_be_inside;
+      const bool touches = (c.box.x <= r.x && r.x > 0) || (c.box.y <= r.y && r.y > 0) ||
+                           (c.box.x + c.box.width >= r.x + r.width - s_scale_slack && r.x + r.width < grey.cols) ||
+                           (c.box.y + c.box.height >= r.y + r.height - s_scale_slack && r.y + r.height < grey.rows);
+      if (touches) continue;
+    }
+    if (m.lamp.rim_rms_px > pl.o.max_rim_rms_px) {
+      m.lamp.reason = Reason::kOutlier;
+      m.lamp.note = "not an ellipse (rim RMS " + std::to_string(m.lamp.rim_rms_px) + " px)";
+    } else {
+      match(m.lamp, pl.map, pl.o);
+    }
+    // Undistorted conic for the solvers.
+    std::vector<Eigen::Vector2d> und;
+    und.reserve(m.lamp.rim_points_px.size());
+    bool ok = true;
+    for (const auto& q : m.lamp.rim_points_px) {
+      const auto u = undistort_pixel(pl.cam, q);
+      if (!u) {
+        ok = false;
+        break;
+      }
+      und.push_back(*u);
+    }
+    if (ok) m.lamp.conic_undistorted = pl.cam.has_distortion() ? fit_conic_direct(und) : conic_from_ellipse(m.lamp.ellipse);
+    res.lamps.push_back(std::move(m.lamp));
+    brightness.push_back(m.brightness);
+  }
+}
+
+// Two blobs with the same ID: keep the brighter (a reflection is dimmer), report
+// the other as ambiguous.
+void resolve_duplicates(DecodeResult& res, const std::vector<double>& brightness) {
+  for (std::size_t i = 0; i < res.lamps.size(); ++i) {
+    if (!res.lamps[i].map_index) continue;
+    for (std::size_t j = 0; j < res.lamps.size(); ++j) {
+      if (i == j || !res.lamps[j].map_index || *res.lamps[j].map_index != *res.lamps[i].map_index) continue;
+      if (brightness[j] > brightness[i] || (brightness[j] == brightness[i] && j < i)) {
+        DetectedLamp& L = res.lamps[i];
+        std::ostringstream why;
+        why.precision(5);
+        why << "same ID as the brighter lamp at (" << res.lamps[j].ellipse.center.x() << ", "
+            << res.lamps[j].ellipse.center.y() << "): a reflection?";
+        L.note = why.str();
+        L.reason = Reason::kAmbiguous;
+        L.map_index.reset();
+        L.id.clear();
+        L.confidence = 0.0;
+        break;
+      }
+    }
+  }
+}
+
+double full_scale_of(const ImageView& v) { return v.depth == PixelDepth::k8U ? 255.0 : 65535.0; }
+
+double ms_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
+StripeDecoder::StripeDecoder(Camera camera, LedMap map, DecoderOptions options)
+    : camera_(std::move(camera)), map_(std::move(map)), options_(options) {
+  if (const auto e = validate(camera_)) throw std::invalid_argument("StripeDecoder: camera: " + std::string(*e));
+  if (const auto e = validate(map_)) throw std::invalid_argument("StripeDecoder: LED map: " + *e);
+  const DecoderOptions& o = options_;
+  if (!(o.frequency_tolerance > 0.0) || !(o.duty_tolerance > 0.0) || !(o.ambiguity_margin >= 0.0) ||
+      !(o.min_radius_px >= 0.0) || !(o.max_search_pixels >= 1.0) || !(o.roi_growth >= 0.0) ||
+      !(o.roi_margin_px >= 0.0) || !is_finite(o.min_confidence) || !is_finite(o.min_periods) ||
+      !is_finite(o.min_modulation) || !is_finite(o.min_fit_r2) || !is_finite(o.max_rim_rms_px) ||
+      !(o.exposure_s >= 0.0) || o.close_lines < 0 || o.max_candidates < 0)
+    throw std::invalid_argument("StripeDecoder: DecoderOptions out of range");
+}
+
+DecodeResult StripeDecoder::decode(const ImageView& image) const {
+  const auto t0 = std::chrono::steady_clock::now();
+  DecodeResult res;
+  res.width = std::max(0, image.width);
+  res.height = std::max(0, image.height);
+  cv::Mat grey;
+  if (!to_grey(image, grey)) {
+    res.decode_ms = ms_since(t0);
+    return res;
+  }
+  std::vector<double> brightness;
+  measure_region(grey, cv::Rect(0, 0, grey.cols, grey.rows), Pipeline{camera_, map_, options_, full_scale_of(image)},
+                 res, brightness, std::nullopt);
+  resolve_duplicates(res, brightness);
+  res.decode_ms = ms_since(t0);
+  return res;
+}
+
+DecodeResult StripeDecoder::track(const ImageView& image, const DecodeResult& previous) const {
+  const auto t0 = std::chrono::steady_clock::now();
+  bool have_prev = false;
+  for (const auto& l : previous.lamps) have_prev = have_prev || l.map_index.has_value();
+  cv::Mat grey;
+  if (!have_prev || previous.width != image.width || previous.height != image.height || !to_grey(image, grey)) {
+    DecodeResult r = decode(image);
+    r.decode_ms = ms_since(t0);
+    return r;
+  }
+  DecodeResult res;
+  res.width = image.width;
+  res.height = image.height;
+  std::vector<double> brightness;
+  const Pipeline pl{camera_, map_, options_, full_scale_of(image)};
+  std::vector<std::size_t> wanted;
+  for (const auto& l : previous.lamps) {
+    if (!l.map_index) continue;
+    wanted.push_back(*l.map_index);
+    const Ellipse& e = l.ellipse;
+    const double ca = std::cos(e.angle_rad), sa = std::sin(e.angle_rad);
+    const double hx = std::hypot(e.semi_major * ca, e.semi_minor * sa);
+    const double hy = std::hypot(e.semi_major * sa, e.semi_minor * ca);
+    const double gx = hx * (1.0 + options_.roi_growth) + options_.roi_margin_px;
+    const double gy = hy * (1.0 + options_.roi_growth) + options_.roi_margin_px;
+    cv::Rect r(static_cast<int>(std::floor(e.center.x() - gx)), static_cast<int>(std::floor(e.center.y() - gy)),
+               static_cast<int>(std::ceil(2.0 * gx)) + 1, static_cast<int>(std::ceil(2.0 * gy)) + 1);
+    r &= cv::Rect(0, 0, grey.cols, grey.rows);
+    if (r.width < 3 || r.height < 3) continue;
+    DecodeResult part;
+    std::vector<double> b;
+    measure_region(grey, r, pl, part, b, r);
+    for (std::size_t k = 0; k < part.lamps.size(); ++k) {
+      // Boxes can overlap: skip a lamp already found through another box.
+      bool dup = false;
+      for (const auto& q : res.lamps) dup = dup || (q.ellipse.center - part.lamps[k].ellipse.center).norm() < 1.0;
+      if (dup) continue;
+      res.lamps.push_back(std::move(part.lamps[k]));
+      brightness.push_back(b[k]);
+    }
+    for (auto& rj : part.rejected) res.rejected.push_back(std::move(rj));
+  }
+  resolve_duplicates(res, brightness);
+  for (std::size_t idx : wanted) {
+    bool found = false;
+    for (const auto& l : res.lamps) found = found || (l.map_index && *l.map_index == idx);
+    if (!found) {
+      DecodeResult r = decode(image);  // lost one: search the whole frame
+      r.decode_ms = ms_since(t0);
+      return r;
+    }
+  }
+  res.used_tracking = true;
+  res.decode_ms = ms_since(t0);
+  return res;
+}
+
+LineTimeEstimate estimate_line_time_s(const ImageView& image, double lamp_frequency_hz, Readout readout,
+                                      double exposure_s, const DecoderOptions& options) {
+  LineTimeEstimate out;
+  if (!(lamp_frequency_hz > 0.0) || !is_finite(lamp_frequency_hz) || !(exposure_s >= 0.0) || !is_finite(exposure_s)) {
+    out.reason = Reason::kInvalidInput;
+    return out;
+  }
+  cv::Mat grey;
+  if (!to_grey(image, grey)) {
+    out.reason = Reason::kInvalidInput;
+    return out;
+  }
+  // Without a line time, the exposure cannot be put in lines: first pass fits the
+  // smoothing freely, a second pass (if exposure_s is known) uses it.
+  Camera cam;
+  cam.width = grey.cols;
+  cam.height = grey.rows;
+  cam.readout = readout;
+  cam.line_time_s = 0.0;
+  cam.exposure_s = 0.0;
+  DecoderOptions o = options;
+  o.exposure_s = 0.0;
+  const LedMap empty;
+  DecodeResult res;
+  std::vector<double> brightness;
+  measure_region(grey, cv::Rect(0, 0, grey.cols, grey.rows), Pipeline{cam, empty, o, full_scale_of(image)}, res,
+                 brightness, std::nullopt);
+  const DetectedLamp* best = nullptr;
+  for (const auto& l : res.lamps) {
+    if (l.period_lines <= 0.0) continue;
+    ++out.lamps_used;
+    if (!best || l.periods_in_view > best->periods_in_view) best = &l;
+  }
+  if (!best || best->periods_in_view < options.min_periods) {
+    out.reason = Reason::kNoLamp;
+    return out;
+  }
+  out.period_lines = best->period_lines;
+  out.periods_in_view = best->periods_in_view;
+  out.line_time_s = 1.0 / (lamp_frequency_hz * best->period_lines);
+  if (exposure_s > 0.0) {
+    cam.line_time_s = out.line_time_s;
+    cam.exposure_s = exposure_s;
+    DecodeResult r2;
+    std::vector<double> b2;
+    measure_region(grey, cv::Rect(0, 0, grey.cols, grey.rows), Pipeline{cam, empty, o, full_scale_of(image)}, r2, b2,
+                   std::nullopt);
+    for (const auto& l : r2.lamps)
+      if (l.period_lines > 0.0 && std::abs(l.ellipse.center.x() - best->ellipse.center.x()) < 2.0 &&
+          std::abs(l.ellipse.center.y() - best->ellipse.center.y()) < 2.0) {
+        out.period_lines = l.period_lines;
+        out.line_time_s = 1.0 / (lamp_frequency_hz * l.period_lines);
+      }
+  }
+  out.reason = Reason::kOk;
+  return out;
+}
+
+}  // namespace vlcloc
