@@ -18,6 +18,7 @@
 #include <random>
 #include <set>
 #include <sstream>
+#include <thread>
 
 using namespace vlcloc;
 using vlcloc::testing::random_scene;
@@ -684,4 +685,39 @@ TEST_CASE("scene YAML: the documented example loads; broken files name file, lin
   CHECK(scene_frame_count(st) == 4);
   CHECK(trajectory_pose(st.trajectory, st.frame_rate_hz, 0.0).R.isIdentity());
   CHECK(trajectory_pose(st.trajectory, st.frame_rate_hz, 2.0 / st.frame_rate_hz).t.x() == 0.1);
+}
+
+TEST_CASE("16-bit and colour frames survive write_png / read_image; threads render alike", "[simulator][dataset]") {
+  std::mt19937_64 rng(9);
+  const auto scene = random_scene(rng);
+  LedMap map;
+  for (std::size_t i = 0; i < scene.lamp_positions.size(); ++i)
+    map.lamps.push_back(Lamp{"L" + std::to_string(i), scene.lamp_positions[i], scene.lamp_radius, 2100.0 + 300.0 * i, 0.4});
+  RenderOptions o;
+  o.read_noise = 0.005;
+  TempDir dir("png");
+  for (const int depth : {8, 16})
+    for (const int channels : {1, 3}) {
+      o.bit_depth = depth;
+      o.channels = channels;
+      const auto fr = render_frame(scene.camera, map, scene.map_from_cam, 0.25, o, 4);
+      const std::string path = (dir.path / ("f" + std::to_string(depth) + "_" + std::to_string(channels) + ".png")).string();
+      write_png(path, fr.image);
+      const Image back = read_image(path);
+      CHECK(back.depth == fr.image.depth);
+      CHECK(back.channels == channels);
+      CHECK(back.bytes == fr.image.bytes);
+    }
+  // Two threads rendering different frames get what one thread gets.
+  o.bit_depth = 8;
+  o.channels = 1;
+  std::vector<RenderedFrame> par(2), ser(2);
+  std::thread t0([&] { par[0] = render_frame(scene.camera, map, scene.map_from_cam, 0.1, o, 1); });
+  std::thread t1([&] { par[1] = render_frame(scene.camera, map, scene.map_from_cam, 0.2, o, 2); });
+  t0.join();
+  t1.join();
+  ser[0] = render_frame(scene.camera, map, scene.map_from_cam, 0.1, o, 1);
+  ser[1] = render_frame(scene.camera, map, scene.map_from_cam, 0.2, o, 2);
+  CHECK(par[0].image.bytes == ser[0].image.bytes);
+  CHECK(par[1].image.bytes == ser[1].image.bytes);
 }
