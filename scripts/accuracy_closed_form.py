@@ -93,7 +93,7 @@ def table(rows, key, bins, solvers, title):
     out.append("|" + "---|" * (2 + 2 * len(solvers)))
     for lo, hi in bins:
         sel = [r for r in rows if lo <= r[key[0]] < hi]
-        cells = ["%g-%g" % (lo, round(hi)), str(len(sel))]
+        cells = ["%g-%g" % (lo, round(hi, 2)), str(len(sel))]
         for _, ok_key, err_key in solvers:
             errs = [r[err_key] for r in sel if r[ok_key] == 0]
             med, p90, mx = stats(errs)

@@ -46,7 +46,9 @@ struct LampRelative {
   Eigen::Vector3d p_grav = Eigen::Vector3d::Zero();   // lamp centre minus optical centre, in G, metres
   double range = 0.0;                                  // |p_grav|
   Eigen::Vector2d center_px = Eigen::Vector2d::Zero(); // image of the lamp centre (the pole), ideal pixels
-  double weight = 0.0;  // expected horizontal precision 1/sigma^2 up to a common factor, 1/m^2
+  // Expected precisions, 1/sigma^2 up to a common factor (docs/exact-solver.md):
+  double weight = 0.0;        // of the horizontal position once the depth is known, 1/m^2
+  double depth_weight = 0.0;  // of the depth from the conic's size, 1/m^2
   bool ok() const noexcept { return reason == Reason::kOk; }
 };
 
@@ -109,12 +111,13 @@ inline LampRelative locate_lamp_gravity_P(const Eigen::Matrix3d& K, const Eigen:
   out.p_grav = p;
   out.range = p.norm();
   out.center_px = px.head<2>();
-  // Expected horizontal error: the centre direction errs by ~sigma_angle (lateral
-  // depth * sigma) and the depth by depth^2 / r * sigma (from rho = r / depth),
-  // which moves the lamp along (cx, cy): sigma^2 ~ depth^2 (1 + |c|^2 depth^2 / r^2).
-  const double c2 = cx * cx + cy * cy;
-  out.weight = 1.0 / (depth * depth * (1.0 + c2 * depth * depth / (radius * radius)));
-  if (!is_finite(out.center_px) || !is_finite(out.weight)) return out;
+  // Expected errors: the depth from the conic's size errs relatively as the
+  // fit's size error over the ellipse's size (~ f r / range pixels), so
+  // sigma_depth ~ depth * range / r; a direction error sigma moves the lamp
+  // sideways by range * sigma / cos(off-vertical angle) = range^2 / depth * sigma.
+  out.depth_weight = (radius / (depth * out.range)) * (radius / (depth * out.range));
+  out.weight = (depth * depth) / (out.range * out.range * out.range * out.range);
+  if (!is_finite(out.center_px) || !is_finite(out.weight) || !is_finite(out.depth_weight)) return out;
   out.reason = Reason::kOk;
   return out;
 }
@@ -230,24 +233,49 @@ inline ExactSolution exact_fail(Reason r, const char* why) noexcept {
 }
 
 // Yaw correction psi and translation t with L_i = Rz(psi) p_i + t over the lamps
-// in `mask`: weighted 2-D Procrustes (Umeyama 1991 with rotations about z only;
-// the optimum of sum w |q_i - Rz p_i|^2 over centred points is
-// psi = atan2(sum w (p x q), sum w (p . q))), height as the weighted mean of
-// L_z - p_z. Returns false when the lamps' horizontal spread is degenerate.
+// in `mask`.
+// 1. Height: the lamps' heights are known (the map), so the camera's height is
+//    the depth-precision-weighted mean of L_z - p_z, and each lamp's vector is
+//    rescaled along its ray to the depth L_z - t_z. A far lamp's small conic
+//    thus takes its depth from the better-measured lamps; exact data stay exact.
+// 2. Yaw and horizontal position: weighted 2-D Procrustes (Umeyama 1991 with
+//    rotations about z only; over centred points the optimum of
+//    sum w |q_i - Rz p_i|^2 is psi = atan2(sum w (p x q), sum w (p . q))).
+// Returns false when the lamps' horizontal spread is degenerate.
 struct YawFit {
   double psi = 0.0, cos_psi = 1.0, sin_psi = 0.0;
   Eigen::Vector3d t = Eigen::Vector3d::Zero();
 };
 
-inline bool fit_yaw_translation(const LampRelative* rel, const LampObservation* obs, std::uint64_t mask,
-                                std::size_t n, YawFit& fit) noexcept {
-  double W = 0.0;
-  Eigen::Vector3d pm = Eigen::Vector3d::Zero(), qm = Eigen::Vector3d::Zero();
+// The lamp vector rescaled to the fitted height; false if the lamp would be
+// at or below the camera.
+inline bool rescaled(const LampRelative& rel, const Eigen::Vector3d& L, double t_z, Eigen::Vector3d& p) noexcept {
+  const double s = (L.z() - t_z) / rel.p_grav.z();
+  if (!(s > 0.0)) return false;
+  p = s * rel.p_grav;
+  return true;
+}
+
+template <typename Position>
+bool fit_yaw_translation(const LampRelative* rel, Position position, std::uint64_t mask, std::size_t n,
+                         YawFit& fit) noexcept {
+  double Wz = 0.0, tz = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
     if (!((mask >> i) & 1u)) continue;
+    Wz += rel[i].depth_weight;
+    tz += rel[i].depth_weight * (position(i).z() - rel[i].p_grav.z());
+  }
+  if (!(Wz > 0.0)) return false;
+  tz /= Wz;
+  double W = 0.0;
+  Eigen::Vector2d pm = Eigen::Vector2d::Zero(), qm = Eigen::Vector2d::Zero();
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!((mask >> i) & 1u)) continue;
+    if (!rescaled(rel[i], position(i), tz, p)) return false;
     W += rel[i].weight;
-    pm += rel[i].weight * rel[i].p_grav;
-    qm += rel[i].weight * obs[i].lamp_position;
+    pm += rel[i].weight * p.head<2>();
+    qm += rel[i].weight * position(i).template head<2>();
   }
   if (!(W > 0.0)) return false;
   pm /= W;
@@ -255,12 +283,13 @@ inline bool fit_yaw_translation(const LampRelative* rel, const LampObservation* 
   double sdot = 0.0, scross = 0.0, spp = 0.0, sqq = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
     if (!((mask >> i) & 1u)) continue;
-    const Eigen::Vector2d p = (rel[i].p_grav - pm).head<2>(), q = (obs[i].lamp_position - qm).head<2>();
+    rescaled(rel[i], position(i), tz, p);
+    const Eigen::Vector2d pc = p.head<2>() - pm, qc = position(i).template head<2>() - qm;
     const double w = rel[i].weight;
-    sdot += w * p.dot(q);
-    scross += w * (p.x() * q.y() - p.y() * q.x());
-    spp += w * p.squaredNorm();
-    sqq += w * q.squaredNorm();
+    sdot += w * pc.dot(qc);
+    scross += w * (pc.x() * qc.y() - pc.y() * qc.x());
+    spp += w * pc.squaredNorm();
+    sqq += w * qc.squaredNorm();
   }
   // Lamps (nearly) on one spot, in the image or in the map: yaw is undefined.
   if (!(spp > 1e-12 * W) || !(sqq > 1e-12 * W) || !(std::hypot(sdot, scross) > 0.0)) return false;
@@ -269,16 +298,18 @@ inline bool fit_yaw_translation(const LampRelative* rel, const LampObservation* 
   fit.cos_psi = sdot / h;
   fit.sin_psi = scross / h;
   const double cs = fit.cos_psi, sn = fit.sin_psi;
-  fit.t = Eigen::Vector3d(qm.x() - (cs * pm.x() - sn * pm.y()), qm.y() - (sn * pm.x() + cs * pm.y()), qm.z() - pm.z());
+  fit.t = Eigen::Vector3d(qm.x() - (cs * pm.x() - sn * pm.y()), qm.y() - (sn * pm.x() + cs * pm.y()), tz);
   return is_finite(fit.t) && is_finite(fit.psi);
 }
 
-// Miss of lamp i under a fit, as seen from the camera (pixels at focal f).
-inline double lamp_miss_px(const LampRelative& rel, const LampObservation& obs, const YawFit& fit, double f) noexcept {
+// Miss of lamp i under a fit, as seen from the camera (pixels at focal f): the
+// lamp's direction, rescaled to its map height, against its map position.
+inline double lamp_miss_px(const LampRelative& rel, const Eigen::Vector3d& L, const YawFit& fit, double f) noexcept {
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();
+  if (!rescaled(rel, L, fit.t.z(), p)) return std::numeric_limits<double>::infinity();
   const double cs = fit.cos_psi, sn = fit.sin_psi;
-  const Eigen::Vector3d pred(cs * rel.p_grav.x() - sn * rel.p_grav.y() + fit.t.x(),
-                             sn * rel.p_grav.x() + cs * rel.p_grav.y() + fit.t.y(), rel.p_grav.z() + fit.t.z());
-  return (pred - obs.lamp_position).norm() * f / rel.range;
+  const Eigen::Vector2d pred(cs * p.x() - sn * p.y() + fit.t.x(), sn * p.x() + cs * p.y() + fit.t.y());
+  return (pred - L.head<2>()).norm() * f / p.norm();
 }
 
 inline ExactSolution finish(const Eigen::Matrix3d& K, const LampObservation* obs, std::size_t n,
@@ -342,23 +373,13 @@ inline ExactSolution solve_two_led_exact(const Eigen::Matrix3d& K, const LampObs
                                         detail::locate_lamp_gravity_P(K, P, b.conic, att.R_map_cam, b.lamp_radius)};
   for (const auto& r : rel)
     if (!r.ok()) return detail::exact_fail(r.reason, "a lamp's conic cannot be located");
-  // Two-lamp Procrustes: with two points the rotation is the angle between the
-  // difference vectors whatever the weights; the weights place the translation.
-  const Eigen::Vector2d dp = (rel[1].p_grav - rel[0].p_grav).head<2>();
-  const Eigen::Vector2d dq = (b.lamp_position - a.lamp_position).head<2>();
-  if (!(dq.squaredNorm() > 1e-12) || !(dp.squaredNorm() > 1e-12))
+  const std::array<const Eigen::Vector3d*, 2> L{&a.lamp_position, &b.lamp_position};
+  if (!((*L[1] - *L[0]).head<2>().squaredNorm() > 1e-12))
     return detail::exact_fail(Reason::kDegenerateGeometry, "the two lamps coincide");
   detail::YawFit fit;
-  const double cross = dp.x() * dq.y() - dp.y() * dq.x(), dot = dp.dot(dq), h = std::hypot(dot, cross);
-  fit.psi = std::atan2(cross, dot);
-  fit.cos_psi = dot / h;
-  fit.sin_psi = cross / h;
-  const double w0 = rel[0].weight / (rel[0].weight + rel[1].weight), w1 = 1.0 - w0;
-  const Eigen::Vector3d pm = w0 * rel[0].p_grav + w1 * rel[1].p_grav;
-  const Eigen::Vector3d qm = w0 * a.lamp_position + w1 * b.lamp_position;
-  const double cs = fit.cos_psi, sn = fit.sin_psi;
-  fit.t = Eigen::Vector3d(qm.x() - (cs * pm.x() - sn * pm.y()), qm.y() - (sn * pm.x() + cs * pm.y()),
-                          qm.z() - pm.z());
+  if (!detail::fit_yaw_translation(rel.data(), [&L](std::size_t i) -> const Eigen::Vector3d& { return *L[i]; }, 3u,
+                                   2, fit))
+    return detail::exact_fail(Reason::kDegenerateGeometry, "the two lamps coincide or are not above the camera");
   ExactOptions o = opt;
   o.compute_residual = false;  // the observations are not contiguous: done below
   ExactSolution s = detail::finish(K, &a, 1, att.R_map_cam, fit, 1u, att, o);
@@ -372,8 +393,8 @@ inline ExactSolution solve_two_led_exact(const Eigen::Matrix3d& K, const LampObs
   }
   if (s.reason == Reason::kOk) {
     const double f = K(0, 0);
-    if (detail::lamp_miss_px(rel[0], a, fit, f) > opt.outlier_threshold_px ||
-        detail::lamp_miss_px(rel[1], b, fit, f) > opt.outlier_threshold_px) {
+    if (detail::lamp_miss_px(rel[0], a.lamp_position, fit, f) > opt.outlier_threshold_px ||
+        detail::lamp_miss_px(rel[1], b.lamp_position, fit, f) > opt.outlier_threshold_px) {
       s.reason = Reason::kOutlier;
       s.why = "the lamps' distance in the map and in the image disagree (wrong ID?)";
     }
@@ -421,13 +442,14 @@ inline ExactSolution solve_multi_led_gravity(const Eigen::Matrix3d& K, const Lam
       }
   }
   const double f = K(0, 0);
+  const auto pos = [obs](std::size_t i) -> const Eigen::Vector3d& { return obs[i].lamp_position; };
   const auto count_inliers = [&](const detail::YawFit& fit, std::uint64_t& mask, double& cost) {
     mask = 0;
     cost = 0.0;
     int k = 0;
     for (std::size_t i = 0; i < n; ++i) {
       if (!((valid >> i) & 1u)) continue;
-      const double m = detail::lamp_miss_px(rel[i], obs[i], fit, f);
+      const double m = detail::lamp_miss_px(rel[i], obs[i].lamp_position, fit, f);
       if (m <= opt.outlier_threshold_px) {
         mask |= std::uint64_t{1} << i;
         ++k;
@@ -439,7 +461,7 @@ inline ExactSolution solve_multi_led_gravity(const Eigen::Matrix3d& K, const Lam
     return k;
   };
   detail::YawFit fit;
-  if (!detail::fit_yaw_translation(rel.data(), obs, valid, n, fit))
+  if (!detail::fit_yaw_translation(rel.data(), pos, valid, n, fit))
     return detail::exact_fail(Reason::kDegenerateGeometry, "the lamps coincide");
   std::uint64_t mask = 0;
   double cost = 0.0;
@@ -455,7 +477,7 @@ inline ExactSolution solve_multi_led_gravity(const Eigen::Matrix3d& K, const Lam
         for (std::size_t j = i + 1; j < n; ++j) {
           if (!((valid >> j) & 1u)) continue;
           detail::YawFit h;
-          if (!detail::fit_yaw_translation(rel.data(), obs, (std::uint64_t{1} << i) | (std::uint64_t{1} << j), n, h))
+          if (!detail::fit_yaw_translation(rel.data(), pos, (std::uint64_t{1} << i) | (std::uint64_t{1} << j), n, h))
             continue;
           std::uint64_t m = 0;
           double c = 0.0;
@@ -477,7 +499,7 @@ inline ExactSolution solve_multi_led_gravity(const Eigen::Matrix3d& K, const Lam
       }
       // Refit on the consensus, re-collect its inliers, refit once more.
       for (int round = 0; round < 2; ++round) {
-        if (!detail::fit_yaw_translation(rel.data(), obs, best_mask, n, fit))
+        if (!detail::fit_yaw_translation(rel.data(), pos, best_mask, n, fit))
           return detail::exact_fail(Reason::kDegenerateGeometry, "the lamps coincide");
         std::uint64_t m = 0;
         double c = 0.0;
