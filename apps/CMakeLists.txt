@@ -7,3 +7,4 @@ endfunction()
 
 vlcloc_add_app(vlcloc_demo)
 vlcloc_add_app(vlcloc_simulate)
+vlcloc_add_app(vlcloc_replay vlcloc::localizer)

@@ -47,3 +47,15 @@ install(TARGETS vlcloc_refine EXPORT vlclocTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+# vlcloc::localizer: decoder + solvers + (optional) refinement joined per frame,
+# and dataset replay. Apps and the Python module link it.
+add_library(vlcloc_localizer STATIC localizer.cpp replay.cpp)
+add_library(vlcloc::localizer ALIAS vlcloc_localizer)
+target_link_libraries(vlcloc_localizer PUBLIC vlcloc vlcloc_refine PRIVATE ${OpenCV_LIBS})
+set_target_properties(vlcloc_localizer PROPERTIES EXPORT_NAME localizer)
+vlcloc_set_warnings(vlcloc_localizer)
+install(TARGETS vlcloc_localizer EXPORT vlclocTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
