@@ -1,0 +1,270 @@
+// Solvers: the patent's two-LED closed form, the exact gravity-aware closed
+// forms, the lamp PnP, the Ceres refinement and the Cramer-Rao bound.
+#include "bind.hpp"
+
+#include <vlcloc/crlb.hpp>
+#include <vlcloc/refinement.hpp>
+#include <vlcloc/solvers/exact.hpp>
+#include <vlcloc/solvers/patent.hpp>
+#include <vlcloc/solvers/pnp.hpp>
+
+namespace vlcloc::python {
+
+namespace {
+
+std::vector<LampObservation> observations_from(const py::sequence& seq) {
+  std::vector<LampObservation> out;
+  out.reserve(py::len(seq));
+  for (const auto& o : seq) out.push_back(o.cast<const LampObservation&>());
+  return out;
+}
+
+std::string reason_repr(Reason r) { return std::string("Reason.") + [r] {
+    switch (r) {
+      case Reason::kOk: return "OK";
+      case Reason::kInvalidInput: return "INVALID_INPUT";
+      case Reason::kDegenerateGeometry: return "DEGENERATE_GEOMETRY";
+      case Reason::kNoIntersection: return "NO_INTERSECTION";
+      case Reason::kAmbiguous: return "AMBIGUOUS";
+      case Reason::kNotEnoughLamps: return "NOT_ENOUGH_LAMPS";
+      case Reason::kNoAttitude: return "NO_ATTITUDE";
+      case Reason::kNoLamp: return "NO_LAMP";
+      case Reason::kUnknownLamp: return "UNKNOWN_LAMP";
+      case Reason::kOutlier: return "OUTLIER";
+      case Reason::kNotConverged: return "NOT_CONVERGED";
+      case Reason::kUnavailable: return "UNAVAILABLE";
+      case Reason::kRejected: return "REJECTED";
+    }
+    return "?";
+  }();
+}
+
+}  // namespace
+
+std::string reason_name(Reason r) { return reason_repr(r); }
+
+void bind_solvers(py::module_& m) {
+  // ---- Patent ------------------------------------------------------------------------
+  py::enum_<PatentZPairing>(m, "PatentZPairing", "Which pairs of Z candidates S2.3 compares.")
+      .value("ALL_PAIRS", PatentZPairing::kAllPairs, "all six pairs (the text read literally)")
+      .value("CROSS_LAMPS", PatentZPairing::kCrossLamps, "only pairs with one value of each lamp");
+  py::enum_<PatentRollConvention>(m, "PatentRollConvention", "Which ROLL the side rule of S3.5 reads.")
+      .value("LEGACY_ORIENTATION_SENSOR", PatentRollConvention::kLegacyOrientationSensor,
+             "ROLL = -getOrientation roll (the reading that works)")
+      .value("GET_ORIENTATION", PatentRollConvention::kGetOrientation, "getOrientation's roll taken literally");
+
+  py::class_<PatentLampObservation>(m, "PatentLampObservation", "One lamp as the patent's step S1 delivers it.")
+      .def(py::init([](const Eigen::Vector2d& c, double a, const Eigen::Vector3d& p) {
+             return PatentLampObservation{c, a, p};
+           }),
+           py::arg("ellipse_center_px") = Eigen::Vector2d::Zero(), py::arg("semi_major_px") = 0.0,
+           py::arg("lamp_position") = Eigen::Vector3d::Zero())
+      .def_readwrite("ellipse_center_px", &PatentLampObservation::ellipse_center_px, "Ellipse centre (undistorted px).")
+      .def_readwrite("semi_major_px", &PatentLampObservation::semi_major_px, "Semi-major axis a, pixels.")
+      .def_readwrite("lamp_position", &PatentLampObservation::lamp_position, "Lamp (x, y, z) in the map.");
+
+  py::class_<PatentProblem>(m, "PatentProblem", "Inputs of the patent's two-LED solver.")
+      .def(py::init([](const std::array<PatentLampObservation, 2>& lamps, double r, double f,
+                       const Eigen::Vector2d& pp, const PatentAngles& angles, double north) {
+             return PatentProblem{lamps, r, f, pp, angles, north};
+           }),
+           py::arg("lamps"), py::arg("lamp_radius"), py::arg("focal_px"),
+           py::arg("principal_point") = Eigen::Vector2d::Zero(), py::arg("angles") = PatentAngles{},
+           py::arg("map_north_rad") = 0.0, "lamps: a pair of PatentLampObservation.")
+      .def_readwrite("lamps", &PatentProblem::lamps, "The two lamps (a copy; assign a pair to replace).")
+      .def_readwrite("lamp_radius", &PatentProblem::lamp_radius, "r, metres.")
+      .def_readwrite("focal_px", &PatentProblem::focal_px, "f, pixels.")
+      .def_readwrite("principal_point", &PatentProblem::principal_point, "The patent's image centre.")
+      .def_readwrite("angles", &PatentProblem::angles, "tilt, AZIMUTH, ROLL.")
+      .def_readwrite("map_north_rad", &PatentProblem::map_north_rad, "Angle 3.");
+
+  auto popt = py::class_<PatentOptions>(m, "PatentOptions", "Readings of the patent's ambiguous steps.");
+  def_kwargs_init<PatentOptions>(popt);
+  popt.def_readwrite("z_pairing", &PatentOptions::z_pairing)
+      .def_readwrite("roll_convention", &PatentOptions::roll_convention)
+      .def_readwrite("snap_when_circles_miss", &PatentOptions::snap_when_circles_miss,
+                     "Use the circles' closest approach when they miss (not in the text).");
+
+  py::class_<PatentSolution>(m, "PatentSolution", "Result of solve_two_led_patent, with the patent's intermediates.")
+      .def_readonly("reason", &PatentSolution::reason)
+      .def_property_readonly(
+          "why", [](const PatentSolution& s) { return std::string(s.why); }, "The decision or the failure, in words.")
+      .def_readonly("position", &PatentSolution::position, "Camera optical centre, map frame.")
+      .def_readonly("h", &PatentSolution::h, "h11, h12, h21, h22 (pixels).")
+      .def_readonly("z_candidates", &PatentSolution::z_candidates, "Z1..Z4 (metres below the lamp plane).")
+      .def_readonly("chosen_pair", &PatentSolution::chosen_pair)
+      .def_readonly("Z", &PatentSolution::Z, "Depth of the camera below the lamp plane.")
+      .def_readonly("circle_radius", &PatentSolution::circle_radius)
+      .def_readonly("intersections", &PatentSolution::intersections)
+      .def_readonly("circles_missed", &PatentSolution::circles_missed)
+      .def_readonly("left_index", &PatentSolution::left_index)
+      .def_readonly("picked", &PatentSolution::picked)
+      .def_readonly("angle4_rad", &PatentSolution::angle4_rad)
+      .def_readonly("azimuth_minus_angle4_rad", &PatentSolution::azimuth_minus_angle4_rad)
+      .def_property_readonly("ok", &PatentSolution::ok, "reason == Reason.OK")
+      .def("__bool__", &PatentSolution::ok)
+      .def("__repr__", [](const PatentSolution& s) {
+        if (!s.ok()) return "PatentSolution(" + reason_repr(s.reason) + ", why='" + s.why + "')";
+        return "PatentSolution(OK, position=" + fmt_vec(s.position) + ", why='" + s.why + "')";
+      });
+
+  m.def("solve_two_led_patent", &solve_two_led_patent, py::arg("problem"), py::arg("options") = PatentOptions{},
+        "The closed-form two-LED + angle-sensor solver of patent CN111812585B as its text states it.");
+
+  // ---- Exact -------------------------------------------------------------------------
+  auto eopt = py::class_<ExactOptions>(m, "ExactOptions", "Options of the exact closed-form solvers.");
+  def_kwargs_init<ExactOptions>(eopt);
+  eopt.def_readwrite("outlier_threshold_px", &ExactOptions::outlier_threshold_px)
+      .def_readwrite("reject_outliers", &ExactOptions::reject_outliers)
+      .def_readwrite("max_compass_disagreement_rad", &ExactOptions::max_compass_disagreement_rad,
+                     "0 = no compass check.")
+      .def_readwrite("compute_residual", &ExactOptions::compute_residual);
+
+  py::class_<ExactSolution>(m, "ExactSolution", "Pose from an exact solver (or the PnP), with why it failed.")
+      .def_readonly("reason", &ExactSolution::reason)
+      .def_property_readonly("why", [](const ExactSolution& s) { return std::string(s.why); })
+      .def_readonly("map_from_cam", &ExactSolution::map_from_cam, "Camera-to-map pose.")
+      .def_readonly("residual_px", &ExactSolution::residual_px, "RMS conic reprojection over the lamps used.")
+      .def_readonly("yaw_rad", &ExactSolution::yaw_rad)
+      .def_readonly("compass_disagreement_rad", &ExactSolution::compass_disagreement_rad)
+      .def_readonly("lamps_used", &ExactSolution::lamps_used)
+      .def_readonly("inlier_mask", &ExactSolution::inlier_mask, "Bit i set: observation i was used.")
+      .def_property_readonly("ok", &ExactSolution::ok)
+      .def("__bool__", &ExactSolution::ok)
+      .def("__repr__", [](const ExactSolution& s) {
+        std::ostringstream os;
+        os << "ExactSolution(" << reason_repr(s.reason);
+        if (s.ok())
+          os << ", t=" << fmt_vec(s.map_from_cam.t) << ", yaw_rad=" << s.yaw_rad << ", residual_px=" << s.residual_px
+             << ", lamps_used=" << s.lamps_used;
+        if (*s.why) os << ", why='" << s.why << "'";
+        os << ")";
+        return os.str();
+      });
+
+  py::class_<LampRelative>(m, "LampRelative", "A lamp located relative to the camera, in the gravity frame.")
+      .def_readonly("reason", &LampRelative::reason)
+      .def_readonly("p_grav", &LampRelative::p_grav, "Lamp centre minus optical centre, gravity frame, metres.")
+      .def_readonly("range", &LampRelative::range)
+      .def_readonly("center_px", &LampRelative::center_px, "Image of the lamp centre (ideal pixels).")
+      .def_readonly("weight", &LampRelative::weight)
+      .def_property_readonly("ok", &LampRelative::ok);
+  m.def(
+      "locate_lamp_gravity",
+      [](const Eigen::Matrix3d& K, const ImageConic& c, const Eigen::Matrix3d& R_grav_cam, double radius) {
+        return locate_lamp_gravity(K, c, R_grav_cam, radius);
+      },
+      py::arg("K"), py::arg("conic"), py::arg("R_grav_cam"), py::arg("radius"),
+      "Locates one lamp from its conic given the camera's tilt (R_grav_cam).");
+
+  m.def("solve_two_led_exact", &solve_two_led_exact, py::arg("K"), py::arg("a"), py::arg("b"), py::arg("attitude"),
+        py::arg("options") = ExactOptions{},
+        "Exact pose from two lamps + gravity (yaw from the lamps, no mirror ambiguity).");
+  m.def(
+      "solve_multi_led_gravity",
+      [](const Eigen::Matrix3d& K, const py::sequence& obs, const AttitudeMeasurement& att, const ExactOptions& o) {
+        const auto v = observations_from(obs);
+        return solve_multi_led_gravity(K, v.data(), v.size(), att, o);
+      },
+      py::arg("K"), py::arg("observations"), py::arg("attitude"), py::arg("options") = ExactOptions{},
+      "Exact pose from N lamps + gravity with outlier rejection (n = 1 falls back to the compass).");
+  m.def("solve_one_led_compass", &solve_one_led_compass, py::arg("K"), py::arg("observation"), py::arg("attitude"),
+        py::arg("options") = ExactOptions{}, "Pose from one lamp + gravity + the compass yaw.");
+
+  auto pnpo = py::class_<PnpOptions>(m, "PnpOptions", "Options of solve_pnp_lamps.");
+  def_kwargs_init<PnpOptions>(pnpo);
+  pnpo.def_readwrite("exact", &PnpOptions::exact)
+      .def_readwrite("outer_iterations", &PnpOptions::outer_iterations)
+      .def_readwrite("gn_iterations", &PnpOptions::gn_iterations)
+      .def_readwrite("refine", &PnpOptions::refine);
+  m.def(
+      "solve_pnp_lamps",
+      [](const Eigen::Matrix3d& K, const py::sequence& obs, const PnpOptions& o) {
+        const auto v = observations_from(obs);
+        return solve_pnp_lamps(K, v.data(), v.size(), o);
+      },
+      py::arg("K"), py::arg("observations"), py::arg("options") = PnpOptions{},
+      "6-DoF pose from >= 3 lamps' conics without an angle sensor.");
+  m.def(
+      "conic_reprojection_residual_px",
+      [](const Eigen::Matrix3d& K, const Pose& p, const LampObservation& o) {
+        return conic_reprojection_residual_px(K, p, o);
+      },
+      py::arg("K"), py::arg("map_from_cam"), py::arg("observation"),
+      "RMS distance (px) of the predicted disk rim to the observed conic (inf when it cannot be evaluated).");
+
+  // ---- Refinement ----------------------------------------------------------------------
+  auto ropt = py::class_<RefinementOptions>(m, "RefinementOptions", "Options of refine_pose.");
+  def_kwargs_init<RefinementOptions>(ropt);
+  ropt.def_readwrite("rim_sigma_px", &RefinementOptions::rim_sigma_px)
+      .def_readwrite("huber_px", &RefinementOptions::huber_px)
+      .def_readwrite("max_iterations", &RefinementOptions::max_iterations)
+      .def_readwrite("estimate_covariance", &RefinementOptions::estimate_covariance)
+      .def_readwrite("prior_bound_sigmas", &RefinementOptions::prior_bound_sigmas)
+      .def_readwrite("use_yaw_prior", &RefinementOptions::use_yaw_prior)
+      .def_readwrite("max_rms_px", &RefinementOptions::max_rms_px)
+      .def_readwrite("min_rim_points_per_lamp", &RefinementOptions::min_rim_points_per_lamp);
+
+  py::class_<RefinementResult>(m, "RefinementResult", "Result of refine_pose.")
+      .def_readonly("reason", &RefinementResult::reason)
+      .def_readonly("why", &RefinementResult::why)
+      .def_readonly("map_from_cam", &RefinementResult::map_from_cam)
+      .def_readonly("covariance", &RefinementResult::covariance,
+                    "6x6 over (x, y, z, rot x, rot y, rot z), map frame, rotation on the left.")
+      .def_readonly("has_covariance", &RefinementResult::has_covariance)
+      .def_readonly("initial_cost", &RefinementResult::initial_cost)
+      .def_readonly("final_cost", &RefinementResult::final_cost)
+      .def_readonly("iterations", &RefinementResult::iterations)
+      .def_readonly("rms_px", &RefinementResult::rms_px)
+      .def_readonly("rim_points_used", &RefinementResult::rim_points_used)
+      .def_property_readonly("ok", [](const RefinementResult& r) { return r.reason == Reason::kOk; })
+      .def("__repr__", [](const RefinementResult& r) {
+        std::ostringstream os;
+        os << "RefinementResult(" << reason_repr(r.reason) << ", t=" << fmt_vec(r.map_from_cam.t)
+           << ", rms_px=" << r.rms_px << ", iterations=" << r.iterations;
+        if (!r.why.empty()) os << ", why='" << r.why << "'";
+        os << ")";
+        return os.str();
+      });
+  m.def("refinement_available", &refinement_available, "True when built with the Ceres refinement.");
+  m.def(
+      "refine_pose",
+      [](const Camera& cam, const py::sequence& lamps, const Pose& start,
+         const std::optional<AttitudeMeasurement>& att, const RefinementOptions& o) {
+        const auto v = observations_from(lamps);
+        py::gil_scoped_release release;
+        return refine_pose(cam, v, start, att ? &*att : nullptr, o);
+      },
+      py::arg("camera"), py::arg("lamps"), py::arg("start"), py::arg("attitude") = py::none(),
+      py::arg("options") = RefinementOptions{},
+      "Maximum-likelihood refinement over the lamps' rim points with the angle sensor as a prior "
+      "(attitude=None: no prior). Releases the GIL.");
+
+  // ---- CRLB -------------------------------------------------------------------------------
+  py::class_<CrlbResult>(m, "CrlbResult", "Cramer-Rao bound on the pose.")
+      .def_readonly("valid", &CrlbResult::valid)
+      .def_readonly("fisher_information", &CrlbResult::fisher_information)
+      .def_readonly("covariance_bound", &CrlbResult::covariance_bound)
+      .def_readonly("position_sigma_bound_m", &CrlbResult::position_sigma_bound_m)
+      .def_readonly("position_rmse_bound_m", &CrlbResult::position_rmse_bound_m)
+      .def_readonly("rotation_rmse_bound_rad", &CrlbResult::rotation_rmse_bound_rad)
+      .def("__repr__", [](const CrlbResult& c) {
+        std::ostringstream os;
+        os << "CrlbResult(valid=" << (c.valid ? "True" : "False")
+           << ", position_rmse_bound_m=" << c.position_rmse_bound_m
+           << ", rotation_rmse_bound_rad=" << c.rotation_rmse_bound_rad << ")";
+        return os.str();
+      });
+  m.def(
+      "pose_crlb",
+      [](const Camera& cam, const py::object& lamp_positions, double lamp_radius, const Pose& truth,
+         int rim_points_per_lamp, double rim_sigma_px, const std::optional<AttitudeMeasurement>& prior) {
+        const auto pos = numpy_to_points3(lamp_positions);
+        return pose_crlb(cam, pos, lamp_radius, truth, rim_points_per_lamp, rim_sigma_px, prior ? &*prior : nullptr);
+      },
+      py::arg("camera"), py::arg("lamp_positions"), py::arg("lamp_radius"), py::arg("truth"),
+      py::arg("rim_points_per_lamp"), py::arg("rim_sigma_px"), py::arg("prior") = py::none(),
+      "Cramer-Rao bound for rim points at equal angles on each lamp (lamp_positions N x 3).");
+}
+
+}  // namespace vlcloc::python

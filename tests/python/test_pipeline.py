@@ -1,0 +1,174 @@
+"""Decoder, renderer and Localizer on rendered frames; numpy image handling; the GIL."""
+
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import vlcloc
+from conftest import q_enu_cam_of
+
+
+def truth_by_id(frame):
+    return {t.id: t for t in frame.lamps if t.visible}
+
+
+def check_decode(result, frame):
+    truths = truth_by_id(frame)
+    assert sorted(result.matched_ids) == sorted(truths)
+    for lamp in result.lamps:
+        if lamp.reason == vlcloc.Reason.OK:
+            t = truths[lamp.id]
+            assert np.linalg.norm(lamp.ellipse.center - t.ellipse.center) < 1.0
+            assert lamp.rim_points_px.shape[1] == 2 and len(lamp.rim_points_px) > 20
+            assert lamp.conic_undistorted is not None
+
+
+def test_render_frame(frame, scene):
+    img = frame.image
+    assert img.dtype == np.uint8 and img.shape == (scene.camera.height, scene.camera.width)
+    assert img.base is not None  # a view of the frame's buffer, not a copy
+    assert len(frame.lamps) == 2 and all(t.visible for t in frame.lamps)
+    assert "RenderedFrame(" in repr(frame)
+    with pytest.raises(ValueError):
+        vlcloc.render_frame(scene.camera, scene.leds, vlcloc.Pose(), options=vlcloc.RenderOptions(bit_depth=12))
+
+
+def test_decode_rendered_frame(decoder, frame):
+    r = decoder.decode(frame.image)
+    check_decode(r, frame)
+    assert r.width == frame.image.shape[1] and "DecodeResult(" in repr(r)
+    assert "DetectedLamp(id=" in repr(r.lamps[0])
+    tracked = decoder.track(frame.image, r)
+    assert sorted(tracked.matched_ids) == sorted(r.matched_ids)
+
+
+def test_decode_uint16_and_bgr(scene, pose, decoder):
+    f16 = vlcloc.render_frame(scene.camera, scene.leds, pose, options=vlcloc.RenderOptions(
+        bit_depth=16, channels=3, ambient=scene.render.ambient, blur_sigma_px=0.5), seed=4)
+    assert f16.image.dtype == np.uint16 and f16.image.shape[2] == 3
+    check_decode(decoder.decode(f16.image), f16)
+
+
+def test_decode_strided_and_non_contiguous(decoder, frame):
+    img = frame.image
+    ref = decoder.decode(img)
+    h, w = img.shape
+    # Row-strided view (a crop of a wider buffer): read in place.
+    wide = np.zeros((h, w + 24), dtype=np.uint8)
+    wide[:, 8:8 + w] = img
+    view = wide[:, 8:8 + w]
+    assert not view.flags.c_contiguous
+    r1 = decoder.decode(view)
+    # Pixels not packed within a row (a channel of a BGRA buffer, a Fortran array): copied once.
+    bgra = np.zeros((h, w, 4), dtype=np.uint8)
+    bgra[..., 1] = img
+    r2 = decoder.decode(bgra[..., 1])
+    r3 = decoder.decode(np.asfortranarray(img))
+    for r in (r1, r2, r3):
+        assert r.matched_ids == ref.matched_ids
+        for a, b in zip(r.lamps, ref.lamps):
+            np.testing.assert_allclose(a.ellipse.center, b.ellipse.center, atol=1e-9)
+
+
+def test_decode_bad_images(decoder):
+    with pytest.raises(TypeError, match="uint8 or uint16"):
+        decoder.decode(np.zeros((10, 10), dtype=np.float32))
+    with pytest.raises(ValueError, match="dimensions"):
+        decoder.decode(np.zeros(10, dtype=np.uint8))
+    with pytest.raises(ValueError, match="channels"):
+        decoder.decode(np.zeros((10, 10, 2), dtype=np.uint8))
+    # Degenerate but valid images come back cleanly as values.
+    assert len(decoder.decode(np.zeros((0, 0), dtype=np.uint8)).lamps) == 0
+    assert len(decoder.decode(np.full((480, 640), 255, dtype=np.uint8)).lamps) == 0
+    assert len(decoder.decode(np.zeros((1, 1), dtype=np.uint8)).lamps) == 0
+
+
+def test_decoder_rejects_invalid_camera(scene):
+    with pytest.raises(ValueError, match="StripeDecoder: camera: image size must be positive"):
+        vlcloc.StripeDecoder(vlcloc.Camera(), scene.leds)
+
+
+def test_localizer_on_rendered_frame(scene, pose, frame):
+    loc = vlcloc.Localizer(scene.camera, scene.leds, vlcloc.LocalizerOptions(solver=vlcloc.SolverChoice.EXACT))
+    q = q_enu_cam_of(scene.leds, pose)
+    r = loc.localize(frame.image, timestamp_ns=123, q_enu_cam=q)
+    assert r.ok, r.why
+    assert r.timestamp_ns == 123 and r.method == vlcloc.LocalizationMethod.TWO_LED_GRAVITY
+    assert np.linalg.norm(r.position - pose.t) < 0.05
+    assert sorted(r.lamp_ids) == ["L01", "L02"] and r.covariance.shape == (6, 6)
+    assert r.quaternion.shape == (4,) and "LocalizationResult(Reason.OK" in repr(r)
+    # Tracking state is the caller's.
+    track = vlcloc.LocalizerTrack()
+    r1 = loc.localize(frame.image, 0, q, track)
+    assert r1.ok and track.previous is not None
+    r2 = loc.localize(frame.image, 1, q, track=track)
+    assert r2.ok
+    track.reset()
+    assert track.previous is None
+
+
+def test_localizer_reasons_are_values(scene, pose, frame):
+    loc = vlcloc.Localizer(scene.camera, scene.leds)
+    black = np.zeros_like(frame.image)
+    r = loc.localize(black, 0, q_enu_cam_of(scene.leds, pose))
+    assert not r.ok and r.reason == vlcloc.Reason.NO_LAMP and r.why
+    assert not bool(r)
+    # Two lamps and no angle sensor: a reason, not an exception.
+    r = loc.localize(frame.image, 0, None)
+    assert not r.ok and r.reason in (vlcloc.Reason.NO_ATTITUDE, vlcloc.Reason.NOT_ENOUGH_LAMPS)
+    assert isinstance(r.why, str) and r.why
+
+
+@pytest.mark.skipif(not vlcloc.refinement_available(), reason="built without Ceres")
+def test_localizer_refined(scene, pose, frame):
+    loc = vlcloc.Localizer(scene.camera, scene.leds)  # default: REFINED
+    r = loc.localize(frame.image, 0, q_enu_cam_of(scene.leds, pose))
+    assert r.ok, r.why
+    assert np.linalg.norm(r.position - pose.t) < 0.05
+
+
+def _big_frame(scene, pose):
+    cam = vlcloc.Camera(width=3840, height=2160, K=scene.camera.K * np.array([[2, 1, 2], [1, 2, 2], [1, 1, 1]]),
+                        line_time_s=scene.camera.line_time_s / 2)
+    return cam, vlcloc.render_frame(cam, scene.leds, pose, options=scene.render, seed=5)
+
+
+def test_gil_released_during_decode(scene, pose):
+    """While a thread decodes, the main thread keeps running Python: the longest pause it sees is
+    much shorter than one decode (it would be at least one decode if the GIL were held)."""
+    cam, f = _big_frame(scene, pose)
+    dec = vlcloc.StripeDecoder(cam, scene.leds)
+    t0 = time.perf_counter()
+    ref = dec.decode(f.image)
+    one = time.perf_counter() - t0
+    results = []
+    worker = threading.Thread(target=lambda: results.extend(dec.decode(f.image) for _ in range(3)))
+    last = time.perf_counter()
+    longest = 0.0
+    worker.start()
+    while worker.is_alive():
+        now = time.perf_counter()
+        longest = max(longest, now - last)
+        last = now
+    worker.join()
+    assert len(results) == 3 and all(r.matched_ids == ref.matched_ids for r in results)
+    assert longest < 0.5 * one, (longest, one)
+
+
+def test_concurrent_decodes_agree(decoder, frame):
+    ref = decoder.decode(frame.image)
+    out = [None] * 4
+
+    def run(i):
+        out[i] = decoder.decode(frame.image)
+
+    threads = [threading.Thread(target=run, args=(i,)) for i in range(4)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join(timeout=120)
+    assert all(not t.is_alive() for t in threads)
+    for r in out:
+        assert r.matched_ids == ref.matched_ids
