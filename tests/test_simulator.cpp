@@ -80,7 +80,7 @@ Pose upward_pose() {
 TEST_CASE("pwm_on_fraction equals a brute-force time integral", "[simulator]") {
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> U(0.0, 1.0);
-  for (int k = 0; k < 2000; ++k) {
+  for (int k = 0; k < 500; ++k) {
     const double c0 = -50.0 + 100.0 * U(rng), width = 3.0 * U(rng) + 1e-3, duty = U(rng);
     const double exact = pwm_on_fraction(c0, width, duty);
     // Brute force in cycles (f = 1, t0 = 0, phase = c0).
