@@ -12,3 +12,12 @@ vlcloc_add_benchmark(bench_simulator)
 vlcloc_add_benchmark(bench_dataset)
 vlcloc_add_benchmark(bench_solvers)
 vlcloc_add_benchmark(closed_form_accuracy)
+
+# The Ceres refinement: speed, and accuracy against the closed form and the Cramer-Rao bound.
+if(VLCLOC_HAVE_CERES)
+  vlcloc_add_benchmark(bench_refinement vlcloc::refine)
+  add_executable(accuracy_refinement accuracy_refinement.cpp)
+  target_link_libraries(accuracy_refinement PRIVATE vlcloc::refine)
+  target_include_directories(accuracy_refinement PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+  vlcloc_set_warnings(accuracy_refinement)
+endif()

@@ -139,7 +139,6 @@ class LampRimCost final : public ceres::CostFunction {
       q = conic_entries(x, *R_ref_, *lamp_);
     }
     if (!is_finite(q)) return false;
-    using RowJ = Eigen::Matrix<double, Eigen::Dynamic, 6, Eigen::RowMajor>;
     const int n = num_residuals();
     for (int i = 0; i < n; ++i) {
       double e = 0.0, dist = 0.0;
@@ -147,7 +146,7 @@ class LampRimCost final : public ceres::CostFunction {
       if (!point_residual(lamp_->points[i], q, inv_sigma_, &e, &dist, want_j ? &de_dq : nullptr)) return false;
       double dr_de = 1.0;
       residuals[i] = huber_residual(e, huber_k_, &dr_de);
-      if (want_j) Eigen::Map<RowJ>(jacobians[0], n, 6).row(i) = dr_de * (de_dq * Jq);
+      if (want_j) Eigen::Map<Eigen::Matrix<double, 1, 6>>(jacobians[0] + 6 * i) = (dr_de * de_dq) * Jq;
     }
     return true;
   }
@@ -228,6 +227,82 @@ double yaw_difference_rad(const Eigen::Matrix3d& R, const Eigen::Matrix3d& R_sen
   return std::atan2(D(1, 0) - D(0, 1), D(0, 0) + D(1, 1));
 }
 
+// Stage 1 of refine_pose: Levenberg-Marquardt over (t, yaw) with the tilt held at
+// R_ref's, on a subset of the points (plain least squares). Cheap enough to do
+// by hand (4 unknowns, ~80 residuals); the ML problem itself is Ceres'.
+// R_sensor: the compass prior (null: none). Updates *R_ref and t = x[0..2].
+bool align_with_tilt_held(const std::vector<LampData>& lamps, Eigen::Matrix3d* R_ref, double* x, double inv_sigma,
+                          const Eigen::Matrix3d* R_sensor, double inv_yaw_sigma, int max_iterations,
+                          int* iterations) {
+  using Jet = ceres::Jet<double, 6>;
+  using Vec4 = Eigen::Matrix<double, 4, 1>;
+  // Cost at (t, R); with H and g: the Gauss-Newton normal equations in (t, yaw).
+  const auto evaluate = [&](const double* t, const Eigen::Matrix3d& R, Eigen::Matrix4d* H, Vec4* g, double* cost) {
+    *cost = 0.0;
+    if (H) H->setZero(), g->setZero();
+    const double x0[6] = {t[0], t[1], t[2], 0.0, 0.0, 0.0};
+    for (const LampData& lamp : lamps) {
+      Eigen::Matrix<double, 6, 1> q;
+      Eigen::Matrix<double, 6, 4> Jq;
+      if (H) {
+        Jet xj[6];
+        for (int i = 0; i < 6; ++i) xj[i] = Jet(x0[i], i);
+        const Eigen::Matrix<Jet, 6, 1> qj = conic_entries(xj, R, lamp);
+        for (int i = 0; i < 6; ++i) {
+          q[i] = qj[i].a;
+          Jq.row(i) << qj[i].v[0], qj[i].v[1], qj[i].v[2], qj[i].v[5];  // d/d(t, rotation about map z)
+        }
+      } else {
+        q = conic_entries(x0, R, lamp);
+      }
+      for (const RimPoint& p : lamp.points) {
+        double e = 0.0, d = 0.0;
+        Eigen::Matrix<double, 1, 6> de_dq;
+        if (!point_residual(p, q, inv_sigma, &e, &d, H ? &de_dq : nullptr)) return false;
+        *cost += 0.5 * e * e;
+        if (H) {
+          const Eigen::Matrix<double, 1, 4> row = de_dq * Jq;
+          H->noalias() += row.transpose() * row;
+          g->noalias() += row.transpose() * e;
+        }
+      }
+    }
+    if (R_sensor) {
+      const double r = yaw_difference_rad(R, *R_sensor) * inv_yaw_sigma;
+      *cost += 0.5 * r * r;
+      if (H) (*H)(3, 3) += inv_yaw_sigma * inv_yaw_sigma, (*g)[3] += inv_yaw_sigma * r;
+    }
+    return std::isfinite(*cost);
+  };
+  Eigen::Matrix4d H;
+  Vec4 g;
+  double cost = 0.0, lambda = 1e-4;
+  if (!evaluate(x, *R_ref, &H, &g, &cost)) return false;
+  for (int it = 0; it < max_iterations; ++it) {
+    ++*iterations;
+    Eigen::Matrix4d A = H;
+    A.diagonal() *= 1.0 + lambda;
+    const Vec4 dx = -A.ldlt().solve(g);
+    if (!is_finite(dx)) return false;
+    const double t_new[3] = {x[0] + dx[0], x[1] + dx[1], x[2] + dx[2]};
+    const Eigen::Matrix3d R_new = rot_z(dx[3]) * *R_ref;
+    double cost_new = 0.0;
+    if (evaluate(t_new, R_new, nullptr, nullptr, &cost_new) && cost_new < cost) {
+      const bool converged = cost - cost_new < 1e-6 * cost || dx.norm() < 1e-10;
+      std::copy(t_new, t_new + 3, x);
+      *R_ref = R_new;
+      cost = cost_new;
+      lambda = std::max(1e-8, lambda * 0.1);
+      if (converged) break;
+      if (!evaluate(x, *R_ref, &H, &g, &cost)) return false;
+    } else {
+      lambda *= 10.0;
+      if (lambda > 1e8) break;  // no descent left: at a minimum up to rounding
+    }
+  }
+  return true;
+}
+
 RefinementResult fail(Reason reason, std::string why, const Pose& start) {
   RefinementResult r;
   r.reason = reason;
@@ -279,7 +354,8 @@ RefinementResult refine_pose(const Camera& camera, const std::vector<LampObserva
       if (!is_finite(px)) return fail(Reason::kInvalidInput, "rim point is NaN/Inf", start);
       const auto xn = undistort_to_normalized(camera, px);
       if (!xn) continue;  // outside the distortion model's invertible range
-      const Eigen::Matrix2d draw_db = K2 * distort_normalized_jacobian(camera.distortion, *xn);
+      const Eigen::Matrix2d draw_db =
+          camera.has_distortion() ? Eigen::Matrix2d(K2 * distort_normalized_jacobian(camera.distortion, *xn)) : K2;
       const double det = draw_db.determinant();
       if (!(std::abs(det) > 1e-12)) continue;
       lamp.points.push_back({*xn, draw_db.inverse().transpose()});
@@ -304,6 +380,7 @@ RefinementResult refine_pose(const Camera& camera, const std::vector<LampObserva
   po.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   po.enable_fast_removal = false;
+  po.disable_all_safety_checks = true;  // the blocks below are well formed by construction
   ceres::Problem problem(po);
   std::vector<std::unique_ptr<LampRimCost>> rim_costs;
   rim_costs.reserve(data.size());
@@ -325,14 +402,19 @@ RefinementResult refine_pose(const Camera& camera, const std::vector<LampObserva
   }
 
   ceres::Solver::Options so;
-  so.linear_solver_type = ceres::DENSE_QR;
+  so.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;  // 6 unknowns: J^T J is tiny
   so.max_num_iterations = options.max_iterations;
   so.num_threads = 1;
   so.logging_type = ceres::SILENT;
   so.minimizer_progress_to_stdout = false;
-  so.function_tolerance = 1e-10;
-  so.parameter_tolerance = 1e-10;
-  so.gradient_tolerance = 1e-12;
+  // The cost is ~ half the number of points (~200) at the optimum, and moving the
+  // estimate by one sigma changes it by 0.5: a relative change of 1e-6 (2e-4)
+  // is a move of 0.02 sigma.
+  so.function_tolerance = 1e-6;
+  // Relative to |x| (~2 m): 0.2 um, far below the ~mm precision; stopping on the
+  // step size saves the evaluation of a last, useless candidate.
+  so.parameter_tolerance = 1e-7;
+  so.gradient_tolerance = 1e-10;
 
   RefinementResult result;
   result.map_from_cam = start;
@@ -348,9 +430,24 @@ RefinementResult refine_pose(const Camera& camera, const std::vector<LampObserva
   };
   // The objective is the Huber cost. Its value at the start is what the result
   // must not exceed.
+  const auto cost_at_x = [&](double* cost) {
+    const double* params[1] = {x};
+    std::vector<double> res;
+    *cost = 0.0;
+    const auto add = [&](const ceres::CostFunction* c) {
+      if (!c) return true;
+      res.resize(c->num_residuals());
+      if (!c->Evaluate(params, res.data(), nullptr)) return false;
+      for (double r : res) *cost += 0.5 * r * r;
+      return true;
+    };
+    for (const auto& c : rim_costs)
+      if (!add(c.get())) return false;
+    return add(gravity_cost.get()) && add(yaw_cost.get()) && std::isfinite(*cost);
+  };
+  set_huber(huber_k);
   double initial_cost = 0.0;
-  if (!problem.Evaluate(ceres::Problem::EvaluateOptions(), &initial_cost, nullptr, nullptr, nullptr) ||
-      !std::isfinite(initial_cost)) {
+  if (!cost_at_x(&initial_cost)) {
     result.reason = Reason::kRejected;
     result.why = "cost undefined at the start";
     return result;
@@ -377,11 +474,21 @@ RefinementResult refine_pose(const Camera& camera, const std::vector<LampObserva
   // cases, trading a few gravity sigmas for image fit on the way. With gravity
   // held the fit is well posed; stage 2 then only moves the tilt by ~sigma.
   if (attitude) {
+    // Only to reach the right basin, so on every k-th point: ~kCoarsePoints per lamp.
+    constexpr std::size_t kCoarsePoints = 40;
+    std::vector<LampData> coarse;
+    coarse.reserve(data.size());
+    for (const LampData& lamp : data) {
+      LampData c{lamp.center, lamp.radius, {}};
+      const std::size_t stride = std::max<std::size_t>(1, lamp.points.size() / kCoarsePoints);
+      for (std::size_t i = 0; i < lamp.points.size(); i += stride) c.points.push_back(lamp.points[i]);
+      coarse.push_back(std::move(c));
+    }
     R_ref = rot_z(yaw_difference_rad(start.R, attitude->R_map_cam)) * attitude->R_map_cam;
-    problem.SetManifold(x, new ceres::SubsetManifold(6, {3, 4}));
-    if (!solve()) return solver_failed(summary.message);
-    fold();
-    problem.SetManifold(x, nullptr);
+    if (!align_with_tilt_held(coarse, &R_ref, x, inv_sigma, use_yaw ? &attitude->R_map_cam : nullptr,
+                              use_yaw ? 1.0 / attitude->yaw_sigma_rad : 0.0, 10, &result.iterations) ||
+        !std::all_of(x, x + 6, [](double v) { return std::isfinite(v); }))
+      return solver_failed("tilt-held alignment failed");
   }
   // Stage 2, plain least squares over all six: a start a few pixels off (the
   // closed forms are ~1 cm off, 5-10 px) would put every point in Huber's linear
@@ -422,14 +529,12 @@ RefinementResult refine_pose(const Camera& camera, const std::vector<LampObserva
     *rms = std::sqrt(total / std::max(1, points_used));
     return ok;
   };
-  double start_rms = 0.0;
-  const bool start_rms_ok = rms_at(start, &start_rms);
-  result.rms_px = start_rms_ok ? start_rms : 0.0;
-
   // ---- Acceptance: lower cost, geometry valid, inside the priors, a good fit ----
   const auto reject = [&](std::string why) {
     result.reason = Reason::kRejected;
     result.why = std::move(why);
+    double start_rms = 0.0;
+    result.rms_px = rms_at(start, &start_rms) ? start_rms : 0.0;
     return result;
   };
   if (!(final_cost <= initial_cost)) return reject("cost did not decrease");

@@ -30,7 +30,7 @@ namespace vlcloc {
 
 struct RefinementOptions {
   double rim_sigma_px = 0.3;       // 1 sigma of a rim point, per image axis, raw pixels
-  double huber_px = 1.0;           // Huber loss threshold on a point's distance (stray rim points)
+  double huber_px = 1.5;           // Huber threshold on a point's distance (stray rim points); 5 sigma
   int max_iterations = 20;         // Levenberg-Marquardt iterations
   bool estimate_covariance = true;
   // Acceptance: the refined tilt must stay within this many gravity sigmas of
