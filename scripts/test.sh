@@ -1,6 +1,18 @@
 #!/usr/bin/env bash
-# The whole test suite: installs what is missing, builds, runs every test.
+# The whole test suite: installs what is missing, builds, runs every C++ test
+# (ctest), then installs the Python package into a venv under build/ with
+# `pip install .` and runs its pytest suite.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/build.sh
 ctest --preset release
+
+echo "== Python: pip install . into build/venv, then pytest"
+if [ ! -x build/venv/bin/python ]; then
+  python3 -m venv build/venv
+fi
+pip_q=(-q --disable-pip-version-check)
+build/venv/bin/pip install "${pip_q[@]}" numpy pytest matplotlib
+# scikit-build-core keeps its build folder in build/<wheel tag>, so this is incremental.
+CMAKE_BUILD_PARALLEL_LEVEL="$(nproc)" build/venv/bin/pip install "${pip_q[@]}" .
+build/venv/bin/python -m pytest -q tests/python
