@@ -7,4 +7,5 @@ endfunction()
 
 vlcloc_add_app(vlcloc_demo)
 vlcloc_add_app(vlcloc_simulate)
+vlcloc_add_app(vlcloc_decode)
 vlcloc_add_app(vlcloc_replay vlcloc::localizer)

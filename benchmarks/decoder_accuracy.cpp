@@ -117,9 +117,16 @@ int main(int argc, char** argv) {
             if (used[j] || !res.lamps[j].map_index) continue;
             bool near_lamp = false;
             for (const LampTruth& t : fr.lamps)
-              near_lamp = near_lamp || (t.visible && (res.lamps[j].ellipse.center - t.ellipse.center).norm() <
-                                                         std::max(3.0, 0.3 * t.ellipse.semi_major));
-            if (!near_lamp) ++wrong_distractor;
+              near_lamp = near_lamp || (t.visible && t.map_index == *res.lamps[j].map_index &&
+                                        (res.lamps[j].ellipse.center - t.ellipse.center).norm() <
+                                            (t.on_border ? t.ellipse.semi_major : std::max(3.0, 0.3 * t.ellipse.semi_major)));
+            if (!near_lamp) {
+              ++wrong_distractor;
+              if (std::getenv("DECODER_DEBUG"))
+                std::fprintf(stderr, "identified %s at (%.1f, %.1f) is no lamp: blur %.2f, %.1f Hz\n",
+                             res.lamps[j].id.c_str(), res.lamps[j].ellipse.center.x(), res.lamps[j].ellipse.center.y(),
+                             res.lamps[j].blur_sigma_px, res.lamps[j].frequency_hz);
+            }
           }
         }
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();

@@ -729,6 +729,33 @@ void measure_region(const cv::Mat& grey, const cv::Rect& region, const Pipeline&
   }
 }
 
+void demote(DetectedLamp& L, Reason why, const std::string& note) {
+  L.reason = why;
+  L.note = note;
+  L.map_index.reset();
+  L.id.clear();
+  L.confidence = 0.0;
+}
+
+// Blurred outlines: reflections, not lamps (see DecoderOptions::max_rim_blur_px).
+void reject_blurred(DecodeResult& res, const DecoderOptions& o) {
+  std::vector<double> blur;
+  for (const auto& l : res.lamps)
+    if (l.map_index) blur.push_back(l.blur_sigma_px);
+  const double med = median_of(blur);
+  for (auto& l : res.lamps) {
+    if (!l.map_index) continue;
+    const bool too_blurred = l.blur_sigma_px > o.max_rim_blur_px ||
+                             (blur.size() >= 2 && l.blur_sigma_px > std::max(1.5, o.blur_ratio * med));
+    if (too_blurred) {
+      std::ostringstream why;
+      why.precision(3);
+      why << "blurred outline (" << l.blur_sigma_px << " px): a reflection of " << l.id << "?";
+      demote(l, Reason::kOutlier, why.str());
+    }
+  }
+}
+
 // Two blobs with the same ID: keep the brighter (a reflection is dimmer), report
 // the other as ambiguous.
 void resolve_duplicates(DecodeResult& res, const std::vector<double>& brightness) {
@@ -787,6 +814,7 @@ DecodeResult StripeDecoder::decode(const ImageView& image) const {
   std::vector<double> brightness;
   measure_region(grey, cv::Rect(0, 0, grey.cols, grey.rows), Pipeline{camera_, map_, options_, full_scale_of(image)},
                  res, brightness, std::nullopt);
+  reject_blurred(res, options_);
   resolve_duplicates(res, brightness);
   res.decode_ms = ms_since(t0);
   return res;
@@ -834,6 +862,7 @@ DecodeResult StripeDecoder::track(const ImageView& image, const DecodeResult& pr
     }
     for (auto& rj : part.rejected) res.rejected.push_back(std::move(rj));
   }
+  reject_blurred(res, options_);
   resolve_duplicates(res, brightness);
   for (std::size_t idx : wanted) {
     bool found = false;

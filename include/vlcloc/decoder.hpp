@@ -48,6 +48,12 @@ struct DecoderOptions {
   // Rim points farther than this from the fitted ellipse RMS -> the blob is not an
   // ellipse (reported with Reason::kOutlier).
   double max_rim_rms_px = 1.0;
+  // A lamp's outline is sharp; a reflection of one (on a glossy fixture, a window)
+  // carries its stripes but a blurred outline. Blobs whose rim blur exceeds this,
+  // or exceeds blur_ratio x the median of the frame's lamps (and 1.5 px), are not
+  // identified (Reason::kOutlier).
+  double max_rim_blur_px = 2.5;
+  double blur_ratio = 2.0;
   // Morphological close along the readout axis that merges a lamp's bright bands
   // across its dark stripes, in lines. 0 = from the map: the widest dark stripe,
   // max over lamps of (1 - duty) / (frequency * line_time_s), plus 2 lines.

@@ -1,0 +1,298 @@
+// The stripe decoder on rendered frames (render_frame gives the exact truth).
+#include <support/decoder_scenes.hpp>
+#include <vlcloc/decoder.hpp>
+#include <vlcloc/simulator.hpp>
+
+#include <catch2/catch.hpp>
+
+#include <cstring>
+#include <iostream>
+#include <random>
+
+using namespace vlcloc;
+using namespace vlcloc::testing;
+
+namespace {
+
+struct Scored {
+  int lamps = 0, correct = 0, wrong = 0;
+  std::vector<double> centre_err;
+};
+
+// Every fully visible lamp: the detection nearest its centre and whether its ID is right.
+Scored score(const RenderedFrame& fr, const DecodeResult& r) {
+  Scored s;
+  for (const LampTruth& t : fr.lamps) {
+    if (!t.visible || t.on_border) continue;
+    ++s.lamps;
+    for (const DetectedLamp& l : r.lamps) {
+      const double d = (l.ellipse.center - t.ellipse.center).norm();
+      if (d > 3.0) continue;
+      s.centre_err.push_back(d);
+      if (l.map_index && *l.map_index == t.map_index) ++s.correct;
+      if (l.map_index && *l.map_index != t.map_index) ++s.wrong;
+    }
+  }
+  // Identified detections that are no lamp at all count as wrong.
+  for (const DetectedLamp& l : r.lamps) {
+    if (!l.map_index) continue;
+    bool near = false;
+    // (a lamp cut by the border is fitted on part of its rim: its centre may be off by more)
+    for (const LampTruth& t : fr.lamps)
+      near = near || (t.visible && t.map_index == *l.map_index &&
+                      (l.ellipse.center - t.ellipse.center).norm() < (t.on_border ? t.ellipse.semi_major : 3.0));
+    if (!near) {
+      ++s.wrong;
+      std::cerr << ("identified " + l.id) << " at (" << l.ellipse.center.x() << ", " << l.ellipse.center.y()
+                                  << ") is no lamp: blur " << l.blur_sigma_px << " px, axes " << l.ellipse.semi_major
+                                  << " x " << l.ellipse.semi_minor << ", " << l.frequency_hz << " Hz\n";
+    }
+  }
+  return s;
+}
+
+DecoderScene scene(std::uint64_t seed, Readout readout, double radius = 30.0, double periods = 4.0) {
+  std::mt19937_64 rng(seed);
+  DecoderSceneOptions o;
+  o.radius_px = radius;
+  o.periods = periods;
+  o.readout = readout;
+  o.blur_sigma_px = 0.8;
+  return make_decoder_scene(rng, o);
+}
+
+RenderedFrame render(const DecoderScene& s, std::uint64_t seed) {
+  return render_frame(s.camera, s.map, s.map_from_cam, 0.0, s.render, seed);
+}
+
+}  // namespace
+
+TEST_CASE("decoder identifies rendered lamps with sub-pixel centres (rows and columns)") {
+  for (const Readout ro : {Readout::kRows, Readout::kColumns}) {
+    int lamps = 0, correct = 0, wrong = 0;
+    std::vector<double> err;
+    for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+      const DecoderScene s = scene(seed, ro);
+      const RenderedFrame fr = render(s, seed);
+      const StripeDecoder dec(s.camera, s.map);
+      const DecodeResult r = dec.decode(fr.image.view());
+      const Scored sc = score(fr, r);
+      lamps += sc.lamps;
+      correct += sc.correct;
+      wrong += sc.wrong;
+      err.insert(err.end(), sc.centre_err.begin(), sc.centre_err.end());
+      CHECK(r.width == s.camera.width);
+      for (const DetectedLamp& l : r.lamps) {
+        CHECK(std::isfinite(l.confidence));
+        CHECK(l.confidence >= 0.0);
+        CHECK(l.confidence <= 1.0);
+        if (l.map_index) {
+          CHECK(l.rim_points_px.size() >= 20);
+          CHECK(l.conic_undistorted.has_value());
+          CHECK(l.stripes >= 1);
+        }
+      }
+    }
+    INFO("readout " << (ro == Readout::kRows ? "rows" : "columns") << ": " << correct << "/" << lamps);
+    REQUIRE(lamps >= 6);
+    CHECK(wrong == 0);
+    CHECK(correct == lamps);
+    CHECK(percentile(err, 0.5) < 0.1);
+  }
+}
+
+TEST_CASE("stripe features match the truth: frequency, duty, phase") {
+  const DecoderScene s = scene(7, Readout::kRows, 40.0, 5.0);
+  const RenderedFrame fr = render(s, 7);
+  const DecodeResult r = StripeDecoder(s.camera, s.map).decode(fr.image.view());
+  int checked = 0;
+  for (const LampTruth& t : fr.lamps) {
+    if (!t.visible || t.on_border) continue;
+    for (const DetectedLamp& l : r.lamps) {
+      if ((l.ellipse.center - t.ellipse.center).norm() > 2.0) continue;
+      ++checked;
+      CHECK(l.frequency_hz == Approx(t.frequency_hz).epsilon(0.01));
+      CHECK(l.period_lines == Approx(t.stripe_period_lines).epsilon(0.01));
+      CHECK(std::abs(l.duty_cycle - t.duty_cycle) < 0.04);
+    }
+  }
+  CHECK(checked >= 2);
+}
+
+TEST_CASE("fit_stripe_profile recovers period and duty of an exposure-smoothed square wave") {
+  // Independent construction: the simulator's exact on-fraction of the PWM over each line's exposure.
+  std::mt19937 rng(3);
+  std::normal_distribution<double> N(0.0, 1.0);
+  for (double duty : {0.25, 0.5, 0.75})
+    for (double P : {6.0, 15.0}) {
+      const double E = 2.5, phase = 0.3, first = 100.0;
+      std::vector<double> y;
+      for (int i = 0; i < static_cast<int>(3.0 * P); ++i)
+        y.push_back(12.0 + 180.0 * pwm_on_fraction((first + i) / P + phase, E / P, duty) + 0.5 * N(rng));
+      const StripeFit f = fit_stripe_profile(y, first, E, 0.0, 0.0, 12.0);
+      INFO("duty " << duty << " P " << P);
+      REQUIRE(f.ok);
+      CHECK(f.period_lines == Approx(P).epsilon(0.01));
+      CHECK(std::abs(f.duty - duty) < 0.03);
+      CHECK(std::abs(std::remainder(f.phase - phase, 1.0)) < 0.03);
+      CHECK(f.r2 > 0.99);
+    }
+  CHECK_FALSE(fit_stripe_profile({1, 2, 3}, 0.0, 1.0).ok);
+  CHECK_FALSE(fit_stripe_profile(std::vector<double>(50, 7.0), 0.0, 1.0).ok);  // flat: no stripes
+}
+
+TEST_CASE("unmodulated lights and windows are rejected, never identified") {
+  std::mt19937_64 rng(11);
+  DecoderSceneOptions o;
+  o.radius_px = 30.0;
+  DecoderScene s = make_decoder_scene(rng, o);
+  // Steady light only: every map lamp always on (duty 1), plus the scene's
+  // unmodulated lamp, window and (now steady) reflection.
+  LedMap steady = s.map;
+  for (Lamp& l : steady.lamps) l.duty_cycle = 1.0;
+  const RenderedFrame fr = render_frame(s.camera, steady, s.map_from_cam, 0.0, s.render, 5);
+  const DecodeResult r = StripeDecoder(s.camera, s.map).decode(fr.image.view());
+  for (const DetectedLamp& l : r.lamps) CHECK_FALSE(l.map_index.has_value());
+  CHECK(r.rejected.size() >= 3);
+}
+
+TEST_CASE("lamps cut by the image border are flagged") {
+  const DecoderScene s = scene(3, Readout::kRows);
+  const RenderedFrame fr = render(s, 3);
+  // A view starting at the centre column of one lamp cuts it in half (also exercises strides).
+  const LampTruth* t = nullptr;
+  for (const auto& l : fr.lamps)
+    if (l.visible && !l.on_border) t = &l;
+  REQUIRE(t != nullptr);
+  const int x0 = static_cast<int>(std::lround(t->ellipse.center.x()));
+  ImageView v = fr.image.view();
+  v.data = fr.image.bytes.data() + x0;
+  v.width = fr.image.width - x0;
+  const DecodeResult r = StripeDecoder(s.camera, s.map).decode(v);
+  bool found = false;
+  for (const DetectedLamp& l : r.lamps)
+    if (std::abs(l.ellipse.center.y() - t->ellipse.center.y()) < 0.5 * t->ellipse.semi_minor &&
+        l.ellipse.center.x() < t->ellipse.semi_major) {
+      found = true;
+      CHECK(l.on_border);
+    }
+  CHECK(found);
+  // Lamps away from the border are not flagged.
+  const DecodeResult full = StripeDecoder(s.camera, s.map).decode(fr.image.view());
+  for (const DetectedLamp& l : full.lamps)
+    if (l.map_index) {
+      const Ellipse& e = l.ellipse;
+      if (e.center.x() > e.semi_major + 5 && e.center.y() > e.semi_major + 5 &&
+          e.center.x() < s.camera.width - e.semi_major - 5 && e.center.y() < s.camera.height - e.semi_major - 5)
+        CHECK_FALSE(l.on_border);
+    }
+}
+
+TEST_CASE("a lamp that is not in the map is reported unknown, never matched") {
+  const DecoderScene s = scene(4, Readout::kRows);
+  const RenderedFrame fr = render(s, 4);
+  LedMap other = s.map;
+  for (Lamp& l : other.lamps) l.frequency_hz *= 1.06;  // half-way between the map's 12% frequency steps
+  const DecodeResult r = StripeDecoder(s.camera, other).decode(fr.image.view());
+  int unknown = 0;
+  for (const DetectedLamp& l : r.lamps) {
+    CHECK_FALSE(l.map_index.has_value());
+    CHECK(l.id.empty());
+    unknown += l.reason == Reason::kUnknownLamp && l.frequency_hz > 0.0;
+  }
+  CHECK(unknown >= 2);
+}
+
+TEST_CASE("tracking finds the lamps again in their boxes and falls back when lost") {
+  const DecoderScene s = scene(5, Readout::kRows);
+  const StripeDecoder dec(s.camera, s.map);
+  const RenderedFrame f0 = render(s, 5);
+  const DecodeResult d0 = dec.decode(f0.image.view());
+  // Next frame: the camera moved 1 cm, 1/30 s later.
+  Pose p1 = s.map_from_cam;
+  p1.t += Eigen::Vector3d(0.01, -0.005, 0.0);
+  const RenderedFrame f1 = render_frame(s.camera, s.map, p1, 1.0 / 30.0, s.render, 6);
+  const DecodeResult t1 = dec.track(f1.image.view(), d0);
+  CHECK(t1.used_tracking);
+  const Scored sc = score(f1, t1);
+  CHECK(sc.wrong == 0);
+  CHECK(sc.correct == sc.lamps);
+  // Nothing before: the full frame is searched.
+  const DecodeResult t2 = dec.track(f1.image.view(), DecodeResult{});
+  CHECK_FALSE(t2.used_tracking);
+  CHECK(score(f1, t2).correct == sc.lamps);
+  // The lamps are gone from the boxes (a black frame): fall back, find nothing, no crash.
+  Image black(s.camera.width, s.camera.height, 1, PixelDepth::k8U);
+  const DecodeResult t3 = dec.track(black.view(), d0);
+  CHECK_FALSE(t3.used_tracking);
+  CHECK(t3.lamps.empty());
+}
+
+TEST_CASE("16-bit and colour frames decode like 8-bit grey") {
+  for (const auto& [depth, channels] : {std::pair<int, int>{16, 1}, {8, 3}, {16, 3}}) {
+    DecoderScene s = scene(6, Readout::kRows);
+    s.render.bit_depth = depth;
+    s.render.channels = channels;
+    const RenderedFrame fr = render(s, 6);
+    const DecodeResult r = StripeDecoder(s.camera, s.map).decode(fr.image.view());
+    const Scored sc = score(fr, r);
+    INFO("bit depth " << depth << ", channels " << channels);
+    CHECK(sc.lamps >= 2);
+    CHECK(sc.correct == sc.lamps);
+    CHECK(sc.wrong == 0);
+  }
+}
+
+TEST_CASE("bad images return cleanly") {
+  const DecoderScene s = scene(1, Readout::kRows);
+  const StripeDecoder dec(s.camera, s.map);
+  CHECK(dec.decode(ImageView{}).lamps.empty());
+  Image one(1, 1, 1, PixelDepth::k8U);
+  one.bytes[0] = 255;
+  CHECK(dec.decode(one.view()).lamps.empty());
+  Image black(1920, 1080, 1, PixelDepth::k8U);
+  CHECK(dec.decode(black.view()).lamps.empty());
+  Image white(1920, 1080, 1, PixelDepth::k8U);
+  std::memset(white.bytes.data(), 255, white.bytes.size());
+  CHECK(dec.decode(white.view()).lamps.empty());
+  Image noise(1920, 1080, 1, PixelDepth::k8U);
+  std::mt19937 rng(1);
+  for (auto& b : noise.bytes) b = static_cast<std::uint8_t>(rng() & 0xff);
+  const DecodeResult rn = dec.decode(noise.view());
+  for (const auto& l : rn.lamps) CHECK_FALSE(l.map_index.has_value());
+  Image noise16(640, 480, 1, PixelDepth::k16U);
+  for (auto& b : noise16.bytes) b = static_cast<std::uint8_t>(rng() & 0xff);
+  CHECK(dec.decode(noise16.view()).lamps.empty());
+  ImageView two = black.view();
+  two.channels = 2;  // unsupported layout
+  CHECK(dec.decode(two).lamps.empty());
+  ImageView bad_stride = black.view();
+  bad_stride.stride_bytes = 10;
+  CHECK(dec.decode(bad_stride).lamps.empty());
+  Image huge(8000, 8000, 1, PixelDepth::k8U);
+  const DecodeResult rh = dec.decode(huge.view());
+  CHECK(rh.lamps.empty());
+  CHECK(rh.width == 8000);
+  CHECK_THROWS_AS(StripeDecoder(Camera{}, s.map), std::invalid_argument);
+}
+
+TEST_CASE("line time is measured from a photo of a lamp of known frequency") {
+  for (const Readout ro : {Readout::kRows, Readout::kColumns}) {
+    const DecoderScene s = scene(8, ro, 40.0, 5.0);
+    const RenderedFrame fr = render(s, 8);
+    // The largest, most-striped lamp is used; its frequency:
+    const LineTimeEstimate e0 = estimate_line_time_s(fr.image.view(), 1000.0, ro, s.camera.exposure_s);
+    REQUIRE(e0.reason == Reason::kOk);
+    const LampTruth* best = nullptr;
+    for (const auto& t : fr.lamps)
+      if (t.visible && !t.on_border && std::abs(t.stripe_period_lines - e0.period_lines) < 0.05 * t.stripe_period_lines)
+        best = &t;
+    REQUIRE(best != nullptr);
+    const LineTimeEstimate e = estimate_line_time_s(fr.image.view(), best->frequency_hz, ro, s.camera.exposure_s);
+    REQUIRE(e.reason == Reason::kOk);
+    CHECK(e.line_time_s == Approx(s.camera.line_time_s).epsilon(0.01));
+  }
+  Image black(640, 480, 1, PixelDepth::k8U);
+  CHECK(estimate_line_time_s(black.view(), 1000.0).reason == Reason::kNoLamp);
+  CHECK(estimate_line_time_s(black.view(), -1.0).reason == Reason::kInvalidInput);
+}
