@@ -13,9 +13,11 @@
 //      circle of radius rho = r / depth (normalised units) centred on the image of
 //      the lamp's centre: depth = r / rho and the lamp sits at depth * (c, 1)
 //      relative to the camera, in a gravity-aligned frame.
-// Then, over lamps, yaw and horizontal position follow from a weighted 2-D
-// Procrustes (Umeyama, PAMI 1991, restricted to rotations about gravity) and the
-// height from the depths. Every step is exact for exact data.
+// Then, over lamps, the camera's height follows from the lamps' depths (weighted
+// by their expected precision; each lamp's vector is then rescaled along its ray
+// to its map height), and yaw and horizontal position from a weighted 2-D
+// Procrustes (Umeyama, PAMI 1991, restricted to rotations about gravity). Every
+// step is exact for exact data.
 #pragma once
 
 #include <vlcloc/attitude.hpp>
@@ -376,10 +378,28 @@ inline ExactSolution solve_two_led_exact(const Eigen::Matrix3d& K, const LampObs
   const std::array<const Eigen::Vector3d*, 2> L{&a.lamp_position, &b.lamp_position};
   if (!((*L[1] - *L[0]).head<2>().squaredNorm() > 1e-12))
     return detail::exact_fail(Reason::kDegenerateGeometry, "the two lamps coincide");
+  // fit_yaw_translation for two lamps, unrolled (same steps, same numbers).
   detail::YawFit fit;
-  if (!detail::fit_yaw_translation(rel.data(), [&L](std::size_t i) -> const Eigen::Vector3d& { return *L[i]; }, 3u,
-                                   2, fit))
-    return detail::exact_fail(Reason::kDegenerateGeometry, "the two lamps coincide or are not above the camera");
+  const double tz = (rel[0].depth_weight * (L[0]->z() - rel[0].p_grav.z()) +
+                     rel[1].depth_weight * (L[1]->z() - rel[1].p_grav.z())) /
+                    (rel[0].depth_weight + rel[1].depth_weight);
+  std::array<Eigen::Vector3d, 2> p;
+  if (!detail::rescaled(rel[0], *L[0], tz, p[0]) || !detail::rescaled(rel[1], *L[1], tz, p[1]))
+    return detail::exact_fail(Reason::kDegenerateGeometry, "a lamp is not above the camera");
+  // With two points the rotation is the angle between the difference vectors,
+  // whatever the weights; the weights place the translation.
+  const Eigen::Vector2d dp = (p[1] - p[0]).head<2>(), dq = (*L[1] - *L[0]).head<2>();
+  const double cross = dp.x() * dq.y() - dp.y() * dq.x(), dot = dp.dot(dq), h = std::hypot(dot, cross);
+  if (!(dp.squaredNorm() > 1e-12) || !(h > 0.0))
+    return detail::exact_fail(Reason::kDegenerateGeometry, "the two lamps coincide in the image");
+  fit.psi = std::atan2(cross, dot);
+  fit.cos_psi = dot / h;
+  fit.sin_psi = cross / h;
+  const double w0 = rel[0].weight / (rel[0].weight + rel[1].weight), w1 = 1.0 - w0;
+  const Eigen::Vector2d pm = w0 * p[0].head<2>() + w1 * p[1].head<2>();
+  const Eigen::Vector2d qm = w0 * L[0]->head<2>() + w1 * L[1]->head<2>();
+  fit.t = Eigen::Vector3d(qm.x() - (fit.cos_psi * pm.x() - fit.sin_psi * pm.y()),
+                          qm.y() - (fit.sin_psi * pm.x() + fit.cos_psi * pm.y()), tz);
   ExactOptions o = opt;
   o.compute_residual = false;  // the observations are not contiguous: done below
   ExactSolution s = detail::finish(K, &a, 1, att.R_map_cam, fit, 1u, att, o);
