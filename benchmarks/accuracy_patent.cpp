@@ -56,16 +56,6 @@ void header(const char* first) {
   std::printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
 }
 
-PatentProblem problem_of(const testing::Scene& s) {
-  PatentProblem p;
-  p.focal_px = s.camera.fx();
-  p.principal_point = s.camera.principal_point();
-  p.lamp_radius = s.lamp_radius;
-  p.map_north_rad = kNorth;
-  p.angles = patent_angles_from_attitude(enu_from_map(kNorth) * s.map_from_cam.R);
-  for (int k = 0; k < 2; ++k) p.lamps[k] = {s.ellipses[k].center, s.ellipses[k].semi_major, s.lamp_positions[k]};
-  return p;
-}
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -80,7 +70,7 @@ int main(int argc, char** argv) {
     o.tilt_kind = kind;
     for (int i = 0; i < n; ++i) {
       const auto s = testing::random_scene(rng, o);
-      auto p = problem_of(s);
+      auto p = testing::patent_problem_of(s, kNorth);
       if (kind == TK::kPitchOnly) p.angles.roll_rad = 0.0;  // exactly what a pitch-only tilt means
       const auto sol = solve_two_led_patent(p);
       by_kind[name].add(s, sol);
