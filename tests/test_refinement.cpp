@@ -30,20 +30,20 @@ std::vector<LampObservation> observations(const testing::Scene& s, int points, d
   return obs;
 }
 
-Pose perturbed(const Pose& p, double rot_rad, double pos_m, std::mt19937& rng) {
+[[maybe_unused]] Pose perturbed(const Pose& p, double rot_rad, double pos_m, std::mt19937& rng) {
   std::normal_distribution<double> N(0.0, 1.0);
   const Eigen::Vector3d w(N(rng), N(rng), N(rng)), d(N(rng), N(rng), N(rng));
   return Pose{testing::small_rotation(rot_rad * w.normalized()) * p.R, p.t + pos_m * d.normalized()};
 }
 
-double rotation_error_rad(const Eigen::Matrix3d& A, const Eigen::Matrix3d& B) {
+[[maybe_unused]] double rotation_error_rad(const Eigen::Matrix3d& A, const Eigen::Matrix3d& B) {
   return Eigen::AngleAxisd(A * B.transpose()).angle();
 }
 
-bool finite_pose(const Pose& p) { return is_finite(p.R) && is_finite(p.t); }
+[[maybe_unused]] bool finite_pose(const Pose& p) { return is_finite(p.R) && is_finite(p.t); }
 
 // A camera with noticeable barrel distortion, to check that distortion is handled consistently.
-Camera distorted_camera() {
+[[maybe_unused]] Camera distorted_camera() {
   Camera c = testing::test_camera();
   c.distortion << -0.12, 0.05, 0.0008, -0.0005, 0.0, 0.0, 0.0, 0.0;
   return c;
