@@ -13,6 +13,12 @@ vlcloc_add_benchmark(bench_dataset)
 vlcloc_add_benchmark(bench_solvers)
 vlcloc_add_benchmark(closed_form_accuracy)
 
+# Accuracy tables (programs that print markdown for docs/), not timing benchmarks.
+add_executable(accuracy_patent accuracy_patent.cpp)
+target_link_libraries(accuracy_patent PRIVATE vlcloc::vlcloc)
+target_include_directories(accuracy_patent PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+vlcloc_set_warnings(accuracy_patent)
+
 # The Ceres refinement: speed, and accuracy against the closed form and the Cramer-Rao bound.
 if(VLCLOC_HAVE_CERES)
   vlcloc_add_benchmark(bench_refinement vlcloc::refine)
