@@ -52,8 +52,8 @@ void bind_geometry(py::module_& m) {
              c.exposure_s = exposure_s;
              return c;
            }),
-           py::arg("width") = 0, py::arg("height") = 0, py::arg("K") = Eigen::Matrix3d::Identity(),
-           py::arg("distortion") = Eigen::VectorXd::Zero(8), py::arg("line_time_s") = 0.0,
+           py::arg("width") = 0, py::arg("height") = 0, py::arg("K") = Eigen::Matrix3d(Eigen::Matrix3d::Identity()),
+           py::arg("distortion") = Eigen::VectorXd(Eigen::VectorXd::Zero(8)), py::arg("line_time_s") = 0.0,
            py::arg("readout") = Readout::kRows, py::arg("exposure_s") = 0.0,
            "K: 3x3 camera matrix; distortion: up to 8 OpenCV coefficients (k1 k2 p1 p2 k3 k4 k5 k6), "
            "missing ones are 0; line_time_s: start of exposure of line k+1 minus line k; exposure_s: "
@@ -127,7 +127,7 @@ void bind_geometry(py::module_& m) {
                    "Camera pose, camera-to-map: a camera-frame point X_c is at R @ X_c + t in the map frame; "
                    "t is the optical centre. quaternion() is numpy [w, x, y, z].")
       .def(py::init([](const Eigen::Matrix3d& R, const Eigen::Vector3d& t) { return Pose{R, t}; }),
-           py::arg("R") = Eigen::Matrix3d::Identity(), py::arg("t") = Eigen::Vector3d::Zero(),
+           py::arg("R") = Eigen::Matrix3d(Eigen::Matrix3d::Identity()), py::arg("t") = Eigen::Vector3d(Eigen::Vector3d::Zero()),
            "R: 3x3 rotation R_map_cam; t: optical centre in the map frame, metres.")
       .def_static(
           "from_quaternion",
@@ -153,7 +153,7 @@ void bind_geometry(py::module_& m) {
       .def(py::init([](const Eigen::Vector2d& center, double semi_major, double semi_minor, double angle_rad) {
              return Ellipse{center, semi_major, semi_minor, angle_rad};
            }),
-           py::arg("center") = Eigen::Vector2d::Zero(), py::arg("semi_major") = 0.0, py::arg("semi_minor") = 0.0,
+           py::arg("center") = Eigen::Vector2d(Eigen::Vector2d::Zero()), py::arg("semi_major") = 0.0, py::arg("semi_minor") = 0.0,
            py::arg("angle_rad") = 0.0)
       .def_readwrite("center", &Ellipse::center, "Centre, pixels.")
       .def_readwrite("semi_major", &Ellipse::semi_major, "Semi-major axis a, pixels.")
@@ -170,7 +170,7 @@ void bind_geometry(py::module_& m) {
   py::class_<ImageConic>(m, "ImageConic",
                          "Symmetric 3x3 conic matrix C (x^T C x = 0 on the conic, x = (u, v, 1)), normalised: "
                          "unit Frobenius norm, x^T C x < 0 inside an ellipse.")
-      .def(py::init([](const Eigen::Matrix3d& C) { return ImageConic{C}; }), py::arg("C") = Eigen::Matrix3d::Zero(),
+      .def(py::init([](const Eigen::Matrix3d& C) { return ImageConic{C}; }), py::arg("C") = Eigen::Matrix3d(Eigen::Matrix3d::Zero()),
            "Wraps C as given; use normalize_conic() to normalise an arbitrary matrix.")
       .def_readwrite("C", &ImageConic::C, "3x3 conic matrix.")
       .def("evaluate", &ImageConic::evaluate, py::arg("p"), "Algebraic value x^T C x of a pixel (< 0 inside).")
@@ -254,7 +254,7 @@ void bind_geometry(py::module_& m) {
 
   py::class_<DeviceMounting>(m, "DeviceMounting", "How the camera sits in the device: R_dev_cam.")
       .def(py::init([](const Eigen::Matrix3d& R) { return DeviceMounting{R}; }),
-           py::arg("R_dev_cam") = Eigen::Matrix3d::Identity())
+           py::arg("R_dev_cam") = Eigen::Matrix3d(Eigen::Matrix3d::Identity()))
       .def_readwrite("R_dev_cam", &DeviceMounting::R_dev_cam, "Camera-frame -> device-frame rotation.")
       .def_static("screen_camera", &DeviceMounting::screen_camera, "Screen-side camera (identity), the default.")
       .def_static("back_camera", &DeviceMounting::back_camera, "Back camera of a phone held screen-down.");
@@ -288,7 +288,7 @@ void bind_geometry(py::module_& m) {
       .def(py::init([](const Eigen::Matrix3d& R, double gs, double ys, bool has_yaw) {
              return AttitudeMeasurement{R, gs, ys, has_yaw};
            }),
-           py::arg("R_map_cam") = Eigen::Matrix3d::Identity(), py::arg("gravity_sigma_rad") = deg_to_rad(0.3),
+           py::arg("R_map_cam") = Eigen::Matrix3d(Eigen::Matrix3d::Identity()), py::arg("gravity_sigma_rad") = deg_to_rad(0.3),
            py::arg("yaw_sigma_rad") = deg_to_rad(3.0), py::arg("has_yaw") = true)
       .def_readwrite("R_map_cam", &AttitudeMeasurement::R_map_cam, "Measured camera attitude, map frame.")
       .def_readwrite("gravity_sigma_rad", &AttitudeMeasurement::gravity_sigma_rad, "1 sigma per tilt axis.")
@@ -307,7 +307,7 @@ void bind_geometry(py::module_& m) {
       .def(py::init([](std::string id, const Eigen::Vector3d& position, double radius, double f, double duty) {
              return Lamp{std::move(id), position, radius, f, duty};
            }),
-           py::arg("id") = "", py::arg("position") = Eigen::Vector3d::Zero(), py::arg("radius") = 0.0,
+           py::arg("id") = "", py::arg("position") = Eigen::Vector3d(Eigen::Vector3d::Zero()), py::arg("radius") = 0.0,
            py::arg("frequency_hz") = 0.0, py::arg("duty_cycle") = 0.5)
       .def_readwrite("id", &Lamp::id)
       .def_readwrite("position", &Lamp::position, "Centre of the emitting disk, map frame, metres.")
@@ -359,7 +359,7 @@ void bind_geometry(py::module_& m) {
              if (!rim.is_none()) o.rim_points_px = numpy_to_points(rim);
              return o;
            }),
-           py::arg("conic") = ImageConic{}, py::arg("lamp_position") = Eigen::Vector3d::Zero(),
+           py::arg("conic") = ImageConic{}, py::arg("lamp_position") = Eigen::Vector3d(Eigen::Vector3d::Zero()),
            py::arg("lamp_radius") = 0.0, py::arg("rim_points_px") = py::none(),
            "rim_points_px: N x 2 raw (distorted) pixels, optional (the refinement uses them).")
       .def_readwrite("conic", &LampObservation::conic, "Conic in undistorted pixels (ideal camera K).")

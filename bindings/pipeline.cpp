@@ -269,7 +269,9 @@ void bind_pipeline(py::module_& m) {
       });
   m.def("fit_stripe_profile", &fit_stripe_profile, py::arg("profile"), py::arg("first_line") = 0.0,
         py::arg("exposure_lines") = 0.0, py::arg("clip_level") = 0.0, py::arg("blur_sigma_lines") = 0.0,
-        "Fits a box-smoothed square wave to a line profile (exposure_lines <= 0: fitted too).");
+        py::arg("off_level") = -1.0,
+        "Fits a box-smoothed square wave to a line profile (exposure_lines <= 0: fitted too; off_level >= 0: "
+        "the lamp's off level as a prior on the offset).");
 
   // ---- Simulator ------------------------------------------------------------------------
   py::class_<Distractor> dis(m, "Distractor", "A light source not in the LED map (what a decoder must reject).");

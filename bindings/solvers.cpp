@@ -57,8 +57,8 @@ void bind_solvers(py::module_& m) {
       .def(py::init([](const Eigen::Vector2d& c, double a, const Eigen::Vector3d& p) {
              return PatentLampObservation{c, a, p};
            }),
-           py::arg("ellipse_center_px") = Eigen::Vector2d::Zero(), py::arg("semi_major_px") = 0.0,
-           py::arg("lamp_position") = Eigen::Vector3d::Zero())
+           py::arg("ellipse_center_px") = Eigen::Vector2d(Eigen::Vector2d::Zero()), py::arg("semi_major_px") = 0.0,
+           py::arg("lamp_position") = Eigen::Vector3d(Eigen::Vector3d::Zero()))
       .def_readwrite("ellipse_center_px", &PatentLampObservation::ellipse_center_px, "Ellipse centre (undistorted px).")
       .def_readwrite("semi_major_px", &PatentLampObservation::semi_major_px, "Semi-major axis a, pixels.")
       .def_readwrite("lamp_position", &PatentLampObservation::lamp_position, "Lamp (x, y, z) in the map.");
@@ -69,7 +69,7 @@ void bind_solvers(py::module_& m) {
              return PatentProblem{lamps, r, f, pp, angles, north};
            }),
            py::arg("lamps"), py::arg("lamp_radius"), py::arg("focal_px"),
-           py::arg("principal_point") = Eigen::Vector2d::Zero(), py::arg("angles") = PatentAngles{},
+           py::arg("principal_point") = Eigen::Vector2d(Eigen::Vector2d::Zero()), py::arg("angles") = PatentAngles{},
            py::arg("map_north_rad") = 0.0, "lamps: a pair of PatentLampObservation.")
       .def_readwrite("lamps", &PatentProblem::lamps, "The two lamps (a copy; assign a pair to replace).")
       .def_readwrite("lamp_radius", &PatentProblem::lamp_radius, "r, metres.")

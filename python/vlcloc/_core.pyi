@@ -1,0 +1,2426 @@
+"""
+vlcloc: camera-based visible light positioning (compiled core). Units are SI and radians; quaternions are numpy [w, x, y, z]; pixel (0, 0) is the centre of the top-left pixel. Per-frame outcomes are values carrying a Reason; broken configuration raises.
+"""
+from __future__ import annotations
+import numpy
+import typing
+from . import _timing
+__all__: list[str] = ['AndroidOrientation', 'AttitudeMeasurement', 'AttitudeNoise', 'AttitudeSample', 'CalibrationFormat', 'Camera', 'CameraFile', 'CrlbResult', 'Dataset', 'DatasetError', 'DecodeResult', 'DecoderOptions', 'DetectedLamp', 'DeviceMounting', 'Distractor', 'Ellipse', 'ErrorStats', 'ExactOptions', 'ExactSolution', 'FrameOutcome', 'FrameRecord', 'GroundTruthSample', 'ImageConic', 'Lamp', 'LampObservation', 'LampRelative', 'LampTruth', 'LedMap', 'LineTimeEstimate', 'LocalizationMethod', 'LocalizationResult', 'Localizer', 'LocalizerOptions', 'LocalizerTrack', 'PI', 'PatentAngles', 'PatentLampObservation', 'PatentOptions', 'PatentProblem', 'PatentRollConvention', 'PatentSolution', 'PatentZPairing', 'PnpOptions', 'Pose', 'Readout', 'Reason', 'RefinementOptions', 'RefinementResult', 'RejectedBlob', 'RenderOptions', 'RenderedFrame', 'ReplayOptions', 'ReplayResult', 'ReplaySummary', 'SimulationScene', 'SimulationSummary', 'SolverChoice', 'StripeDecoder', 'StripeFit', 'Trajectory', 'android_orientation', 'attitude_from_patent_angles', 'bearing_enu', 'built_with_ceres', 'conic_from_ellipse', 'conic_reprojection_residual_px', 'deg_to_rad', 'disk_image_conic', 'distort_normalized', 'draw_decode_overlay', 'ellipse_from_conic', 'enu_from_android', 'enu_from_map', 'error_stats', 'estimate_line_time_s', 'fit_conic_direct', 'fit_stripe_profile', 'groundtruth_at', 'interpolate_attitude', 'load_camera', 'load_camera_file', 'load_led_map', 'load_simulation_scene', 'localize_lamps', 'locate_lamp_gravity', 'map_from_enu', 'normalize_conic', 'normalized_to_pixel', 'parse_solver_choice', 'patent_angles_from_attitude', 'pixel_to_normalized', 'polar', 'pole', 'pose_crlb', 'pwm_on_fraction', 'rad_to_deg', 'read_dataset', 'read_image', 'refine_pose', 'refinement_available', 'render_frame', 'replay_dataset', 'rot_x', 'rot_y', 'rot_z', 'sampson_distance', 'sampson_distances', 'save_camera', 'save_led_map', 'scene_frame_count', 'simulate_dataset', 'simulation_preset', 'simulation_preset_names', 'solve_multi_led_gravity', 'solve_one_led_compass', 'solve_pnp_lamps', 'solve_two_led_exact', 'solve_two_led_patent', 'summary_text', 'trajectory_pose', 'tum_line', 'up_in_camera', 'vanishing_line', 'version', 'wrap_2pi', 'wrap_pi', 'write_dataset_index', 'write_error_plot', 'write_frame_table_csv', 'write_png', 'write_report_json', 'write_tum_trajectory']
+class Reason:
+    """
+    Why a per-frame computation carries no value (Reason.OK when it does). `reason.text` is the phrase the C++ library prints.
+    
+    Members:
+    
+      OK
+    
+      INVALID_INPUT : NaN/Inf, non-positive radius or focal length, ...
+    
+      DEGENERATE_GEOMETRY : lamps coincide, conic is not an ellipse, camera in the lamp plane
+    
+      NO_INTERSECTION : the patent's two circles do not meet
+    
+      AMBIGUOUS : a decision the method cannot make
+    
+      NOT_ENOUGH_LAMPS : fewer lamps in view than the method needs
+    
+      NO_ATTITUDE : the method needs gravity/compass and none was given
+    
+      NO_LAMP : no lamp found in the frame
+    
+      UNKNOWN_LAMP : lamps found but none matched the map
+    
+      OUTLIER : the solution failed a consistency check
+    
+      NOT_CONVERGED : an iterative method did not converge
+    
+      UNAVAILABLE : the component was not built (e.g. no Ceres)
+    
+      REJECTED : a refinement that did not improve the start was rejected
+    """
+    AMBIGUOUS: typing.ClassVar[Reason]
+    DEGENERATE_GEOMETRY: typing.ClassVar[Reason]
+    INVALID_INPUT: typing.ClassVar[Reason]
+    NOT_CONVERGED: typing.ClassVar[Reason]
+    NOT_ENOUGH_LAMPS: typing.ClassVar[Reason]
+    NO_ATTITUDE: typing.ClassVar[Reason]
+    NO_INTERSECTION: typing.ClassVar[Reason]
+    NO_LAMP: typing.ClassVar[Reason]
+    OK: typing.ClassVar[Reason]
+    OUTLIER: typing.ClassVar[Reason]
+    REJECTED: typing.ClassVar[Reason]
+    UNAVAILABLE: typing.ClassVar[Reason]
+    UNKNOWN_LAMP: typing.ClassVar[Reason]
+    __members__: typing.ClassVar[dict[str, Reason]]
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: int) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: int) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def text(self) -> str:
+        """
+        The reason in words, e.g. 'no lamp in view'.
+        """
+    @property
+    def value(self) -> int:
+        ...
+class DatasetError(ValueError):
+    """
+    A broken configuration or dataset index. str(e) is 'FILE:LINE: FIELD: message'; the attributes file, line (1-based, 0 when unknown), field and message carry the parts.
+    """
+class Readout:
+    """
+    Which way the rolling shutter reads the sensor.
+    
+    Members:
+    
+      ROWS : line k is image row k (top to bottom)
+    
+      COLUMNS : line k is image column k (left to right)
+    """
+    COLUMNS: typing.ClassVar[Readout]
+    ROWS: typing.ClassVar[Readout]
+    __members__: typing.ClassVar[dict[str, Readout]]
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: int) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: int) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class Camera:
+    """
+    Pinhole camera with OpenCV's 8-coefficient radial-tangential distortion and a rolling shutter. Camera frame: x right, y down, z forward (OpenCV).
+    """
+    @staticmethod
+    def __init__(*args, **kwargs):
+        """
+        __init__(self: vlcloc._core.Camera, width: int = 0, height: int = 0, K: numpy.ndarray[numpy.float64[3, 3]] = array([[1., 0., 0.],
+               [0., 1., 0.],
+               [0., 0., 1.]]), distortion: numpy.ndarray[numpy.float64[m, 1]] = array([0., 0., 0., 0., 0., 0., 0., 0.]), line_time_s: float = 0.0, readout: vlcloc._core.Readout = <Readout.ROWS: 0>, exposure_s: float = 0.0) -> None
+        
+        K: 3x3 camera matrix; distortion: up to 8 OpenCV coefficients (k1 k2 p1 p2 k3 k4 k5 k6), missing ones are 0; line_time_s: start of exposure of line k+1 minus line k; exposure_s: exposure of one line (0 = unknown).
+        """
+    def __repr__(self) -> str:
+        ...
+    def project(self, X_cam: numpy.ndarray[tuple[typing.Literal[3], typing.Literal[1]], numpy.dtype[numpy.float64]]) -> numpy.ndarray[tuple[typing.Literal[2], typing.Literal[1]], numpy.dtype[numpy.float64]] | None:
+        """
+        Camera-frame point -> distorted pixel (as cv::projectPoints), or None at/behind the camera.
+        """
+    def project_points(self, X_cam: typing.Any) -> tuple:
+        """
+        N x 3 camera-frame points -> (N x 2 pixels, N bools). Points at/behind the camera give False and pixel (0, 0).
+        """
+    def undistort_pixel(self, px: numpy.ndarray[tuple[typing.Literal[2], typing.Literal[1]], numpy.dtype[numpy.float64]]) -> numpy.ndarray[tuple[typing.Literal[2], typing.Literal[1]], numpy.dtype[numpy.float64]] | None:
+        """
+        Distorted pixel -> the pixel an ideal camera with the same K sees, or None.
+        """
+    def undistort_to_normalized(self, px: numpy.ndarray[tuple[typing.Literal[2], typing.Literal[1]], numpy.dtype[numpy.float64]]) -> numpy.ndarray[tuple[typing.Literal[2], typing.Literal[1]], numpy.dtype[numpy.float64]] | None:
+        """
+        Distorted pixel -> undistorted normalised point (x/z, y/z), or None if it fails.
+        """
+    def validate(self) -> str | None:
+        """
+        What makes the camera unusable, or None when it is valid.
+        """
+    @property
+    def K(self) -> numpy.ndarray[tuple[typing.Literal[3], typing.Literal[3]], numpy.dtype[numpy.float64]]:
+        """
+        3x3 camera matrix.
+        """
+    @K.setter
+    def K(self, arg0: numpy.ndarray[tuple[typing.Literal[3], typing.Literal[3]], numpy.dtype[numpy.float64]]) -> None:
+        ...
+    @property
+    def cx(self) -> float:
+        """
+        Principal point x, pixels.
+        """
+    @property
+    def cy(self) -> float:
+        """
+        Principal point y, pixels.
+        """
+    @property
+    def distortion(self) -> numpy.ndarray[tuple[M, typing.Literal[1]], numpy.dtype[numpy.float64]]:
+        """
+        OpenCV distortion (k1, k2, p1, p2, k3, k4, k5, k6); assign up to 8 values.
+        """
+    @distortion.setter
+    def distortion(self, arg1: numpy.ndarray[tuple[M, typing.Literal[1]], numpy.dtype[numpy.float64]]) -> None:
+        ...
+    @property
+    def exposure_s(self) -> float:
+        """
+        Exposure of one line, seconds (0 = unknown).
+        """
+    @exposure_s.setter
+    def exposure_s(self, arg0: float) -> None:
+        ...
+    @property
+    def fx(self) -> float:
+        """
+        Focal length along x, pixels.
+        """
+    @property
+    def fy(self) -> float:
+        """
+        Focal length along y, pixels.
+        """
+    @property
+    def has_distortion(self) -> bool:
+        """
+        Any non-zero distortion coefficient.
+        """
+    @property
+    def height(self) -> int:
+        """
+        Image height, pixels.
+        """
+    @height.setter
+    def height(self, arg0: int) -> None:
+        ...
+    @property
+    def line_count(self) -> int:
+        """
+        Number of lines the rolling shutter reads.
+        """
+    @property
+    def line_time_s(self) -> float:
+        """
+        Rolling-shutter line time, seconds.
+        """
+    @line_time_s.setter
+    def line_time_s(self, arg0: float) -> None:
+        ...
+    @property
+    def principal_point(self) -> numpy.ndarray[tuple[typing.Literal[2], typing.Literal[1]], numpy.dtype[numpy.float64]]:
+        """
+        (cx, cy), pixels.
+        """
+    @property
+    def readout(self) -> Readout:
+        """
+        Readout direction.
+        """
+    @readout.setter
+    def readout(self, arg0: Readout) -> None:
+        ...
+    @property
+    def width(self) -> int:
+        """
+        Image width, pixels.
+        """
+    @width.setter
+    def width(self, arg0: int) -> None:
+        ...
+class Pose:
+    """
+    Camera pose, camera-to-map: a camera-frame point X_c is at R @ X_c + t in the map frame; t is the optical centre. quaternion() is numpy [w, x, y, z].
+    """
+    @staticmethod
+    def __init__(*args, **kwargs):
+        """
+        __init__(self: vlcloc._core.Pose, R: numpy.ndarray[numpy.float64[3, 3]] = array([[1., 0., 0.],
+               [0., 1., 0.],
+               [0., 0., 1.]]), t: numpy.ndarray[numpy.float64[3, 1]] = array([0., 0., 0.])) -> None
+        
+        R: 3x3 rotation R_map_cam; t: optical centre in the map frame, metres.
+        """
+    @staticmethod
+    def from_quaternion(q_wxyz: numpy.ndarray[tuple[typing.Literal[4], typing.Literal[1]], numpy.dtype[numpy.float64]], t: numpy.ndarray[tuple[typing.Literal[3], typing.Literal[1]], numpy.dtype[numpy.float64]]) -> Pose:
+        """
+        Pose from q_map_cam as [w, x, y, z] (normalised) and the optical centre.
+        """
+    def __repr__(self) -> str:
+        ...
+    def quaternion(self) -> numpy.ndarray[tuple[typing.Literal[4], typing.Literal[1]], numpy.dtype[numpy.float64]]:
+        """
+        q_map_cam as numpy [w, x, y, z] (unit).
+        """
+    def to_camera(self, X_map: numpy.ndarray[tuple[typing.Literal[3], typing.Literal[1]], numpy.dtype[numpy.float64]]) -> numpy.ndarray[tuple[typing.Literal[3], typing.Literal[1]], numpy.dtype[numpy.float64]]:
+        """
+        Map point -> camera frame: R^T (X - t).
+        """
+    def to_map(self, X_cam: numpy.ndarray[tuple[typing.Literal[3], typing.Literal[1]], numpy.dtype[numpy.float64]]) -> numpy.ndarray[tuple[typing.Literal[3], typing.Literal[1]], numpy.dtype[numpy.float64]]:
+        """
+        Camera point -> map frame: R X + t.
+        """
+    @property
+    def R(self) -> numpy.ndarray[tuple[typing.Literal[3], typing.Literal[3]], numpy.dtype[numpy.float64]]:
+        """
+        3x3 rotation R_map_cam.
+        """
+    @R.setter
+    def R(self, arg0: numpy.ndarray[tuple[typing.Literal[3], typing.Literal[3]], numpy.dtype[numpy.float64]]) -> None:
+        ...
+    @property
+    def t(self) -> numpy.ndarray[tuple[typing.Literal[3], typing.Literal[1]], numpy.dtype[numpy.float64]]:
+        """
+        Optical centre in the map frame, metres.
+        """
+    @t.setter
+    def t(self, arg0: numpy.ndarray[tuple[typing.Literal[3], typing.Literal[1]], numpy.dtype[numpy.float64]]) -> None:
+        ...
+class Ellipse:
+    """
+    Ellipse in pixels: centre, semi-axes a >= b > 0, angle of the major axis from the image x axis towards +y (radians).
+    """
+    def __init__(self, center: numpy.ndarray[tuple[typing.Literal[2], typing.Literal[1]], numpy.dtype[numpy.float64]] = ..., semi_major: float = 0.0, semi_minor: float = 0.0, angle_rad: float = 0.0) -> None:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def point_at(self, theta: float) -> numpy.ndarray[tuple[typing.Literal[2], typing.Literal[1]], numpy.dtype[numpy.float64]]:
+        """
+        The point at parameter angle theta (radians).
+        """
+    @property
+    def angle_rad(self) -> float:
+        """
+        Major-axis angle, radians.
+        """
+    @angle_rad.setter
+    def angle_rad(self, arg0: float) -> None:
+        ...
+    @property
+    def center(self) -> numpy.ndarray[tuple[typing.Literal[2], typing.Literal[1]], numpy.dtype[numpy.float64]]:
+        """
+        Centre, pixels.
+        """
+    @center.setter
+    def center(self, arg0: numpy.ndarray[tuple[typing.Literal[2], typing.Literal[1]], numpy.dtype[numpy.float64]]) -> None:
+        ...
+    @property
+    def semi_major(self) -> float:
+        """
+        Semi-major axis a, pixels.
+        """
+    @semi_major.setter
+    def semi_major(self, arg0: float) -> None:
+        ...
+    @property
+    def semi_minor(self) -> float:
+        """
+        Semi-minor axis b, pixels.
+        """
+    @semi_minor.setter
+    def semi_minor(self, arg0: float) -> None:
+        ...
+class ImageConic:
+    """
+    Symmetric 3x3 conic matrix C (x^T C x = 0 on the conic, x = (u, v, 1)), normalised: unit Frobenius norm, x^T C x < 0 inside an ellipse.
+    """
+    @staticmethod
+    def __init__(*args, **kwargs):
+        """
+        __init__(self: vlcloc._core.ImageConic, C: numpy.ndarray[numpy.float64[3, 3]] = array([[0., 0., 0.],
+               [0., 0., 0.],
+               [0., 0., 0.]])) -> None
+        
+        Wraps C as given; use normalize_conic() to normalise an arbitrary matrix.
+        """
+    def __repr__(self) -> str:
+        ...
+    def evaluate(self, p: numpy.ndarray[tuple[typing.Literal[2], typing.Literal[1]], numpy.dtype[numpy.float64]]) -> float:
+        """
+        Algebraic value x^T C x of a pixel (< 0 inside).
+        """
+    @property
+    def C(self) -> numpy.ndarray[tuple[typing.Literal[3], typing.Literal[3]], numpy.dtype[numpy.float64]]:
+        """
+        3x3 conic matrix.
+        """
+    @C.setter
+    def C(self, arg0: numpy.ndarray[tuple[typing.Literal[3], typing.Literal[3]], numpy.dtype[numpy.float64]]) -> None:
+        ...
+class AndroidOrientation:
+    """
+    Android SensorManager.getOrientation angles of the device (radians).
+    """
+    def __init__(self, azimuth_rad: float = 0.0, pitch_rad: float = 0.0, roll_rad: float = 0.0) -> None:
+        ...
+    def __repr__(self) -> str:
+        ...
+    @property
+    def azimuth_rad(self) -> float:
+        """
+        Heading of device +y, clockwise from north.
+        """
+    @azimuth_rad.setter
+    def azimuth_rad(self, arg0: float) -> None:
+        ...
+    @property
+    def pitch_rad(self) -> float:
+        """
+        About -x, in [-pi/2, pi/2].
+        """
+    @pitch_rad.setter
+    def pitch_rad(self, arg0: float) -> None:
+        ...
+    @property
+    def roll_rad(self) -> float:
+        """
+        About y, in (-pi, pi].
+        """
+    @roll_rad.setter
+    def roll_rad(self, arg0: float) -> None:
+        ...
+class DeviceMounting:
+    """
+    How the camera sits in the device: R_dev_cam.
+    """
+    @staticmethod
+    def __init__(*args, **kwargs):
+        """
+        __init__(self: vlcloc._core.DeviceMounting, R_dev_cam: numpy.ndarray[numpy.float64[3, 3]] = array([[1., 0., 0.],
+               [0., 1., 0.],
+               [0., 0., 1.]])) -> None
+        """
+    @staticmethod
+    def back_camera() -> DeviceMounting:
+        """
+        Back camera of a phone held screen-down.
+        """
+    @staticmethod
+    def screen_camera() -> DeviceMounting:
+        """
+        Screen-side camera (identity), the default.
+        """
+    @property
+    def R_dev_cam(self) -> numpy.ndarray[tuple[typing.Literal[3], typing.Literal[3]], numpy.dtype[numpy.float64]]:
+        """
+        Camera-frame -> device-frame rotation.
+        """
+    @R_dev_cam.setter
+    def R_dev_cam(self, arg0: numpy.ndarray[tuple[typing.Literal[3], typing.Literal[3]], numpy.dtype[numpy.float64]]) -> None:
+        ...
+class PatentAngles:
+    """
+    The patent's angles: tilt (optical axis from the vertical), AZIMUTH and ROLL as the Android angle sensor reports them; pitch kept so the attitude round-trips. Radians.
+    """
+    azimuth_rad: float
+    pitch_rad: float
+    roll_rad: float
+    tilt_rad: float
+    def __init__(self, tilt_rad: float = 0.0, azimuth_rad: float = 0.0, roll_rad: float = 0.0, pitch_rad: float = 0.0) -> None:
+        ...
+    def __repr__(self) -> str:
+        ...
+class AttitudeMeasurement:
+    """
+    The angle sensor's camera attitude in the map frame, with its accuracy: gravity (tilt) accurate, yaw from a noisy compass.
+    """
+    @staticmethod
+    def __init__(*args, **kwargs):
+        """
+        __init__(self: vlcloc._core.AttitudeMeasurement, R_map_cam: numpy.ndarray[numpy.float64[3, 3]] = array([[1., 0., 0.],
+               [0., 1., 0.],
+               [0., 0., 1.]]), gravity_sigma_rad: float = 0.005235987755982988, yaw_sigma_rad: float = 0.05235987755982988, has_yaw: bool = True) -> None
+        """
+    def __repr__(self) -> str:
+        ...
+    @property
+    def R_map_cam(self) -> numpy.ndarray[tuple[typing.Literal[3], typing.Literal[3]], numpy.dtype[numpy.float64]]:
+        """
+        Measured camera attitude, map frame.
+        """
+    @R_map_cam.setter
+    def R_map_cam(self, arg0: numpy.ndarray[tuple[typing.Literal[3], typing.Literal[3]], numpy.dtype[numpy.float64]]) -> None:
+        ...
+    @property
+    def gravity_sigma_rad(self) -> float:
+        """
+        1 sigma per tilt axis.
+        """
+    @gravity_sigma_rad.setter
+    def gravity_sigma_rad(self, arg0: float) -> None:
+        ...
+    @property
+    def has_yaw(self) -> bool:
+        """
+        False: only gravity is meaningful.
+        """
+    @has_yaw.setter
+    def has_yaw(self, arg0: bool) -> None:
+        ...
+    @property
+    def yaw_sigma_rad(self) -> float:
+        """
+        1 sigma of the compass.
+        """
+    @yaw_sigma_rad.setter
+    def yaw_sigma_rad(self, arg0: float) -> None:
+        ...
+class Lamp:
+    """
+    A ceiling lamp: a horizontal disk facing down, PWM-modulated.
+    """
+    id: str
+    def __init__(self, id: str = '', position: numpy.ndarray[tuple[typing.Literal[3], typing.Literal[1]], numpy.dtype[numpy.float64]] = ..., radius: float = 0.0, frequency_hz: float = 0.0, duty_cycle: float = 0.5) -> None:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def validate(self) -> str | None:
+        """
+        What is wrong with the lamp, or None.
+        """
+    @property
+    def duty_cycle(self) -> float:
+        """
+        Fraction of each period the lamp is on.
+        """
+    @duty_cycle.setter
+    def duty_cycle(self, arg0: float) -> None:
+        ...
+    @property
+    def frequency_hz(self) -> float:
+        """
+        PWM frequency.
+        """
+    @frequency_hz.setter
+    def frequency_hz(self, arg0: float) -> None:
+        ...
+    @property
+    def position(self) -> numpy.ndarray[tuple[typing.Literal[3], typing.Literal[1]], numpy.dtype[numpy.float64]]:
+        """
+        Centre of the emitting disk, map frame, metres.
+        """
+    @position.setter
+    def position(self, arg0: numpy.ndarray[tuple[typing.Literal[3], typing.Literal[1]], numpy.dtype[numpy.float64]]) -> None:
+        ...
+    @property
+    def radius(self) -> float:
+        """
+        Disk radius, metres.
+        """
+    @radius.setter
+    def radius(self, arg0: float) -> None:
+        ...
+class LedMap:
+    """
+    The LED map (leds.yaml). `lamps` returns a copy: assign a whole list to change it.
+    """
+    def __init__(self, lamps: list[Lamp] = [], map_north_rad: float = 0.0) -> None:
+        ...
+    def __len__(self) -> int:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def find(self, id: str) -> Lamp | None:
+        """
+        The lamp with this id (a copy), or None.
+        """
+    def index_of(self, id: str) -> int | None:
+        """
+        Index of the lamp with this id, or None.
+        """
+    def validate(self) -> str | None:
+        """
+        The first problem of the map, or None.
+        """
+    @property
+    def lamps(self) -> list[Lamp]:
+        """
+        The lamps (a copy; assign a list to replace).
+        """
+    @lamps.setter
+    def lamps(self, arg0: list[Lamp]) -> None:
+        ...
+    @property
+    def map_north_rad(self) -> float:
+        """
+        Bearing of the map's +Y axis from north, eastward +.
+        """
+    @map_north_rad.setter
+    def map_north_rad(self, arg0: float) -> None:
+        ...
+class LampObservation:
+    """
+    What the solvers take per lamp: its image conic in ideal (undistorted) pixels, the matched lamp's position and radius, optionally the raw rim points.
+    """
+    def __init__(self, conic: ImageConic = ..., lamp_position: numpy.ndarray[tuple[typing.Literal[3], typing.Literal[1]], numpy.dtype[numpy.float64]] = ..., lamp_radius: float = 0.0, rim_points_px: typing.Any = None) -> None:
+        """
+        rim_points_px: N x 2 raw (distorted) pixels, optional (the refinement uses them).
+        """
+    def __repr__(self) -> str:
+        ...
+    @property
+    def conic(self) -> ImageConic:
+        """
+        Conic in undistorted pixels (ideal camera K).
+        """
+    @conic.setter
+    def conic(self, arg0: ImageConic) -> None:
+        ...
+    @property
+    def lamp_position(self) -> numpy.ndarray[tuple[typing.Literal[3], typing.Literal[1]], numpy.dtype[numpy.float64]]:
+        """
+        Lamp centre, map frame.
+        """
+    @lamp_position.setter
+    def lamp_position(self, arg0: numpy.ndarray[tuple[typing.Literal[3], typing.Literal[1]], numpy.dtype[numpy.float64]]) -> None:
+        ...
+    @property
+    def lamp_radius(self) -> float:
+        """
+        Lamp radius, metres.
+        """
+    @lamp_radius.setter
+    def lamp_radius(self, arg0: float) -> None:
+        ...
+    @property
+    def rim_points_px(self) -> numpy.ndarray[typing.Any, numpy.dtype[numpy.float64]]:
+        """
+        N x 2 raw rim pixels (a copy).
+        """
+    @rim_points_px.setter
+    def rim_points_px(self, arg1: typing.Any) -> None:
+        ...
+class PatentZPairing:
+    """
+    Which pairs of Z candidates S2.3 compares.
+    
+    Members:
+    
+      ALL_PAIRS : all six pairs (the text read literally)
+    
+      CROSS_LAMPS : only pairs with one value of each lamp
+    """
+    ALL_PAIRS: typing.ClassVar[PatentZPairing]
+    CROSS_LAMPS: typing.ClassVar[PatentZPairing]
+    __members__: typing.ClassVar[dict[str, PatentZPairing]]
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: int) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: int) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class PatentRollConvention:
+    """
+    Which ROLL the side rule of S3.5 reads.
+    
+    Members:
+    
+      LEGACY_ORIENTATION_SENSOR : ROLL = -getOrientation roll (the reading that works)
+    
+      GET_ORIENTATION : getOrientation's roll taken literally
+    """
+    GET_ORIENTATION: typing.ClassVar[PatentRollConvention]
+    LEGACY_ORIENTATION_SENSOR: typing.ClassVar[PatentRollConvention]
+    __members__: typing.ClassVar[dict[str, PatentRollConvention]]
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: int) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: int) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class PatentLampObservation:
+    """
+    One lamp as the patent's step S1 delivers it.
+    """
+    def __init__(self, ellipse_center_px: numpy.ndarray[tuple[typing.Literal[2], typing.Literal[1]], numpy.dtype[numpy.float64]] = ..., semi_major_px: float = 0.0, lamp_position: numpy.ndarray[tuple[typing.Literal[3], typing.Literal[1]], numpy.dtype[numpy.float64]] = ...) -> None:
+        ...
+    @property
+    def ellipse_center_px(self) -> numpy.ndarray[tuple[typing.Literal[2], typing.Literal[1]], numpy.dtype[numpy.float64]]:
+        """
+        Ellipse centre (undistorted px).
+        """
+    @ellipse_center_px.setter
+    def ellipse_center_px(self, arg0: numpy.ndarray[tuple[typing.Literal[2], typing.Literal[1]], numpy.dtype[numpy.float64]]) -> None:
+        ...
+    @property
+    def lamp_position(self) -> numpy.ndarray[tuple[typing.Literal[3], typing.Literal[1]], numpy.dtype[numpy.float64]]:
+        """
+        Lamp (x, y, z) in the map.
+        """
+    @lamp_position.setter
+    def lamp_position(self, arg0: numpy.ndarray[tuple[typing.Literal[3], typing.Literal[1]], numpy.dtype[numpy.float64]]) -> None:
+        ...
+    @property
+    def semi_major_px(self) -> float:
+        """
+        Semi-major axis a, pixels.
+        """
+    @semi_major_px.setter
+    def semi_major_px(self, arg0: float) -> None:
+        ...
+class PatentProblem:
+    """
+    Inputs of the patent's two-LED solver.
+    """
+    def __init__(self, lamps: list[PatentLampObservation[2]], lamp_radius: float, focal_px: float, principal_point: numpy.ndarray[tuple[typing.Literal[2], typing.Literal[1]], numpy.dtype[numpy.float64]] = ..., angles: PatentAngles = ..., map_north_rad: float = 0.0) -> None:
+        """
+        lamps: a pair of PatentLampObservation.
+        """
+    @property
+    def angles(self) -> PatentAngles:
+        """
+        tilt, AZIMUTH, ROLL.
+        """
+    @angles.setter
+    def angles(self, arg0: PatentAngles) -> None:
+        ...
+    @property
+    def focal_px(self) -> float:
+        """
+        f, pixels.
+        """
+    @focal_px.setter
+    def focal_px(self, arg0: float) -> None:
+        ...
+    @property
+    def lamp_radius(self) -> float:
+        """
+        r, metres.
+        """
+    @lamp_radius.setter
+    def lamp_radius(self, arg0: float) -> None:
+        ...
+    @property
+    def lamps(self) -> list[PatentLampObservation[2]]:
+        """
+        The two lamps (a copy; assign a pair to replace).
+        """
+    @lamps.setter
+    def lamps(self, arg0: list[PatentLampObservation[2]]) -> None:
+        ...
+    @property
+    def map_north_rad(self) -> float:
+        """
+        Angle 3.
+        """
+    @map_north_rad.setter
+    def map_north_rad(self, arg0: float) -> None:
+        ...
+    @property
+    def principal_point(self) -> numpy.ndarray[tuple[typing.Literal[2], typing.Literal[1]], numpy.dtype[numpy.float64]]:
+        """
+        The patent's image centre.
+        """
+    @principal_point.setter
+    def principal_point(self, arg0: numpy.ndarray[tuple[typing.Literal[2], typing.Literal[1]], numpy.dtype[numpy.float64]]) -> None:
+        ...
+class PatentOptions:
+    """
+    Readings of the patent's ambiguous steps.
+    """
+    roll_convention: PatentRollConvention
+    z_pairing: PatentZPairing
+    def __init__(self, **kwargs) -> None:
+        """
+        Every field may be given as a keyword argument; the others keep their defaults.
+        """
+    @property
+    def snap_when_circles_miss(self) -> bool:
+        """
+        Use the circles' closest approach when they miss (not in the text).
+        """
+    @snap_when_circles_miss.setter
+    def snap_when_circles_miss(self, arg0: bool) -> None:
+        ...
+class PatentSolution:
+    """
+    Result of solve_two_led_patent, with the patent's intermediates.
+    """
+    def __bool__(self) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    @property
+    def Z(self) -> float:
+        """
+        Depth of the camera below the lamp plane.
+        """
+    @property
+    def angle4_rad(self) -> float:
+        ...
+    @property
+    def azimuth_minus_angle4_rad(self) -> float:
+        ...
+    @property
+    def chosen_pair(self) -> list[int[2]]:
+        ...
+    @property
+    def circle_radius(self) -> list[float[2]]:
+        ...
+    @property
+    def circles_missed(self) -> bool:
+        ...
+    @property
+    def h(self) -> list[float[4]]:
+        """
+        h11, h12, h21, h22 (pixels).
+        """
+    @property
+    def intersections(self) -> list[numpy.ndarray[numpy.float64[2, 1]][2]]:
+        ...
+    @property
+    def left_index(self) -> int:
+        ...
+    @property
+    def ok(self) -> bool:
+        """
+        reason == Reason.OK
+        """
+    @property
+    def picked(self) -> int:
+        ...
+    @property
+    def position(self) -> numpy.ndarray[tuple[typing.Literal[3], typing.Literal[1]], numpy.dtype[numpy.float64]]:
+        """
+        Camera optical centre, map frame.
+        """
+    @property
+    def reason(self) -> Reason:
+        ...
+    @property
+    def why(self) -> str:
+        """
+        The decision or the failure, in words.
+        """
+    @property
+    def z_candidates(self) -> list[float[4]]:
+        """
+        Z1..Z4 (metres below the lamp plane).
+        """
+class ExactOptions:
+    """
+    Options of the exact closed-form solvers.
+    """
+    compute_residual: bool
+    outlier_threshold_px: float
+    reject_outliers: bool
+    def __init__(self, **kwargs) -> None:
+        """
+        Every field may be given as a keyword argument; the others keep their defaults.
+        """
+    @property
+    def max_compass_disagreement_rad(self) -> float:
+        """
+        0 = no compass check.
+        """
+    @max_compass_disagreement_rad.setter
+    def max_compass_disagreement_rad(self, arg0: float) -> None:
+        ...
+class ExactSolution:
+    """
+    Pose from an exact solver (or the PnP), with why it failed.
+    """
+    def __bool__(self) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    @property
+    def compass_disagreement_rad(self) -> float:
+        ...
+    @property
+    def inlier_mask(self) -> int:
+        """
+        Bit i set: observation i was used.
+        """
+    @property
+    def lamps_used(self) -> int:
+        ...
+    @property
+    def map_from_cam(self) -> Pose:
+        """
+        Camera-to-map pose.
+        """
+    @property
+    def ok(self) -> bool:
+        ...
+    @property
+    def reason(self) -> Reason:
+        ...
+    @property
+    def residual_px(self) -> float:
+        """
+        RMS conic reprojection over the lamps used.
+        """
+    @property
+    def why(self) -> str:
+        ...
+    @property
+    def yaw_rad(self) -> float:
+        ...
+class LampRelative:
+    """
+    A lamp located relative to the camera, in the gravity frame.
+    """
+    @property
+    def center_px(self) -> numpy.ndarray[tuple[typing.Literal[2], typing.Literal[1]], numpy.dtype[numpy.float64]]:
+        """
+        Image of the lamp centre (ideal pixels).
+        """
+    @property
+    def ok(self) -> bool:
+        ...
+    @property
+    def p_grav(self) -> numpy.ndarray[tuple[typing.Literal[3], typing.Literal[1]], numpy.dtype[numpy.float64]]:
+        """
+        Lamp centre minus optical centre, gravity frame, metres.
+        """
+    @property
+    def range(self) -> float:
+        ...
+    @property
+    def reason(self) -> Reason:
+        ...
+    @property
+    def weight(self) -> float:
+        ...
+class PnpOptions:
+    """
+    Options of solve_pnp_lamps.
+    """
+    exact: ExactOptions
+    gn_iterations: int
+    outer_iterations: int
+    refine: bool
+    def __init__(self, **kwargs) -> None:
+        """
+        Every field may be given as a keyword argument; the others keep their defaults.
+        """
+class RefinementOptions:
+    """
+    Options of refine_pose.
+    """
+    estimate_covariance: bool
+    huber_px: float
+    max_iterations: int
+    max_rms_px: float
+    min_rim_points_per_lamp: int
+    prior_bound_sigmas: float
+    rim_sigma_px: float
+    use_yaw_prior: bool
+    def __init__(self, **kwargs) -> None:
+        """
+        Every field may be given as a keyword argument; the others keep their defaults.
+        """
+class RefinementResult:
+    """
+    Result of refine_pose.
+    """
+    def __repr__(self) -> str:
+        ...
+    @property
+    def covariance(self) -> numpy.ndarray[tuple[typing.Literal[6], typing.Literal[6]], numpy.dtype[numpy.float64]]:
+        """
+        6x6 over (x, y, z, rot x, rot y, rot z), map frame, rotation on the left.
+        """
+    @property
+    def final_cost(self) -> float:
+        ...
+    @property
+    def has_covariance(self) -> bool:
+        ...
+    @property
+    def initial_cost(self) -> float:
+        ...
+    @property
+    def iterations(self) -> int:
+        ...
+    @property
+    def map_from_cam(self) -> Pose:
+        ...
+    @property
+    def ok(self) -> bool:
+        ...
+    @property
+    def reason(self) -> Reason:
+        ...
+    @property
+    def rim_points_used(self) -> int:
+        ...
+    @property
+    def rms_px(self) -> float:
+        ...
+    @property
+    def why(self) -> str:
+        ...
+class CrlbResult:
+    """
+    Cramer-Rao bound on the pose.
+    """
+    def __repr__(self) -> str:
+        ...
+    @property
+    def covariance_bound(self) -> numpy.ndarray[tuple[typing.Literal[6], typing.Literal[6]], numpy.dtype[numpy.float64]]:
+        ...
+    @property
+    def fisher_information(self) -> numpy.ndarray[tuple[typing.Literal[6], typing.Literal[6]], numpy.dtype[numpy.float64]]:
+        ...
+    @property
+    def position_rmse_bound_m(self) -> float:
+        ...
+    @property
+    def position_sigma_bound_m(self) -> numpy.ndarray[tuple[typing.Literal[3], typing.Literal[1]], numpy.dtype[numpy.float64]]:
+        ...
+    @property
+    def rotation_rmse_bound_rad(self) -> float:
+        ...
+    @property
+    def valid(self) -> bool:
+        ...
+class DecoderOptions:
+    """
+    Options of the stripe decoder (docs/decoding.md); defaults are the library's.
+    """
+    ambiguity_margin: float
+    close_lines: int
+    duty_tolerance: float
+    exposure_s: float
+    frequency_tolerance: float
+    max_candidates: int
+    max_rim_rms_px: float
+    max_search_pixels: float
+    min_confidence: float
+    min_fit_r2: float
+    min_modulation: float
+    min_periods: float
+    min_radius_px: float
+    roi_growth: float
+    roi_margin_px: float
+    stripe_blur_from_rim: bool
+    def __init__(self, **kwargs) -> None:
+        """
+        Every field may be given as a keyword argument; the others keep their defaults.
+        """
+class DetectedLamp:
+    """
+    A lamp the decoder found (raw, distorted pixels).
+    """
+    def __repr__(self) -> str:
+        ...
+    @property
+    def area_px(self) -> float:
+        ...
+    @property
+    def blur_sigma_px(self) -> float:
+        ...
+    @property
+    def confidence(self) -> float:
+        """
+        [0, 1]; 0 when not matched.
+        """
+    @property
+    def conic_undistorted(self) -> ImageConic | None:
+        """
+        Conic fitted to the undistorted rim points (what the solvers take), or None.
+        """
+    @property
+    def duty_cycle(self) -> float:
+        ...
+    @property
+    def ellipse(self) -> Ellipse:
+        """
+        Ellipse in raw pixels.
+        """
+    @property
+    def frequency_hz(self) -> float:
+        ...
+    @property
+    def id(self) -> str:
+        """
+        Matched lamp id ('' when unknown).
+        """
+    @property
+    def map_index(self) -> int | None:
+        """
+        Index into LedMap.lamps when matched, else None.
+        """
+    @property
+    def modulation(self) -> float:
+        ...
+    @property
+    def note(self) -> str:
+        """
+        Why, in words.
+        """
+    @property
+    def on_border(self) -> bool:
+        ...
+    @property
+    def period_lines(self) -> float:
+        ...
+    @property
+    def periods_in_view(self) -> float:
+        ...
+    @property
+    def phase(self) -> float:
+        ...
+    @property
+    def reason(self) -> Reason:
+        """
+        OK, UNKNOWN_LAMP, AMBIGUOUS or OUTLIER.
+        """
+    @property
+    def rim_points_px(self) -> numpy.ndarray[typing.Any, numpy.dtype[numpy.float64]]:
+        """
+        N x 2 sub-pixel rim points (inliers), raw pixels.
+        """
+    @property
+    def rim_rms_px(self) -> float:
+        ...
+    @property
+    def stripes(self) -> int:
+        ...
+class RejectedBlob:
+    """
+    A bright blob that was not reported as a lamp.
+    """
+    def __repr__(self) -> str:
+        ...
+    @property
+    def center_px(self) -> numpy.ndarray[tuple[typing.Literal[2], typing.Literal[1]], numpy.dtype[numpy.float64]]:
+        ...
+    @property
+    def size_px(self) -> numpy.ndarray[tuple[typing.Literal[2], typing.Literal[1]], numpy.dtype[numpy.float64]]:
+        """
+        Bounding box (width, height).
+        """
+    @property
+    def why(self) -> str:
+        ...
+class DecodeResult:
+    """
+    What the decoder found in one frame.
+    """
+    def __init__(self) -> None:
+        """
+        An empty result (e.g. 'no previous frame' for track()).
+        """
+    def __len__(self) -> int:
+        ...
+    def __repr__(self) -> str:
+        ...
+    @property
+    def decode_ms(self) -> float:
+        ...
+    @property
+    def height(self) -> int:
+        ...
+    @property
+    def lamps(self) -> list:
+        """
+        The lamps found (list of DetectedLamp, views into this result).
+        """
+    @property
+    def matched_ids(self) -> list[str]:
+        """
+        Ids of the lamps matched to the map (reason OK).
+        """
+    @property
+    def rejected(self) -> list:
+        """
+        The blobs rejected (list of RejectedBlob).
+        """
+    @property
+    def used_tracking(self) -> bool:
+        ...
+    @property
+    def width(self) -> int:
+        ...
+class StripeDecoder:
+    """
+    Finds the PWM lamps in a rolling-shutter frame and matches them to the map. Immutable; decode()/track() release the GIL and may run from several threads at once.
+    """
+    def __init__(self, camera: Camera, map: LedMap, options: DecoderOptions = ...) -> None:
+        """
+        Raises ValueError for an invalid camera or map.
+        """
+    def decode(self, image: typing.Any) -> DecodeResult:
+        """
+        Full-frame search on a numpy image (H x W or H x W x C BGR/BGRA, uint8 or uint16). No copy when the pixels of each row are packed (any row stride); otherwise one C-contiguous copy.
+        """
+    def track(self, image: typing.Any, previous: DecodeResult) -> DecodeResult:
+        """
+        Searches around the previous frame's lamps; full-frame search when one is lost.
+        """
+    @property
+    def camera(self) -> Camera:
+        ...
+    @property
+    def map(self) -> LedMap:
+        ...
+    @property
+    def options(self) -> DecoderOptions:
+        ...
+class LineTimeEstimate:
+    """
+    Rolling-shutter line time measured on a photo of a lamp.
+    """
+    def __repr__(self) -> str:
+        ...
+    @property
+    def lamps_used(self) -> int:
+        ...
+    @property
+    def line_time_s(self) -> float:
+        ...
+    @property
+    def period_lines(self) -> float:
+        ...
+    @property
+    def periods_in_view(self) -> float:
+        ...
+    @property
+    def reason(self) -> Reason:
+        ...
+class StripeFit:
+    """
+    Square-wave fit of one line profile.
+    """
+    def __repr__(self) -> str:
+        ...
+    @property
+    def amplitude(self) -> float:
+        ...
+    @property
+    def duty(self) -> float:
+        ...
+    @property
+    def exposure_lines(self) -> float:
+        ...
+    @property
+    def offset(self) -> float:
+        ...
+    @property
+    def ok(self) -> bool:
+        ...
+    @property
+    def period_lines(self) -> float:
+        ...
+    @property
+    def phase(self) -> float:
+        ...
+    @property
+    def r2(self) -> float:
+        ...
+class Distractor:
+    """
+    A light source not in the LED map (what a decoder must reject).
+    """
+    class Kind:
+        """
+        Members:
+        
+          UNMODULATED_LAMP
+        
+          WINDOW
+        
+          REFLECTION
+        """
+        REFLECTION: typing.ClassVar[Distractor.Kind]
+        UNMODULATED_LAMP: typing.ClassVar[Distractor.Kind]
+        WINDOW: typing.ClassVar[Distractor.Kind]
+        __members__: typing.ClassVar[dict[str, Distractor.Kind]]
+        def __eq__(self, other: typing.Any) -> bool:
+            ...
+        def __getstate__(self) -> int:
+            ...
+        def __hash__(self) -> int:
+            ...
+        def __index__(self) -> int:
+            ...
+        def __init__(self, value: int) -> None:
+            ...
+        def __int__(self) -> int:
+            ...
+        def __ne__(self, other: typing.Any) -> bool:
+            ...
+        def __repr__(self) -> str:
+            ...
+        def __setstate__(self, state: int) -> None:
+            ...
+        def __str__(self) -> str:
+            ...
+        @property
+        def name(self) -> str:
+            ...
+        @property
+        def value(self) -> int:
+            ...
+    blur_sigma_px: float
+    brightness: float
+    kind: Distractor.Kind
+    position: numpy.ndarray[tuple[typing.Literal[3], typing.Literal[1]], numpy.dtype[numpy.float64]]
+    radius_m: float
+    size_m: numpy.ndarray[tuple[typing.Literal[2], typing.Literal[1]], numpy.dtype[numpy.float64]]
+    source_lamp: int
+    yaw_rad: float
+    def __init__(self, **kwargs) -> None:
+        """
+        Every field may be given as a keyword argument; the others keep their defaults.
+        """
+class RenderOptions:
+    """
+    How render_frame draws a frame (docs/simulator.md).
+    """
+    ambient: float
+    blur_sigma_px: float
+    exposure_s: float
+    full_well_electrons: float
+    gain: float
+    lamp_brightness: float
+    phase_seed: int
+    read_noise: float
+    supersample: int
+    def __init__(self, **kwargs) -> None:
+        """
+        Every field may be given as a keyword argument; the others keep their defaults.
+        """
+    @property
+    def bit_depth(self) -> int:
+        """
+        8 or 16.
+        """
+    @bit_depth.setter
+    def bit_depth(self, arg0: int) -> None:
+        ...
+    @property
+    def channels(self) -> int:
+        """
+        1 (grey) or 3 (BGR).
+        """
+    @channels.setter
+    def channels(self, arg0: int) -> None:
+        ...
+    @property
+    def distractors(self) -> list[Distractor]:
+        """
+        List of Distractor (a copy; assign to replace).
+        """
+    @distractors.setter
+    def distractors(self, arg0: list[Distractor]) -> None:
+        ...
+class LampTruth:
+    """
+    Ground truth of one map lamp in one rendered frame.
+    """
+    def __repr__(self) -> str:
+        ...
+    @property
+    def center_px(self) -> numpy.ndarray[tuple[typing.Literal[2], typing.Literal[1]], numpy.dtype[numpy.float64]]:
+        """
+        Image of the disk centre, distorted pixels.
+        """
+    @property
+    def conic_undistorted(self) -> ImageConic:
+        """
+        Exact conic in ideal pixels.
+        """
+    @property
+    def duty_cycle(self) -> float:
+        ...
+    @property
+    def ellipse(self) -> Ellipse:
+        """
+        The lamp's image ellipse, distorted pixels.
+        """
+    @property
+    def frequency_hz(self) -> float:
+        ...
+    @property
+    def id(self) -> str:
+        ...
+    @property
+    def in_front(self) -> bool:
+        ...
+    @property
+    def map_index(self) -> int:
+        ...
+    @property
+    def on_border(self) -> bool:
+        ...
+    @property
+    def phase(self) -> float:
+        ...
+    @property
+    def stripe_period_lines(self) -> float:
+        ...
+    @property
+    def visible(self) -> bool:
+        ...
+class RenderedFrame:
+    """
+    A rendered frame and the truth of every map lamp in it.
+    """
+    def __repr__(self) -> str:
+        ...
+    @property
+    def image(self) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
+        """
+        The image as numpy (H x W or H x W x 3, uint8/uint16), a view that keeps this frame alive.
+        """
+    @property
+    def lamps(self) -> list:
+        """
+        One LampTruth per map lamp, in map order.
+        """
+class AttitudeNoise:
+    """
+    Errors of the simulated angle sensor.
+    """
+    correlation_time_s: float
+    gravity_sigma_rad: float
+    white_fraction: float
+    yaw_sigma_rad: float
+    def __init__(self, **kwargs) -> None:
+        """
+        Every field may be given as a keyword argument; the others keep their defaults.
+        """
+class Trajectory:
+    """
+    The simulated camera's path (static poses or a walk).
+    """
+    class Kind:
+        """
+        Members:
+        
+          STATIC
+        
+          WALK
+        """
+        STATIC: typing.ClassVar[Trajectory.Kind]
+        WALK: typing.ClassVar[Trajectory.Kind]
+        __members__: typing.ClassVar[dict[str, Trajectory.Kind]]
+        def __eq__(self, other: typing.Any) -> bool:
+            ...
+        def __getstate__(self) -> int:
+            ...
+        def __hash__(self) -> int:
+            ...
+        def __index__(self) -> int:
+            ...
+        def __init__(self, value: int) -> None:
+            ...
+        def __int__(self) -> int:
+            ...
+        def __ne__(self, other: typing.Any) -> bool:
+            ...
+        def __repr__(self) -> str:
+            ...
+        def __setstate__(self, state: int) -> None:
+            ...
+        def __str__(self) -> str:
+            ...
+        @property
+        def name(self) -> str:
+            ...
+        @property
+        def value(self) -> int:
+            ...
+    frames_per_pose: int
+    kind: Trajectory.Kind
+    max_tilt_rad: float
+    speed_mps: float
+    sway_period_s: float
+    def __init__(self, **kwargs) -> None:
+        """
+        Every field may be given as a keyword argument; the others keep their defaults.
+        """
+    @property
+    def poses(self) -> list[Pose]:
+        """
+        List of Pose (a copy; assign to replace).
+        """
+    @poses.setter
+    def poses(self, arg0: list[Pose]) -> None:
+        ...
+    @property
+    def waypoints(self) -> numpy.ndarray[tuple[M, N], numpy.dtype[numpy.float64]]:
+        """
+        N x 3 walk polyline.
+        """
+    @waypoints.setter
+    def waypoints(self, arg1: typing.Any) -> None:
+        ...
+class SimulationScene:
+    """
+    A scene vlcloc_simulate runs (docs/simulator.md).
+    """
+    attitude_noise: AttitudeNoise
+    camera: Camera
+    frame_rate_hz: float
+    imu_rate_hz: float
+    leds: LedMap
+    name: str
+    render: RenderOptions
+    start_time_s: float
+    trajectory: Trajectory
+    write_imu: bool
+    def __init__(self, **kwargs) -> None:
+        """
+        Every field may be given as a keyword argument; the others keep their defaults.
+        """
+    def __repr__(self) -> str:
+        ...
+    @property
+    def frames(self) -> int:
+        """
+        0: the default count.
+        """
+    @frames.setter
+    def frames(self, arg0: int) -> None:
+        ...
+class SimulationSummary:
+    """
+    What simulate_dataset wrote.
+    """
+    def __repr__(self) -> str:
+        ...
+    @property
+    def frames(self) -> int:
+        ...
+    @property
+    def frames_without_lamp(self) -> int:
+        ...
+    @property
+    def imu_samples(self) -> int:
+        ...
+    @property
+    def mean_lamps_visible(self) -> float:
+        ...
+class CalibrationFormat:
+    """
+    Calibration file layout load_camera_file found.
+    
+    Members:
+    
+      OPENCV
+    
+      ROS
+    
+      KALIBR
+    """
+    KALIBR: typing.ClassVar[CalibrationFormat]
+    OPENCV: typing.ClassVar[CalibrationFormat]
+    ROS: typing.ClassVar[CalibrationFormat]
+    __members__: typing.ClassVar[dict[str, CalibrationFormat]]
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: int) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: int) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class CameraFile:
+    """
+    A camera read from a calibration file and the format found.
+    """
+    @property
+    def camera(self) -> Camera:
+        ...
+    @property
+    def format(self) -> CalibrationFormat:
+        ...
+class FrameRecord:
+    """
+    frames.csv row.
+    """
+    def __init__(self, timestamp_ns: int = 0, filename: str = '') -> None:
+        ...
+    def __repr__(self) -> str:
+        ...
+    @property
+    def filename(self) -> str:
+        """
+        Relative to DATASET/frames/.
+        """
+    @filename.setter
+    def filename(self, arg0: str) -> None:
+        ...
+    @property
+    def timestamp_ns(self) -> int:
+        """
+        Start of exposure of line 0.
+        """
+    @timestamp_ns.setter
+    def timestamp_ns(self, arg0: int) -> None:
+        ...
+class AttitudeSample:
+    """
+    imu.csv row: R_enu_cam as a quaternion [w, x, y, z].
+    """
+    timestamp_ns: int
+    def __init__(self, timestamp_ns: int = 0, q_enu_cam: numpy.ndarray[tuple[typing.Literal[4], typing.Literal[1]], numpy.dtype[numpy.float64]] = ...) -> None:
+        ...
+    @property
+    def q_enu_cam(self) -> numpy.ndarray[tuple[typing.Literal[4], typing.Literal[1]], numpy.dtype[numpy.float64]]:
+        """
+        [w, x, y, z].
+        """
+    @q_enu_cam.setter
+    def q_enu_cam(self, arg1: numpy.ndarray[tuple[typing.Literal[4], typing.Literal[1]], numpy.dtype[numpy.float64]]) -> None:
+        ...
+class GroundTruthSample:
+    """
+    groundtruth.csv row.
+    """
+    map_from_cam: Pose
+    timestamp_ns: int
+    def __init__(self, timestamp_ns: int = 0, map_from_cam: Pose = ...) -> None:
+        ...
+class Dataset:
+    """
+    A dataset folder's index (not the images). List fields are copies; the *_ns/_positions/_quaternions properties are numpy arrays (quaternions [w, x, y, z]).
+    """
+    camera: Camera
+    camera_format: CalibrationFormat
+    frames: list[FrameRecord]
+    groundtruth: list[GroundTruthSample]
+    imu: list[AttitudeSample]
+    leds: LedMap
+    root: str
+    def __init__(self) -> None:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def frame_path(self, i: int) -> str:
+        """
+        root/frames/filename of frame i (IndexError).
+        """
+    @property
+    def frame_timestamps_ns(self) -> numpy.ndarray[tuple[M, typing.Literal[1]], numpy.dtype[numpy.int64]]:
+        """
+        int64 array of the frames' timestamps.
+        """
+    @property
+    def groundtruth_positions(self) -> numpy.ndarray[tuple[M, N], numpy.dtype[numpy.float64]]:
+        """
+        N x 3 true optical centres.
+        """
+    @property
+    def groundtruth_quaternions(self) -> numpy.ndarray[tuple[M, typing.Literal[4]], numpy.dtype[numpy.float64]]:
+        """
+        N x 4 true q_map_cam, [w, x, y, z].
+        """
+    @property
+    def groundtruth_timestamps_ns(self) -> numpy.ndarray[tuple[M, typing.Literal[1]], numpy.dtype[numpy.int64]]:
+        ...
+    @property
+    def has_groundtruth(self) -> bool:
+        ...
+    @property
+    def has_imu(self) -> bool:
+        ...
+class SolverChoice:
+    """
+    Which solver family the Localizer uses.
+    
+    Members:
+    
+      PATENT : the patent's closed form; orientation from the sensor
+    
+      EXACT : the exact gravity-aware closed forms
+    
+      REFINED : exact, then the Ceres refinement (exact without Ceres)
+    """
+    EXACT: typing.ClassVar[SolverChoice]
+    PATENT: typing.ClassVar[SolverChoice]
+    REFINED: typing.ClassVar[SolverChoice]
+    __members__: typing.ClassVar[dict[str, SolverChoice]]
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: int) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: int) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class LocalizationMethod:
+    """
+    The method that produced a pose.
+    
+    Members:
+    
+      NONE
+    
+      PATENT_TWO_LED
+    
+      TWO_LED_GRAVITY
+    
+      MULTI_LED_GRAVITY
+    
+      ONE_LED_COMPASS
+    
+      PNP_NO_ATTITUDE
+    """
+    MULTI_LED_GRAVITY: typing.ClassVar[LocalizationMethod]
+    NONE: typing.ClassVar[LocalizationMethod]
+    ONE_LED_COMPASS: typing.ClassVar[LocalizationMethod]
+    PATENT_TWO_LED: typing.ClassVar[LocalizationMethod]
+    PNP_NO_ATTITUDE: typing.ClassVar[LocalizationMethod]
+    TWO_LED_GRAVITY: typing.ClassVar[LocalizationMethod]
+    __members__: typing.ClassVar[dict[str, LocalizationMethod]]
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: int) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: int) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def text(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class LocalizerOptions:
+    """
+    Options of the Localizer (nested option structs).
+    """
+    decoder: DecoderOptions
+    exact: ExactOptions
+    full_search_every: int
+    gravity_sigma_rad: float
+    patent: PatentOptions
+    refinement: RefinementOptions
+    solver: SolverChoice
+    use_border_lamps: bool
+    use_tracking: bool
+    yaw_sigma_rad: float
+    def __init__(self, **kwargs) -> None:
+        """
+        Every field may be given as a keyword argument; the others keep their defaults.
+        """
+class LocalizationResult:
+    """
+    One frame's pose, or why there is none (reason, why). Never raises per frame.
+    """
+    def __bool__(self) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    @property
+    def covariance(self) -> numpy.ndarray[tuple[typing.Literal[6], typing.Literal[6]], numpy.dtype[numpy.float64]]:
+        """
+        6x6 over (x, y, z, rot x, rot y, rot z), map frame, rotation on the left.
+        """
+    @property
+    def decode(self) -> DecodeResult:
+        """
+        What the decoder saw.
+        """
+    @property
+    def decode_ms(self) -> float:
+        ...
+    @property
+    def lamp_ids(self) -> list[str]:
+        ...
+    @property
+    def lamps_detected(self) -> int:
+        ...
+    @property
+    def lamps_matched(self) -> int:
+        ...
+    @property
+    def map_from_cam(self) -> Pose:
+        """
+        Camera-to-map pose (valid when ok).
+        """
+    @property
+    def method(self) -> LocalizationMethod:
+        ...
+    @property
+    def ok(self) -> bool:
+        ...
+    @property
+    def position(self) -> numpy.ndarray[tuple[typing.Literal[3], typing.Literal[1]], numpy.dtype[numpy.float64]]:
+        """
+        Optical centre in the map frame (map_from_cam.t).
+        """
+    @property
+    def position_sigma_m(self) -> float:
+        ...
+    @property
+    def quaternion(self) -> numpy.ndarray[tuple[typing.Literal[4], typing.Literal[1]], numpy.dtype[numpy.float64]]:
+        """
+        q_map_cam as [w, x, y, z].
+        """
+    @property
+    def reason(self) -> Reason:
+        ...
+    @property
+    def refined(self) -> bool:
+        ...
+    @property
+    def residual_px(self) -> float:
+        ...
+    @property
+    def solve_ms(self) -> float:
+        ...
+    @property
+    def timestamp_ns(self) -> int:
+        ...
+    @property
+    def why(self) -> str:
+        """
+        What happened, in one line (also on success).
+        """
+class LocalizerTrack:
+    """
+    Tracking state of one camera stream (owned by the caller; one per stream).
+    """
+    frames_since_full_search: int
+    def __init__(self) -> None:
+        ...
+    def reset(self) -> None:
+        """
+        Forgets the previous frame.
+        """
+    @property
+    def previous(self) -> DecodeResult | None:
+        """
+        The previous frame's DecodeResult, or None.
+        """
+class Localizer:
+    """
+    Per-frame localizer: decode, choose the solver by what is in view, refine. localize() is thread-safe and releases the GIL.
+    """
+    def __init__(self, camera: Camera, map: LedMap, options: LocalizerOptions = ...) -> None:
+        """
+        Raises ValueError for an invalid camera or map.
+        """
+    def localize(self, image: typing.Any, timestamp_ns: int = 0, q_enu_cam: numpy.ndarray[tuple[typing.Literal[4], typing.Literal[1]], numpy.dtype[numpy.float64]] | None = None, track: LocalizerTrack = None) -> LocalizationResult:
+        """
+        Pose of one frame. image: numpy H x W (x C), uint8/uint16; q_enu_cam: angle sensor R_enu_cam as [w, x, y, z] or None; track: a LocalizerTrack to track lamps between frames.
+        """
+    @property
+    def camera(self) -> Camera:
+        ...
+    @property
+    def map(self) -> LedMap:
+        ...
+    @property
+    def options(self) -> LocalizerOptions:
+        ...
+class ReplayOptions:
+    """
+    Options of replay_dataset.
+    """
+    keep_decodes: bool
+    localizer: LocalizerOptions
+    threads: int
+    def __init__(self, localizer: LocalizerOptions = ..., threads: int = 0, keep_decodes: bool = False, progress: typing.Any = None) -> None:
+        """
+        threads: 0 = all cores; progress(done, total) is called (serialised) from worker threads.
+        """
+    @property
+    def progress(self) -> bool:
+        """
+        Set a callable progress(done, total) or None; reads back whether one is set.
+        """
+    @progress.setter
+    def progress(self, arg1: typing.Any) -> None:
+        ...
+class FrameOutcome:
+    """
+    One replayed frame.
+    """
+    def __repr__(self) -> str:
+        ...
+    @property
+    def attitude_used(self) -> bool:
+        ...
+    @property
+    def filename(self) -> str:
+        ...
+    @property
+    def image_read(self) -> bool:
+        ...
+    @property
+    def index(self) -> int:
+        ...
+    @property
+    def position_error_m(self) -> float | None:
+        """
+        Against groundtruth.csv, or None.
+        """
+    @property
+    def read_ms(self) -> float:
+        ...
+    @property
+    def result(self) -> LocalizationResult:
+        ...
+    @property
+    def timestamp_ns(self) -> int:
+        ...
+    @property
+    def warning(self) -> str:
+        ...
+    @property
+    def yaw_error_rad(self) -> float | None:
+        """
+        Against groundtruth.csv, or None.
+        """
+class ErrorStats:
+    """
+    count, median, p90, max, rmse of an error.
+    """
+    def __repr__(self) -> str:
+        ...
+    def to_dict(self) -> dict:
+        ...
+    @property
+    def count(self) -> int:
+        ...
+    @property
+    def max(self) -> float:
+        ...
+    @property
+    def median(self) -> float:
+        ...
+    @property
+    def p90(self) -> float:
+        ...
+    @property
+    def rmse(self) -> float:
+        ...
+class ReplaySummary:
+    """
+    Coverage, accuracy against the truth, speed.
+    """
+    def __repr__(self) -> str:
+        ...
+    def __str__(self) -> str:
+        ...
+    def to_dict(self) -> dict:
+        """
+        The summary as a dict (nested dicts for the error stats).
+        """
+    @property
+    def coverage(self) -> float:
+        ...
+    @property
+    def coverage_2plus(self) -> float:
+        ...
+    @property
+    def decode_s(self) -> float:
+        ...
+    @property
+    def frames(self) -> int:
+        ...
+    @property
+    def frames_per_s(self) -> float:
+        ...
+    @property
+    def frames_with_2plus_lamps(self) -> int:
+        ...
+    @property
+    def has_groundtruth(self) -> bool:
+        ...
+    @property
+    def localized(self) -> int:
+        ...
+    @property
+    def localized_with_2plus_lamps(self) -> int:
+        ...
+    @property
+    def position_error_m(self) -> ErrorStats:
+        ...
+    @property
+    def read_s(self) -> float:
+        ...
+    @property
+    def solve_s(self) -> float:
+        ...
+    @property
+    def solver(self) -> str:
+        ...
+    @property
+    def threads(self) -> int:
+        ...
+    @property
+    def unreadable_images(self) -> int:
+        ...
+    @property
+    def wall_s(self) -> float:
+        ...
+    @property
+    def yaw_error_deg(self) -> ErrorStats:
+        ...
+class ReplayResult:
+    """
+    Per-frame outcomes (frames) plus numpy columns and the summary. Frames that were not localized have ok False, position 0 and quaternion [1, 0, 0, 0]; errors that are not available are 0 with has_error False.
+    """
+    def __len__(self) -> int:
+        ...
+    def __repr__(self) -> str:
+        ...
+    @property
+    def frames(self) -> list:
+        """
+        List of FrameOutcome, in frame order.
+        """
+    @property
+    def has_error(self) -> numpy.ndarray[tuple[M, typing.Literal[1]], numpy.dtype[numpy.bool_]]:
+        """
+        bool [N]: an error against the truth is available.
+        """
+    @property
+    def ok(self) -> numpy.ndarray[tuple[M, typing.Literal[1]], numpy.dtype[numpy.bool_]]:
+        """
+        bool [N]: the frame was localized.
+        """
+    @property
+    def position_errors_m(self) -> numpy.ndarray[tuple[M, typing.Literal[1]], numpy.dtype[numpy.float64]]:
+        """
+        float [N] position error against the truth, metres (0 where has_error is False).
+        """
+    @property
+    def positions(self) -> numpy.ndarray[tuple[M, N], numpy.dtype[numpy.float64]]:
+        """
+        N x 3 optical centres (0 where not ok).
+        """
+    @property
+    def quaternions(self) -> numpy.ndarray[tuple[M, typing.Literal[4]], numpy.dtype[numpy.float64]]:
+        """
+        N x 4 q_map_cam [w, x, y, z] ([1, 0, 0, 0] where not ok).
+        """
+    @property
+    def reasons(self) -> list[Reason]:
+        """
+        List of Reason, one per frame.
+        """
+    @property
+    def summary(self) -> ReplaySummary:
+        ...
+    @property
+    def timestamps_ns(self) -> numpy.ndarray[tuple[M, typing.Literal[1]], numpy.dtype[numpy.int64]]:
+        """
+        int64 [N].
+        """
+    @property
+    def yaw_errors_rad(self) -> numpy.ndarray[tuple[M, typing.Literal[1]], numpy.dtype[numpy.float64]]:
+        """
+        float [N] yaw error, radians (0 where has_error is False).
+        """
+def android_orientation(R_enu_dev: numpy.ndarray[tuple[typing.Literal[3], typing.Literal[3]], numpy.dtype[numpy.float64]]) -> AndroidOrientation:
+    """
+    getOrientation's angles of the device attitude R_enu_dev.
+    """
+def attitude_from_patent_angles(angles: PatentAngles, mount: DeviceMounting = ...) -> numpy.ndarray[tuple[typing.Literal[3], typing.Literal[3]], numpy.dtype[numpy.float64]]:
+    """
+    R_enu_cam from the patent's angles (inverse of the above).
+    """
+def bearing_enu(d_enu: numpy.ndarray[tuple[typing.Literal[3], typing.Literal[1]], numpy.dtype[numpy.float64]]) -> float:
+    """
+    Bearing of a horizontal ENU direction, clockwise from north, in [0, 2 pi).
+    """
+def built_with_ceres() -> bool:
+    """
+    Whether the Ceres refinement was built into this module.
+    """
+def conic_from_ellipse(ellipse: Ellipse) -> ImageConic:
+    """
+    Ellipse -> normalised conic.
+    """
+def conic_reprojection_residual_px(K: numpy.ndarray[tuple[typing.Literal[3], typing.Literal[3]], numpy.dtype[numpy.float64]], map_from_cam: Pose, observation: LampObservation) -> float:
+    """
+    RMS distance (px) of the predicted disk rim to the observed conic (inf when it cannot be evaluated).
+    """
+def deg_to_rad(deg: float) -> float:
+    """
+    Degrees -> radians.
+    """
+def disk_image_conic(K: numpy.ndarray[tuple[typing.Literal[3], typing.Literal[3]], numpy.dtype[numpy.float64]], map_from_cam: Pose, disk_center: numpy.ndarray[tuple[typing.Literal[3], typing.Literal[1]], numpy.dtype[numpy.float64]], radius: float) -> ImageConic | None:
+    """
+    Exact image conic of a horizontal disk seen by an ideal pinhole camera K at pose map_from_cam; None when the camera lies in the disk's plane.
+    """
+def distort_normalized(distortion: numpy.ndarray[tuple[typing.Literal[8], typing.Literal[1]], numpy.dtype[numpy.float64]], xn: numpy.ndarray[tuple[typing.Literal[2], typing.Literal[1]], numpy.dtype[numpy.float64]]) -> numpy.ndarray[tuple[typing.Literal[2], typing.Literal[1]], numpy.dtype[numpy.float64]]:
+    """
+    Applies OpenCV's distortion (8 coefficients) to a normalised point.
+    """
+def draw_decode_overlay(image: typing.Any, result: DecodeResult) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
+    """
+    BGR uint8 picture of what the decoder saw (H x W x 3).
+    """
+def ellipse_from_conic(conic: ImageConic) -> Ellipse | None:
+    """
+    Conic -> Ellipse, or None when the conic is not a real ellipse.
+    """
+def enu_from_android(orientation: AndroidOrientation) -> numpy.ndarray[tuple[typing.Literal[3], typing.Literal[3]], numpy.dtype[numpy.float64]]:
+    """
+    R_enu_dev = Rz(-azimuth) Rx(-pitch) Ry(roll).
+    """
+def enu_from_map(map_north_rad: float) -> numpy.ndarray[tuple[typing.Literal[3], typing.Literal[3]], numpy.dtype[numpy.float64]]:
+    """
+    R_enu_map = Rz(-map_north): the map's +Y points at bearing map_north (eastward positive).
+    """
+def error_stats(values: list[float]) -> ErrorStats:
+    """
+    count/median/p90/max/rmse of a list of errors.
+    """
+def estimate_line_time_s(image: typing.Any, lamp_frequency_hz: float, readout: Readout = ..., exposure_s: float = 0.0, options: DecoderOptions = ...) -> LineTimeEstimate:
+    """
+    line_time_s = 1 / (frequency * stripe period in lines), from the best modulated blob.
+    """
+def fit_conic_direct(points: typing.Any) -> ImageConic | None:
+    """
+    Direct least-squares ellipse fit (Fitzgibbon/Halir-Flusser) to N >= 5 pixels (N x 2); None when no ellipse fits.
+    """
+def fit_stripe_profile(profile: list[float], first_line: float = 0.0, exposure_lines: float = 0.0, clip_level: float = 0.0, blur_sigma_lines: float = 0.0, off_level: float = -1.0) -> StripeFit:
+    """
+    Fits a box-smoothed square wave to a line profile (exposure_lines <= 0: fitted too; off_level >= 0: the lamp's off level as a prior on the offset).
+    """
+def groundtruth_at(dataset: Dataset, t_ns: int) -> Pose | None:
+    """
+    The ground-truth pose within 1 ms of t_ns, or None.
+    """
+def interpolate_attitude(samples: list[AttitudeSample], t_ns: int) -> numpy.ndarray[tuple[typing.Literal[4], typing.Literal[1]], numpy.dtype[numpy.float64]] | None:
+    """
+    Slerped R_enu_cam [w, x, y, z] at t_ns, or None outside the samples.
+    """
+def load_camera(path: str) -> Camera:
+    """
+    Reads a camera calibration. Raises DatasetError.
+    """
+def load_camera_file(path: str) -> CameraFile:
+    """
+    Reads an OpenCV, ROS or Kalibr calibration (+ rolling-shutter keys). Raises DatasetError.
+    """
+def load_led_map(path: str) -> LedMap:
+    """
+    Reads leds.yaml. Raises DatasetError.
+    """
+def load_simulation_scene(path: str) -> SimulationScene:
+    """
+    Reads a scene YAML file (DatasetError names file, line and field).
+    """
+def localize_lamps(camera: Camera, map: LedMap, decoded: DecodeResult, q_enu_cam: numpy.ndarray[tuple[typing.Literal[4], typing.Literal[1]], numpy.dtype[numpy.float64]] | None = None, options: LocalizerOptions = ...) -> LocalizationResult:
+    """
+    Solves a pose from an already decoded frame. q_enu_cam: the angle sensor's R_enu_cam as [w, x, y, z].
+    """
+def locate_lamp_gravity(K: numpy.ndarray[tuple[typing.Literal[3], typing.Literal[3]], numpy.dtype[numpy.float64]], conic: ImageConic, R_grav_cam: numpy.ndarray[tuple[typing.Literal[3], typing.Literal[3]], numpy.dtype[numpy.float64]], radius: float) -> LampRelative:
+    """
+    Locates one lamp from its conic given the camera's tilt (R_grav_cam).
+    """
+def map_from_enu(map_north_rad: float) -> numpy.ndarray[tuple[typing.Literal[3], typing.Literal[3]], numpy.dtype[numpy.float64]]:
+    """
+    R_map_enu = Rz(map_north).
+    """
+def normalize_conic(M: numpy.ndarray[tuple[typing.Literal[3], typing.Literal[3]], numpy.dtype[numpy.float64]]) -> ImageConic | None:
+    """
+    Symmetrises and normalises a conic matrix; None for a zero or non-finite matrix.
+    """
+def normalized_to_pixel(K: numpy.ndarray[tuple[typing.Literal[3], typing.Literal[3]], numpy.dtype[numpy.float64]], xn: numpy.ndarray[tuple[typing.Literal[2], typing.Literal[1]], numpy.dtype[numpy.float64]]) -> numpy.ndarray[tuple[typing.Literal[2], typing.Literal[1]], numpy.dtype[numpy.float64]]:
+    """
+    Normalised point -> pixel (K applied to [x y 1]), no distortion.
+    """
+def parse_solver_choice(name: str) -> SolverChoice | None:
+    """
+    'patent', 'exact', 'refined' -> SolverChoice; None otherwise.
+    """
+def patent_angles_from_attitude(R_enu_cam: numpy.ndarray[tuple[typing.Literal[3], typing.Literal[3]], numpy.dtype[numpy.float64]], mount: DeviceMounting = ...) -> PatentAngles:
+    """
+    The patent's angles of a camera attitude R_enu_cam.
+    """
+def pixel_to_normalized(K: numpy.ndarray[tuple[typing.Literal[3], typing.Literal[3]], numpy.dtype[numpy.float64]], px: numpy.ndarray[tuple[typing.Literal[2], typing.Literal[1]], numpy.dtype[numpy.float64]]) -> numpy.ndarray[tuple[typing.Literal[2], typing.Literal[1]], numpy.dtype[numpy.float64]]:
+    """
+    Pixel -> normalised point (K^-1), no distortion.
+    """
+def polar(conic: ImageConic, p: numpy.ndarray[tuple[typing.Literal[2], typing.Literal[1]], numpy.dtype[numpy.float64]]) -> numpy.ndarray[tuple[typing.Literal[3], typing.Literal[1]], numpy.dtype[numpy.float64]]:
+    """
+    Polar line C x of a pixel (homogeneous 3-vector).
+    """
+def pole(conic: ImageConic, line: numpy.ndarray[tuple[typing.Literal[3], typing.Literal[1]], numpy.dtype[numpy.float64]]) -> numpy.ndarray[tuple[typing.Literal[2], typing.Literal[1]], numpy.dtype[numpy.float64]] | None:
+    """
+    Pole (pixel) of a homogeneous line w.r.t. the conic: C^-1 l; None at infinity or for a singular C.
+    """
+def pose_crlb(camera: Camera, lamp_positions: typing.Any, lamp_radius: float, truth: Pose, rim_points_per_lamp: int, rim_sigma_px: float, prior: AttitudeMeasurement | None = None) -> CrlbResult:
+    """
+    Cramer-Rao bound for rim points at equal angles on each lamp (lamp_positions N x 3).
+    """
+def pwm_on_fraction(c0: float, width_cycles: float, duty: float) -> float:
+    """
+    Fraction of the window [c0, c0 + width] (PWM cycles) during which the square wave is on.
+    """
+def rad_to_deg(rad: float) -> float:
+    """
+    Radians -> degrees.
+    """
+def read_dataset(dir: str) -> Dataset:
+    """
+    Reads and checks a dataset folder's index. Raises DatasetError.
+    """
+def read_image(path: str) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
+    """
+    Reads an image as stored (8/16-bit, grey/BGR/BGRA) into numpy. Raises DatasetError.
+    """
+def refine_pose(camera: Camera, lamps: typing.Sequence, start: Pose, attitude: AttitudeMeasurement | None = None, options: RefinementOptions = ...) -> RefinementResult:
+    """
+    Maximum-likelihood refinement over the lamps' rim points with the angle sensor as a prior (attitude=None: no prior). Releases the GIL.
+    """
+def refinement_available() -> bool:
+    """
+    True when built with the Ceres refinement.
+    """
+def render_frame(camera: Camera, leds: LedMap, map_from_cam: Pose, frame_time_s: float = 0.0, options: RenderOptions = ..., seed: int = 0) -> RenderedFrame:
+    """
+    Renders one rolling-shutter frame with exact ground truth. Deterministic by seed; releases the GIL. Raises ValueError for an invalid camera, map or options.
+    """
+@typing.overload
+def replay_dataset(dataset: Dataset, options: ReplayOptions = ...) -> ReplayResult:
+    """
+    Replays every frame of a Dataset through the Localizer (in parallel, results in frame order). Releases the GIL.
+    """
+@typing.overload
+def replay_dataset(dataset: str, options: ReplayOptions = ...) -> ReplayResult:
+    """
+    Reads the dataset folder (DatasetError for broken configuration) and replays it.
+    """
+def rot_x(angle_rad: float) -> numpy.ndarray[tuple[typing.Literal[3], typing.Literal[3]], numpy.dtype[numpy.float64]]:
+    """
+    Rotation matrix about x.
+    """
+def rot_y(angle_rad: float) -> numpy.ndarray[tuple[typing.Literal[3], typing.Literal[3]], numpy.dtype[numpy.float64]]:
+    """
+    Rotation matrix about y.
+    """
+def rot_z(angle_rad: float) -> numpy.ndarray[tuple[typing.Literal[3], typing.Literal[3]], numpy.dtype[numpy.float64]]:
+    """
+    Rotation matrix about z.
+    """
+def sampson_distance(conic: ImageConic, p: numpy.ndarray[tuple[typing.Literal[2], typing.Literal[1]], numpy.dtype[numpy.float64]]) -> float:
+    """
+    Signed Sampson distance of a pixel to the conic, pixels (negative inside).
+    """
+def sampson_distances(conic: ImageConic, points: typing.Any) -> numpy.ndarray[typing.Any, numpy.dtype[numpy.float64]]:
+    """
+    Sampson distances of N x 2 pixels to the conic (N floats).
+    """
+def save_camera(camera: Camera, path: str) -> None:
+    """
+    Writes OpenCV FileStorage YAML.
+    """
+def save_led_map(map: LedMap, path: str) -> None:
+    """
+    Writes leds.yaml.
+    """
+def scene_frame_count(scene: SimulationScene) -> int:
+    """
+    Number of frames the scene renders.
+    """
+def simulate_dataset(scene: SimulationScene, out_dir: str, seed: int = 0, frames_override: int = 0, progress: typing.Any = None) -> SimulationSummary:
+    """
+    Writes a dataset folder (+ truth.csv). progress(done, total) is called after each frame. Releases the GIL.
+    """
+def simulation_preset(name: str) -> SimulationScene:
+    """
+    A built-in scene (ValueError for an unknown name).
+    """
+def simulation_preset_names() -> list[str]:
+    """
+    Names of the built-in scenes.
+    """
+def solve_multi_led_gravity(K: numpy.ndarray[tuple[typing.Literal[3], typing.Literal[3]], numpy.dtype[numpy.float64]], observations: typing.Sequence, attitude: AttitudeMeasurement, options: ExactOptions = ...) -> ExactSolution:
+    """
+    Exact pose from N lamps + gravity with outlier rejection (n = 1 falls back to the compass).
+    """
+def solve_one_led_compass(K: numpy.ndarray[tuple[typing.Literal[3], typing.Literal[3]], numpy.dtype[numpy.float64]], observation: LampObservation, attitude: AttitudeMeasurement, options: ExactOptions = ...) -> ExactSolution:
+    """
+    Pose from one lamp + gravity + the compass yaw.
+    """
+def solve_pnp_lamps(K: numpy.ndarray[tuple[typing.Literal[3], typing.Literal[3]], numpy.dtype[numpy.float64]], observations: typing.Sequence, options: PnpOptions = ...) -> ExactSolution:
+    """
+    6-DoF pose from >= 3 lamps' conics without an angle sensor.
+    """
+def solve_two_led_exact(K: numpy.ndarray[tuple[typing.Literal[3], typing.Literal[3]], numpy.dtype[numpy.float64]], a: LampObservation, b: LampObservation, attitude: AttitudeMeasurement, options: ExactOptions = ...) -> ExactSolution:
+    """
+    Exact pose from two lamps + gravity (yaw from the lamps, no mirror ambiguity).
+    """
+def solve_two_led_patent(problem: PatentProblem, options: PatentOptions = ...) -> PatentSolution:
+    """
+    The closed-form two-LED + angle-sensor solver of patent CN111812585B as its text states it.
+    """
+def summary_text(summary: ReplaySummary) -> str:
+    """
+    The summary as the text vlcloc_replay prints.
+    """
+def trajectory_pose(trajectory: Trajectory, frame_rate_hz: float, t_s: float) -> Pose:
+    """
+    Pose of the camera at t_s seconds since the first frame.
+    """
+def tum_line(timestamp_ns: int, map_from_cam: Pose) -> str:
+    """
+    One TUM line 'timestamp_s x y z qx qy qz qw\\n'.
+    """
+def up_in_camera(R_world_cam: numpy.ndarray[tuple[typing.Literal[3], typing.Literal[3]], numpy.dtype[numpy.float64]]) -> numpy.ndarray[tuple[typing.Literal[3], typing.Literal[1]], numpy.dtype[numpy.float64]]:
+    """
+    World +z (up) in the camera frame.
+    """
+def vanishing_line(K: numpy.ndarray[tuple[typing.Literal[3], typing.Literal[3]], numpy.dtype[numpy.float64]], n_cam: numpy.ndarray[tuple[typing.Literal[3], typing.Literal[1]], numpy.dtype[numpy.float64]]) -> numpy.ndarray[tuple[typing.Literal[3], typing.Literal[1]], numpy.dtype[numpy.float64]]:
+    """
+    Vanishing line K^-T n of planes with normal n_cam (camera frame).
+    """
+def version() -> str:
+    """
+    The C++ library's version, 'MAJOR.MINOR.PATCH'.
+    """
+def wrap_2pi(angle_rad: float) -> float:
+    """
+    Wraps an angle to [0, 2 pi).
+    """
+def wrap_pi(angle_rad: float) -> float:
+    """
+    Wraps an angle to (-pi, pi].
+    """
+def write_dataset_index(dir: str, dataset: Dataset) -> None:
+    """
+    Writes camera.yaml, leds.yaml and the CSV files.
+    """
+def write_error_plot(path: str, result: ReplayResult, dataset: Dataset) -> None:
+    """
+    PNG with the position error over time and the trajectory from above.
+    """
+def write_frame_table_csv(path: str, result: ReplayResult) -> None:
+    """
+    One row per frame.
+    """
+def write_png(path: str, image: typing.Any) -> None:
+    """
+    Writes a numpy image (uint8/uint16, 1/3/4 channels) as PNG.
+    """
+def write_report_json(path: str, result: ReplayResult, dataset: Dataset) -> None:
+    """
+    The replay report as JSON.
+    """
+def write_tum_trajectory(path: str, result: ReplayResult) -> None:
+    """
+    TUM trajectory of the localized frames.
+    """
+PI: float = 3.141592653589793
+__version__: str = '0.1.0'
