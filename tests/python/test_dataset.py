@@ -10,24 +10,33 @@ import pytest
 import vlcloc
 
 
-def test_dataset_error_carries_file_line_field(tmp_path, scene):
+LEDS_BROKEN = """map_north_deg: 0
+leds:
+  - id: A
+    position: [0, 0, 3]
+    radius: 0.07
+    frequency_hz: 1800
+    duty_cycle: 0.4
+  - id: B
+    position: [1, 0, 3]
+    radius: -0.5
+    frequency_hz: 2600
+    duty_cycle: 0.6
+"""
+
+
+def test_dataset_error_carries_file_line_field(tmp_path):
     path = tmp_path / "leds.yaml"
-    vlcloc.save_led_map(scene.leds, str(path))
-    lines = path.read_text().splitlines()
-    # Break the second lamp's radius; the error must name that file, line and field.
-    radius_lines = [i for i, s in enumerate(lines) if "radius" in s]
-    i = radius_lines[1]
-    lines[i] = lines[i].split(":")[0] + ": -0.5"
-    path.write_text("\n".join(lines) + "\n")
+    path.write_text(LEDS_BROKEN)  # the second lamp's radius (line 10) is negative
     with pytest.raises(vlcloc.DatasetError) as info:
         vlcloc.load_led_map(str(path))
     e = info.value
     assert isinstance(e, ValueError)
     assert e.file == str(path)
-    assert e.line == i + 1
+    assert e.line == 10
     assert e.field == "leds[1].radius"
     assert str(e) == f"{e.file}:{e.line}: {e.field}: {e.message}"
-    assert "radius" in e.message
+    assert e.message == "must be > 0, found -0.5"
 
 
 def test_dataset_error_for_missing_file(tmp_path):

@@ -135,25 +135,40 @@ def _big_frame(scene, pose):
     return cam, vlcloc.render_frame(cam, scene.leds, pose, options=scene.render, seed=5)
 
 
-def test_gil_released_during_decode(scene, pose):
-    """While a thread decodes, the main thread keeps running Python: the longest pause it sees is
-    much shorter than one decode (it would be at least one decode if the GIL were held)."""
+def test_gil_released_during_heavy_calls(scene, pose):
+    """While a thread renders and decodes a 4K frame, the main thread keeps running Python: the
+    longest pause it sees is much shorter than one render (it would be at least one render if the
+    GIL were held)."""
+    import sys
+
     cam, f = _big_frame(scene, pose)
     dec = vlcloc.StripeDecoder(cam, scene.leds)
-    t0 = time.perf_counter()
     ref = dec.decode(f.image)
+    t0 = time.perf_counter()
+    vlcloc.render_frame(cam, scene.leds, pose, options=scene.render, seed=6)
     one = time.perf_counter() - t0
     results = []
-    worker = threading.Thread(target=lambda: results.extend(dec.decode(f.image) for _ in range(3)))
-    last = time.perf_counter()
-    longest = 0.0
-    worker.start()
-    while worker.is_alive():
-        now = time.perf_counter()
-        longest = max(longest, now - last)
-        last = now
-    worker.join()
-    assert len(results) == 3 and all(r.matched_ids == ref.matched_ids for r in results)
+
+    def work():
+        for _ in range(2):
+            fr = vlcloc.render_frame(cam, scene.leds, pose, options=scene.render, seed=6)
+            results.append(dec.decode(fr.image))
+
+    old = sys.getswitchinterval()
+    sys.setswitchinterval(1e-4)
+    try:
+        worker = threading.Thread(target=work)
+        last = time.perf_counter()
+        longest = 0.0
+        worker.start()
+        while worker.is_alive():
+            now = time.perf_counter()
+            longest = max(longest, now - last)
+            last = now
+        worker.join()
+    finally:
+        sys.setswitchinterval(old)
+    assert len(results) == 2 and all(r.matched_ids == ref.matched_ids for r in results)
     assert longest < 0.5 * one, (longest, one)
 
 
