@@ -455,11 +455,6 @@ RefinementResult refine_pose(const Camera& camera, const std::vector<LampObserva
   result.initial_cost = initial_cost;
   result.final_cost = initial_cost;
 
-  // Moves the rotation increment into R_ref so that every stage starts at dtheta = 0.
-  const auto fold = [&]() {
-    R_ref = rotation_from(x + 3, R_ref);
-    x[3] = x[4] = x[5] = 0.0;
-  };
   ceres::Solver::Summary summary;
   result.iterations = 0;
   const auto solve = [&]() {
