@@ -3,6 +3,7 @@
 // line time from a photo of a lamp of known frequency.
 #include <vlcloc/dataset.hpp>
 #include <vlcloc/decoder.hpp>
+#include <vlcloc/json.hpp>
 
 #include <cmath>
 #include <cstdio>
@@ -38,26 +39,6 @@ constexpr const char* kUsage =
     "\n"
     "Exit status: 0 on success (also when no lamp is found), 1 on bad input, 2 on usage errors.\n";
 
-std::string json_string(const std::string& s) {
-  std::string o = "\"";
-  for (char c : s) {
-    switch (c) {
-      case '"': o += "\\\""; break;
-      case '\\': o += "\\\\"; break;
-      case '\n': o += "\\n"; break;
-      case '\t': o += "\\t"; break;
-      default:
-        if (static_cast<unsigned char>(c) < 0x20) {
-          char b[8];
-          std::snprintf(b, sizeof b, "\\u%04x", c);
-          o += b;
-        } else {
-          o += c;
-        }
-    }
-  }
-  return o + "\"";
-}
 
 // JSON numbers: never NaN/Inf (not valid JSON).
 std::string num(double v, int prec = 6) {

@@ -2,6 +2,8 @@
 // each), results in frame order, summary against the ground truth.
 #include <vlcloc/replay.hpp>
 
+#include <vlcloc/json.hpp>
+
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -66,27 +68,6 @@ void process_frame(const Dataset& ds, const Localizer& loc, const ReplayOptions&
       out.yaw_error_rad = yaw_error(out.result.map_from_cam.R, gt->R);
     }
   }
-}
-
-std::string json_escape(const std::string& s) {
-  std::string o;
-  for (const char c : s) {
-    switch (c) {
-      case '"': o += "\\\""; break;
-      case '\\': o += "\\\\"; break;
-      case '\n': o += "\\n"; break;
-      case '\t': o += "\\t"; break;
-      default:
-        if (static_cast<unsigned char>(c) < 0x20) {
-          char buf[8];
-          std::snprintf(buf, sizeof buf, "\\u%04x", c);
-          o += buf;
-        } else {
-          o += c;
-        }
-    }
-  }
-  return o;
 }
 
 std::ofstream open_out(const std::string& path) {
@@ -241,8 +222,8 @@ void write_report_json(const std::string& path, const ReplayResult& r, const Dat
     os << "\"" << name << "\": {\"count\": " << e.count << ", \"median\": " << e.median * scale
        << ", \"p90\": " << e.p90 * scale << ", \"max\": " << e.max * scale << ", \"rmse\": " << e.rmse * scale << "}";
   };
-  os << "{\n  \"dataset\": \"" << json_escape(ds.root) << "\",\n  \"camera_format\": \""
-     << to_string(ds.camera_format) << "\",\n  \"solver\": \"" << json_escape(s.solver) << "\",\n  \"threads\": "
+  os << "{\n  \"dataset\": " << json_string(ds.root) << ",\n  \"camera_format\": "
+     << json_string(to_string(ds.camera_format)) << ",\n  \"solver\": " << json_string(s.solver) << ",\n  \"threads\": "
      << s.threads << ",\n  \"frames\": " << s.frames << ",\n  \"localized\": " << s.localized
      << ",\n  \"coverage\": " << s.coverage() << ",\n  \"frames_with_2plus_lamps\": " << s.frames_with_2plus_lamps
      << ",\n  \"coverage_2plus_lamps\": " << s.coverage_2plus() << ",\n  \"unreadable_images\": "

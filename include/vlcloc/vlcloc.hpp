@@ -7,6 +7,7 @@
 #include <vlcloc/conic.hpp>
 #include <vlcloc/dataset.hpp>
 #include <vlcloc/image.hpp>
+#include <vlcloc/json.hpp>
 #include <vlcloc/led_map.hpp>
 #include <vlcloc/observation.hpp>
 #include <vlcloc/pose.hpp>
