@@ -298,6 +298,7 @@ void bind_pipeline(py::module_& m) {
       .def_readwrite("lamp_brightness", &RenderOptions::lamp_brightness)
       .def_readwrite("ambient", &RenderOptions::ambient)
       .def_readwrite("blur_sigma_px", &RenderOptions::blur_sigma_px)
+      .def_readwrite("isp_blur_sigma_px", &RenderOptions::isp_blur_sigma_px)
       .def_readwrite("read_noise", &RenderOptions::read_noise)
       .def_readwrite("full_well_electrons", &RenderOptions::full_well_electrons)
       .def_readwrite("gain", &RenderOptions::gain)

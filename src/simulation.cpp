@@ -486,16 +486,18 @@ SimulationScene load_simulation_scene(const std::string& path) {
     o.lamp_brightness = y.number(r, "lamp_brightness", p, o.lamp_brightness);
     o.ambient = y.number(r, "ambient", p, o.ambient);
     o.blur_sigma_px = y.number(r, "blur_sigma_px", p, o.blur_sigma_px);
+    o.isp_blur_sigma_px = y.number(r, "isp_blur_sigma_px", p, o.isp_blur_sigma_px);
     o.read_noise = y.number(r, "read_noise", p, o.read_noise);
     o.full_well_electrons = y.number(r, "full_well_electrons", p, o.full_well_electrons);
     o.gain = y.number(r, "gain", p, o.gain);
     if (o.bit_depth != 8 && o.bit_depth != 16) y.fail(r["bit_depth"], p + "bit_depth", "must be 8 or 16");
     if (o.channels != 1 && o.channels != 3) y.fail(r["channels"], p + "channels", "must be 1 or 3");
     if (o.supersample < 1 || o.supersample > 32) y.fail(r["supersample"], p + "supersample", "must be in [1, 32]");
-    for (const char* k : {"exposure_s", "lamp_brightness", "ambient", "blur_sigma_px", "read_noise",
+    for (const char* k : {"exposure_s", "lamp_brightness", "ambient", "blur_sigma_px", "isp_blur_sigma_px", "read_noise",
                           "full_well_electrons", "gain"})
       if (r[k] && !(y.number(r, k, p, 0.0) >= 0.0)) y.fail(r[k], p + k, "must be >= 0");
     if (o.blur_sigma_px > 50.0) y.fail(r["blur_sigma_px"], p + "blur_sigma_px", "must be <= 50");
+    if (o.isp_blur_sigma_px > 50.0) y.fail(r["isp_blur_sigma_px"], p + "isp_blur_sigma_px", "must be <= 50");
   }
   if (const YAML::Node d = root["distractors"]) {
     if (!d.IsSequence()) y.fail(d, "distractors", "must be a sequence");

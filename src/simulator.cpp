@@ -336,6 +336,8 @@ RenderedFrame render_frame(const Camera& cam, const LedMap& leds, const Pose& ma
   check(is_finite(o.ambient) && o.ambient >= 0.0, "ambient must be >= 0");
   check(is_finite(o.blur_sigma_px) && o.blur_sigma_px >= 0.0 && o.blur_sigma_px <= 50.0,
         "blur_sigma_px must be in [0, 50]");
+  check(is_finite(o.isp_blur_sigma_px) && o.isp_blur_sigma_px >= 0.0 && o.isp_blur_sigma_px <= 50.0,
+        "isp_blur_sigma_px must be in [0, 50]");
   check(is_finite(o.read_noise) && o.read_noise >= 0.0, "read_noise must be >= 0");
   check(is_finite(o.full_well_electrons) && o.full_well_electrons >= 0.0, "full_well_electrons must be >= 0");
   check(is_finite(o.gain) && o.gain >= 0.0, "gain must be >= 0");
@@ -396,9 +398,10 @@ RenderedFrame render_frame(const Camera& cam, const LedMap& leds, const Pose& ma
   // The light of all sources, one lazily allocated row per image row that any
   // source touches (most of a frame is ambient only).
   std::vector<std::vector<float>> light(static_cast<std::size_t>(H));
-  // Adds a source's box buffer, blurred by sigma, into the frame.
-  const auto add_source = [&](SourceRaster&& s, double sigma) {
-    gaussian_blur(s.light, s.box.w(), s.box.h(), sigma);
+  // Adds a source's box buffer, already blurred by the optics and modulated by the
+  // rolling shutter, into the frame, after the post-readout (ISP) blur.
+  const auto add_source = [&](SourceRaster&& s) {
+    gaussian_blur(s.light, s.box.w(), s.box.h(), o.isp_blur_sigma_px);
     for (int y = std::max(0, s.box.y0); y <= std::min(H - 1, s.box.y1); ++y) {
       const float* src = &s.light[static_cast<std::size_t>(y - s.box.y0) * s.box.w()];
       auto& row = light[static_cast<std::size_t>(y)];
@@ -444,7 +447,7 @@ RenderedFrame render_frame(const Camera& cam, const LedMap& leds, const Pose& ma
     const auto e = cam.has_distortion() ? fit_ellipse(rim) : ellipse_from_conic(g.conic);
     if (e) g.ellipse = *e;
     // Sampling 360 points leaves at most r (1 - cos 0.5 deg) < 0.01 px unseen for r < 300 px.
-    const int margin = 2 + static_cast<int>(std::ceil(4.0 * sigma));
+    const int margin = 2 + static_cast<int>(std::ceil(4.0 * std::hypot(sigma, o.isp_blur_sigma_px)));
     g.box = clip_box(umin, vmin, umax, vmax, margin, cam);
     g.visible = umax >= -0.5 && vmax >= -0.5 && umin <= W - 0.5 && vmin <= H - 0.5 && !g.box.empty();
     g.on_border = g.visible && (umin < -0.5 || vmin < -0.5 || umax > W - 0.5 || vmax > H - 0.5);
@@ -461,6 +464,11 @@ RenderedFrame render_frame(const Camera& cam, const LedMap& leds, const Pose& ma
     SourceRaster s;
     s.box = g.box;
     s.light = coverage(cam, g.box, inside, ss, g.small);
+    // The lens blurs the scene at every instant; the rolling shutter then samples
+    // each line's exposure window: pixel = (blur * disk) * m(line). The optics blur
+    // the outline, not the stripes (the blurred disk spreads into neighbouring
+    // lines, which carry those lines' modulation).
+    gaussian_blur(s.light, g.box.w(), g.box.h(), sigma);
     std::vector<float> mod;
     if (lamp) mod = rows ? line_modulation(*lamp, g.box.y0, g.box.y1) : line_modulation(*lamp, g.box.x0, g.box.x1);
     for (int j = 0; j < g.box.h(); ++j)
@@ -470,7 +478,7 @@ RenderedFrame render_frame(const Camera& cam, const LedMap& leds, const Pose& ma
         const float m = lamp ? mod[static_cast<std::size_t>(rows ? j : i)] : 1.0f;
         v *= static_cast<float>(brightness) * m;
       }
-    add_source(std::move(s), sigma);
+    add_source(std::move(s));
   };
 
   RenderedFrame out;
@@ -536,7 +544,8 @@ RenderedFrame render_frame(const Camera& cam, const LedMap& leds, const Pose& ma
       vmin = std::min(vmin, px->y()), vmax = std::max(vmax, px->y());
     }
     if (!ok || !(d.brightness > 0.0)) continue;
-    const Box box = clip_box(umin, vmin, umax, vmax, 2 + static_cast<int>(std::ceil(4.0 * sigma)), cam);
+    const Box box =
+        clip_box(umin, vmin, umax, vmax, 2 + static_cast<int>(std::ceil(4.0 * std::hypot(sigma, o.isp_blur_sigma_px))), cam);
     if (box.empty() || umax < -0.5 || vmax < -0.5 || umin > W - 0.5 || vmin > H - 0.5) continue;
     const auto inside = [&Hinv, hx, hy](const Eigen::Vector2d& p) {
       const Eigen::Vector3d q = Hinv * Eigen::Vector3d(p.x(), p.y(), 1.0);
@@ -546,8 +555,9 @@ RenderedFrame render_frame(const Camera& cam, const LedMap& leds, const Pose& ma
     SourceRaster s;
     s.box = box;
     s.light = coverage(cam, box, inside, ss, box.w() < 8 || box.h() < 8);
+    gaussian_blur(s.light, box.w(), box.h(), sigma);
     for (auto& v : s.light) v *= static_cast<float>(d.brightness);
-    add_source(std::move(s), sigma);
+    add_source(std::move(s));
   }
 
   // ---- Sensor: ambient, shot + read noise, gain, saturation, quantisation ----------

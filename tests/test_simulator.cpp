@@ -12,6 +12,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -47,6 +48,7 @@ RenderOptions clean_options() {
   o.ambient = 0.0;
   o.lamp_brightness = 1.0;
   o.bit_depth = 16;
+  o.isp_blur_sigma_px = 0.0;
   return o;
 }
 
@@ -199,6 +201,51 @@ TEST_CASE("mean line intensity is the exposure-integrated duty", "[simulator]") 
     INFO("exposure " << exposure << " worst |mean - integral| " << worst);
     CHECK(worst < 2e-4);
   }
+}
+
+TEST_CASE("optics blur softens the outline, not the stripes; the ISP blur smooths the stripes", "[simulator]") {
+  // pixel = (blur * disk) * m(line): inside the lamp, further than 4 sigma from the
+  // rim, the blurred disk is 1 and each line shows exactly its exposure integral m.
+  const Camera cam = test_camera();
+  LedMap map;
+  const double f = 4000.0, duty = 0.4;  // period 1 / (f line_time) lines
+  map.lamps.push_back(Lamp{"A", Eigen::Vector3d(0.0, 0.0, 2.0), 0.15, f, duty});
+  const auto column = [&](double optics, double isp) {
+    RenderOptions o = clean_options();
+    o.exposure_s = 20e-6;
+    o.blur_sigma_px = optics;
+    o.isp_blur_sigma_px = isp;
+    const auto fr = render_frame(cam, map, upward_pose(), 0.0, o, 1);
+    std::vector<double> v;
+    const int u = static_cast<int>(cam.cx());
+    for (int y = static_cast<int>(cam.cy()) - 60; y <= static_cast<int>(cam.cy()) + 60; ++y) v.push_back(pixel(fr.image, u, y));
+    return std::make_pair(v, fr.lamps[0].phase);
+  };
+  const auto [sharp, phase] = column(0.0, 0.0);
+  const auto [blurred, phase_b] = column(2.0, 0.0);
+  const auto [isp, phase_i] = column(2.0, 1.5);
+  REQUIRE(phase == phase_b);
+  const double period = 1.0 / (f * cam.line_time_s);
+  REQUIRE(period > 6.0);
+  REQUIRE(period < 20.0);
+  const int y0 = static_cast<int>(cam.cy()) - 60;
+  double worst_exact = 0.0, worst_optics = 0.0;
+  for (std::size_t k = 0; k < sharp.size(); ++k) {
+    const double expected = brute_on_fraction(phase, f, (y0 + static_cast<double>(k)) * cam.line_time_s, 20e-6, duty, 20000);
+    worst_exact = std::max(worst_exact, std::abs(sharp[k] - expected));
+    worst_optics = std::max(worst_optics, std::abs(blurred[k] - sharp[k]));
+  }
+  INFO("worst |sharp - exposure integral| " << worst_exact << ", worst |optics-blurred - sharp| " << worst_optics);
+  CHECK(worst_exact < 2e-4);
+  CHECK(worst_optics < 1e-4);
+  // The ISP blur (after the readout) lowers the stripe contrast: a 1.5 px Gaussian
+  // passes the fundamental of a period-P wave by exp(-2 pi^2 sigma^2 / P^2).
+  const auto swing = [](const std::vector<double>& v) {
+    return *std::max_element(v.begin(), v.end()) - *std::min_element(v.begin(), v.end());
+  };
+  INFO("swing sharp " << swing(sharp) << ", optics blur " << swing(blurred) << ", + ISP blur " << swing(isp));
+  CHECK(swing(blurred) == Approx(swing(sharp)).margin(1e-4));
+  CHECK(swing(isp) < 0.85 * swing(sharp));
 }
 
 TEST_CASE("PWM phase advances with frame time", "[simulator]") {

@@ -11,9 +11,13 @@
 //    is on for the first `duty` of each cycle; its cycle count at time t is
 //    f * t + phase_offset. The integral of the square wave over the window is
 //    evaluated in closed form (pwm_on_fraction), not sampled.
-//  - then, in this order: optics blur (Gaussian, on the light only), ambient,
-//    shot noise (Poisson, Gaussian approximation), gain, read noise, saturation at
-//    full scale, quantisation to 8 or 16 bits.
+//  - optics blur (Gaussian, on the light only) acts on the scene BEFORE the
+//    readout: pixel = (blur * disk)(pixel) * m(line), so the lens softens a lamp's
+//    outline but not its stripes (only the exposure integral smooths those).
+//  - then, in this order: post-readout (ISP: demosaicing, denoising) Gaussian blur
+//    on the light, which does smooth the stripes, ambient, shot noise (Poisson,
+//    Gaussian approximation), gain, read noise, saturation at full scale,
+//    quantisation to 8 or 16 bits.
 //  - the pose is held fixed during the readout of one frame (no motion blur or
 //    rolling-shutter skew from motion).
 // Deterministic by seed; no global state; safe to call from several threads.
@@ -63,7 +67,10 @@ struct RenderOptions {
   double exposure_s = 0.0;
   double lamp_brightness = 0.9;  // fraction of full scale of a lamp on for the whole exposure
   double ambient = 0.03;         // fraction of full scale everywhere (ceiling, walls)
-  double blur_sigma_px = 0.0;    // Gaussian optics blur of all light sources
+  double blur_sigma_px = 0.0;    // Gaussian optics blur of all light sources (before the readout)
+  // Gaussian blur after the readout (a phone ISP's demosaicing / noise reduction):
+  // the only blur that smooths the stripes. 0 = a raw sensor.
+  double isp_blur_sigma_px = 0.6;
   double read_noise = 0.0;       // standard deviation, fraction of full scale
   double full_well_electrons = 0.0;  // electrons at full scale; 0 = no shot noise
   double gain = 1.0;             // multiplies signal and shot noise (ISO gain)
