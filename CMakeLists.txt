@@ -41,6 +41,18 @@ if(NOT VLCLOC_WITH_CERES STREQUAL "OFF")
 endif()
 message(STATUS "vlcloc: Ceres refinement ${VLCLOC_HAVE_CERES}")
 
+# ---- Sanitizers (CMakePresets.json: asan, tsan, fuzz; docs/robustness.md) ----------
+# Applied to every target of this project (the library, tests, apps, fuzzers);
+# Debian's OpenCV/yaml-cpp/Ceres stay uninstrumented.
+set(VLCLOC_SANITIZE "" CACHE STRING "Sanitizers for vlcloc's own targets, e.g. address,undefined or thread")
+if(VLCLOC_SANITIZE)
+  add_compile_options(-fsanitize=${VLCLOC_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=${VLCLOC_SANITIZE})
+endif()
+if(VLCLOC_BUILD_FUZZERS AND NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  message(FATAL_ERROR "VLCLOC_BUILD_FUZZERS needs clang (libFuzzer); configure with -DCMAKE_CXX_COMPILER=clang++")
+endif()
+
 # ---- Library ---------------------------------------------------------------------
 add_subdirectory(src)
 
@@ -53,6 +65,11 @@ if(VLCLOC_BUILD_TESTS)
 endif()
 if(VLCLOC_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
+endif()
+# Fuzz targets (libFuzzer) with VLCLOC_BUILD_FUZZERS; with tests only, the same
+# targets as plain programs that replay the seed corpora and regression inputs.
+if(VLCLOC_BUILD_FUZZERS OR VLCLOC_BUILD_TESTS)
+  add_subdirectory(tests/fuzz)
 endif()
 if(VLCLOC_BUILD_PYTHON)
   add_subdirectory(bindings)

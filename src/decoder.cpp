@@ -326,15 +326,21 @@ double median_of(std::vector<double> v) {
   return v[m];
 }
 
+// Pixels at or above this fraction of full scale count as clipped.
+constexpr double kClip = 0.98;
+
 struct Measured {
   bool ok = false;
+  bool saturated = false;  // the lamp's brightest lines are clipped
+  StripeFit fit;
   std::string why;  // when !ok: why this blob is not a lamp
   DetectedLamp lamp;
   double brightness = 0.0;  // plateau above ambient (for duplicate resolution)
 };
 
+// saturated: the stripe model of a first pass over a saturated lamp (see below).
 Measured measure(const cv::Mat& grey, const Search& s, const Candidate& c, const Camera& cam,
-                 const DecoderOptions& o, double full_scale) {
+                 const DecoderOptions& o, double full_scale, const StripeFit* saturated = nullptr) {
   Measured out;
   const bool columns = cam.readout == Readout::kColumns;
   const int margin = 2 * s.scale + 4;
@@ -392,10 +398,29 @@ Measured measure(const cv::Mat& grey, const Search& s, const Candidate& c, const
         jl = j;
       }
     if (jf < 0 || jl - jf < 1) continue;
-    const int q = (jl - jf) / 4;
-    double sum = 0.0;
-    for (int j = jf + q; j <= jl - q; ++j) sum += p.at(i, j);
-    const double plateau = sum / (jl - jf - 2 * q + 1);
+    double plateau;
+    if (saturated && lmax[i] >= kClip * full_scale) {
+      // A clipped line's own plateau is the clip level, and half of it lies outside
+      // the true half-level edge (by sigma * InvPhi(1 - clip / 2 level), 0.5-0.9 px
+      // for a lamp 1.5x over full scale under 1.6 px blur). The stripe model fitted
+      // to the unclipped lines gives the level the line would have: its half level
+      // is the unbiased edge as long as it is itself below the clip.
+      plateau = stripe_profile_level(*saturated, p.line0 + i);
+      const double hs = ambient + 0.5 * (plateau - ambient);
+      if (!(hs < kClip * full_scale) || !(hs > ambient)) continue;
+      jf = -1;
+      for (int j = a; j <= b; ++j)
+        if (p.at(i, j) >= hs) {
+          if (jf < 0) jf = j;
+          jl = j;
+        }
+      if (jf < 0 || jl - jf < 1) continue;
+    } else {
+      const int q = (jl - jf) / 4;
+      double sum = 0.0;
+      for (int j = jf + q; j <= jl - q; ++j) sum += p.at(i, j);
+      plateau = sum / (jl - jf - 2 * q + 1);
+    }
     const float h = static_cast<float>(ambient + 0.5 * (plateau - ambient));
     int j = jf;
     while (j >= a && p.at(i, j) >= h) --j;
@@ -579,7 +604,8 @@ Measured measure(const cv::Mat& grey, const Search& s, const Candidate& c, const
   const double exposure_s = o.exposure_s > 0.0 ? o.exposure_s : cam.exposure_s;
   const double exposure_lines = exposure_s > 0.0 && cam.line_time_s > 0.0 ? exposure_s / cam.line_time_s : -1.0;
   // Saturated lamps: the profile is clipped; model it (the duty is read below the clip).
-  const double clip = pmax >= 0.98 * full_scale ? 0.98 * full_scale : 0.0;
+  const double clip = pmax >= kClip * full_scale ? kClip * full_scale : 0.0;
+  out.saturated = clip > 0.0;
   const StripeFit fit =
       fit_stripe_profile(prof, p.line0 + first, exposure_lines, clip, o.stripe_blur_from_rim ? blur_sigma : 0.0, ambient);
   if (!fit.ok || fit.r2 < o.min_fit_r2) {
@@ -591,6 +617,7 @@ Measured measure(const cv::Mat& grey, const Search& s, const Candidate& c, const
     out.why = "no periodic stripes";
     return out;
   }
+  out.fit = fit;
   L.period_lines = fit.period_lines;
   L.phase = fit.phase;
   L.duty_cycle = fit.duty;
@@ -691,6 +718,11 @@ void measure_region(const cv::Mat& grey, const cv::Rect& region, const Pipeline&
   const int s_scale_slack = s.scale;
   for (const Candidate& c : s.candidates) {
     Measured m = measure(grey, s, c, pl.cam, pl.o, pl.full_scale);
+    if (m.ok && m.saturated) {
+      // Second pass: rim points of the clipped lines at the model's half level.
+      Measured m2 = measure(grey, s, c, pl.cam, pl.o, pl.full_scale, &m.fit);
+      if (m2.ok) m = std::move(m2);
+    }
     if (!m.ok) {
       res.rejected.push_back({Eigen::Vector2d(c.box.x + 0.5 * c.box.width - 0.5, c.box.y + 0.5 * c.box.height - 0.5),
                               Eigen::Vector2d(c.box.width, c.box.height), m.why});

@@ -306,8 +306,17 @@ StripeFit fit_stripe_profile(const std::vector<double>& y, double first_line, do
   out.amplitude = best[3];
   out.offset = best[4];
   out.exposure_lines = pr.smoothing(best);
+  out.blur_box_lines = pr.blur(best);
   out.r2 = std::clamp(1.0 - best_cost / sst, 0.0, 1.0);
   return out;
+}
+
+double stripe_profile_level(const StripeFit& fit, double line) noexcept {
+  if (!fit.ok || !(fit.period_lines > 0.0)) return 0.0;
+  // Same argument as Problem::model, with the phase referred to line 0.
+  const double P = fit.period_lines, b = fit.blur_box_lines;
+  const double c = line / P + fit.phase - b / P;
+  return fit.offset + fit.amplitude * smoothed_square(c, fit.exposure_lines / P, b / P, fit.duty).g;
 }
 
 }  // namespace vlcloc

@@ -172,6 +172,7 @@ struct StripeFit {
   double amplitude = 0.0;
   double offset = 0.0;
   double exposure_lines = 0.0;
+  double blur_box_lines = 0.0;  // width of each of the model's two blur boxes
   double r2 = 0.0;      // fraction of the profile's variance explained
 };
 // profile[i] is the mean intensity of line first_line + i. exposure_lines <= 0:
@@ -183,5 +184,9 @@ struct StripeFit {
 StripeFit fit_stripe_profile(const std::vector<double>& profile, double first_line,
                              double exposure_lines, double clip_level = 0.0,
                              double blur_sigma_lines = 0.0, double off_level = -1.0);
+// The fitted model's line level at (absolute) line `line`, without the clip: what
+// a saturated line would read with an unlimited sensor (offset + amplitude * the
+// smoothed square wave). 0 when !fit.ok.
+double stripe_profile_level(const StripeFit& fit, double line) noexcept;
 
 }  // namespace vlcloc

@@ -1,0 +1,9 @@
+cam0:
+  camera_model: pinhole
+  distortion_coeffs: [-3.566532960497908e-05, -4.683156500677483e-05, 0.00011840135331319602,
+    0.000820039786788532]
+  distortion_model: radtan
+  intrinsics: [700.0384938166252, 700.0379540666507, 376.9994602319219, 230.99986639623071]
+  line_delay: 3.3966922363735363e-05
+  resolution: [640, 480]
+  rostopic: /bluefox/image_raw
