@@ -141,13 +141,22 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "vlcloc_replay: %s\n", e.what());
     return 1;
   }
-  std::size_t warned = 0;
+  // Per-frame problems (unreadable image, no attitude, no lamp in view, unknown
+  // lamps, ...): the first few on stderr, all of them in the --csv table.
+  constexpr std::size_t kMaxWarnings = 20;
+  std::size_t warnings = 0;
+  const auto warn = [&warnings](const FrameOutcome& f, const std::string& what) {
+    if (warnings++ < kMaxWarnings)
+      std::fprintf(stderr, "warning: frame %zu (%s): %s\n", f.index, f.filename.c_str(), what.c_str());
+  };
   for (const auto& f : result.frames) {
-    if (!f.warning.empty() && warned < 20) {
-      std::fprintf(stderr, "warning: frame %zu (%s): %s\n", f.index, f.filename.c_str(), f.warning.c_str());
-      ++warned;
-    }
+    if (!f.warning.empty()) warn(f, f.warning);
+    if (f.image_read && !f.result.ok())
+      warn(f, "not localized (" + std::string(to_string(f.result.reason)) + "): " + f.result.why);
   }
+  if (warnings > kMaxWarnings)
+    std::fprintf(stderr, "warning: %zu more frame warnings not shown%s\n", warnings - kMaxWarnings,
+                 csv.empty() ? " (--csv FILE lists every frame)" : " (see the --csv table)");
   std::printf("%s", summary_text(result.summary).c_str());
   try {
     if (!out.empty()) write_tum_trajectory(out, result), std::printf("trajectory: %s\n", out.c_str());

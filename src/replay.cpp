@@ -279,6 +279,25 @@ void write_error_plot(const std::string& path, const ReplayResult& r, const Data
     s << std::fixed << std::setprecision(ecap < 10 ? 1 : 0) << e;
     text(s.str(), cv::Point(8, p.y + 4), 0.4);
   }
+  // Time axis: seconds since the first frame, at a 1-2-5 step giving 4-10 ticks.
+  {
+    const double span = tmax - tmin;
+    double step = std::pow(10.0, std::floor(std::log10(span / 5.0)));
+    for (const double m : {1.0, 2.0, 5.0, 10.0})
+      if (span / (m * step) <= 10.0) {
+        step *= m;
+        break;
+      }
+    for (double dt = 0.0; dt <= span + 1e-9 * span; dt += step) {
+      const cv::Point p = to_L(tmin + dt, 0.0);
+      cv::line(img, p, p + cv::Point(0, 5), black);
+      std::ostringstream s;
+      s << std::fixed << std::setprecision(step < 1.0 ? 1 : 0) << dt;
+      const int w = static_cast<int>(4 * s.str().size());
+      text(s.str(), p + cv::Point(-w, 20), 0.4);
+    }
+    text("t [s] since the first frame", cv::Point(L.x + L.width - 200, L.y + L.height + 40), 0.4);
+  }
   for (std::size_t k = 1; k < pts.size(); ++k)
     cv::line(img, to_L(pts[k - 1].first, pts[k - 1].second), to_L(pts[k].first, pts[k].second), blue, 1, cv::LINE_AA);
   for (const auto& p : pts) cv::circle(img, to_L(p.first, p.second), 2, blue, cv::FILLED, cv::LINE_AA);
@@ -315,6 +334,20 @@ void write_error_plot(const std::string& path, const ReplayResult& r, const Data
     cv::line(img, to_R(ds.groundtruth[k - 1].map_from_cam.t), to_R(ds.groundtruth[k].map_from_cam.t), grey, 2, cv::LINE_AA);
   for (const auto& f : r.frames)
     if (f.result.ok()) cv::circle(img, to_R(f.result.map_from_cam.t), 2, blue, cv::FILLED, cv::LINE_AA);
+  // Scale bar: the largest 1-2-5 length up to a quarter of the panel.
+  {
+    double bar = std::pow(10.0, std::floor(std::log10(0.25 * R.width / scale)));
+    for (const double m : {5.0, 2.0})
+      if (bar * m * scale <= 0.25 * R.width) {
+        bar *= m;
+        break;
+      }
+    const cv::Point a(R.x + 15, R.y + R.height - 15), b = a + cv::Point(static_cast<int>(bar * scale), 0);
+    cv::line(img, a, b, black, 2);
+    std::ostringstream s;
+    s << bar << " m";
+    text(s.str(), a + cv::Point(0, -8), 0.4);
+  }
   text("top view, map x-y: truth (grey), estimates (blue), lamps (green)", cv::Point(R.x, R.y - 15), 0.45);
   if (!cv::imwrite(path, img)) throw std::runtime_error("cannot write " + path);
 }

@@ -39,3 +39,13 @@ add_test(NAME find_package_consumer
     -DGENERATOR=${CMAKE_GENERATOR}
     -P ${CMAKE_CURRENT_SOURCE_DIR}/find_package/run.cmake)
 set_tests_properties(find_package_consumer PROPERTIES TIMEOUT 600)
+# vlcloc_replay on broken datasets: exit status and message for each kind of damage.
+if(VLCLOC_BUILD_APPS)
+  find_package(Python3 COMPONENTS Interpreter)
+  if(Python3_Interpreter_FOUND)
+    add_test(NAME replay_cli_bad_datasets
+      COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/apps/replay_cli_test.py
+              $<TARGET_FILE_DIR:vlcloc_replay> ${CMAKE_CURRENT_BINARY_DIR}/replay_cli_work)
+    set_tests_properties(replay_cli_bad_datasets PROPERTIES TIMEOUT 600)
+  endif()
+endif()
