@@ -27,6 +27,8 @@ void usage(std::FILE* out) {
                "  --overlay DIR     one PNG per frame with the decoded lamps drawn\n"
                "  --solver NAME     patent | exact | refined (default: refined when built with Ceres)\n"
                "  --threads N       worker threads (default: all cores)\n"
+               "  --gravity-sigma-deg S  the angle sensor's tilt error, 1 sigma per axis (default 0.3)\n"
+               "  --yaw-sigma-deg S      its compass error, 1 sigma (default 3)\n"
                "  --quiet           no progress bar\n"
                "  -h, --help        this text\n"
                "Exit status: 0 on success, 1 for a broken dataset (the message names file, line, field),\n"
@@ -97,6 +99,17 @@ int main(int argc, char** argv) {
         return 2;
       }
       opt.threads = static_cast<int>(n);
+    } else if (a == "--gravity-sigma-deg" || a == "--yaw-sigma-deg") {
+      // The sensor's stated accuracy weights its priors in the refinement and
+      // bounds how far a refined attitude may move from it.
+      const std::string v = value(a.c_str());
+      char* end = nullptr;
+      const double deg = std::strtod(v.c_str(), &end);
+      if (!end || *end || !(deg > 0.0) || !(deg <= 90.0)) {
+        std::fprintf(stderr, "vlcloc_replay: %s takes degrees in (0, 90]\n", a.c_str());
+        return 2;
+      }
+      (a == "--gravity-sigma-deg" ? opt.localizer.gravity_sigma_rad : opt.localizer.yaw_sigma_rad) = deg_to_rad(deg);
     } else if (a == "--quiet") {
       quiet = true;
     } else if (!a.empty() && a[0] == '-') {

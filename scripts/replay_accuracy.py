@@ -16,6 +16,9 @@ import sys
 
 PRESETS = ["two-lamps-static", "grid-walk", "hard", "one-lamp", "no-imu"]
 SOLVERS = ["patent", "exact", "refined"]
+# The angle sensor each preset simulates (docs/simulator.md), told to the replay as
+# a user states their sensor's accuracy: (gravity, compass) 1 sigma in degrees.
+SENSOR_SIGMA_DEG = {"hard": (0.5, 6.0)}
 
 
 def two_lamp_frames(data, table):
@@ -59,7 +62,9 @@ def main():
             table = os.path.join(args.work, f"{preset}-{solver}.csv")
             plot = os.path.join(args.work, f"{preset}-{solver}.png")
             subprocess.run([os.path.join(apps, "vlcloc_replay"), data, "--solver", solver, "--quiet",
-                            "--threads", args.threads, "--report", report, "--plot", plot, "--csv", table],
+                            "--threads", args.threads, "--report", report, "--plot", plot, "--csv", table,
+                            "--gravity-sigma-deg", str(SENSOR_SIGMA_DEG.get(preset, (0.3, 3.0))[0]),
+                            "--yaw-sigma-deg", str(SENSOR_SIGMA_DEG.get(preset, (0.3, 3.0))[1])],
                            check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
             with open(report) as f:
                 r = json.load(f)

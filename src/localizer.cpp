@@ -194,7 +194,9 @@ LocalizationResult localize_lamps(const Camera& camera, const LedMap& map, const
     a.has_yaw = true;
     att = a;
   }
-  const std::size_t needed = att ? 1 : 3;
+  // Without an angle sensor two lamps suffice: both conics give the ceiling's
+  // normal (solvers/pnp.hpp), the pair gives yaw and position.
+  const std::size_t needed = att ? 1 : 2;
   std::vector<UsedLamp> lamps = inner;
   if (opt.use_border_lamps || lamps.size() < std::max<std::size_t>(needed, 2))
     lamps.insert(lamps.end(), border.begin(), border.end());
@@ -202,7 +204,7 @@ LocalizationResult localize_lamps(const Camera& camera, const LedMap& map, const
   if (lamps.size() < needed)
     return fail(std::move(r), att ? Reason::kNotEnoughLamps : Reason::kNoAttitude,
                 att ? "no matched lamp with a usable ellipse"
-                    : "without an angle sensor 3 lamps are needed, " + std::to_string(lamps.size()) + " in view");
+                    : "without an angle sensor 2 lamps are needed, " + std::to_string(lamps.size()) + " in view");
 
   std::vector<LampObservation> obs;
   obs.reserve(lamps.size());

@@ -81,8 +81,21 @@ TEST_CASE("localizer: two lamps + gravity on a rendered frame", "[localizer]") {
 TEST_CASE("localizer: per-frame outcomes are reasons", "[localizer]") {
   const Shot s = two_lamp_shot();
   const Localizer loc(s.camera, s.map);
-  SECTION("no attitude and only two lamps") {
+  SECTION("no attitude, two lamps: 6-DoF from the conics") {
     const auto r = loc.localize(s.image.view(), 0, std::nullopt);
+    INFO(r.why);
+    REQUIRE(r.ok());
+    CHECK(r.method == LocalizationMethod::kPnpNoAttitude);
+    CHECK(r.lamp_ids.size() == 2);
+    // The tilt comes from the two conics' shapes alone (refined on the rim points
+    // when built with Ceres); on a noise-free render that is still millimetres.
+    CHECK((r.map_from_cam.t - s.truth.t).norm() < 0.005);
+  }
+  SECTION("no attitude and one lamp") {
+    LedMap one = s.map;
+    one.lamps.resize(1);
+    const Localizer loc1(s.camera, one);
+    const auto r = loc1.localize(s.image.view(), 0, std::nullopt);
     CHECK(r.reason == Reason::kNoAttitude);
     CHECK_FALSE(r.why.empty());
   }

@@ -50,7 +50,7 @@ TEST_CASE("solve_pnp_lamps: exact without attitude", "[pnp][property]") {
   auto o = many_lamps();
   double max_pos = 0.0, max_rot = 0.0, max_res = 0.0;
   for (int i = 0; i < 1000; ++i) {
-    o.lamps = 3 + i % 4;
+    o.lamps = 2 + (i / 5) % 5;  // two lamps: the common conic normal alone fixes the tilt
     if (i % 5 == 0) o.tilt_kind = testing::SceneOptions::TiltKind::kPitchOnly;
     else if (i % 5 == 1) o.tilt_kind = testing::SceneOptions::TiltKind::kRollOnly;
     else o.tilt_kind = testing::SceneOptions::TiltKind::kAny;
@@ -136,7 +136,7 @@ TEST_CASE("solve_pnp_lamps: bad input gives a Reason, never NaN", "[pnp][bad_inp
     CHECK(!std::isnan(sol.residual_px));
     return sol.reason;
   };
-  CHECK(check(obs, 2) == Reason::kNotEnoughLamps);
+  CHECK(check(obs, 1) == Reason::kNotEnoughLamps);
   CHECK(solve_pnp_lamps(K, nullptr, 3).reason == Reason::kNotEnoughLamps);
   auto v = obs;
   v[0].conic.C(0, 0) = std::numeric_limits<double>::quiet_NaN();

@@ -7,7 +7,7 @@
 //     -> method by what is in view:
 //          2+ lamps + gravity      solve_multi_led_gravity (exact, no mirror ambiguity)
 //          1 lamp + compass        solve_one_led_compass
-//          3+ lamps, no attitude   solve_pnp_lamps
+//          2+ lamps, no attitude   solve_pnp_lamps
 //     -> Ceres refinement on the rim points with the angle sensor as a prior
 //        (when built with Ceres and the solver is kRefined)
 #pragma once
@@ -43,7 +43,7 @@ enum class LocalizationMethod {
   kTwoLedGravity,    // 2 lamps + gravity
   kMultiLedGravity,  // 3+ lamps + gravity
   kOneLedCompass,    // 1 lamp + gravity + compass yaw
-  kPnpNoAttitude,    // 3+ lamps, no angle sensor
+  kPnpNoAttitude,    // 2+ lamps, no angle sensor
 };
 
 std::string_view to_string(SolverChoice s) noexcept;

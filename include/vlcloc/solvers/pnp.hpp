@@ -1,4 +1,4 @@
-// Full 6-DoF pose from three or more lamps without an angle sensor.
+// Full 6-DoF pose from two or more lamps without an angle sensor.
 //
 // 1. Each lamp's image conic, back-projected, is a cone whose circular sections
 //    have one of two plane normals (the classic "circle pose" two-fold ambiguity:
@@ -7,8 +7,11 @@
 //    which the lamps agree is the ceiling's normal = "up" in the camera frame.
 // 2. With that normal as gravity, solve_multi_led_gravity (solvers/exact.hpp)
 //    gives yaw and position in closed form and drops a misidentified lamp.
-// 3. The conic shape of a small lamp gives its normal only to a few degrees, the
-//    spread of the lamps' centres much better; so the pose is refined by
+//    With two lamps this is the answer: two centres give four equations for six
+//    unknowns, so the tilt can only come from the conics' shapes (the rim-point
+//    refinement, refinement.hpp, makes the most of them).
+// 3. With three or more, the conic shape of a small lamp gives its normal only to
+//    a few degrees, the spread of the lamps' centres much better; so the pose is refined by
 //    Gauss-Newton on the lamps' centre reprojection, where each centre's image is
 //    the pole of the current vanishing line (exact.hpp, step a), recomputed from
 //    the current pose in an outer loop. All steps are exact on exact data.
@@ -140,7 +143,7 @@ inline void refine_centres(const Eigen::Vector3d* L, const Eigen::Vector2d* m, s
 // yaw_rad is the solved one; compass_disagreement_rad is meaningless (no compass).
 inline ExactSolution solve_pnp_lamps(const Eigen::Matrix3d& K, const LampObservation* obs, std::size_t n,
                                      const PnpOptions& opt = {}) noexcept {
-  if (obs == nullptr || n < 3) return detail::exact_fail(Reason::kNotEnoughLamps, "PnP needs 3 or more lamps");
+  if (obs == nullptr || n < 2) return detail::exact_fail(Reason::kNotEnoughLamps, "PnP needs 2 or more lamps");
   if (n > kMaxExactLamps) return detail::exact_fail(Reason::kInvalidInput, "more than 64 lamps");
   if (!detail::valid_K(K)) return detail::exact_fail(Reason::kInvalidInput, "bad camera matrix");
   // Step 1: the ceiling normal the lamps agree on.
