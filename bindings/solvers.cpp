@@ -184,7 +184,7 @@ void bind_solvers(py::module_& m) {
         return solve_pnp_lamps(K, v.data(), v.size(), o);
       },
       py::arg("K"), py::arg("observations"), py::arg("options") = PnpOptions{},
-      "6-DoF pose from >= 3 lamps' conics without an angle sensor.");
+      "6-DoF pose from >= 2 lamps' conics without an angle sensor.");
   m.def(
       "conic_reprojection_residual_px",
       [](const Eigen::Matrix3d& K, const Pose& p, const LampObservation& o) {

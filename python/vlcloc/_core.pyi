@@ -2356,7 +2356,7 @@ def solve_one_led_compass(K: numpy.ndarray[tuple[typing.Literal[3], typing.Liter
     """
 def solve_pnp_lamps(K: numpy.ndarray[tuple[typing.Literal[3], typing.Literal[3]], numpy.dtype[numpy.float64]], observations: typing.Sequence, options: PnpOptions = ...) -> ExactSolution:
     """
-    6-DoF pose from >= 3 lamps' conics without an angle sensor.
+    6-DoF pose from >= 2 lamps' conics without an angle sensor.
     """
 def solve_two_led_exact(K: numpy.ndarray[tuple[typing.Literal[3], typing.Literal[3]], numpy.dtype[numpy.float64]], a: LampObservation, b: LampObservation, attitude: AttitudeMeasurement, options: ExactOptions = ...) -> ExactSolution:
     """
