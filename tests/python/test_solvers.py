@@ -54,7 +54,7 @@ def test_failures_are_values_not_exceptions():
     assert same.why == "the two lamps coincide"
     bad_att = vlcloc.solve_two_led_exact(K, a, b, vlcloc.AttitudeMeasurement(R_map_cam=2 * np.eye(3)))
     assert bad_att.reason == vlcloc.Reason.INVALID_INPUT and "rotation" in bad_att.why
-    assert vlcloc.solve_pnp_lamps(K, [a, b]).reason == vlcloc.Reason.NOT_ENOUGH_LAMPS
+    assert vlcloc.solve_pnp_lamps(K, [a]).reason == vlcloc.Reason.NOT_ENOUGH_LAMPS
     assert vlcloc.solve_multi_led_gravity(K, [], vlcloc.AttitudeMeasurement()).reason == vlcloc.Reason.NOT_ENOUGH_LAMPS
     assert vlcloc.Reason.NOT_ENOUGH_LAMPS.text == "not enough lamps"
 
@@ -77,6 +77,9 @@ def test_one_led_compass_and_pnp():
         pnp = vlcloc.solve_pnp_lamps(K, obs, vlcloc.PnpOptions(gn_iterations=15))
         assert pnp.ok
         np.testing.assert_allclose(pnp.map_from_cam.t, pose.t, atol=1e-4)
+        pnp2 = vlcloc.solve_pnp_lamps(K, obs[:2])  # two lamps: their common conic normal is up
+        assert pnp2.ok
+        np.testing.assert_allclose(pnp2.map_from_cam.t, pose.t, atol=1e-6)
 
 
 def test_patent_solver_on_a_level_camera():
