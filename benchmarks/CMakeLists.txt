@@ -27,3 +27,8 @@ if(VLCLOC_HAVE_CERES)
   target_include_directories(accuracy_refinement PRIVATE ${PROJECT_SOURCE_DIR}/tests)
   vlcloc_set_warnings(accuracy_refinement)
 endif()
+
+# Load test (docs/robustness.md): repeated multi-threaded replay, output hashes and RSS.
+add_executable(load_replay load_replay.cpp)
+target_link_libraries(load_replay PRIVATE vlcloc::localizer)
+vlcloc_set_warnings(load_replay)
