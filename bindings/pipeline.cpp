@@ -113,6 +113,8 @@ void bind_pipeline(py::module_& m) {
       .def_readwrite("roi_growth", &DecoderOptions::roi_growth)
       .def_readwrite("roi_margin_px", &DecoderOptions::roi_margin_px)
       .def_readwrite("exposure_s", &DecoderOptions::exposure_s)
+      .def_readwrite("stripe_blur_sigma_px", &DecoderOptions::stripe_blur_sigma_px)
+      .def_readwrite("stripe_blur_prior_px", &DecoderOptions::stripe_blur_prior_px)
       .def_readwrite("stripe_blur_from_rim", &DecoderOptions::stripe_blur_from_rim);
 
   py::class_<DetectedLamp>(m, "DetectedLamp", "A lamp the decoder found (raw, distorted pixels).")
@@ -269,7 +271,7 @@ void bind_pipeline(py::module_& m) {
       });
   m.def("fit_stripe_profile", &fit_stripe_profile, py::arg("profile"), py::arg("first_line") = 0.0,
         py::arg("exposure_lines") = 0.0, py::arg("clip_level") = 0.0, py::arg("blur_sigma_lines") = 0.0,
-        py::arg("off_level") = -1.0,
+        py::arg("off_level") = -1.0, py::arg("blur_prior_sigma_lines") = 0.0,
         "Fits a box-smoothed square wave to a line profile (exposure_lines <= 0: fitted too; off_level >= 0: "
         "the lamp's off level as a prior on the offset).");
 

@@ -340,7 +340,8 @@ struct Measured {
 
 // saturated: the stripe model of a first pass over a saturated lamp (see below).
 Measured measure(const cv::Mat& grey, const Search& s, const Candidate& c, const Camera& cam,
-                 const DecoderOptions& o, double full_scale, const StripeFit* saturated = nullptr) {
+                 const DecoderOptions& o, double full_scale, const StripeFit* saturated = nullptr,
+                 const StripeFit* hint = nullptr) {
   Measured out;
   const bool columns = cam.readout == Readout::kColumns;
   const int margin = 2 * s.scale + 4;
@@ -524,6 +525,7 @@ Measured measure(const cv::Mat& grey, const Search& s, const Candidate& c, const
   std::vector<double> prof;
   int first = -1;
   float pmax = 0.0f;
+  const double inner = std::max(1.0, 2.0 * blur_sigma);
   const int lfirst = std::max(0, static_cast<int>(std::ceil(ymin + 2.0)));
   const int llast = std::min(p.lines - 1, static_cast<int>(std::floor(ymax - 2.0)));
   for (int i = lfirst; i <= llast; ++i) {
@@ -544,13 +546,24 @@ Measured measure(const cv::Mat& grey, const Search& s, const Candidate& c, const
       if (first >= 0) break;
       continue;
     }
+    // Only pixels the blurred outline does not reach (>= 2 sigma inside the rim):
+    // the lens blurs the lamp before the readout, so near the rim a line's level
+    // is its modulation times a coverage < 1 that changes from line to line.
     double sum = 0.0;
+    int count = 0;
+    const ImageConic cl{C};
     for (int j = ja; j <= jb; ++j) {
+      if (sampson_distance(cl, Eigen::Vector2d(j, i)) > -inner) continue;
       sum += p.at(i, j);
       pmax = std::max(pmax, p.at(i, j));
+      ++count;
+    }
+    if (count < 2) {
+      if (first >= 0) break;
+      continue;
     }
     if (first < 0) first = i;
-    prof.push_back(sum / (jb - ja + 1));
+    prof.push_back(sum / count);
   }
   // Ellipse in image pixels: map (pos, line) -> image; for column readout x and y swap.
   DetectedLamp& L = out.lamp;
@@ -606,8 +619,14 @@ Measured measure(const cv::Mat& grey, const Search& s, const Candidate& c, const
   // Saturated lamps: the profile is clipped; model it (the duty is read below the clip).
   const double clip = pmax >= kClip * full_scale ? kClip * full_scale : 0.0;
   out.saturated = clip > 0.0;
-  const StripeFit fit =
-      fit_stripe_profile(prof, p.line0 + first, exposure_lines, clip, o.stripe_blur_from_rim ? blur_sigma : 0.0, ambient);
+  // Tracking (or the second pass over a saturated lamp): start from the known fit;
+  // if that run does not land near it, fit from scratch.
+  StripeFit fit;
+  if (hint) fit = refit_stripe_profile(prof, p.line0 + first, exposure_lines, clip, ambient, *hint);
+  if (!hint || !fit.ok || fit.r2 < o.min_fit_r2 || std::abs(fit.period_lines / hint->period_lines - 1.0) > 0.05)
+    fit = fit_stripe_profile(prof, p.line0 + first, exposure_lines, clip,
+                             o.stripe_blur_from_rim ? blur_sigma : o.stripe_blur_sigma_px, ambient,
+                             o.stripe_blur_from_rim ? 0.0 : o.stripe_blur_prior_px);
   if (!fit.ok || fit.r2 < o.min_fit_r2) {
     out.why = "no periodic stripes";
     return out;
@@ -621,6 +640,8 @@ Measured measure(const cv::Mat& grey, const Search& s, const Candidate& c, const
   L.period_lines = fit.period_lines;
   L.phase = fit.phase;
   L.duty_cycle = fit.duty;
+  L.stripe_blur_lines = fit.blur_sigma_lines;
+  L.exposure_lines = fit.exposure_lines;
   L.periods_in_view = (ymax - ymin) / fit.period_lines;
   // White stripes: on-interval centres (c = n + duty/2 at the window centre) inside the lamp.
   {
@@ -712,15 +733,25 @@ struct Pipeline {
 };
 
 void measure_region(const cv::Mat& grey, const cv::Rect& region, const Pipeline& pl, DecodeResult& res,
-                    std::vector<double>& brightness, const std::optional<cv::Rect>& must_be_inside) {
+                    std::vector<double>& brightness, const std::optional<cv::Rect>& must_be_inside,
+                    const DetectedLamp* previous = nullptr) {
+  std::optional<StripeFit> hint;
+  if (previous && previous->period_lines > 0.0) {
+    hint.emplace();
+    hint->ok = true;
+    hint->period_lines = previous->period_lines;
+    hint->duty = previous->duty_cycle;
+    hint->blur_sigma_lines = previous->stripe_blur_lines;
+    hint->exposure_lines = previous->exposure_lines;
+  }
   const int close = close_lines_for(pl.cam, pl.map, pl.o, pl.cam.readout == Readout::kRows ? grey.rows : grey.cols);
   const Search s = search_region(grey, region, pl.cam.readout, close, pl.o);
   const int s_scale_slack = s.scale;
   for (const Candidate& c : s.candidates) {
-    Measured m = measure(grey, s, c, pl.cam, pl.o, pl.full_scale);
+    Measured m = measure(grey, s, c, pl.cam, pl.o, pl.full_scale, nullptr, hint ? &*hint : nullptr);
     if (m.ok && m.saturated) {
       // Second pass: rim points of the clipped lines at the model's half level.
-      Measured m2 = measure(grey, s, c, pl.cam, pl.o, pl.full_scale, &m.fit);
+      Measured m2 = measure(grey, s, c, pl.cam, pl.o, pl.full_scale, &m.fit, &m.fit);
       if (m2.ok) m = std::move(m2);
     }
     if (!m.ok) {
@@ -771,14 +802,17 @@ void demote(DetectedLamp& L, Reason why, const std::string& note) {
 
 // Blurred outlines: reflections, not lamps (see DecoderOptions::max_rim_blur_px).
 void reject_blurred(DecodeResult& res, const DecoderOptions& o) {
+  // The limits are for a 1920-pixel-wide frame: the same optics blur more pixels
+  // of a finer sensor (a 6000-pixel phone photo: x3.1).
+  const double px_scale = std::max(1.0, std::max(res.width, res.height) / 1920.0);
   std::vector<double> blur;
   for (const auto& l : res.lamps)
     if (l.map_index) blur.push_back(l.blur_sigma_px);
   const double med = median_of(blur);
   for (auto& l : res.lamps) {
     if (!l.map_index) continue;
-    const bool too_blurred = l.blur_sigma_px > o.max_rim_blur_px ||
-                             (blur.size() >= 2 && l.blur_sigma_px > std::max(1.5, o.blur_ratio * med));
+    const bool too_blurred = l.blur_sigma_px > o.max_rim_blur_px * px_scale ||
+                             (blur.size() >= 2 && l.blur_sigma_px > std::max(1.5 * px_scale, o.blur_ratio * med));
     if (too_blurred) {
       std::ostringstream why;
       why.precision(3);
@@ -829,8 +863,15 @@ StripeDecoder::StripeDecoder(Camera camera, LedMap map, DecoderOptions options)
       !(o.min_radius_px >= 0.0) || !(o.max_search_pixels >= 1.0) || !(o.roi_growth >= 0.0) ||
       !(o.roi_margin_px >= 0.0) || !is_finite(o.min_confidence) || !is_finite(o.min_periods) ||
       !is_finite(o.min_modulation) || !is_finite(o.min_fit_r2) || !is_finite(o.max_rim_rms_px) ||
-      !(o.exposure_s >= 0.0) || o.close_lines < 0 || o.max_candidates < 0)
+      !(o.exposure_s >= 0.0) || o.close_lines < 0 || o.max_candidates < 0 ||
+      !(o.stripe_blur_sigma_px >= 0.0 && o.stripe_blur_sigma_px <= 50.0) ||
+      !(o.stripe_blur_prior_px >= 0.0 && o.stripe_blur_prior_px <= 50.0))
     throw std::invalid_argument("StripeDecoder: DecoderOptions out of range");
+  // Finite, and small enough for the int pixel boxes they turn into (a radius of
+  // 1e300 px squared is Inf, and casting that to int is undefined behaviour).
+  for (const double v : {o.min_radius_px, o.roi_margin_px, o.roi_growth, o.max_rim_blur_px, o.blur_ratio,
+                         o.exposure_s, o.max_search_pixels})
+    if (!(std::abs(v) <= 1e9)) throw std::invalid_argument("StripeDecoder: DecoderOptions out of range");
 }
 
 DecodeResult StripeDecoder::decode(const ImageView& image) const {
@@ -877,13 +918,16 @@ DecodeResult StripeDecoder::track(const ImageView& image, const DecodeResult& pr
     const double hy = std::hypot(e.semi_major * sa, e.semi_minor * ca);
     const double gx = hx * (1.0 + options_.roi_growth) + options_.roi_margin_px;
     const double gy = hy * (1.0 + options_.roi_growth) + options_.roi_margin_px;
+    // `previous` comes from the caller: a NaN or absurd ellipse has no box (and its
+    // int cast would be undefined behaviour).
+    if (!(std::abs(e.center.x()) + gx < 1e9) || !(std::abs(e.center.y()) + gy < 1e9)) continue;
     cv::Rect r(static_cast<int>(std::floor(e.center.x() - gx)), static_cast<int>(std::floor(e.center.y() - gy)),
                static_cast<int>(std::ceil(2.0 * gx)) + 1, static_cast<int>(std::ceil(2.0 * gy)) + 1);
     r &= cv::Rect(0, 0, grey.cols, grey.rows);
     if (r.width < 3 || r.height < 3) continue;
     DecodeResult part;
     std::vector<double> b;
-    measure_region(grey, r, pl, part, b, r);
+    measure_region(grey, r, pl, part, b, r, &l);
     for (std::size_t k = 0; k < part.lamps.size(); ++k) {
       // Boxes can overlap: skip a lamp already found through another box.
       bool dup = false;

@@ -96,53 +96,127 @@ inline Smoothed smoothed_square(double c0, double w1, double wb, double duty) no
   return s;
 }
 
+// The square wave averaged over the exposure window [c0, c0 + w1] alone (no
+// sub-line triangle): (I(c0 + w1) - I(c0)) / w1 and its derivatives; piecewise
+// linear in c0, continuous as long as w1 > 0. Six times cheaper than smoothed_square.
+inline Smoothed box_square(double c0, double w1, double duty) noexcept {
+  c0 -= std::floor(c0);
+  const double c1 = c0 + w1;
+  const double n0 = std::floor(c0), f0 = c0 - n0, n1 = std::floor(c1), f1 = c1 - n1;
+  const double I0 = n0 * duty + std::min(f0, duty), I1 = n1 * duty + std::min(f1, duty);
+  const double on0 = f0 < duty ? 1.0 : 0.0, on1 = f1 < duty ? 1.0 : 0.0;
+  const double dI0 = n0 + (f0 > duty ? 1.0 : 0.0), dI1 = n1 + (f1 > duty ? 1.0 : 0.0);
+  Smoothed s;
+  s.g = (I1 - I0) / w1;
+  s.dc = (on1 - on0) / w1;
+  s.dw1 = (on1 - s.g) / w1;
+  s.dwb = 0.0;
+  s.dduty = (dI1 - dI0) / w1;
+  return s;
+}
+
 // Parameters: P (period, lines), phi (cycles at local line 0), duty, amplitude,
-// offset, smoothing (lines: the exposure, or the extra blur on top of a known one).
-using Params = std::array<double, 6>;
+// offset, exposure (lines, when fitted), blur sigma (lines, when fitted).
+constexpr int kParams = 7;
+using Params = std::array<double, kParams>;
+using Jacobian = Eigen::Matrix<double, Eigen::Dynamic, kParams>;
+
+// Discrete Gaussian over whole lines (what an ISP's blur does to the read-out
+// lines), normalised, and its derivative in sigma. r = 0 below 0.05 lines.
+struct LineKernel {
+  int r = 0;
+  std::vector<double> w, dw;  // index j + r, j = -r..r
+  explicit LineKernel(double sigma) {
+    if (!(sigma > 0.05)) {
+      w = {1.0};
+      dw = {0.0};
+      return;
+    }
+    r = static_cast<int>(std::ceil(3.5 * sigma));
+    w.resize(2 * r + 1);
+    dw.resize(2 * r + 1);
+    double z = 0.0, m2 = 0.0;
+    for (int j = -r; j <= r; ++j) {
+      w[j + r] = std::exp(-0.5 * j * j / (sigma * sigma));
+      z += w[j + r];
+    }
+    for (int j = -r; j <= r; ++j) {
+      w[j + r] /= z;
+      m2 += w[j + r] * j * j;
+    }
+    // d/dsigma of exp(-j^2 / 2 s^2) / Z: w_j (j^2 - E[j^2]) / s^3.
+    for (int j = -r; j <= r; ++j) dw[j + r] = w[j + r] * (j * j - m2) / (sigma * sigma * sigma);
+  }
+};
 
 struct Problem {
   const std::vector<double>& y;
   double known_exposure = 0.0;  // lines; < 0: the exposure is fitted (p[5])
   double clip = 0.0;            // > 0: model clipped at this level
-  double blur_box = 0.0;        // lines; width of each of the two blur boxes, fixed
+  double sigma = 0.0;           // lines; discrete Gaussian blur across lines (fixed, or the prior's centre)
   double off_level = -1.0;      // >= 0: prior on the offset (the lamp's off level = ambient)
   double off_weight = 0.0;      // weight of that prior, in samples
+  // Blur fitted (p[6]) with a Gaussian prior centred on `sigma`: the stripes'
+  // harmonics measure it when they are visible, the prior holds it when only the
+  // fundamental is left (then blur and duty trade off).
+  bool blur_free = false;
+  double blur_weight = 0.0;
+  static constexpr double kSmoothBox = 0.0;  // no sub-line triangle (box_square)
 
-  // Windows never shrink to zero so that the model stays continuous in the phase.
+  // The exposure window never shrinks below half a line so that the model stays
+  // continuous in the phase (shorter exposures are modelled as half a line).
   double smoothing(const Params& p) const noexcept {
-    return std::max(0.1, known_exposure >= 0.0 ? known_exposure : p[5]);
+    return std::max(0.5, known_exposure >= 0.0 ? known_exposure : p[5]);
   }
-  double blur(const Params&) const noexcept { return std::max(0.3, blur_box); }
-  // Model value and (when J != nullptr) its gradient in the 6 parameters.
-  double model(const Params& p, int i, double* J = nullptr) const noexcept {
-    const double P = p[0], E = smoothing(p), b = blur(p);
-    // The blur triangle (width 2 wb) is centred on the line: it starts wb earlier.
-    const double c = i / P + p[1] - b / P;
-    const Smoothed t = smoothed_square(c, E / P, b / P, p[2]);
-    const double v = p[4] + p[3] * t.g;
-    const bool clipped = clip > 0.0 && v > clip;
+  double blur_sigma(const Params& p) const noexcept { return std::max(0.0, blur_free ? p[6] : sigma); }
+  // Exposure-smoothed square wave at (possibly negative) local line i, unclipped,
+  // and (when J != nullptr) its gradient in parameters 0-5.
+  double base(const Params& p, int i, double* J) const noexcept {
+    const double P = p[0], E = smoothing(p), b = 0.0;
+    const double c = i / P + p[1];
+    const Smoothed t = box_square(c, E / P, p[2]);
     if (J) {
-      if (clipped) {
-        for (int k = 0; k < 6; ++k) J[k] = 0.0;
-      } else {
-        const double dcdP = (-i + b) / (P * P);
-        J[0] = p[3] * (t.dc * dcdP - t.dw1 * E / (P * P) - t.dwb * b / (P * P));
-        J[1] = p[3] * t.dc;
-        J[2] = p[3] * t.dduty;
-        J[3] = t.g;
-        J[4] = 1.0;
-        J[5] = known_exposure >= 0.0 || p[5] < 0.1 ? 0.0 : p[3] * t.dw1 / P;
+      const double dcdP = (-i + b) / (P * P);
+      J[0] = p[3] * (t.dc * dcdP - t.dw1 * E / (P * P) - t.dwb * b / (P * P));
+      J[1] = p[3] * t.dc;
+      J[2] = p[3] * t.dduty;
+      J[3] = t.g;
+      J[4] = 1.0;
+      J[5] = known_exposure >= 0.0 || p[5] < 0.1 ? 0.0 : p[3] * t.dw1 / P;
+    }
+    return p[4] + p[3] * t.g;
+  }
+  // The model of every line (then blurred across lines, then clipped) and its Jacobian.
+  void evaluate(const Params& p, std::vector<double>& m, Jacobian* J) const {
+    const int n = static_cast<int>(y.size());
+    const LineKernel k(blur_sigma(p));
+    const int r = k.r, nb = n + 2 * r;
+    std::vector<double> b(nb);
+    std::vector<double> gb(J ? static_cast<std::size_t>(nb) * 6 : 0);
+    for (int i = 0; i < nb; ++i) b[i] = base(p, i - r, J ? &gb[static_cast<std::size_t>(i) * 6] : nullptr);
+    m.assign(n, 0.0);
+    if (J) J->setZero(n, kParams);
+    for (int i = 0; i < n; ++i) {
+      double v = 0.0;
+      for (int j = -r; j <= r; ++j) v += k.w[j + r] * b[i - j + r];
+      const bool clipped = clip > 0.0 && v > clip;
+      m[i] = clipped ? clip : v;
+      if (!J || clipped) continue;
+      for (int j = -r; j <= r; ++j) {
+        const double w = k.w[j + r];
+        const double* g = &gb[static_cast<std::size_t>(i - j + r) * 6];
+        for (int q = 0; q < 6; ++q) (*J)(i, q) += w * g[q];
+        if (blur_free && r > 0) (*J)(i, 6) += k.dw[j + r] * b[i - j + r];
       }
     }
-    return clipped ? clip : v;
   }
-  double sse(const Params& p) const noexcept {
+  double sse(const Params& p) const {
+    std::vector<double> m;
+    evaluate(p, m, nullptr);
     double s = 0.0;
-    for (int i = 0; i < static_cast<int>(y.size()); ++i) {
-      const double r = y[i] - model(p, i);
-      s += r * r;
-    }
+    for (std::size_t i = 0; i < y.size(); ++i) s += (y[i] - m[i]) * (y[i] - m[i]);
     if (off_level >= 0.0) s += off_weight * (p[4] - off_level) * (p[4] - off_level);
+    if (blur_free) s += blur_weight * (p[6] - sigma) * (p[6] - sigma);
     return s;
   }
   void clamp(Params& p) const noexcept {
@@ -155,6 +229,8 @@ struct Problem {
       p[5] = 0.0;
     else
       p[5] = std::clamp(p[5], 0.0, std::max(0.0, 0.95 * p[0]));
+    // Below 0.06 lines the kernel is a single line: the derivative would vanish.
+    p[6] = blur_free ? std::clamp(p[6], 0.06, std::max(0.06, 0.4 * p[0])) : sigma;
   }
 };
 
@@ -166,29 +242,29 @@ double levenberg_marquardt(const Problem& pr, Params& p, int max_iter) {
   double cost = pr.sse(p);
   double lambda = 1e-3;
   std::vector<double> m0(n);
-  Eigen::Matrix<double, Eigen::Dynamic, 6> J(n, 6);
+  Jacobian J(n, kParams);
   Eigen::VectorXd r(n);
   for (int it = 0; it < max_iter; ++it) {
-    for (int i = 0; i < n; ++i) {
-      double g[6];
-      m0[i] = pr.model(p, i, g);
-      r(i) = pr.y[i] - m0[i];
-      for (int j = 0; j < 6; ++j) J(i, j) = g[j];
-    }
-    Eigen::Matrix<double, 6, 6> JtJ = J.transpose() * J;
-    Eigen::Matrix<double, 6, 1> g = J.transpose() * r;
+    pr.evaluate(p, m0, &J);
+    for (int i = 0; i < n; ++i) r(i) = pr.y[i] - m0[i];
+    Eigen::Matrix<double, kParams, kParams> JtJ = J.transpose() * J;
+    Eigen::Matrix<double, kParams, 1> g = J.transpose() * r;
     if (pr.off_level >= 0.0) {
       JtJ(4, 4) += pr.off_weight;
       g(4) += pr.off_weight * (pr.off_level - p[4]);
     }
+    if (pr.blur_free) {
+      JtJ(6, 6) += pr.blur_weight;
+      g(6) += pr.blur_weight * (pr.sigma - p[6]);
+    }
     bool improved = false;
     for (int tries = 0; tries < 8; ++tries) {
-      Eigen::Matrix<double, 6, 6> A = JtJ;
-      for (int j = 0; j < 6; ++j) A(j, j) += lambda * JtJ(j, j) + 1e-12;
-      const Eigen::Matrix<double, 6, 1> dx = A.ldlt().solve(g);
+      Eigen::Matrix<double, kParams, kParams> A = JtJ;
+      for (int j = 0; j < kParams; ++j) A(j, j) += lambda * JtJ(j, j) + 1e-12;
+      const Eigen::Matrix<double, kParams, 1> dx = A.ldlt().solve(g);
       if (!dx.allFinite()) break;
       Params q = p;
-      for (int j = 0; j < 6; ++j) q[j] += dx(j);
+      for (int j = 0; j < kParams; ++j) q[j] += dx(j);
       pr.clamp(q);
       const double c = pr.sse(q);
       if (c < cost) {
@@ -210,7 +286,8 @@ double levenberg_marquardt(const Problem& pr, Params& p, int max_iter) {
 }  // namespace
 
 StripeFit fit_stripe_profile(const std::vector<double>& y, double first_line, double exposure_lines,
-                             double clip_level, double blur_sigma_lines, double off_level) {
+                             double clip_level, double blur_sigma_lines, double off_level,
+                             double blur_prior_sigma_lines) {
   StripeFit out;
   const int n = static_cast<int>(y.size());
   if (n < 6 || !is_finite(first_line)) return out;
@@ -266,37 +343,68 @@ StripeFit fit_stripe_profile(const std::vector<double>& y, double first_line, do
   if (peaks.empty()) return out;
   if (peaks.size() > 2) peaks.resize(2);
 
-  // A triangle of two boxes of width sigma sqrt(6) stands for the Gaussian blur.
   Problem pr{y, exposure_lines > 0.0 ? exposure_lines : -1.0, clip_level,
-             blur_sigma_lines > 0.0 ? blur_sigma_lines * std::sqrt(6.0) : 0.0,
+             blur_sigma_lines > 0.0 && is_finite(blur_sigma_lines) ? std::min(blur_sigma_lines, 20.0) : 0.0,
              // When the stripes are smoothed into a near-sinusoid, (duty, offset) and
              // (1 - duty, lower offset) fit alike; the off level (ambient) decides.
              off_level >= 0.0 && is_finite(off_level) ? off_level : -1.0, 0.25 * n};
   const double duty0 = std::clamp((mean - lo) / (hi - lo), 0.1, 0.9);
-  double best_cost = -1.0;
-  Params best{};
-  for (const Peak& pk : peaks) {
-    if (pk.power < 0.5 * peaks.front().power) break;
-    for (const double duty_start : {duty0}) {
-      Params p;
+  // LM from the periodogram peaks for the problem `q`; returns the lowest cost.
+  const auto fit_from_peaks = [&](const Problem& q, Params& best) {
+    double best_cost = -1.0;
+    for (const Peak& pk : peaks) {
+      if (pk.power < 0.5 * peaks.front().power) break;
+      Params p{};
       p[0] = pk.P;
-      p[2] = duty_start;
-      p[3] = hi - lo;
-      p[4] = pr.off_level >= 0.0 ? pr.off_level : lo;
+      p[2] = duty0;
+      p[4] = q.off_level >= 0.0 ? q.off_level : lo;
       p[3] = hi - p[4] > 0.0 ? hi - p[4] : hi - lo;
-      p[5] = pr.known_exposure >= 0.0 ? 0.0 : std::min(1.0, 0.5 * pk.P);
-      const double w = pr.smoothing(p) / pk.P;
+      p[5] = q.known_exposure >= 0.0 ? 0.0 : std::min(1.0, 0.5 * pk.P);
+      p[6] = q.sigma;
+      const double w = q.smoothing(p) / pk.P;
       // Fundamental of the on-for-duty square wave at c = i/P + phi + w/2:
       // arg Z = 2 pi (phi + w/2) - pi duty.
-      p[1] = (std::arg(pk.z) + kPi * duty_start) / (2.0 * kPi) - 0.5 * w;
-      const double c = levenberg_marquardt(pr, p, 30);
+      p[1] = (std::arg(pk.z) + kPi * duty0) / (2.0 * kPi) - 0.5 * w;
+      const double c = levenberg_marquardt(q, p, 30);
       if (best_cost < 0.0 || c < best_cost) {
         best_cost = c;
         best = p;
       }
     }
-  }
+    return best_cost;
+  };
+  Params best{};
+  double best_cost = fit_from_peaks(pr, best);
   if (best_cost < 0.0) return out;
+  const Problem* used = &pr;
+  Problem pb = pr;
+  if (blur_prior_sigma_lines > 0.0 && is_finite(blur_prior_sigma_lines) && pr.known_exposure >= 0.0) {
+    // Blur free around its prior (the exposure known). A square wave fitted with too
+    // much blur settles on a narrow, tall pulse (a local minimum the blur alone
+    // cannot leave), so the fit also starts from sharp stripes, and the free fit
+    // starts from whichever of the two is better after the prior. Prior weight =
+    // residual variance of the better fit / prior variance: the prior counts as one
+    // line's worth of evidence about the blur.
+    Problem ps = pr;
+    ps.sigma = 0.0;
+    Params sharp{};
+    const double sharp_cost = fit_from_peaks(ps, sharp);
+    const double s2 = std::max(std::min(best_cost, sharp_cost >= 0.0 ? sharp_cost : best_cost) / n,
+                               1e-6 * (hi - lo) * (hi - lo));
+    const double sd = blur_prior_sigma_lines;
+    pb.blur_free = true;
+    pb.blur_weight = s2 / (sd * sd);
+    Params q = best;
+    q[6] = pr.sigma;
+    if (sharp_cost >= 0.0 && sharp_cost + pb.blur_weight * pr.sigma * pr.sigma < best_cost) {
+      q = sharp;
+      q[6] = 0.0;
+    }
+    const double c = levenberg_marquardt(pb, q, 30);
+    best = q;
+    best_cost = c - pb.blur_weight * (q[6] - pb.sigma) * (q[6] - pb.sigma);
+    used = &pb;
+  }
   out.ok = true;
   out.period_lines = best[0];
   double phase = best[1] - first_line / best[0];
@@ -305,18 +413,78 @@ StripeFit fit_stripe_profile(const std::vector<double>& y, double first_line, do
   out.duty = best[2];
   out.amplitude = best[3];
   out.offset = best[4];
-  out.exposure_lines = pr.smoothing(best);
-  out.blur_box_lines = pr.blur(best);
+  out.exposure_lines = used->smoothing(best);
+  out.blur_box_lines = Problem::kSmoothBox;
+  out.blur_sigma_lines = used->blur_sigma(best);
   out.r2 = std::clamp(1.0 - best_cost / sst, 0.0, 1.0);
+  return out;
+}
+
+StripeFit refit_stripe_profile(const std::vector<double>& y, double first_line, double exposure_lines,
+                               double clip_level, double off_level, const StripeFit& previous) {
+  StripeFit out;
+  const int n = static_cast<int>(y.size());
+  if (n < 6 || !is_finite(first_line) || !previous.ok || !(previous.period_lines > 1.2)) return out;
+  double mean = 0.0, lo = y[0], hi = y[0];
+  for (double v : y) {
+    if (!is_finite(v)) return out;
+    mean += v;
+    lo = std::min(lo, v);
+    hi = std::max(hi, v);
+  }
+  mean /= n;
+  double sst = 0.0;
+  for (double v : y) sst += (v - mean) * (v - mean);
+  if (!(hi > lo) || !(sst > 0.0)) return out;
+  // The lamp's code (period, duty) and the blur carry over from the previous frame;
+  // its phase does not (free-running driver, unknown frame interval): the phase of
+  // the fundamental at the previous period starts the single LM run.
+  const double P = previous.period_lines;
+  const std::complex<double> step = std::polar(1.0, -2.0 * kPi / P);
+  std::complex<double> e(1.0, 0.0), z(0.0, 0.0);
+  for (int i = 0; i < n; ++i) {
+    z += (y[i] - mean) * e;
+    e *= step;
+  }
+  Problem pr{y, exposure_lines > 0.0 ? exposure_lines : -1.0, clip_level,
+             is_finite(previous.blur_sigma_lines) ? std::clamp(previous.blur_sigma_lines, 0.0, 20.0) : 0.0,
+             off_level >= 0.0 && is_finite(off_level) ? off_level : -1.0, 0.25 * n};
+  Params p{};
+  p[0] = P;
+  p[2] = std::clamp(previous.duty, 0.01, 0.99);
+  p[4] = pr.off_level >= 0.0 ? pr.off_level : lo;
+  p[3] = hi - p[4] > 0.0 ? hi - p[4] : hi - lo;
+  p[5] = pr.known_exposure >= 0.0 ? 0.0 : std::max(0.0, previous.exposure_lines);
+  p[6] = pr.sigma;
+  const double w = pr.smoothing(p) / P;
+  p[1] = (std::arg(z) + kPi * p[2]) / (2.0 * kPi) - 0.5 * w;
+  const double cost = levenberg_marquardt(pr, p, 30);
+  out.ok = true;
+  out.period_lines = p[0];
+  double phase = p[1] - first_line / p[0];
+  out.phase = phase - std::floor(phase);
+  out.duty = p[2];
+  out.amplitude = p[3];
+  out.offset = p[4];
+  out.exposure_lines = pr.smoothing(p);
+  out.blur_box_lines = Problem::kSmoothBox;
+  out.blur_sigma_lines = pr.blur_sigma(p);
+  out.r2 = std::clamp(1.0 - (cost - (pr.off_level >= 0.0 ? pr.off_weight * (p[4] - pr.off_level) * (p[4] - pr.off_level) : 0.0)) / sst, 0.0, 1.0);
   return out;
 }
 
 double stripe_profile_level(const StripeFit& fit, double line) noexcept {
   if (!fit.ok || !(fit.period_lines > 0.0)) return 0.0;
-  // Same argument as Problem::model, with the phase referred to line 0.
+  // Same as Problem::evaluate, with the phase referred to line 0.
   const double P = fit.period_lines, b = fit.blur_box_lines;
-  const double c = line / P + fit.phase - b / P;
-  return fit.offset + fit.amplitude * smoothed_square(c, fit.exposure_lines / P, b / P, fit.duty).g;
+  const LineKernel k(fit.blur_sigma_lines);
+  double v = 0.0;
+  for (int j = -k.r; j <= k.r; ++j) {
+    const double c = (line - j) / P + fit.phase - b / P;
+    v += k.w[j + k.r] * (b > 0.0 ? smoothed_square(c, fit.exposure_lines / P, b / P, fit.duty).g
+                                 : box_square(c, std::max(0.5, fit.exposure_lines) / P, fit.duty).g);
+  }
+  return fit.offset + fit.amplitude * v;
 }
 
 }  // namespace vlcloc

@@ -4,6 +4,8 @@
 #include <vlcloc/simulator.hpp>
 
 #include <catch2/catch.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 #include <cstring>
 #include <iostream>
@@ -295,4 +297,43 @@ TEST_CASE("line time is measured from a photo of a lamp of known frequency") {
   Image black(640, 480, 1, PixelDepth::k8U);
   CHECK(estimate_line_time_s(black.view(), 1000.0).reason == Reason::kNoLamp);
   CHECK(estimate_line_time_s(black.view(), -1.0).reason == Reason::kInvalidInput);
+}
+
+TEST_CASE("a 6000x4000 phone JPEG: lamps of 20-50 px with 2-5 periods, distractors, rows and columns") {
+  // As hard as a 24 MP phone photo: small pixels (optics blur 1.8 px, ISP blur
+  // 0.9 px), exposure 50 us (6 lines of rows, 9 of columns: stripe contrast
+  // sinc(E / P) 0.6-0.85), JPEG quality 88, an unmodulated lamp, a window and
+  // a blurred reflection half a spacing from the lamps.
+  for (const Readout readout : {Readout::kRows, Readout::kColumns}) {
+    std::mt19937_64 rng(readout == Readout::kRows ? 21 : 22);
+    DecoderSceneOptions o;
+    o.width = 6000;
+    o.height = 4000;
+    o.radius_px = 32.0;
+    o.periods = 3.5;
+    o.period_spread = 1.3;
+    o.readout = readout;
+    o.spacing_radii = 8.0;
+    o.blur_sigma_px = 1.8;
+    o.isp_blur_sigma_px = 0.9;
+    o.exposure_s = 50e-6;
+    o.read_noise = 0.01;
+    o.full_well_electrons = 5000.0;
+    o.lamp_brightness = 1.1;
+    const DecoderScene sc = make_decoder_scene(rng, o);
+    const RenderedFrame fr = render_frame(sc.camera, sc.map, sc.map_from_cam, 0.0, sc.render, 5);
+    const cv::Mat m(fr.image.height, fr.image.width, CV_8UC1, const_cast<std::uint8_t*>(fr.image.bytes.data()));
+    std::vector<std::uint8_t> jpeg;
+    REQUIRE(cv::imencode(".jpg", m, jpeg, {cv::IMWRITE_JPEG_QUALITY, 88}));
+    const cv::Mat d = cv::imdecode(jpeg, cv::IMREAD_GRAYSCALE);
+    const ImageView view{d.data, d.cols, d.rows, 1, PixelDepth::k8U, static_cast<std::ptrdiff_t>(d.step)};
+    const StripeDecoder dec(sc.camera, sc.map);
+    const DecodeResult res = dec.decode(view);
+    const Scored s = score(fr, res);
+    INFO("readout " << (readout == Readout::kRows ? "rows" : "columns") << ": " << s.correct << " of " << s.lamps
+                    << " lamps identified, decode " << res.decode_ms << " ms");
+    CHECK(s.lamps >= 4);
+    CHECK(s.wrong == 0);
+    CHECK(s.correct == s.lamps);
+  }
 }

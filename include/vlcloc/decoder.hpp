@@ -52,6 +52,8 @@ struct DecoderOptions {
   // carries its stripes but a blurred outline. Blobs whose rim blur exceeds this,
   // or exceeds blur_ratio x the median of the frame's lamps (and 1.5 px), are not
   // identified (Reason::kOutlier).
+  // Both pixel limits (2.5 and 1.5 px) are for a frame 1920 px on its long side and
+  // scale with it above that (the same optics blur more pixels of a finer sensor).
   double max_rim_blur_px = 2.5;
   double blur_ratio = 2.0;
   // Morphological close along the readout axis that merges a lamp's bright bands
@@ -69,10 +71,17 @@ struct DecoderOptions {
   // Line exposure used to undo the exposure smoothing of the stripes; 0 = use
   // Camera::exposure_s, and when that is 0 too it is fitted from the profile.
   double exposure_s = 0.0;
-  // The stripes are also smoothed along the readout axis by the blur measured on
-  // the rim edges (true of rendered frames, which blur after the readout, and of
-  // JPEG pipelines that denoise; a raw sensor behind a lens only sees the exposure).
-  bool stripe_blur_from_rim = true;
+  // Blur of the stripes along the readout axis on top of the exposure smoothing,
+  // sigma in pixels. The lens blurs the scene before the rolling shutter samples it,
+  // so it softens the lamp's outline but not its stripes; only what the camera does
+  // after the readout (demosaicing, noise reduction, JPEG) smears them. 0.6 px is a
+  // phone pipeline's order of magnitude; 0 for a raw sensor.
+  double stripe_blur_sigma_px = 0.6;
+  // ... fitted around that value with a prior of this standard deviation (0: held fixed).
+  double stripe_blur_prior_px = 0.4;
+  // Use the blur measured on the rim edges instead (for pipelines that blur the
+  // whole frame after the readout much more than the optics do).
+  bool stripe_blur_from_rim = false;
 };
 
 struct DetectedLamp {
@@ -98,6 +107,8 @@ struct DetectedLamp {
   double area_px = 0.0;       // pi a b of the ellipse
   double modulation = 0.0;    // profile swing / lamp brightness above ambient
   double blur_sigma_px = 0.0; // optics blur measured on the rim edges
+  double stripe_blur_lines = 0.0;  // blur across lines fitted to the stripes (post-readout)
+  double exposure_lines = 0.0;     // exposure smoothing of the stripes used by the fit, lines
   bool on_border = false;     // the lamp touches the image border (ellipse less reliable)
 };
 
@@ -172,7 +183,8 @@ struct StripeFit {
   double amplitude = 0.0;
   double offset = 0.0;
   double exposure_lines = 0.0;
-  double blur_box_lines = 0.0;  // width of each of the model's two blur boxes
+  double blur_box_lines = 0.0;  // width of each of the model's two sub-line smoothing boxes
+  double blur_sigma_lines = 0.0;  // Gaussian blur across lines (discrete, line to line)
   double r2 = 0.0;      // fraction of the profile's variance explained
 };
 // profile[i] is the mean intensity of line first_line + i. exposure_lines <= 0:
@@ -181,9 +193,19 @@ struct StripeFit {
 // profile is also blurred along the lines by a Gaussian of that sigma.
 // off_level >= 0: the lamp's off level (the ambient around it) as a prior on the
 // offset; needed when the smoothing leaves little more than the fundamental.
+// blur_prior_sigma_lines > 0 (exposure known): the blur is fitted too, with a
+// Gaussian prior of that standard deviation centred on blur_sigma_lines (the
+// harmonics of sharp stripes measure it; only the prior holds it when the stripes
+// are smoothed to their fundamental, where blur and duty trade off).
 StripeFit fit_stripe_profile(const std::vector<double>& profile, double first_line,
                              double exposure_lines, double clip_level = 0.0,
-                             double blur_sigma_lines = 0.0, double off_level = -1.0);
+                             double blur_sigma_lines = 0.0, double off_level = -1.0,
+                             double blur_prior_sigma_lines = 0.0);
+// Tracking: one LM run started from the previous frame's fit of the same lamp
+// (period, duty, blur; the phase is re-read from the profile's fundamental), the
+// blur held at the previous value. Much cheaper than fit_stripe_profile.
+StripeFit refit_stripe_profile(const std::vector<double>& profile, double first_line, double exposure_lines,
+                               double clip_level, double off_level, const StripeFit& previous);
 // The fitted model's line level at (absolute) line `line`, without the clip: what
 // a saturated line would read with an unlimited sensor (offset + amplitude * the
 // smoothed square wave). 0 when !fit.ok.

@@ -25,7 +25,8 @@ struct DecoderSceneOptions {
   Readout readout = Readout::kRows;
   bool distortion = true;
   bool distractors = true;
-  double blur_sigma_px = 1.0;
+  double blur_sigma_px = 1.0;      // optics (before the readout: softens the outline only)
+  double isp_blur_sigma_px = 0.6;  // after the readout (smooths the stripes too)
   double read_noise = 0.004;
   double full_well_electrons = 20000.0;
   double exposure_s = 60e-6;
@@ -103,6 +104,7 @@ DecoderScene make_decoder_scene(Rng& rng, const DecoderSceneOptions& o) {
   r.lamp_brightness = o.lamp_brightness;
   r.ambient = lerp(0.02, 0.08);
   r.blur_sigma_px = o.blur_sigma_px;
+  r.isp_blur_sigma_px = o.isp_blur_sigma_px;
   r.read_noise = o.read_noise;
   r.full_well_electrons = o.full_well_electrons;
   r.phase_seed = static_cast<std::uint64_t>(U(rng) * 1e9);
