@@ -10,7 +10,7 @@
 // conics fitted to the rim points (fit_conic_direct) with the noisy gravity; the
 // refinement starts from its pose. The bound is pose_crlb for the same model.
 //
-// Usage: accuracy_refinement [trials_per_bin=400] [csv_path] [seed=1]
+// Usage: accuracy_refinement [trials_per_bin=400] [csv_path] [seed=1] [dense|ceres]
 #include <vlcloc/conic_fit.hpp>
 #include <vlcloc/crlb.hpp>
 #include <vlcloc/refinement.hpp>
@@ -42,12 +42,19 @@ struct Bin {
   int with_cov = 0;
 };
 
+// Angle between the cameras' "up" directions (map z seen in each camera frame).
+double tilt_error_rad(const Eigen::Matrix3d& A, const Eigen::Matrix3d& B) {
+  const Eigen::Vector3d a = A.transpose() * Eigen::Vector3d::UnitZ(), b = B.transpose() * Eigen::Vector3d::UnitZ();
+  return std::atan2(a.cross(b).norm(), a.dot(b));
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   const int trials = argc > 1 ? std::atoi(argv[1]) : 400;
   const std::string csv_path = argc > 2 ? argv[2] : "";
   const unsigned seed = argc > 3 ? static_cast<unsigned>(std::atoi(argv[3])) : 1u;
+  const bool use_ceres = argc > 4 && std::string(argv[4]) == "ceres";
   if (!refinement_available()) {
     std::fprintf(stderr, "accuracy_refinement: vlcloc was built without Ceres\n");
     return 2;
@@ -70,6 +77,7 @@ int main(int argc, char** argv) {
   std::mt19937 rng(seed);
   RefinementOptions ropt;
   ropt.rim_sigma_px = sigma_px;
+  ropt.backend = use_ceres ? RefinementBackend::kCeres : RefinementBackend::kDense;
   double refine_seconds = 0.0;
   int refine_calls = 0;
   for (Bin& b : bins) {
@@ -107,7 +115,20 @@ int main(int argc, char** argv) {
       if (r.reason == Reason::kOk) ++b.refined_ok;
       else {
         ++b.rejected;
-        std::fprintf(stderr, "refinement %s: %s\n", std::string(to_string(r.reason)).c_str(), r.why.c_str());
+        // Why: the candidate without the acceptance bound, and the sensor's own error.
+        RefinementOptions unbounded = ropt;
+        unbounded.prior_bound_sigmas = 1e9;
+        const auto c = refine_pose(s.camera, obs, ex.map_from_cam, &att, unbounded);
+        const auto from_truth = refine_pose(s.camera, obs, s.map_from_cam, &att, unbounded);
+        std::fprintf(stderr,
+                     "refinement %s: %s | sensor tilt error %.2f deg; unbounded candidate: %s, error %.2f mm, "
+                     "tilt error %.2f deg, cost %.2f (from the truth: error %.2f mm, cost %.2f); exact start %.2f mm\n",
+                     std::string(to_string(r.reason)).c_str(), r.why.c_str(),
+                     rad_to_deg(tilt_error_rad(att.R_map_cam, s.map_from_cam.R)), std::string(to_string(c.reason)).c_str(),
+                     1e3 * (c.map_from_cam.t - s.map_from_cam.t).norm(),
+                     rad_to_deg(tilt_error_rad(c.map_from_cam.R, s.map_from_cam.R)), c.final_cost,
+                     1e3 * (from_truth.map_from_cam.t - s.map_from_cam.t).norm(), from_truth.final_cost,
+                     1e3 * (ex.map_from_cam.t - s.map_from_cam.t).norm());
       }
       const double e_ref = (r.map_from_cam.t - s.map_from_cam.t).norm();
       const double e_ex = (ex.map_from_cam.t - s.map_from_cam.t).norm();
@@ -171,7 +192,7 @@ int main(int argc, char** argv) {
               std::sqrt(all_ref / all_crlb), worst_ratio, all_rej, exact_fail);
   std::printf("Calibration: errors within the reported 1 sigma: x %.1f%%, y %.1f%%, z %.1f%% (%d poses with covariance)\n",
               100.0 * all_within[0] / all_cov, 100.0 * all_within[1] / all_cov, 100.0 * all_within[2] / all_cov, all_cov);
-  std::printf("Mean refine_pose time in this loop: %.1f us over %d calls (with covariance)\n",
-              1e6 * refine_seconds / std::max(1, refine_calls), refine_calls);
+  std::printf("Mean refine_pose time in this loop (%s backend): %.1f us over %d calls (with covariance)\n",
+              use_ceres ? "ceres" : "dense", 1e6 * refine_seconds / std::max(1, refine_calls), refine_calls);
   return 0;
 }

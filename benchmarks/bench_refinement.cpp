@@ -1,6 +1,8 @@
 // Speed of refine_pose (Google Benchmark, one thread): a typical refinement is 2
 // lamps with 200 rim points each (0.3 px noise), the gravity and compass priors,
-// started from the exact closed form, covariance included.
+// started from the exact closed form, covariance included. Every case runs with
+// both backends (dense: hand-written LM, the default; ceres: the reference), so
+// the two are measured side by side in one run.
 #include <vlcloc/conic_fit.hpp>
 #include <vlcloc/refinement.hpp>
 #include <vlcloc/solvers/exact.hpp>
@@ -55,10 +57,12 @@ std::vector<Case> make_cases(int lamps, int points) {
   return cases;
 }
 
-void run(benchmark::State& state, int lamps, int points, bool with_attitude, bool covariance) {
+void run(benchmark::State& state, int lamps, int points, bool with_attitude, bool covariance,
+         RefinementBackend backend) {
   const auto cases = make_cases(lamps, points);
   RefinementOptions o;
   o.estimate_covariance = covariance;
+  o.backend = backend;
   std::size_t i = 0;
   int ok = 0, n = 0;
   double iters = 0.0;
@@ -74,15 +78,25 @@ void run(benchmark::State& state, int lamps, int points, bool with_attitude, boo
   state.counters["iterations"] = iters / n;
 }
 
-void BM_refine_2lamps_200pts_gravity_cov(benchmark::State& s) { run(s, 2, 200, true, true); }
-void BM_refine_2lamps_200pts_gravity_nocov(benchmark::State& s) { run(s, 2, 200, true, false); }
-void BM_refine_2lamps_200pts_no_prior(benchmark::State& s) { run(s, 2, 200, false, true); }
-void BM_refine_4lamps_200pts_gravity_cov(benchmark::State& s) { run(s, 4, 200, true, true); }
+constexpr auto kDense = RefinementBackend::kDense;
+constexpr auto kCeres = RefinementBackend::kCeres;
+void BM_refine_2lamps_200pts_gravity_cov(benchmark::State& s) { run(s, 2, 200, true, true, kDense); }
+void BM_refine_2lamps_200pts_gravity_cov_ceres(benchmark::State& s) { run(s, 2, 200, true, true, kCeres); }
+void BM_refine_2lamps_200pts_gravity_nocov(benchmark::State& s) { run(s, 2, 200, true, false, kDense); }
+void BM_refine_2lamps_200pts_gravity_nocov_ceres(benchmark::State& s) { run(s, 2, 200, true, false, kCeres); }
+void BM_refine_2lamps_200pts_no_prior(benchmark::State& s) { run(s, 2, 200, false, true, kDense); }
+void BM_refine_2lamps_200pts_no_prior_ceres(benchmark::State& s) { run(s, 2, 200, false, true, kCeres); }
+void BM_refine_4lamps_200pts_gravity_cov(benchmark::State& s) { run(s, 4, 200, true, true, kDense); }
+void BM_refine_4lamps_200pts_gravity_cov_ceres(benchmark::State& s) { run(s, 4, 200, true, true, kCeres); }
 
 }  // namespace
 
 BENCHMARK(BM_refine_2lamps_200pts_gravity_cov)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_refine_2lamps_200pts_gravity_cov_ceres)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_refine_2lamps_200pts_gravity_nocov)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_refine_2lamps_200pts_gravity_nocov_ceres)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_refine_2lamps_200pts_no_prior)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_refine_2lamps_200pts_no_prior_ceres)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_refine_4lamps_200pts_gravity_cov)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_refine_4lamps_200pts_gravity_cov_ceres)->Unit(benchmark::kMicrosecond);
 BENCHMARK_MAIN();

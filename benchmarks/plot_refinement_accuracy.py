@@ -25,7 +25,7 @@ def main() -> int:
         sel = sorted((r for r in rows if float(r["tilt_lo_deg"]) == lo), key=lambda r: float(r["depth_lo_m"]))
         h = [0.5 * (float(r["depth_lo_m"]) + float(r["depth_hi_m"])) for r in sel]
         ax.plot(h, [1e3 * float(r["rmse_exact_m"]) for r in sel], "s-", label="exact closed form")
-        ax.plot(h, [1e3 * float(r["rmse_refined_m"]) for r in sel], "o-", label="refined (Ceres)")
+        ax.plot(h, [1e3 * float(r["rmse_refined_m"]) for r in sel], "o-", label="refined (dense LM)")
         ax.plot(h, [1e3 * float(r["crlb_m"]) for r in sel], "k--", label="Cramer-Rao bound")
         ax.set_title(f"tilt {lo:.0f}-{hi:.0f} deg")
         ax.set_xlabel("height below lamps (m)")

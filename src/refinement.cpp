@@ -1,7 +1,11 @@
-// Ceres refinement of a camera pose over the lamps' rim points (docs/refinement.md).
+// Pose refinement over the lamps' rim points (docs/refinement.md), two backends
+// minimising the same objective: a hand-written Levenberg-Marquardt on the 6x6
+// normal equations (kDense, default) and Ceres (kCeres, the reference).
 //
-// Parameters: x = (t, dtheta), t the optical centre in the map, dtheta a rotation
-// vector applied on the left of the start's rotation: R_map_cam = Exp(dtheta) R_ref.
+// Parameters: the optical centre t and a rotation vector dtheta applied on the left
+// of a reference rotation: R_map_cam = Exp(dtheta) R_ref (map frame). The dense
+// backend re-linearises after every accepted step (R_ref <- R, dtheta = 0); the
+// Ceres backend keeps R_ref fixed per solve and differentiates Exp with Jets.
 //
 // Residual of one rim point b (undistorted, normalised coordinates (bx, by, 1)):
 // the lamp's rim is the conic F(b) = b^T Q b = 0 with Q = R^T W R and, in the map frame,
@@ -14,9 +18,11 @@
 // the rim, in raw pixels, whitened by rim_sigma_px. At 0.3 px noise on ellipses of
 // >= 30 px radius the second-order term is below 0.01 px, far under the noise.
 //
-// Jacobians: the six distinct entries q of Q depend on the pose only; their 6x6
-// Jacobian comes from ceres::Jet once per lamp and evaluation, and each point
-// chains its analytic d(residual)/dq through it. One residual block per lamp.
+// Jacobians: the six distinct entries q of Q depend on the pose only. Dense:
+// dQ/dt_i = R^T (dW/dt_i) R and, for dR = [dtheta]x R, dQ/dtheta_j = M + M^T with
+// M = R^T W [e_j]x R; each point's d(residual)/dq is closed form, and the normal
+// equations are accumulated in q-space per lamp (Hq += w de/dq^T de/dq) and mapped
+// once, H += Jq^T Hq Jq. Ceres: Jq from ceres::Jet, one residual block per lamp.
 #include <vlcloc/refinement.hpp>
 
 #include <ceres/ceres.h>
@@ -26,6 +32,7 @@
 #include <Eigen/Eigenvalues>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -35,6 +42,10 @@ namespace vlcloc {
 bool refinement_available() noexcept { return true; }
 
 namespace {
+
+using Vec6 = Eigen::Matrix<double, 6, 1>;
+using Mat6 = Eigen::Matrix<double, 6, 6>;
+using Row6 = Eigen::Matrix<double, 1, 6>;
 
 struct RimPoint {
   Eigen::Vector2d b;   // undistorted normalised coordinates
@@ -47,6 +58,305 @@ struct LampData {
   std::vector<RimPoint> points;
 };
 
+Eigen::Matrix3d hat(const Eigen::Vector3d& w) {
+  Eigen::Matrix3d W;
+  W << 0.0, -w.z(), w.y(), w.z(), 0.0, -w.x(), -w.y(), w.x(), 0.0;
+  return W;
+}
+
+// Exp of so(3) (Rodrigues), with the series near zero.
+Eigen::Matrix3d exp_so3(const Eigen::Vector3d& w) {
+  const double th2 = w.squaredNorm();
+  double A, B;
+  if (th2 < 1e-10) {
+    A = 1.0 - th2 / 6.0;
+    B = 0.5 - th2 / 24.0;
+  } else {
+    const double th = std::sqrt(th2);
+    A = std::sin(th) / th;
+    B = (1.0 - std::cos(th)) / th2;
+  }
+  const Eigen::Matrix3d W = hat(w);
+  return Eigen::Matrix3d::Identity() + A * W + B * (W * W);
+}
+
+Vec6 entries(const Eigen::Matrix3d& Q) {
+  Vec6 q;
+  q << Q(0, 0), Q(0, 1), Q(0, 2), Q(1, 1), Q(1, 2), Q(2, 2);
+  return q;
+}
+
+// The lamp's conic entries q at (t, R) and, if Jq, dq/d(dt, dtheta) (left perturbation).
+void conic_and_jacobian(const LampData& lamp, const Eigen::Vector3d& t, const Eigen::Matrix3d& R, Vec6* q,
+                        Mat6* Jq) {
+  const double a = lamp.center.z() - t.z();
+  const double dx = t.x() - lamp.center.x();
+  const double dy = t.y() - lamp.center.y();
+  Eigen::Matrix3d W;
+  W << a * a, 0.0, a * dx, 0.0, a * a, a * dy, a * dx, a * dy, dx * dx + dy * dy - lamp.radius * lamp.radius;
+  const Eigen::Matrix3d Rt = R.transpose();
+  const Eigen::Matrix3d WR = W * R;
+  *q = entries(Rt * WR);
+  if (!Jq) return;
+  Eigen::Matrix3d dW;
+  dW << 0.0, 0.0, a, 0.0, 0.0, 0.0, a, 0.0, 2.0 * dx;  // d/dt_x
+  Jq->col(0) = entries(Rt * dW * R);
+  dW << 0.0, 0.0, 0.0, 0.0, 0.0, a, 0.0, a, 2.0 * dy;  // d/dt_y
+  Jq->col(1) = entries(Rt * dW * R);
+  dW << -2.0 * a, 0.0, -dx, 0.0, -2.0 * a, -dy, -dx, -dy, 0.0;  // d/dt_z (da = -dt_z)
+  Jq->col(2) = entries(Rt * dW * R);
+  // W [e_j]x R = W (e_j x R): columns e_j x R.col(k).
+  for (int j = 0; j < 3; ++j) {
+    const Eigen::Matrix3d M = Rt * W * (hat(Eigen::Vector3d::Unit(j)) * R);
+    Jq->col(3 + j) = entries(M + M.transpose());
+  }
+}
+
+// Whitened Sampson distance of one point and its derivative with respect to q.
+// Returns false when the conic's gradient vanishes at the point.
+inline bool point_residual(const RimPoint& p, const Vec6& q, double inv_sigma, double* e, double* distance_px,
+                           Row6* de_dq) {
+  const double bx = p.b.x(), by = p.b.y();
+  const double Qb0 = q[0] * bx + q[1] * by + q[2];
+  const double Qb1 = q[1] * bx + q[3] * by + q[4];
+  const double Qb2 = q[2] * bx + q[4] * by + q[5];
+  const double F = bx * Qb0 + by * Qb1 + Qb2;
+  const Eigen::Vector2d gb(2.0 * Qb0, 2.0 * Qb1);
+  const Eigen::Vector2d g = p.Mt * gb;
+  const double ng = g.norm();
+  if (!(ng > 0.0) || !std::isfinite(ng) || !std::isfinite(F)) return false;
+  const double one_over_ng = 1.0 / ng;
+  const double d = F * one_over_ng;
+  *distance_px = d;
+  *e = d * inv_sigma;
+  if (de_dq) {
+    const Eigen::Vector2d w = p.Mt.transpose() * (g * one_over_ng);  // d|g| = w . d(gb)
+    const double inv_ng = inv_sigma * one_over_ng, c = d * inv_ng * 2.0;
+    // F = b^T Q b; gb0 = 2 (q0 bx + q1 by + q2), gb1 = 2 (q1 bx + q3 by + q4).
+    (*de_dq) << bx * bx * inv_ng - c * w[0] * bx, 2.0 * bx * by * inv_ng - c * (w[0] * by + w[1] * bx),
+        2.0 * bx * inv_ng - c * w[0], by * by * inv_ng - c * w[1] * by, 2.0 * by * inv_ng - c * w[1], inv_ng;
+  }
+  return true;
+}
+
+// Huber's loss on a whitened distance e: rho = e^2 (|e| <= k), 2k|e| - k^2 beyond;
+// the objective is 0.5 * sum rho. IRLS weight rho'(e^2) = 1 or k/|e|.
+inline double huber_rho(double e, double k, double* weight) {
+  const double ae = std::abs(e);
+  if (ae <= k) {
+    *weight = 1.0;
+    return e * e;
+  }
+  *weight = k / ae;
+  return 2.0 * k * ae - k * k;
+}
+
+// The priors, shared by both backends' objective.
+struct Priors {
+  bool gravity = false, yaw = false;
+  Eigen::Vector3d up_cam_sensor = Eigen::Vector3d::UnitZ();  // R_sensor^T e_z
+  Eigen::Matrix3d R_sensor = Eigen::Matrix3d::Identity();
+  double inv_gravity_sigma = 0.0, inv_yaw_sigma = 0.0;
+};
+
+// Gravity prior: the sensor's "up" (map +z seen in the camera frame), mapped into
+// the map by the estimate, must be vertical. Its horizontal components are, to
+// first order, the two tilt errors (rotations about map x and y); invariant to yaw.
+// d(R u) = dtheta x (R u): rows (0, v_z, -v_y) and (-v_z, 0, v_x).
+void gravity_residual(const Priors& p, const Eigen::Matrix3d& R, Eigen::Vector2d* r,
+                      Eigen::Matrix<double, 2, 6>* J) {
+  const Eigen::Vector3d v = R * p.up_cam_sensor;
+  *r = v.head<2>() * p.inv_gravity_sigma;
+  if (J) {
+    J->setZero();
+    (*J)(0, 4) = v.z(), (*J)(0, 5) = -v.y();
+    (*J)(1, 3) = -v.z(), (*J)(1, 5) = v.x();
+    *J *= p.inv_gravity_sigma;
+  }
+}
+
+// Compass prior: the angle about map z of D = R R_sensor^T (exact for a pure yaw
+// difference, first order otherwise). With dD = [dtheta]x D, s = D10 - D01 and
+// c = D00 + D11: ds = (-D20, -D21, c) . dtheta, dc = (-D21, D20, -s) . dtheta.
+void yaw_residual(const Priors& p, const Eigen::Matrix3d& R, double* r, Row6* J) {
+  const Eigen::Matrix3d D = R * p.R_sensor.transpose();
+  const double s = D(1, 0) - D(0, 1), c = D(0, 0) + D(1, 1);
+  *r = std::atan2(s, c) * p.inv_yaw_sigma;
+  if (J) {
+    const double n = p.inv_yaw_sigma / (s * s + c * c);
+    J->setZero();
+    (*J)(3) = (c * -D(2, 0) - s * -D(2, 1)) * n;
+    (*J)(4) = (c * -D(2, 1) - s * D(2, 0)) * n;
+    (*J)(5) = (c * c + s * s) * n;
+  }
+}
+
+double tilt_difference_rad(const Eigen::Matrix3d& R, const Eigen::Matrix3d& R_sensor) {
+  const Eigen::Vector3d a = R.transpose() * Eigen::Vector3d::UnitZ();
+  const Eigen::Vector3d b = R_sensor.transpose() * Eigen::Vector3d::UnitZ();
+  return std::atan2(a.cross(b).norm(), a.dot(b));
+}
+
+double yaw_difference_rad(const Eigen::Matrix3d& R, const Eigen::Matrix3d& R_sensor) {
+  const Eigen::Matrix3d D = R * R_sensor.transpose();
+  return std::atan2(D(1, 0) - D(0, 1), D(0, 0) + D(1, 1));
+}
+
+// ---- The objective and its Gauss-Newton normal equations (dense backend) --------
+
+struct Evaluation {
+  double cost = 0.0;       // 0.5 * (sum rho(e) + priors^2)
+  double sum_sq_px = 0.0;  // sum of squared point distances, raw pixels (no robust loss)
+  double max_abs_e = 0.0;  // largest whitened point distance
+  Mat6 H = Mat6::Zero();   // sum w J^T J (IRLS weights), priors included
+  Vec6 g = Vec6::Zero();   // sum w J^T e
+};
+
+// Per-lamp rows sqrt(w) de/dq and sqrt(w) e, so that Hq = B^T B is one small GEMM
+// (3x faster than 200 rank-1 updates). Sized once per refine_pose call.
+struct Workspace {
+  Eigen::Matrix<double, Eigen::Dynamic, 6> B;
+  Eigen::VectorXd r;
+  void reserve(const std::vector<LampData>& lamps) {
+    std::size_t n = 0;
+    for (const LampData& l : lamps) n = std::max(n, l.points.size());
+    B.resize(static_cast<Eigen::Index>(n), 6);
+    r.resize(static_cast<Eigen::Index>(n));
+  }
+};
+
+// huber_k: threshold on the whitened distance (infinity: plain least squares).
+// With normal == false only the cost terms are computed (ws may then be null).
+bool evaluate(const std::vector<LampData>& lamps, const Priors& priors, double inv_sigma, double huber_k,
+              const Eigen::Vector3d& t, const Eigen::Matrix3d& R, bool normal, Evaluation* out,
+              Workspace* ws) {
+  Evaluation& ev = *out;
+  ev.cost = ev.sum_sq_px = ev.max_abs_e = 0.0;
+  ev.H.setZero();
+  ev.g.setZero();
+  double rho_sum = 0.0;
+  for (const LampData& lamp : lamps) {
+    Vec6 q;
+    Mat6 Jq;
+    conic_and_jacobian(lamp, t, R, &q, normal ? &Jq : nullptr);
+    const Eigen::Index n = static_cast<Eigen::Index>(lamp.points.size());
+    Row6 de_dq;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      double e = 0.0, d = 0.0, w = 1.0;
+      if (!point_residual(lamp.points[static_cast<std::size_t>(i)], q, inv_sigma, &e, &d, normal ? &de_dq : nullptr))
+        return false;
+      rho_sum += huber_rho(e, huber_k, &w);
+      ev.sum_sq_px += d * d;
+      ev.max_abs_e = std::max(ev.max_abs_e, std::abs(e));
+      if (normal) {
+        const double sw = w == 1.0 ? 1.0 : std::sqrt(w);
+        ws->B.row(i) = sw * de_dq;
+        ws->r[i] = sw * e;
+      }
+    }
+    if (normal) {
+      const Mat6 Hq = ws->B.topRows(n).transpose() * ws->B.topRows(n);
+      const Vec6 gq = ws->B.topRows(n).transpose() * ws->r.head(n);
+      ev.H.noalias() += Jq.transpose() * Hq * Jq;
+      ev.g.noalias() += Jq.transpose() * gq;
+    }
+  }
+  double prior_sq = 0.0;
+  if (priors.gravity) {
+    Eigen::Vector2d r;
+    Eigen::Matrix<double, 2, 6> J;
+    gravity_residual(priors, R, &r, normal ? &J : nullptr);
+    prior_sq += r.squaredNorm();
+    if (normal) ev.H.noalias() += J.transpose() * J, ev.g.noalias() += J.transpose() * r;
+  }
+  if (priors.yaw) {
+    double r = 0.0;
+    Row6 J;
+    yaw_residual(priors, R, &r, normal ? &J : nullptr);
+    prior_sq += r * r;
+    if (normal) ev.H.noalias() += J.transpose() * J, ev.g.noalias() += J.transpose() * r;
+  }
+  ev.cost = 0.5 * (rho_sum + prior_sq);
+  return std::isfinite(ev.cost) && (!normal || (is_finite(ev.H) && is_finite(ev.g)));
+}
+
+struct LmSettings {
+  double huber_k = std::numeric_limits<double>::infinity();
+  std::array<bool, 6> free{{true, true, true, true, true, true}};
+  int max_iterations = 20;
+  double function_tolerance = 1e-6, parameter_tolerance = 1e-7;
+};
+
+// The damped step (H + lambda diag(H)) dx = -g, held parameters zero, and the
+// decrease of the cost it predicts, -(g.dx + 0.5 dx^T H dx). False if not finite.
+bool lm_step(const Evaluation& ev, const std::array<bool, 6>& free, double lambda, Vec6* dx, double* predicted) {
+  Mat6 A = ev.H;
+  Vec6 g = ev.g;
+  for (int i = 0; i < 6; ++i) {
+    if (free[i]) {
+      A(i, i) += lambda * std::clamp(ev.H(i, i), 1e-6, 1e32);
+    } else {
+      A.row(i).setZero();
+      A.col(i).setZero();
+      A(i, i) = 1.0;
+      g[i] = 0.0;
+    }
+  }
+  const Eigen::LDLT<Mat6> ldlt(A);
+  *dx = -ldlt.solve(g);
+  *predicted = -(g.dot(*dx) + 0.5 * dx->dot(ev.H * *dx));
+  return ldlt.info() == Eigen::Success && is_finite(*dx);
+}
+
+// Levenberg-Marquardt with Ceres' defaults (initial lambda 1e-4 on the diagonal of
+// J^T J clamped to [1e-6, 1e32], Nielsen's update, min relative decrease 1e-3),
+// re-linearised about every accepted pose. Held parameters get a zero step.
+// Stops when an accepted step, or the Gauss-Newton step predicted at the new pose
+// (a 6x6 solve, no evaluation), lowers the cost by less than function_tolerance
+// of it: the cheap prediction saves the evaluation of a last, useless candidate.
+// On return *t, *R and *ev hold the best pose and its evaluation (with H, g).
+bool levenberg_marquardt(const std::vector<LampData>& lamps, const Priors& priors, double inv_sigma,
+                         const LmSettings& s, Eigen::Vector3d* t, Eigen::Matrix3d* R, Evaluation* ev,
+                         int* iterations, Workspace* ws) {
+  if (!evaluate(lamps, priors, inv_sigma, s.huber_k, *t, *R, true, ev, ws)) return false;
+  double lambda = 1e-4, nu = 2.0;
+  Evaluation cand;
+  for (int it = 0; it < s.max_iterations; ++it) {
+    if (ev->g.lpNorm<Eigen::Infinity>() <= 1e-10) break;  // stationary
+    Vec6 dx;
+    double predicted = 0.0;
+    if (!lm_step(*ev, s.free, lambda, &dx, &predicted)) return false;
+    if (dx.norm() <= s.parameter_tolerance * (t->norm() + s.parameter_tolerance)) break;
+    ++*iterations;
+    const Eigen::Vector3d t_new = *t + dx.head<3>();
+    const Eigen::Matrix3d R_new = exp_so3(dx.tail<3>()) * *R;
+    const bool ok = evaluate(lamps, priors, inv_sigma, s.huber_k, t_new, R_new, true, &cand, ws);
+    const double actual = ok ? ev->cost - cand.cost : -1.0;
+    const double rho = predicted > 0.0 ? actual / predicted : -1.0;
+    if (ok && actual > 0.0 && rho > 1e-3) {
+      bool converged = actual <= s.function_tolerance * ev->cost;
+      *t = t_new;
+      *R = R_new;
+      std::swap(*ev, cand);
+      lambda *= std::max(1.0 / 3.0, 1.0 - std::pow(2.0 * rho - 1.0, 3));
+      lambda = std::max(lambda, 1e-16);
+      nu = 2.0;
+      Vec6 next;
+      double next_predicted = 0.0;
+      if (!converged && lm_step(*ev, s.free, 0.0, &next, &next_predicted))
+        converged = next_predicted <= s.function_tolerance * ev->cost;
+      if (converged) break;
+    } else {
+      lambda *= nu;
+      nu *= 2.0;
+      if (lambda > 1e32) break;  // no descent left: at a minimum up to rounding
+    }
+  }
+  return true;
+}
+
+// ---- Ceres backend: the same residuals as ceres::CostFunctions ---------------------
+
 // R = Exp(dtheta) * R_ref for any scalar type (Jet or double).
 template <typename T>
 Eigen::Matrix<T, 3, 3> rotation_from(const T* dtheta, const Eigen::Matrix3d& R_ref) {
@@ -57,7 +367,7 @@ Eigen::Matrix<T, 3, 3> rotation_from(const T* dtheta, const Eigen::Matrix3d& R_r
 }
 
 // The six distinct entries (Q00, Q01, Q02, Q11, Q12, Q22) of the lamp's conic in
-// normalised camera coordinates.
+// normalised camera coordinates, at x = (t, dtheta).
 template <typename T>
 Eigen::Matrix<T, 6, 1> conic_entries(const T* x, const Eigen::Matrix3d& R_ref, const LampData& lamp) {
   const Eigen::Matrix<T, 3, 3> R = rotation_from(x + 3, R_ref);
@@ -71,33 +381,6 @@ Eigen::Matrix<T, 6, 1> conic_entries(const T* x, const Eigen::Matrix3d& R_ref, c
   Eigen::Matrix<T, 6, 1> q;
   q << Q(0, 0), Q(0, 1), Q(0, 2), Q(1, 1), Q(1, 2), Q(2, 2);
   return q;
-}
-
-// Whitened Sampson distance of one point and its derivative with respect to q.
-// Returns false when the conic's gradient vanishes at the point.
-inline bool point_residual(const RimPoint& p, const Eigen::Matrix<double, 6, 1>& q, double inv_sigma,
-                           double* e, double* distance_px, Eigen::Matrix<double, 1, 6>* de_dq) {
-  const double bx = p.b.x(), by = p.b.y();
-  const double Qb0 = q[0] * bx + q[1] * by + q[2];
-  const double Qb1 = q[1] * bx + q[3] * by + q[4];
-  const double Qb2 = q[2] * bx + q[4] * by + q[5];
-  const double F = bx * Qb0 + by * Qb1 + Qb2;
-  const Eigen::Vector2d gb(2.0 * Qb0, 2.0 * Qb1);
-  const Eigen::Vector2d g = p.Mt * gb;
-  const double ng = g.norm();
-  if (!(ng > 0.0) || !std::isfinite(ng) || !std::isfinite(F)) return false;
-  const double d = F / ng;
-  *distance_px = d;
-  *e = d * inv_sigma;
-  if (de_dq) {
-    const Eigen::Vector2d w = p.Mt.transpose() * (g / ng);  // d|g| = w . d(gb)
-    Eigen::Matrix<double, 1, 6> dF, dng;
-    dF << bx * bx, 2.0 * bx * by, 2.0 * bx, by * by, 2.0 * by, 1.0;
-    // gb0 = 2 (q0 bx + q1 by + q2), gb1 = 2 (q1 bx + q3 by + q4).
-    dng << 2.0 * w[0] * bx, 2.0 * (w[0] * by + w[1] * bx), 2.0 * w[0], 2.0 * w[1] * by, 2.0 * w[1], 0.0;
-    *de_dq = (dF / ng - (F / (ng * ng)) * dng) * inv_sigma;
-  }
-  return true;
 }
 
 // Huber's loss applied per point as a residual transform: r^2 = rho(e^2), so the
@@ -124,8 +407,8 @@ class LampRimCost final : public ceres::CostFunction {
   bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
     const double* x = parameters[0];
     const bool want_j = jacobians != nullptr && jacobians[0] != nullptr;
-    Eigen::Matrix<double, 6, 1> q;
-    Eigen::Matrix<double, 6, 6> Jq;  // d q / d x
+    Vec6 q;
+    Mat6 Jq;  // d q / d x
     if (want_j) {
       using Jet = ceres::Jet<double, 6>;
       Jet xj[6];
@@ -142,37 +425,11 @@ class LampRimCost final : public ceres::CostFunction {
     const int n = num_residuals();
     for (int i = 0; i < n; ++i) {
       double e = 0.0, dist = 0.0;
-      Eigen::Matrix<double, 1, 6> de_dq;
+      Row6 de_dq;
       if (!point_residual(lamp_->points[i], q, inv_sigma_, &e, &dist, want_j ? &de_dq : nullptr)) return false;
       double dr_de = 1.0;
       residuals[i] = huber_residual(e, huber_k_, &dr_de);
-      if (want_j) Eigen::Map<Eigen::Matrix<double, 1, 6>>(jacobians[0] + 6 * i) = (dr_de * de_dq) * Jq;
-    }
-    return true;
-  }
-
-  void set_huber(double k) { huber_k_ = k; }
-
-  // Largest whitened point distance at x (before the robust loss); false if undefined.
-  bool max_abs_residual(const double* x, double* max_e) const {
-    const Eigen::Matrix<double, 6, 1> q = conic_entries(x, *R_ref_, *lamp_);
-    *max_e = 0.0;
-    for (const RimPoint& p : lamp_->points) {
-      double e = 0.0, d = 0.0;
-      if (!point_residual(p, q, inv_sigma_, &e, &d, nullptr)) return false;
-      *max_e = std::max(*max_e, std::abs(e));
-    }
-    return true;
-  }
-
-  // Sum of squared point-to-conic distances (raw pixels) at x, before the robust loss.
-  bool sum_squared_distance_px(const double* x, double* sum) const {
-    const Eigen::Matrix<double, 6, 1> q = conic_entries(x, *R_ref_, *lamp_);
-    *sum = 0.0;
-    for (const RimPoint& p : lamp_->points) {
-      double e = 0.0, d = 0.0;
-      if (!point_residual(p, q, inv_sigma_, &e, &d, nullptr)) return false;
-      *sum += d * d;
+      if (want_j) Eigen::Map<Row6>(jacobians[0] + 6 * i) = (dr_de * de_dq) * Jq;
     }
     return true;
   }
@@ -184,26 +441,20 @@ class LampRimCost final : public ceres::CostFunction {
   double huber_k_;
 };
 
-// Gravity prior: the sensor's "up" (map +z seen in the camera frame), mapped into
-// the map by the estimate, must be vertical. Its horizontal components are, to
-// first order, the two tilt errors (rotations about map x and y); invariant to yaw.
-struct GravityPrior {
+struct GravityPriorCost {
   const Eigen::Matrix3d* R_ref;
-  Eigen::Vector3d up_cam_sensor;  // R_sensor^T e_z
+  Eigen::Vector3d up_cam_sensor;
   double inv_sigma;
   template <typename T>
   bool operator()(const T* x, T* r) const {
-    const Eigen::Matrix<T, 3, 3> R = rotation_from(x + 3, *R_ref);
-    const Eigen::Matrix<T, 3, 1> v = R * up_cam_sensor.cast<T>();
+    const Eigen::Matrix<T, 3, 1> v = rotation_from(x + 3, *R_ref) * up_cam_sensor.cast<T>();
     r[0] = v.x() * T(inv_sigma);
     r[1] = v.y() * T(inv_sigma);
     return true;
   }
 };
 
-// Compass prior: the angle about map z of R R_sensor^T (exact for a pure yaw
-// difference, first order otherwise).
-struct YawPrior {
+struct YawPriorCost {
   const Eigen::Matrix3d* R_ref;
   Eigen::Matrix3d R_sensor;
   double inv_sigma;
@@ -216,91 +467,118 @@ struct YawPrior {
   }
 };
 
-double tilt_difference_rad(const Eigen::Matrix3d& R, const Eigen::Matrix3d& R_sensor) {
-  const Eigen::Vector3d a = R.transpose() * Eigen::Vector3d::UnitZ();
-  const Eigen::Vector3d b = R_sensor.transpose() * Eigen::Vector3d::UnitZ();
-  return std::atan2(a.cross(b).norm(), a.dot(b));
-}
-
-double yaw_difference_rad(const Eigen::Matrix3d& R, const Eigen::Matrix3d& R_sensor) {
-  const Eigen::Matrix3d D = R * R_sensor.transpose();
-  return std::atan2(D(1, 0) - D(0, 1), D(0, 0) + D(1, 1));
-}
-
-// Stage 1 of refine_pose: Levenberg-Marquardt over (t, yaw) with the tilt held at
-// R_ref's, on a subset of the points (plain least squares). Cheap enough to do
-// by hand (4 unknowns, ~80 residuals); the ML problem itself is Ceres'.
-// R_sensor: the compass prior (null: none). Updates *R_ref and t = x[0..2].
-bool align_with_tilt_held(const std::vector<LampData>& lamps, Eigen::Matrix3d* R_ref, double* x, double inv_sigma,
-                          const Eigen::Matrix3d* R_sensor, double inv_yaw_sigma, int max_iterations,
-                          int* iterations) {
-  using Jet = ceres::Jet<double, 6>;
-  using Vec4 = Eigen::Matrix<double, 4, 1>;
-  // Cost at (t, R); with H and g: the Gauss-Newton normal equations in (t, yaw).
-  const auto evaluate = [&](const double* t, const Eigen::Matrix3d& R, Eigen::Matrix4d* H, Vec4* g, double* cost) {
-    *cost = 0.0;
-    if (H) H->setZero(), g->setZero();
-    const double x0[6] = {t[0], t[1], t[2], 0.0, 0.0, 0.0};
-    for (const LampData& lamp : lamps) {
-      Eigen::Matrix<double, 6, 1> q;
-      Eigen::Matrix<double, 6, 4> Jq;
-      if (H) {
-        Jet xj[6];
-        for (int i = 0; i < 6; ++i) xj[i] = Jet(x0[i], i);
-        const Eigen::Matrix<Jet, 6, 1> qj = conic_entries(xj, R, lamp);
-        for (int i = 0; i < 6; ++i) {
-          q[i] = qj[i].a;
-          Jq.row(i) << qj[i].v[0], qj[i].v[1], qj[i].v[2], qj[i].v[5];  // d/d(t, rotation about map z)
-        }
-      } else {
-        q = conic_entries(x0, R, lamp);
-      }
-      for (const RimPoint& p : lamp.points) {
-        double e = 0.0, d = 0.0;
-        Eigen::Matrix<double, 1, 6> de_dq;
-        if (!point_residual(p, q, inv_sigma, &e, &d, H ? &de_dq : nullptr)) return false;
-        *cost += 0.5 * e * e;
-        if (H) {
-          const Eigen::Matrix<double, 1, 4> row = de_dq * Jq;
-          H->noalias() += row.transpose() * row;
-          g->noalias() += row.transpose() * e;
-        }
-      }
-    }
-    if (R_sensor) {
-      const double r = yaw_difference_rad(R, *R_sensor) * inv_yaw_sigma;
-      *cost += 0.5 * r * r;
-      if (H) (*H)(3, 3) += inv_yaw_sigma * inv_yaw_sigma, (*g)[3] += inv_yaw_sigma * r;
-    }
-    return std::isfinite(*cost);
-  };
-  Eigen::Matrix4d H;
-  Vec4 g;
-  double cost = 0.0, lambda = 1e-4;
-  if (!evaluate(x, *R_ref, &H, &g, &cost)) return false;
-  for (int it = 0; it < max_iterations; ++it) {
-    ++*iterations;
-    Eigen::Matrix4d A = H;
-    A.diagonal() *= 1.0 + lambda;
-    const Vec4 dx = -A.ldlt().solve(g);
-    if (!is_finite(dx)) return false;
-    const double t_new[3] = {x[0] + dx[0], x[1] + dx[1], x[2] + dx[2]};
-    const Eigen::Matrix3d R_new = rot_z(dx[3]) * *R_ref;
-    double cost_new = 0.0;
-    if (evaluate(t_new, R_new, nullptr, nullptr, &cost_new) && cost_new < cost) {
-      const bool converged = cost - cost_new < 1e-6 * cost || dx.norm() < 1e-10;
-      std::copy(t_new, t_new + 3, x);
-      *R_ref = R_new;
-      cost = cost_new;
-      lambda = std::max(1e-8, lambda * 0.1);
-      if (converged) break;
-      if (!evaluate(x, *R_ref, &H, &g, &cost)) return false;
-    } else {
-      lambda *= 10.0;
-      if (lambda > 1e8) break;  // no descent left: at a minimum up to rounding
-    }
-  }
+// One Levenberg-Marquardt solve of all six parameters with Ceres (dense normal
+// Cholesky), from (*t, *R); the result replaces them.
+bool ceres_solve(const std::vector<LampData>& lamps, const Priors& priors, double inv_sigma, double huber_k,
+                 const RefinementOptions& options, Eigen::Vector3d* t, Eigen::Matrix3d* R, int* iterations,
+                 std::string* message) {
+  const Eigen::Matrix3d R_ref = *R;
+  double x[6] = {t->x(), t->y(), t->z(), 0.0, 0.0, 0.0};
+  ceres::Problem::Options po;
+  po.enable_fast_removal = false;
+  po.disable_all_safety_checks = true;  // the blocks below are well formed by construction
+  ceres::Problem problem(po);           // owns the cost functions
+  for (const LampData& lamp : lamps) problem.AddResidualBlock(new LampRimCost(&lamp, &R_ref, inv_sigma, huber_k), nullptr, x);
+  if (priors.gravity)
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<GravityPriorCost, 2, 6>(new GravityPriorCost{
+                                 &R_ref, priors.up_cam_sensor, priors.inv_gravity_sigma}),
+                             nullptr, x);
+  if (priors.yaw)
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<YawPriorCost, 1, 6>(
+                                 new YawPriorCost{&R_ref, priors.R_sensor, priors.inv_yaw_sigma}),
+                             nullptr, x);
+  ceres::Solver::Options so;
+  so.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;  // 6 unknowns: J^T J is tiny
+  so.max_num_iterations = options.max_iterations;
+  so.num_threads = 1;
+  so.logging_type = ceres::SILENT;
+  so.minimizer_progress_to_stdout = false;
+  so.function_tolerance = options.function_tolerance;
+  so.parameter_tolerance = options.parameter_tolerance;
+  so.gradient_tolerance = 1e-10;
+  ceres::Solver::Summary summary;
+  ceres::Solve(so, &problem, &summary);
+  *iterations += static_cast<int>(summary.iterations.size()) - 1;
+  *message = summary.message;
+  if (!summary.IsSolutionUsable() || !std::all_of(x, x + 6, [](double v) { return std::isfinite(v); })) return false;
+  *t = Eigen::Vector3d(x[0], x[1], x[2]);
+  *R = rotation_from(x + 3, R_ref);
   return true;
+}
+
+// ---- Input preparation ---------------------------------------------------------------
+
+struct Prepared {
+  std::vector<LampData> lamps;
+  Priors priors;
+  int points_used = 0;
+};
+
+bool valid_rotation(const Eigen::Matrix3d& R) {
+  return is_finite(R) && (R.transpose() * R - Eigen::Matrix3d::Identity()).norm() < 1e-6 &&
+         R.determinant() > 0.0;
+}
+
+// Validates the input and undistorts the rim points once (the per-point Jacobian
+// carries the raw-pixel metric). Returns kOk or the reason with *why.
+Reason prepare(const Camera& camera, const std::vector<LampObservation>& lamps, const Pose& start,
+               const AttitudeMeasurement* attitude, const RefinementOptions& options, Prepared* out,
+               std::string* why) {
+  if (const auto w = validate(camera)) return *why = std::string(*w), Reason::kInvalidInput;
+  if (!valid_rotation(start.R) || !is_finite(start.t))
+    return *why = "start pose is not a finite rigid transform", Reason::kInvalidInput;
+  if (!(options.rim_sigma_px > 0.0) || !is_finite(options.rim_sigma_px) || !(options.huber_px > 0.0) ||
+      !(options.prior_bound_sigmas > 0.0) || !(options.max_rms_px > 0.0) || options.max_iterations < 1 ||
+      !(options.function_tolerance >= 0.0) || !(options.parameter_tolerance >= 0.0))
+    return *why = "refinement options out of range", Reason::kInvalidInput;
+  if (attitude) {
+    if (!valid_rotation(attitude->R_map_cam) || !(attitude->gravity_sigma_rad > 0.0) ||
+        !is_finite(attitude->gravity_sigma_rad) ||
+        (attitude->has_yaw && (!(attitude->yaw_sigma_rad > 0.0) || !is_finite(attitude->yaw_sigma_rad))))
+      return *why = "attitude measurement is not finite or has sigma <= 0", Reason::kInvalidInput;
+  }
+  Priors& pr = out->priors;
+  pr.gravity = attitude != nullptr;
+  pr.yaw = attitude && attitude->has_yaw && options.use_yaw_prior;
+  if (attitude) {
+    pr.R_sensor = attitude->R_map_cam;
+    pr.up_cam_sensor = attitude->R_map_cam.transpose() * Eigen::Vector3d::UnitZ();
+    pr.inv_gravity_sigma = 1.0 / attitude->gravity_sigma_rad;
+    pr.inv_yaw_sigma = pr.yaw ? 1.0 / attitude->yaw_sigma_rad : 0.0;
+  }
+  const Eigen::Matrix2d K2 = camera.K.topLeftCorner<2, 2>();
+  const Eigen::Matrix2d K2_inv_t = K2.inverse().transpose();
+  out->lamps.clear();
+  out->lamps.reserve(lamps.size());
+  out->points_used = 0;
+  for (const LampObservation& obs : lamps) {
+    if (!is_finite(obs.lamp_position) || !(obs.lamp_radius > 0.0) || !is_finite(obs.lamp_radius))
+      return *why = "lamp position/radius not finite or radius <= 0", Reason::kInvalidInput;
+    LampData lamp;
+    lamp.center = obs.lamp_position;
+    lamp.radius = obs.lamp_radius;
+    lamp.points.reserve(obs.rim_points_px.size());
+    for (const Eigen::Vector2d& px : obs.rim_points_px) {
+      if (!is_finite(px)) return *why = "rim point is NaN/Inf", Reason::kInvalidInput;
+      const auto xn = undistort_to_normalized(camera, px);
+      if (!xn) continue;  // outside the distortion model's invertible range
+      if (!camera.has_distortion()) {
+        lamp.points.push_back({*xn, K2_inv_t});
+        continue;
+      }
+      const Eigen::Matrix2d draw_db = K2 * distort_normalized_jacobian(camera.distortion, *xn);
+      if (!(std::abs(draw_db.determinant()) > 1e-12)) continue;
+      lamp.points.push_back({*xn, draw_db.inverse().transpose()});
+    }
+    if (static_cast<int>(lamp.points.size()) < options.min_rim_points_per_lamp) continue;
+    out->points_used += static_cast<int>(lamp.points.size());
+    out->lamps.push_back(std::move(lamp));
+  }
+  // One circle leaves the rotation about its vertical axis free: it needs the
+  // gravity and yaw priors; otherwise two lamps.
+  if (out->lamps.empty() || (out->lamps.size() < 2 && !(pr.gravity && pr.yaw)))
+    return *why = "need two lamps with rim points (or one with gravity and yaw)", Reason::kNotEnoughLamps;
+  return Reason::kOk;
 }
 
 RefinementResult fail(Reason reason, std::string why, const Pose& start) {
@@ -311,228 +589,112 @@ RefinementResult fail(Reason reason, std::string why, const Pose& start) {
   return r;
 }
 
-bool valid_rotation(const Eigen::Matrix3d& R) {
-  return is_finite(R) && (R.transpose() * R - Eigen::Matrix3d::Identity()).norm() < 1e-6 &&
-         R.determinant() > 0.0;
-}
-
 }  // namespace
 
 RefinementResult refine_pose(const Camera& camera, const std::vector<LampObservation>& lamps,
                              const Pose& start, const AttitudeMeasurement* attitude,
                              const RefinementOptions& options) {
   // ---- Validate (no NaN in, no NaN out) ----------------------------------------
-  Pose safe_start = start;
-  if (!is_finite(start.R) || !is_finite(start.t)) safe_start = Pose{};
-  if (const auto why = validate(camera)) return fail(Reason::kInvalidInput, std::string(*why), safe_start);
-  if (!valid_rotation(start.R) || !is_finite(start.t))
-    return fail(Reason::kInvalidInput, "start pose is not a finite rigid transform", safe_start);
-  if (!(options.rim_sigma_px > 0.0) || !is_finite(options.rim_sigma_px) || !(options.huber_px > 0.0) ||
-      !(options.prior_bound_sigmas > 0.0) || !(options.max_rms_px > 0.0) || options.max_iterations < 1)
-    return fail(Reason::kInvalidInput, "refinement options out of range", start);
-  if (attitude) {
-    if (!valid_rotation(attitude->R_map_cam) || !(attitude->gravity_sigma_rad > 0.0) ||
-        !is_finite(attitude->gravity_sigma_rad) ||
-        (attitude->has_yaw && (!(attitude->yaw_sigma_rad > 0.0) || !is_finite(attitude->yaw_sigma_rad))))
-      return fail(Reason::kInvalidInput, "attitude measurement is not finite or has sigma <= 0", start);
-  }
-  const bool use_yaw = attitude && attitude->has_yaw && options.use_yaw_prior;
-
-  // ---- Undistort the rim points once; the per-point Jacobian carries the metric.
-  const Eigen::Matrix2d K2 = camera.K.topLeftCorner<2, 2>();
-  std::vector<LampData> data;
-  data.reserve(lamps.size());
-  int points_used = 0;
-  for (const LampObservation& obs : lamps) {
-    if (!is_finite(obs.lamp_position) || !(obs.lamp_radius > 0.0) || !is_finite(obs.lamp_radius))
-      return fail(Reason::kInvalidInput, "lamp position/radius not finite or radius <= 0", start);
-    LampData lamp;
-    lamp.center = obs.lamp_position;
-    lamp.radius = obs.lamp_radius;
-    lamp.points.reserve(obs.rim_points_px.size());
-    for (const Eigen::Vector2d& px : obs.rim_points_px) {
-      if (!is_finite(px)) return fail(Reason::kInvalidInput, "rim point is NaN/Inf", start);
-      const auto xn = undistort_to_normalized(camera, px);
-      if (!xn) continue;  // outside the distortion model's invertible range
-      const Eigen::Matrix2d draw_db =
-          camera.has_distortion() ? Eigen::Matrix2d(K2 * distort_normalized_jacobian(camera.distortion, *xn)) : K2;
-      const double det = draw_db.determinant();
-      if (!(std::abs(det) > 1e-12)) continue;
-      lamp.points.push_back({*xn, draw_db.inverse().transpose()});
-    }
-    if (static_cast<int>(lamp.points.size()) < options.min_rim_points_per_lamp) continue;
-    points_used += static_cast<int>(lamp.points.size());
-    data.push_back(std::move(lamp));
-  }
-  // One circle leaves the rotation about its vertical axis free: it needs the
-  // gravity and yaw priors; otherwise two lamps.
-  const bool one_lamp_ok = attitude && use_yaw;
-  if (data.empty() || (data.size() < 2 && !one_lamp_ok))
-    return fail(Reason::kNotEnoughLamps, "need two lamps with rim points (or one with gravity and yaw)", start);
-
-  // ---- Problem ------------------------------------------------------------------
-  Eigen::Matrix3d R_ref = start.R;
-  double x[6] = {start.t.x(), start.t.y(), start.t.z(), 0.0, 0.0, 0.0};
+  const Pose safe_start = is_finite(start.R) && is_finite(start.t) ? start : Pose{};
+  Prepared prep;
+  std::string why;
+  if (const Reason r = prepare(camera, lamps, start, attitude, options, &prep, &why); r != Reason::kOk)
+    return fail(r, why, safe_start);
+  const std::vector<LampData>& data = prep.lamps;
+  const Priors& priors = prep.priors;
   const double inv_sigma = 1.0 / options.rim_sigma_px;
   const double huber_k = options.huber_px / options.rim_sigma_px;
 
-  ceres::Problem::Options po;
-  po.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-  po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-  po.enable_fast_removal = false;
-  po.disable_all_safety_checks = true;  // the blocks below are well formed by construction
-  ceres::Problem problem(po);
-  std::vector<std::unique_ptr<LampRimCost>> rim_costs;
-  rim_costs.reserve(data.size());
-  for (const LampData& lamp : data) {
-    rim_costs.push_back(std::make_unique<LampRimCost>(&lamp, &R_ref, inv_sigma, huber_k));
-    problem.AddResidualBlock(rim_costs.back().get(), nullptr, x);
-  }
-  std::unique_ptr<ceres::CostFunction> gravity_cost, yaw_cost;
-  if (attitude) {
-    gravity_cost = std::make_unique<ceres::AutoDiffCostFunction<GravityPrior, 2, 6>>(
-        new GravityPrior{&R_ref, attitude->R_map_cam.transpose() * Eigen::Vector3d::UnitZ(),
-                         1.0 / attitude->gravity_sigma_rad});
-    problem.AddResidualBlock(gravity_cost.get(), nullptr, x);
-    if (use_yaw) {
-      yaw_cost = std::make_unique<ceres::AutoDiffCostFunction<YawPrior, 1, 6>>(
-          new YawPrior{&R_ref, attitude->R_map_cam, 1.0 / attitude->yaw_sigma_rad});
-      problem.AddResidualBlock(yaw_cost.get(), nullptr, x);
-    }
-  }
-
-  ceres::Solver::Options so;
-  so.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;  // 6 unknowns: J^T J is tiny
-  so.max_num_iterations = options.max_iterations;
-  so.num_threads = 1;
-  so.logging_type = ceres::SILENT;
-  so.minimizer_progress_to_stdout = false;
-  // The cost is ~ half the number of points (~200) at the optimum, and moving the
-  // estimate by one sigma changes it by 0.5: a relative change of 1e-6 (2e-4)
-  // is a move of 0.02 sigma.
-  so.function_tolerance = 1e-6;
-  // Relative to |x| (~2 m): 0.2 um, far below the ~mm precision; stopping on the
-  // step size saves the evaluation of a last, useless candidate.
-  so.parameter_tolerance = 1e-7;
-  so.gradient_tolerance = 1e-10;
-
   RefinementResult result;
   result.map_from_cam = start;
-  result.rim_points_used = points_used;
-  const auto solver_failed = [&](const std::string& message) {
-    result.reason = Reason::kNotConverged;
-    result.why = "solver failed: " + message;
-    result.final_cost = result.initial_cost;
-    return result;
-  };
-  const auto set_huber = [&](double k) {
-    for (auto& c : rim_costs) c->set_huber(k);
-  };
-  // The objective is the Huber cost. Its value at the start is what the result
-  // must not exceed.
-  const auto cost_at_x = [&](double* cost) {
-    const double* params[1] = {x};
-    std::vector<double> res;
-    *cost = 0.0;
-    const auto add = [&](const ceres::CostFunction* c) {
-      if (!c) return true;
-      res.resize(c->num_residuals());
-      if (!c->Evaluate(params, res.data(), nullptr)) return false;
-      for (double r : res) *cost += 0.5 * r * r;
-      return true;
-    };
-    for (const auto& c : rim_costs)
-      if (!add(c.get())) return false;
-    return add(gravity_cost.get()) && add(yaw_cost.get()) && std::isfinite(*cost);
-  };
-  set_huber(huber_k);
-  double initial_cost = 0.0;
-  if (!cost_at_x(&initial_cost)) {
+  result.rim_points_used = prep.points_used;
+  const auto rms_of = [&](const Evaluation& ev) { return std::sqrt(ev.sum_sq_px / std::max(1, prep.points_used)); };
+  // The objective is the Huber cost plus the priors. Its value at the start is
+  // what the result must not exceed.
+  Evaluation start_eval;
+  Workspace ws;
+  ws.reserve(data);
+  if (!evaluate(data, priors, inv_sigma, huber_k, start.t, start.R, false, &start_eval, nullptr)) {
     result.reason = Reason::kRejected;
     result.why = "cost undefined at the start";
     return result;
   }
-  result.initial_cost = initial_cost;
-  result.final_cost = initial_cost;
-
-  ceres::Solver::Summary summary;
-  result.iterations = 0;
-  const auto solve = [&]() {
-    ceres::Solve(so, &problem, &summary);
-    result.iterations += static_cast<int>(summary.iterations.size()) - 1;
-    return summary.IsSolutionUsable() && std::all_of(x, x + 6, [](double v) { return std::isfinite(v); });
+  result.initial_cost = start_eval.cost;
+  result.final_cost = start_eval.cost;
+  result.rms_px = rms_of(start_eval);
+  const auto solver_failed = [&](const std::string& message) {
+    result.reason = Reason::kNotConverged;
+    result.why = "solver failed: " + message;
+    return result;
   };
-  set_huber(std::numeric_limits<double>::infinity());
+
+  LmSettings lm;
+  lm.function_tolerance = options.function_tolerance;
+  lm.parameter_tolerance = options.parameter_tolerance;
+  Eigen::Vector3d t = start.t;
+  Eigen::Matrix3d R = start.R;
+  Evaluation ev;
   // Stage 1 (with a sensor): the tilt held at the sensor's, position and yaw free.
   // One circle's pose is two-fold ambiguous and nearly so for two distant lamps; a
   // 6-DoF fit started a few pixels off falls into the mirrored basin in ~10% of
   // cases, trading a few gravity sigmas for image fit on the way. With gravity
   // held the fit is well posed; stage 2 then only moves the tilt by ~sigma.
+  // Only to reach the right basin, so on every k-th point: ~kCoarsePoints per lamp.
   if (attitude) {
-    // Only to reach the right basin, so on every k-th point: ~kCoarsePoints per lamp.
     constexpr std::size_t kCoarsePoints = 40;
     std::vector<LampData> coarse;
     coarse.reserve(data.size());
     for (const LampData& lamp : data) {
       LampData c{lamp.center, lamp.radius, {}};
       const std::size_t stride = std::max<std::size_t>(1, lamp.points.size() / kCoarsePoints);
+      c.points.reserve(lamp.points.size() / stride + 1);
       for (std::size_t i = 0; i < lamp.points.size(); i += stride) c.points.push_back(lamp.points[i]);
       coarse.push_back(std::move(c));
     }
-    R_ref = rot_z(yaw_difference_rad(start.R, attitude->R_map_cam)) * attitude->R_map_cam;
-    if (!align_with_tilt_held(coarse, &R_ref, x, inv_sigma, use_yaw ? &attitude->R_map_cam : nullptr,
-                              use_yaw ? 1.0 / attitude->yaw_sigma_rad : 0.0, 10, &result.iterations) ||
-        !std::all_of(x, x + 6, [](double v) { return std::isfinite(v); }))
+    R = rot_z(yaw_difference_rad(start.R, attitude->R_map_cam)) * attitude->R_map_cam;
+    LmSettings held = lm;
+    held.free = {{true, true, true, false, false, true}};
+    held.max_iterations = 10;
+    if (!levenberg_marquardt(coarse, priors, inv_sigma, held, &t, &R, &ev, &result.iterations, &ws))
       return solver_failed("tilt-held alignment failed");
   }
   // Stage 2, plain least squares over all six: a start a few pixels off (the
   // closed forms are ~1 cm off, 5-10 px) would put every point in Huber's linear
   // regime, where Gauss-Newton crawls. Stage 3 switches the robust loss on only if
   // some point is still beyond the threshold at the least-squares optimum.
-  if (!solve()) return solver_failed(summary.message);
-  set_huber(huber_k);
-  double max_e = 0.0;
-  for (const auto& c : rim_costs) {
-    double m = 0.0;
-    if (!c->max_abs_residual(x, &m)) return solver_failed("conic gradient vanishes");
-    max_e = std::max(max_e, m);
-  }
-  double final_cost = summary.final_cost;
-  if (max_e > huber_k) {
-    if (!solve()) return solver_failed(summary.message);
-    final_cost = summary.final_cost;
-  }
-  if (!std::isfinite(final_cost)) return solver_failed("cost not finite");
-
-  Pose refined;
-  refined.R = rotation_from(x + 3, R_ref);
-  refined.t = Eigen::Vector3d(x[0], x[1], x[2]);
-
-  // Rms distance at a pose, evaluated about that pose (R_ref moved to it).
-  const auto rms_at = [&](const Pose& p, double* rms) {
-    const Eigen::Matrix3d saved = R_ref;
-    R_ref = p.R;
-    const double x0[6] = {p.t.x(), p.t.y(), p.t.z(), 0.0, 0.0, 0.0};
-    double total = 0.0;
-    bool ok = true;
-    for (const auto& c : rim_costs) {
-      double s = 0.0;
-      ok = ok && c->sum_squared_distance_px(x0, &s);
-      total += s;
-    }
-    R_ref = saved;
-    *rms = std::sqrt(total / std::max(1, points_used));
-    return ok;
+  lm.max_iterations = options.max_iterations;
+  std::string message;
+  const auto stage = [&](double k) {
+    if (options.backend == RefinementBackend::kCeres)
+      return ceres_solve(data, priors, inv_sigma, k, options, &t, &R, &result.iterations, &message);
+    lm.huber_k = k;
+    message = "numerical failure";
+    return levenberg_marquardt(data, priors, inv_sigma, lm, &t, &R, &ev, &result.iterations, &ws);
   };
+  if (!stage(std::numeric_limits<double>::infinity())) return solver_failed(message);
+  // The objective (Huber) with its normal equations at the stage-2 pose; the dense
+  // backend's last evaluation is that already when no point is beyond k.
+  if (options.backend == RefinementBackend::kCeres || ev.max_abs_e > huber_k) {
+    if (!evaluate(data, priors, inv_sigma, huber_k, t, R, true, &ev, &ws)) return solver_failed("conic gradient vanishes");
+  }
+  if (ev.max_abs_e > huber_k) {
+    if (!stage(huber_k)) return solver_failed(message);
+    if (options.backend == RefinementBackend::kCeres &&
+        !evaluate(data, priors, inv_sigma, huber_k, t, R, true, &ev, &ws))
+      return solver_failed("conic gradient vanishes");
+  }
+  Pose refined;
+  refined.R = R;
+  refined.t = t;
+
   // ---- Acceptance: lower cost, geometry valid, inside the priors, a good fit ----
-  const auto reject = [&](std::string why) {
+  const auto reject = [&](std::string w) {
     result.reason = Reason::kRejected;
-    result.why = std::move(why);
-    double start_rms = 0.0;
-    result.rms_px = rms_at(start, &start_rms) ? start_rms : 0.0;
+    result.why = std::move(w);
     return result;
   };
-  if (!(final_cost <= initial_cost)) return reject("cost did not decrease");
+  if (!valid_rotation(refined.R) || !is_finite(refined.t)) return solver_failed("pose not finite");
+  if (!(ev.cost <= start_eval.cost)) return reject("cost did not decrease");
   for (const LampData& lamp : data) {
     if (!(refined.to_camera(lamp.center).z() > 0.0)) return reject("refined pose puts a lamp behind the camera");
     if (!(lamp.center.z() - refined.t.z() > 0.0)) return reject("refined pose is not below the lamps");
@@ -541,58 +703,80 @@ RefinementResult refine_pose(const Camera& camera, const std::vector<LampObserva
     const double tilt = tilt_difference_rad(refined.R, attitude->R_map_cam);
     if (!(tilt <= options.prior_bound_sigmas * attitude->gravity_sigma_rad))
       return reject("refined tilt is " + std::to_string(rad_to_deg(tilt)) + " deg from the gravity sensor");
-    if (use_yaw) {
+    if (priors.yaw) {
       const double yaw = std::abs(yaw_difference_rad(refined.R, attitude->R_map_cam));
       if (!(yaw <= options.prior_bound_sigmas * attitude->yaw_sigma_rad))
         return reject("refined yaw is " + std::to_string(rad_to_deg(yaw)) + " deg from the compass");
     }
   }
-  double refined_rms = 0.0;
-  if (!rms_at(refined, &refined_rms)) return reject("conic gradient vanishes at the refined pose");
+  const double refined_rms = rms_of(ev);
   if (!(refined_rms <= options.max_rms_px))
     return reject("refined rms " + std::to_string(refined_rms) + " px exceeds max_rms_px");
 
   result.reason = Reason::kOk;
   result.map_from_cam = refined;
-  result.final_cost = final_cost;
+  result.final_cost = ev.cost;
   result.rms_px = refined_rms;
 
-  // ---- Covariance: (J^T J)^-1 of the whitened residuals at the solution, with the
-  // rotation perturbation taken on the left of the refined rotation (dtheta = 0).
+  // ---- Covariance: the inverse Gauss-Newton matrix of the whitened residuals at
+  // the solution (IRLS weights of the robust loss; all 1 without stray points),
+  // rotation perturbation on the left of the refined rotation.
   if (options.estimate_covariance) {
-    R_ref = refined.R;
-    double x0[6] = {refined.t.x(), refined.t.y(), refined.t.z(), 0.0, 0.0, 0.0};
-    const double* params[1] = {x0};
-    Eigen::Matrix<double, 6, 6> H = Eigen::Matrix<double, 6, 6>::Zero();
-    bool ok = true;
-    std::vector<double> res;
-    Eigen::Matrix<double, Eigen::Dynamic, 6, Eigen::RowMajor> J;
-    const auto accumulate = [&](const ceres::CostFunction& c) {
-      const int n = c.num_residuals();
-      res.resize(n);
-      J.resize(n, 6);
-      double* jac[1] = {J.data()};
-      ok = ok && c.Evaluate(params, res.data(), jac);
-      if (ok) H.noalias() += J.transpose() * J;
-    };
-    for (const auto& c : rim_costs) accumulate(*c);
-    if (gravity_cost) accumulate(*gravity_cost);
-    if (yaw_cost) accumulate(*yaw_cost);
-    if (ok && is_finite(H)) {
-      const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> es(H);
-      const auto& l = es.eigenvalues();
-      if (es.info() == Eigen::Success && l.minCoeff() > 1e-12 * l.maxCoeff() && l.minCoeff() > 0.0) {
-        Eigen::Matrix<double, 6, 6> cov = es.eigenvectors() * l.cwiseInverse().asDiagonal() *
-                                          es.eigenvectors().transpose();
-        cov = 0.5 * (cov + cov.transpose());
-        if (is_finite(cov)) {
-          result.covariance = cov;
-          result.has_covariance = true;
-        }
+    const Eigen::SelfAdjointEigenSolver<Mat6> es(ev.H);
+    const auto& l = es.eigenvalues();
+    if (es.info() == Eigen::Success && l.minCoeff() > 1e-12 * l.maxCoeff() && l.minCoeff() > 0.0) {
+      Mat6 cov = es.eigenvectors() * l.cwiseInverse().asDiagonal() * es.eigenvectors().transpose();
+      cov = 0.5 * (cov + cov.transpose());
+      if (is_finite(cov)) {
+        result.covariance = cov;
+        result.has_covariance = true;
       }
     }
   }
   return result;
+}
+
+bool refinement_residuals(const Camera& camera, const std::vector<LampObservation>& lamps, const Pose& pose,
+                          const AttitudeMeasurement* attitude, const RefinementOptions& options,
+                          Eigen::VectorXd* residuals, Eigen::Matrix<double, Eigen::Dynamic, 6>* jacobian) {
+  Prepared prep;
+  std::string why;
+  if (!residuals || prepare(camera, lamps, pose, attitude, options, &prep, &why) != Reason::kOk) return false;
+  const Priors& pr = prep.priors;
+  const int rows = prep.points_used + (pr.gravity ? 2 : 0) + (pr.yaw ? 1 : 0);
+  residuals->resize(rows);
+  if (jacobian) jacobian->resize(rows, 6);
+  const double inv_sigma = 1.0 / options.rim_sigma_px;
+  int row = 0;
+  for (const LampData& lamp : prep.lamps) {
+    Vec6 q;
+    Mat6 Jq;
+    conic_and_jacobian(lamp, pose.t, pose.R, &q, jacobian ? &Jq : nullptr);
+    for (const RimPoint& p : lamp.points) {
+      double e = 0.0, d = 0.0;
+      Row6 de_dq;
+      if (!point_residual(p, q, inv_sigma, &e, &d, jacobian ? &de_dq : nullptr)) return false;
+      (*residuals)[row] = e;
+      if (jacobian) jacobian->row(row) = de_dq * Jq;
+      ++row;
+    }
+  }
+  if (pr.gravity) {
+    Eigen::Vector2d r;
+    Eigen::Matrix<double, 2, 6> J;
+    gravity_residual(pr, pose.R, &r, jacobian ? &J : nullptr);
+    residuals->segment<2>(row) = r;
+    if (jacobian) jacobian->middleRows<2>(row) = J;
+    row += 2;
+  }
+  if (pr.yaw) {
+    double r = 0.0;
+    Row6 J;
+    yaw_residual(pr, pose.R, &r, jacobian ? &J : nullptr);
+    (*residuals)[row] = r;
+    if (jacobian) jacobian->row(row) = J;
+  }
+  return is_finite(*residuals) && (!jacobian || is_finite(*jacobian));
 }
 
 }  // namespace vlcloc

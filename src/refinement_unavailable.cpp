@@ -18,5 +18,12 @@ RefinementResult refine_pose(const Camera& /*camera*/, const std::vector<LampObs
   return r;
 }
 
+bool refinement_residuals(const Camera& /*camera*/, const std::vector<LampObservation>& /*lamps*/,
+                          const Pose& /*pose*/, const AttitudeMeasurement* /*attitude*/,
+                          const RefinementOptions& /*options*/, Eigen::VectorXd* /*residuals*/,
+                          Eigen::Matrix<double, Eigen::Dynamic, 6>* /*jacobian*/) {
+  return false;
+}
+
 }  // namespace vlcloc
 #endif

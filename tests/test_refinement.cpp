@@ -1,4 +1,5 @@
-// Tests of the Ceres refinement (refinement.hpp) and the Cramer-Rao bound (crlb.hpp).
+// Tests of the refinement (refinement.hpp: dense and Ceres backends) and the
+// Cramer-Rao bound (crlb.hpp).
 // Rim points come from projecting 3-D rim points through the camera model
 // (support/rim_points.hpp), never from the refinement's conic formulas.
 #include <vlcloc/crlb.hpp>
@@ -99,6 +100,118 @@ TEST_CASE("refinement: recovers the truth from a perturbed start on exact points
   }
 }
 
+TEST_CASE("refinement: analytic Jacobian matches central differences", "[refinement]") {
+  // refinement_residuals' Jacobian (the dense backend's) against central differences of
+  // the residuals themselves, perturbing t + h e_i and Exp(h e_j) R (map frame, left).
+  // h = 1e-7: the differences' truncation error (~h^2, 7e-6 at h = 1e-6) and rounding
+  // (~eps / h) are both ~1e-7 of a column's scale; a wrong term would be O(1).
+  std::mt19937 rng(409);
+  const double h = 1e-7;
+  double worst = 0.0;
+  for (int i = 0; i < 60; ++i) {
+    testing::SceneOptions so;
+    so.max_tilt_rad = deg_to_rad(35.0);
+    auto s = testing::random_scene(rng, so);
+    if (i % 2) s.camera = distorted_camera();
+    const auto obs = observations(s, 40, 0.3, rng);
+    const auto att = testing::noisy_attitude(s.map_from_cam.R, deg_to_rad(0.3), deg_to_rad(3.0), rng);
+    // Away from the optimum, so no residual is near zero by construction.
+    const Pose at = perturbed(s.map_from_cam, deg_to_rad(1.0), 0.03, rng);
+    RefinementOptions o;
+    Eigen::VectorXd r;
+    Eigen::Matrix<double, Eigen::Dynamic, 6> J;
+    REQUIRE(refinement_residuals(s.camera, obs, at, &att, o, &r, &J));
+    REQUIRE(r.size() == J.rows());
+    REQUIRE(r.size() > 3);
+    Eigen::Matrix<double, Eigen::Dynamic, 6> Jn(J.rows(), 6);
+    for (int k = 0; k < 6; ++k) {
+      Pose p = at, m = at;
+      if (k < 3) {
+        p.t[k] += h;
+        m.t[k] -= h;
+      } else {
+        p.R = testing::small_rotation(h * Eigen::Vector3d::Unit(k - 3)) * at.R;
+        m.R = testing::small_rotation(-h * Eigen::Vector3d::Unit(k - 3)) * at.R;
+      }
+      Eigen::VectorXd rp, rm;
+      REQUIRE(refinement_residuals(s.camera, obs, p, &att, o, &rp, nullptr));
+      REQUIRE(refinement_residuals(s.camera, obs, m, &att, o, &rm, nullptr));
+      REQUIRE(rp.size() == r.size());
+      Jn.col(k) = (rp - rm) / (2.0 * h);
+    }
+    // Per column, relative to the column's scale (metres vs radians differ by ~1e3).
+    for (int k = 0; k < 6; ++k) {
+      const double scale = std::max(1e-9, Jn.col(k).lpNorm<Eigen::Infinity>());
+      worst = std::max(worst, (J.col(k) - Jn.col(k)).lpNorm<Eigen::Infinity>() / scale);
+    }
+  }
+  INFO("worst relative Jacobian error " << worst);
+  CHECK(worst < 1e-6);
+}
+
+TEST_CASE("refinement: dense and Ceres backends reach the same optimum", "[refinement][property]") {
+  // Same objective, two implementations: tight tolerances, so both stop at the
+  // optimum up to rounding rather than at their own tolerance.
+  std::mt19937 rng(410);
+  std::normal_distribution<double> N(0.0, 1.0);
+  RefinementOptions dense, ref;
+  dense.function_tolerance = ref.function_tolerance = 1e-14;
+  dense.parameter_tolerance = ref.parameter_tolerance = 1e-12;
+  dense.max_iterations = ref.max_iterations = 50;
+  ref.backend = RefinementBackend::kCeres;
+  int n = 0, both_ok = 0, robust = 0;
+  double worst_t = 0.0, worst_r = 0.0, worst_cov = 0.0;
+  for (int i = 0; i < 300; ++i) {
+    testing::SceneOptions so;
+    so.max_tilt_rad = deg_to_rad(35.0);
+    auto s = testing::random_scene(rng, so);
+    if (i % 3 == 0) s.camera = distorted_camera();
+    auto obs = observations(s, 100, 0.3, rng);
+    // Every 4th scene: a few stray rim points, so the robust stage runs too.
+    if (i % 4 == 1) {
+      for (int k = 0; k < 3; ++k) obs[0].rim_points_px[10 * k] += Eigen::Vector2d(4.0 + N(rng), 3.0 + N(rng));
+      ++robust;
+    }
+    const auto att = testing::noisy_attitude(s.map_from_cam.R, deg_to_rad(0.3), deg_to_rad(3.0), rng);
+    const Pose start = perturbed(s.map_from_cam, deg_to_rad(0.5), 0.02, rng);
+    const auto a = refine_pose(s.camera, obs, start, i % 5 == 4 ? nullptr : &att, dense);
+    const auto b = refine_pose(s.camera, obs, start, i % 5 == 4 ? nullptr : &att, ref);
+    ++n;
+    INFO("scene " << i << ": dense " << to_string(a.reason) << " " << a.why << ", ceres " << to_string(b.reason)
+                  << " " << b.why);
+    REQUIRE(a.reason == b.reason);
+    if (a.reason != Reason::kOk) continue;
+    ++both_ok;
+    worst_t = std::max(worst_t, (a.map_from_cam.t - b.map_from_cam.t).norm());
+    worst_r = std::max(worst_r, rotation_error_rad(a.map_from_cam.R, b.map_from_cam.R));
+    REQUIRE((a.has_covariance && b.has_covariance));
+    worst_cov = std::max(worst_cov, (a.covariance - b.covariance).norm() / b.covariance.norm());
+    CHECK(std::abs(a.final_cost - b.final_cost) <= 1e-9 * (1.0 + b.final_cost));
+  }
+  INFO("both ok " << both_ok << "/" << n << " (" << robust << " with stray points); worst difference " << worst_t
+                  << " m, " << worst_r << " rad, covariance " << worst_cov << " (relative)");
+  CHECK(both_ok > n * 0.97);
+  CHECK(worst_t < 1e-6);
+  CHECK(worst_r < 1e-7);
+  CHECK(worst_cov < 1e-4);
+}
+
+TEST_CASE("refinement: bit-for-bit deterministic", "[refinement]") {
+  std::mt19937 rng(411);
+  const auto s = testing::random_scene(rng);
+  const auto obs = observations(s, 200, 0.3, rng);
+  const auto att = testing::noisy_attitude(s.map_from_cam.R, deg_to_rad(0.3), deg_to_rad(3.0), rng);
+  const Pose start = perturbed(s.map_from_cam, deg_to_rad(0.3), 0.01, rng);
+  const auto a = refine_pose(s.camera, obs, start, &att);
+  for (int i = 0; i < 3; ++i) {
+    const auto b = refine_pose(s.camera, obs, start, &att);
+    CHECK(a.map_from_cam.t == b.map_from_cam.t);
+    CHECK(a.map_from_cam.R == b.map_from_cam.R);
+    CHECK(a.covariance == b.covariance);
+    CHECK(a.iterations == b.iterations);
+  }
+}
+
 TEST_CASE("refinement: never ends worse than the start", "[refinement][property]") {
   std::mt19937 rng(402);
   std::normal_distribution<double> N(0.0, 1.0);
@@ -110,7 +223,9 @@ TEST_CASE("refinement: never ends worse than the start", "[refinement][property]
     // Starts from good to poor, including the truth itself.
     const double scale = (i % 4) * 0.5;
     const Pose start = i % 4 == 0 ? s.map_from_cam : perturbed(s.map_from_cam, deg_to_rad(2.0 * scale), 0.1 * scale, rng);
-    const auto r = refine_pose(s.camera, obs, start, &att);
+    RefinementOptions o;
+    if ((i / 4) % 2) o.backend = RefinementBackend::kCeres;  // both backends, every kind of start
+    const auto r = refine_pose(s.camera, obs, start, &att, o);
     INFO(r.why);
     REQUIRE((r.reason == Reason::kOk || r.reason == Reason::kRejected));
     CHECK(r.final_cost <= r.initial_cost);

@@ -10,6 +10,9 @@
 // consistently with the noise. Gravity enters as a prior on the two tilt angles
 // (gravity_sigma_rad each), the compass as a weak prior on yaw (yaw_sigma_rad).
 //
+// Two interchangeable backends minimise the same objective: kDense, a hand-written
+// Levenberg-Marquardt on the 6x6 normal equations with analytic Jacobians (the
+// default, ~10x faster), and kCeres, the same problem posed to Ceres (the reference).
 // Built only with Ceres (VLCLOC_HAVE_CERES); without it refine_pose returns
 // Reason::kUnavailable and refinement_available() is false, so callers may call
 // it unconditionally.
@@ -28,10 +31,21 @@
 
 namespace vlcloc {
 
+enum class RefinementBackend {
+  kDense,  // hand-written Levenberg-Marquardt, analytic Jacobians, no allocation per iteration
+  kCeres,  // ceres::Solve on the same residuals (reference implementation)
+};
+
 struct RefinementOptions {
+  RefinementBackend backend = RefinementBackend::kDense;
   double rim_sigma_px = 0.3;       // 1 sigma of a rim point, per image axis, raw pixels
   double huber_px = 1.5;           // Huber threshold on a point's distance (stray rim points); 5 sigma
-  int max_iterations = 20;         // Levenberg-Marquardt iterations
+  int max_iterations = 20;         // Levenberg-Marquardt iterations (per stage)
+  // Stop when an accepted step lowers the cost by less than this fraction of it
+  // (1e-6 of ~200: a move of ~0.02 sigma), or when the step is shorter than
+  // parameter_tolerance * (|t| + parameter_tolerance). Same meaning in both backends.
+  double function_tolerance = 1e-6;
+  double parameter_tolerance = 1e-7;
   bool estimate_covariance = true;
   // Acceptance: the refined tilt must stay within this many gravity sigmas of
   // the sensor's (and the yaw within as many yaw sigmas when the yaw prior is used).
@@ -75,5 +89,16 @@ bool refinement_available() noexcept;
 RefinementResult refine_pose(const Camera& camera, const std::vector<LampObservation>& lamps,
                              const Pose& start, const AttitudeMeasurement* attitude,
                              const RefinementOptions& options = {});
+
+// The refinement's whitened least-squares residuals at `pose` (no robust loss) and
+// their analytic Jacobian with respect to the pose update (dt, dtheta):
+// t + dt, R_map_cam = Exp(dtheta) R (map frame, left; REP-103 column order). Rows:
+// every usable rim point of every usable lamp (Sampson distance / rim_sigma_px),
+// then the two gravity residuals and the yaw residual when those priors are used.
+// For tests and diagnostics (e.g. checking the Jacobian numerically). Returns
+// false on invalid input, too few lamps or an undefined residual. `jacobian` may be null.
+bool refinement_residuals(const Camera& camera, const std::vector<LampObservation>& lamps, const Pose& pose,
+                          const AttitudeMeasurement* attitude, const RefinementOptions& options,
+                          Eigen::VectorXd* residuals, Eigen::Matrix<double, Eigen::Dynamic, 6>* jacobian);
 
 }  // namespace vlcloc
