@@ -16,7 +16,9 @@ if [ "$what" = all ] || [ "$what" = asan ]; then
   echo "== ASan+UBSan: build (build/asan) and the whole ctest suite"
   cmake --preset asan >/dev/null
   cmake --build --preset asan -j "$jobs"
-  ctest --preset asan
+  # find_package_consumer builds an outside project against the installed static
+  # libraries without the sanitizer runtime (it would not link); the release run covers it.
+  ctest --preset asan -E find_package_consumer
 fi
 
 if [ "$what" = all ] || [ "$what" = tsan ]; then
