@@ -101,7 +101,9 @@ inline std::optional<Eigen::Vector2d> project(const Camera& cam,
                                               const Eigen::Vector3d& X_cam) noexcept {
   if (!(X_cam.z() > 0.0) || !is_finite(X_cam)) return std::nullopt;
   const Eigen::Vector2d xn = X_cam.head<2>() / X_cam.z();
-  return normalized_to_pixel(cam.K, distort_normalized(cam.distortion, xn));
+  const Eigen::Vector2d px = normalized_to_pixel(cam.K, distort_normalized(cam.distortion, xn));
+  if (!is_finite(px)) return std::nullopt;  // a non-finite K or distortion, or overflow
+  return px;
 }
 
 // Inverts the distortion: a distorted pixel -> the undistorted normalised point.
@@ -111,6 +113,7 @@ inline std::optional<Eigen::Vector2d> undistort_to_normalized(const Camera& cam,
                                                               const Eigen::Vector2d& px) noexcept {
   if (!is_finite(px)) return std::nullopt;
   const Eigen::Vector2d target = pixel_to_normalized(cam.K, px);
+  if (!is_finite(target)) return std::nullopt;  // a non-finite or zero-focal K
   if (!cam.has_distortion()) return target;
   Eigen::Vector2d x = target;
   for (int it = 0; it < 30; ++it) {
@@ -131,7 +134,9 @@ inline std::optional<Eigen::Vector2d> undistort_pixel(const Camera& cam,
                                                       const Eigen::Vector2d& px) noexcept {
   const auto xn = undistort_to_normalized(cam, px);
   if (!xn) return std::nullopt;
-  return normalized_to_pixel(cam.K, *xn);
+  const Eigen::Vector2d ideal = normalized_to_pixel(cam.K, *xn);
+  if (!is_finite(ideal)) return std::nullopt;  // e.g. an infinite focal length times 0
+  return ideal;
 }
 
 }  // namespace vlcloc

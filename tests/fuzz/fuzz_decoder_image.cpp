@@ -5,6 +5,7 @@
 #include "fuzz_support.hpp"
 
 #include <opencv2/core.hpp>
+#include <opencv2/core/utils/logger.hpp>
 #include <opencv2/imgcodecs.hpp>
 
 #include <cstdlib>
@@ -15,6 +16,7 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
   // pixels); the fuzzer's -rss_limit_mb would otherwise report it as an OOM.
   setenv("OPENCV_IO_MAX_IMAGE_PIXELS", "4000000", 1);
   cv::setNumThreads(0);
+  cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT);  // codec warnings per bad input
   return 0;
 }
 

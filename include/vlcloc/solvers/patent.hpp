@@ -119,6 +119,9 @@ inline PatentSolution solve_two_led_patent(const PatentProblem& p, const PatentO
   }
   // S2.3: similar triangles Z / h = r / a.
   for (int m = 0; m < 4; ++m) s.z_candidates[m] = s.h[m] * r / a[m / 2];
+  // Huge finite inputs overflow here; no pair would then be chosen below.
+  for (const double z : s.z_candidates)
+    if (!is_finite(z)) return fail(Reason::kInvalidInput, "a height candidate overflowed (input out of range)");
   double best = INFINITY;
   for (int m = 0; m < 4; ++m)
     for (int n = m + 1; n < 4; ++n) {
