@@ -1060,6 +1060,8 @@ class DecoderOptions:
     roi_growth: float
     roi_margin_px: float
     stripe_blur_from_rim: bool
+    stripe_blur_prior_px: float
+    stripe_blur_sigma_px: float
     def __init__(self, **kwargs) -> None:
         """
         Every field may be given as a keyword argument; the others keep their defaults.
@@ -1340,6 +1342,7 @@ class RenderOptions:
     exposure_s: float
     full_well_electrons: float
     gain: float
+    isp_blur_sigma_px: float
     lamp_brightness: float
     phase_seed: int
     read_noise: float
@@ -2192,7 +2195,7 @@ def fit_conic_direct(points: typing.Any) -> ImageConic | None:
     """
     Direct least-squares ellipse fit (Fitzgibbon/Halir-Flusser) to N >= 5 pixels (N x 2); None when no ellipse fits.
     """
-def fit_stripe_profile(profile: list[float], first_line: float = 0.0, exposure_lines: float = 0.0, clip_level: float = 0.0, blur_sigma_lines: float = 0.0, off_level: float = -1.0) -> StripeFit:
+def fit_stripe_profile(profile: list[float], first_line: float = 0.0, exposure_lines: float = 0.0, clip_level: float = 0.0, blur_sigma_lines: float = 0.0, off_level: float = -1.0, blur_prior_sigma_lines: float = 0.0) -> StripeFit:
     """
     Fits a box-smoothed square wave to a line profile (exposure_lines <= 0: fitted too; off_level >= 0: the lamp's off level as a prior on the offset).
     """
