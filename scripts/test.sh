@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The whole test suite: installs what is missing, builds, runs every C++ test
 # (ctest), then installs the Python package into a venv under build/ with
-# `pip install .` and runs its pytest suite.
+# `pip install .` and runs its pytest suite, then the sanitizer builds and short
+# fuzz runs.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/build.sh
@@ -16,3 +17,11 @@ build/venv/bin/pip install "${pip_q[@]}" numpy pytest matplotlib
 # scikit-build-core keeps its build folder in build/<wheel tag>, so this is incremental.
 CMAKE_BUILD_PARALLEL_LEVEL="$(nproc)" build/venv/bin/pip install "${pip_q[@]}" .
 build/venv/bin/python -m pytest -q tests/python
+
+# Robustness (docs/robustness.md): the whole suite under ASan+UBSan, the threaded
+# replay under TSan, then a short libFuzzer run of every fuzz target.
+# VLCLOC_QUICK=1 skips these (a local edit-test loop).
+if [ "${VLCLOC_QUICK:-0}" != 1 ]; then
+  bash scripts/sanitizers.sh all
+  bash scripts/fuzz.sh "${VLCLOC_FUZZ_SECONDS:-20}"
+fi
