@@ -115,8 +115,12 @@ def test_localizer_reasons_are_values(scene, pose, frame):
     r = loc.localize(black, 0, q_enu_cam_of(scene.leds, pose))
     assert not r.ok and r.reason == vlcloc.Reason.NO_LAMP and r.why
     assert not bool(r)
-    # Two lamps and no angle sensor: a reason, not an exception.
+    # Two lamps and no angle sensor: their conics alone give the pose.
     r = loc.localize(frame.image, 0, None)
+    assert r.ok and r.method == vlcloc.LocalizationMethod.PNP_NO_ATTITUDE, r.why
+    # One known lamp and no angle sensor: a reason, not an exception.
+    one = vlcloc.LedMap(scene.leds.lamps[:1], map_north_rad=scene.leds.map_north_rad)
+    r = vlcloc.Localizer(scene.camera, one).localize(frame.image, 0, None)
     assert not r.ok and r.reason in (vlcloc.Reason.NO_ATTITUDE, vlcloc.Reason.NOT_ENOUGH_LAMPS)
     assert isinstance(r.why, str) and r.why
 
