@@ -4,6 +4,9 @@ include(Catch)
 # One test executable per concept header keeps rebuilds local; all share a main.
 add_library(vlcloc_test_main STATIC main.cpp)
 target_link_libraries(vlcloc_test_main PUBLIC Catch2::Catch2)
+# C++17 here too: Catch2 v2 compiles its std::string_view printer only under C++17, and
+# the tests print string_views (clang's default is still C++14).
+target_compile_features(vlcloc_test_main PUBLIC cxx_std_17)
 target_include_directories(vlcloc_test_main PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
 function(vlcloc_add_test name)
