@@ -172,8 +172,9 @@ TEST_CASE("write_dataset_index then read_dataset gives the same dataset, bit for
     for (std::size_t i = 0; i < a.groundtruth.size(); ++i) {
       CHECK(b.groundtruth[i].timestamp_ns == a.groundtruth[i].timestamp_ns);
       CHECK(b.groundtruth[i].map_from_cam.t == a.groundtruth[i].map_from_cam.t);
-      // The file stores a quaternion, the Pose a matrix: R -> q -> R is exact to rounding.
-      CHECK((b.groundtruth[i].map_from_cam.R - a.groundtruth[i].map_from_cam.R).cwiseAbs().maxCoeff() < 1e-15);
+      // The file stores a quaternion, the Pose a matrix: R -> q -> R is exact to
+      // rounding, a few ulps (clang's -O1 code lands 1e-15 off where GCC's does not).
+      CHECK((b.groundtruth[i].map_from_cam.R - a.groundtruth[i].map_from_cam.R).cwiseAbs().maxCoeff() < 1e-14);
     }
     // Writing what was read gives the same camera, LED map, frames and imu files.
     TempDir again;
