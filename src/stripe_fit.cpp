@@ -283,6 +283,28 @@ double levenberg_marquardt(const Problem& pr, Params& p, int max_iter) {
   return cost;
 }
 
+// Mean, range and total sum of squares of a line profile; !ok when a value is not
+// finite or the profile is flat (nothing to fit).
+struct ProfileStats {
+  bool ok = false;
+  double mean = 0.0, lo = 0.0, hi = 0.0, sst = 0.0;
+};
+ProfileStats profile_stats(const std::vector<double>& y) noexcept {
+  ProfileStats st;
+  if (y.empty()) return st;
+  st.lo = st.hi = y[0];
+  for (double v : y) {
+    if (!is_finite(v)) return st;
+    st.mean += v;
+    st.lo = std::min(st.lo, v);
+    st.hi = std::max(st.hi, v);
+  }
+  st.mean /= static_cast<double>(y.size());
+  for (double v : y) st.sst += (v - st.mean) * (v - st.mean);
+  st.ok = st.hi > st.lo && st.sst > 0.0;
+  return st;
+}
+
 }  // namespace
 
 StripeFit fit_stripe_profile(const std::vector<double>& y, double first_line, double exposure_lines,
@@ -291,18 +313,9 @@ StripeFit fit_stripe_profile(const std::vector<double>& y, double first_line, do
   StripeFit out;
   const int n = static_cast<int>(y.size());
   if (n < 6 || !is_finite(first_line)) return out;
-  for (double v : y)
-    if (!is_finite(v)) return out;
-  double mean = 0.0, lo = y[0], hi = y[0];
-  for (double v : y) {
-    mean += v;
-    lo = std::min(lo, v);
-    hi = std::max(hi, v);
-  }
-  mean /= n;
-  double sst = 0.0;
-  for (double v : y) sst += (v - mean) * (v - mean);
-  if (!(hi > lo) || !(sst > 0.0)) return out;
+  const ProfileStats st = profile_stats(y);
+  if (!st.ok) return out;
+  const double mean = st.mean, lo = st.lo, hi = st.hi, sst = st.sst;
 
   // Linear trend removed before the periodogram so that a brightness gradient
   // across the lamp does not look like a long period.
@@ -425,17 +438,9 @@ StripeFit refit_stripe_profile(const std::vector<double>& y, double first_line, 
   StripeFit out;
   const int n = static_cast<int>(y.size());
   if (n < 6 || !is_finite(first_line) || !previous.ok || !(previous.period_lines > 1.2)) return out;
-  double mean = 0.0, lo = y[0], hi = y[0];
-  for (double v : y) {
-    if (!is_finite(v)) return out;
-    mean += v;
-    lo = std::min(lo, v);
-    hi = std::max(hi, v);
-  }
-  mean /= n;
-  double sst = 0.0;
-  for (double v : y) sst += (v - mean) * (v - mean);
-  if (!(hi > lo) || !(sst > 0.0)) return out;
+  const ProfileStats st = profile_stats(y);
+  if (!st.ok) return out;
+  const double mean = st.mean, lo = st.lo, hi = st.hi, sst = st.sst;
   // The lamp's code (period, duty) and the blur carry over from the previous frame;
   // its phase does not (free-running driver, unknown frame interval): the phase of
   // the fundamental at the previous period starts the single LM run.
