@@ -117,7 +117,7 @@ int main(int argc, char** argv) {
         ++b.rejected;
         // Why: the candidate without the acceptance bound, and the sensor's own error.
         RefinementOptions unbounded = ropt;
-        unbounded.prior_bound_sigmas = 1e9;
+        unbounded.prior_bound_probability = 1e-300;
         const auto c = refine_pose(s.camera, obs, ex.map_from_cam, &att, unbounded);
         const auto from_truth = refine_pose(s.camera, obs, s.map_from_cam, &att, unbounded);
         std::fprintf(stderr,

@@ -194,13 +194,23 @@ void bind_solvers(py::module_& m) {
       "RMS distance (px) of the predicted disk rim to the observed conic (inf when it cannot be evaluated).");
 
   // ---- Refinement ----------------------------------------------------------------------
+  py::enum_<RefinementBackend>(m, "RefinementBackend", "Which solver minimises the refinement's objective.")
+      .value("DENSE", RefinementBackend::kDense, "Hand-written Levenberg-Marquardt, analytic Jacobians (default).")
+      .value("CERES", RefinementBackend::kCeres, "ceres::Solve on the same residuals (reference).");
   auto ropt = py::class_<RefinementOptions>(m, "RefinementOptions", "Options of refine_pose.");
   def_kwargs_init<RefinementOptions>(ropt);
-  ropt.def_readwrite("rim_sigma_px", &RefinementOptions::rim_sigma_px)
+  ropt.def_readwrite("backend", &RefinementOptions::backend)
+      .def_readwrite("rim_sigma_px", &RefinementOptions::rim_sigma_px)
       .def_readwrite("huber_px", &RefinementOptions::huber_px)
       .def_readwrite("max_iterations", &RefinementOptions::max_iterations)
+      .def_readwrite("function_tolerance", &RefinementOptions::function_tolerance,
+                     "Stop when a step lowers the cost by less than this fraction of it.")
+      .def_readwrite("parameter_tolerance", &RefinementOptions::parameter_tolerance,
+                     "Stop when the step is shorter than this times (|t| + this).")
       .def_readwrite("estimate_covariance", &RefinementOptions::estimate_covariance)
-      .def_readwrite("prior_bound_sigmas", &RefinementOptions::prior_bound_sigmas)
+      .def_readwrite("prior_bound_probability", &RefinementOptions::prior_bound_probability,
+                     "Rate at which correct refinements are rejected by the chi-square test of the refined "
+                     "attitude against the sensor (sensor error as stated).")
       .def_readwrite("use_yaw_prior", &RefinementOptions::use_yaw_prior)
       .def_readwrite("max_rms_px", &RefinementOptions::max_rms_px)
       .def_readwrite("min_rim_points_per_lamp", &RefinementOptions::min_rim_points_per_lamp);

@@ -25,6 +25,10 @@
 // once, H += Jq^T Hq Jq. Ceres: Jq from ceres::Jet, one residual block per lamp.
 #include <vlcloc/refinement.hpp>
 
+#include <vlcloc/conic_fit.hpp>
+#include <vlcloc/solvers/exact.hpp>
+#include <vlcloc/solvers/pnp.hpp>
+
 #include <ceres/ceres.h>
 #include <ceres/rotation.h>
 
@@ -34,8 +38,11 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <memory>
+#include <optional>
+#include <utility>
 
 namespace vlcloc {
 
@@ -200,6 +207,23 @@ double tilt_difference_rad(const Eigen::Matrix3d& R, const Eigen::Matrix3d& R_se
 double yaw_difference_rad(const Eigen::Matrix3d& R, const Eigen::Matrix3d& R_sensor) {
   const Eigen::Matrix3d D = R * R_sensor.transpose();
   return std::atan2(D(1, 0) - D(0, 1), D(0, 0) + D(1, 1));
+}
+
+inline double square(double x) noexcept { return x * x; }
+
+// x with P(chi^2_dof > x) = p, for dof 2 or 3 (the prior bound's quantile).
+// dof 2: P = exp(-x/2). dof 3: P = erfc(sqrt(x/2)) + sqrt(2x/pi) exp(-x/2),
+// decreasing in x: bisection to 1e-12 relative.
+double chi_square_quantile_upper(int dof, double p) noexcept {
+  if (dof == 2) return -2.0 * std::log(p);
+  const auto tail = [](double x) { return std::erfc(std::sqrt(0.5 * x)) + std::sqrt(2.0 * x / kPi) * std::exp(-0.5 * x); };
+  double lo = 0.0, hi = 1.0;
+  while (tail(hi) > p && hi < 1e4) hi *= 2.0;
+  for (int i = 0; i < 200 && hi - lo > 1e-12 * hi; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (tail(mid) > p ? lo : hi) = mid;
+  }
+  return hi;
 }
 
 // ---- The objective and its Gauss-Newton normal equations (dense backend) --------
@@ -528,7 +552,7 @@ Reason prepare(const Camera& camera, const std::vector<LampObservation>& lamps, 
   if (!valid_rotation(start.R) || !is_finite(start.t))
     return *why = "start pose is not a finite rigid transform", Reason::kInvalidInput;
   if (!(options.rim_sigma_px > 0.0) || !is_finite(options.rim_sigma_px) || !(options.huber_px > 0.0) ||
-      !(options.prior_bound_sigmas > 0.0) || !(options.max_rms_px > 0.0) || options.max_iterations < 1 ||
+      !(options.prior_bound_probability > 0.0) || !(options.prior_bound_probability < 1.0) || !(options.max_rms_px > 0.0) || options.max_iterations < 1 ||
       !(options.function_tolerance >= 0.0) || !(options.parameter_tolerance >= 0.0))
     return *why = "refinement options out of range", Reason::kInvalidInput;
   if (attitude) {
@@ -581,6 +605,35 @@ Reason prepare(const Camera& camera, const std::vector<LampObservation>& lamps, 
   return Reason::kOk;
 }
 
+// The closed-form pose of the prepared rim points: a conic fitted to each lamp's
+// undistorted points (ideal pixels), then the exact gravity solver (one lamp: with
+// the compass) or, without a sensor, the lamp PnP. nullopt when it has no answer.
+std::optional<Pose> closed_form_start(const Camera& camera, const std::vector<LampData>& data,
+                                      const AttitudeMeasurement* attitude) {
+  const Eigen::Matrix3d& K = camera.K;
+  std::vector<LampObservation> obs;
+  obs.reserve(data.size());
+  std::vector<Eigen::Vector2d> px;
+  for (const LampData& lamp : data) {
+    px.clear();
+    for (const RimPoint& p : lamp.points) px.push_back((K * p.b.homogeneous()).hnormalized());
+    const auto conic = fit_conic_direct(px);
+    if (!conic) continue;
+    LampObservation o;
+    o.conic = *conic;
+    o.lamp_position = lamp.center;
+    o.lamp_radius = lamp.radius;
+    obs.push_back(std::move(o));
+  }
+  ExactSolution s;
+  if (attitude && obs.size() == 1) s = solve_one_led_compass(K, obs.front(), *attitude);
+  else if (attitude && obs.size() >= 2) s = solve_multi_led_gravity(K, obs.data(), obs.size(), *attitude);
+  else if (!attitude && obs.size() >= 2) s = solve_pnp_lamps(K, obs.data(), obs.size());
+  else return std::nullopt;
+  if (!s.ok() || !valid_rotation(s.map_from_cam.R) || !is_finite(s.map_from_cam.t)) return std::nullopt;
+  return s.map_from_cam;
+}
+
 RefinementResult fail(Reason reason, std::string why, const Pose& start) {
   RefinementResult r;
   r.reason = reason;
@@ -625,93 +678,141 @@ RefinementResult refine_pose(const Camera& camera, const std::vector<LampObserva
   const auto solver_failed = [&](const std::string& message) {
     result.reason = Reason::kNotConverged;
     result.why = "solver failed: " + message;
-    return result;
+    return false;
   };
-
-  LmSettings lm;
-  lm.function_tolerance = options.function_tolerance;
-  lm.parameter_tolerance = options.parameter_tolerance;
-  Eigen::Vector3d t = start.t;
-  Eigen::Matrix3d R = start.R;
-  Evaluation ev;
-  // Stage 1 (with a sensor): the tilt held at the sensor's, position and yaw free.
-  // One circle's pose is two-fold ambiguous and nearly so for two distant lamps; a
-  // 6-DoF fit started a few pixels off falls into the mirrored basin in ~10% of
-  // cases, trading a few gravity sigmas for image fit on the way. With gravity
-  // held the fit is well posed; stage 2 then only moves the tilt by ~sigma.
-  // Only to reach the right basin, so on every k-th point: ~kCoarsePoints per lamp.
-  if (attitude) {
-    constexpr std::size_t kCoarsePoints = 40;
-    std::vector<LampData> coarse;
-    coarse.reserve(data.size());
-    for (const LampData& lamp : data) {
-      LampData c{lamp.center, lamp.radius, {}};
-      const std::size_t stride = std::max<std::size_t>(1, lamp.points.size() / kCoarsePoints);
-      c.points.reserve(lamp.points.size() / stride + 1);
-      for (std::size_t i = 0; i < lamp.points.size(); i += stride) c.points.push_back(lamp.points[i]);
-      coarse.push_back(std::move(c));
-    }
-    R = rot_z(yaw_difference_rad(start.R, attitude->R_map_cam)) * attitude->R_map_cam;
-    LmSettings held = lm;
-    held.free = {{true, true, true, false, false, true}};
-    held.max_iterations = 10;
-    if (!levenberg_marquardt(coarse, priors, inv_sigma, held, &t, &R, &ev, &result.iterations, &ws))
-      return solver_failed("tilt-held alignment failed");
-  }
-  // Stage 2, plain least squares over all six: a start a few pixels off (the
-  // closed forms are ~1 cm off, 5-10 px) would put every point in Huber's linear
-  // regime, where Gauss-Newton crawls. Stage 3 switches the robust loss on only if
-  // some point is still beyond the threshold at the least-squares optimum.
-  lm.max_iterations = options.max_iterations;
-  std::string message;
-  const auto stage = [&](double k) {
-    if (options.backend == RefinementBackend::kCeres)
-      return ceres_solve(data, priors, inv_sigma, k, options, &t, &R, &result.iterations, &message);
-    lm.huber_k = k;
-    message = "numerical failure";
-    return levenberg_marquardt(data, priors, inv_sigma, lm, &t, &R, &ev, &result.iterations, &ws);
-  };
-  if (!stage(std::numeric_limits<double>::infinity())) return solver_failed(message);
-  // The objective (Huber) with its normal equations at the stage-2 pose; the dense
-  // backend's last evaluation is that already when no point is beyond k.
-  if (options.backend == RefinementBackend::kCeres || ev.max_abs_e > huber_k) {
-    if (!evaluate(data, priors, inv_sigma, huber_k, t, R, true, &ev, &ws)) return solver_failed("conic gradient vanishes");
-  }
-  if (ev.max_abs_e > huber_k) {
-    if (!stage(huber_k)) return solver_failed(message);
-    if (options.backend == RefinementBackend::kCeres &&
-        !evaluate(data, priors, inv_sigma, huber_k, t, R, true, &ev, &ws))
-      return solver_failed("conic gradient vanishes");
-  }
-  Pose refined;
-  refined.R = R;
-  refined.t = t;
-
-  // ---- Acceptance: lower cost, geometry valid, inside the priors, a good fit ----
   const auto reject = [&](std::string w) {
     result.reason = Reason::kRejected;
     result.why = std::move(w);
-    return result;
+    return false;
   };
-  if (!valid_rotation(refined.R) || !is_finite(refined.t)) return solver_failed("pose not finite");
-  if (!(ev.cost <= start_eval.cost)) return reject("cost did not decrease");
-  for (const LampData& lamp : data) {
-    if (!(refined.to_camera(lamp.center).z() > 0.0)) return reject("refined pose puts a lamp behind the camera");
-    if (!(lamp.center.z() - refined.t.z() > 0.0)) return reject("refined pose is not below the lamps");
-  }
-  if (attitude) {
-    const double tilt = tilt_difference_rad(refined.R, attitude->R_map_cam);
-    if (!(tilt <= options.prior_bound_sigmas * attitude->gravity_sigma_rad))
-      return reject("refined tilt is " + std::to_string(rad_to_deg(tilt)) + " deg from the gravity sensor");
-    if (priors.yaw) {
-      const double yaw = std::abs(yaw_difference_rad(refined.R, attitude->R_map_cam));
-      if (!(yaw <= options.prior_bound_sigmas * attitude->yaw_sigma_rad))
-        return reject("refined yaw is " + std::to_string(rad_to_deg(yaw)) + " deg from the compass");
+  Evaluation ev;
+  Pose refined;
+  double refined_rms = 0.0;
+  // The staged solve from `from` and the acceptance test; false (result.reason/why
+  // set) when it fails or the refined pose is not acceptable.
+  const auto attempt = [&](const Pose& from, double from_rms_px) -> bool {
+
+    LmSettings lm;
+    lm.function_tolerance = options.function_tolerance;
+    lm.parameter_tolerance = options.parameter_tolerance;
+    Eigen::Vector3d t = from.t;
+    Eigen::Matrix3d R = from.R;
+      // Stage 1 (with a sensor): the tilt held at the sensor's, position and yaw free.
+    // One circle's pose is two-fold ambiguous and nearly so for two distant lamps; a
+    // 6-DoF fit started a few pixels off falls into the mirrored basin in ~10% of
+    // cases, trading a few gravity sigmas for image fit on the way. With gravity
+    // held the fit is well posed; stage 2 then only moves the tilt by ~sigma.
+    // Only to reach the right basin, so on every k-th point: ~kCoarsePoints per lamp.
+    // Skipped when the start already fits the rims to twice the stated noise (e.g. the
+    // previous frame's refined pose): it is in its basin, and holding the tilt at a
+    // sensor that is a few sigma off would move it out (~height * tilt of position).
+    const bool start_fits = from_rms_px <= 2.0 * options.rim_sigma_px;
+    if (attitude && !start_fits) {
+      constexpr std::size_t kCoarsePoints = 40;
+      std::vector<LampData> coarse;
+      coarse.reserve(data.size());
+      for (const LampData& lamp : data) {
+        LampData c{lamp.center, lamp.radius, {}};
+        const std::size_t stride = std::max<std::size_t>(1, lamp.points.size() / kCoarsePoints);
+        c.points.reserve(lamp.points.size() / stride + 1);
+        for (std::size_t i = 0; i < lamp.points.size(); i += stride) c.points.push_back(lamp.points[i]);
+        coarse.push_back(std::move(c));
+      }
+      R = rot_z(yaw_difference_rad(from.R, attitude->R_map_cam)) * attitude->R_map_cam;
+      LmSettings held = lm;
+      held.free = {{true, true, true, false, false, true}};
+      held.max_iterations = 10;
+      if (!levenberg_marquardt(coarse, priors, inv_sigma, held, &t, &R, &ev, &result.iterations, &ws))
+        return solver_failed("tilt-held alignment failed");
+    }
+    // Stage 2, plain least squares over all six: a start a few pixels off (the
+    // closed forms are ~1 cm off, 5-10 px) would put every point in Huber's linear
+    // regime, where Gauss-Newton crawls. Stage 3 switches the robust loss on only if
+    // some point is still beyond the threshold at the least-squares optimum.
+    lm.max_iterations = options.max_iterations;
+    std::string message;
+    const auto stage = [&](double k) {
+      if (options.backend == RefinementBackend::kCeres)
+        return ceres_solve(data, priors, inv_sigma, k, options, &t, &R, &result.iterations, &message);
+      lm.huber_k = k;
+      message = "numerical failure";
+      return levenberg_marquardt(data, priors, inv_sigma, lm, &t, &R, &ev, &result.iterations, &ws);
+    };
+    if (!stage(std::numeric_limits<double>::infinity())) return solver_failed(message);
+    // The objective (Huber) with its normal equations at the stage-2 pose; the dense
+    // backend's last evaluation is that already when no point is beyond k.
+    if (options.backend == RefinementBackend::kCeres || ev.max_abs_e > huber_k) {
+      if (!evaluate(data, priors, inv_sigma, huber_k, t, R, true, &ev, &ws)) return solver_failed("conic gradient vanishes");
+    }
+    if (ev.max_abs_e > huber_k) {
+      if (!stage(huber_k)) return solver_failed(message);
+      if (options.backend == RefinementBackend::kCeres &&
+          !evaluate(data, priors, inv_sigma, huber_k, t, R, true, &ev, &ws))
+        return solver_failed("conic gradient vanishes");
+    }
+    refined.R = R;
+    refined.t = t;
+
+    // ---- Acceptance: lower cost, geometry valid, inside the priors, a good fit ----
+    if (!valid_rotation(refined.R) || !is_finite(refined.t)) return solver_failed("pose not finite");
+    if (!(ev.cost <= start_eval.cost)) return reject("cost did not decrease");
+    for (const LampData& lamp : data) {
+      if (!(refined.to_camera(lamp.center).z() > 0.0)) return reject("refined pose puts a lamp behind the camera");
+      if (!(lamp.center.z() - refined.t.z() > 0.0)) return reject("refined pose is not below the lamps");
+    }
+    if (attitude) {
+      const double tilt = tilt_difference_rad(refined.R, attitude->R_map_cam);
+      const double yaw = priors.yaw ? std::abs(yaw_difference_rad(refined.R, attitude->R_map_cam)) : 0.0;
+      const double m2 = square(tilt / attitude->gravity_sigma_rad) +
+                        (priors.yaw ? square(yaw / attitude->yaw_sigma_rad) : 0.0);
+      const double bound2 = chi_square_quantile_upper(priors.yaw ? 3 : 2, options.prior_bound_probability);
+      if (!(m2 <= bound2)) {
+        char buf[160];
+        std::snprintf(buf, sizeof buf, "refined attitude is %.2f sigma from the sensor (tilt %.3f deg, yaw %.2f deg); bound %.2f sigma",
+                      std::sqrt(m2), rad_to_deg(tilt), rad_to_deg(yaw), std::sqrt(bound2));
+        return reject(buf);
+      }
+    }
+    refined_rms = rms_of(ev);
+    if (!(refined_rms <= options.max_rms_px))
+      return reject("refined rms " + std::to_string(refined_rms) + " px exceeds max_rms_px");
+    return true;
+  };
+  // A start pixels off the rims is outside the basin of the Sampson distance (about
+  // half the lamp's image radius: from starts 5 cm off at 2 m, ~10% end in a wrong
+  // minimum). So the solve also considers the closed form of the same rim points (the
+  // conics fitted to the undistorted points and the exact gravity solver, or PnP
+  // without a sensor): it starts from whichever of the two fits the rims better and
+  // retries from the other one if that fails. The acceptance test, incl. "no worse
+  // than the given start", is the same for both. ~5 us (a conic fit per lamp, the
+  // closed form, one evaluation).
+  Pose first = start, second = start;
+  double first_rms = result.rms_px, second_rms = result.rms_px;
+  bool have_second = false;
+  if (const auto closed = closed_form_start(camera, data, attitude)) {
+    Evaluation closed_eval;
+    if (evaluate(data, priors, inv_sigma, huber_k, closed->t, closed->R, false, &closed_eval, nullptr)) {
+      have_second = true;
+      second = *closed;
+      second_rms = rms_of(closed_eval);
+      if (closed_eval.cost < start_eval.cost) {
+        std::swap(first, second);
+        std::swap(first_rms, second_rms);
+      }
     }
   }
-  const double refined_rms = rms_of(ev);
-  if (!(refined_rms <= options.max_rms_px))
-    return reject("refined rms " + std::to_string(refined_rms) + " px exceeds max_rms_px");
+  const bool first_is_start = first.t == start.t && first.R == start.R;
+  bool accepted = attempt(first, first_rms);
+  if (accepted && !first_is_start) result.why = "started from the closed form of the rims (it fits them better)";
+  if (!accepted && have_second) {
+    const std::string first_why = result.why;
+    const char* first_name = first_is_start ? "the given start" : "the closed form of the rims";
+    const char* second_name = first_is_start ? "the closed form of the rims" : "the given start";
+    accepted = attempt(second, second_rms);
+    if (accepted) result.why = std::string("from ") + second_name + " (from " + first_name + ": " + first_why + ")";
+    else result.why = std::string("from ") + first_name + ": " + first_why + "; from " + second_name + ": " + result.why;
+  }
+  if (!accepted) return result;
 
   result.reason = Reason::kOk;
   result.map_from_cam = refined;

@@ -243,7 +243,7 @@ TEST_CASE("refinement: never ends worse than the start", "[refinement][property]
   CHECK(accepted > 0);
 }
 
-TEST_CASE("refinement: an absurd start is rejected and returned", "[refinement]") {
+TEST_CASE("refinement: an absurd start is recovered from the closed form of the rims", "[refinement]") {
   std::mt19937 rng(403);
   for (int i = 0; i < 20; ++i) {
     const auto s = testing::random_scene(rng);
@@ -255,10 +255,41 @@ TEST_CASE("refinement: an absurd start is rejected and returned", "[refinement]"
     start.R = rot_x(kPi) * s.map_from_cam.R;
     const auto r = refine_pose(s.camera, obs, start, &att);
     INFO(r.why);
+    CHECK(r.reason == Reason::kOk);
+    CHECK(r.why.find("closed form") != std::string::npos);
+    // The same optimum as the refinement started at the truth, to a tenth of its
+    // uncertainty (both stop on the same relative cost tolerance on a flat valley).
+    const auto from_truth = refine_pose(s.camera, obs, s.map_from_cam, &att);
+    REQUIRE(from_truth.reason == Reason::kOk);
+    REQUIRE(r.has_covariance);
+    const double sigma_m = std::sqrt(r.covariance.topLeftCorner<3, 3>().trace());
+    CHECK((r.map_from_cam.t - from_truth.map_from_cam.t).norm() < 0.1 * sigma_m);
+    CHECK(r.final_cost < r.initial_cost);
+  }
+}
+
+TEST_CASE("refinement: a fix that fails the acceptance test is rejected and the start returned", "[refinement]") {
+  std::mt19937 rng(405);
+  for (int i = 0; i < 20; ++i) {
+    const auto s = testing::random_scene(rng);
+    const auto obs = observations(s, 100, 0.3, rng);
+    // A sensor 30 deg off: from the absurd start and from the closed form (which
+    // trusts the sensor's tilt) the rims pull the tilt far outside its prior.
+    AttitudeMeasurement att;
+    att.R_map_cam = rot_x(deg_to_rad(30.0)) * s.map_from_cam.R;
+    att.gravity_sigma_rad = deg_to_rad(0.3);
+    att.yaw_sigma_rad = deg_to_rad(3.0);
+    att.has_yaw = true;
+    Pose start = s.map_from_cam;
+    start.t.z() = s.lamp_positions[0].z() + 1.5;
+    start.R = rot_x(kPi) * s.map_from_cam.R;
+    const auto r = refine_pose(s.camera, obs, start, &att);
+    INFO(r.why);
     CHECK(r.reason == Reason::kRejected);
     CHECK_FALSE(r.why.empty());
     CHECK(r.map_from_cam.t == start.t);
     CHECK(r.map_from_cam.R == start.R);
+    CHECK(r.final_cost == r.initial_cost);
     CHECK_FALSE(r.has_covariance);
   }
 }
@@ -438,4 +469,43 @@ TEST_CASE("crlb: distortion-aware and monotone in the noise", "[crlb]") {
   CHECK(d.position_rmse_bound_m > a.position_rmse_bound_m);  // the sensor only adds information
   CHECK((a.covariance_bound - a.covariance_bound.transpose()).norm() < 1e-12 * a.covariance_bound.norm());
   CHECK_FALSE(pose_crlb(s.camera, s.lamp_positions, -1.0, s.map_from_cam, 100, 0.3, &prior).valid);
+}
+
+TEST_CASE("refinement: the prior bound is a chi-square test of the sensor's stated error", "[refinement]") {
+  // The sensor is k sigma off the true tilt, the rims are informative (1-1.5 m):
+  // the refinement finds the true tilt, so the attitude test sees ~k sigma. With
+  // the default rate 1e-5 (3 dof: 5.09 sigma) 4.5 sigma is accepted (a 4-sigma
+  // rule rejected 1 in 3000 correct fixes: the 2-D tilt error is Rayleigh), 7 is not.
+  std::mt19937 rng(404);
+  testing::SceneOptions so;
+  so.min_depth = 1.0;
+  so.max_depth = 1.5;
+  const double sigma = deg_to_rad(0.3);
+  for (int i = 0; i < 10; ++i) {
+    const auto s = testing::random_scene(rng, so);
+    const auto obs = observations(s, 200, 0.3, rng);
+    for (const double k : {4.5, 7.0}) {
+      AttitudeMeasurement att;
+      att.R_map_cam = Eigen::AngleAxisd(k * sigma, Eigen::Vector3d::UnitX()).toRotationMatrix() * s.map_from_cam.R;
+      att.gravity_sigma_rad = sigma;
+      att.yaw_sigma_rad = deg_to_rad(3.0);
+      att.has_yaw = true;
+      const auto r = refine_pose(s.camera, obs, s.map_from_cam, &att);
+      INFO("k = " << k << ": " << r.why);
+      if (k < 5.0) {
+        CHECK(r.reason == Reason::kOk);
+        CHECK((r.map_from_cam.t - s.map_from_cam.t).norm() < 0.01);
+      } else {
+        CHECK(r.reason == Reason::kRejected);
+        CHECK(r.why.find("sigma from the sensor") != std::string::npos);
+      }
+    }
+  }
+  RefinementOptions o;
+  for (const double p : {0.0, 1.0, -1e-3}) {
+    o.prior_bound_probability = p;
+    const auto s = testing::random_scene(rng, so);
+    const auto att = testing::noisy_attitude(s.map_from_cam.R, sigma, deg_to_rad(3.0), rng);
+    CHECK(refine_pose(s.camera, observations(s, 50, 0.3, rng), s.map_from_cam, &att, o).reason == Reason::kInvalidInput);
+  }
 }

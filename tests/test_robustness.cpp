@@ -364,7 +364,7 @@ TEST_CASE("refinement: NaN/Inf in observations, start, attitude and options give
       for (int k = 0; k < 7; ++k) {
         RefinementOptions o;
         double* fields[] = {&o.rim_sigma_px, &o.huber_px, &o.function_tolerance, &o.parameter_tolerance,
-                            &o.prior_bound_sigmas, &o.max_rms_px, &o.rim_sigma_px};
+                            &o.prior_bound_probability, &o.max_rms_px, &o.rim_sigma_px};
         *fields[k] = v;
         INFO("option " << k << " = " << v);
         check_refined(refine_pose(s.camera, observations_of(s), s.map_from_cam, &att, o));

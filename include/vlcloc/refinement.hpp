@@ -47,9 +47,12 @@ struct RefinementOptions {
   double function_tolerance = 1e-6;
   double parameter_tolerance = 1e-7;
   bool estimate_covariance = true;
-  // Acceptance: the refined tilt must stay within this many gravity sigmas of
-  // the sensor's (and the yaw within as many yaw sigmas when the yaw prior is used).
-  double prior_bound_sigmas = 4.0;
+  // Acceptance: the refined attitude must be consistent with the sensor. The test
+  // is on m^2 = (tilt / gravity_sigma)^2 [+ (yaw / yaw_sigma)^2 with the yaw prior],
+  // chi-square with 2 [3] degrees of freedom when the sensor's error is as stated;
+  // the bound is its (1 - prior_bound_probability) quantile, so this is the rate at
+  // which correct refinements are rejected (1e-5: m <= 4.80 [5.09]).
+  double prior_bound_probability = 1e-5;
   bool use_yaw_prior = true;       // only when the measurement has_yaw
   // Acceptance: the refined fit's rms distance must not exceed this (raw pixels);
   // a wrong local minimum leaves rim points pixels away from the conic.
