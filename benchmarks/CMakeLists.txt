@@ -26,6 +26,10 @@ if(VLCLOC_HAVE_CERES)
   target_link_libraries(accuracy_refinement PRIVATE vlcloc::refine)
   target_include_directories(accuracy_refinement PRIVATE ${PROJECT_SOURCE_DIR}/tests)
   vlcloc_set_warnings(accuracy_refinement)
+  add_executable(refinement_starts refinement_starts.cpp)
+  target_link_libraries(refinement_starts PRIVATE vlcloc::refine)
+  target_include_directories(refinement_starts PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+  vlcloc_set_warnings(refinement_starts)
 endif()
 
 # Load test (docs/robustness.md): repeated multi-threaded replay, output hashes and RSS.

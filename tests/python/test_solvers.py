@@ -130,6 +130,29 @@ def test_refinement_from_a_perturbed_start():
     assert bound.valid and bound.position_rmse_bound_m > 0
 
 
+@pytest.mark.skipif(not vlcloc.refinement_available(), reason="built without Ceres")
+def test_refinement_backends_and_options():
+    rng = np.random.default_rng(16)
+    pose = next(random_poses(1, 16))
+    obs = observe(pose, LAMPS[:2], rim_points=64)
+    for o in obs:
+        o.rim_points_px = o.rim_points_px + rng.normal(0, 0.3, o.rim_points_px.shape)
+    start = vlcloc.Pose(R=pose.R, t=pose.t + np.array([0.01, 0.01, -0.01]))
+    att = vlcloc.AttitudeMeasurement(R_map_cam=pose.R)
+    results = []
+    for backend in (vlcloc.RefinementBackend.DENSE, vlcloc.RefinementBackend.CERES):
+        o = vlcloc.RefinementOptions(backend=backend, function_tolerance=1e-10, parameter_tolerance=1e-10,
+                                     prior_bound_probability=1e-6)
+        assert o.backend == backend and o.prior_bound_probability == 1e-6
+        r = vlcloc.refine_pose(CAM, obs, start, att, o)
+        assert r.reason == vlcloc.Reason.OK, r.why
+        results.append(r.map_from_cam.t)
+    # Both backends minimise the same objective: the same optimum.
+    assert np.linalg.norm(results[0] - results[1]) < 1e-6
+    bad = vlcloc.refine_pose(CAM, obs, start, att, vlcloc.RefinementOptions(prior_bound_probability=0.0))
+    assert bad.reason == vlcloc.Reason.INVALID_INPUT and bad.why
+
+
 def test_refinement_unavailable_is_a_value():
     if vlcloc.refinement_available():
         pytest.skip("built with Ceres")
