@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy
 import typing
 from . import _timing
-__all__: list[str] = ['AndroidOrientation', 'AttitudeMeasurement', 'AttitudeNoise', 'AttitudeSample', 'CalibrationFormat', 'Camera', 'CameraFile', 'CrlbResult', 'Dataset', 'DatasetError', 'DecodeResult', 'DecoderOptions', 'DetectedLamp', 'DeviceMounting', 'Distractor', 'Ellipse', 'ErrorStats', 'ExactOptions', 'ExactSolution', 'FrameOutcome', 'FrameRecord', 'GroundTruthSample', 'ImageConic', 'Lamp', 'LampObservation', 'LampRelative', 'LampTruth', 'LedMap', 'LineTimeEstimate', 'LocalizationMethod', 'LocalizationResult', 'Localizer', 'LocalizerOptions', 'LocalizerTrack', 'PI', 'PatentAngles', 'PatentLampObservation', 'PatentOptions', 'PatentProblem', 'PatentRollConvention', 'PatentSolution', 'PatentZPairing', 'PnpOptions', 'Pose', 'Readout', 'Reason', 'RefinementOptions', 'RefinementResult', 'RejectedBlob', 'RenderOptions', 'RenderedFrame', 'ReplayOptions', 'ReplayResult', 'ReplaySummary', 'SimulationScene', 'SimulationSummary', 'SolverChoice', 'StripeDecoder', 'StripeFit', 'Trajectory', 'android_orientation', 'attitude_from_patent_angles', 'bearing_enu', 'built_with_ceres', 'conic_from_ellipse', 'conic_reprojection_residual_px', 'deg_to_rad', 'disk_image_conic', 'distort_normalized', 'draw_decode_overlay', 'ellipse_from_conic', 'enu_from_android', 'enu_from_map', 'error_stats', 'estimate_line_time_s', 'fit_conic_direct', 'fit_stripe_profile', 'groundtruth_at', 'interpolate_attitude', 'load_camera', 'load_camera_file', 'load_led_map', 'load_simulation_scene', 'localize_lamps', 'locate_lamp_gravity', 'map_from_enu', 'normalize_conic', 'normalized_to_pixel', 'parse_solver_choice', 'patent_angles_from_attitude', 'pixel_to_normalized', 'polar', 'pole', 'pose_crlb', 'pwm_on_fraction', 'rad_to_deg', 'read_dataset', 'read_image', 'refine_pose', 'refinement_available', 'render_frame', 'replay_dataset', 'rot_x', 'rot_y', 'rot_z', 'sampson_distance', 'sampson_distances', 'save_camera', 'save_led_map', 'scene_frame_count', 'simulate_dataset', 'simulation_preset', 'simulation_preset_names', 'solve_multi_led_gravity', 'solve_one_led_compass', 'solve_pnp_lamps', 'solve_two_led_exact', 'solve_two_led_patent', 'summary_text', 'trajectory_pose', 'tum_line', 'up_in_camera', 'vanishing_line', 'version', 'wrap_2pi', 'wrap_pi', 'write_dataset_index', 'write_error_plot', 'write_frame_table_csv', 'write_png', 'write_report_json', 'write_tum_trajectory']
+__all__: list[str] = ['AndroidOrientation', 'AttitudeMeasurement', 'AttitudeNoise', 'AttitudeSample', 'CalibrationFormat', 'Camera', 'CameraFile', 'CrlbResult', 'Dataset', 'DatasetError', 'DecodeResult', 'DecoderOptions', 'DetectedLamp', 'DeviceMounting', 'Distractor', 'Ellipse', 'ErrorStats', 'ExactOptions', 'ExactSolution', 'FrameOutcome', 'FrameRecord', 'GroundTruthSample', 'ImageConic', 'Lamp', 'LampObservation', 'LampRelative', 'LampTruth', 'LedMap', 'LineTimeEstimate', 'LocalizationMethod', 'LocalizationResult', 'Localizer', 'LocalizerOptions', 'LocalizerTrack', 'PI', 'PatentAngles', 'PatentLampObservation', 'PatentOptions', 'PatentProblem', 'PatentRollConvention', 'PatentSolution', 'PatentZPairing', 'PnpOptions', 'Pose', 'Readout', 'Reason', 'RefinementBackend', 'RefinementOptions', 'RefinementResult', 'RejectedBlob', 'RenderOptions', 'RenderedFrame', 'ReplayOptions', 'ReplayResult', 'ReplaySummary', 'SimulationScene', 'SimulationSummary', 'SolverChoice', 'StripeDecoder', 'StripeFit', 'Trajectory', 'android_orientation', 'attitude_from_patent_angles', 'bearing_enu', 'built_with_ceres', 'conic_from_ellipse', 'conic_reprojection_residual_px', 'deg_to_rad', 'disk_image_conic', 'distort_normalized', 'draw_decode_overlay', 'ellipse_from_conic', 'enu_from_android', 'enu_from_map', 'error_stats', 'estimate_line_time_s', 'fit_conic_direct', 'fit_stripe_profile', 'groundtruth_at', 'interpolate_attitude', 'load_camera', 'load_camera_file', 'load_led_map', 'load_simulation_scene', 'localize_lamps', 'locate_lamp_gravity', 'map_from_enu', 'normalize_conic', 'normalized_to_pixel', 'parse_solver_choice', 'patent_angles_from_attitude', 'pixel_to_normalized', 'polar', 'pole', 'pose_crlb', 'pwm_on_fraction', 'rad_to_deg', 'read_dataset', 'read_image', 'refine_pose', 'refinement_available', 'render_frame', 'replay_dataset', 'rot_x', 'rot_y', 'rot_z', 'sampson_distance', 'sampson_distances', 'save_camera', 'save_led_map', 'scene_frame_count', 'simulate_dataset', 'simulation_preset', 'simulation_preset_names', 'solve_multi_led_gravity', 'solve_one_led_compass', 'solve_pnp_lamps', 'solve_two_led_exact', 'solve_two_led_patent', 'summary_text', 'trajectory_pose', 'tum_line', 'up_in_camera', 'vanishing_line', 'version', 'wrap_2pi', 'wrap_pi', 'write_dataset_index', 'write_error_plot', 'write_frame_table_csv', 'write_png', 'write_report_json', 'write_tum_trajectory']
 class Reason:
     """
     Why a per-frame computation carries no value (Reason.OK when it does). `reason.text` is the phrase the C++ library prints.
@@ -959,22 +959,85 @@ class PnpOptions:
         """
         Every field may be given as a keyword argument; the others keep their defaults.
         """
+class RefinementBackend:
+    """
+    Which solver minimises the refinement's objective.
+    
+    Members:
+    
+      DENSE : Hand-written Levenberg-Marquardt, analytic Jacobians (default).
+    
+      CERES : ceres::Solve on the same residuals (reference).
+    """
+    CERES: typing.ClassVar[RefinementBackend]
+    DENSE: typing.ClassVar[RefinementBackend]
+    __members__: typing.ClassVar[dict[str, RefinementBackend]]
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: int) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: int) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
 class RefinementOptions:
     """
     Options of refine_pose.
     """
+    backend: RefinementBackend
     estimate_covariance: bool
     huber_px: float
     max_iterations: int
     max_rms_px: float
     min_rim_points_per_lamp: int
-    prior_bound_sigmas: float
     rim_sigma_px: float
     use_yaw_prior: bool
     def __init__(self, **kwargs) -> None:
         """
         Every field may be given as a keyword argument; the others keep their defaults.
         """
+    @property
+    def function_tolerance(self) -> float:
+        """
+        Stop when a step lowers the cost by less than this fraction of it.
+        """
+    @function_tolerance.setter
+    def function_tolerance(self, arg0: float) -> None:
+        ...
+    @property
+    def parameter_tolerance(self) -> float:
+        """
+        Stop when the step is shorter than this times (|t| + this).
+        """
+    @parameter_tolerance.setter
+    def parameter_tolerance(self, arg0: float) -> None:
+        ...
+    @property
+    def prior_bound_probability(self) -> float:
+        """
+        Rate at which correct refinements are rejected by the chi-square test of the refined attitude against the sensor (sensor error as stated).
+        """
+    @prior_bound_probability.setter
+    def prior_bound_probability(self, arg0: float) -> None:
+        ...
 class RefinementResult:
     """
     Result of refine_pose.
