@@ -471,6 +471,7 @@ TEST_CASE("crlb: distortion-aware and monotone in the noise", "[crlb]") {
   CHECK_FALSE(pose_crlb(s.camera, s.lamp_positions, -1.0, s.map_from_cam, 100, 0.3, &prior).valid);
 }
 
+#ifdef VLCLOC_HAVE_CERES
 TEST_CASE("refinement: the prior bound is a chi-square test of the sensor's stated error", "[refinement]") {
   // The sensor is k sigma off the true tilt, the rims are informative (1-1.5 m):
   // the refinement finds the true tilt, so the attitude test sees ~k sigma. With
@@ -509,3 +510,4 @@ TEST_CASE("refinement: the prior bound is a chi-square test of the sensor's stat
     CHECK(refine_pose(s.camera, observations(s, 50, 0.3, rng), s.map_from_cam, &att, o).reason == Reason::kInvalidInput);
   }
 }
+#endif  // VLCLOC_HAVE_CERES
