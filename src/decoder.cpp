@@ -77,17 +77,26 @@ void median_sigma_8u(const cv::Mat& m, double& median, double& sigma, double& ma
   const int step = std::max(1, static_cast<int>(std::sqrt(m.total() / 60000.0)));
   std::uint32_t count = 0;
   std::uint8_t mx = 0;
+  // Four partial histograms: a ceiling's pixels fall in a few bins, and incrementing
+  // one bin over and over waits on its own store (4x slower than four bins in turn).
+  std::array<std::array<std::uint32_t, 256>, 4> part{};
   for (int y = 0; y < m.rows; ++y) {
     const std::uint8_t* r = m.ptr<std::uint8_t>(y);
     std::uint8_t rm = 0;
     for (int x = 0; x < m.cols; ++x) rm = std::max(rm, r[x]);
     mx = std::max(mx, rm);
     if (y % step) continue;
-    for (int x = 0; x < m.cols; x += step) {
-      ++hist[r[x]];
-      ++count;
+    int x = 0, k = 0;
+    for (; x + 3 * step < m.cols; x += 4 * step, k += 4) {
+      ++part[0][r[x]];
+      ++part[1][r[x + step]];
+      ++part[2][r[x + 2 * step]];
+      ++part[3][r[x + 3 * step]];
     }
+    for (; x < m.cols; x += step, ++k) ++part[0][r[x]];
+    count += static_cast<std::uint32_t>(k);
   }
+  for (int i = 0; i < 256; ++i) hist[i] = part[0][i] + part[1][i] + part[2][i] + part[3][i];
   const auto quantile = [&](const std::array<std::uint32_t, 256>& h, double q) {
     const double target = q * count;
     double acc = 0.0;
@@ -163,12 +172,24 @@ Search search_region(const cv::Mat& grey, const cv::Rect& region, Readout readou
     const std::uint8_t* r = small8.ptr<std::uint8_t>(y);
     int x = 0;
     while (x < sw) {
-      if (r[x] > t8) {
-        const int x0 = x;
-        while (x < sw && r[x] > t8) ++x;
-        s.runs.push_back({y, x0, x - 1});
-      } else {
-        ++x;
+      // Most of a frame is below the threshold: skip it 16 pixels at a time (the
+      // maximum of a block vectorises; the per-pixel branch does not).
+      if (x + 16 <= sw) {
+        std::uint8_t bm = 0;
+        for (int q = 0; q < 16; ++q) bm = std::max(bm, r[x + q]);
+        if (bm <= t8) {
+          x += 16;
+          continue;
+        }
+      }
+      for (const int xe = std::min(sw, x + 16); x < xe;) {
+        if (r[x] > t8) {
+          const int x0 = x;
+          while (x < sw && r[x] > t8) ++x;
+          s.runs.push_back({y, x0, x - 1});
+        } else {
+          ++x;
+        }
       }
     }
     if (s.runs.size() > kMaxRuns) {
@@ -245,6 +266,28 @@ struct LinePatch {
   }
 };
 
+// The pixels of r in line coordinates (row-major lines x positions). Column readout
+// transposes, in 16 x 16 tiles so that neither the reads nor the writes stride
+// through memory one pixel per cache line.
+template <typename T>
+void copy_lines(const cv::Mat& grey, const cv::Rect& r, bool columns, std::vector<float>& v) {
+  if (!columns) {
+    for (int y = 0; y < r.height; ++y) {
+      const T* g = grey.ptr<T>(r.y + y) + r.x;
+      float* d = &v[static_cast<std::size_t>(y) * r.width];
+      for (int x = 0; x < r.width; ++x) d[x] = g[x];
+    }
+    return;
+  }
+  constexpr int kTile = 16;
+  for (int y0 = 0; y0 < r.height; y0 += kTile)
+    for (int x0 = 0; x0 < r.width; x0 += kTile)
+      for (int y = y0; y < std::min(r.height, y0 + kTile); ++y) {
+        const T* g = grey.ptr<T>(r.y + y) + r.x;
+        for (int x = x0; x < std::min(r.width, x0 + kTile); ++x) v[static_cast<std::size_t>(x) * r.height + y] = g[x];
+      }
+}
+
 LinePatch cut_patch(const cv::Mat& grey, const Search& s, const Candidate& c, bool columns, int margin) {
   LinePatch p;
   p.columns = columns;
@@ -261,22 +304,10 @@ LinePatch cut_patch(const cv::Mat& grey, const Search& s, const Candidate& c, bo
   p.lo.assign(p.lines, -1);
   p.hi.assign(p.lines, -1);
   p.bright.assign(p.lines, 0);
-  const bool is16 = grey.depth() == CV_16U;
-  for (int y = r.y; y < r.y + r.height; ++y) {
-    if (is16) {
-      const std::uint16_t* g = grey.ptr<std::uint16_t>(y);
-      for (int x = r.x; x < r.x + r.width; ++x) {
-        const int i = columns ? x - r.x : y - r.y, j = columns ? y - r.y : x - r.x;
-        p.v[static_cast<std::size_t>(i) * p.len + j] = g[x];
-      }
-    } else {
-      const std::uint8_t* g = grey.ptr<std::uint8_t>(y);
-      for (int x = r.x; x < r.x + r.width; ++x) {
-        const int i = columns ? x - r.x : y - r.y, j = columns ? y - r.y : x - r.x;
-        p.v[static_cast<std::size_t>(i) * p.len + j] = g[x];
-      }
-    }
-  }
+  if (grey.depth() == CV_16U)
+    copy_lines<std::uint16_t>(grey, r, columns, p.v);
+  else
+    copy_lines<std::uint8_t>(grey, r, columns, p.v);
   // Spans of the component per line, from its runs (full-resolution pixels).
   const int S = s.scale;
   for (int ri : c.runs) {
@@ -326,6 +357,52 @@ double median_of(std::vector<double> v) {
   return v[m];
 }
 
+// median_of for 8-bit samples (whole numbers 0..255): the same element (rank
+// size / 2), found by counting instead of nth_element on thousands of doubles.
+double median_of_8u(const std::vector<double>& v) {
+  std::array<std::uint32_t, 256> hist{};
+  for (double x : v) ++hist[static_cast<std::uint8_t>(x)];
+  const std::size_t m = v.size() / 2;
+  std::size_t acc = 0;
+  for (int i = 0; i < 256; ++i) {
+    acc += hist[i];
+    if (acc > m) return i;
+  }
+  return 255.0;
+}
+
+// Largest of v[0..n) (n >= 1): four running maxima, so the loop does not wait on
+// one comparison after another (the same value: max does not depend on the order).
+inline float max_of(const float* v, int n) noexcept {
+  float m0 = v[0], m1 = v[0], m2 = v[0], m3 = v[0];
+  int j = 0;
+  for (; j + 4 <= n; j += 4) {
+    m0 = std::max(m0, v[j]);
+    m1 = std::max(m1, v[j + 1]);
+    m2 = std::max(m2, v[j + 2]);
+    m3 = std::max(m3, v[j + 3]);
+  }
+  for (; j < n; ++j) m0 = std::max(m0, v[j]);
+  return std::max(std::max(m0, m1), std::max(m2, m3));
+}
+
+// The decision sampson_distance(conic, (x, y)) > -inner (inner > 0), without its
+// square root and division unless the point is within 1e-9 (relative) of the limit:
+// with q = x^T C x < 0 and g = |grad|, q / g > -inner <=> q^2 < inner^2 g^2.
+inline bool beyond_inner(const ImageConic& conic, double x, double y, double inner) noexcept {
+  const Eigen::Vector3d X(x, y, 1.0);
+  const Eigen::Vector3d Cx = conic.C * X;
+  const double q = X.dot(Cx);
+  const double g2 = 4.0 * Cx.head<2>().squaredNorm();
+  if (g2 > 0.0 && q >= 0.0) return true;
+  if (g2 > 0.0 && q < 0.0) {
+    const double t = q * q, u = inner * inner * g2;
+    if (t < u * (1.0 - 1e-9)) return true;
+    if (t > u * (1.0 + 1e-9)) return false;
+  }
+  return sampson_distance(conic, Eigen::Vector2d(x, y)) > -inner;
+}
+
 // Pixels at or above this fraction of full scale count as clipped.
 constexpr double kClip = 0.98;
 
@@ -361,7 +438,7 @@ Measured measure(const cv::Mat& grey, const Search& s, const Candidate& c, const
     }
   double ambient;
   if (bg.size() >= 8) {
-    ambient = median_of(bg);
+    ambient = grey.depth() == CV_8U ? median_of_8u(bg) : median_of(bg);
   } else {
     ambient = *std::min_element(p.v.begin(), p.v.end());
   }
@@ -372,8 +449,7 @@ Measured measure(const cv::Mat& grey, const Search& s, const Candidate& c, const
   for (int i = 0; i < p.lines; ++i) {
     if (p.lo[i] < 0) continue;
     const int a = std::max(0, p.lo[i] - ext), b = std::min(p.len - 1, p.hi[i] + ext);
-    float m = p.at(i, a);
-    for (int j = a; j <= b; ++j) m = std::max(m, p.at(i, j));
+    const float m = max_of(&p.v[static_cast<std::size_t>(i) * p.len + a], b - a + 1);
     lmax[i] = m;
     amax = std::max(amax, m - static_cast<float>(ambient));
   }
@@ -553,7 +629,7 @@ Measured measure(const cv::Mat& grey, const Search& s, const Candidate& c, const
     int count = 0;
     const ImageConic cl{C};
     for (int j = ja; j <= jb; ++j) {
-      if (sampson_distance(cl, Eigen::Vector2d(j, i)) > -inner) continue;
+      if (beyond_inner(cl, j, i, inner)) continue;
       sum += p.at(i, j);
       pmax = std::max(pmax, p.at(i, j));
       ++count;

@@ -126,10 +126,14 @@ using Jacobian = Eigen::Matrix<double, Eigen::Dynamic, kParams>;
 struct LineKernel {
   int r = 0;
   std::vector<double> w, dw;  // index j + r, j = -r..r
-  explicit LineKernel(double sigma) {
+  explicit LineKernel(double sigma) { set(sigma); }
+  // Rebuilt in place (the fit re-evaluates thousands of times: no allocation once
+  // the vectors are large enough).
+  void set(double sigma) {
+    r = 0;
     if (!(sigma > 0.05)) {
-      w = {1.0};
-      dw = {0.0};
+      w.assign(1, 1.0);
+      dw.assign(1, 0.0);
       return;
     }
     r = static_cast<int>(std::ceil(3.5 * sigma));
@@ -162,6 +166,19 @@ struct Problem {
   bool blur_free = false;
   double blur_weight = 0.0;
   static constexpr double kSmoothBox = 0.0;  // no sub-line triangle (box_square)
+  // Scratch of evaluate() and sse(), reused across the fit's evaluations (a Problem
+  // lives inside one fit call: never shared between threads). The kernel is rebuilt
+  // only when the blur changes (never, when it is not fitted).
+  mutable LineKernel kernel_{0.0};
+  mutable double kernel_sigma_ = 0.0;
+  mutable std::vector<double> b_{}, gb_{}, m_{};
+  const LineKernel& kernel(double s) const {
+    if (!(s == kernel_sigma_)) {
+      kernel_.set(s);
+      kernel_sigma_ = s;
+    }
+    return kernel_;
+  }
 
   // The exposure window never shrinks below half a line so that the model stays
   // continuous in the phase (shorter exposures are modelled as half a line).
@@ -189,29 +206,36 @@ struct Problem {
   // The model of every line (then blurred across lines, then clipped) and its Jacobian.
   void evaluate(const Params& p, std::vector<double>& m, Jacobian* J) const {
     const int n = static_cast<int>(y.size());
-    const LineKernel k(blur_sigma(p));
+    const LineKernel& k = kernel(blur_sigma(p));
     const int r = k.r, nb = n + 2 * r;
-    std::vector<double> b(nb);
-    std::vector<double> gb(J ? static_cast<std::size_t>(nb) * 6 : 0);
+    std::vector<double>& b = b_;
+    std::vector<double>& gb = gb_;
+    b.resize(nb);
+    if (J) gb.resize(static_cast<std::size_t>(nb) * 6);
     for (int i = 0; i < nb; ++i) b[i] = base(p, i - r, J ? &gb[static_cast<std::size_t>(i) * 6] : nullptr);
-    m.assign(n, 0.0);
-    if (J) J->setZero(n, kParams);
+    m.resize(n);
+    if (J) J->resize(n, kParams);
     for (int i = 0; i < n; ++i) {
       double v = 0.0;
       for (int j = -r; j <= r; ++j) v += k.w[j + r] * b[i - j + r];
       const bool clipped = clip > 0.0 && v > clip;
       m[i] = clipped ? clip : v;
-      if (!J || clipped) continue;
-      for (int j = -r; j <= r; ++j) {
-        const double w = k.w[j + r];
-        const double* g = &gb[static_cast<std::size_t>(i - j + r) * 6];
-        for (int q = 0; q < 6; ++q) (*J)(i, q) += w * g[q];
-        if (blur_free && r > 0) (*J)(i, 6) += k.dw[j + r] * b[i - j + r];
-      }
+      if (!J) continue;
+      // Row i summed in a local array (the same sums in the same order as into
+      // the column-major J), written once.
+      double acc[kParams] = {};
+      if (!clipped)
+        for (int j = -r; j <= r; ++j) {
+          const double w = k.w[j + r];
+          const double* g = &gb[static_cast<std::size_t>(i - j + r) * 6];
+          for (int q = 0; q < 6; ++q) acc[q] += w * g[q];
+          if (blur_free && r > 0) acc[6] += k.dw[j + r] * b[i - j + r];
+        }
+      for (int q = 0; q < kParams; ++q) (*J)(i, q) = acc[q];
     }
   }
   double sse(const Params& p) const {
-    std::vector<double> m;
+    std::vector<double>& m = m_;
     evaluate(p, m, nullptr);
     double s = 0.0;
     for (std::size_t i = 0; i < y.size(); ++i) s += (y[i] - m[i]) * (y[i] - m[i]);
