@@ -170,28 +170,28 @@ Search search_region(const cv::Mat& grey, const cv::Rect& region, Readout readou
   for (int y = 0; y < sh; ++y) {
     row_start[y] = static_cast<int>(s.runs.size());
     const std::uint8_t* r = small8.ptr<std::uint8_t>(y);
-    int x = 0;
-    while (x < sw) {
-      // Most of a frame is below the threshold: skip it 16 pixels at a time (the
-      // maximum of a block vectorises; the per-pixel branch does not).
-      if (x + 16 <= sw) {
-        std::uint8_t bm = 0;
-        for (int q = 0; q < 16; ++q) bm = std::max(bm, r[x + q]);
-        if (bm <= t8) {
-          x += 16;
-          continue;
-        }
-      }
-      for (const int xe = std::min(sw, x + 16); x < xe;) {
-        if (r[x] > t8) {
-          const int x0 = x;
-          while (x < sw && r[x] > t8) ++x;
-          s.runs.push_back({y, x0, x - 1});
+    // 16 pixels at a time: a bit mask of the pixels above the threshold (a loop
+    // without branches), then the runs from its bit transitions. Most blocks are
+    // all dark (skipped) or, inside a lamp's band, all bright.
+    int run0 = -1;  // start of the run in progress
+    for (int x = 0; x < sw; x += 16) {
+      const int n = std::min(16, sw - x);
+      unsigned bits = 0;
+      for (int q = 0; q < n; ++q) bits |= static_cast<unsigned>(r[x + q] > t8) << q;
+      const unsigned full = (1u << n) - 1u;
+      for (int q = 0; q < n;) {
+        const unsigned rest = (run0 < 0 ? bits : ~bits & full) >> q;
+        if (!rest) break;
+        q += __builtin_ctz(rest);
+        if (run0 < 0) {
+          run0 = x + q;
         } else {
-          ++x;
+          s.runs.push_back({y, run0, x + q - 1});
+          run0 = -1;
         }
       }
     }
+    if (run0 >= 0) s.runs.push_back({y, run0, sw - 1});
     if (s.runs.size() > kMaxRuns) {
       s.runs.clear();
       return s;
@@ -357,12 +357,11 @@ double median_of(std::vector<double> v) {
   return v[m];
 }
 
-// median_of for 8-bit samples (whole numbers 0..255): the same element (rank
-// size / 2), found by counting instead of nth_element on thousands of doubles.
-double median_of_8u(const std::vector<double>& v) {
-  std::array<std::uint32_t, 256> hist{};
-  for (double x : v) ++hist[static_cast<std::uint8_t>(x)];
-  const std::size_t m = v.size() / 2;
+// median_of for 8-bit samples (whole numbers 0..255) given as their histogram
+// (count samples): the same element (rank count / 2), without nth_element on
+// thousands of doubles.
+double median_of_hist(const std::array<std::uint32_t, 256>& hist, std::size_t count) {
+  const std::size_t m = count / 2;
   std::size_t acc = 0;
   for (int i = 0; i < 256; ++i) {
     acc += hist[i];
@@ -428,17 +427,26 @@ Measured measure(const cv::Mat& grey, const Search& s, const Candidate& c, const
     return out;
   }
   // Ambient: median of the patch outside the component (search-scale label 0 area).
+  // 8-bit samples are counted into a histogram (the same median, no sort).
+  const bool eight_bit = grey.depth() == CV_8U;
   std::vector<double> bg;
-  bg.reserve(1024);
+  std::array<std::uint32_t, 256> bg_hist{};
+  std::size_t bg_count = 0;
+  if (!eight_bit) bg.reserve(1024);
   const int stride = std::max(1, static_cast<int>(std::sqrt(p.v.size() / 2000.0)));
   for (int i = 0; i < p.lines; i += stride)
     for (int j = 0; j < p.len; j += stride) {
       const bool inside = p.lo[i] >= 0 && j >= p.lo[i] - margin && j <= p.hi[i] + margin;
-      if (!inside) bg.push_back(p.at(i, j));
+      if (inside) continue;
+      ++bg_count;
+      if (eight_bit)
+        ++bg_hist[static_cast<std::uint8_t>(p.at(i, j))];
+      else
+        bg.push_back(p.at(i, j));
     }
   double ambient;
-  if (bg.size() >= 8) {
-    ambient = grey.depth() == CV_8U ? median_of_8u(bg) : median_of(bg);
+  if (bg_count >= 8) {
+    ambient = eight_bit ? median_of_hist(bg_hist, bg_count) : median_of(bg);
   } else {
     ambient = *std::min_element(p.v.begin(), p.v.end());
   }
@@ -529,8 +537,10 @@ Measured measure(const cv::Mat& grey, const Search& s, const Candidate& c, const
   std::optional<ImageConic> conic;
   std::vector<Eigen::Vector2d> inliers = rim;
   double rms = 0.0;
+  bool fitted_on_inliers = false;  // `conic` was fitted to exactly `inliers`
   for (int round = 0; round < 4; ++round) {
     conic = fit_conic_direct(inliers);
+    fitted_on_inliers = true;
     if (!conic) break;
     std::vector<double> ad(rim.size());
     for (std::size_t k = 0; k < rim.size(); ++k) ad[k] = std::abs(sampson_distance(*conic, rim[k]));
@@ -547,6 +557,7 @@ Measured measure(const cv::Mat& grey, const Search& s, const Candidate& c, const
     if (next.size() < 8) break;
     rms = std::sqrt(ss / next.size());
     const bool same = next.size() == inliers.size();
+    fitted_on_inliers = next == inliers;
     inliers.swap(next);
     if (same && round > 0) break;
   }
@@ -554,7 +565,9 @@ Measured measure(const cv::Mat& grey, const Search& s, const Candidate& c, const
     out.why = "no ellipse fits the rim";
     return out;
   }
-  conic = fit_conic_direct(inliers);
+  // The final fit on the inliers (skipped when the last round's fit already used
+  // exactly these points: the same conic).
+  if (!fitted_on_inliers) conic = fit_conic_direct(inliers);
   const auto ell_local = conic ? ellipse_from_conic(*conic) : std::nullopt;
   if (!ell_local) {
     out.why = "no ellipse fits the rim";
@@ -801,6 +814,41 @@ int close_lines_for(const Camera& cam, const LedMap& map, const DecoderOptions& 
   return std::clamp(static_cast<int>(std::ceil(gap)) + 2, 1, std::max(1, image_lines / 4));
 }
 
+// undistort_pixel with Newton's method started from the previous rim point's
+// correction (`shift`: undistorted - distorted, normalised; neighbouring rim points
+// have nearly the same): 1-2 iterations instead of 4-6, the same root to ~1e-12 px
+// (both stop at a residual below 1e-15). Falls back to undistort_pixel when the
+// warm start does not converge.
+std::optional<Eigen::Vector2d> undistort_pixel_near(const Camera& cam, const Eigen::Vector2d& px,
+                                                    Eigen::Vector2d& shift, bool& have_shift) noexcept {
+  if (have_shift && cam.has_distortion() && is_finite(px)) {
+    const Eigen::Vector2d target = pixel_to_normalized(cam.K, px);
+    Eigen::Vector2d x = target + shift;
+    bool ok = is_finite(target);
+    for (int it = 0; ok && it < 30; ++it) {
+      const Eigen::Vector2d r = distort_normalized(cam.distortion, x) - target;
+      if (r.squaredNorm() < 1e-30) break;
+      const Eigen::Matrix2d J = distort_normalized_jacobian(cam.distortion, x);
+      if (!(std::abs(J.determinant()) > 1e-12)) ok = false;
+      if (ok) x -= J.inverse() * r;
+      ok = ok && is_finite(x);
+    }
+    if (ok && (distort_normalized(cam.distortion, x) - target).norm() <= 1e-9) {
+      const Eigen::Vector2d ideal = normalized_to_pixel(cam.K, x);
+      if (is_finite(ideal)) {
+        shift = x - target;
+        return ideal;
+      }
+    }
+  }
+  const auto u = undistort_pixel(cam, px);
+  if (u && cam.has_distortion()) {
+    shift = pixel_to_normalized(cam.K, *u) - pixel_to_normalized(cam.K, px);
+    have_shift = is_finite(shift);
+  }
+  return u;
+}
+
 struct Pipeline {
   const Camera& cam;
   const LedMap& map;
@@ -854,8 +902,10 @@ void measure_region(const cv::Mat& grey, const cv::Rect& region, const Pipeline&
     std::vector<Eigen::Vector2d> und;
     und.reserve(m.lamp.rim_points_px.size());
     bool ok = true;
+    Eigen::Vector2d shift = Eigen::Vector2d::Zero();  // undistorted - distorted, normalised, of the last point
+    bool have_shift = false;
     for (const auto& q : m.lamp.rim_points_px) {
-      const auto u = undistort_pixel(pl.cam, q);
+      const auto u = undistort_pixel_near(pl.cam, q, shift, have_shift);
       if (!u) {
         ok = false;
         break;
