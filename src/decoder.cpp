@@ -82,9 +82,11 @@ void median_sigma_8u(const cv::Mat& m, double& median, double& sigma, double& ma
   std::array<std::array<std::uint32_t, 256>, 4> part{};
   for (int y = 0; y < m.rows; ++y) {
     const std::uint8_t* r = m.ptr<std::uint8_t>(y);
-    std::uint8_t rm = 0;
-    for (int x = 0; x < m.cols; ++x) rm = std::max(rm, r[x]);
-    mx = std::max(mx, rm);
+    if (step > 1) {  // (every pixel is in the histogram when step == 1: its top bin is the max)
+      std::uint8_t rm = 0;
+      for (int x = 0; x < m.cols; ++x) rm = std::max(rm, r[x]);
+      mx = std::max(mx, rm);
+    }
     if (y % step) continue;
     int x = 0, k = 0;
     for (; x + 3 * step < m.cols; x += 4 * step, k += 4) {
@@ -97,6 +99,9 @@ void median_sigma_8u(const cv::Mat& m, double& median, double& sigma, double& ma
     count += static_cast<std::uint32_t>(k);
   }
   for (int i = 0; i < 256; ++i) hist[i] = part[0][i] + part[1][i] + part[2][i] + part[3][i];
+  if (step == 1)
+    for (int i = 0; i < 256; ++i)
+      if (hist[i]) mx = static_cast<std::uint8_t>(i);
   const auto quantile = [&](const std::array<std::uint32_t, 256>& h, double q) {
     const double target = q * count;
     double acc = 0.0;
@@ -170,12 +175,26 @@ Search search_region(const cv::Mat& grey, const cv::Rect& region, Readout readou
   for (int y = 0; y < sh; ++y) {
     row_start[y] = static_cast<int>(s.runs.size());
     const std::uint8_t* r = small8.ptr<std::uint8_t>(y);
-    // 16 pixels at a time: a bit mask of the pixels above the threshold (a loop
-    // without branches), then the runs from its bit transitions. Most blocks are
-    // all dark (skipped) or, inside a lamp's band, all bright.
+    // 16 pixels at a time. Most blocks are all dark or, inside a lamp's band, all
+    // bright (their min and max vectorise); the others give a bit mask of the pixels
+    // above the threshold, and the runs come from its bit transitions.
     int run0 = -1;  // start of the run in progress
     for (int x = 0; x < sw; x += 16) {
       const int n = std::min(16, sw - x);
+      std::uint8_t bmin = 255, bmax = 0;
+      for (int q = 0; q < n; ++q) {
+        bmin = std::min(bmin, r[x + q]);
+        bmax = std::max(bmax, r[x + q]);
+      }
+      if (bmax <= t8) {
+        if (run0 >= 0) s.runs.push_back({y, run0, x - 1});
+        run0 = -1;
+        continue;
+      }
+      if (bmin > t8) {
+        if (run0 < 0) run0 = x;
+        continue;
+      }
       unsigned bits = 0;
       for (int q = 0; q < n; ++q) bits |= static_cast<unsigned>(r[x + q] > t8) << q;
       const unsigned full = (1u << n) - 1u;
@@ -434,16 +453,23 @@ Measured measure(const cv::Mat& grey, const Search& s, const Candidate& c, const
   std::size_t bg_count = 0;
   if (!eight_bit) bg.reserve(1024);
   const int stride = std::max(1, static_cast<int>(std::sqrt(p.v.size() / 2000.0)));
-  for (int i = 0; i < p.lines; i += stride)
-    for (int j = 0; j < p.len; j += stride) {
-      const bool inside = p.lo[i] >= 0 && j >= p.lo[i] - margin && j <= p.hi[i] + margin;
-      if (inside) continue;
+  for (int i = 0; i < p.lines; i += stride) {
+    // Samples j = 0, stride, ... outside [lo - margin, hi + margin]: the grid points
+    // before that span, then those after it.
+    const int in0 = p.lo[i] >= 0 ? p.lo[i] - margin : p.len, in1 = p.lo[i] >= 0 ? p.hi[i] + margin : p.len;
+    const float* line = &p.v[static_cast<std::size_t>(i) * p.len];
+    const auto take = [&](int j) {
       ++bg_count;
       if (eight_bit)
-        ++bg_hist[static_cast<std::uint8_t>(p.at(i, j))];
+        ++bg_hist[static_cast<std::uint8_t>(line[j])];
       else
-        bg.push_back(p.at(i, j));
-    }
+        bg.push_back(line[j]);
+    };
+    int j = 0;
+    for (; j < std::min(in0, p.len); j += stride) take(j);
+    if (in1 + 1 > j) j += (in1 + 1 - j + stride - 1) / stride * stride;
+    for (; j < p.len; j += stride) take(j);
+  }
   double ambient;
   if (bg_count >= 8) {
     ambient = eight_bit ? median_of_hist(bg_hist, bg_count) : median_of(bg);

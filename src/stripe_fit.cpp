@@ -235,8 +235,11 @@ struct Problem {
     }
   }
   double sse(const Params& p) const {
-    std::vector<double>& m = m_;
-    evaluate(p, m, nullptr);
+    evaluate(p, m_, nullptr);
+    return cost_of(p, m_);
+  }
+  // The cost at p given the model m of every line at p (what sse() sums).
+  double cost_of(const Params& p, const std::vector<double>& m) const {
     double s = 0.0;
     for (std::size_t i = 0; i < y.size(); ++i) s += (y[i] - m[i]) * (y[i] - m[i]);
     if (off_level >= 0.0) s += off_weight * (p[4] - off_level) * (p[4] - off_level);
@@ -263,13 +266,15 @@ struct Problem {
 double levenberg_marquardt(const Problem& pr, Params& p, int max_iter) {
   const int n = static_cast<int>(pr.y.size());
   pr.clamp(p);
-  double cost = pr.sse(p);
   double lambda = 1e-3;
   std::vector<double> m0(n);
   Jacobian J(n, kParams);
   Eigen::VectorXd r(n);
+  // The start's model gives its cost too (the same sum sse() would compute again).
+  pr.evaluate(p, m0, &J);
+  double cost = pr.cost_of(p, m0);
   for (int it = 0; it < max_iter; ++it) {
-    pr.evaluate(p, m0, &J);
+    if (it > 0) pr.evaluate(p, m0, &J);
     for (int i = 0; i < n; ++i) r(i) = pr.y[i] - m0[i];
     Eigen::Matrix<double, kParams, kParams> JtJ = J.transpose() * J;
     Eigen::Matrix<double, kParams, 1> g = J.transpose() * r;
