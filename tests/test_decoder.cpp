@@ -230,6 +230,41 @@ TEST_CASE("tracking finds the lamps again in their boxes and falls back when los
   CHECK(t3.lamps.empty());
 }
 
+TEST_CASE("tracking reports the same lamps and IDs as a full decode of the same frame (rows and columns)") {
+  // Tracking thresholds each box on its own statistics (not the frame's) and refits
+  // the stripes from the previous frame's fit, so the rim points and the fit's end
+  // point differ slightly; the identified lamps must be the same. Observed on 40
+  // such frames: centre <= 0.11 px apart, frequency <= 0.06%, duty <= 0.002.
+  int compared = 0;
+  for (int k = 0; k < 8; ++k) {
+    const DecoderScene s = scene(500 + k, k % 2 ? Readout::kColumns : Readout::kRows);
+    const StripeDecoder dec(s.camera, s.map);
+    const DecodeResult d0 = dec.decode(render(s, 40 + k).image.view());
+    Pose p1 = s.map_from_cam;
+    p1.t += Eigen::Vector3d(0.01, -0.005, 0.0);
+    const RenderedFrame f1 = render_frame(s.camera, s.map, p1, 1.0 / 30.0, s.render, 80 + k);
+    const DecodeResult t1 = dec.track(f1.image.view(), d0);
+    const DecodeResult d1 = dec.decode(f1.image.view());
+    CHECK(t1.used_tracking);
+    int identified_t = 0, identified_d = 0;
+    for (const DetectedLamp& b : d1.lamps) identified_d += b.map_index.has_value();
+    for (const DetectedLamp& a : t1.lamps) {
+      if (!a.map_index) continue;
+      ++identified_t;
+      const DetectedLamp* m = nullptr;
+      for (const DetectedLamp& b : d1.lamps)
+        if (b.map_index == a.map_index) m = &b;
+      REQUIRE(m != nullptr);
+      ++compared;
+      CHECK((a.ellipse.center - m->ellipse.center).norm() < 0.3);
+      CHECK(a.frequency_hz == Approx(m->frequency_hz).epsilon(0.003));
+      CHECK(a.duty_cycle == Approx(m->duty_cycle).margin(0.01));
+    }
+    CHECK(identified_t == identified_d);
+  }
+  CHECK(compared >= 16);
+}
+
 TEST_CASE("16-bit and colour frames decode like 8-bit grey") {
   for (const auto& [depth, channels] : {std::pair<int, int>{16, 1}, {8, 3}, {16, 3}}) {
     DecoderScene s = scene(6, Readout::kRows);
