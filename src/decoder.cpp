@@ -182,9 +182,16 @@ Search search_region(const cv::Mat& grey, const cv::Rect& region, Readout readou
     for (int x = 0; x < sw; x += 16) {
       const int n = std::min(16, sw - x);
       std::uint8_t bmin = 255, bmax = 0;
-      for (int q = 0; q < n; ++q) {
-        bmin = std::min(bmin, r[x + q]);
-        bmax = std::max(bmax, r[x + q]);
+      if (n == 16) {  // (a constant trip count: vectorised)
+        for (int q = 0; q < 16; ++q) {
+          bmin = std::min(bmin, r[x + q]);
+          bmax = std::max(bmax, r[x + q]);
+        }
+      } else {
+        for (int q = 0; q < n; ++q) {
+          bmin = std::min(bmin, r[x + q]);
+          bmax = std::max(bmax, r[x + q]);
+        }
       }
       if (bmax <= t8) {
         if (run0 >= 0) s.runs.push_back({y, run0, x - 1});
