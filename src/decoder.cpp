@@ -24,6 +24,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
@@ -295,6 +296,47 @@ struct LinePatch {
 // The pixels of r in line coordinates (row-major lines x positions). Column readout
 // transposes, in 16 x 16 tiles so that neither the reads nor the writes stride
 // through memory one pixel per cache line.
+// 8 x 8 bytes transposed in three rounds of block swaps (4x4, 2x2, 1x1) on 64-bit
+// words: x[k] byte c becomes x[c] byte k.
+inline void transpose8x8(std::uint64_t (&x)[8]) noexcept {
+  for (int k = 0; k < 4; ++k) {
+    const std::uint64_t t = ((x[k] >> 32) ^ x[k + 4]) & 0x00000000FFFFFFFFull;
+    x[k + 4] ^= t;
+    x[k] ^= t << 32;
+  }
+  for (int k : {0, 1, 4, 5}) {
+    const std::uint64_t t = ((x[k] >> 16) ^ x[k + 2]) & 0x0000FFFF0000FFFFull;
+    x[k + 2] ^= t;
+    x[k] ^= t << 16;
+  }
+  for (int k : {0, 2, 4, 6}) {
+    const std::uint64_t t = ((x[k] >> 8) ^ x[k + 1]) & 0x00FF00FF00FF00FFull;
+    x[k + 1] ^= t;
+    x[k] ^= t << 8;
+  }
+}
+
+// Column readout, 8-bit: v[i * height + j] = grey(r.y + j, r.x + i). The bytes are
+// transposed 8 x 8 at a time (word operations), then converted in one contiguous
+// pass (which vectorises); a pixel-by-pixel transpose converts each pixel alone.
+void transpose_lines_8u(const cv::Mat& grey, const cv::Rect& r, std::vector<float>& v) {
+  const int W = r.width, H = r.height;
+  std::vector<std::uint8_t> t(static_cast<std::size_t>(W) * H);
+  const int W8 = W / 8 * 8, H8 = H / 8 * 8;
+  std::uint64_t x[8];
+  for (int y0 = 0; y0 < H8; y0 += 8)
+    for (int i0 = 0; i0 < W8; i0 += 8) {
+      for (int k = 0; k < 8; ++k) std::memcpy(&x[k], grey.ptr<std::uint8_t>(r.y + y0 + k) + r.x + i0, 8);
+      transpose8x8(x);  // little-endian: byte c of a word is the pixel c along it
+      for (int c = 0; c < 8; ++c) std::memcpy(&t[static_cast<std::size_t>(i0 + c) * H + y0], &x[c], 8);
+    }
+  for (int y = 0; y < H; ++y) {
+    const std::uint8_t* g = grey.ptr<std::uint8_t>(r.y + y) + r.x;
+    for (int i = y < H8 ? W8 : 0; i < W; ++i) t[static_cast<std::size_t>(i) * H + y] = g[i];
+  }
+  for (std::size_t k = 0; k < t.size(); ++k) v[k] = t[k];
+}
+
 template <typename T>
 void copy_lines(const cv::Mat& grey, const cv::Rect& r, bool columns, std::vector<float>& v) {
   if (!columns) {
@@ -303,6 +345,13 @@ void copy_lines(const cv::Mat& grey, const cv::Rect& r, bool columns, std::vecto
       float* d = &v[static_cast<std::size_t>(y) * r.width];
       for (int x = 0; x < r.width; ++x) d[x] = g[x];
     }
+    return;
+  }
+  const std::uint16_t one = 1;
+  std::uint8_t low_byte = 0;
+  std::memcpy(&low_byte, &one, 1);
+  if (sizeof(T) == 1 && low_byte == 1) {  // (the word transpose assumes a little-endian CPU)
+    transpose_lines_8u(grey, r, v);
     return;
   }
   constexpr int kTile = 16;
