@@ -24,6 +24,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
@@ -77,17 +78,31 @@ void median_sigma_8u(const cv::Mat& m, double& median, double& sigma, double& ma
   const int step = std::max(1, static_cast<int>(std::sqrt(m.total() / 60000.0)));
   std::uint32_t count = 0;
   std::uint8_t mx = 0;
+  // Four partial histograms: a ceiling's pixels fall in a few bins, and incrementing
+  // one bin over and over waits on its own store (4x slower than four bins in turn).
+  std::array<std::array<std::uint32_t, 256>, 4> part{};
   for (int y = 0; y < m.rows; ++y) {
     const std::uint8_t* r = m.ptr<std::uint8_t>(y);
-    std::uint8_t rm = 0;
-    for (int x = 0; x < m.cols; ++x) rm = std::max(rm, r[x]);
-    mx = std::max(mx, rm);
-    if (y % step) continue;
-    for (int x = 0; x < m.cols; x += step) {
-      ++hist[r[x]];
-      ++count;
+    if (step > 1) {  // (every pixel is in the histogram when step == 1: its top bin is the max)
+      std::uint8_t rm = 0;
+      for (int x = 0; x < m.cols; ++x) rm = std::max(rm, r[x]);
+      mx = std::max(mx, rm);
     }
+    if (y % step) continue;
+    int x = 0, k = 0;
+    for (; x + 3 * step < m.cols; x += 4 * step, k += 4) {
+      ++part[0][r[x]];
+      ++part[1][r[x + step]];
+      ++part[2][r[x + 2 * step]];
+      ++part[3][r[x + 3 * step]];
+    }
+    for (; x < m.cols; x += step, ++k) ++part[0][r[x]];
+    count += static_cast<std::uint32_t>(k);
   }
+  for (int i = 0; i < 256; ++i) hist[i] = part[0][i] + part[1][i] + part[2][i] + part[3][i];
+  if (step == 1)
+    for (int i = 0; i < 256; ++i)
+      if (hist[i]) mx = static_cast<std::uint8_t>(i);
   const auto quantile = [&](const std::array<std::uint32_t, 256>& h, double q) {
     const double target = q * count;
     double acc = 0.0;
@@ -161,16 +176,49 @@ Search search_region(const cv::Mat& grey, const cv::Rect& region, Readout readou
   for (int y = 0; y < sh; ++y) {
     row_start[y] = static_cast<int>(s.runs.size());
     const std::uint8_t* r = small8.ptr<std::uint8_t>(y);
-    int x = 0;
-    while (x < sw) {
-      if (r[x] > t8) {
-        const int x0 = x;
-        while (x < sw && r[x] > t8) ++x;
-        s.runs.push_back({y, x0, x - 1});
+    // 16 pixels at a time. Most blocks are all dark or, inside a lamp's band, all
+    // bright (their min and max vectorise); the others give a bit mask of the pixels
+    // above the threshold, and the runs come from its bit transitions.
+    int run0 = -1;  // start of the run in progress
+    for (int x = 0; x < sw; x += 16) {
+      const int n = std::min(16, sw - x);
+      std::uint8_t bmin = 255, bmax = 0;
+      if (n == 16) {  // (a constant trip count: vectorised)
+        for (int q = 0; q < 16; ++q) {
+          bmin = std::min(bmin, r[x + q]);
+          bmax = std::max(bmax, r[x + q]);
+        }
       } else {
-        ++x;
+        for (int q = 0; q < n; ++q) {
+          bmin = std::min(bmin, r[x + q]);
+          bmax = std::max(bmax, r[x + q]);
+        }
+      }
+      if (bmax <= t8) {
+        if (run0 >= 0) s.runs.push_back({y, run0, x - 1});
+        run0 = -1;
+        continue;
+      }
+      if (bmin > t8) {
+        if (run0 < 0) run0 = x;
+        continue;
+      }
+      unsigned bits = 0;
+      for (int q = 0; q < n; ++q) bits |= static_cast<unsigned>(r[x + q] > t8) << q;
+      const unsigned full = (1u << n) - 1u;
+      for (int q = 0; q < n;) {
+        const unsigned rest = (run0 < 0 ? bits : ~bits & full) >> q;
+        if (!rest) break;
+        q += __builtin_ctz(rest);
+        if (run0 < 0) {
+          run0 = x + q;
+        } else {
+          s.runs.push_back({y, run0, x + q - 1});
+          run0 = -1;
+        }
       }
     }
+    if (run0 >= 0) s.runs.push_back({y, run0, sw - 1});
     if (s.runs.size() > kMaxRuns) {
       s.runs.clear();
       return s;
@@ -245,6 +293,76 @@ struct LinePatch {
   }
 };
 
+// The pixels of r in line coordinates (row-major lines x positions). Column readout
+// transposes, in 16 x 16 tiles so that neither the reads nor the writes stride
+// through memory one pixel per cache line.
+// 8 x 8 bytes transposed in three rounds of block swaps (4x4, 2x2, 1x1) on 64-bit
+// words: x[k] byte c becomes x[c] byte k.
+inline void transpose8x8(std::uint64_t (&x)[8]) noexcept {
+  for (int k = 0; k < 4; ++k) {
+    const std::uint64_t t = ((x[k] >> 32) ^ x[k + 4]) & 0x00000000FFFFFFFFull;
+    x[k + 4] ^= t;
+    x[k] ^= t << 32;
+  }
+  for (int k : {0, 1, 4, 5}) {
+    const std::uint64_t t = ((x[k] >> 16) ^ x[k + 2]) & 0x0000FFFF0000FFFFull;
+    x[k + 2] ^= t;
+    x[k] ^= t << 16;
+  }
+  for (int k : {0, 2, 4, 6}) {
+    const std::uint64_t t = ((x[k] >> 8) ^ x[k + 1]) & 0x00FF00FF00FF00FFull;
+    x[k + 1] ^= t;
+    x[k] ^= t << 8;
+  }
+}
+
+// Column readout, 8-bit: v[i * height + j] = grey(r.y + j, r.x + i). The bytes are
+// transposed 8 x 8 at a time (word operations), then converted in one contiguous
+// pass (which vectorises); a pixel-by-pixel transpose converts each pixel alone.
+void transpose_lines_8u(const cv::Mat& grey, const cv::Rect& r, std::vector<float>& v) {
+  const int W = r.width, H = r.height;
+  std::vector<std::uint8_t> t(static_cast<std::size_t>(W) * H);
+  const int W8 = W / 8 * 8, H8 = H / 8 * 8;
+  std::uint64_t x[8];
+  for (int y0 = 0; y0 < H8; y0 += 8)
+    for (int i0 = 0; i0 < W8; i0 += 8) {
+      for (int k = 0; k < 8; ++k) std::memcpy(&x[k], grey.ptr<std::uint8_t>(r.y + y0 + k) + r.x + i0, 8);
+      transpose8x8(x);  // little-endian: byte c of a word is the pixel c along it
+      for (int c = 0; c < 8; ++c) std::memcpy(&t[static_cast<std::size_t>(i0 + c) * H + y0], &x[c], 8);
+    }
+  for (int y = 0; y < H; ++y) {
+    const std::uint8_t* g = grey.ptr<std::uint8_t>(r.y + y) + r.x;
+    for (int i = y < H8 ? W8 : 0; i < W; ++i) t[static_cast<std::size_t>(i) * H + y] = g[i];
+  }
+  for (std::size_t k = 0; k < t.size(); ++k) v[k] = t[k];
+}
+
+template <typename T>
+void copy_lines(const cv::Mat& grey, const cv::Rect& r, bool columns, std::vector<float>& v) {
+  if (!columns) {
+    for (int y = 0; y < r.height; ++y) {
+      const T* g = grey.ptr<T>(r.y + y) + r.x;
+      float* d = &v[static_cast<std::size_t>(y) * r.width];
+      for (int x = 0; x < r.width; ++x) d[x] = g[x];
+    }
+    return;
+  }
+  const std::uint16_t one = 1;
+  std::uint8_t low_byte = 0;
+  std::memcpy(&low_byte, &one, 1);
+  if (sizeof(T) == 1 && low_byte == 1) {  // (the word transpose assumes a little-endian CPU)
+    transpose_lines_8u(grey, r, v);
+    return;
+  }
+  constexpr int kTile = 16;
+  for (int y0 = 0; y0 < r.height; y0 += kTile)
+    for (int x0 = 0; x0 < r.width; x0 += kTile)
+      for (int y = y0; y < std::min(r.height, y0 + kTile); ++y) {
+        const T* g = grey.ptr<T>(r.y + y) + r.x;
+        for (int x = x0; x < std::min(r.width, x0 + kTile); ++x) v[static_cast<std::size_t>(x) * r.height + y] = g[x];
+      }
+}
+
 LinePatch cut_patch(const cv::Mat& grey, const Search& s, const Candidate& c, bool columns, int margin) {
   LinePatch p;
   p.columns = columns;
@@ -261,22 +379,10 @@ LinePatch cut_patch(const cv::Mat& grey, const Search& s, const Candidate& c, bo
   p.lo.assign(p.lines, -1);
   p.hi.assign(p.lines, -1);
   p.bright.assign(p.lines, 0);
-  const bool is16 = grey.depth() == CV_16U;
-  for (int y = r.y; y < r.y + r.height; ++y) {
-    if (is16) {
-      const std::uint16_t* g = grey.ptr<std::uint16_t>(y);
-      for (int x = r.x; x < r.x + r.width; ++x) {
-        const int i = columns ? x - r.x : y - r.y, j = columns ? y - r.y : x - r.x;
-        p.v[static_cast<std::size_t>(i) * p.len + j] = g[x];
-      }
-    } else {
-      const std::uint8_t* g = grey.ptr<std::uint8_t>(y);
-      for (int x = r.x; x < r.x + r.width; ++x) {
-        const int i = columns ? x - r.x : y - r.y, j = columns ? y - r.y : x - r.x;
-        p.v[static_cast<std::size_t>(i) * p.len + j] = g[x];
-      }
-    }
-  }
+  if (grey.depth() == CV_16U)
+    copy_lines<std::uint16_t>(grey, r, columns, p.v);
+  else
+    copy_lines<std::uint8_t>(grey, r, columns, p.v);
   // Spans of the component per line, from its runs (full-resolution pixels).
   const int S = s.scale;
   for (int ri : c.runs) {
@@ -326,6 +432,51 @@ double median_of(std::vector<double> v) {
   return v[m];
 }
 
+// median_of for 8-bit samples (whole numbers 0..255) given as their histogram
+// (count samples): the same element (rank count / 2), without nth_element on
+// thousands of doubles.
+double median_of_hist(const std::array<std::uint32_t, 256>& hist, std::size_t count) {
+  const std::size_t m = count / 2;
+  std::size_t acc = 0;
+  for (int i = 0; i < 256; ++i) {
+    acc += hist[i];
+    if (acc > m) return i;
+  }
+  return 255.0;
+}
+
+// Largest of v[0..n) (n >= 1): four running maxima, so the loop does not wait on
+// one comparison after another (the same value: max does not depend on the order).
+inline float max_of(const float* v, int n) noexcept {
+  float m0 = v[0], m1 = v[0], m2 = v[0], m3 = v[0];
+  int j = 0;
+  for (; j + 4 <= n; j += 4) {
+    m0 = std::max(m0, v[j]);
+    m1 = std::max(m1, v[j + 1]);
+    m2 = std::max(m2, v[j + 2]);
+    m3 = std::max(m3, v[j + 3]);
+  }
+  for (; j < n; ++j) m0 = std::max(m0, v[j]);
+  return std::max(std::max(m0, m1), std::max(m2, m3));
+}
+
+// The decision sampson_distance(conic, (x, y)) > -inner (inner > 0), without its
+// square root and division unless the point is within 1e-9 (relative) of the limit:
+// with q = x^T C x < 0 and g = |grad|, q / g > -inner <=> q^2 < inner^2 g^2.
+inline bool beyond_inner(const ImageConic& conic, double x, double y, double inner) noexcept {
+  const Eigen::Vector3d X(x, y, 1.0);
+  const Eigen::Vector3d Cx = conic.C * X;
+  const double q = X.dot(Cx);
+  const double g2 = 4.0 * Cx.head<2>().squaredNorm();
+  if (g2 > 0.0 && q >= 0.0) return true;
+  if (g2 > 0.0 && q < 0.0) {
+    const double t = q * q, u = inner * inner * g2;
+    if (t < u * (1.0 - 1e-9)) return true;
+    if (t > u * (1.0 + 1e-9)) return false;
+  }
+  return sampson_distance(conic, Eigen::Vector2d(x, y)) > -inner;
+}
+
 // Pixels at or above this fraction of full scale count as clipped.
 constexpr double kClip = 0.98;
 
@@ -351,17 +502,33 @@ Measured measure(const cv::Mat& grey, const Search& s, const Candidate& c, const
     return out;
   }
   // Ambient: median of the patch outside the component (search-scale label 0 area).
+  // 8-bit samples are counted into a histogram (the same median, no sort).
+  const bool eight_bit = grey.depth() == CV_8U;
   std::vector<double> bg;
-  bg.reserve(1024);
+  std::array<std::uint32_t, 256> bg_hist{};
+  std::size_t bg_count = 0;
+  if (!eight_bit) bg.reserve(1024);
   const int stride = std::max(1, static_cast<int>(std::sqrt(p.v.size() / 2000.0)));
-  for (int i = 0; i < p.lines; i += stride)
-    for (int j = 0; j < p.len; j += stride) {
-      const bool inside = p.lo[i] >= 0 && j >= p.lo[i] - margin && j <= p.hi[i] + margin;
-      if (!inside) bg.push_back(p.at(i, j));
-    }
+  for (int i = 0; i < p.lines; i += stride) {
+    // Samples j = 0, stride, ... outside [lo - margin, hi + margin]: the grid points
+    // before that span, then those after it.
+    const int in0 = p.lo[i] >= 0 ? p.lo[i] - margin : p.len, in1 = p.lo[i] >= 0 ? p.hi[i] + margin : p.len;
+    const float* line = &p.v[static_cast<std::size_t>(i) * p.len];
+    const auto take = [&](int j) {
+      ++bg_count;
+      if (eight_bit)
+        ++bg_hist[static_cast<std::uint8_t>(line[j])];
+      else
+        bg.push_back(line[j]);
+    };
+    int j = 0;
+    for (; j < std::min(in0, p.len); j += stride) take(j);
+    if (in1 + 1 > j) j += (in1 + 1 - j + stride - 1) / stride * stride;
+    for (; j < p.len; j += stride) take(j);
+  }
   double ambient;
-  if (bg.size() >= 8) {
-    ambient = median_of(bg);
+  if (bg_count >= 8) {
+    ambient = eight_bit ? median_of_hist(bg_hist, bg_count) : median_of(bg);
   } else {
     ambient = *std::min_element(p.v.begin(), p.v.end());
   }
@@ -372,8 +539,7 @@ Measured measure(const cv::Mat& grey, const Search& s, const Candidate& c, const
   for (int i = 0; i < p.lines; ++i) {
     if (p.lo[i] < 0) continue;
     const int a = std::max(0, p.lo[i] - ext), b = std::min(p.len - 1, p.hi[i] + ext);
-    float m = p.at(i, a);
-    for (int j = a; j <= b; ++j) m = std::max(m, p.at(i, j));
+    const float m = max_of(&p.v[static_cast<std::size_t>(i) * p.len + a], b - a + 1);
     lmax[i] = m;
     amax = std::max(amax, m - static_cast<float>(ambient));
   }
@@ -453,8 +619,10 @@ Measured measure(const cv::Mat& grey, const Search& s, const Candidate& c, const
   std::optional<ImageConic> conic;
   std::vector<Eigen::Vector2d> inliers = rim;
   double rms = 0.0;
+  bool fitted_on_inliers = false;  // `conic` was fitted to exactly `inliers`
   for (int round = 0; round < 4; ++round) {
     conic = fit_conic_direct(inliers);
+    fitted_on_inliers = true;
     if (!conic) break;
     std::vector<double> ad(rim.size());
     for (std::size_t k = 0; k < rim.size(); ++k) ad[k] = std::abs(sampson_distance(*conic, rim[k]));
@@ -471,6 +639,7 @@ Measured measure(const cv::Mat& grey, const Search& s, const Candidate& c, const
     if (next.size() < 8) break;
     rms = std::sqrt(ss / next.size());
     const bool same = next.size() == inliers.size();
+    fitted_on_inliers = next == inliers;
     inliers.swap(next);
     if (same && round > 0) break;
   }
@@ -478,7 +647,9 @@ Measured measure(const cv::Mat& grey, const Search& s, const Candidate& c, const
     out.why = "no ellipse fits the rim";
     return out;
   }
-  conic = fit_conic_direct(inliers);
+  // The final fit on the inliers (skipped when the last round's fit already used
+  // exactly these points: the same conic).
+  if (!fitted_on_inliers) conic = fit_conic_direct(inliers);
   const auto ell_local = conic ? ellipse_from_conic(*conic) : std::nullopt;
   if (!ell_local) {
     out.why = "no ellipse fits the rim";
@@ -553,7 +724,7 @@ Measured measure(const cv::Mat& grey, const Search& s, const Candidate& c, const
     int count = 0;
     const ImageConic cl{C};
     for (int j = ja; j <= jb; ++j) {
-      if (sampson_distance(cl, Eigen::Vector2d(j, i)) > -inner) continue;
+      if (beyond_inner(cl, j, i, inner)) continue;
       sum += p.at(i, j);
       pmax = std::max(pmax, p.at(i, j));
       ++count;
@@ -725,6 +896,41 @@ int close_lines_for(const Camera& cam, const LedMap& map, const DecoderOptions& 
   return std::clamp(static_cast<int>(std::ceil(gap)) + 2, 1, std::max(1, image_lines / 4));
 }
 
+// undistort_pixel with Newton's method started from the previous rim point's
+// correction (`shift`: undistorted - distorted, normalised; neighbouring rim points
+// have nearly the same): 1-2 iterations instead of 4-6, the same root to ~1e-12 px
+// (both stop at a residual below 1e-15). Falls back to undistort_pixel when the
+// warm start does not converge.
+std::optional<Eigen::Vector2d> undistort_pixel_near(const Camera& cam, const Eigen::Vector2d& px,
+                                                    Eigen::Vector2d& shift, bool& have_shift) noexcept {
+  if (have_shift && cam.has_distortion() && is_finite(px)) {
+    const Eigen::Vector2d target = pixel_to_normalized(cam.K, px);
+    Eigen::Vector2d x = target + shift;
+    bool ok = is_finite(target);
+    for (int it = 0; ok && it < 30; ++it) {
+      const Eigen::Vector2d r = distort_normalized(cam.distortion, x) - target;
+      if (r.squaredNorm() < 1e-30) break;
+      const Eigen::Matrix2d J = distort_normalized_jacobian(cam.distortion, x);
+      if (!(std::abs(J.determinant()) > 1e-12)) ok = false;
+      if (ok) x -= J.inverse() * r;
+      ok = ok && is_finite(x);
+    }
+    if (ok && (distort_normalized(cam.distortion, x) - target).norm() <= 1e-9) {
+      const Eigen::Vector2d ideal = normalized_to_pixel(cam.K, x);
+      if (is_finite(ideal)) {
+        shift = x - target;
+        return ideal;
+      }
+    }
+  }
+  const auto u = undistort_pixel(cam, px);
+  if (u && cam.has_distortion()) {
+    shift = pixel_to_normalized(cam.K, *u) - pixel_to_normalized(cam.K, px);
+    have_shift = is_finite(shift);
+  }
+  return u;
+}
+
 struct Pipeline {
   const Camera& cam;
   const LedMap& map;
@@ -778,8 +984,10 @@ void measure_region(const cv::Mat& grey, const cv::Rect& region, const Pipeline&
     std::vector<Eigen::Vector2d> und;
     und.reserve(m.lamp.rim_points_px.size());
     bool ok = true;
+    Eigen::Vector2d shift = Eigen::Vector2d::Zero();  // undistorted - distorted, normalised, of the last point
+    bool have_shift = false;
     for (const auto& q : m.lamp.rim_points_px) {
-      const auto u = undistort_pixel(pl.cam, q);
+      const auto u = undistort_pixel_near(pl.cam, q, shift, have_shift);
       if (!u) {
         ok = false;
         break;
