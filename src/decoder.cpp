@@ -652,8 +652,13 @@ Measured measure(const cv::Mat& grey, const Search& s, const Candidate& c, const
     const double n0 = std::ceil(c0 - 0.5 * fit.duty), n1 = std::floor(c1 - 0.5 * fit.duty);
     L.stripes = static_cast<int>(std::max(0.0, n1 - n0 + 1.0));
   }
-  if (profile_periods >= o.min_periods && cam.line_time_s > 0.0)
+  if (profile_periods >= o.min_periods && cam.line_time_s > 0.0) {
     L.frequency_hz = 1.0 / (fit.period_lines * cam.line_time_s);
+    // f = 1 / (P line_time): sigma_f / f = sigma_P / P, and d f / d P < 0.
+    L.frequency_sigma_hz = L.frequency_hz * fit.period_sigma_lines / fit.period_lines;
+    L.duty_sigma = fit.duty_sigma;
+    L.frequency_duty_correlation = -fit.period_duty_correlation;
+  }
   out.ok = true;
   return out;
 }
@@ -673,11 +678,19 @@ void match(DetectedLamp& L, const LedMap& map, const DecoderOptions& o) {
   }
   double d1 = std::numeric_limits<double>::infinity(), d2 = d1;
   std::size_t best = 0;
+  // Mahalanobis distance with covariance diag(tolerance^2) + the measurement's own
+  // covariance (stripe fit's normal matrix): a duty that the stripes do not pin down
+  // weighs less, a well-measured one keeps the map's tolerance.
+  const double sf = is_finite(L.frequency_sigma_hz) ? L.frequency_sigma_hz : 0.0;
+  const double sd = is_finite(L.duty_sigma) ? L.duty_sigma : 0.0;
+  const double rho = is_finite(L.frequency_duty_correlation) ? std::clamp(L.frequency_duty_correlation, -1.0, 1.0) : 0.0;
   for (std::size_t i = 0; i < map.lamps.size(); ++i) {
     const Lamp& m = map.lamps[i];
-    const double df = (L.frequency_hz - m.frequency_hz) / (o.frequency_tolerance * m.frequency_hz);
-    const double dd = (L.duty_cycle - m.duty_cycle) / o.duty_tolerance;
-    const double d = std::sqrt(df * df + dd * dd);
+    const double vf = L.frequency_hz - m.frequency_hz, vd = L.duty_cycle - m.duty_cycle;
+    const double tf = o.frequency_tolerance * m.frequency_hz;
+    const double a = tf * tf + sf * sf, c = o.duty_tolerance * o.duty_tolerance + sd * sd, b = rho * sf * sd;
+    const double det = a * c - b * b;
+    const double d = std::sqrt(std::max(0.0, (c * vf * vf - 2.0 * b * vf * vd + a * vd * vd) / det));
     if (d < d1) {
       d2 = d1;
       d1 = d;
@@ -688,7 +701,8 @@ void match(DetectedLamp& L, const LedMap& map, const DecoderOptions& o) {
   }
   if (!(d1 <= 1.0)) {
     L.reason = Reason::kUnknownLamp;
-    why << "matches no lamp: " << L.frequency_hz << " Hz, duty " << L.duty_cycle;
+    why << "matches no lamp: " << L.frequency_hz << " Hz (+-" << L.frequency_sigma_hz << "), duty "
+        << L.duty_cycle << " (+-" << L.duty_sigma << ")";
     L.note = why.str();
     return;
   }
@@ -743,6 +757,7 @@ void measure_region(const cv::Mat& grey, const cv::Rect& region, const Pipeline&
     hint->duty = previous->duty_cycle;
     hint->blur_sigma_lines = previous->stripe_blur_lines;
     hint->exposure_lines = previous->exposure_lines;
+    hint->duty_sigma = previous->duty_sigma;
   }
   const int close = close_lines_for(pl.cam, pl.map, pl.o, pl.cam.readout == Readout::kRows ? grey.rows : grey.cols);
   const Search s = search_region(grey, region, pl.cam.readout, close, pl.o);

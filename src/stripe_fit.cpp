@@ -161,6 +161,7 @@ struct Problem {
   // fundamental is left (then blur and duty trade off).
   bool blur_free = false;
   double blur_weight = 0.0;
+  double blur_prior_var = 0.0;  // lines^2: the prior's variance (its information is 1 / that)
   static constexpr double kSmoothBox = 0.0;  // no sub-line triangle (box_square)
 
   // The exposure window never shrinks below half a line so that the model stays
@@ -283,6 +284,51 @@ double levenberg_marquardt(const Problem& pr, Params& p, int max_iter) {
   return cost;
 }
 
+// Standard errors at the solution p: covariance = H^-1 over the parameters the
+// problem fits, H = J^T J / s^2 + the priors' information (s^2 = SSE without the
+// priors / (n - fitted parameters); the offset's prior counts as off_weight
+// samples, the blur's as 1 / its variance). With the blur free around its prior
+// this carries the blur-duty trade-off of a profile smoothed to its fundamental
+// (a ridge the data do not see, only the prior) into duty_sigma.
+void fit_uncertainty(const Problem& pr, const Params& p, StripeFit& out) {
+  const int n = static_cast<int>(pr.y.size());
+  std::vector<double> m;
+  Jacobian J(n, kParams);
+  pr.evaluate(p, m, &J);
+  double sse = 0.0;
+  for (int i = 0; i < n; ++i) sse += (pr.y[i] - m[i]) * (pr.y[i] - m[i]);
+  int fitted = 0;
+  for (int q = 0; q < kParams; ++q) fitted += J.col(q).squaredNorm() > 0.0 || (q == 6 && pr.blur_free);
+  if (n - fitted < 1) return;
+  // Floor: a noise-free profile still has the 8-bit quantisation (1/12 of a grey level^2).
+  const double s2 = std::max(sse / (n - fitted), 1.0 / 12.0);
+  Eigen::Matrix<double, kParams, kParams> H = J.transpose() * J / s2;
+  if (pr.off_level >= 0.0) H(4, 4) += pr.off_weight / s2;
+  if (pr.blur_free && pr.blur_prior_var > 0.0) H(6, 6) += 1.0 / pr.blur_prior_var;
+  // Parameters not fitted (known exposure, fixed blur) have a zero column.
+  std::array<int, kParams> idx{};
+  int k = 0, ip = -1, id = -1;
+  for (int q = 0; q < kParams; ++q)
+    if (H(q, q) > 0.0) {
+      if (q == 0) ip = k;
+      if (q == 2) id = k;
+      idx[k++] = q;
+    }
+  if (ip < 0 || id < 0) return;
+  Eigen::MatrixXd Hs(k, k);
+  for (int a = 0; a < k; ++a)
+    for (int b = 0; b < k; ++b) Hs(a, b) = H(idx[a], idx[b]);
+  const Eigen::LDLT<Eigen::MatrixXd> ldlt(Hs);
+  if (ldlt.info() != Eigen::Success) return;
+  const Eigen::MatrixXd C = ldlt.solve(Eigen::MatrixXd::Identity(k, k));
+  if (!C.allFinite() || !(C(ip, ip) > 0.0) || !(C(id, id) > 0.0)) return;
+  out.period_sigma_lines = std::sqrt(C(ip, ip));
+  out.duty_sigma = std::sqrt(C(id, id));
+  out.period_duty_correlation = std::clamp(C(ip, id) / (out.period_sigma_lines * out.duty_sigma), -1.0, 1.0);
+  for (int a = 0; a < k; ++a)
+    if (idx[a] == 6 && C(a, a) > 0.0) out.blur_sigma_se_lines = std::sqrt(C(a, a));
+}
+
 // Mean, range and total sum of squares of a line profile; !ok when a value is not
 // finite or the profile is flat (nothing to fit).
 struct ProfileStats {
@@ -375,9 +421,31 @@ StripeFit fit_stripe_profile(const std::vector<double>& y, double first_line, do
       p[5] = q.known_exposure >= 0.0 ? 0.0 : std::min(1.0, 0.5 * pk.P);
       p[6] = q.sigma;
       const double w = q.smoothing(p) / pk.P;
+      if (q.known_exposure >= 0.0 && mean - p[4] > 0.0) {
+        // Duty from the fundamental: a square wave of amplitude A and duty d has mean
+        // A d above its off level and fundamental amplitude (2 A / pi) sin(pi d), so
+        // a1 / mean = 2 sin(pi d) / (pi d) (decreasing in d), times what the exposure
+        // box (|sinc w|) and the line blur (exp(-2 pi^2 sigma^2 / P^2)) leave of it.
+        // When the harmonics are gone the fit cannot leave the basin of its start
+        // (a min(duty, 1 - duty)-like mirror fits nearly as well), and the mean-range
+        // guess `duty0` says little about a near-sinusoid.
+        const double a1 = 2.0 * std::abs(pk.z) / n;
+        const double sw = std::abs(std::sin(kPi * w) / (kPi * w));
+        const double att = sw * std::exp(-2.0 * kPi * kPi * q.sigma * q.sigma / (pk.P * pk.P));
+        const double target = att > 1e-3 ? a1 / ((mean - p[4]) * att) : 0.0;
+        if (target > 0.0) {
+          double d_lo = 0.01, d_hi = 0.99;  // 2 sin(pi d) / (pi d) from ~2 to ~0
+          for (int it = 0; it < 40; ++it) {
+            const double dm = 0.5 * (d_lo + d_hi);
+            (2.0 * std::sin(kPi * dm) / (kPi * dm) > target ? d_lo : d_hi) = dm;
+          }
+          p[2] = 0.5 * (d_lo + d_hi);
+          p[3] = (mean - p[4]) / p[2];
+        }
+      }
       // Fundamental of the on-for-duty square wave at c = i/P + phi + w/2:
       // arg Z = 2 pi (phi + w/2) - pi duty.
-      p[1] = (std::arg(pk.z) + kPi * duty0) / (2.0 * kPi) - 0.5 * w;
+      p[1] = (std::arg(pk.z) + kPi * p[2]) / (2.0 * kPi) - 0.5 * w;
       const double c = levenberg_marquardt(q, p, 30);
       if (best_cost < 0.0 || c < best_cost) {
         best_cost = c;
@@ -407,6 +475,7 @@ StripeFit fit_stripe_profile(const std::vector<double>& y, double first_line, do
     const double sd = blur_prior_sigma_lines;
     pb.blur_free = true;
     pb.blur_weight = s2 / (sd * sd);
+    pb.blur_prior_var = sd * sd;
     Params q = best;
     q[6] = pr.sigma;
     if (sharp_cost >= 0.0 && sharp_cost + pb.blur_weight * pr.sigma * pr.sigma < best_cost) {
@@ -430,6 +499,7 @@ StripeFit fit_stripe_profile(const std::vector<double>& y, double first_line, do
   out.blur_box_lines = Problem::kSmoothBox;
   out.blur_sigma_lines = used->blur_sigma(best);
   out.r2 = std::clamp(1.0 - best_cost / sst, 0.0, 1.0);
+  fit_uncertainty(*used, best, out);
   return out;
 }
 
@@ -475,6 +545,10 @@ StripeFit refit_stripe_profile(const std::vector<double>& y, double first_line, 
   out.blur_box_lines = Problem::kSmoothBox;
   out.blur_sigma_lines = pr.blur_sigma(p);
   out.r2 = std::clamp(1.0 - (cost - (pr.off_level >= 0.0 ? pr.off_weight * (p[4] - pr.off_level) * (p[4] - pr.off_level) : 0.0)) / sst, 0.0, 1.0);
+  fit_uncertainty(pr, p, out);
+  // The blur is held at the previous frame's value here, so this fit cannot see the
+  // blur-duty trade-off; the previous fit's duty uncertainty carries over.
+  out.duty_sigma = std::max(out.duty_sigma, previous.duty_sigma);
   return out;
 }
 

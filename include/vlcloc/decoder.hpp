@@ -30,7 +30,11 @@ struct DecoderOptions {
   // Blobs smaller than a disk of this radius are ignored.
   double min_radius_px = 4.0;
   // ID matching: a lamp matches when |f - f_i| / f_i <= frequency_tolerance and
-  // |duty - duty_i| <= duty_tolerance, combined as an ellipse in (f, duty).
+  // |duty - duty_i| <= duty_tolerance, combined as an ellipse in (f, duty). The
+  // measurement's own standard errors (DetectedLamp::frequency_sigma_hz, duty_sigma)
+  // are added to these in quadrature: the distance is a Mahalanobis distance with
+  // covariance diag(tolerance^2) + the fit's covariance, so a duty the stripes do
+  // not determine (only the fundamental left) counts for what it is worth.
   double frequency_tolerance = 0.04;
   double duty_tolerance = 0.08;
   // The second-best lamp must be this much farther (in units of the tolerance
@@ -100,6 +104,11 @@ struct DetectedLamp {
 
   double frequency_hz = 0.0;  // 0 when line_time_s is unknown or too few periods
   double duty_cycle = 0.0;    // exposure-smoothing corrected
+  // Standard errors of the two (from the stripe fit's normal matrix; 0 when unknown).
+  // ID matching adds them to the map tolerances (DecoderOptions::frequency_tolerance).
+  double frequency_sigma_hz = 0.0;
+  double duty_sigma = 0.0;
+  double frequency_duty_correlation = 0.0;
   double period_lines = 0.0;  // stripe period along the readout axis, in lines
   double phase = 0.0;         // PWM cycle position at the start of exposure of line 0, [0, 1)
   double periods_in_view = 0.0;
@@ -186,6 +195,14 @@ struct StripeFit {
   double blur_box_lines = 0.0;  // width of each of the model's two sub-line smoothing boxes
   double blur_sigma_lines = 0.0;  // Gaussian blur across lines (discrete, line to line)
   double r2 = 0.0;      // fraction of the profile's variance explained
+  // Standard errors of period and duty from the LM's normal matrix at the solution
+  // (residual variance x (J^T J + priors)^-1, the blur's and offset's priors
+  // included): when only the fundamental survives, blur and duty trade off and
+  // duty_sigma says so. 0 when not computed (singular normal matrix).
+  double period_sigma_lines = 0.0;
+  double duty_sigma = 0.0;
+  double period_duty_correlation = 0.0;
+  double blur_sigma_se_lines = 0.0;  // standard error of blur_sigma_lines (0: the blur was held fixed)
 };
 // profile[i] is the mean intensity of line first_line + i. exposure_lines <= 0:
 // the exposure smoothing is fitted too. clip_level > 0: samples at or above it are
