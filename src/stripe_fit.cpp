@@ -444,8 +444,11 @@ StripeFit fit_stripe_profile(const std::vector<double>& y, double first_line, do
         }
       }
       // Fundamental of the on-for-duty square wave at c = i/P + phi + w/2:
-      // arg Z = 2 pi (phi + w/2) - pi duty.
-      p[1] = (std::arg(pk.z) + kPi * p[2]) / (2.0 * kPi) - 0.5 * w;
+      // arg Z = 2 pi (phi + w/2) - pi duty, plus pi where the exposure box's
+      // sinc(w) is negative (an exposure of 1-2, 3-4, ... periods inverts the
+      // fundamental: long exposures on fast column readouts).
+      const double flip = std::sin(kPi * w) < 0.0 ? 0.5 : 0.0;
+      p[1] = (std::arg(pk.z) + kPi * p[2]) / (2.0 * kPi) - 0.5 * w + flip;
       const double c = levenberg_marquardt(q, p, 30);
       if (best_cost < 0.0 || c < best_cost) {
         best_cost = c;
@@ -532,7 +535,7 @@ StripeFit refit_stripe_profile(const std::vector<double>& y, double first_line, 
   p[5] = pr.known_exposure >= 0.0 ? 0.0 : std::max(0.0, previous.exposure_lines);
   p[6] = pr.sigma;
   const double w = pr.smoothing(p) / P;
-  p[1] = (std::arg(z) + kPi * p[2]) / (2.0 * kPi) - 0.5 * w;
+  p[1] = (std::arg(z) + kPi * p[2]) / (2.0 * kPi) - 0.5 * w + (std::sin(kPi * w) < 0.0 ? 0.5 : 0.0);  // as above
   const double cost = levenberg_marquardt(pr, p, 30);
   out.ok = true;
   out.period_lines = p[0];
