@@ -641,6 +641,7 @@ Measured measure(const cv::Mat& grey, const Search& s, const Candidate& c, const
   L.phase = fit.phase;
   L.duty_cycle = fit.duty;
   L.stripe_blur_lines = fit.blur_sigma_lines;
+  L.on_level = std::max(0.0, fit.offset + fit.amplitude - ambient);
   L.exposure_lines = fit.exposure_lines;
   L.periods_in_view = (ymax - ymin) / fit.period_lines;
   // White stripes: on-interval centres (c = n + duty/2 at the window centre) inside the lamp.
@@ -837,6 +838,30 @@ void reject_blurred(DecodeResult& res, const DecoderOptions& o) {
   }
 }
 
+// Dim for a lamp of this map: a reflection (see DecoderOptions::min_brightness_ratio).
+// Compared with the median of the other identified lamps, so one reflection among
+// two or more lamps, or next to one lamp, is caught whichever lamp it carries.
+void reject_dim(DecodeResult& res, const DecoderOptions& o) {
+  if (!(o.min_brightness_ratio > 0.0)) return;
+  std::vector<bool> dim(res.lamps.size(), false);
+  for (std::size_t i = 0; i < res.lamps.size(); ++i) {
+    if (!res.lamps[i].map_index) continue;
+    std::vector<double> others;
+    for (std::size_t j = 0; j < res.lamps.size(); ++j)
+      if (j != i && res.lamps[j].map_index) others.push_back(res.lamps[j].on_level);
+    if (others.empty()) continue;
+    dim[i] = res.lamps[i].on_level < o.min_brightness_ratio * median_of(others);
+  }
+  for (std::size_t i = 0; i < res.lamps.size(); ++i) {
+    if (!dim[i]) continue;
+    DetectedLamp& L = res.lamps[i];
+    std::ostringstream why;
+    why.precision(3);
+    why << "dim for a lamp of this map (on-level " << L.on_level << "): a reflection of " << L.id << "?";
+    demote(L, Reason::kOutlier, why.str());
+  }
+}
+
 // Two blobs with the same ID: keep the brighter (a reflection is dimmer), report
 // the other as ambiguous.
 void resolve_duplicates(DecodeResult& res, const std::vector<double>& brightness) {
@@ -880,7 +905,8 @@ StripeDecoder::StripeDecoder(Camera camera, LedMap map, DecoderOptions options)
       !is_finite(o.min_modulation) || !is_finite(o.min_fit_r2) || !is_finite(o.max_rim_rms_px) ||
       !(o.exposure_s >= 0.0) || o.close_lines < 0 || o.max_candidates < 0 ||
       !(o.stripe_blur_sigma_px >= 0.0 && o.stripe_blur_sigma_px <= 50.0) ||
-      !(o.stripe_blur_prior_px >= 0.0 && o.stripe_blur_prior_px <= 50.0))
+      !(o.stripe_blur_prior_px >= 0.0 && o.stripe_blur_prior_px <= 50.0) ||
+      !(o.min_brightness_ratio >= 0.0 && o.min_brightness_ratio <= 1.0))
     throw std::invalid_argument("StripeDecoder: DecoderOptions out of range");
   // Finite, and small enough for the int pixel boxes they turn into (a radius of
   // 1e300 px squared is Inf, and casting that to int is undefined behaviour).
@@ -903,6 +929,7 @@ DecodeResult StripeDecoder::decode(const ImageView& image) const {
   measure_region(grey, cv::Rect(0, 0, grey.cols, grey.rows), Pipeline{camera_, map_, options_, full_scale_of(image)},
                  res, brightness, std::nullopt);
   reject_blurred(res, options_);
+  reject_dim(res, options_);
   resolve_duplicates(res, brightness);
   res.decode_ms = ms_since(t0);
   return res;
@@ -954,6 +981,7 @@ DecodeResult StripeDecoder::track(const ImageView& image, const DecodeResult& pr
     for (auto& rj : part.rejected) res.rejected.push_back(std::move(rj));
   }
   reject_blurred(res, options_);
+  reject_dim(res, options_);
   resolve_duplicates(res, brightness);
   for (std::size_t idx : wanted) {
     bool found = false;

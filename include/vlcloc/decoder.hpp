@@ -60,6 +60,14 @@ struct DecoderOptions {
   // scale with it above that (the same optics blur more pixels of a finer sensor).
   double max_rim_blur_px = 2.5;
   double blur_ratio = 2.0;
+  // The image brightness of an extended source does not depend on its distance
+  // (radiance is conserved), so the lamps of one map show about the same on-level;
+  // a reflection of one shows it times the surface's reflectance (a few % to ~40%
+  // for paint, glass, tiles). An identified blob whose on_level is below this
+  // fraction of the median of the frame's other identified lamps is not identified
+  // (Reason::kOutlier, "a reflection?"). 0 disables the test (maps mixing lamps of
+  // very different brightness).
+  double min_brightness_ratio = 0.5;
   // Morphological close along the readout axis that merges a lamp's bright bands
   // across its dark stripes, in lines. 0 = from the map: the widest dark stripe,
   // max over lamps of (1 - duty) / (frequency * line_time_s), plus 2 lines.
@@ -115,6 +123,9 @@ struct DetectedLamp {
   int stripes = 0;            // white (on) stripes crossing the lamp
   double area_px = 0.0;       // pi a b of the ellipse
   double modulation = 0.0;    // profile swing / lamp brightness above ambient
+  // The lamp's level when on, above the ambient, in grey levels, from the stripe
+  // model (so not limited by saturation or by the exposure smoothing of the stripes).
+  double on_level = 0.0;
   double blur_sigma_px = 0.0; // optics blur measured on the rim edges
   double stripe_blur_lines = 0.0;  // blur across lines fitted to the stripes (post-readout)
   double exposure_lines = 0.0;     // exposure smoothing of the stripes used by the fit, lines
