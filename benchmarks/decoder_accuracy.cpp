@@ -55,6 +55,9 @@ struct Suite {
   std::map<std::tuple<int, int, int>, Cell> cells;  // readout, radius bin, period bin
   int wrong_distractor = 0, frames = 0, missed = 0, jpeg_frames = 0, erased = 0;
   std::vector<double> decode_ms;
+  // on_level / median on_level of the frame's other identified lamps: real lamps
+  // (identified or not) and blobs rejected as "dim for a lamp" (reflections).
+  std::vector<double> lamp_level_ratio, dim_level_ratio;
 };
 
 // Encodes the frame as a JPEG of the given quality and decodes it again (what a
@@ -138,6 +141,17 @@ void score(const RenderedFrame& fr, const Image& image, const DecoderScene& sc, 
     else
       ++c.wrong;
   }
+  for (std::size_t j = 0; j < res.lamps.size(); ++j) {
+    std::vector<double> others;
+    for (std::size_t k = 0; k < res.lamps.size(); ++k)
+      if (k != j && res.lamps[k].map_index) others.push_back(res.lamps[k].on_level);
+    if (others.empty() || !(res.lamps[j].frequency_hz > 0.0)) continue;
+    const double ratio = res.lamps[j].on_level / percentile(others, 0.5);
+    if (used[j])
+      s.lamp_level_ratio.push_back(ratio);
+    else if (res.lamps[j].note.rfind("dim for", 0) == 0)
+      s.dim_level_ratio.push_back(ratio);
+  }
   // Identified detections that are no visible lamp (a distractor read as a lamp).
   for (std::size_t j = 0; j < res.lamps.size(); ++j) {
     if (used[j] || !res.lamps[j].map_index) continue;
@@ -188,6 +202,11 @@ void print_suite(const char* title, Suite& s, double secs) {
               "p95 %.2f ms; run %.0f s\n",
               s.wrong_distractor, s.missed, s.frames, s.jpeg_frames, percentile(s.decode_ms, 0.5),
               percentile(s.decode_ms, 0.95), secs);
+  std::printf("On-level / median of the other identified lamps: lamps (%zu) min %.2f, p1 %.2f, median %.2f; blobs "
+              "rejected as dim (%zu) median %.2f, max %.2f\n",
+              s.lamp_level_ratio.size(), percentile(s.lamp_level_ratio, 0.0), percentile(s.lamp_level_ratio, 0.01),
+              percentile(s.lamp_level_ratio, 0.5), s.dim_level_ratio.size(), percentile(s.dim_level_ratio, 0.5),
+              percentile(s.dim_level_ratio, 1.0));
 }
 
 }  // namespace

@@ -337,3 +337,57 @@ TEST_CASE("a 6000x4000 phone JPEG: lamps of 20-50 px with 2-5 periods, distracto
     CHECK(s.correct == s.lamps);
   }
 }
+
+TEST_CASE("a reflection carrying a lamp's code, the lamp itself out of view, is not read as that lamp") {
+  // The misread the accuracy bench found (docs/decoding.md): the reflection carries
+  // the PWM of map lamp L5 while L5 itself is not in the frame, so no duplicate
+  // rule can demote it. Here the reflection is sharp (a glass panel: no extra
+  // blur), so only its brightness tells it from a lamp.
+  std::mt19937_64 rng(21);
+  DecoderSceneOptions o;
+  o.radius_px = 30.0;
+  o.periods = 3.0;
+  o.distortion = false;
+  o.blur_sigma_px = 0.8;
+  DecoderScene s = make_decoder_scene(rng, o);
+  const Distractor* rf = nullptr;
+  for (Distractor& d : s.render.distractors)
+    if (d.kind == Distractor::Kind::kReflection) {
+      d.blur_sigma_px = 0.3;
+      rf = &d;
+    }
+  REQUIRE(rf != nullptr);
+  const std::size_t src = rf->source_lamp;
+  // The reflected lamp is moved far out of view for the render only; the decoder
+  // keeps the map (it reads codes, not positions).
+  LedMap rendered = s.map;
+  rendered.lamps[src].position.x() += 100.0;
+  const RenderedFrame fr = render_frame(s.camera, rendered, s.map_from_cam, 0.0, s.render, 9);
+  REQUIRE_FALSE(fr.lamps[src].visible);
+  const auto centre = project(s.camera, s.map_from_cam.to_camera(rf->position));
+  REQUIRE(centre.has_value());
+  const auto near_reflection = [&](const DecodeResult& r) -> const DetectedLamp* {
+    for (const DetectedLamp& l : r.lamps)
+      if ((l.ellipse.center - *centre).norm() < 6.0) return &l;
+    return nullptr;
+  };
+  DecoderOptions no_test;
+  no_test.min_brightness_ratio = 0.0;
+  const DecodeResult before = StripeDecoder(s.camera, s.map, no_test).decode(fr.image.view());
+  const DecodeResult after = StripeDecoder(s.camera, s.map).decode(fr.image.view());
+  const DetectedLamp* b = near_reflection(before);
+  const DetectedLamp* a = near_reflection(after);
+  REQUIRE(b != nullptr);
+  REQUIRE(a != nullptr);
+  // Its stripes do read as the lamp's code: without the brightness test it is "L5".
+  CHECK(b->map_index == std::optional<std::size_t>(src));
+  CHECK_FALSE(a->map_index.has_value());
+  CHECK(a->reason == Reason::kOutlier);
+  INFO(a->note);
+  CHECK(a->note.find("reflection") != std::string::npos);
+  // The lamps in view are all still identified, none wrongly.
+  const Scored sc = score(fr, after);
+  REQUIRE(sc.lamps >= 4);
+  CHECK(sc.correct == sc.lamps);
+  CHECK(sc.wrong == 0);
+}
