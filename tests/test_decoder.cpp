@@ -139,6 +139,26 @@ TEST_CASE("fit_stripe_profile recovers period and duty of an exposure-smoothed s
       CHECK(std::abs(std::remainder(f.phase - phase, 1.0)) < 0.03);
       CHECK(f.r2 > 0.99);
     }
+  // Exposure longer than a period (E/P in 1-2: a fast column readout under a long
+  // exposure): sinc(E/P) < 0 inverts the fundamental, so its phase is half a cycle
+  // off the pulse's; the fit must start from the flipped phase.
+  for (double duty : {0.3, 0.5, 0.7}) {
+    const double P = 10.0, E = 14.0, phase = 0.6, first = 40.0;
+    std::vector<double> y;
+    for (int i = 0; i < 45; ++i)
+      y.push_back(12.0 + 180.0 * pwm_on_fraction((first + i) / P + phase, E / P, duty) + 0.3 * N(rng));
+    const StripeFit f = fit_stripe_profile(y, first, E, 0.0, 0.0, 12.0);
+    INFO("long exposure, duty " << duty);
+    REQUIRE(f.ok);
+    CHECK(f.period_lines == Approx(P).epsilon(0.01));
+    CHECK(std::abs(f.duty - duty) < 0.05);
+    CHECK(f.r2 > 0.95);
+    // The fit's own uncertainty is reported, finite and small for this clean profile.
+    CHECK(f.duty_sigma > 0.0);
+    CHECK(f.duty_sigma < 0.05);
+    CHECK(f.period_sigma_lines > 0.0);
+    CHECK(f.period_sigma_lines < 0.1);
+  }
   CHECK_FALSE(fit_stripe_profile({1, 2, 3}, 0.0, 1.0).ok);
   CHECK_FALSE(fit_stripe_profile(std::vector<double>(50, 7.0), 0.0, 1.0).ok);  // flat: no stripes
 }
