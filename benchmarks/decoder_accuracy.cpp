@@ -55,6 +55,9 @@ struct Suite {
   std::map<std::tuple<int, int, int>, Cell> cells;  // readout, radius bin, period bin
   int wrong_distractor = 0, frames = 0, missed = 0, jpeg_frames = 0, erased = 0;
   std::vector<double> decode_ms;
+  // on_level / median on_level of the frame's other identified lamps: real lamps
+  // (identified or not) and blobs rejected as "dim for a lamp" (reflections).
+  std::vector<double> lamp_level_ratio, dim_level_ratio;
 };
 
 // Encodes the frame as a JPEG of the given quality and decodes it again (what a
@@ -108,8 +111,10 @@ void score(const RenderedFrame& fr, const Image& image, const DecoderScene& sc, 
         double wd = 1e9;
         for (const auto& rj : res.rejected)
           if ((rj.center_px - t.ellipse.center).norm() < wd) wd = (rj.center_px - t.ellipse.center).norm(), why = rj.why;
-        std::fprintf(stderr, "MISSED r=%.1f pv=%.2f at (%.1f, %.1f): nearest rejected blob %.1f px away: %s\n", rad, pv,
-                     t.ellipse.center.x(), t.ellipse.center.y(), wd, why.c_str());
+        std::fprintf(stderr, "MISSED %s r=%.1f pv=%.2f P=%.2f E=%.2f at (%.1f, %.1f): nearest rejected blob %.1f px away: %s\n",
+                     ro == 0 ? "rows" : "cols", rad, pv, t.stripe_period_lines,
+                     sc.camera.exposure_s / sc.camera.line_time_s, t.ellipse.center.x(), t.ellipse.center.y(), wd,
+                     why.c_str());
       }
       continue;
     }
@@ -122,16 +127,30 @@ void score(const RenderedFrame& fr, const Image& image, const DecoderScene& sc, 
     }
     if (std::getenv("DECODER_DEBUG") && (!L.map_index || *L.map_index != t.map_index))
       std::fprintf(stderr,
-                   "r=%.1f pv=%.2f true f=%.1f d=%.2f P=%.2f | got f=%.1f d=%.3f P=%.2f blur=%.2f mod=%.2f E=%.2f | %s\n",
-                   rad, pv, t.frequency_hz, t.duty_cycle, t.stripe_period_lines, L.frequency_hz, L.duty_cycle,
-                   L.period_lines, L.blur_sigma_px, L.modulation, sc.camera.exposure_s / sc.camera.line_time_s,
-                   L.note.c_str());
+                   "%s r=%.1f pv=%.2f true f=%.1f d=%.2f P=%.2f isp=%.2f optics=%.2f bright=%.2f%s | got f=%.1f d=%.3f P=%.2f blur=%.2f isp=%.2f "
+                   "mod=%.2f E=%.2f | %s\n",
+                   ro == 0 ? "rows" : "cols", rad, pv, t.frequency_hz, t.duty_cycle, t.stripe_period_lines,
+                   sc.render.isp_blur_sigma_px, sc.render.blur_sigma_px, sc.render.lamp_brightness,
+                   image.bytes.size() == fr.image.bytes.size() && image.bytes == fr.image.bytes ? "" : " jpeg",
+                   L.frequency_hz, L.duty_cycle, L.period_lines, L.blur_sigma_px, L.stripe_blur_lines, L.modulation,
+                   sc.camera.exposure_s / sc.camera.line_time_s, L.note.c_str());
     if (!L.map_index)
       ++c.unknown;
     else if (*L.map_index == t.map_index)
       ++c.correct;
     else
       ++c.wrong;
+  }
+  for (std::size_t j = 0; j < res.lamps.size(); ++j) {
+    std::vector<double> others;
+    for (std::size_t k = 0; k < res.lamps.size(); ++k)
+      if (k != j && res.lamps[k].map_index) others.push_back(res.lamps[k].on_level);
+    if (others.empty() || !(res.lamps[j].frequency_hz > 0.0)) continue;
+    const double ratio = res.lamps[j].on_level / percentile(others, 0.5);
+    if (used[j])
+      s.lamp_level_ratio.push_back(ratio);
+    else if (res.lamps[j].note.rfind("dim for", 0) == 0)
+      s.dim_level_ratio.push_back(ratio);
   }
   // Identified detections that are no visible lamp (a distractor read as a lamp).
   for (std::size_t j = 0; j < res.lamps.size(); ++j) {
@@ -183,6 +202,11 @@ void print_suite(const char* title, Suite& s, double secs) {
               "p95 %.2f ms; run %.0f s\n",
               s.wrong_distractor, s.missed, s.frames, s.jpeg_frames, percentile(s.decode_ms, 0.5),
               percentile(s.decode_ms, 0.95), secs);
+  std::printf("On-level / median of the other identified lamps: lamps (%zu) min %.2f, p1 %.2f, median %.2f; blobs "
+              "rejected as dim (%zu) median %.2f, max %.2f\n",
+              s.lamp_level_ratio.size(), percentile(s.lamp_level_ratio, 0.0), percentile(s.lamp_level_ratio, 0.01),
+              percentile(s.lamp_level_ratio, 0.5), s.dim_level_ratio.size(), percentile(s.dim_level_ratio, 0.5),
+              percentile(s.dim_level_ratio, 1.0));
 }
 
 }  // namespace

@@ -812,6 +812,7 @@ Measured measure(const cv::Mat& grey, const Search& s, const Candidate& c, const
   L.phase = fit.phase;
   L.duty_cycle = fit.duty;
   L.stripe_blur_lines = fit.blur_sigma_lines;
+  L.on_level = std::max(0.0, fit.offset + fit.amplitude - ambient);
   L.exposure_lines = fit.exposure_lines;
   L.periods_in_view = (ymax - ymin) / fit.period_lines;
   // White stripes: on-interval centres (c = n + duty/2 at the window centre) inside the lamp.
@@ -823,8 +824,13 @@ Measured measure(const cv::Mat& grey, const Search& s, const Candidate& c, const
     const double n0 = std::ceil(c0 - 0.5 * fit.duty), n1 = std::floor(c1 - 0.5 * fit.duty);
     L.stripes = static_cast<int>(std::max(0.0, n1 - n0 + 1.0));
   }
-  if (profile_periods >= o.min_periods && cam.line_time_s > 0.0)
+  if (profile_periods >= o.min_periods && cam.line_time_s > 0.0) {
     L.frequency_hz = 1.0 / (fit.period_lines * cam.line_time_s);
+    // f = 1 / (P line_time): sigma_f / f = sigma_P / P, and d f / d P < 0.
+    L.frequency_sigma_hz = L.frequency_hz * fit.period_sigma_lines / fit.period_lines;
+    L.duty_sigma = fit.duty_sigma;
+    L.frequency_duty_correlation = -fit.period_duty_correlation;
+  }
   out.ok = true;
   return out;
 }
@@ -844,11 +850,19 @@ void match(DetectedLamp& L, const LedMap& map, const DecoderOptions& o) {
   }
   double d1 = std::numeric_limits<double>::infinity(), d2 = d1;
   std::size_t best = 0;
+  // Mahalanobis distance with covariance diag(tolerance^2) + the measurement's own
+  // covariance (stripe fit's normal matrix): a duty that the stripes do not pin down
+  // weighs less, a well-measured one keeps the map's tolerance.
+  const double sf = is_finite(L.frequency_sigma_hz) ? L.frequency_sigma_hz : 0.0;
+  const double sd = is_finite(L.duty_sigma) ? L.duty_sigma : 0.0;
+  const double rho = is_finite(L.frequency_duty_correlation) ? std::clamp(L.frequency_duty_correlation, -1.0, 1.0) : 0.0;
   for (std::size_t i = 0; i < map.lamps.size(); ++i) {
     const Lamp& m = map.lamps[i];
-    const double df = (L.frequency_hz - m.frequency_hz) / (o.frequency_tolerance * m.frequency_hz);
-    const double dd = (L.duty_cycle - m.duty_cycle) / o.duty_tolerance;
-    const double d = std::sqrt(df * df + dd * dd);
+    const double vf = L.frequency_hz - m.frequency_hz, vd = L.duty_cycle - m.duty_cycle;
+    const double tf = o.frequency_tolerance * m.frequency_hz;
+    const double a = tf * tf + sf * sf, c = o.duty_tolerance * o.duty_tolerance + sd * sd, b = rho * sf * sd;
+    const double det = a * c - b * b;
+    const double d = std::sqrt(std::max(0.0, (c * vf * vf - 2.0 * b * vf * vd + a * vd * vd) / det));
     if (d < d1) {
       d2 = d1;
       d1 = d;
@@ -859,7 +873,8 @@ void match(DetectedLamp& L, const LedMap& map, const DecoderOptions& o) {
   }
   if (!(d1 <= 1.0)) {
     L.reason = Reason::kUnknownLamp;
-    why << "matches no lamp: " << L.frequency_hz << " Hz, duty " << L.duty_cycle;
+    why << "matches no lamp: " << L.frequency_hz << " Hz (+-" << L.frequency_sigma_hz << "), duty "
+        << L.duty_cycle << " (+-" << L.duty_sigma << ")";
     L.note = why.str();
     return;
   }
@@ -949,6 +964,7 @@ void measure_region(const cv::Mat& grey, const cv::Rect& region, const Pipeline&
     hint->duty = previous->duty_cycle;
     hint->blur_sigma_lines = previous->stripe_blur_lines;
     hint->exposure_lines = previous->exposure_lines;
+    hint->duty_sigma = previous->duty_sigma;
   }
   const int close = close_lines_for(pl.cam, pl.map, pl.o, pl.cam.readout == Readout::kRows ? grey.rows : grey.cols);
   const Search s = search_region(grey, region, pl.cam.readout, close, pl.o);
@@ -1030,6 +1046,30 @@ void reject_blurred(DecodeResult& res, const DecoderOptions& o) {
   }
 }
 
+// Dim for a lamp of this map: a reflection (see DecoderOptions::min_brightness_ratio).
+// Compared with the median of the other identified lamps, so one reflection among
+// two or more lamps, or next to one lamp, is caught whichever lamp it carries.
+void reject_dim(DecodeResult& res, const DecoderOptions& o) {
+  if (!(o.min_brightness_ratio > 0.0)) return;
+  std::vector<bool> dim(res.lamps.size(), false);
+  for (std::size_t i = 0; i < res.lamps.size(); ++i) {
+    if (!res.lamps[i].map_index) continue;
+    std::vector<double> others;
+    for (std::size_t j = 0; j < res.lamps.size(); ++j)
+      if (j != i && res.lamps[j].map_index) others.push_back(res.lamps[j].on_level);
+    if (others.empty()) continue;
+    dim[i] = res.lamps[i].on_level < o.min_brightness_ratio * median_of(others);
+  }
+  for (std::size_t i = 0; i < res.lamps.size(); ++i) {
+    if (!dim[i]) continue;
+    DetectedLamp& L = res.lamps[i];
+    std::ostringstream why;
+    why.precision(3);
+    why << "dim for a lamp of this map (on-level " << L.on_level << "): a reflection of " << L.id << "?";
+    demote(L, Reason::kOutlier, why.str());
+  }
+}
+
 // Two blobs with the same ID: keep the brighter (a reflection is dimmer), report
 // the other as ambiguous.
 void resolve_duplicates(DecodeResult& res, const std::vector<double>& brightness) {
@@ -1073,7 +1113,8 @@ StripeDecoder::StripeDecoder(Camera camera, LedMap map, DecoderOptions options)
       !is_finite(o.min_modulation) || !is_finite(o.min_fit_r2) || !is_finite(o.max_rim_rms_px) ||
       !(o.exposure_s >= 0.0) || o.close_lines < 0 || o.max_candidates < 0 ||
       !(o.stripe_blur_sigma_px >= 0.0 && o.stripe_blur_sigma_px <= 50.0) ||
-      !(o.stripe_blur_prior_px >= 0.0 && o.stripe_blur_prior_px <= 50.0))
+      !(o.stripe_blur_prior_px >= 0.0 && o.stripe_blur_prior_px <= 50.0) ||
+      !(o.min_brightness_ratio >= 0.0 && o.min_brightness_ratio <= 1.0))
     throw std::invalid_argument("StripeDecoder: DecoderOptions out of range");
   // Finite, and small enough for the int pixel boxes they turn into (a radius of
   // 1e300 px squared is Inf, and casting that to int is undefined behaviour).
@@ -1096,6 +1137,7 @@ DecodeResult StripeDecoder::decode(const ImageView& image) const {
   measure_region(grey, cv::Rect(0, 0, grey.cols, grey.rows), Pipeline{camera_, map_, options_, full_scale_of(image)},
                  res, brightness, std::nullopt);
   reject_blurred(res, options_);
+  reject_dim(res, options_);
   resolve_duplicates(res, brightness);
   res.decode_ms = ms_since(t0);
   return res;
@@ -1147,6 +1189,7 @@ DecodeResult StripeDecoder::track(const ImageView& image, const DecodeResult& pr
     for (auto& rj : part.rejected) res.rejected.push_back(std::move(rj));
   }
   reject_blurred(res, options_);
+  reject_dim(res, options_);
   resolve_duplicates(res, brightness);
   for (std::size_t idx : wanted) {
     bool found = false;
