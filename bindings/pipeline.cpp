@@ -115,7 +115,14 @@ void bind_pipeline(py::module_& m) {
       .def_readwrite("exposure_s", &DecoderOptions::exposure_s)
       .def_readwrite("stripe_blur_sigma_px", &DecoderOptions::stripe_blur_sigma_px)
       .def_readwrite("stripe_blur_prior_px", &DecoderOptions::stripe_blur_prior_px)
-      .def_readwrite("stripe_blur_from_rim", &DecoderOptions::stripe_blur_from_rim);
+      .def_readwrite("stripe_blur_from_rim", &DecoderOptions::stripe_blur_from_rim)
+      .def_readwrite("max_rim_blur_px", &DecoderOptions::max_rim_blur_px,
+                     "A blob with a map lamp's stripes but a rim blur above this is a reflection (1920 px frame).")
+      .def_readwrite("blur_ratio", &DecoderOptions::blur_ratio,
+                     "... or above this times the frame's median rim blur.")
+      .def_readwrite("min_brightness_ratio", &DecoderOptions::min_brightness_ratio,
+                     "A blob dimmer than this x the median on-level of the frame's other identified lamps is a "
+                     "reflection (0 disables the test).");
 
   py::class_<DetectedLamp>(m, "DetectedLamp", "A lamp the decoder found (raw, distorted pixels).")
       .def_readonly("map_index", &DetectedLamp::map_index, "Index into LedMap.lamps when matched, else None.")
@@ -132,13 +139,23 @@ void bind_pipeline(py::module_& m) {
       .def_readonly("rim_rms_px", &DetectedLamp::rim_rms_px)
       .def_readonly("frequency_hz", &DetectedLamp::frequency_hz)
       .def_readonly("duty_cycle", &DetectedLamp::duty_cycle)
+      .def_readonly("frequency_sigma_hz", &DetectedLamp::frequency_sigma_hz,
+                    "Standard error of frequency_hz from the stripe fit (0 when unknown).")
+      .def_readonly("duty_sigma", &DetectedLamp::duty_sigma, "Standard error of duty_cycle (0 when unknown).")
+      .def_readonly("frequency_duty_correlation", &DetectedLamp::frequency_duty_correlation)
       .def_readonly("period_lines", &DetectedLamp::period_lines)
       .def_readonly("phase", &DetectedLamp::phase)
       .def_readonly("periods_in_view", &DetectedLamp::periods_in_view)
       .def_readonly("stripes", &DetectedLamp::stripes)
       .def_readonly("area_px", &DetectedLamp::area_px)
       .def_readonly("modulation", &DetectedLamp::modulation)
+      .def_readonly("on_level", &DetectedLamp::on_level,
+                    "Level when on above the ambient, grey levels, from the stripe model.")
       .def_readonly("blur_sigma_px", &DetectedLamp::blur_sigma_px)
+      .def_readonly("stripe_blur_lines", &DetectedLamp::stripe_blur_lines,
+                    "Blur across lines fitted to the stripes (post-readout), lines.")
+      .def_readonly("exposure_lines", &DetectedLamp::exposure_lines,
+                    "Exposure smoothing of the stripes used by the fit, lines.")
       .def_readonly("on_border", &DetectedLamp::on_border)
       .def("__repr__", [](const DetectedLamp& l) {
         std::ostringstream os;
@@ -263,6 +280,12 @@ void bind_pipeline(py::module_& m) {
       .def_readonly("offset", &StripeFit::offset)
       .def_readonly("exposure_lines", &StripeFit::exposure_lines)
       .def_readonly("r2", &StripeFit::r2)
+      .def_readonly("blur_box_lines", &StripeFit::blur_box_lines)
+      .def_readonly("blur_sigma_lines", &StripeFit::blur_sigma_lines)
+      .def_readonly("period_sigma_lines", &StripeFit::period_sigma_lines, "Standard error of period_lines.")
+      .def_readonly("duty_sigma", &StripeFit::duty_sigma, "Standard error of duty.")
+      .def_readonly("period_duty_correlation", &StripeFit::period_duty_correlation)
+      .def_readonly("blur_sigma_se_lines", &StripeFit::blur_sigma_se_lines)
       .def("__repr__", [](const StripeFit& f) {
         std::ostringstream os;
         os << "StripeFit(ok=" << (f.ok ? "True" : "False") << ", period_lines=" << f.period_lines

@@ -42,6 +42,13 @@ def test_decode_rendered_frame(decoder, frame):
     assert "DetectedLamp(id=" in repr(r.lamps[0])
     tracked = decoder.track(frame.image, r)
     assert sorted(tracked.matched_ids) == sorted(r.matched_ids)
+    for lamp in r.lamps:
+        if lamp.reason == vlcloc.Reason.OK:
+            # The stripe fit's standard errors, the on-level the reflection test reads.
+            assert 0 < lamp.frequency_sigma_hz < 0.04 * lamp.frequency_hz
+            assert 0 < lamp.duty_sigma < 0.08 and -1 <= lamp.frequency_duty_correlation <= 1
+            assert lamp.on_level > 0 and lamp.stripe_blur_lines >= 0 and lamp.exposure_lines > 0
+    assert vlcloc.DecoderOptions().min_brightness_ratio == 0.5
 
 
 def test_decode_uint16_and_bgr(scene, pose, decoder):
