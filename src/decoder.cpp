@@ -19,6 +19,10 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
+#ifdef __SSE2__
+#include <emmintrin.h>
+#endif
+
 #include <algorithm>
 #include <array>
 #include <chrono>
@@ -173,39 +177,39 @@ Search search_region(const cv::Mat& grey, const cv::Rect& region, Readout readou
   if (!(thr < mx)) return s;
   const std::uint8_t t8 = static_cast<std::uint8_t>(std::min(255.0, std::floor(thr)));
   std::vector<int> row_start(sh + 1, 0);
+#ifdef __SSE2__
+  const __m128i bias = _mm_set1_epi8(static_cast<char>(0x80));
+  const __m128i thr8 = _mm_set1_epi8(static_cast<char>(t8 ^ 0x80));
+#endif
   for (int y = 0; y < sh; ++y) {
     row_start[y] = static_cast<int>(s.runs.size());
     const std::uint8_t* r = small8.ptr<std::uint8_t>(y);
-    // 16 pixels at a time. Most blocks are all dark or, inside a lamp's band, all
-    // bright (their min and max vectorise); the others give a bit mask of the pixels
-    // above the threshold, and the runs come from its bit transitions.
+    // 16 pixels at a time: a bit mask of the pixels above the threshold (one SSE2
+    // compare). Most blocks are all dark or, inside a lamp's band, all bright; the
+    // others give the runs from the mask's bit transitions.
     int run0 = -1;  // start of the run in progress
     for (int x = 0; x < sw; x += 16) {
       const int n = std::min(16, sw - x);
-      std::uint8_t bmin = 255, bmax = 0;
-      if (n == 16) {  // (a constant trip count: vectorised)
-        for (int q = 0; q < 16; ++q) {
-          bmin = std::min(bmin, r[x + q]);
-          bmax = std::max(bmax, r[x + q]);
-        }
-      } else {
-        for (int q = 0; q < n; ++q) {
-          bmin = std::min(bmin, r[x + q]);
-          bmax = std::max(bmax, r[x + q]);
-        }
+      const unsigned full = (1u << n) - 1u;
+      unsigned bits = 0;
+#ifdef __SSE2__
+      if (n == 16) {  // unsigned r > t8 as a signed compare of both offset by 128
+        const __m128i b = _mm_xor_si128(_mm_loadu_si128(reinterpret_cast<const __m128i*>(r + x)), bias);
+        bits = static_cast<unsigned>(_mm_movemask_epi8(_mm_cmpgt_epi8(b, thr8)));
+      } else
+#endif
+      {
+        for (int q = 0; q < n; ++q) bits |= static_cast<unsigned>(r[x + q] > t8) << q;
       }
-      if (bmax <= t8) {
+      if (bits == 0) {
         if (run0 >= 0) s.runs.push_back({y, run0, x - 1});
         run0 = -1;
         continue;
       }
-      if (bmin > t8) {
+      if (bits == full) {
         if (run0 < 0) run0 = x;
         continue;
       }
-      unsigned bits = 0;
-      for (int q = 0; q < n; ++q) bits |= static_cast<unsigned>(r[x + q] > t8) << q;
-      const unsigned full = (1u << n) - 1u;
       for (int q = 0; q < n;) {
         const unsigned rest = (run0 < 0 ? bits : ~bits & full) >> q;
         if (!rest) break;
@@ -316,25 +320,35 @@ inline void transpose8x8(std::uint64_t (&x)[8]) noexcept {
   }
 }
 
+// The 8 bytes of w (little-endian: byte c is pixel c) as 8 floats at d.
+inline void bytes_to_floats(std::uint64_t w, float* d) noexcept {
+#ifdef __SSE2__
+  const __m128i zero = _mm_setzero_si128();
+  const __m128i b16 = _mm_unpacklo_epi8(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(&w)), zero);
+  _mm_storeu_ps(d, _mm_cvtepi32_ps(_mm_unpacklo_epi16(b16, zero)));
+  _mm_storeu_ps(d + 4, _mm_cvtepi32_ps(_mm_unpackhi_epi16(b16, zero)));
+#else
+  for (int c = 0; c < 8; ++c) d[c] = static_cast<float>((w >> (8 * c)) & 0xFFu);
+#endif
+}
+
 // Column readout, 8-bit: v[i * height + j] = grey(r.y + j, r.x + i). The bytes are
-// transposed 8 x 8 at a time (word operations), then converted in one contiguous
-// pass (which vectorises); a pixel-by-pixel transpose converts each pixel alone.
+// transposed 8 x 8 at a time (word operations) and each transposed word converted
+// to 8 floats at once; a pixel-by-pixel transpose converts each pixel alone.
 void transpose_lines_8u(const cv::Mat& grey, const cv::Rect& r, std::vector<float>& v) {
   const int W = r.width, H = r.height;
-  std::vector<std::uint8_t> t(static_cast<std::size_t>(W) * H);
   const int W8 = W / 8 * 8, H8 = H / 8 * 8;
   std::uint64_t x[8];
   for (int y0 = 0; y0 < H8; y0 += 8)
     for (int i0 = 0; i0 < W8; i0 += 8) {
       for (int k = 0; k < 8; ++k) std::memcpy(&x[k], grey.ptr<std::uint8_t>(r.y + y0 + k) + r.x + i0, 8);
       transpose8x8(x);  // little-endian: byte c of a word is the pixel c along it
-      for (int c = 0; c < 8; ++c) std::memcpy(&t[static_cast<std::size_t>(i0 + c) * H + y0], &x[c], 8);
+      for (int c = 0; c < 8; ++c) bytes_to_floats(x[c], &v[static_cast<std::size_t>(i0 + c) * H + y0]);
     }
   for (int y = 0; y < H; ++y) {
     const std::uint8_t* g = grey.ptr<std::uint8_t>(r.y + y) + r.x;
-    for (int i = y < H8 ? W8 : 0; i < W; ++i) t[static_cast<std::size_t>(i) * H + y] = g[i];
+    for (int i = y < H8 ? W8 : 0; i < W; ++i) v[static_cast<std::size_t>(i) * H + y] = g[i];
   }
-  for (std::size_t k = 0; k < t.size(); ++k) v[k] = t[k];
 }
 
 template <typename T>
