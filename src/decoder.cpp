@@ -406,13 +406,16 @@ LinePatch cut_patch(const cv::Mat& grey, const Search& s, const Candidate& c, bo
     // Line range and position range of this run in patch coordinates.
     const int la = (columns ? x0 - r.x : y0 - r.y), lb = (columns ? x1 - r.x : y1 - r.y);
     const int pa = (columns ? y0 - r.y : x0 - r.x), pb = (columns ? y1 - r.y : x1 - r.x);
-    for (int i = std::max(0, la); i <= std::min(p.lines - 1, lb); ++i) {
-      const int a = std::max(0, pa), b = std::min(p.len - 1, pb);
-      if (b < a) continue;
-      p.lo[i] = p.lo[i] < 0 ? a : std::min(p.lo[i], a);
-      p.hi[i] = std::max(p.hi[i], b);
-      p.bright[i] = 1;
-    }
+    const int a = std::max(0, pa), b = std::min(p.len - 1, pb);
+    if (b < a) continue;
+    // (Column readout: a run spans many lines; one loop per array vectorises.)
+    const int i0 = std::max(0, la), i1 = std::min(p.lines - 1, lb);
+    if (i1 < i0) continue;
+    int* lo = p.lo.data();
+    int* hi = p.hi.data();
+    for (int i = i0; i <= i1; ++i) lo[i] = lo[i] < 0 ? a : std::min(lo[i], a);
+    for (int i = i0; i <= i1; ++i) hi[i] = std::max(hi[i], b);
+    std::memset(p.bright.data() + i0, 1, static_cast<std::size_t>(i1 - i0 + 1));
   }
   // Dark stripes between bands: the union of the spans of the nearest bright lines.
   int prev = -1;
