@@ -177,6 +177,7 @@ Search search_region(const cv::Mat& grey, const cv::Rect& region, Readout readou
   if (!(thr < mx)) return s;
   const std::uint8_t t8 = static_cast<std::uint8_t>(std::min(255.0, std::floor(thr)));
   std::vector<int> row_start(sh + 1, 0);
+  s.runs.reserve(4 * static_cast<std::size_t>(sh));  // (a lamp's band crossed by stripes: several runs a row)
 #ifdef __SSE2__
   const __m128i bias = _mm_set1_epi8(static_cast<char>(0x80));
   const __m128i thr8 = _mm_set1_epi8(static_cast<char>(t8 ^ 0x80));
