@@ -1129,6 +1129,30 @@ class DecoderOptions:
         """
         Every field may be given as a keyword argument; the others keep their defaults.
         """
+    @property
+    def blur_ratio(self) -> float:
+        """
+        ... or above this times the frame's median rim blur.
+        """
+    @blur_ratio.setter
+    def blur_ratio(self, arg0: float) -> None:
+        ...
+    @property
+    def max_rim_blur_px(self) -> float:
+        """
+        A blob with a map lamp's stripes but a rim blur above this is a reflection (1920 px frame).
+        """
+    @max_rim_blur_px.setter
+    def max_rim_blur_px(self, arg0: float) -> None:
+        ...
+    @property
+    def min_brightness_ratio(self) -> float:
+        """
+        A blob dimmer than this x the median on-level of the frame's other identified lamps is a reflection (0 disables the test).
+        """
+    @min_brightness_ratio.setter
+    def min_brightness_ratio(self, arg0: float) -> None:
+        ...
 class DetectedLamp:
     """
     A lamp the decoder found (raw, distorted pixels).
@@ -1155,13 +1179,31 @@ class DetectedLamp:
     def duty_cycle(self) -> float:
         ...
     @property
+    def duty_sigma(self) -> float:
+        """
+        Standard error of duty_cycle (0 when unknown).
+        """
+    @property
     def ellipse(self) -> Ellipse:
         """
         Ellipse in raw pixels.
         """
     @property
+    def exposure_lines(self) -> float:
+        """
+        Exposure smoothing of the stripes used by the fit, lines.
+        """
+    @property
+    def frequency_duty_correlation(self) -> float:
+        ...
+    @property
     def frequency_hz(self) -> float:
         ...
+    @property
+    def frequency_sigma_hz(self) -> float:
+        """
+        Standard error of frequency_hz from the stripe fit (0 when unknown).
+        """
     @property
     def id(self) -> str:
         """
@@ -1184,6 +1226,11 @@ class DetectedLamp:
     def on_border(self) -> bool:
         ...
     @property
+    def on_level(self) -> float:
+        """
+        Level when on above the ambient, grey levels, from the stripe model.
+        """
+    @property
     def period_lines(self) -> float:
         ...
     @property
@@ -1205,6 +1252,11 @@ class DetectedLamp:
     @property
     def rim_rms_px(self) -> float:
         ...
+    @property
+    def stripe_blur_lines(self) -> float:
+        """
+        Blur across lines fitted to the stripes (post-readout), lines.
+        """
     @property
     def stripes(self) -> int:
         ...
@@ -1320,8 +1372,22 @@ class StripeFit:
     def amplitude(self) -> float:
         ...
     @property
+    def blur_box_lines(self) -> float:
+        ...
+    @property
+    def blur_sigma_lines(self) -> float:
+        ...
+    @property
+    def blur_sigma_se_lines(self) -> float:
+        ...
+    @property
     def duty(self) -> float:
         ...
+    @property
+    def duty_sigma(self) -> float:
+        """
+        Standard error of duty.
+        """
     @property
     def exposure_lines(self) -> float:
         ...
@@ -1332,8 +1398,16 @@ class StripeFit:
     def ok(self) -> bool:
         ...
     @property
+    def period_duty_correlation(self) -> float:
+        ...
+    @property
     def period_lines(self) -> float:
         ...
+    @property
+    def period_sigma_lines(self) -> float:
+        """
+        Standard error of period_lines.
+        """
     @property
     def phase(self) -> float:
         ...
