@@ -89,17 +89,9 @@ int main(int argc, char** argv) {
     so.lamps = 2;
     for (int t = 0; t < trials; ++t) {
       const auto s = testing::random_scene(rng, so);
-      std::vector<LampObservation> obs(2);
-      bool fitted = true;
-      for (int k = 0; k < 2; ++k) {
-        obs[k].lamp_position = s.lamp_positions[k];
-        obs[k].lamp_radius = s.lamp_radius;
-        obs[k].rim_points_px = testing::noisy_rim_pixels(s.camera, s.map_from_cam, s.lamp_positions[k],
-                                                         s.lamp_radius, points, sigma_px, rng);
-        const auto c = fit_conic_direct(obs[k].rim_points_px);  // no distortion: raw = ideal pixels
-        if (!c) fitted = false;
-        else obs[k].conic = *c;
-      }
+      std::vector<LampObservation> obs;
+      const bool fitted =
+          testing::noisy_observations(s.camera, s.map_from_cam, s.lamp_positions, s.lamp_radius, points, sigma_px, rng, &obs);
       const auto att = testing::noisy_attitude(s.map_from_cam.R, gravity_sigma, yaw_sigma, rng);
       ++b.trials;
       if (!fitted) continue;

@@ -51,17 +51,9 @@ int main(int argc, char** argv) {
     std::vector<double> err, err_ref;
     while (n < trials) {
       const auto s = testing::random_scene(rng, so);
-      std::vector<LampObservation> obs(2);
-      bool fitted = true;
-      for (int k = 0; k < 2; ++k) {
-        obs[k].lamp_position = s.lamp_positions[k];
-        obs[k].lamp_radius = s.lamp_radius;
-        obs[k].rim_points_px = testing::noisy_rim_pixels(s.camera, s.map_from_cam, s.lamp_positions[k],
-                                                         s.lamp_radius, 200, 0.3, rng);
-        const auto c = fit_conic_direct(obs[k].rim_points_px);
-        fitted = fitted && c.has_value();
-        if (c) obs[k].conic = *c;
-      }
+      std::vector<LampObservation> obs;
+      const bool fitted =
+          testing::noisy_observations(s.camera, s.map_from_cam, s.lamp_positions, s.lamp_radius, 200, 0.3, rng, &obs);
       const auto att = testing::noisy_attitude(s.map_from_cam.R, gravity_sigma, yaw_sigma, rng);
       if (!fitted) continue;
       Pose start;

@@ -6,6 +6,8 @@
 
 #include <vlcloc/attitude.hpp>
 #include <vlcloc/camera.hpp>
+#include <vlcloc/conic_fit.hpp>
+#include <vlcloc/observation.hpp>
 #include <vlcloc/pose.hpp>
 
 #include <Eigen/Geometry>
@@ -33,6 +35,26 @@ std::vector<Eigen::Vector2d> noisy_rim_pixels(const Camera& cam, const Pose& map
     out.push_back(*px + sigma_px * Eigen::Vector2d(N(rng), N(rng)));
   }
   return out;
+}
+
+// One observation per lamp: noisy rim points (raw pixels) and the direct conic
+// fit of those points (an undistorted camera: raw = ideal pixels). False when a
+// conic cannot be fitted. The random draws are those of noisy_rim_pixels, lamp by lamp.
+template <typename Rng>
+bool noisy_observations(const Camera& cam, const Pose& map_from_cam, const std::vector<Eigen::Vector3d>& lamps,
+                        double radius, int points, double sigma_px, Rng& rng, std::vector<LampObservation>* out) {
+  out->assign(lamps.size(), LampObservation{});
+  bool fitted = true;
+  for (std::size_t k = 0; k < lamps.size(); ++k) {
+    LampObservation& o = (*out)[k];
+    o.lamp_position = lamps[k];
+    o.lamp_radius = radius;
+    o.rim_points_px = noisy_rim_pixels(cam, map_from_cam, lamps[k], radius, points, sigma_px, rng);
+    const auto c = fit_conic_direct(o.rim_points_px);
+    if (!c) fitted = false;
+    else o.conic = *c;
+  }
+  return fitted;
 }
 
 // R_sensor = Exp(n) R_true, n = (gx, gy, yz) in the map frame with gx, gy ~ N(0, g^2)
