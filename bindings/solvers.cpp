@@ -212,6 +212,7 @@ void bind_solvers(py::module_& m) {
                      "Rate at which correct refinements are rejected by the chi-square test of the refined "
                      "attitude against the sensor (sensor error as stated).")
       .def_readwrite("use_yaw_prior", &RefinementOptions::use_yaw_prior)
+      .def_readwrite("closed_form_start", &RefinementOptions::closed_form_start)
       .def_readwrite("max_rms_px", &RefinementOptions::max_rms_px)
       .def_readwrite("min_rim_points_per_lamp", &RefinementOptions::min_rim_points_per_lamp);
 

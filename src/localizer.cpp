@@ -145,7 +145,11 @@ void solve_exact_path(const Camera& camera, const std::vector<UsedLamp>& lamps,
                                         camera.fx(), r.method == LocalizationMethod::kOneLedCompass);
   r.why = std::string(to_string(r.method)) + (s.why && *s.why ? std::string(": ") + s.why : std::string());
   if (opt.solver == SolverChoice::kRefined && refinement_available()) {
-    const RefinementResult ref = refine_pose(camera, used_obs, s.map_from_cam, att ? &*att : nullptr, opt.refinement);
+    // The start is the closed form of these lamps already: the refinement need not
+    // compute its own (RefinementOptions::closed_form_start).
+    RefinementOptions ropt = opt.refinement;
+    ropt.closed_form_start = false;
+    const RefinementResult ref = refine_pose(camera, used_obs, s.map_from_cam, att ? &*att : nullptr, ropt);
     if (ref.reason == Reason::kOk) {
       r.map_from_cam = ref.map_from_cam;
       r.refined = true;

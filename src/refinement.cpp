@@ -789,7 +789,7 @@ RefinementResult refine_pose(const Camera& camera, const std::vector<LampObserva
   Pose first = start, second = start;
   double first_rms = result.rms_px, second_rms = result.rms_px;
   bool have_second = false;
-  if (const auto closed = closed_form_start(camera, data, attitude)) {
+  if (const auto closed = options.closed_form_start ? closed_form_start(camera, data, attitude) : std::nullopt) {
     Evaluation closed_eval;
     if (evaluate(data, priors, inv_sigma, huber_k, closed->t, closed->R, false, &closed_eval, nullptr)) {
       have_second = true;

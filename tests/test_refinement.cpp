@@ -265,6 +265,12 @@ TEST_CASE("refinement: an absurd start is recovered from the closed form of the 
     const double sigma_m = std::sqrt(r.covariance.topLeftCorner<3, 3>().trace());
     CHECK((r.map_from_cam.t - from_truth.map_from_cam.t).norm() < 0.1 * sigma_m);
     CHECK(r.final_cost < r.initial_cost);
+    // Without the closed-form start the absurd start is all there is: rejected, returned.
+    RefinementOptions given_only;
+    given_only.closed_form_start = false;
+    const auto g = refine_pose(s.camera, obs, start, &att, given_only);
+    CHECK(g.reason == Reason::kRejected);
+    CHECK(g.map_from_cam.t == start.t);
   }
 }
 

@@ -54,6 +54,10 @@ struct RefinementOptions {
   // which correct refinements are rejected (1e-5: m <= 4.80 [5.09]).
   double prior_bound_probability = 1e-5;
   bool use_yaw_prior = true;       // only when the measurement has_yaw
+  // Also consider the closed form of the rim points as a start (docs/refinement.md,
+  // Solve, step 0: the better fitting of the two is used, the other on failure).
+  // Turn off when `start` already is that closed form (the Localizer does): ~7 us.
+  bool closed_form_start = true;
   // Acceptance: the refined fit's rms distance must not exceed this (raw pixels);
   // a wrong local minimum leaves rim points pixels away from the conic.
   double max_rms_px = 3.0;

@@ -1003,6 +1003,7 @@ class RefinementOptions:
     Options of refine_pose.
     """
     backend: RefinementBackend
+    closed_form_start: bool
     estimate_covariance: bool
     huber_px: float
     max_iterations: int
