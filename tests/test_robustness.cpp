@@ -98,7 +98,8 @@ void check_decode(const DecodeResult& r) {
     for (const auto& p : l.rim_points_px) CHECK(is_finite(p));
     if (l.conic_undistorted) CHECK(is_finite(l.conic_undistorted->C));
     for (double v : {l.confidence, l.rim_rms_px, l.frequency_hz, l.duty_cycle, l.period_lines, l.phase,
-                     l.periods_in_view, l.area_px, l.modulation, l.blur_sigma_px})
+                     l.periods_in_view, l.area_px, l.modulation, l.blur_sigma_px, l.frequency_sigma_hz,
+                     l.duty_sigma, l.frequency_duty_correlation, l.on_level, l.stripe_blur_lines, l.exposure_lines})
       CHECK(is_finite(v));
   }
 }
