@@ -505,7 +505,43 @@ struct Measured {
   std::string why;  // when !ok: why this blob is not a lamp
   DetectedLamp lamp;
   double brightness = 0.0;  // plateau above ambient (for duplicate resolution)
+  // The line profile the stripes were fitted to and how (for the ID test against
+  // each map lamp's code, test_stripe_hypothesis).
+  std::vector<double> profile;
+  double profile_first_line = 0.0, exposure_lines = -1.0, clip = 0.0, ambient = 0.0;
+  double blur_centre_lines = 0.0, blur_prior_lines = 0.0;  // the fit's blur prior (0: blur held)
+  double line_first = 0.0, line_last = 0.0;                 // the lamp's extent along the readout axis
 };
+
+// The stripe features of a lamp from its stripe fit; line_first, line_last: the
+// lamp's extent along the readout axis (absolute lines).
+void set_stripe_features(DetectedLamp& L, const StripeFit& fit, double ambient, double line_first, double line_last,
+                         double profile_lines, const Camera& cam, const DecoderOptions& o) {
+  L.period_lines = fit.period_lines;
+  L.phase = fit.phase;
+  L.duty_cycle = fit.duty;
+  L.stripe_blur_lines = fit.blur_sigma_lines;
+  L.on_level = std::max(0.0, fit.offset + fit.amplitude - ambient);
+  L.exposure_lines = fit.exposure_lines;
+  L.periods_in_view = (line_last - line_first) / fit.period_lines;
+  // White stripes: on-interval centres (c = n + duty/2 at the window centre) inside the lamp.
+  {
+    const double P = fit.period_lines, w = fit.exposure_lines;
+    // line k has window centre cycle k / P + phase + w / (2P)
+    const double c0 = line_first / P + fit.phase + 0.5 * w / P, c1 = line_last / P + fit.phase + 0.5 * w / P;
+    const double n0 = std::ceil(c0 - 0.5 * fit.duty), n1 = std::floor(c1 - 0.5 * fit.duty);
+    L.stripes = static_cast<int>(std::max(0.0, n1 - n0 + 1.0));
+  }
+  L.frequency_hz = 0.0;
+  L.frequency_sigma_hz = L.duty_sigma = L.frequency_duty_correlation = 0.0;
+  if (profile_lines / fit.period_lines >= o.min_periods && cam.line_time_s > 0.0) {
+    L.frequency_hz = 1.0 / (fit.period_lines * cam.line_time_s);
+    // f = 1 / (P line_time): sigma_f / f = sigma_P / P, and d f / d P < 0.
+    L.frequency_sigma_hz = L.frequency_hz * fit.period_sigma_lines / fit.period_lines;
+    L.duty_sigma = fit.duty_sigma;
+    L.frequency_duty_correlation = -fit.period_duty_correlation;
+  }
+}
 
 // saturated: the stripe model of a first pass over a saturated lamp (see below).
 Measured measure(const cv::Mat& grey, const Search& s, const Candidate& c, const Camera& cam,
@@ -812,7 +848,9 @@ Measured measure(const cv::Mat& grey, const Search& s, const Candidate& c, const
   // if that run does not land near it, fit from scratch.
   StripeFit fit;
   if (hint) fit = refit_stripe_profile(prof, p.line0 + first, exposure_lines, clip, ambient, *hint);
-  if (!hint || !fit.ok || fit.r2 < o.min_fit_r2 || std::abs(fit.period_lines / hint->period_lines - 1.0) > 0.05)
+  const bool refitted =
+      hint && fit.ok && fit.r2 >= o.min_fit_r2 && std::abs(fit.period_lines / hint->period_lines - 1.0) <= 0.05;
+  if (!refitted)
     fit = fit_stripe_profile(prof, p.line0 + first, exposure_lines, clip,
                              o.stripe_blur_from_rim ? blur_sigma : o.stripe_blur_sigma_px, ambient,
                              o.stripe_blur_from_rim ? 0.0 : o.stripe_blur_prior_px);
@@ -826,35 +864,35 @@ Measured measure(const cv::Mat& grey, const Search& s, const Candidate& c, const
     return out;
   }
   out.fit = fit;
-  L.period_lines = fit.period_lines;
-  L.phase = fit.phase;
-  L.duty_cycle = fit.duty;
-  L.stripe_blur_lines = fit.blur_sigma_lines;
-  L.on_level = std::max(0.0, fit.offset + fit.amplitude - ambient);
-  L.exposure_lines = fit.exposure_lines;
-  L.periods_in_view = (ymax - ymin) / fit.period_lines;
-  // White stripes: on-interval centres (c = n + duty/2 at the window centre) inside the lamp.
-  {
-    const double P = fit.period_lines, w = fit.exposure_lines;
-    const double g0 = p.line0 + ymin, g1 = p.line0 + ymax;
-    // line k has window centre cycle k / P + phase + w / (2P)
-    const double c0 = g0 / P + fit.phase + 0.5 * w / P, c1 = g1 / P + fit.phase + 0.5 * w / P;
-    const double n0 = std::ceil(c0 - 0.5 * fit.duty), n1 = std::floor(c1 - 0.5 * fit.duty);
-    L.stripes = static_cast<int>(std::max(0.0, n1 - n0 + 1.0));
-  }
-  if (profile_periods >= o.min_periods && cam.line_time_s > 0.0) {
-    L.frequency_hz = 1.0 / (fit.period_lines * cam.line_time_s);
-    // f = 1 / (P line_time): sigma_f / f = sigma_P / P, and d f / d P < 0.
-    L.frequency_sigma_hz = L.frequency_hz * fit.period_sigma_lines / fit.period_lines;
-    L.duty_sigma = fit.duty_sigma;
-    L.frequency_duty_correlation = -fit.period_duty_correlation;
-  }
+  out.profile_first_line = p.line0 + first;
+  out.exposure_lines = exposure_lines;
+  out.clip = clip;
+  out.ambient = ambient;
+  // The blur as the fit posed it: held at the previous frame's (tracking), at the
+  // rim's, or free around the prior.
+  out.blur_centre_lines = refitted ? fit.blur_sigma_lines : o.stripe_blur_from_rim ? blur_sigma : o.stripe_blur_sigma_px;
+  out.blur_prior_lines = refitted || o.stripe_blur_from_rim ? 0.0 : o.stripe_blur_prior_px;
+  out.line_first = p.line0 + ymin;
+  out.line_last = p.line0 + ymax;
+  set_stripe_features(L, fit, ambient, out.line_first, out.line_last, static_cast<double>(prof.size()), cam, o);
+  out.profile = std::move(prof);
   out.ok = true;
   return out;
 }
 
 // Nearest lamp in (frequency, duty), distances in units of the tolerances.
-void match(DetectedLamp& L, const LedMap& map, const DecoderOptions& o) {
+//
+// First from the stripe fit's estimate and standard errors: a Mahalanobis distance
+// with covariance diag(tolerance^2) + the fit's covariance. That quadratic picture
+// fails where only the fundamental survives the smoothing (small lamps, short
+// periods): duty and blur trade off along a curved valley with several basins and
+// the fit may stop in the wrong one with a small standard error. So when it does
+// not give a clean match, each lamp whose frequency alone is close enough is
+// tested on the profile itself (test_stripe_hypothesis: the fit under that lamp's
+// code against the free fit, the same distance in the quadratic limit), and those
+// exact distances decide.
+void match(Measured& m, const Camera& cam, const LedMap& map, const DecoderOptions& o) {
+  DetectedLamp& L = m.lamp;
   L.map_index.reset();
   L.id.clear();
   L.confidence = 0.0;
@@ -866,33 +904,89 @@ void match(DetectedLamp& L, const LedMap& map, const DecoderOptions& o) {
     L.note = why.str();
     return;
   }
-  double d1 = std::numeric_limits<double>::infinity(), d2 = d1;
-  std::size_t best = 0;
-  // Mahalanobis distance with covariance diag(tolerance^2) + the measurement's own
-  // covariance (stripe fit's normal matrix): a duty that the stripes do not pin down
-  // weighs less, a well-measured one keeps the map's tolerance.
-  const double sf = is_finite(L.frequency_sigma_hz) ? L.frequency_sigma_hz : 0.0;
-  const double sd = is_finite(L.duty_sigma) ? L.duty_sigma : 0.0;
-  const double rho = is_finite(L.frequency_duty_correlation) ? std::clamp(L.frequency_duty_correlation, -1.0, 1.0) : 0.0;
-  for (std::size_t i = 0; i < map.lamps.size(); ++i) {
-    const Lamp& m = map.lamps[i];
-    const double vf = L.frequency_hz - m.frequency_hz, vd = L.duty_cycle - m.duty_cycle;
-    const double tf = o.frequency_tolerance * m.frequency_hz;
-    const double a = tf * tf + sf * sf, c = o.duty_tolerance * o.duty_tolerance + sd * sd, b = rho * sf * sd;
-    const double det = a * c - b * b;
-    const double d = std::sqrt(std::max(0.0, (c * vf * vf - 2.0 * b * vf * vd + a * vd * vd) / det));
-    if (d < d1) {
-      d2 = d1;
-      d1 = d;
-      best = i;
-    } else if (d < d2) {
-      d2 = d;
+  const auto distances = [&](std::vector<double>& dist, std::vector<double>& dist_f) {
+    const double sf = is_finite(L.frequency_sigma_hz) ? L.frequency_sigma_hz : 0.0;
+    const double sd = is_finite(L.duty_sigma) ? L.duty_sigma : 0.0;
+    const double rho =
+        is_finite(L.frequency_duty_correlation) ? std::clamp(L.frequency_duty_correlation, -1.0, 1.0) : 0.0;
+    dist.assign(map.lamps.size(), 0.0);
+    dist_f.assign(map.lamps.size(), 0.0);
+    for (std::size_t i = 0; i < map.lamps.size(); ++i) {
+      const Lamp& ml = map.lamps[i];
+      const double vf = L.frequency_hz - ml.frequency_hz, vd = L.duty_cycle - ml.duty_cycle;
+      const double tf = o.frequency_tolerance * ml.frequency_hz;
+      const double a = tf * tf + sf * sf, c = o.duty_tolerance * o.duty_tolerance + sd * sd, b = rho * sf * sd;
+      const double det = a * c - b * b;
+      dist[i] = std::sqrt(std::max(0.0, (c * vf * vf - 2.0 * b * vf * vd + a * vd * vd) / det));
+      dist_f[i] = std::abs(vf) / std::sqrt(a);
     }
+  };
+  const auto two_best = [](const std::vector<double>& dist, std::size_t& best, double& d1, double& d2) {
+    d1 = d2 = std::numeric_limits<double>::infinity();
+    best = 0;
+    for (std::size_t i = 0; i < dist.size(); ++i) {
+      if (dist[i] < d1) {
+        d2 = d1;
+        d1 = dist[i];
+        best = i;
+      } else if (dist[i] < d2) {
+        d2 = dist[i];
+      }
+    }
+  };
+  std::vector<double> dist, dist_f;
+  distances(dist, dist_f);
+  std::size_t best = 0;
+  double d1 = 0.0, d2 = 0.0;
+  two_best(dist, best, d1, d2);
+  const bool clean = d1 <= 1.0 && !(d2 - d1 < o.ambiguity_margin);
+  std::size_t tested = 0;
+  for (int pass = 0; o.stripe_id_test && !clean && pass < 2 && !m.profile.empty() && m.fit.ok && cam.line_time_s > 0.0; ++pass) {
+    std::vector<std::pair<std::size_t, double>> exact;
+    bool refit = false;
+    for (std::size_t i = 0; i < map.lamps.size() && !refit; ++i) {
+      const Lamp& ml = map.lamps[i];
+      // A lamp whose frequency alone is too far cannot come within the margin.
+      if (!(dist_f[i] <= 1.0 + o.ambiguity_margin) || !(ml.frequency_hz > 0.0)) continue;
+      StripeCode code;
+      code.period_lines = 1.0 / (ml.frequency_hz * cam.line_time_s);
+      code.period_tolerance_lines = o.frequency_tolerance * code.period_lines;
+      code.duty = ml.duty_cycle;
+      code.duty_tolerance = o.duty_tolerance;
+      const StripeHypothesis h = test_stripe_hypothesis(m.profile, m.profile_first_line, m.exposure_lines, m.clip,
+                                                        m.ambient, m.blur_centre_lines, m.blur_prior_lines, m.fit, code);
+      if (!h.ok) continue;
+      if (h.free_fit && pass == 0) {
+        // The free fit had stopped in a local minimum: the lamp's features are
+        // re-read from the deeper one, and every lamp is tested again from there.
+        m.fit = *h.free_fit;
+        set_stripe_features(L, m.fit, m.ambient, m.line_first, m.line_last, static_cast<double>(m.profile.size()),
+                            cam, o);
+        refit = true;
+      }
+      exact.emplace_back(i, h.distance);
+    }
+    if (refit) {
+      if (L.frequency_hz <= 0.0) break;
+      distances(dist, dist_f);
+      continue;
+    }
+    for (const auto& [i, d] : exact) dist[i] = d;
+    tested = exact.size();
+    break;
+  }
+  if (tested > 0) two_best(dist, best, d1, d2);
+  if (L.frequency_hz <= 0.0) {
+    L.reason = Reason::kUnknownLamp;
+    why << "frequency not measured (" << L.periods_in_view << " periods in view)";
+    L.note = why.str();
+    return;
   }
   if (!(d1 <= 1.0)) {
     L.reason = Reason::kUnknownLamp;
     why << "matches no lamp: " << L.frequency_hz << " Hz (+-" << L.frequency_sigma_hz << "), duty "
         << L.duty_cycle << " (+-" << L.duty_sigma << ")";
+    if (tested > 0) why << "; nearest by the stripes: " << map.lamps[best].id << " at " << d1;
     L.note = why.str();
     return;
   }
@@ -1012,7 +1106,7 @@ void measure_region(const cv::Mat& grey, const cv::Rect& region, const Pipeline&
       m.lamp.reason = Reason::kOutlier;
       m.lamp.note = "not an ellipse (rim RMS " + std::to_string(m.lamp.rim_rms_px) + " px)";
     } else {
-      match(m.lamp, pl.map, pl.o);
+      match(m, pl.cam, pl.map, pl.o);
     }
     // Undistorted conic for the solvers.
     std::vector<Eigen::Vector2d> und;

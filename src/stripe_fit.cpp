@@ -166,6 +166,10 @@ struct Problem {
   bool blur_free = false;
   double blur_weight = 0.0;
   double blur_prior_var = 0.0;  // lines^2: the prior's variance (its information is 1 / that)
+  // Hypothesis "the lamp of this code" (test_stripe_hypothesis): Gaussian priors on
+  // the period and the duty, weights in cost units (residual variance / tolerance^2).
+  double code_period = 0.0, code_period_weight = 0.0;
+  double code_duty = 0.0, code_duty_weight = 0.0;
   static constexpr double kSmoothBox = 0.0;  // no sub-line triangle (box_square)
   // Scratch of evaluate() and sse(), reused across the fit's evaluations (a Problem
   // lives inside one fit call: never shared between threads). The kernel is rebuilt
@@ -245,6 +249,8 @@ struct Problem {
     for (std::size_t i = 0; i < y.size(); ++i) s += (y[i] - m[i]) * (y[i] - m[i]);
     if (off_level >= 0.0) s += off_weight * (p[4] - off_level) * (p[4] - off_level);
     if (blur_free) s += blur_weight * (p[6] - sigma) * (p[6] - sigma);
+    s += code_period_weight * (p[0] - code_period) * (p[0] - code_period);
+    s += code_duty_weight * (p[2] - code_duty) * (p[2] - code_duty);
     return s;
   }
   void clamp(Params& p) const noexcept {
@@ -287,6 +293,10 @@ double levenberg_marquardt(const Problem& pr, Params& p, int max_iter) {
       JtJ(6, 6) += pr.blur_weight;
       g(6) += pr.blur_weight * (pr.sigma - p[6]);
     }
+    JtJ(0, 0) += pr.code_period_weight;
+    g(0) += pr.code_period_weight * (pr.code_period - p[0]);
+    JtJ(2, 2) += pr.code_duty_weight;
+    g(2) += pr.code_duty_weight * (pr.code_duty - p[2]);
     bool improved = false;
     for (int tries = 0; tries < 8; ++tries) {
       Eigen::Matrix<double, kParams, kParams> A = JtJ;
@@ -378,6 +388,29 @@ ProfileStats profile_stats(const std::vector<double>& y) noexcept {
   for (double v : y) st.sst += (v - st.mean) * (v - st.mean);
   st.ok = st.hi > st.lo && st.sst > 0.0;
   return st;
+}
+
+// The fitted model's fields of `out` from the parameters p of problem pr (phase
+// referred to absolute line 0 instead of the profile's first line).
+void set_model(StripeFit& out, const Problem& pr, const Params& p, double first_line) noexcept {
+  out.period_lines = p[0];
+  const double phase = p[1] - first_line / p[0];
+  out.phase = phase - std::floor(phase);
+  out.duty = p[2];
+  out.amplitude = p[3];
+  out.offset = p[4];
+  out.exposure_lines = pr.smoothing(p);
+  out.blur_box_lines = Problem::kSmoothBox;
+  out.blur_sigma_lines = pr.blur_sigma(p);
+}
+
+// Sum of squared residuals of the model at p, without the priors.
+double residual_sse(const Problem& pr, const Params& p) {
+  std::vector<double> m;
+  pr.evaluate(p, m, nullptr);
+  double s = 0.0;
+  for (std::size_t i = 0; i < pr.y.size(); ++i) s += (pr.y[i] - m[i]) * (pr.y[i] - m[i]);
+  return s;
 }
 
 }  // namespace
@@ -520,16 +553,7 @@ StripeFit fit_stripe_profile(const std::vector<double>& y, double first_line, do
     used = &pb;
   }
   out.ok = true;
-  out.period_lines = best[0];
-  double phase = best[1] - first_line / best[0];
-  phase -= std::floor(phase);
-  out.phase = phase;
-  out.duty = best[2];
-  out.amplitude = best[3];
-  out.offset = best[4];
-  out.exposure_lines = used->smoothing(best);
-  out.blur_box_lines = Problem::kSmoothBox;
-  out.blur_sigma_lines = used->blur_sigma(best);
+  set_model(out, *used, best, first_line);
   out.r2 = std::clamp(1.0 - best_cost / sst, 0.0, 1.0);
   fit_uncertainty(*used, best, out);
   return out;
@@ -567,20 +591,100 @@ StripeFit refit_stripe_profile(const std::vector<double>& y, double first_line, 
   p[1] = (std::arg(z) + kPi * p[2]) / (2.0 * kPi) - 0.5 * w + (std::sin(kPi * w) < 0.0 ? 0.5 : 0.0);  // as above
   const double cost = levenberg_marquardt(pr, p, 30);
   out.ok = true;
-  out.period_lines = p[0];
-  double phase = p[1] - first_line / p[0];
-  out.phase = phase - std::floor(phase);
-  out.duty = p[2];
-  out.amplitude = p[3];
-  out.offset = p[4];
-  out.exposure_lines = pr.smoothing(p);
-  out.blur_box_lines = Problem::kSmoothBox;
-  out.blur_sigma_lines = pr.blur_sigma(p);
+  set_model(out, pr, p, first_line);
   out.r2 = std::clamp(1.0 - (cost - (pr.off_level >= 0.0 ? pr.off_weight * (p[4] - pr.off_level) * (p[4] - pr.off_level) : 0.0)) / sst, 0.0, 1.0);
   fit_uncertainty(pr, p, out);
   // The blur is held at the previous frame's value here, so this fit cannot see the
   // blur-duty trade-off; the previous fit's duty uncertainty carries over.
   out.duty_sigma = std::max(out.duty_sigma, previous.duty_sigma);
+  return out;
+}
+
+StripeHypothesis test_stripe_hypothesis(const std::vector<double>& y, double first_line, double exposure_lines,
+                                        double clip_level, double off_level, double blur_sigma_lines,
+                                        double blur_prior_sigma_lines, const StripeFit& fitted, const StripeCode& code) {
+  StripeHypothesis out;
+  const int n = static_cast<int>(y.size());
+  if (n < 6 || !is_finite(first_line) || !fitted.ok || !(fitted.period_lines > 1.2) || !(code.period_lines > 1.2) ||
+      !(code.period_tolerance_lines > 0.0) || !(code.duty > 0.0 && code.duty < 1.0) || !(code.duty_tolerance > 0.0) ||
+      !is_finite(code.period_lines + code.period_tolerance_lines + code.duty_tolerance))
+    return out;
+  const ProfileStats st = profile_stats(y);
+  if (!st.ok) return out;
+  // The free fit's problem, as fit_stripe_profile (or refit_stripe_profile, blur
+  // held) posed it.
+  Problem pr{y, exposure_lines > 0.0 ? exposure_lines : -1.0, clip_level,
+             blur_sigma_lines > 0.0 && is_finite(blur_sigma_lines) ? std::min(blur_sigma_lines, 20.0) : 0.0,
+             off_level >= 0.0 && is_finite(off_level) ? off_level : -1.0, 0.25 * n};
+  Params free{};
+  free[0] = fitted.period_lines;
+  free[1] = fitted.phase + first_line / fitted.period_lines;
+  free[2] = fitted.duty;
+  free[3] = fitted.amplitude;
+  free[4] = fitted.offset;
+  free[5] = pr.known_exposure >= 0.0 ? 0.0 : fitted.exposure_lines;
+  free[6] = fitted.blur_sigma_lines;
+  if (!is_finite(free[1]) || !is_finite(free[3]) || !is_finite(free[4]) || !is_finite(free[6])) return out;
+  pr.clamp(free);
+  // Residual variance of the free fit (as fit_uncertainty: the parameters it fits,
+  // the 8-bit quantisation as a floor): the unit of every weight and of the distance.
+  const bool blur_free = blur_prior_sigma_lines > 0.0 && is_finite(blur_prior_sigma_lines) && pr.known_exposure >= 0.0;
+  const int fitted_params = 5 + (pr.known_exposure < 0.0) + blur_free;
+  if (n - fitted_params < 1) return out;
+  const double s2 = std::max(residual_sse(pr, free) / (n - fitted_params), 1.0 / 12.0);
+  if (blur_free) {
+    pr.blur_free = true;
+    pr.blur_weight = s2 / (blur_prior_sigma_lines * blur_prior_sigma_lines);
+    pr.blur_prior_var = blur_prior_sigma_lines * blur_prior_sigma_lines;
+  }
+  // The free minimum under exactly this cost (a few steps from `fitted`).
+  double free_cost = levenberg_marquardt(pr, free, 10);
+  Problem ph = pr;
+  ph.code_period = code.period_lines;
+  ph.code_period_weight = s2 / (code.period_tolerance_lines * code.period_tolerance_lines);
+  ph.code_duty = code.duty;
+  ph.code_duty_weight = s2 / (code.duty_tolerance * code.duty_tolerance);
+  // Starts: the free fit moved onto the code's duty (the same mean level above the
+  // offset, the same on-interval centre), its blur, the prior's blur and sharp
+  // stripes (blur and duty trade off along a curved valley with more than one basin).
+  Params best{};
+  double best_cost = -1.0;
+  const double blurs[3] = {free[6], pr.sigma, 0.0};
+  for (int k = 0; k < (pr.blur_free ? 3 : 1); ++k) {
+    Params q = free;
+    q[2] = code.duty;
+    q[3] = free[3] * free[2] / code.duty;
+    q[1] = free[1] + 0.5 * (free[2] - code.duty);
+    q[6] = blurs[k];
+    const double c = levenberg_marquardt(ph, q, 30);
+    if (best_cost < 0.0 || c < best_cost) {
+      best_cost = c;
+      best = q;
+    }
+  }
+  if (!(best_cost >= 0.0) || !is_finite(best_cost)) return out;
+  // Released from the code's priors, does the hypothesis' solution fall into a
+  // deeper free minimum? Then the free fit had stopped in a local one.
+  {
+    Params q = best;
+    const double c = levenberg_marquardt(pr, q, 30);
+    // (lower by a hundredth of a residual variance: another basin, not the same
+    // minimum met again to the LM's tolerance)
+    if (c < free_cost - 0.01 * s2 && is_finite(c)) {
+      StripeFit f;
+      f.ok = true;
+      set_model(f, pr, q, first_line);
+      f.r2 = std::clamp(1.0 - residual_sse(pr, q) / st.sst, 0.0, 1.0);
+      fit_uncertainty(pr, q, f);
+      out.free_fit = f;
+      free_cost = c;
+    }
+  }
+  out.ok = true;
+  out.distance = std::sqrt(std::max(0.0, best_cost - free_cost) / s2);
+  out.fit.ok = true;
+  set_model(out.fit, ph, best, first_line);
+  out.fit.r2 = std::clamp(1.0 - residual_sse(ph, best) / st.sst, 0.0, 1.0);
   return out;
 }
 

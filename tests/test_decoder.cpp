@@ -163,6 +163,121 @@ TEST_CASE("fit_stripe_profile recovers period and duty of an exposure-smoothed s
   CHECK_FALSE(fit_stripe_profile(std::vector<double>(50, 7.0), 0.0, 1.0).ok);  // flat: no stripes
 }
 
+namespace {
+// A line profile built independently of the fit's model: the simulator's exact
+// on-fraction of the PWM over each line's exposure, then a discrete Gaussian across
+// lines (the ISP's blur after the readout), then noise.
+std::vector<double> smoothed_profile(int lines, double first, double P, double E, double duty, double phase,
+                                     double isp_sigma, double noise, std::mt19937& rng) {
+  std::normal_distribution<double> N(0.0, 1.0);
+  const int r = static_cast<int>(std::ceil(4.0 * isp_sigma));
+  std::vector<double> raw(lines + 2 * r), y(lines);
+  for (int i = 0; i < lines + 2 * r; ++i) raw[i] = 12.0 + 180.0 * pwm_on_fraction((first + i - r) / P + phase, E / P, duty);
+  for (int i = 0; i < lines; ++i) {
+    double v = 0.0, z = 0.0;
+    for (int j = -r; j <= r; ++j) {
+      const double w = isp_sigma > 0.0 ? std::exp(-0.5 * j * j / (isp_sigma * isp_sigma)) : (j == 0 ? 1.0 : 0.0);
+      v += w * raw[i + r + j];
+      z += w;
+    }
+    y[i] = v / z + noise * N(rng);
+  }
+  return y;
+}
+
+StripeCode code_of(double P, double duty) {
+  StripeCode c;
+  c.period_lines = P;
+  c.period_tolerance_lines = 0.04 * P;
+  c.duty = duty;
+  c.duty_tolerance = 0.08;
+  return c;
+}
+}  // namespace
+
+TEST_CASE("test_stripe_hypothesis: where the stripes are sharp it is the standard errors' Mahalanobis distance") {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  std::vector<double> rel;
+  for (int k = 0; k < 200; ++k) {
+    const double P = 8.0 + 12.0 * U(rng), duty = 0.3 + 0.4 * U(rng), E = 1.5, phase = U(rng), first = 50.0;
+    const std::vector<double> y = smoothed_profile(static_cast<int>(3.5 * P), first, P, E, duty, phase, 0.0, 1.0, rng);
+    const StripeFit f = fit_stripe_profile(y, first, E, 0.0, 0.0, 12.0);
+    REQUIRE(f.ok);
+    for (double dd : {0.0, 0.06, -0.12, 0.2}) {
+      const double d = std::clamp(duty + dd, 0.05, 0.95);
+      const StripeHypothesis h = test_stripe_hypothesis(y, first, E, 0.0, 12.0, 0.0, 0.0, f, code_of(P, d));
+      REQUIRE(h.ok);
+      CHECK(std::isfinite(h.distance));
+      // Quadratic: the duty's offset over diag(tol^2) + the fit's variance (the
+      // period is the true one, a small fraction of its tolerance off).
+      const double vd = f.duty - d;
+      const double dq = std::abs(vd) / std::sqrt(0.08 * 0.08 + f.duty_sigma * f.duty_sigma);
+      INFO("P " << P << " duty " << duty << " code duty " << d << " exact " << h.distance << " quadratic " << dq);
+      // Sharp stripes have one basin: a deeper free minimum, if any, is the same
+      // solution polished further.
+      if (h.free_fit) CHECK(std::abs(h.free_fit->duty - f.duty) < 3.0 * f.duty_sigma + 1e-3);
+      if (dd != 0.0) rel.push_back(std::abs(h.distance / dq - 1.0));
+      CHECK(h.distance < 0.1 + 1.5 * dq);
+      CHECK(h.distance > 0.7 * dq - 0.1);
+    }
+  }
+  std::sort(rel.begin(), rel.end());
+  const double med = rel[rel.size() / 2], p95 = rel[rel.size() * 95 / 100];
+  std::cout << "sharp stripes: exact / quadratic distance - 1: median " << med << ", p95 " << p95 << ", max "
+            << rel.back() << " (" << rel.size() << " codes)\n";
+  CHECK(med < 0.05);
+  StripeFit bad;
+  CHECK_FALSE(test_stripe_hypothesis({1, 2, 3}, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, bad, code_of(5.0, 0.5)).ok);
+  const std::vector<double> y = smoothed_profile(30, 0.0, 6.0, 1.0, 0.5, 0.2, 0.0, 0.5, rng);
+  const StripeFit f = fit_stripe_profile(y, 0.0, 1.0, 0.0, 0.0, 12.0);
+  CHECK_FALSE(test_stripe_hypothesis(y, 0.0, 1.0, 0.0, 12.0, 0.0, 0.0, f, code_of(6.0, 1.5)).ok);
+  CHECK_FALSE(test_stripe_hypothesis(y, 0.0, 1.0, 0.0, 12.0, 0.0, 0.0, f, code_of(-6.0, 0.5)).ok);
+}
+
+TEST_CASE("test_stripe_hypothesis: where only the fundamental survives, the true code is found the fit missed") {
+  // Periods of 3.5-6 lines, exposure 1.5-3 lines, ISP blur 0.5-0.9 lines: the
+  // harmonics are gone, duty and blur trade off, and the free fit (blur prior
+  // 0.6 +- 0.4, as the decoder's default) may settle on another duty.
+  std::mt19937 rng(12);
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  int quad_ok = 0, exact_ok = 0, total = 0, exact_ok_quad_missed = 0, quad_ok_exact_missed = 0;
+  std::vector<double> wrong;
+  for (int k = 0; k < 400; ++k) {
+    const double duties[3] = {0.3, 0.5, 0.7};
+    const double P = 3.5 + 2.5 * U(rng), duty = duties[k % 3], E = 1.5 + 1.5 * U(rng), isp = 0.5 + 0.4 * U(rng);
+    const double phase = U(rng), first = 20.0;
+    const std::vector<double> y = smoothed_profile(28, first, P, E, duty, phase, isp, 1.0, rng);
+    const StripeFit f = fit_stripe_profile(y, first, E, 0.0, 0.6, 12.0, 0.4);
+    if (!f.ok) continue;
+    ++total;
+    const double dq = std::hypot((f.duty - duty) / std::hypot(0.08, f.duty_sigma),
+                                 (f.period_lines - P) / std::hypot(0.04 * P, f.period_sigma_lines));
+    const StripeHypothesis h = test_stripe_hypothesis(y, first, E, 0.0, 12.0, 0.6, 0.4, f, code_of(P, duty));
+    REQUIRE(h.ok);
+    quad_ok += dq <= 1.0;
+    exact_ok += h.distance <= 1.0;
+    exact_ok_quad_missed += h.distance <= 1.0 && dq > 1.0;
+    quad_ok_exact_missed += h.distance > 1.0 && dq <= 1.0;
+    // The other duties of the map at the same period: never nearer than the true
+    // code by the decoder's ambiguity margin (0.5), which would be a wrong ID.
+    for (double other : duties)
+      if (other != duty) {
+        const double d = test_stripe_hypothesis(y, first, E, 0.0, 12.0, 0.6, 0.4, f, code_of(P, other)).distance;
+        wrong.push_back(d);
+        INFO("P " << P << " E " << E << " isp " << isp << " duty " << duty << " (" << h.distance << ") vs " << other);
+        CHECK(d > h.distance - 0.5);
+      }
+  }
+  int wrong_within = 0;
+  for (double d : wrong) wrong_within += d <= 1.0;
+  std::cout << "fundamental-only profiles: " << total << ", true code within 1: standard errors " << quad_ok
+            << ", exact " << exact_ok << " (exact only " << exact_ok_quad_missed << ", standard errors only "
+            << quad_ok_exact_missed << "); other duties within 1: " << wrong_within << " of " << wrong.size() << "\n";
+  CHECK(total > 390);
+  CHECK(exact_ok > quad_ok);
+}
+
 TEST_CASE("unmodulated lights and windows are rejected, never identified") {
   std::mt19937_64 rng(11);
   DecoderSceneOptions o;
@@ -445,4 +560,37 @@ TEST_CASE("a reflection carrying a lamp's code, the lamp itself out of view, is 
   REQUIRE(sc.lamps >= 4);
   CHECK(sc.correct == sc.lamps);
   CHECK(sc.wrong == 0);
+}
+
+TEST_CASE("small lamps with short periods: the stripe ID test identifies more, never wrongly") {
+  // Radius 12-16 px, 5-8 periods across (periods of 3-6 lines), exposure and ISP
+  // blur as in docs/decoding.md's suite: only the stripes' fundamental survives,
+  // the regime where the standard errors' match misses (the duty-blur valley).
+  std::mt19937_64 rng(31);
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  int lamps = 0, with_test = 0, without = 0, wrong = 0;
+  for (int k = 0; k < 24; ++k) {
+    DecoderSceneOptions o;
+    o.radius_px = 12.0 + 4.0 * U(rng);
+    o.periods = 5.0 + 3.0 * U(rng);
+    o.readout = k % 2 == 0 ? Readout::kRows : Readout::kColumns;
+    o.blur_sigma_px = 0.5 + 1.2 * U(rng);
+    o.isp_blur_sigma_px = 0.3 + 0.6 * U(rng);
+    o.lamp_brightness = 0.6 + 0.7 * U(rng);
+    o.exposure_s = 30e-6 + 70e-6 * U(rng);
+    const DecoderScene s = make_decoder_scene(rng, o);
+    const RenderedFrame fr = render_frame(s.camera, s.map, s.map_from_cam, 0.0, s.render, rng());
+    DecoderOptions off;
+    off.stripe_id_test = false;
+    const Scored a = score(fr, StripeDecoder(s.camera, s.map).decode(fr.image.view()));
+    const Scored b = score(fr, StripeDecoder(s.camera, s.map, off).decode(fr.image.view()));
+    lamps += a.lamps;
+    with_test += a.correct;
+    without += b.correct;
+    wrong += a.wrong + b.wrong;
+  }
+  std::cout << "small lamps, short periods: " << lamps << " lamps, identified " << with_test << " with the stripe test, "
+            << without << " without\n";
+  CHECK(wrong == 0);
+  CHECK(with_test > without);
 }

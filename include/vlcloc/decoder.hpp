@@ -37,6 +37,15 @@ struct DecoderOptions {
   // not determine (only the fundamental left) counts for what it is worth.
   double frequency_tolerance = 0.04;
   double duty_tolerance = 0.08;
+  // When the standard errors give no clean match (no lamp within 1, or two within
+  // ambiguity_margin), test each lamp near in frequency on the line profile itself:
+  // the stripes fitted under that lamp's code against the free fit
+  // (test_stripe_hypothesis), the exact form of the same distance. It matters where
+  // only the stripes' fundamental survives the smoothing (small lamps, periods of a
+  // few lines): there duty and blur trade off in several basins and the free fit
+  // may stop in the wrong one with a small standard error. Costs a few stripe fits,
+  // only for such blobs.
+  bool stripe_id_test = true;
   // The second-best lamp must be this much farther (in units of the tolerance
   // ellipse) than the best, otherwise the blob is kAmbiguous.
   double ambiguity_margin = 0.5;
@@ -234,6 +243,38 @@ StripeFit fit_stripe_profile(const std::vector<double>& profile, double first_li
 // blur held at the previous value. Much cheaper than fit_stripe_profile.
 StripeFit refit_stripe_profile(const std::vector<double>& profile, double first_line, double exposure_lines,
                                double clip_level, double off_level, const StripeFit& previous);
+// A lamp's stripe code in lines, with the tolerances the map allows it.
+struct StripeCode {
+  double period_lines = 0.0;
+  double period_tolerance_lines = 0.0;
+  double duty = 0.0;
+  double duty_tolerance = 0.0;
+};
+// Likelihood-ratio test of "these stripes are the lamp of `code`": the profile is
+// fitted again with the code's period and duty as Gaussian priors of its
+// tolerances (the same exposure, clip, offset prior and blur prior as the free
+// fit `fitted`; blur_prior_sigma_lines 0 when the blur was held fixed), started
+// from `fitted` moved onto the code, and compared with the free fit:
+//   distance = sqrt(max(0, cost under the code - free cost) / residual variance).
+// When the model is linear that is the Mahalanobis distance of the free estimate
+// from the code with covariance tolerance^2 + the fit's covariance (what the
+// decoder's ID matching computes from the standard errors); when it is not, this is
+// the exact (profile-likelihood) value: where only the fundamental survives the
+// smoothing, duty and blur trade off along a curved valley with several basins,
+// which the normal matrix at one of them does not see. If the code's solution,
+// released, falls into a deeper free minimum than `fitted`, that fit is returned as
+// free_fit (the free fit had stopped in a local minimum) and the distance is
+// measured from it. !ok on invalid input.
+struct StripeHypothesis {
+  bool ok = false;
+  double distance = 0.0;
+  StripeFit fit;                      // the profile fitted under the code
+  std::optional<StripeFit> free_fit;  // a deeper free minimum found from there
+};
+StripeHypothesis test_stripe_hypothesis(const std::vector<double>& profile, double first_line, double exposure_lines,
+                                        double clip_level, double off_level, double blur_sigma_lines,
+                                        double blur_prior_sigma_lines, const StripeFit& fitted,
+                                        const StripeCode& code);
 // The fitted model's line level at (absolute) line `line`, without the clip: what
 // a saturated line would read with an unlimited sensor (offset + amplitude * the
 // smoothed square wave). 0 when !fit.ok.
