@@ -868,10 +868,12 @@ Measured measure(const cv::Mat& grey, const Search& s, const Candidate& c, const
   out.exposure_lines = exposure_lines;
   out.clip = clip;
   out.ambient = ambient;
-  // The blur as the fit posed it: held at the previous frame's (tracking), at the
-  // rim's, or free around the prior.
-  out.blur_centre_lines = refitted ? fit.blur_sigma_lines : o.stripe_blur_from_rim ? blur_sigma : o.stripe_blur_sigma_px;
-  out.blur_prior_lines = refitted || o.stripe_blur_from_rim ? 0.0 : o.stripe_blur_prior_px;
+  // The ID test frees the blur around its prior even where this fit held it
+  // (tracking, the second pass over a saturated lamp): a blur held at a wrong value
+  // is what moves a clipped profile's duty (the ramps' slope and the plateaus'
+  // width trade amplitude, blur and duty).
+  out.blur_centre_lines = o.stripe_blur_from_rim ? blur_sigma : o.stripe_blur_sigma_px;
+  out.blur_prior_lines = o.stripe_blur_from_rim ? 0.0 : o.stripe_blur_prior_px;
   out.line_first = p.line0 + ymin;
   out.line_last = p.line0 + ymax;
   set_stripe_features(L, fit, ambient, out.line_first, out.line_last, static_cast<double>(prof.size()), cam, o);
