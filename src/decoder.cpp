@@ -952,6 +952,13 @@ void match(Measured& m, const Camera& cam, const LedMap& map, const DecoderOptio
       if (!(dist_f[i] <= 1.0 + o.ambiguity_margin) || !(ml.frequency_hz > 0.0)) continue;
       StripeCode code;
       code.period_lines = 1.0 / (ml.frequency_hz * cam.line_time_s);
+      // An exposure close to a whole number of the code's periods erases its stripes
+      // (fundamental x |sinc(E / P)|): what is left of the profile cannot vouch for
+      // that code, its distance stays the standard errors' one.
+      if (m.exposure_lines > 0.0) {
+        const double x = kPi * m.exposure_lines / code.period_lines;
+        if (std::abs(std::sin(x) / x) < 0.2) continue;
+      }
       code.period_tolerance_lines = o.frequency_tolerance * code.period_lines;
       code.duty = ml.duty_cycle;
       code.duty_tolerance = o.duty_tolerance;
