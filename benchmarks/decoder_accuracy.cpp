@@ -72,6 +72,36 @@ Image jpeg_round_trip(const Image& im, int quality) {
   return out;
 }
 
+// DECODER_FRAMES="3,17,250": decode only these frames (index over both suites, 1080p
+// first; the others are generated but not rendered, so the random stream is the same).
+bool frame_selected(int index) {
+  const char* env = std::getenv("DECODER_FRAMES");
+  if (!env || !*env) return true;
+  std::string list = std::string(",") + env + ",";
+  return list.find("," + std::to_string(index) + ",") != std::string::npos;
+}
+
+// DECODER_DUMP=dir: the frame as dir/<prefix>_<frame>.png and, next to it, what the
+// decoder reported (every lamp and every rejected blob) as dir/<prefix>_<frame>.txt.
+void dump_frame(const char* prefix, int frame, const Image& image, const DecodeResult& res) {
+  const char* dir = std::getenv("DECODER_DUMP");
+  if (!dir) return;
+  const std::string base = std::string(dir) + "/" + prefix + "_" + std::to_string(frame);
+  const cv::Mat m(image.height, image.width, CV_8UC(image.channels), const_cast<std::uint8_t*>(image.bytes.data()));
+  cv::imwrite(base + ".png", m);
+  if (std::FILE* f = std::fopen((base + ".txt").c_str(), "w")) {
+    for (const DetectedLamp& l : res.lamps)
+      std::fprintf(f, "lamp (%.2f, %.2f) axes %.2f x %.2f angle %.3f id '%s' f=%.1f d=%.3f P=%.2f mod=%.2f blur=%.2f rms=%.2f: %s\n",
+                   l.ellipse.center.x(), l.ellipse.center.y(), l.ellipse.semi_major, l.ellipse.semi_minor,
+                   l.ellipse.angle_rad, l.id.c_str(), l.frequency_hz, l.duty_cycle, l.period_lines, l.modulation,
+                   l.blur_sigma_px, l.rim_rms_px, l.note.c_str());
+    for (const RejectedBlob& b : res.rejected)
+      std::fprintf(f, "rejected (%.1f, %.1f) box %.0f x %.0f: %s\n", b.center_px.x(), b.center_px.y(), b.size_px.x(),
+                   b.size_px.y(), b.why.c_str());
+    std::fclose(f);
+  }
+}
+
 // Scores one decoded frame against its truth.
 void score(const RenderedFrame& fr, const Image& image, const DecoderScene& sc, const DecodeResult& res, Suite& s) {
   const int ro = sc.camera.readout == Readout::kRows ? 0 : 1;
@@ -111,10 +141,14 @@ void score(const RenderedFrame& fr, const Image& image, const DecoderScene& sc, 
         double wd = 1e9;
         for (const auto& rj : res.rejected)
           if ((rj.center_px - t.ellipse.center).norm() < wd) wd = (rj.center_px - t.ellipse.center).norm(), why = rj.why;
-        std::fprintf(stderr, "MISSED %s r=%.1f pv=%.2f P=%.2f E=%.2f at (%.1f, %.1f): nearest rejected blob %.1f px away: %s\n",
+        std::fprintf(stderr, "MISSED %s r=%.1f pv=%.2f P=%.2f E=%.2f at (%.1f, %.1f): nearest rejected blob %.1f px away: %s"
+                     " | frame %d, nearest lamp %.1f px away; true d=%.2f, isp %.2f, optics %.2f, brightness %.2f%s\n",
                      ro == 0 ? "rows" : "cols", rad, pv, t.stripe_period_lines,
                      sc.camera.exposure_s / sc.camera.line_time_s, t.ellipse.center.x(), t.ellipse.center.y(), wd,
-                     why.c_str());
+                     why.c_str(), s.frames, bd, t.duty_cycle, sc.render.isp_blur_sigma_px, sc.render.blur_sigma_px,
+                     sc.render.lamp_brightness,
+                     image.bytes.size() == fr.image.bytes.size() && image.bytes == fr.image.bytes ? "" : ", jpeg");
+        dump_frame("missed", s.frames, image, res);
       }
       continue;
     }
@@ -240,14 +274,19 @@ int main(int argc, char** argv) {
           const bool jpeg = U(rng) < 1.0 / 3.0;
           const int quality = 85 + static_cast<int>(6 * U(rng));
           const DecoderScene sc = make_decoder_scene(rng, o);
-          const RenderedFrame fr = render_frame(sc.camera, sc.map, sc.map_from_cam, 0.0, sc.render, rng());
+          const std::uint64_t render_seed = rng();
+          if (!frame_selected(hd.frames)) {  // DECODER_FRAMES: only these frames (the rng stays in step)
+            ++hd.frames;
+            continue;
+          }
+          const RenderedFrame fr = render_frame(sc.camera, sc.map, sc.map_from_cam, 0.0, sc.render, render_seed);
           const Image im = jpeg ? jpeg_round_trip(fr.image, quality) : fr.image;
           const StripeDecoder dec(sc.camera, sc.map);
           const DecodeResult res = dec.decode(im.view());
           hd.decode_ms.push_back(res.decode_ms);
-          ++hd.frames;
           hd.jpeg_frames += jpeg;
           score(fr, im, sc, res, hd);
+          ++hd.frames;
         }
   const double hd_secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
@@ -272,14 +311,19 @@ int main(int argc, char** argv) {
     o.full_well_electrons = 3000.0 + 5000.0 * U(rng);
     const int quality = 85 + static_cast<int>(6 * U(rng));
     const DecoderScene sc = make_decoder_scene(rng, o);
-    const RenderedFrame fr = render_frame(sc.camera, sc.map, sc.map_from_cam, 0.0, sc.render, rng());
+    const std::uint64_t render_seed = rng();
+    if (!frame_selected(hd.frames + phone.frames)) {
+      ++phone.frames;
+      continue;
+    }
+    const RenderedFrame fr = render_frame(sc.camera, sc.map, sc.map_from_cam, 0.0, sc.render, render_seed);
     const Image im = jpeg_round_trip(fr.image, quality);
     const StripeDecoder dec(sc.camera, sc.map);
     const DecodeResult res = dec.decode(im.view());
     phone.decode_ms.push_back(res.decode_ms);
-    ++phone.frames;
     ++phone.jpeg_frames;
     score(fr, im, sc, res, phone);
+    ++phone.frames;
   }
   const double phone_secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 

@@ -800,7 +800,10 @@ Measured measure(const cv::Mat& grey, const Search& s, const Candidate& c, const
   L.modulation = modulation;
   L.blur_sigma_px = blur_sigma;
   if (modulation < o.min_modulation) {
-    out.why = "no stripes (unmodulated light)";
+    std::ostringstream why;
+    why.precision(2);
+    why << "no stripes (unmodulated light: swing " << modulation << " of the brightness)";
+    out.why = why.str();
     return out;
   }
   const double exposure_s = o.exposure_s > 0.0 ? o.exposure_s : cam.exposure_s;
