@@ -281,6 +281,86 @@ Search search_region(const cv::Mat& grey, const cv::Rect& region, Readout readou
   return s;
 }
 
+// The close along the readout axis bridges gaps of up to close_lines - 1 lines, the
+// widest dark stripe of the map; two objects closer than that along the readout axis
+// (a lamp and a window or a neighbour: both ends of the gap are caps, not the two
+// sides of a stripe) become one candidate that is no ellipse. This splits such a
+// candidate at its widest gap: the lines (search scale) where it has no run at all.
+// Its runs are regrouped with that gap no longer bridged (narrower gaps still are:
+// they may be the dark stripes of the parts). Fewer than two parts: no split.
+std::vector<Candidate> split_at_widest_gap(const Search& s, const Candidate& c, Readout readout,
+                                           const DecoderOptions& o) {
+  std::vector<Candidate> parts;
+  if (c.runs.size() < 2) return parts;
+  const bool rows = readout == Readout::kRows;
+  // Readout-axis extent of each run in search lines: rows y..y, columns x0..x1.
+  int l0 = std::numeric_limits<int>::max(), l1 = std::numeric_limits<int>::min();
+  for (int ri : c.runs) {
+    const Run& r = s.runs[ri];
+    l0 = std::min(l0, rows ? r.y : r.x0);
+    l1 = std::max(l1, rows ? r.y : r.x1);
+  }
+  std::vector<char> covered(static_cast<std::size_t>(l1 - l0 + 1), 0);
+  for (int ri : c.runs) {
+    const Run& r = s.runs[ri];
+    const int a = (rows ? r.y : r.x0) - l0, b = (rows ? r.y : r.x1) - l0;
+    std::fill(covered.begin() + a, covered.begin() + b + 1, 1);
+  }
+  int widest = 0;
+  for (int i = 0, gap = 0; i < static_cast<int>(covered.size()); ++i) {
+    gap = covered[i] ? 0 : gap + 1;
+    widest = std::max(widest, gap);
+  }
+  if (widest == 0) return parts;
+  // Union-find on the candidate's runs (sorted by row, as the search made them):
+  // the search's rule with a close of `widest` lines, which bridges gaps of up to
+  // widest - 1 lines.
+  const int ky = rows ? widest : 1, kx = rows ? 1 : widest;
+  const int n = static_cast<int>(c.runs.size());
+  UnionFind uf(static_cast<std::size_t>(n));
+  for (int a = 0; a < n; ++a) {
+    const Run& ra = s.runs[c.runs[a]];
+    for (int b = a - 1; b >= 0; --b) {
+      const Run& rb = s.runs[c.runs[b]];
+      if (rb.y < ra.y - ky) break;
+      // (same row: rb is left of ra)
+      const bool touch = rb.y == ra.y ? ra.x0 - rb.x1 <= kx : rb.x1 + kx >= ra.x0 && rb.x0 <= ra.x1 + kx;
+      if (touch) uf.unite(a, b);
+    }
+  }
+  std::vector<int> part_of(static_cast<std::size_t>(n), -1);
+  std::vector<std::array<int, 4>> ext;  // x0, y0, x1, y1 (search scale)
+  for (int i = 0; i < n; ++i) {
+    const int root = uf.find(i);
+    const Run& r = s.runs[c.runs[i]];
+    if (part_of[root] < 0) {
+      part_of[root] = static_cast<int>(parts.size());
+      parts.emplace_back();
+      ext.push_back({r.x0, r.y, r.x1, r.y});
+    }
+    const int k = part_of[root];
+    parts[k].runs.push_back(c.runs[i]);
+    parts[k].area += r.x1 - r.x0 + 1;
+    auto& e = ext[k];
+    e[0] = std::min(e[0], r.x0);
+    e[1] = std::min(e[1], r.y);
+    e[2] = std::max(e[2], r.x1);
+    e[3] = std::max(e[3], r.y);
+  }
+  if (parts.size() < 2) return {};
+  const double min_r = std::max(0.5, o.min_radius_px / s.scale);
+  const int min_area = std::max(2, static_cast<int>(0.5 * kPi * min_r * min_r * 0.5));
+  std::vector<Candidate> kept;
+  for (std::size_t k = 0; k < parts.size(); ++k) {
+    if (parts[k].area < min_area) continue;
+    const auto& e = ext[k];
+    parts[k].box = cv::Rect(s.region.x + e[0] * s.scale, s.region.y + e[1] * s.scale, (e[2] - e[0] + 1) * s.scale,
+                            (e[3] - e[1] + 1) * s.scale);
+    kept.push_back(std::move(parts[k]));
+  }
+  return kept;
+}
+
 // A candidate cut out in line coordinates: row i = rolling-shutter line
 // line0 + i, column j = position along the line pos0 + j.
 struct LinePatch {
@@ -967,6 +1047,33 @@ std::optional<Eigen::Vector2d> undistort_pixel_near(const Camera& cam, const Eig
   return u;
 }
 
+// Measures candidate c (measure_one(c) -> Measured). When it is no lamp (measure
+// failed: no ellipse, no stripes read on it; or its rim is no ellipse) it may be two
+// objects bridged by the readout-axis close (split_at_widest_gap): its parts are
+// measured instead (recursively, at most `depth` splits deep), and kept when one
+// of them is a lamp (an ellipse with stripes); otherwise c stays one blob as it was.
+// Appends (candidate, measurement) pairs to out.
+template <typename MeasureOne>
+void measure_pieces(const Search& s, const Candidate& c, Readout readout, const DecoderOptions& o,
+                    const MeasureOne& measure_one, int depth, std::vector<std::pair<Candidate, Measured>>& out) {
+  Measured m = measure_one(c);
+  const auto lamp_like = [&](const Measured& q) { return q.ok && q.lamp.rim_rms_px <= o.max_rim_rms_px; };
+  if (!lamp_like(m) && depth > 0) {
+    const std::vector<Candidate> parts = split_at_widest_gap(s, c, readout, o);
+    if (parts.size() >= 2) {
+      std::vector<std::pair<Candidate, Measured>> sub;
+      for (const Candidate& part : parts) measure_pieces(s, part, readout, o, measure_one, depth - 1, sub);
+      bool any = false;
+      for (const auto& q : sub) any = any || lamp_like(q.second);
+      if (any) {
+        for (auto& q : sub) out.push_back(std::move(q));
+        return;
+      }
+    }
+  }
+  out.emplace_back(c, std::move(m));
+}
+
 struct Pipeline {
   const Camera& cam;
   const LedMap& map;
@@ -990,50 +1097,58 @@ void measure_region(const cv::Mat& grey, const cv::Rect& region, const Pipeline&
   const int close = close_lines_for(pl.cam, pl.map, pl.o, pl.cam.readout == Readout::kRows ? grey.rows : grey.cols);
   const Search s = search_region(grey, region, pl.cam.readout, close, pl.o);
   const int s_scale_slack = s.scale;
-  for (const Candidate& c : s.candidates) {
+  const auto measure_one = [&](const Candidate& c) {
     Measured m = measure(grey, s, c, pl.cam, pl.o, pl.full_scale, nullptr, hint ? &*hint : nullptr);
     if (m.ok && m.saturated) {
       // Second pass: rim points of the clipped lines at the model's half level.
       Measured m2 = measure(grey, s, c, pl.cam, pl.o, pl.full_scale, &m.fit, &m.fit);
       if (m2.ok) m = std::move(m2);
     }
-    if (!m.ok) {
-      res.rejected.push_back({Eigen::Vector2d(c.box.x + 0.5 * c.box.width - 0.5, c.box.y + 0.5 * c.box.height - 0.5),
-                              Eigen::Vector2d(c.box.width, c.box.height), m.why});
-      continue;
-    }
-    if (must_be_inside) {
-      // Tracking box: a lamp touching the box edge (not the image edge) may be cut
-      // by the box; treat it as lost so that the full-frame search runs.
-      const cv::Rect& r = *must_be_inside;
-      const bool touches = (c.box.x <= r.x && r.x > 0) || (c.box.y <= r.y && r.y > 0) ||
-                           (c.box.x + c.box.width >= r.x + r.width - s_scale_slack && r.x + r.width < grey.cols) ||
-                           (c.box.y + c.box.height >= r.y + r.height - s_scale_slack && r.y + r.height < grey.rows);
-      if (touches) continue;
-    }
-    if (m.lamp.rim_rms_px > pl.o.max_rim_rms_px) {
-      m.lamp.reason = Reason::kOutlier;
-      m.lamp.note = "not an ellipse (rim RMS " + std::to_string(m.lamp.rim_rms_px) + " px)";
-    } else {
-      match(m.lamp, pl.map, pl.o);
-    }
-    // Undistorted conic for the solvers.
-    std::vector<Eigen::Vector2d> und;
-    und.reserve(m.lamp.rim_points_px.size());
-    bool ok = true;
-    Eigen::Vector2d shift = Eigen::Vector2d::Zero();  // undistorted - distorted, normalised, of the last point
-    bool have_shift = false;
-    for (const auto& q : m.lamp.rim_points_px) {
-      const auto u = undistort_pixel_near(pl.cam, q, shift, have_shift);
-      if (!u) {
-        ok = false;
-        break;
+    return m;
+  };
+  std::vector<std::pair<Candidate, Measured>> pieces;
+  for (const Candidate& cand : s.candidates) {
+    pieces.clear();
+    measure_pieces(s, cand, pl.cam.readout, pl.o, measure_one, 3, pieces);
+    for (auto& [c, m] : pieces) {
+      if (!m.ok) {
+        res.rejected.push_back({Eigen::Vector2d(c.box.x + 0.5 * c.box.width - 0.5, c.box.y + 0.5 * c.box.height - 0.5),
+                                Eigen::Vector2d(c.box.width, c.box.height), m.why});
+        continue;
       }
-      und.push_back(*u);
+      if (must_be_inside) {
+        // Tracking box: a lamp touching the box edge (not the image edge) may be cut
+        // by the box; treat it as lost so that the full-frame search runs.
+        const cv::Rect& r = *must_be_inside;
+        const bool touches = (c.box.x <= r.x && r.x > 0) || (c.box.y <= r.y && r.y > 0) ||
+                             (c.box.x + c.box.width >= r.x + r.width - s_scale_slack && r.x + r.width < grey.cols) ||
+                             (c.box.y + c.box.height >= r.y + r.height - s_scale_slack && r.y + r.height < grey.rows);
+        if (touches) continue;
+      }
+      if (m.lamp.rim_rms_px > pl.o.max_rim_rms_px) {
+        m.lamp.reason = Reason::kOutlier;
+        m.lamp.note = "not an ellipse (rim RMS " + std::to_string(m.lamp.rim_rms_px) + " px)";
+      } else {
+        match(m.lamp, pl.map, pl.o);
+      }
+      // Undistorted conic for the solvers.
+      std::vector<Eigen::Vector2d> und;
+      und.reserve(m.lamp.rim_points_px.size());
+      bool ok = true;
+      Eigen::Vector2d shift = Eigen::Vector2d::Zero();  // undistorted - distorted, normalised, of the last point
+      bool have_shift = false;
+      for (const auto& q : m.lamp.rim_points_px) {
+        const auto u = undistort_pixel_near(pl.cam, q, shift, have_shift);
+        if (!u) {
+          ok = false;
+          break;
+        }
+        und.push_back(*u);
+      }
+      if (ok) m.lamp.conic_undistorted = pl.cam.has_distortion() ? fit_conic_direct(und) : conic_from_ellipse(m.lamp.ellipse);
+      res.lamps.push_back(std::move(m.lamp));
+      brightness.push_back(m.brightness);
     }
-    if (ok) m.lamp.conic_undistorted = pl.cam.has_distortion() ? fit_conic_direct(und) : conic_from_ellipse(m.lamp.ellipse);
-    res.lamps.push_back(std::move(m.lamp));
-    brightness.push_back(m.brightness);
   }
 }
 

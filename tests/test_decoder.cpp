@@ -446,3 +446,62 @@ TEST_CASE("a reflection carrying a lamp's code, the lamp itself out of view, is 
   CHECK(sc.correct == sc.lamps);
   CHECK(sc.wrong == 0);
 }
+
+TEST_CASE("a window between two lamps along the readout axis, nearer than the widest dark stripe, hides neither") {
+  // The search closes gaps along the readout axis up to the map's widest dark stripe
+  // (15 lines here), so a lamp, a window 10 px beyond its cap and the next lamp
+  // beyond that were one blob, no ellipse: both lamps were lost (the accuracy
+  // bench's "lamps never detected"). The blob is split at its widest gap instead.
+  for (const Readout ro : {Readout::kRows, Readout::kColumns})
+    for (std::uint64_t seed = 31; seed <= 33; ++seed) {
+      std::mt19937_64 rng(seed);
+      DecoderSceneOptions o;
+      o.radius_px = 14.0;
+      o.periods = 2.5;
+      o.spacing_radii = 6.0;
+      o.readout = ro;
+      o.blur_sigma_px = 0.8;
+      DecoderScene s = make_decoder_scene(rng, o);
+      // Camera turned so that the grid is about square to the image (tilted 8 deg).
+      s.map_from_cam.R = upward_camera_rotation(0.1 * static_cast<double>(seed - 32), deg_to_rad(8.0), 0.7 * seed);
+      // The neighbouring lamps most nearly along the readout axis in the image.
+      const double spacing = (s.map.lamps[1].position - s.map.lamps[0].position).norm();
+      std::size_t li = 0, lj = 0;
+      double best = 0.0;
+      for (std::size_t i = 0; i < s.map.lamps.size(); ++i)
+        for (std::size_t j = i + 1; j < s.map.lamps.size(); ++j) {
+          if ((s.map.lamps[i].position - s.map.lamps[j].position).norm() > 1.1 * spacing) continue;
+          const auto pi = project(s.camera, s.map_from_cam.to_camera(s.map.lamps[i].position));
+          const auto pj = project(s.camera, s.map_from_cam.to_camera(s.map.lamps[j].position));
+          if (!pi || !pj) continue;
+          const Eigen::Vector2d d = *pj - *pi;
+          const double along = std::abs(ro == Readout::kRows ? d.y() : d.x()) / d.norm();
+          if (along > best) best = along, li = i, lj = j;
+        }
+      REQUIRE(best > 0.9);
+      // A square window (2.4 lamp radii) halfway between them: ~0.5 radius from each cap.
+      Distractor* w = nullptr;
+      for (Distractor& d : s.render.distractors)
+        if (d.kind == Distractor::Kind::kWindow) w = &d;
+      REQUIRE(w != nullptr);
+      w->position = 0.5 * (s.map.lamps[li].position + s.map.lamps[lj].position);
+      w->size_m = Eigen::Vector2d::Constant(2.4 * s.map.lamps[0].radius);
+      w->yaw_rad = 0.0;
+      const RenderedFrame fr = render_frame(s.camera, s.map, s.map_from_cam, 0.0, s.render, seed);
+      const DecodeResult r = StripeDecoder(s.camera, s.map).decode(fr.image.view());
+      for (const std::size_t k : {li, lj}) {
+        const LampTruth& t = fr.lamps[k];
+        REQUIRE(t.visible);
+        REQUIRE_FALSE(t.on_border);
+        const DetectedLamp* found = nullptr;
+        for (const DetectedLamp& l : r.lamps)
+          if ((l.ellipse.center - t.ellipse.center).norm() < 1.0) found = &l;
+        INFO((ro == Readout::kRows ? "rows" : "columns") << ", seed " << seed << ", lamp " << t.id << " at ("
+                                                          << t.ellipse.center.x() << ", " << t.ellipse.center.y() << ")");
+        REQUIRE(found != nullptr);
+        CHECK(found->map_index == std::optional<std::size_t>(k));
+      }
+      const Scored sc = score(fr, r);
+      CHECK(sc.wrong == 0);
+    }
+}
