@@ -162,12 +162,12 @@ void score(const RenderedFrame& fr, const Image& image, const DecoderScene& sc, 
     if (std::getenv("DECODER_DEBUG") && (!L.map_index || *L.map_index != t.map_index))
       std::fprintf(stderr,
                    "%s r=%.1f pv=%.2f true f=%.1f d=%.2f P=%.2f isp=%.2f optics=%.2f bright=%.2f%s | got f=%.1f d=%.3f P=%.2f blur=%.2f isp=%.2f "
-                   "mod=%.2f E=%.2f | %s\n",
+                   "mod=%.2f E=%.2f on=%.0f | frame %d | %s\n",
                    ro == 0 ? "rows" : "cols", rad, pv, t.frequency_hz, t.duty_cycle, t.stripe_period_lines,
                    sc.render.isp_blur_sigma_px, sc.render.blur_sigma_px, sc.render.lamp_brightness,
                    image.bytes.size() == fr.image.bytes.size() && image.bytes == fr.image.bytes ? "" : " jpeg",
                    L.frequency_hz, L.duty_cycle, L.period_lines, L.blur_sigma_px, L.stripe_blur_lines, L.modulation,
-                   sc.camera.exposure_s / sc.camera.line_time_s, L.note.c_str());
+                   sc.camera.exposure_s / sc.camera.line_time_s, L.on_level, s.frames, L.note.c_str());
     if (!L.map_index)
       ++c.unknown;
     else if (*L.map_index == t.map_index)
