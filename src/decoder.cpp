@@ -587,10 +587,11 @@ struct Measured {
   double brightness = 0.0;  // plateau above ambient (for duplicate resolution)
 };
 
-// saturated: the stripe model of a first pass over a saturated lamp (see below).
+// saturated: the stripe model of a first pass over a saturated lamp (see below), and
+// saturated_blur the rim blur that pass measured.
 Measured measure(const cv::Mat& grey, const Search& s, const Candidate& c, const Camera& cam,
                  const DecoderOptions& o, double full_scale, const StripeFit* saturated = nullptr,
-                 const StripeFit* hint = nullptr) {
+                 const StripeFit* hint = nullptr, double saturated_blur = 0.0) {
   Measured out;
   const bool columns = cam.readout == Readout::kColumns;
   const int margin = 2 * s.scale + 4;
@@ -649,8 +650,10 @@ Measured measure(const cv::Mat& grey, const Search& s, const Candidate& c, const
   // line's own plateau (within a line the lamp is uniformly lit).
   std::vector<Eigen::Vector2d> rim;  // (pos, line), patch coordinates
   std::vector<double> rim_sigma;     // edge width: amplitude / (slope sqrt(2 pi)), along the line
+  std::vector<char> rim_clipped;     // the point's line is clipped (its plateau is not measured)
   rim.reserve(2 * p.lines);
   rim_sigma.reserve(2 * p.lines);
+  rim_clipped.reserve(2 * p.lines);
   bool cut_by_edge = false;
   for (int i = 0; i < p.lines; ++i) {
     if (p.lo[i] < 0 || lmax[i] - ambient < 0.3 * amax) continue;
@@ -687,12 +690,14 @@ Measured measure(const cv::Mat& grey, const Search& s, const Candidate& c, const
       plateau = sum / (jl - jf - 2 * q + 1);
     }
     const float h = static_cast<float>(ambient + 0.5 * (plateau - ambient));
+    const char clipped = lmax[i] >= kClip * full_scale;
     int j = jf;
     while (j >= a && p.at(i, j) >= h) --j;
     if (j >= a) {
       const double f0 = p.at(i, j), f1 = p.at(i, j + 1);
       rim.emplace_back(j + (h - f0) / (f1 - f0), i);
       rim_sigma.push_back((plateau - ambient) / ((f1 - f0) * std::sqrt(2.0 * kPi)));
+      rim_clipped.push_back(clipped);
     } else if (a == 0 && p.at_start) {
       cut_by_edge = true;
     }
@@ -702,6 +707,7 @@ Measured measure(const cv::Mat& grey, const Search& s, const Candidate& c, const
       const double f0 = p.at(i, j), f1 = p.at(i, j - 1);
       rim.emplace_back(j - (h - f0) / (f1 - f0), i);
       rim_sigma.push_back((plateau - ambient) / ((f1 - f0) * std::sqrt(2.0 * kPi)));
+      rim_clipped.push_back(clipped);
     } else if (b == p.len - 1 && p.at_end) {
       cut_by_edge = true;
     }
@@ -757,15 +763,30 @@ Measured measure(const cv::Mat& grey, const Search& s, const Candidate& c, const
   // Blur sigma from the rim edges where the rim is nearly normal to the line (the
   // edge seen along the line is widened by 1 / cos of that angle); the pixel
   // aperture's share (~0.4 px for a sharp edge) is removed in quadrature.
+  // The edge width is amplitude / slope: on a clipped line the amplitude is not
+  // measured. Its own plateau (the clip) gives a lower bound (by 0.5-1x for a lamp
+  // 1-3x over full scale); the stripe model's level that the second pass puts the
+  // rim at is no measurement either: the fit's amplitude rests on the one or two
+  // unclipped lines of each stripe edge and comes out up to ~1.8x too high, which
+  // read as a blur of 2.5-6 px (a real lamp rejected as a reflection). So the blur
+  // is read on the unclipped lines when there are enough of them (4 points), else
+  // on all lines with their own plateau (the lower bound); the second pass keeps
+  // the first pass's value.
   double blur_sigma = 0.0;
-  {
-    std::vector<double> sig;
+  if (saturated) {
+    blur_sigma = saturated_blur;
+  } else {
+    std::vector<double> sig, sig_unclipped;
     for (std::size_t k = 0; k < rim.size(); ++k) {
       if (std::abs(sampson_distance(*conic, rim[k])) > 1.0) continue;
       const Eigen::Vector3d g = C * Eigen::Vector3d(rim[k].x(), rim[k].y(), 1.0);
       const double cth = std::abs(g.x()) / std::max(1e-12, g.head<2>().norm());
-      if (cth > 0.8) sig.push_back(rim_sigma[k] * cth);
+      if (cth > 0.8) {
+        sig.push_back(rim_sigma[k] * cth);
+        if (!rim_clipped[k]) sig_unclipped.push_back(rim_sigma[k] * cth);
+      }
     }
+    if (sig_unclipped.size() >= 4) sig.swap(sig_unclipped);
     if (sig.size() >= 4) {
       const double se = median_of(sig);
       blur_sigma = std::sqrt(std::max(0.0, se * se - 0.16));
@@ -1101,7 +1122,7 @@ void measure_region(const cv::Mat& grey, const cv::Rect& region, const Pipeline&
     Measured m = measure(grey, s, c, pl.cam, pl.o, pl.full_scale, nullptr, hint ? &*hint : nullptr);
     if (m.ok && m.saturated) {
       // Second pass: rim points of the clipped lines at the model's half level.
-      Measured m2 = measure(grey, s, c, pl.cam, pl.o, pl.full_scale, &m.fit, &m.fit);
+      Measured m2 = measure(grey, s, c, pl.cam, pl.o, pl.full_scale, &m.fit, &m.fit, m.lamp.blur_sigma_px);
       if (m2.ok) m = std::move(m2);
     }
     return m;

@@ -505,3 +505,47 @@ TEST_CASE("a window between two lamps along the readout axis, nearer than the wi
       CHECK(sc.wrong == 0);
     }
 }
+
+TEST_CASE("a saturated lamp's rim blur is read on its unclipped lines: not rejected as a blurred reflection") {
+  // Lamps 1.1x over full scale with wide stripes (2.5 periods across 30 px, 1.3
+  // lines of exposure): every line of a bright stripe is clipped and only one or two
+  // lines per stripe edge are not. The stripe model's amplitude rests on those and
+  // came out up to 1.8x too high; the rim blur read against that level was 2.5-6 px
+  // for an optics blur of 1.3 px, and the lamps were rejected as "blurred outline: a
+  // reflection?" (the accuracy bench's large rows lamps).
+  int lamps = 0, scored = 0, correct = 0;
+  for (std::uint64_t seed = 41; seed <= 44; ++seed) {
+    std::mt19937_64 rng(seed);
+    DecoderSceneOptions o;
+    o.radius_px = 30.0;
+    o.periods = 2.5;
+    o.readout = Readout::kRows;
+    o.blur_sigma_px = 1.3;
+    o.isp_blur_sigma_px = 0.5;
+    o.exposure_s = 40e-6;  // 1.3 lines
+    o.lamp_brightness = 1.1;
+    const DecoderScene s = make_decoder_scene(rng, o);
+    const RenderedFrame fr = render(s, seed);
+    const DecodeResult r = StripeDecoder(s.camera, s.map).decode(fr.image.view());
+    for (const LampTruth& t : fr.lamps) {
+      if (!t.visible || t.on_border) continue;
+      for (const DetectedLamp& l : r.lamps) {
+        if ((l.ellipse.center - t.ellipse.center).norm() > 3.0) continue;
+        ++lamps;
+        INFO("seed " << seed << ", " << t.id << ": rim blur " << l.blur_sigma_px << " px, " << l.note);
+        CHECK(l.blur_sigma_px < 2.0);
+        CHECK(l.note.find("blurred outline") == std::string::npos);
+        // (identified when >= 2 periods are in view along the readout axis, as in the bench)
+        const Ellipse& e = t.ellipse;
+        const double extent = 2.0 * std::hypot(e.semi_major * std::sin(e.angle_rad), e.semi_minor * std::cos(e.angle_rad));
+        if (extent < 2.0 * t.stripe_period_lines) continue;
+        ++scored;
+        correct += l.map_index == std::optional<std::size_t>(t.map_index);
+      }
+    }
+  }
+  INFO(correct << " of " << scored << " lamps with >= 2 periods identified");
+  CHECK(lamps >= 20);
+  CHECK(scored >= 20);
+  CHECK(correct == scored);
+}
