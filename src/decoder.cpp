@@ -1073,17 +1073,20 @@ std::optional<Eigen::Vector2d> undistort_pixel_near(const Camera& cam, const Eig
 // objects bridged by the readout-axis close (split_at_widest_gap): its parts are
 // measured instead (recursively, at most `depth` splits deep), and kept when one
 // of them is a lamp (an ellipse with stripes); otherwise c stays one blob as it was.
+// `budget`: splits left for the whole search (bounds the work on a cluttered image).
 // Appends (candidate, measurement) pairs to out.
 template <typename MeasureOne>
 void measure_pieces(const Search& s, const Candidate& c, Readout readout, const DecoderOptions& o,
-                    const MeasureOne& measure_one, int depth, std::vector<std::pair<Candidate, Measured>>& out) {
+                    const MeasureOne& measure_one, int depth, int& budget,
+                    std::vector<std::pair<Candidate, Measured>>& out) {
   Measured m = measure_one(c);
   const auto lamp_like = [&](const Measured& q) { return q.ok && q.lamp.rim_rms_px <= o.max_rim_rms_px; };
-  if (!lamp_like(m) && depth > 0) {
+  if (!lamp_like(m) && depth > 0 && budget > 0) {
     const std::vector<Candidate> parts = split_at_widest_gap(s, c, readout, o);
     if (parts.size() >= 2) {
+      --budget;
       std::vector<std::pair<Candidate, Measured>> sub;
-      for (const Candidate& part : parts) measure_pieces(s, part, readout, o, measure_one, depth - 1, sub);
+      for (const Candidate& part : parts) measure_pieces(s, part, readout, o, measure_one, depth - 1, budget, sub);
       bool any = false;
       for (const auto& q : sub) any = any || lamp_like(q.second);
       if (any) {
@@ -1128,9 +1131,10 @@ void measure_region(const cv::Mat& grey, const cv::Rect& region, const Pipeline&
     return m;
   };
   std::vector<std::pair<Candidate, Measured>> pieces;
+  int split_budget = pl.o.max_candidates;  // at most as many splits as candidates, over the whole search
   for (const Candidate& cand : s.candidates) {
     pieces.clear();
-    measure_pieces(s, cand, pl.cam.readout, pl.o, measure_one, 3, pieces);
+    measure_pieces(s, cand, pl.cam.readout, pl.o, measure_one, 3, split_budget, pieces);
     for (auto& [c, m] : pieces) {
       if (!m.ok) {
         res.rejected.push_back({Eigen::Vector2d(c.box.x + 0.5 * c.box.width - 0.5, c.box.y + 0.5 * c.box.height - 0.5),
