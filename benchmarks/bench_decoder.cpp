@@ -8,6 +8,7 @@
 
 #include <benchmark/benchmark.h>
 #include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include <random>
 #include <stdexcept>
@@ -71,6 +72,66 @@ void BM_DecodeTracking(benchmark::State& state) {
   state.counters["lamps_in_view"] = f.lamps;
 }
 BENCHMARK(BM_DecodeTracking)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+
+// The reference the issue states its targets against: a bare OpenCV pass
+// (threshold + close along the readout axis + findContours + fitEllipse), no
+// sub-pixel rim, no stripes, no ID. Run side by side with the decoder, it gives the
+// machine's speed: the decoder's targets (< 2 ms, < 0.3 ms) were set where this
+// pass took ~1.1 ms full frame and ~0.2 ms on two boxes.
+std::size_t opencv_pass(const cv::Mat& grey, int close_lines, bool columns) {
+  cv::Mat bw;
+  cv::threshold(grey, bw, 0, 255, cv::THRESH_BINARY | cv::THRESH_OTSU);
+  const cv::Mat k = cv::getStructuringElement(cv::MORPH_RECT, columns ? cv::Size(close_lines, 1) : cv::Size(1, close_lines));
+  cv::morphologyEx(bw, bw, cv::MORPH_CLOSE, k);
+  std::vector<std::vector<cv::Point>> contours;
+  cv::findContours(bw, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+  std::size_t n = 0;
+  for (const auto& c : contours)
+    if (c.size() >= 20) {
+      benchmark::DoNotOptimize(cv::fitEllipse(c));
+      ++n;
+    }
+  return n;
+}
+
+cv::Mat grey_of(const Fixture& f) {
+  const Image& im = f.frame.image;
+  return cv::Mat(im.height, im.width, CV_8UC1, const_cast<std::uint8_t*>(im.bytes.data()));
+}
+
+void BM_OpenCvBaselineFullFrame(benchmark::State& state) {
+  const Fixture f = make(state.range(0) == 0 ? Readout::kRows : Readout::kColumns);
+  const cv::Mat grey = grey_of(f);
+  std::size_t n = 0;
+  for (auto _ : state) n = opencv_pass(grey, 15, state.range(0) == 1);
+  state.counters["ellipses"] = static_cast<double>(n);
+}
+BENCHMARK(BM_OpenCvBaselineFullFrame)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+
+// The same pass on the boxes the decoder's tracking searches (each lamp's box grown
+// as DecoderOptions::roi_growth / roi_margin_px say); Arg = number of boxes (2, or
+// all the lamps found).
+void BM_OpenCvBaselineBoxes(benchmark::State& state) {
+  const Fixture f = make(Readout::kRows);
+  const cv::Mat grey = grey_of(f);
+  const DecodeResult prev = StripeDecoder(f.scene.camera, f.scene.map).decode(f.frame.image.view());
+  const DecoderOptions o;
+  std::vector<cv::Rect> boxes;
+  for (const DetectedLamp& l : prev.lamps) {
+    if (!l.map_index || static_cast<int>(boxes.size()) >= state.range(0)) continue;
+    const double a = l.ellipse.semi_major, g = 1.0 + 2.0 * o.roi_growth;
+    const int side = static_cast<int>(2.0 * a * g + 2.0 * o.roi_margin_px);
+    const cv::Rect r(static_cast<int>(l.ellipse.center.x() - 0.5 * side), static_cast<int>(l.ellipse.center.y() - 0.5 * side),
+                     side, side);
+    boxes.push_back(r & cv::Rect(0, 0, grey.cols, grey.rows));
+  }
+  std::size_t n = 0;
+  for (auto _ : state)
+    for (const cv::Rect& r : boxes) n = opencv_pass(grey(r), 15, false);
+  state.counters["boxes"] = static_cast<double>(boxes.size());
+  benchmark::DoNotOptimize(n);
+}
+BENCHMARK(BM_OpenCvBaselineBoxes)->Arg(2)->Arg(8)->Unit(benchmark::kMillisecond);
 
 void BM_FitConicDirect200(benchmark::State& state) {
   std::vector<Eigen::Vector2d> pts;
