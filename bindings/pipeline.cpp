@@ -116,6 +116,9 @@ void bind_pipeline(py::module_& m) {
       .def_readwrite("stripe_blur_sigma_px", &DecoderOptions::stripe_blur_sigma_px)
       .def_readwrite("stripe_blur_prior_px", &DecoderOptions::stripe_blur_prior_px)
       .def_readwrite("stripe_blur_from_rim", &DecoderOptions::stripe_blur_from_rim)
+      .def_readwrite("stripe_id_test", &DecoderOptions::stripe_id_test,
+                     "Where the standard errors give no clean match, test each lamp near in frequency on the line "
+                     "profile itself (test_stripe_hypothesis).")
       .def_readwrite("max_rim_blur_px", &DecoderOptions::max_rim_blur_px,
                      "A blob with a map lamp's stripes but a rim blur above this is a reflection (1920 px frame).")
       .def_readwrite("blur_ratio", &DecoderOptions::blur_ratio,
@@ -297,6 +300,43 @@ void bind_pipeline(py::module_& m) {
         py::arg("off_level") = -1.0, py::arg("blur_prior_sigma_lines") = 0.0,
         "Fits a box-smoothed square wave to a line profile (exposure_lines <= 0: fitted too; off_level >= 0: "
         "the lamp's off level as a prior on the offset).");
+
+  auto scode = py::class_<StripeCode>(m, "StripeCode", "A lamp's stripe code in lines, with the tolerances the map allows it.");
+  def_kwargs_init<StripeCode>(scode);
+  scode.def_readwrite("period_lines", &StripeCode::period_lines)
+      .def_readwrite("period_tolerance_lines", &StripeCode::period_tolerance_lines)
+      .def_readwrite("duty", &StripeCode::duty)
+      .def_readwrite("duty_tolerance", &StripeCode::duty_tolerance)
+      .def("__repr__", [](const StripeCode& c) {
+        std::ostringstream os;
+        os << "StripeCode(period_lines=" << c.period_lines << ", period_tolerance_lines=" << c.period_tolerance_lines
+           << ", duty=" << c.duty << ", duty_tolerance=" << c.duty_tolerance << ")";
+        return os.str();
+      });
+  py::class_<StripeHypothesis>(m, "StripeHypothesis", "Outcome of test_stripe_hypothesis.")
+      .def_readonly("ok", &StripeHypothesis::ok, "False on invalid input.")
+      .def_readonly("distance", &StripeHypothesis::distance,
+                    "sqrt(max(0, cost under the code - free cost) / residual variance): about the Mahalanobis "
+                    "distance of the free estimate from the code (1 = at the tolerance).")
+      .def_readonly("fit", &StripeHypothesis::fit, "The profile fitted under the code.")
+      .def_readonly("free_fit", &StripeHypothesis::free_fit,
+                    "A deeper free minimum than `fitted` found from the code's solution (the distance is measured "
+                    "from it), else None.")
+      .def("__bool__", [](const StripeHypothesis& h) { return h.ok; })
+      .def("__repr__", [](const StripeHypothesis& h) {
+        std::ostringstream os;
+        os << "StripeHypothesis(ok=" << (h.ok ? "True" : "False") << ", distance=" << h.distance
+           << ", duty=" << h.fit.duty << ", period_lines=" << h.fit.period_lines
+           << ", free_fit=" << (h.free_fit ? "StripeFit(...)" : "None") << ")";
+        return os.str();
+      });
+  m.def("test_stripe_hypothesis", &test_stripe_hypothesis, py::arg("profile"), py::arg("first_line"),
+        py::arg("exposure_lines"), py::arg("clip_level"), py::arg("off_level"), py::arg("blur_sigma_lines"),
+        py::arg("blur_prior_sigma_lines"), py::arg("fitted"), py::arg("code"),
+        "Likelihood-ratio test of \"these stripes are the lamp of `code`\": the profile is fitted again with the "
+        "code's period and duty as Gaussian priors of its tolerances (the same exposure, clip, offset prior and blur "
+        "prior as the free fit `fitted`; blur_prior_sigma_lines 0 when the blur was held fixed) and compared with "
+        "the free fit. The decoder's ID test when stripe_id_test is on.");
 
   // ---- Simulator ------------------------------------------------------------------------
   py::class_<Distractor> dis(m, "Distractor", "A light source not in the LED map (what a decoder must reject).");
