@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy
 import typing
 from . import _timing
-__all__: list[str] = ['AndroidOrientation', 'AttitudeMeasurement', 'AttitudeNoise', 'AttitudeSample', 'CalibrationFormat', 'Camera', 'CameraFile', 'CrlbResult', 'Dataset', 'DatasetError', 'DecodeResult', 'DecoderOptions', 'DetectedLamp', 'DeviceMounting', 'Distractor', 'Ellipse', 'ErrorStats', 'ExactOptions', 'ExactSolution', 'FrameOutcome', 'FrameRecord', 'GroundTruthSample', 'ImageConic', 'Lamp', 'LampObservation', 'LampRelative', 'LampTruth', 'LedMap', 'LineTimeEstimate', 'LocalizationMethod', 'LocalizationResult', 'Localizer', 'LocalizerOptions', 'LocalizerTrack', 'PI', 'PatentAngles', 'PatentLampObservation', 'PatentOptions', 'PatentProblem', 'PatentRollConvention', 'PatentSolution', 'PatentZPairing', 'PnpOptions', 'Pose', 'Readout', 'Reason', 'RefinementBackend', 'RefinementOptions', 'RefinementResult', 'RejectedBlob', 'RenderOptions', 'RenderedFrame', 'ReplayOptions', 'ReplayResult', 'ReplaySummary', 'SimulationScene', 'SimulationSummary', 'SolverChoice', 'StripeDecoder', 'StripeFit', 'Trajectory', 'android_orientation', 'attitude_from_patent_angles', 'bearing_enu', 'built_with_ceres', 'conic_from_ellipse', 'conic_reprojection_residual_px', 'deg_to_rad', 'disk_image_conic', 'distort_normalized', 'draw_decode_overlay', 'ellipse_from_conic', 'enu_from_android', 'enu_from_map', 'error_stats', 'estimate_line_time_s', 'fit_conic_direct', 'fit_stripe_profile', 'groundtruth_at', 'interpolate_attitude', 'load_camera', 'load_camera_file', 'load_led_map', 'load_simulation_scene', 'localize_lamps', 'locate_lamp_gravity', 'map_from_enu', 'normalize_conic', 'normalized_to_pixel', 'parse_solver_choice', 'patent_angles_from_attitude', 'pixel_to_normalized', 'polar', 'pole', 'pose_crlb', 'pwm_on_fraction', 'rad_to_deg', 'read_dataset', 'read_image', 'refine_pose', 'refinement_available', 'render_frame', 'replay_dataset', 'rot_x', 'rot_y', 'rot_z', 'sampson_distance', 'sampson_distances', 'save_camera', 'save_led_map', 'scene_frame_count', 'simulate_dataset', 'simulation_preset', 'simulation_preset_names', 'solve_multi_led_gravity', 'solve_one_led_compass', 'solve_pnp_lamps', 'solve_two_led_exact', 'solve_two_led_patent', 'summary_text', 'trajectory_pose', 'tum_line', 'up_in_camera', 'vanishing_line', 'version', 'wrap_2pi', 'wrap_pi', 'write_dataset_index', 'write_error_plot', 'write_frame_table_csv', 'write_png', 'write_report_json', 'write_tum_trajectory']
+__all__: list[str] = ['AndroidOrientation', 'AttitudeMeasurement', 'AttitudeNoise', 'AttitudeSample', 'CalibrationFormat', 'Camera', 'CameraFile', 'CrlbResult', 'Dataset', 'DatasetError', 'DecodeResult', 'DecoderOptions', 'DetectedLamp', 'DeviceMounting', 'Distractor', 'Ellipse', 'ErrorStats', 'ExactOptions', 'ExactSolution', 'FrameOutcome', 'FrameRecord', 'GroundTruthSample', 'ImageConic', 'Lamp', 'LampObservation', 'LampRelative', 'LampTruth', 'LedMap', 'LineTimeEstimate', 'LocalizationMethod', 'LocalizationResult', 'Localizer', 'LocalizerOptions', 'LocalizerTrack', 'PI', 'PatentAngles', 'PatentLampObservation', 'PatentOptions', 'PatentProblem', 'PatentRollConvention', 'PatentSolution', 'PatentZPairing', 'PnpOptions', 'Pose', 'Readout', 'Reason', 'RefinementBackend', 'RefinementOptions', 'RefinementResult', 'RejectedBlob', 'RenderOptions', 'RenderedFrame', 'ReplayOptions', 'ReplayResult', 'ReplaySummary', 'SimulationScene', 'SimulationSummary', 'SolverChoice', 'StripeCode', 'StripeDecoder', 'StripeFit', 'StripeHypothesis', 'Trajectory', 'android_orientation', 'attitude_from_patent_angles', 'bearing_enu', 'built_with_ceres', 'conic_from_ellipse', 'conic_reprojection_residual_px', 'deg_to_rad', 'disk_image_conic', 'distort_normalized', 'draw_decode_overlay', 'ellipse_from_conic', 'enu_from_android', 'enu_from_map', 'error_stats', 'estimate_line_time_s', 'fit_conic_direct', 'fit_stripe_profile', 'groundtruth_at', 'interpolate_attitude', 'load_camera', 'load_camera_file', 'load_led_map', 'load_simulation_scene', 'localize_lamps', 'locate_lamp_gravity', 'map_from_enu', 'normalize_conic', 'normalized_to_pixel', 'parse_solver_choice', 'patent_angles_from_attitude', 'pixel_to_normalized', 'polar', 'pole', 'pose_crlb', 'pwm_on_fraction', 'rad_to_deg', 'read_dataset', 'read_image', 'refine_pose', 'refinement_available', 'render_frame', 'replay_dataset', 'rot_x', 'rot_y', 'rot_z', 'sampson_distance', 'sampson_distances', 'save_camera', 'save_led_map', 'scene_frame_count', 'simulate_dataset', 'simulation_preset', 'simulation_preset_names', 'solve_multi_led_gravity', 'solve_one_led_compass', 'solve_pnp_lamps', 'solve_two_led_exact', 'solve_two_led_patent', 'summary_text', 'test_stripe_hypothesis', 'trajectory_pose', 'tum_line', 'up_in_camera', 'vanishing_line', 'version', 'wrap_2pi', 'wrap_pi', 'write_dataset_index', 'write_error_plot', 'write_frame_table_csv', 'write_png', 'write_report_json', 'write_tum_trajectory']
 class Reason:
     """
     Why a per-frame computation carries no value (Reason.OK when it does). `reason.text` is the phrase the C++ library prints.
@@ -1154,6 +1154,14 @@ class DecoderOptions:
     @min_brightness_ratio.setter
     def min_brightness_ratio(self, arg0: float) -> None:
         ...
+    @property
+    def stripe_id_test(self) -> bool:
+        """
+        Where the standard errors give no clean match, test each lamp near in frequency on the line profile itself (test_stripe_hypothesis).
+        """
+    @stripe_id_test.setter
+    def stripe_id_test(self, arg0: bool) -> None:
+        ...
 class DetectedLamp:
     """
     A lamp the decoder found (raw, distorted pixels).
@@ -1415,6 +1423,48 @@ class StripeFit:
     @property
     def r2(self) -> float:
         ...
+class StripeCode:
+    """
+    A lamp's stripe code in lines, with the tolerances the map allows it.
+    """
+    duty: float
+    duty_tolerance: float
+    period_lines: float
+    period_tolerance_lines: float
+    def __init__(self, **kwargs) -> None:
+        """
+        Every field may be given as a keyword argument; the others keep their defaults.
+        """
+    def __repr__(self) -> str:
+        ...
+class StripeHypothesis:
+    """
+    Outcome of test_stripe_hypothesis.
+    """
+    def __bool__(self) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    @property
+    def distance(self) -> float:
+        """
+        sqrt(max(0, cost under the code - free cost) / residual variance): about the Mahalanobis distance of the free estimate from the code (1 = at the tolerance).
+        """
+    @property
+    def fit(self) -> StripeFit:
+        """
+        The profile fitted under the code.
+        """
+    @property
+    def free_fit(self) -> StripeFit | None:
+        """
+        A deeper free minimum than `fitted` found from the code's solution (the distance is measured from it), else None.
+        """
+    @property
+    def ok(self) -> bool:
+        """
+        False on invalid input.
+        """
 class Distractor:
     """
     A light source not in the LED map (what a decoder must reject).
@@ -2510,6 +2560,10 @@ def solve_two_led_patent(problem: PatentProblem, options: PatentOptions = ...) -
 def summary_text(summary: ReplaySummary) -> str:
     """
     The summary as the text vlcloc_replay prints.
+    """
+def test_stripe_hypothesis(profile: list[float], first_line: float, exposure_lines: float, clip_level: float, off_level: float, blur_sigma_lines: float, blur_prior_sigma_lines: float, fitted: StripeFit, code: StripeCode) -> StripeHypothesis:
+    """
+    Likelihood-ratio test of "these stripes are the lamp of `code`": the profile is fitted again with the code's period and duty as Gaussian priors of its tolerances (the same exposure, clip, offset prior and blur prior as the free fit `fitted`; blur_prior_sigma_lines 0 when the blur was held fixed) and compared with the free fit. The decoder's ID test when stripe_id_test is on.
     """
 def trajectory_pose(trajectory: Trajectory, frame_rate_hz: float, t_s: float) -> Pose:
     """
