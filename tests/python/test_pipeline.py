@@ -97,6 +97,57 @@ def test_decoder_rejects_invalid_camera(scene):
         vlcloc.StripeDecoder(vlcloc.Camera(), scene.leds)
 
 
+def smoothed_square_wave(lines, first, period, exposure, duty, phase, off=12.0, on=180.0, noise=1.0, seed=0):
+    """Mean level of each line: the PWM's on-fraction over the line's exposure [l, l + E] (in lines)."""
+    def on_time(c):  # on-time of the square wave over [0, c] cycles
+        return np.floor(c) * duty + np.minimum(c - np.floor(c), duty)
+    c0 = (first + np.arange(lines)) / period + phase
+    frac = (on_time(c0 + exposure / period) - on_time(c0)) / (exposure / period)
+    return off + on * frac + noise * np.random.default_rng(seed).standard_normal(lines)
+
+
+def test_stripe_hypothesis_on_a_smoothed_square_wave():
+    P, duty, E, phase, first = 12.0, 0.4, 1.5, 0.3, 50.0
+    y = smoothed_square_wave(42, first, P, E, duty, phase)
+    c = first / P + phase
+    assert abs((y[0] - 12.0) / 180.0 - vlcloc.pwm_on_fraction(c, E / P, duty)) < 0.05  # same model as the C++
+    fit = vlcloc.fit_stripe_profile(y, first, E, off_level=12.0)
+    assert fit.ok and abs(fit.period_lines - P) < 0.2 and abs(fit.duty - duty) < 0.03
+
+    def test(code_duty):
+        code = vlcloc.StripeCode(period_lines=P, period_tolerance_lines=0.04 * P, duty=code_duty, duty_tolerance=0.08)
+        return vlcloc.test_stripe_hypothesis(y, first, E, clip_level=0.0, off_level=12.0, blur_sigma_lines=0.0,
+                                             blur_prior_sigma_lines=0.0, fitted=fit, code=code)
+
+    true, wrong = test(duty), test(duty + 0.3)
+    assert true.ok and bool(true) and wrong.ok
+    assert true.distance < 1.0, true
+    assert wrong.distance > 2.0, wrong
+    assert true.fit.ok and abs(true.fit.duty - duty) < 0.03
+    assert true.free_fit is None or isinstance(true.free_fit, vlcloc.StripeFit)
+    assert "StripeHypothesis(ok=True" in repr(true)
+    # Invalid input is a value, not an exception.
+    no_fit = vlcloc.fit_stripe_profile([1.0, 2.0, 3.0], 0.0, 1.0)
+    assert not no_fit.ok
+    bad = vlcloc.test_stripe_hypothesis([1.0, 2.0, 3.0], 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, no_fit,
+                                        vlcloc.StripeCode(period_lines=5.0, duty=0.5))
+    assert not bad.ok and not bad
+
+
+def test_stripe_code_and_decoder_option():
+    code = vlcloc.StripeCode(period_lines=8.0, duty=0.3)
+    assert (code.period_lines, code.period_tolerance_lines, code.duty, code.duty_tolerance) == (8.0, 0.0, 0.3, 0.0)
+    code.duty_tolerance = 0.08
+    assert "StripeCode(period_lines=8" in repr(code) and "duty_tolerance=0.08" in repr(code)
+    with pytest.raises(AttributeError):
+        vlcloc.StripeCode(period=8.0)
+    assert vlcloc.DecoderOptions().stripe_id_test is True
+    opts = vlcloc.DecoderOptions(stripe_id_test=False)
+    assert opts.stripe_id_test is False
+    opts.stripe_id_test = True
+    assert opts.stripe_id_test is True
+
+
 def test_localizer_on_rendered_frame(scene, pose, frame):
     loc = vlcloc.Localizer(scene.camera, scene.leds, vlcloc.LocalizerOptions(solver=vlcloc.SolverChoice.EXACT))
     q = q_enu_cam_of(scene.leds, pose)
