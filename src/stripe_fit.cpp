@@ -624,7 +624,8 @@ StripeHypothesis test_stripe_hypothesis(const std::vector<double>& y, double fir
   free[4] = fitted.offset;
   free[5] = pr.known_exposure >= 0.0 ? 0.0 : fitted.exposure_lines;
   free[6] = fitted.blur_sigma_lines;
-  if (!is_finite(free[1]) || !is_finite(free[3]) || !is_finite(free[4]) || !is_finite(free[6])) return out;
+  for (double v : free)
+    if (!is_finite(v)) return out;
   pr.clamp(free);
   // Residual variance of the free fit (as fit_uncertainty: the parameters it fits,
   // the 8-bit quantisation as a floor): the unit of every weight and of the distance.
@@ -680,8 +681,13 @@ StripeHypothesis test_stripe_hypothesis(const std::vector<double>& y, double fir
       free_cost = c;
     }
   }
-  out.ok = true;
   out.distance = std::sqrt(std::max(0.0, best_cost - free_cost) / s2);
+  if (!is_finite(out.distance)) {
+    out.distance = 0.0;
+    out.free_fit.reset();
+    return out;
+  }
+  out.ok = true;
   out.fit.ok = true;
   set_model(out.fit, ph, best, first_line);
   out.fit.r2 = std::clamp(1.0 - residual_sse(ph, best) / st.sst, 0.0, 1.0);

@@ -8,6 +8,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include <cstring>
+#include <limits>
 #include <iostream>
 #include <random>
 
@@ -233,6 +234,23 @@ TEST_CASE("test_stripe_hypothesis: where the stripes are sharp it is the standar
   const StripeFit f = fit_stripe_profile(y, 0.0, 1.0, 0.0, 0.0, 12.0);
   CHECK_FALSE(test_stripe_hypothesis(y, 0.0, 1.0, 0.0, 12.0, 0.0, 0.0, f, code_of(6.0, 1.5)).ok);
   CHECK_FALSE(test_stripe_hypothesis(y, 0.0, 1.0, 0.0, 12.0, 0.0, 0.0, f, code_of(-6.0, 0.5)).ok);
+  // Not-a-number anywhere: !ok, never a NaN distance.
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (int field = 0; field < 6; ++field) {
+    StripeFit g = f;
+    double* v[6] = {&g.period_lines, &g.phase, &g.duty, &g.amplitude, &g.offset, &g.blur_sigma_lines};
+    *v[field] = nan;
+    const StripeHypothesis h = test_stripe_hypothesis(y, 0.0, 1.0, 0.0, 12.0, 0.0, 0.0, g, code_of(6.0, 0.5));
+    CHECK_FALSE(h.ok);
+    CHECK(std::isfinite(h.distance));
+  }
+  std::vector<double> ynan = y;
+  ynan[3] = nan;
+  CHECK_FALSE(test_stripe_hypothesis(ynan, 0.0, 1.0, 0.0, 12.0, 0.0, 0.0, f, code_of(6.0, 0.5)).ok);
+  CHECK_FALSE(test_stripe_hypothesis(y, nan, 1.0, 0.0, 12.0, 0.0, 0.0, f, code_of(6.0, 0.5)).ok);
+  StripeCode c = code_of(6.0, 0.5);
+  c.duty_tolerance = nan;
+  CHECK_FALSE(test_stripe_hypothesis(y, 0.0, 1.0, 0.0, 12.0, 0.0, 0.0, f, c).ok);
 }
 
 TEST_CASE("test_stripe_hypothesis: where only the fundamental survives, the true code is found the fit missed") {
