@@ -147,6 +147,16 @@ constexpr std::size_t kMaxRuns = 200000;  // more bright runs than this: clutter
 // other along the readout axis and touch (8-connected) across it. That is a
 // morphological close along the readout axis followed by connected components,
 // computed on runs (cost ~ the number of runs, not close_lines x pixels).
+// Adds run `index` (= r) to blob c and grows its extent e (x0, y0, x1, y1, search scale).
+inline void add_run(Candidate& c, std::array<int, 4>& e, const Run& r, int index) {
+  c.runs.push_back(index);
+  c.area += r.x1 - r.x0 + 1;
+  e[0] = std::min(e[0], r.x0);
+  e[1] = std::min(e[1], r.y);
+  e[2] = std::max(e[2], r.x1);
+  e[3] = std::max(e[3], r.y);
+}
+
 Search search_region(const cv::Mat& grey, const cv::Rect& region, Readout readout, int close_lines,
                      const DecoderOptions& o) {
   Search s;
@@ -257,14 +267,7 @@ Search search_region(const cv::Mat& grey, const cv::Rect& region, Readout readou
       ext.push_back({s.runs[i].x0, s.runs[i].y, s.runs[i].x1, s.runs[i].y});
     }
     const int c = comp_of[root];
-    const Run& r = s.runs[i];
-    comps[c].runs.push_back(static_cast<int>(i));
-    comps[c].area += r.x1 - r.x0 + 1;
-    auto& e = ext[c];
-    e[0] = std::min(e[0], r.x0);
-    e[1] = std::min(e[1], r.y);
-    e[2] = std::max(e[2], r.x1);
-    e[3] = std::max(e[3], r.y);
+    add_run(comps[c], ext[c], s.runs[i], static_cast<int>(i));
   }
   const double min_r = std::max(0.5, o.min_radius_px / s.scale);
   const int min_area = std::max(2, static_cast<int>(0.5 * kPi * min_r * min_r * 0.5));
@@ -339,13 +342,7 @@ std::vector<Candidate> split_at_widest_gap(const Search& s, const Candidate& c, 
       ext.push_back({r.x0, r.y, r.x1, r.y});
     }
     const int k = part_of[root];
-    parts[k].runs.push_back(c.runs[i]);
-    parts[k].area += r.x1 - r.x0 + 1;
-    auto& e = ext[k];
-    e[0] = std::min(e[0], r.x0);
-    e[1] = std::min(e[1], r.y);
-    e[2] = std::max(e[2], r.x1);
-    e[3] = std::max(e[3], r.y);
+    add_run(parts[k], ext[k], r, c.runs[i]);
   }
   if (parts.size() < 2) return {};
   const double min_r = std::max(0.5, o.min_radius_px / s.scale);
