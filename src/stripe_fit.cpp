@@ -23,13 +23,8 @@
 namespace vlcloc {
 namespace {
 
-// On-time integral I(c) = int_0^c on(u) du = floor(c) duty + min(frac(c), duty), and
-// its integral J(c) = int_0^c I(u) du.
-inline double on_integral(double c, double duty) noexcept {
-  const double fl = std::floor(c);
-  return fl * duty + std::min(c - fl, duty);
-}
-
+// On-time integral I(c) = int_0^c on(u) du = floor(c) duty + min(frac(c), duty)
+// (box_square below), and its integral J(c) = int_0^c I(u) du:
 // J(c) and dJ/dduty for any c, whole cycles taken out in closed form.
 inline void on_integral2_d(double c, double duty, double& J, double& dJ) noexcept {
   const double n = std::floor(c), f = c - n;
