@@ -1180,7 +1180,12 @@ void measure_pieces(const Search& s, const Candidate& c, Readout readout, const 
                     const MeasureOne& measure_one, int depth, int& budget,
                     std::vector<std::pair<Candidate, Measured>>& out) {
   Measured m = measure_one(c);
-  const auto lamp_like = [&](const Measured& q) { return q.ok && q.lamp.rim_rms_px <= o.max_rim_rms_px; };
+  // A lamp: an ellipse with stripes that match a map lamp (or too few periods to
+  // read a code). One whose code matches no lamp may be two objects merged too.
+  const auto lamp_like = [&](const Measured& q) {
+    return q.ok && q.lamp.rim_rms_px <= o.max_rim_rms_px &&
+           (q.lamp.map_index.has_value() || !(q.lamp.frequency_hz > 0.0));
+  };
   if (!lamp_like(m) && depth > 0 && budget > 0) {
     const std::vector<Candidate> parts = split_at_widest_gap(s, c, readout, o);
     if (parts.size() >= 2) {
@@ -1228,6 +1233,9 @@ void measure_region(const cv::Mat& grey, const cv::Rect& region, const Pipeline&
       Measured m2 = measure(grey, s, c, pl.cam, pl.o, pl.full_scale, &m.fit, &m.fit, m.lamp.blur_sigma_px);
       if (m2.ok) m = std::move(m2);
     }
+    // Matched here, so that a blob whose stripes match no lamp of the map (a lamp
+    // and a window merged into one ellipse-like blob) is split too (measure_pieces).
+    if (m.ok && m.lamp.rim_rms_px <= pl.o.max_rim_rms_px) match(m, pl.cam, pl.map, pl.o);
     return m;
   };
   std::vector<std::pair<Candidate, Measured>> pieces;
@@ -1253,9 +1261,7 @@ void measure_region(const cv::Mat& grey, const cv::Rect& region, const Pipeline&
       if (m.lamp.rim_rms_px > pl.o.max_rim_rms_px) {
         m.lamp.reason = Reason::kOutlier;
         m.lamp.note = "not an ellipse (rim RMS " + std::to_string(m.lamp.rim_rms_px) + " px)";
-      } else {
-        match(m, pl.cam, pl.map, pl.o);
-      }
+      }  // else matched in measure_one
       // Undistorted conic for the solvers.
       std::vector<Eigen::Vector2d> und;
       und.reserve(m.lamp.rim_points_px.size());

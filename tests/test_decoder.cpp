@@ -659,9 +659,14 @@ TEST_CASE("a window between two lamps along the readout axis, nearer than the wi
         const LampTruth& t = fr.lamps[k];
         REQUIRE(t.visible);
         REQUIRE_FALSE(t.on_border);
+        // Found: the nearest detection within the accuracy bench's max(3 px, 0.3 r).
         const DetectedLamp* found = nullptr;
+        double nearest = std::max(3.0, 0.3 * t.ellipse.semi_major);
         for (const DetectedLamp& l : r.lamps)
-          if ((l.ellipse.center - t.ellipse.center).norm() < 1.0) found = &l;
+          if ((l.ellipse.center - t.ellipse.center).norm() < nearest) {
+            nearest = (l.ellipse.center - t.ellipse.center).norm();
+            found = &l;
+          }
         INFO((ro == Readout::kRows ? "rows" : "columns") << ", seed " << seed << ", lamp " << t.id << " at ("
                                                           << t.ellipse.center.x() << ", " << t.ellipse.center.y() << ")");
         REQUIRE(found != nullptr);
