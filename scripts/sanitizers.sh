@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Sanitizer runs (docs/robustness.md):
-#  - asan preset (clang, ASan+UBSan, -fno-sanitize-recover=all): builds everything
-#    and runs the whole ctest suite, fuzz corpus replays included;
+#  - asan preset (clang, ASan+UBSan, -fno-sanitize-recover=all): builds and runs the
+#    tests of the input-reading, pixel and threading code (list below), fuzz corpus
+#    replays included;
 #  - tsan preset (clang, TSan): builds only the multi-threaded tests and runs them.
 # Usage: scripts/sanitizers.sh [asan|tsan|all]   (default all)
 set -euo pipefail
@@ -13,12 +14,19 @@ what="${1:-all}"
 jobs="${VLCLOC_JOBS:-$(nproc)}"
 
 if [ "$what" = all ] || [ "$what" = asan ]; then
-  echo "== ASan+UBSan: build (build/asan) and the whole ctest suite"
+  # The tests of the code that reads what other tools wrote or touches raw pixel
+  # memory: images, files and CSVs (dataset, robustness, fuzz corpus replays, the
+  # replay app on broken datasets), the decoder and simulator (pointer arithmetic,
+  # SIMD, strides) and the localizer that joins them. The solver and refinement
+  # tests are fixed-size Eigen arithmetic, run in the release build; building them
+  # here too would double the sanitizer build for little.
+  asan_tests=(test_dataset test_simulator test_decoder test_localizer test_robustness)
+  echo "== ASan+UBSan: build (build/asan): ${asan_tests[*]}, the fuzz corpus replays, vlcloc_replay"
   cmake --preset asan >/dev/null
-  cmake --build --preset asan -j "$jobs"
-  # find_package_consumer builds an outside project against the installed static
-  # libraries without the sanitizer runtime (it would not link); the release run covers it.
-  ctest --preset asan -E find_package_consumer
+  cmake --build --preset asan -j "$jobs" --target "${asan_tests[@]}" vlcloc_replay \
+    fuzz_camera_yaml_replay fuzz_leds_yaml_replay fuzz_dataset_csv_replay fuzz_decoder_image_replay fuzz_decoder_raw_replay
+  regex="^($(IFS='|'; echo "${asan_tests[*]}")): |^fuzz_corpus_|^replay_cli_bad_datasets$"
+  ctest --preset asan -R "$regex"
 fi
 
 if [ "$what" = all ] || [ "$what" = tsan ]; then

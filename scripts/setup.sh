@@ -8,6 +8,7 @@ VLCLOC_DEBIAN_PACKAGES=(
   libeigen3-dev libopencv-dev libceres-dev libyaml-cpp-dev
   catch2 libbenchmark-dev pybind11-dev
   python3 python3-venv python3-dev
+  ccache
 )
 
 vlcloc_install_debian_packages() {
@@ -24,3 +25,15 @@ vlcloc_install_debian_packages() {
 }
 
 vlcloc_install_debian_packages "${VLCLOC_DEBIAN_PACKAGES[@]}"
+
+# Compiler cache: a rebuild after a small change, a second build tree, and the
+# Python package's own CMake build (pip install .) reuse the objects already
+# compiled. Paths are rewritten relative to the repository so the release tree and
+# pip's build/<wheel tag> tree (both two levels down) share them. Only when the
+# caller has not chosen a launcher; configure-time (a tree configured before keeps
+# what it had).
+if command -v ccache >/dev/null 2>&1 && [ -z "${CMAKE_CXX_COMPILER_LAUNCHER:-}" ]; then
+  export CMAKE_CXX_COMPILER_LAUNCHER=ccache CMAKE_C_COMPILER_LAUNCHER=ccache
+  export CCACHE_BASEDIR="${CCACHE_BASEDIR:-$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)}"
+  export CCACHE_SLOPPINESS="${CCACHE_SLOPPINESS:-include_file_mtime,include_file_ctime,time_macros}"
+fi

@@ -5,6 +5,8 @@
 # fuzz runs.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# Packages and the compiler cache (setup.sh exports its settings for pip's build too).
+source scripts/setup.sh
 bash scripts/build.sh
 ctest --preset release
 
@@ -18,7 +20,7 @@ build/venv/bin/pip install "${pip_q[@]}" numpy pytest matplotlib
 CMAKE_BUILD_PARALLEL_LEVEL="$(nproc)" build/venv/bin/pip install "${pip_q[@]}" .
 build/venv/bin/python -m pytest -q tests/python
 
-# Robustness (docs/robustness.md): the whole suite under ASan+UBSan, the threaded
+# Robustness (docs/robustness.md): the input, pixel and localizer tests under ASan+UBSan, the threaded
 # replay under TSan, then a short libFuzzer run of every fuzz target.
 # VLCLOC_QUICK=1 skips these (a local edit-test loop).
 if [ "${VLCLOC_QUICK:-0}" != 1 ]; then
