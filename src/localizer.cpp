@@ -4,6 +4,8 @@
 
 #include <vlcloc/solvers/pnp.hpp>
 
+#include "clock.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -41,10 +43,8 @@ std::optional<SolverChoice> parse_solver_choice(std::string_view name) noexcept 
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
-double ms_since(Clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
+using detail::Clock;
+using detail::ms_since;
 
 struct UsedLamp {
   LampObservation obs;

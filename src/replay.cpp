@@ -4,6 +4,8 @@
 
 #include <vlcloc/json.hpp>
 
+#include "clock.hpp"
+
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -23,10 +25,8 @@ namespace vlcloc {
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
-double ms_since(Clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
+using detail::Clock;
+using detail::ms_since;
 
 // Yaw part of the rotation error R_est R_true^T (about map z).
 double yaw_error(const Eigen::Matrix3d& R_est, const Eigen::Matrix3d& R_true) {
