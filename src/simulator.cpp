@@ -159,8 +159,10 @@ class UndistortedGrid {
         for (int i = 0; i < w_; ++i) at(i, j) = Eigen::Vector2d(b.x0 - 0.5 + i, b.y0 - 0.5 + j);
       return;
     }
-    // Gauss-Newton on distort(x) = target in normalised coordinates, warm-started
-    // from the neighbouring corner: 2-3 steps to 1e-12.
+    // Newton on distort(x) = target in normalised coordinates (camera.hpp), warm-
+    // started from the neighbouring corner: 1-2 steps. Where it does not converge
+    // (far outside the distortion's valid field) from there nor from the target
+    // itself, the corner keeps the warm start.
     const Eigen::Matrix3d& K = cam.K;
     Eigen::Vector2d x_row = pixel_to_normalized(K, Eigen::Vector2d(b.x0 - 0.5, b.y0 - 0.5));
     for (int j = 0; j < h_; ++j) {
@@ -169,12 +171,10 @@ class UndistortedGrid {
         const Eigen::Vector2d target =
             pixel_to_normalized(K, Eigen::Vector2d(b.x0 - 0.5 + i, b.y0 - 0.5 + j));
         if (i == 0 && j == 0) x = target;
-        for (int it = 0; it < 20; ++it) {
-          const Eigen::Vector2d r = distort_normalized(cam.distortion, x) - target;
-          if (r.squaredNorm() < 1e-26) break;
-          const Eigen::Matrix2d J = distort_normalized_jacobian(cam.distortion, x);
-          x -= J.partialPivLu().solve(r);
-        }
+        if (const auto u = detail::undistort_normalized(cam.distortion, target, x))
+          x = *u;
+        else if (const auto v = detail::undistort_normalized(cam.distortion, target, target))
+          x = *v;
         if (i == 0) x_row = x;
         at(i, j) = normalized_to_pixel(K, x);
       }

@@ -106,27 +106,42 @@ inline std::optional<Eigen::Vector2d> project(const Camera& cam,
   return px;
 }
 
-// Inverts the distortion: a distorted pixel -> the undistorted normalised point.
-// Gauss-Newton on distort(x) = observed, started at the observed point; converges
-// in 3-6 steps for any distortion a calibration tool accepts.
+// Inverts the distortion on normalised points: x with distort_normalized(d, x) =
+// target (finite), by Newton's method started at x0. Started at the target itself
+// it converges in 3-6 steps for any distortion a calibration tool accepts; started
+// from a neighbouring point's solution (x0 = target + that point's correction),
+// in 1-2. Stops at a residual below 1e-15; nullopt when it does not converge (a
+// singular Jacobian, or a residual above 1e-9 after 30 steps). The one Newton
+// loop of the library: undistort_to_normalized, the decoder's rim points and the
+// simulator's pixel grid call it.
+namespace detail {
+inline std::optional<Eigen::Vector2d> undistort_normalized(const DistortionCoeffs& d,
+                                                           const Eigen::Vector2d& target,
+                                                           Eigen::Vector2d x0) noexcept {
+  Eigen::Vector2d& x = x0;
+  for (int it = 0; it < 30; ++it) {
+    const Eigen::Vector2d r = distort_normalized(d, x) - target;
+    if (r.squaredNorm() < 1e-30) break;
+    const Eigen::Matrix2d J = distort_normalized_jacobian(d, x);
+    const double det = J.determinant();
+    if (!(std::abs(det) > 1e-12)) return std::nullopt;
+    x -= J.inverse() * r;
+    if (!is_finite(x)) return std::nullopt;
+  }
+  if ((distort_normalized(d, x) - target).norm() > 1e-9) return std::nullopt;
+  return x;
+}
+}  // namespace detail
+
+// Inverts the distortion: a distorted pixel -> the undistorted normalised point
+// (detail::undistort_normalized started at the distorted point).
 inline std::optional<Eigen::Vector2d> undistort_to_normalized(const Camera& cam,
                                                               const Eigen::Vector2d& px) noexcept {
   if (!is_finite(px)) return std::nullopt;
   const Eigen::Vector2d target = pixel_to_normalized(cam.K, px);
   if (!is_finite(target)) return std::nullopt;  // a non-finite or zero-focal K
   if (!cam.has_distortion()) return target;
-  Eigen::Vector2d x = target;
-  for (int it = 0; it < 30; ++it) {
-    const Eigen::Vector2d r = distort_normalized(cam.distortion, x) - target;
-    if (r.squaredNorm() < 1e-30) break;
-    const Eigen::Matrix2d J = distort_normalized_jacobian(cam.distortion, x);
-    const double det = J.determinant();
-    if (!(std::abs(det) > 1e-12)) return std::nullopt;
-    x -= J.inverse() * r;
-    if (!is_finite(x)) return std::nullopt;
-  }
-  if ((distort_normalized(cam.distortion, x) - target).norm() > 1e-9) return std::nullopt;
-  return x;
+  return detail::undistort_normalized(cam.distortion, target, target);
 }
 
 // A distorted pixel -> the pixel an ideal (distortion-free) camera with the same K sees.
