@@ -3,6 +3,16 @@
 add_library(vlcloc STATIC
   version.cpp
   decoder.cpp
+  decoder/search.cpp
+  decoder/patch.cpp
+  decoder/rim.cpp
+  decoder/stripes.cpp
+  decoder/measure.cpp
+  decoder/group.cpp
+  decoder/match.cpp
+  decoder/filters.cpp
+  decoder/track.cpp
+  decoder/line_time.cpp
   decoder_overlay.cpp
   stripe_fit.cpp
   calibration_yaml.cpp

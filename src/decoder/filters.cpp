@@ -1,0 +1,91 @@
+// Per-frame filters on the identified lamps (docs/decoding.md, "Reflections"):
+// blurred outlines and dim lamps are reflections, two blobs of one ID keep the
+// brighter.
+#include "stages.hpp"
+
+#include <sstream>
+
+namespace vlcloc::decoder_detail {
+namespace {
+
+void demote(DetectedLamp& L, Reason why, const std::string& note) {
+  L.reason = why;
+  L.note = note;
+  L.map_index.reset();
+  L.id.clear();
+  L.confidence = 0.0;
+}
+
+}  // namespace
+
+// Blurred outlines: reflections, not lamps (see DecoderOptions::max_rim_blur_px).
+void reject_blurred(DecodeResult& res, const DecoderOptions& o) {
+  // The limits are for a 1920-pixel-wide frame: the same optics blur more pixels
+  // of a finer sensor (a 6000-pixel phone photo: x3.1).
+  const double px_scale = std::max(1.0, std::max(res.width, res.height) / kReferenceFramePx);
+  std::vector<double> blur;
+  for (const auto& l : res.lamps)
+    if (l.map_index) blur.push_back(l.blur_sigma_px);
+  const double med = median_of(blur);
+  for (auto& l : res.lamps) {
+    if (!l.map_index) continue;
+    const bool too_blurred = l.blur_sigma_px > o.max_rim_blur_px * px_scale ||
+                             (blur.size() >= 2 && l.blur_sigma_px > std::max(kMinRelativeBlurPx * px_scale, o.blur_ratio * med));
+    if (too_blurred) {
+      std::ostringstream why;
+      why.precision(3);
+      why << "blurred outline (" << l.blur_sigma_px << " px): a reflection of " << l.id << "?";
+      demote(l, Reason::kOutlier, why.str());
+    }
+  }
+}
+
+// Dim for a lamp of this map: a reflection (see DecoderOptions::min_brightness_ratio).
+// Compared with the median of the other identified lamps, so one reflection among
+// two or more lamps, or next to one lamp, is caught whichever lamp it carries.
+void reject_dim(DecodeResult& res, const DecoderOptions& o) {
+  if (!(o.min_brightness_ratio > 0.0)) return;
+  std::vector<bool> dim(res.lamps.size(), false);
+  for (std::size_t i = 0; i < res.lamps.size(); ++i) {
+    if (!res.lamps[i].map_index) continue;
+    std::vector<double> others;
+    for (std::size_t j = 0; j < res.lamps.size(); ++j)
+      if (j != i && res.lamps[j].map_index) others.push_back(res.lamps[j].on_level);
+    if (others.empty()) continue;
+    dim[i] = res.lamps[i].on_level < o.min_brightness_ratio * median_of(others);
+  }
+  for (std::size_t i = 0; i < res.lamps.size(); ++i) {
+    if (!dim[i]) continue;
+    DetectedLamp& L = res.lamps[i];
+    std::ostringstream why;
+    why.precision(3);
+    why << "dim for a lamp of this map (on-level " << L.on_level << "): a reflection of " << L.id << "?";
+    demote(L, Reason::kOutlier, why.str());
+  }
+}
+
+// Two blobs with the same ID: keep the brighter (a reflection is dimmer), report
+// the other as ambiguous.
+void resolve_duplicates(DecodeResult& res, const std::vector<double>& brightness) {
+  for (std::size_t i = 0; i < res.lamps.size(); ++i) {
+    if (!res.lamps[i].map_index) continue;
+    for (std::size_t j = 0; j < res.lamps.size(); ++j) {
+      if (i == j || !res.lamps[j].map_index || *res.lamps[j].map_index != *res.lamps[i].map_index) continue;
+      if (brightness[j] > brightness[i] || (brightness[j] == brightness[i] && j < i)) {
+        DetectedLamp& L = res.lamps[i];
+        std::ostringstream why;
+        why.precision(5);
+        why << "same ID as the brighter lamp at (" << res.lamps[j].ellipse.center.x() << ", "
+            << res.lamps[j].ellipse.center.y() << "): a reflection?";
+        L.note = why.str();
+        L.reason = Reason::kAmbiguous;
+        L.map_index.reset();
+        L.id.clear();
+        L.confidence = 0.0;
+        break;
+      }
+    }
+  }
+}
+
+}  // namespace vlcloc::decoder_detail

@@ -1,0 +1,91 @@
+// One candidate measured at full resolution (docs/decoding.md): the patch in line
+// coordinates, the rim and its ellipse, the line profile and its stripes.
+#include "stages.hpp"
+
+#include <vlcloc/conic_fit.hpp>
+
+#include <cmath>
+
+namespace vlcloc::decoder_detail {
+namespace {
+
+// The lamp's ellipse in image pixels (map (pos, line) -> image; for column readout
+// x and y swap), its rim points, area and border flag. false when the conic is no
+// ellipse in image coordinates.
+bool place_in_image(DetectedLamp& L, const LinePatch& p, const RimFit& rf, bool cut_by_edge, int cols, int rows) {
+  const Eigen::Matrix3d& C = rf.conic->C;
+  {
+    Eigen::Matrix3d T;  // image = T * local (homogeneous)
+    if (p.columns)
+      T << 0, 1, p.line0, 1, 0, p.pos0, 0, 0, 1;
+    else
+      T << 1, 0, p.pos0, 0, 1, p.line0, 0, 0, 1;
+    const Eigen::Matrix3d Ti = T.inverse();
+    const auto ci = normalize_conic(Ti.transpose() * C * Ti);
+    const auto ei = ci ? ellipse_from_conic(*ci) : std::nullopt;
+    if (!ei) return false;
+    L.ellipse = *ei;
+  }
+  L.rim_points_px.reserve(rf.inliers.size());
+  for (const auto& q : rf.inliers) L.rim_points_px.push_back(p.to_image(q.x(), q.y()));
+  L.rim_rms_px = rf.rms;
+  L.area_px = kPi * L.ellipse.semi_major * L.ellipse.semi_minor;
+  const double W = cols, H = rows;
+  const Ellipse& e = L.ellipse;
+  const double ca = std::cos(e.angle_rad), sa = std::sin(e.angle_rad);
+  const double hx = std::sqrt(std::pow(e.semi_major * ca, 2) + std::pow(e.semi_minor * sa, 2));
+  const double hy = std::sqrt(std::pow(e.semi_major * sa, 2) + std::pow(e.semi_minor * ca, 2));
+  L.on_border = cut_by_edge || e.center.x() - hx < -0.5 || e.center.y() - hy < -0.5 ||
+                e.center.x() + hx > W - 0.5 || e.center.y() + hy > H - 0.5;
+  return true;
+}
+
+}  // namespace
+
+Measured measure(const cv::Mat& grey, const Search& s, const Candidate& c, const Camera& cam,
+                 const DecoderOptions& o, double full_scale, const StripeFit* saturated,
+                 const StripeFit* hint, double saturated_blur) {
+  Measured out;
+  const bool columns = cam.readout == Readout::kColumns;
+  // Margins around the component: the search's quantisation (scale) plus the blur.
+  const int margin = 2 * s.scale + 4;
+  const LinePatch p = cut_patch(grey, s, c, columns, margin);
+  if (p.lines < 3 || p.len < 3) {
+    out.why = "too small";
+    return out;
+  }
+  const int ext = s.scale + 3;
+  const PatchLevels lv = patch_levels(p, grey.depth() == CV_8U, margin, ext);
+  if (!(lv.amax > 0.0f)) {
+    out.why = "no contrast";
+    return out;
+  }
+  const RimPoints pts = find_rim_points(p, lv, ext, full_scale, saturated);
+  if (pts.rim.size() < kMinRimPoints) {
+    out.why = "too few rim points";
+    return out;
+  }
+  const RimFit rf = fit_rim(pts.rim);
+  if (!rf.conic || !ellipse_from_conic(*rf.conic)) {
+    out.why = "no ellipse fits the rim";
+    return out;
+  }
+  const Eigen::Matrix3d& C = rf.conic->C;
+  // The second pass over a saturated lamp keeps the first pass's blur (rim_blur).
+  const double blur_sigma = saturated ? saturated_blur : rim_blur(pts, *rf.conic);
+  const LineExtent extent = line_extent(C);
+  if (!extent.ok) {
+    out.why = "no ellipse fits the rim";
+    return out;
+  }
+  LineProfile prof = read_line_profile(p, C, extent, blur_sigma);
+  if (!place_in_image(out.lamp, p, rf, pts.cut_by_edge, grey.cols, grey.rows)) {
+    out.why = "no ellipse fits the rim";
+    return out;
+  }
+  out.brightness = lv.amax;
+  read_stripes(out, std::move(prof), p, extent, lv.ambient, blur_sigma, full_scale, cam, o, hint);
+  return out;
+}
+
+}  // namespace vlcloc::decoder_detail

@@ -1,0 +1,360 @@
+// Candidate search (docs/decoding.md, "Search"): a threshold adaptive to the
+// frame's statistics (median + MAD), a morphological close along the readout axis
+// only (merges a lamp's bright bands across its dark stripes, not neighbours side
+// by side), connected components; and the split of a candidate at its widest gap.
+#include "stages.hpp"
+
+#include <opencv2/imgproc.hpp>
+
+#ifdef __SSE2__
+#include <emmintrin.h>
+#endif
+
+#include <cmath>
+#include <limits>
+
+namespace vlcloc::decoder_detail {
+namespace {
+
+// Median and robust sigma (1.4826 MAD) of an 8-bit image from a subsampled
+// histogram, and its exact maximum (a lamp may be a few pixels).
+void median_sigma_8u(const cv::Mat& m, double& median, double& sigma, double& maxv) {
+  std::array<std::uint32_t, 256> hist{};
+  const int step = std::max(1, static_cast<int>(std::sqrt(m.total() / 60000.0)));
+  std::uint32_t count = 0;
+  std::uint8_t mx = 0;
+  // Four partial histograms: a ceiling's pixels fall in a few bins, and incrementing
+  // one bin over and over waits on its own store (4x slower than four bins in turn).
+  std::array<std::array<std::uint32_t, 256>, 4> part{};
+  for (int y = 0; y < m.rows; ++y) {
+    const std::uint8_t* r = m.ptr<std::uint8_t>(y);
+    if (step > 1) {  // (every pixel is in the histogram when step == 1: its top bin is the max)
+      std::uint8_t rm = 0;
+      for (int x = 0; x < m.cols; ++x) rm = std::max(rm, r[x]);
+      mx = std::max(mx, rm);
+    }
+    if (y % step) continue;
+    int x = 0, k = 0;
+    for (; x + 3 * step < m.cols; x += 4 * step, k += 4) {
+      ++part[0][r[x]];
+      ++part[1][r[x + step]];
+      ++part[2][r[x + 2 * step]];
+      ++part[3][r[x + 3 * step]];
+    }
+    for (; x < m.cols; x += step, ++k) ++part[0][r[x]];
+    count += static_cast<std::uint32_t>(k);
+  }
+  for (int i = 0; i < 256; ++i) hist[i] = part[0][i] + part[1][i] + part[2][i] + part[3][i];
+  if (step == 1)
+    for (int i = 0; i < 256; ++i)
+      if (hist[i]) mx = static_cast<std::uint8_t>(i);
+  const auto quantile = [&](const std::array<std::uint32_t, 256>& h, double q) {
+    const double target = q * count;
+    double acc = 0.0;
+    for (int i = 0; i < 256; ++i) {
+      acc += h[i];
+      if (acc >= target) return i;
+    }
+    return 255;
+  };
+  const int med = quantile(hist, 0.5);
+  std::array<std::uint32_t, 256> dev{};
+  for (int i = 0; i < 256; ++i) dev[std::abs(i - med)] += hist[i];
+  const int mad = quantile(dev, 0.5);
+  median = med;
+  sigma = std::max(1.0, 1.4826 * mad);
+  maxv = mx;
+}
+
+struct UnionFind {
+  std::vector<int> parent;
+  explicit UnionFind(std::size_t n) : parent(n) {
+    for (std::size_t i = 0; i < n; ++i) parent[i] = static_cast<int>(i);
+  }
+  int find(int a) {
+    while (parent[a] != a) a = parent[a] = parent[parent[a]];
+    return a;
+  }
+  void unite(int a, int b) {
+    a = find(a);
+    b = find(b);
+    if (a != b) parent[std::max(a, b)] = std::min(a, b);
+  }
+};
+
+// Adds run `index` (= r) to blob c and grows its extent e (x0, y0, x1, y1, search scale).
+inline void add_run(Candidate& c, std::array<int, 4>& e, const Run& r, int index) {
+  c.runs.push_back(index);
+  c.area += r.x1 - r.x0 + 1;
+  e[0] = std::min(e[0], r.x0);
+  e[1] = std::min(e[1], r.y);
+  e[2] = std::max(e[2], r.x1);
+  e[3] = std::max(e[3], r.y);
+}
+
+// The frame region as the 8-bit search image: downscaled (INTER_AREA) by an
+// integer factor to at most max_search_pixels, 16-bit scaled to its maximum.
+struct SearchImage {
+  int scale = 1;
+  int width = 0, height = 0;  // 0: the region is smaller than one search pixel
+  cv::Mat grey8;
+};
+SearchImage search_image(const cv::Mat& grey, const cv::Rect& region, const DecoderOptions& o) {
+  SearchImage si;
+  const double px = static_cast<double>(region.area());
+  si.scale = std::max(1, static_cast<int>(std::ceil(std::sqrt(px / std::max(1.0, o.max_search_pixels)))));
+  const int sw = region.width / si.scale, sh = region.height / si.scale;
+  if (sw < 1 || sh < 1) return si;
+  si.width = sw;
+  si.height = sh;
+  cv::Mat small;
+  const cv::Mat sub = grey(cv::Rect(region.x, region.y, sw * si.scale, sh * si.scale));
+  if (si.scale > 1)
+    cv::resize(sub, small, cv::Size(sw, sh), 0, 0, cv::INTER_AREA);
+  else
+    small = sub;
+  if (small.depth() == CV_16U) {
+    double mx = 0.0;
+    cv::minMaxLoc(small, nullptr, &mx);
+    small.convertTo(si.grey8, CV_8U, 255.0 / std::max(mx, 1.0));
+  } else {
+    si.grey8 = small;
+  }
+  return si;
+}
+
+// The runs of pixels above t8, row by row (row_start[y]: index of row y's first run,
+// row_start[height] = runs.size()). false (runs cleared) beyond kMaxRuns.
+bool find_runs(const cv::Mat& small8, int sw, int sh, std::uint8_t t8, std::vector<Run>& runs,
+               std::vector<int>& row_start) {
+  row_start.assign(sh + 1, 0);
+  runs.reserve(4 * static_cast<std::size_t>(sh));  // (a lamp's band crossed by stripes: several runs a row)
+#ifdef __SSE2__
+  const __m128i bias = _mm_set1_epi8(static_cast<char>(0x80));
+  const __m128i thr8 = _mm_set1_epi8(static_cast<char>(t8 ^ 0x80));
+#endif
+  for (int y = 0; y < sh; ++y) {
+    row_start[y] = static_cast<int>(runs.size());
+    const std::uint8_t* r = small8.ptr<std::uint8_t>(y);
+    // 16 pixels at a time: a bit mask of the pixels above the threshold (one SSE2
+    // compare). Most blocks are all dark or, inside a lamp's band, all bright; the
+    // others give the runs from the mask's bit transitions.
+    int run0 = -1;  // start of the run in progress
+    for (int x = 0; x < sw; x += 16) {
+      const int n = std::min(16, sw - x);
+      const unsigned full = (1u << n) - 1u;
+      unsigned bits = 0;
+#ifdef __SSE2__
+      if (n == 16) {  // unsigned r > t8 as a signed compare of both offset by 128
+        const __m128i b = _mm_xor_si128(_mm_loadu_si128(reinterpret_cast<const __m128i*>(r + x)), bias);
+        bits = static_cast<unsigned>(_mm_movemask_epi8(_mm_cmpgt_epi8(b, thr8)));
+      } else
+#endif
+      {
+        for (int q = 0; q < n; ++q) bits |= static_cast<unsigned>(r[x + q] > t8) << q;
+      }
+      if (bits == 0) {
+        if (run0 >= 0) runs.push_back({y, run0, x - 1});
+        run0 = -1;
+        continue;
+      }
+      if (bits == full) {
+        if (run0 < 0) run0 = x;
+        continue;
+      }
+      for (int q = 0; q < n;) {
+        const unsigned rest = (run0 < 0 ? bits : ~bits & full) >> q;
+        if (!rest) break;
+        q += __builtin_ctz(rest);
+        if (run0 < 0) {
+          run0 = x + q;
+        } else {
+          runs.push_back({y, run0, x + q - 1});
+          run0 = -1;
+        }
+      }
+    }
+    if (run0 >= 0) runs.push_back({y, run0, sw - 1});
+    if (runs.size() > kMaxRuns) {
+      runs.clear();
+      return false;
+    }
+  }
+  row_start[sh] = static_cast<int>(runs.size());
+  return true;
+}
+
+// Candidates from the runs: runs merge when they are within close_lines of each
+// other along the readout axis and touch (8-connected) across it. That is a
+// morphological close along the readout axis followed by connected components,
+// computed on runs (cost ~ the number of runs, not close_lines x pixels).
+void group_runs(Search& s, const std::vector<int>& row_start, int sh, Readout readout, int close_lines,
+                const DecoderOptions& o) {
+  const cv::Rect& region = s.region;
+  const int k = std::max(1, (close_lines + s.scale - 1) / s.scale);
+  const int ky = readout == Readout::kRows ? k : 1;
+  const int kx = readout == Readout::kRows ? 1 : k;
+  UnionFind uf(s.runs.size());
+  for (int y = 0; y < sh; ++y) {
+    for (int a = row_start[y]; a < row_start[y + 1]; ++a) {
+      const Run& ra = s.runs[a];
+      if (a > row_start[y] && ra.x0 - s.runs[a - 1].x1 <= kx) uf.unite(a, a - 1);
+      for (int dy = 1; dy <= ky && y - dy >= 0; ++dy)
+        for (int b = row_start[y - dy]; b < row_start[y - dy + 1]; ++b) {
+          const Run& rb = s.runs[b];
+          if (rb.x0 > ra.x1 + kx) break;
+          if (rb.x1 + kx >= ra.x0) uf.unite(a, b);
+        }
+    }
+  }
+  std::vector<int> comp_of(s.runs.size(), -1);
+  std::vector<Candidate> comps;
+  std::vector<std::array<int, 4>> ext;  // x0, y0, x1, y1 (search scale)
+  for (std::size_t i = 0; i < s.runs.size(); ++i) {
+    const int root = uf.find(static_cast<int>(i));
+    if (comp_of[root] < 0) {
+      comp_of[root] = static_cast<int>(comps.size());
+      comps.emplace_back();
+      ext.push_back({s.runs[i].x0, s.runs[i].y, s.runs[i].x1, s.runs[i].y});
+    }
+    const int c = comp_of[root];
+    add_run(comps[c], ext[c], s.runs[i], static_cast<int>(i));
+  }
+  const double min_r = std::max(0.5, o.min_radius_px / s.scale);
+  const int min_area = std::max(2, static_cast<int>(0.5 * kPi * min_r * min_r * 0.5));
+  for (std::size_t c = 0; c < comps.size(); ++c) {
+    if (comps[c].area < min_area) continue;
+    const auto& e = ext[c];
+    comps[c].box = cv::Rect(region.x + e[0] * s.scale, region.y + e[1] * s.scale, (e[2] - e[0] + 1) * s.scale,
+                            (e[3] - e[1] + 1) * s.scale);
+    s.candidates.push_back(std::move(comps[c]));
+  }
+}
+
+}  // namespace
+
+bool to_grey(const ImageView& v, cv::Mat& grey) {
+  if (v.empty() || v.width > kMaxSide || v.height > kMaxSide) return false;
+  if (v.channels != 1 && v.channels != 3 && v.channels != 4) return false;
+  const int bps = bytes_per_sample(v.depth);
+  if (v.stride_bytes < static_cast<std::ptrdiff_t>(v.width) * v.channels * bps) return false;
+  const int depth = v.depth == PixelDepth::k8U ? CV_8U : CV_16U;
+  const cv::Mat m(v.height, v.width, CV_MAKETYPE(depth, v.channels), const_cast<void*>(v.data),
+                  static_cast<std::size_t>(v.stride_bytes));
+  if (v.channels == 1)
+    grey = m;
+  else if (v.channels == 3)
+    cv::cvtColor(m, grey, cv::COLOR_BGR2GRAY);
+  else
+    cv::cvtColor(m, grey, cv::COLOR_BGRA2GRAY);
+  return true;
+}
+
+double full_scale_of(const ImageView& v) { return v.depth == PixelDepth::k8U ? 255.0 : 65535.0; }
+
+int close_lines_for(const Camera& cam, const LedMap& map, const DecoderOptions& o, int image_lines) {
+  if (o.close_lines > 0) return o.close_lines;
+  double gap = 0.0;
+  if (cam.line_time_s > 0.0)
+    for (const Lamp& l : map.lamps) gap = std::max(gap, (1.0 - l.duty_cycle) / (l.frequency_hz * cam.line_time_s));
+  if (!(gap > 0.0)) gap = kDefaultCloseLines;
+  return std::clamp(static_cast<int>(std::ceil(gap)) + 2, 1, std::max(1, image_lines / 4));
+}
+
+Search search_region(const cv::Mat& grey, const cv::Rect& region, Readout readout, int close_lines,
+                     const DecoderOptions& o) {
+  Search s;
+  s.region = region;
+  const SearchImage si = search_image(grey, region, o);
+  s.scale = si.scale;
+  if (si.width < 1) return s;
+  double med = 0.0, sigma = 1.0, mx = 0.0;
+  median_sigma_8u(si.grey8, med, sigma, mx);
+  const double thr =
+      med + std::max({kSearchPeakFraction * (mx - med), kSearchNoiseSigmas * sigma, kSearchMinStep});
+  if (!(thr < mx)) return s;
+  const std::uint8_t t8 = static_cast<std::uint8_t>(std::min(255.0, std::floor(thr)));
+  std::vector<int> row_start;
+  if (!find_runs(si.grey8, si.width, si.height, t8, s.runs, row_start)) return s;
+  group_runs(s, row_start, si.height, readout, close_lines, o);
+  std::sort(s.candidates.begin(), s.candidates.end(),
+            [](const Candidate& a, const Candidate& b) { return a.area > b.area; });
+  if (static_cast<int>(s.candidates.size()) > o.max_candidates) s.candidates.resize(std::max(0, o.max_candidates));
+  return s;
+}
+
+// The close along the readout axis bridges gaps of up to close_lines - 1 lines, the
+// widest dark stripe of the map; two objects closer than that along the readout axis
+// (a lamp and a window or a neighbour: both ends of the gap are caps, not the two
+// sides of a stripe) become one candidate that is no ellipse. This splits such a
+// candidate at its widest gap: the lines (search scale) where it has no run at all.
+// Its runs are regrouped with that gap no longer bridged (narrower gaps still are:
+// they may be the dark stripes of the parts). Fewer than two parts: no split.
+std::vector<Candidate> split_at_widest_gap(const Search& s, const Candidate& c, Readout readout,
+                                           const DecoderOptions& o) {
+  std::vector<Candidate> parts;
+  if (c.runs.size() < 2) return parts;
+  const bool rows = readout == Readout::kRows;
+  // Readout-axis extent of each run in search lines: rows y..y, columns x0..x1.
+  int l0 = std::numeric_limits<int>::max(), l1 = std::numeric_limits<int>::min();
+  for (int ri : c.runs) {
+    const Run& r = s.runs[ri];
+    l0 = std::min(l0, rows ? r.y : r.x0);
+    l1 = std::max(l1, rows ? r.y : r.x1);
+  }
+  std::vector<char> covered(static_cast<std::size_t>(l1 - l0 + 1), 0);
+  for (int ri : c.runs) {
+    const Run& r = s.runs[ri];
+    const int a = (rows ? r.y : r.x0) - l0, b = (rows ? r.y : r.x1) - l0;
+    std::fill(covered.begin() + a, covered.begin() + b + 1, 1);
+  }
+  int widest = 0;
+  for (int i = 0, gap = 0; i < static_cast<int>(covered.size()); ++i) {
+    gap = covered[i] ? 0 : gap + 1;
+    widest = std::max(widest, gap);
+  }
+  if (widest == 0) return parts;
+  // Union-find on the candidate's runs (sorted by row, as the search made them):
+  // the search's rule with a close of `widest` lines, which bridges gaps of up to
+  // widest - 1 lines.
+  const int ky = rows ? widest : 1, kx = rows ? 1 : widest;
+  const int n = static_cast<int>(c.runs.size());
+  UnionFind uf(static_cast<std::size_t>(n));
+  for (int a = 0; a < n; ++a) {
+    const Run& ra = s.runs[c.runs[a]];
+    for (int b = a - 1; b >= 0; --b) {
+      const Run& rb = s.runs[c.runs[b]];
+      if (rb.y < ra.y - ky) break;
+      // (same row: rb is left of ra)
+      const bool touch = rb.y == ra.y ? ra.x0 - rb.x1 <= kx : rb.x1 + kx >= ra.x0 && rb.x0 <= ra.x1 + kx;
+      if (touch) uf.unite(a, b);
+    }
+  }
+  std::vector<int> part_of(static_cast<std::size_t>(n), -1);
+  std::vector<std::array<int, 4>> ext;  // x0, y0, x1, y1 (search scale)
+  for (int i = 0; i < n; ++i) {
+    const int root = uf.find(i);
+    const Run& r = s.runs[c.runs[i]];
+    if (part_of[root] < 0) {
+      part_of[root] = static_cast<int>(parts.size());
+      parts.emplace_back();
+      ext.push_back({r.x0, r.y, r.x1, r.y});
+    }
+    const int k = part_of[root];
+    add_run(parts[k], ext[k], r, c.runs[i]);
+  }
+  if (parts.size() < 2) return {};
+  const double min_r = std::max(0.5, o.min_radius_px / s.scale);
+  const int min_area = std::max(2, static_cast<int>(0.5 * kPi * min_r * min_r * 0.5));
+  std::vector<Candidate> kept;
+  for (std::size_t k = 0; k < parts.size(); ++k) {
+    if (parts[k].area < min_area) continue;
+    const auto& e = ext[k];
+    parts[k].box = cv::Rect(s.region.x + e[0] * s.scale, s.region.y + e[1] * s.scale, (e[2] - e[0] + 1) * s.scale,
+                            (e[3] - e[1] + 1) * s.scale);
+    kept.push_back(std::move(parts[k]));
+  }
+  return kept;
+}
+
+}  // namespace vlcloc::decoder_detail

@@ -1,0 +1,276 @@
+// The stripe decoder's stages (docs/decoding.md), internal to src/decoder/:
+//
+//   search.cpp     bright runs of a (downscaled) frame, grouped by a close along the
+//                  readout axis into candidate blobs; a blob split at its widest gap
+//   patch.cpp      a candidate cut out in line coordinates (one row per line)
+//   rim.cpp        sub-pixel rim points, the robust ellipse fit, the rim blur
+//   stripes.cpp    the line profile, its stripe fit, the stripe features
+//   measure.cpp    one candidate measured (rim + stripes; second pass if clipped)
+//   group.cpp      candidates -> lamps: a blob that is no lamp is split and its
+//                  parts measured, the undistorted conic for the solvers
+//   match.cpp      ID matching against the map (standard errors, stripe ID test)
+//   filters.cpp    per-frame filters: blurred, dim, duplicate IDs
+//   track.cpp      search boxes around the previous frame's lamps
+//   line_time.cpp  estimate_line_time_s
+//
+// decoder.cpp strings them together (StripeDecoder::decode, track).
+#pragma once
+
+#include <vlcloc/decoder.hpp>
+
+#include <opencv2/core.hpp>
+
+#include <algorithm>
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace vlcloc::decoder_detail {
+
+// ---- Thresholds (those not in DecoderOptions), each with its reason ------------
+
+// Larger images are refused (kInvalidInput -> empty result).
+constexpr int kMaxSide = 1 << 15;
+// More bright runs than this in one search: clutter, not lamps.
+constexpr std::size_t kMaxRuns = 200000;
+// Pixels at or above this fraction of full scale count as clipped.
+constexpr double kClip = 0.98;
+// Search threshold above the median: lamps are far above the ceiling (this fraction
+// of the way to the brightest pixel) and well out of the noise (this many robust
+// sigmas: ~1 false pixel per 10^9), and at least this many grey levels.
+constexpr double kSearchPeakFraction = 0.2;
+constexpr double kSearchNoiseSigmas = 6.0;
+constexpr double kSearchMinStep = 4.0;
+// Unknown line time: a close this wide (lines) bridges typical dark stripes.
+constexpr double kDefaultCloseLines = 40.0;
+// Recursion depth of the split of a blob that is no lamp (three objects merged in
+// a row need two splits; a third is a margin).
+constexpr int kMaxSplitDepth = 3;
+// A line takes part in the rim when its maximum is at least this fraction of the
+// lamp's brightest line above ambient (dark stripes give no clean edges).
+constexpr double kRimLineFraction = 0.3;
+// Rim points: fewer than this and no ellipse is fitted (5 determine one; 8 give
+// the outlier rejection something to work with).
+constexpr std::size_t kMinRimPoints = 8;
+// Robust ellipse fit: rounds of rejection beyond max(3 sigma, this many px).
+constexpr int kRimFitRounds = 4;
+constexpr double kRimOutlierSigmas = 3.0;
+constexpr double kRimOutlierFloorPx = 0.3;
+// Rim blur: only edges whose normal is within acos(0.8) = 37 deg of the line (the
+// edge seen along the line widens by 1 / cos), and the pixel aperture's share of a
+// sharp edge's width (0.4 px)^2 removed in quadrature; capped (a wider "edge" is a
+// gradient, not a blurred outline).
+constexpr double kRimBlurMinCos = 0.8;
+constexpr double kPixelApertureVarPx2 = 0.16;
+constexpr double kMaxRimBlurPx = 6.0;
+// Line profile: lines this far from the caps (the vertical blur of the outline).
+constexpr double kProfileCapLines = 2.0;
+// Fewer profile lines than this: too few to read stripes.
+constexpr std::size_t kMinProfileLines = 6;
+// Tracking: a refit from the previous frame's stripes is kept when its period is
+// within this fraction of the previous one (else the stripes are fitted afresh).
+constexpr double kRefitPeriodTolerance = 0.05;
+// Stripe ID test: a code whose stripes the exposure erases below this fraction of
+// the fundamental (|sinc(E / P)|) cannot be tested on the profile.
+constexpr double kMinStripeSinc = 0.2;
+// Pixel limits of the blur filters are for a frame this many pixels on its long side.
+constexpr double kReferenceFramePx = 1920.0;
+// The blur relative to the frame's lamps (DecoderOptions::blur_ratio) rejects only
+// above this (px at kReferenceFramePx): below it the ratio of two small blurs is
+// measurement noise, not a reflection's softened outline.
+constexpr double kMinRelativeBlurPx = 1.5;
+// Tracking: lamps found through two overlapping boxes closer than this are one.
+constexpr double kSameLampPx = 1.0;
+// Line-time calibration: the second pass's lamp is the first pass's when its centre
+// is within this many pixels on each axis.
+constexpr double kSameLampLineTimePx = 2.0;
+
+// ---- Search ---------------------------------------------------------------------
+
+// A horizontal run of above-threshold pixels in the search image.
+struct Run {
+  int y = 0, x0 = 0, x1 = 0;  // inclusive
+};
+
+struct Candidate {
+  cv::Rect box;           // full-resolution pixels of the component's bounding box
+  int area = 0;           // search-scale pixels
+  std::vector<int> runs;  // indices into Search::runs
+};
+
+// The result of the search over one region of the frame.
+struct Search {
+  cv::Rect region;  // full-resolution region searched
+  int scale = 1;    // search image pixel = scale x scale full-resolution pixels
+  std::vector<Run> runs;
+  std::vector<Candidate> candidates;
+};
+
+// Single-channel 8U or 16U view of any supported input; copies only for colour.
+bool to_grey(const ImageView& v, cv::Mat& grey);
+double full_scale_of(const ImageView& v);
+// The close along the readout axis, in lines (DecoderOptions::close_lines).
+int close_lines_for(const Camera& cam, const LedMap& map, const DecoderOptions& o, int image_lines);
+Search search_region(const cv::Mat& grey, const cv::Rect& region, Readout readout, int close_lines,
+                     const DecoderOptions& o);
+std::vector<Candidate> split_at_widest_gap(const Search& s, const Candidate& c, Readout readout,
+                                           const DecoderOptions& o);
+
+// ---- Line patch ---------------------------------------------------------------
+
+// A candidate cut out in line coordinates: row i = rolling-shutter line
+// line0 + i, column j = position along the line pos0 + j.
+struct LinePatch {
+  int lines = 0, len = 0;
+  int line0 = 0, pos0 = 0;
+  bool columns = false;                 // readout along columns: line = image x
+  std::vector<float> v;                 // lines x len
+  std::vector<int> lo, hi;              // component span per line (-1 if none)
+  std::vector<char> bright;             // the line has a run of the component (not a filled gap)
+  bool at_start = false, at_end = false;   // patch touches the image edge in position (left/right of lines)
+  int image_lines = 0;
+  float at(int i, int j) const { return v[static_cast<std::size_t>(i) * len + j]; }
+  Eigen::Vector2d to_image(double pos, double line) const {
+    return columns ? Eigen::Vector2d(line0 + line, pos0 + pos) : Eigen::Vector2d(pos0 + pos, line0 + line);
+  }
+};
+
+LinePatch cut_patch(const cv::Mat& grey, const Search& s, const Candidate& c, bool columns, int margin);
+
+// ---- Rim ------------------------------------------------------------------------
+
+// The patch's brightness: ambient (median outside the component) and per-line maxima.
+struct PatchLevels {
+  double ambient = 0.0;
+  std::vector<float> lmax;  // per-line maximum over the component span (+ ext)
+  float amax = 0.0f;        // largest lmax above ambient
+};
+PatchLevels patch_levels(const LinePatch& p, bool eight_bit, int margin, int ext);
+
+// Sub-pixel rim points (pos, line) in patch coordinates.
+struct RimPoints {
+  std::vector<Eigen::Vector2d> rim;
+  std::vector<double> sigma;   // edge width: amplitude / (slope sqrt(2 pi)), along the line
+  std::vector<char> clipped;   // the point's line is clipped (its plateau is not measured)
+  bool cut_by_edge = false;    // the lamp reaches the image border
+};
+// saturated: the stripe model of a first pass over a saturated lamp (its level
+// replaces a clipped line's plateau).
+RimPoints find_rim_points(const LinePatch& p, const PatchLevels& lv, int ext, double full_scale,
+                          const StripeFit* saturated);
+
+// The robust ellipse fit to the rim points (patch coordinates).
+struct RimFit {
+  std::optional<ImageConic> conic;       // nullopt: no ellipse fits the rim
+  std::vector<Eigen::Vector2d> inliers;
+  double rms = 0.0;
+};
+RimFit fit_rim(const std::vector<Eigen::Vector2d>& rim);
+// The optics blur sigma (px) from the rim edges nearly normal to the line.
+double rim_blur(const RimPoints& pts, const ImageConic& conic);
+
+// ---- Stripes --------------------------------------------------------------------
+
+// The ellipse's extent along the lines (patch coordinates) and its half width at
+// mid height; !ok when the conic has no such extent.
+struct LineExtent {
+  bool ok = false;
+  double ymin = 0.0, ymax = 0.0, wmax = 0.0;
+};
+LineExtent line_extent(const Eigen::Matrix3d& C);
+
+// The line profile: mean over the inner chord of each line.
+struct LineProfile {
+  std::vector<double> values;
+  int first = -1;      // patch line of values[0]
+  float pmax = 0.0f;   // brightest pixel that entered it
+};
+LineProfile read_line_profile(const LinePatch& p, const Eigen::Matrix3d& C, const LineExtent& e,
+                              double blur_sigma);
+
+// The stripe features of a lamp from its stripe fit; line_first, line_last: the
+// lamp's extent along the readout axis (absolute lines).
+void set_stripe_features(DetectedLamp& L, const StripeFit& fit, double ambient, double line_first, double line_last,
+                         double profile_lines, const Camera& cam, const DecoderOptions& o);
+
+// ---- One candidate --------------------------------------------------------------
+
+struct Measured {
+  bool ok = false;
+  bool saturated = false;  // the lamp's brightest lines are clipped
+  StripeFit fit;
+  std::string why;  // when !ok: why this blob is not a lamp
+  DetectedLamp lamp;
+  double brightness = 0.0;  // plateau above ambient (for duplicate resolution)
+  // The line profile the stripes were fitted to and how (for the ID test against
+  // each map lamp's code, test_stripe_hypothesis).
+  std::vector<double> profile;
+  double profile_first_line = 0.0, exposure_lines = -1.0, clip = 0.0, ambient = 0.0;
+  double blur_centre_lines = 0.0, blur_prior_lines = 0.0;  // the fit's blur prior (0: blur held)
+  double line_first = 0.0, line_last = 0.0;                 // the lamp's extent along the readout axis
+};
+
+// The stripe fit of a measured lamp's line profile: fills out's stripe fields and
+// the lamp's stripe features; out.ok when the stripes are periodic, else out.why.
+void read_stripes(Measured& out, LineProfile&& lp, const LinePatch& p, const LineExtent& e, double ambient,
+                  double blur_sigma, double full_scale, const Camera& cam, const DecoderOptions& o,
+                  const StripeFit* hint);
+
+// saturated: the stripe model of a first pass over a saturated lamp, and
+// saturated_blur the rim blur that pass measured. hint: a known stripe fit to start from.
+Measured measure(const cv::Mat& grey, const Search& s, const Candidate& c, const Camera& cam,
+                 const DecoderOptions& o, double full_scale, const StripeFit* saturated = nullptr,
+                 const StripeFit* hint = nullptr, double saturated_blur = 0.0);
+
+// ---- ID match -------------------------------------------------------------------
+
+void match(Measured& m, const Camera& cam, const LedMap& map, const DecoderOptions& o);
+
+// ---- Candidates -> lamps --------------------------------------------------------
+
+struct Pipeline {
+  const Camera& cam;
+  const LedMap& map;
+  const DecoderOptions& o;
+  double full_scale;
+};
+
+// Searches `region`, measures and matches its candidates, appends the lamps to
+// res.lamps (their brightness to `brightness`) and the rest to res.rejected.
+// must_be_inside: a tracking box (lamps touching its edge are dropped); previous:
+// the lamp tracked (its stripe fit is the start).
+void measure_region(const cv::Mat& grey, const cv::Rect& region, const Pipeline& pl, DecodeResult& res,
+                    std::vector<double>& brightness, const std::optional<cv::Rect>& must_be_inside,
+                    const DetectedLamp* previous = nullptr);
+
+// ---- Frame filters --------------------------------------------------------------
+
+void reject_blurred(DecodeResult& res, const DecoderOptions& o);
+void reject_dim(DecodeResult& res, const DecoderOptions& o);
+void resolve_duplicates(DecodeResult& res, const std::vector<double>& brightness);
+
+// ---- Tracking -------------------------------------------------------------------
+
+// The search box around a previous lamp (DecoderOptions::roi_growth), clipped to
+// the frame; nullopt when there is none (an absurd ellipse, or too small).
+std::optional<cv::Rect> track_box(const DetectedLamp& previous, const DecoderOptions& o, int cols, int rows);
+// Appends part's lamps to res unless already found through another box.
+void merge_tracked(DecodeResult& res, std::vector<double>& brightness, DecodeResult& part,
+                   const std::vector<double>& part_brightness);
+// Every lamp of `wanted` (map indices) identified in res.
+bool all_found(const DecodeResult& res, const std::vector<std::size_t>& wanted);
+
+// ---- Helpers --------------------------------------------------------------------
+
+inline double median_of(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  const std::size_t m = v.size() / 2;
+  std::nth_element(v.begin(), v.begin() + m, v.end());
+  return v[m];
+}
+
+}  // namespace vlcloc::decoder_detail

@@ -1,0 +1,210 @@
+// Stripe features (docs/decoding.md, "Stripe features"): the line profile (mean
+// over the inner chord of each line) -> box-smoothed square-wave fit
+// (stripe_fit.cpp) -> period, duty, phase, stripes; unmodulated blobs are
+// rejected here.
+#include "stages.hpp"
+
+#include <vlcloc/conic_fit.hpp>
+
+#include <cmath>
+#include <sstream>
+
+namespace vlcloc::decoder_detail {
+namespace {
+
+// Ellipse (conic C in line coordinates) chord on line y: [x1, x2], false if none.
+bool chord(const Eigen::Matrix3d& C, double y, double& x1, double& x2) {
+  const double a = C(0, 0), b = 2.0 * (C(0, 1) * y + C(0, 2)), c = C(1, 1) * y * y + 2.0 * C(1, 2) * y + C(2, 2);
+  const double disc = b * b - 4.0 * a * c;
+  if (!(disc > 0.0) || !(a > 0.0)) return false;
+  const double sq = std::sqrt(disc);
+  x1 = (-b - sq) / (2.0 * a);
+  x2 = (-b + sq) / (2.0 * a);
+  return true;
+}
+
+// The decision sampson_distance(conic, (x, y)) > -inner (inner > 0), without its
+// square root and division unless the point is within 1e-9 (relative) of the limit:
+// with q = x^T C x < 0 and g = |grad|, q / g > -inner <=> q^2 < inner^2 g^2.
+inline bool beyond_inner(const ImageConic& conic, double x, double y, double inner) noexcept {
+  const Eigen::Vector3d X(x, y, 1.0);
+  const Eigen::Vector3d Cx = conic.C * X;
+  const double q = X.dot(Cx);
+  const double g2 = 4.0 * Cx.head<2>().squaredNorm();
+  if (g2 > 0.0 && q >= 0.0) return true;
+  if (g2 > 0.0 && q < 0.0) {
+    const double t = q * q, u = inner * inner * g2;
+    if (t < u * (1.0 - 1e-9)) return true;
+    if (t > u * (1.0 + 1e-9)) return false;
+  }
+  return sampson_distance(conic, Eigen::Vector2d(x, y)) > -inner;
+}
+
+}  // namespace
+
+// Extent of the ellipse along the lines: where the chord exists.
+// Lines y with disc(y) = 0 solve a quadratic in y.
+LineExtent line_extent(const Eigen::Matrix3d& C) {
+  LineExtent e;
+  const double A = C(0, 0), B = C(0, 1), Cc = C(1, 1), D = C(0, 2), E = C(1, 2), F = C(2, 2);
+  // disc/4 = (B y + D)^2 - A (Cc y^2 + 2 E y + F) = (B^2 - A Cc) y^2 + 2 (B D - A E) y + D^2 - A F
+  const double qa = B * B - A * Cc, qb = 2.0 * (B * D - A * E), qc = D * D - A * F;
+  const double qdisc = qb * qb - 4.0 * qa * qc;
+  if (!(qa < 0.0) || !(qdisc > 0.0)) return e;
+  const double y1 = (-qb + std::sqrt(qdisc)) / (2.0 * qa), y2 = (-qb - std::sqrt(qdisc)) / (2.0 * qa);
+  e.ymin = std::min(y1, y2);
+  e.ymax = std::max(y1, y2);
+  double x1, x2;
+  if (chord(C, 0.5 * (e.ymin + e.ymax), x1, x2)) e.wmax = 0.5 * (x2 - x1);
+  e.ok = true;
+  return e;
+}
+
+// Line profile: mean over the inner chord, lines away from the caps (vertical
+// blur) and inside the patch.
+LineProfile read_line_profile(const LinePatch& p, const Eigen::Matrix3d& C, const LineExtent& e,
+                              double blur_sigma) {
+  LineProfile out;
+  std::vector<double>& prof = out.values;
+  int& first = out.first;
+  float& pmax = out.pmax;
+  const double wmax = e.wmax;
+  const double inner = std::max(1.0, 2.0 * blur_sigma);
+  const int lfirst = std::max(0, static_cast<int>(std::ceil(e.ymin + kProfileCapLines)));
+  const int llast = std::min(p.lines - 1, static_cast<int>(std::floor(e.ymax - kProfileCapLines)));
+  for (int i = lfirst; i <= llast; ++i) {
+    double x1, x2;
+    if (!chord(C, i, x1, x2)) {
+      if (first >= 0) break;
+      continue;
+    }
+    const double w = 0.5 * (x2 - x1), xc = 0.5 * (x1 + x2);
+    const double wi = std::min(0.7 * w, w - 2.0);
+    if (w < 0.25 * wmax || wi < 0.5) {
+      if (first >= 0) break;
+      continue;
+    }
+    const int ja = std::max(0, static_cast<int>(std::ceil(xc - wi)));
+    const int jb = std::min(p.len - 1, static_cast<int>(std::floor(xc + wi)));
+    if (jb < ja) {
+      if (first >= 0) break;
+      continue;
+    }
+    // Only pixels the blurred outline does not reach (>= 2 sigma inside the rim):
+    // the lens blurs the lamp before the readout, so near the rim a line's level
+    // is its modulation times a coverage < 1 that changes from line to line.
+    double sum = 0.0;
+    int count = 0;
+    const ImageConic cl{C};
+    for (int j = ja; j <= jb; ++j) {
+      if (beyond_inner(cl, j, i, inner)) continue;
+      sum += p.at(i, j);
+      pmax = std::max(pmax, p.at(i, j));
+      ++count;
+    }
+    if (count < 2) {
+      if (first >= 0) break;
+      continue;
+    }
+    if (first < 0) first = i;
+    prof.push_back(sum / count);
+  }
+  return out;
+}
+
+void set_stripe_features(DetectedLamp& L, const StripeFit& fit, double ambient, double line_first, double line_last,
+                         double profile_lines, const Camera& cam, const DecoderOptions& o) {
+  L.period_lines = fit.period_lines;
+  L.phase = fit.phase;
+  L.duty_cycle = fit.duty;
+  L.stripe_blur_lines = fit.blur_sigma_lines;
+  L.on_level = std::max(0.0, fit.offset + fit.amplitude - ambient);
+  L.exposure_lines = fit.exposure_lines;
+  L.periods_in_view = (line_last - line_first) / fit.period_lines;
+  // White stripes: on-interval centres (c = n + duty/2 at the window centre) inside the lamp.
+  {
+    const double P = fit.period_lines, w = fit.exposure_lines;
+    // line k has window centre cycle k / P + phase + w / (2P)
+    const double c0 = line_first / P + fit.phase + 0.5 * w / P, c1 = line_last / P + fit.phase + 0.5 * w / P;
+    const double n0 = std::ceil(c0 - 0.5 * fit.duty), n1 = std::floor(c1 - 0.5 * fit.duty);
+    L.stripes = static_cast<int>(std::max(0.0, n1 - n0 + 1.0));
+  }
+  L.frequency_hz = 0.0;
+  L.frequency_sigma_hz = L.duty_sigma = L.frequency_duty_correlation = 0.0;
+  if (profile_lines / fit.period_lines >= o.min_periods && cam.line_time_s > 0.0) {
+    L.frequency_hz = 1.0 / (fit.period_lines * cam.line_time_s);
+    // f = 1 / (P line_time): sigma_f / f = sigma_P / P, and d f / d P < 0.
+    L.frequency_sigma_hz = L.frequency_hz * fit.period_sigma_lines / fit.period_lines;
+    L.duty_sigma = fit.duty_sigma;
+    L.frequency_duty_correlation = -fit.period_duty_correlation;
+  }
+}
+
+void read_stripes(Measured& out, LineProfile&& lp, const LinePatch& p, const LineExtent& e, double ambient,
+                  double blur_sigma, double full_scale, const Camera& cam, const DecoderOptions& o,
+                  const StripeFit* hint) {
+  DetectedLamp& L = out.lamp;
+  std::vector<double>& prof = lp.values;
+  const int first = lp.first;
+  if (prof.size() < kMinProfileLines) {
+    out.why = "too few lines to read stripes";
+    return;
+  }
+  double pmin_v = prof[0], pmax_v = prof[0];
+  for (double v : prof) {
+    pmin_v = std::min(pmin_v, v);
+    pmax_v = std::max(pmax_v, v);
+  }
+  const double modulation = (pmax_v - pmin_v) / std::max(pmax_v - ambient, 1e-9);
+  L.modulation = modulation;
+  L.blur_sigma_px = blur_sigma;
+  if (modulation < o.min_modulation) {
+    std::ostringstream why;
+    why.precision(2);
+    why << "no stripes (unmodulated light: swing " << modulation << " of the brightness)";
+    out.why = why.str();
+    return;
+  }
+  const double exposure_s = o.exposure_s > 0.0 ? o.exposure_s : cam.exposure_s;
+  const double exposure_lines = exposure_s > 0.0 && cam.line_time_s > 0.0 ? exposure_s / cam.line_time_s : -1.0;
+  // Saturated lamps: the profile is clipped; model it (the duty is read below the clip).
+  const double clip = lp.pmax >= kClip * full_scale ? kClip * full_scale : 0.0;
+  out.saturated = clip > 0.0;
+  // Tracking (or the second pass over a saturated lamp): start from the known fit;
+  // if that run does not land near it, fit from scratch.
+  StripeFit fit;
+  if (hint) fit = refit_stripe_profile(prof, p.line0 + first, exposure_lines, clip, ambient, *hint);
+  const bool refitted = hint && fit.ok && fit.r2 >= o.min_fit_r2 &&
+                        std::abs(fit.period_lines / hint->period_lines - 1.0) <= kRefitPeriodTolerance;
+  if (!refitted)
+    fit = fit_stripe_profile(prof, p.line0 + first, exposure_lines, clip,
+                             o.stripe_blur_from_rim ? blur_sigma : o.stripe_blur_sigma_px, ambient,
+                             o.stripe_blur_from_rim ? 0.0 : o.stripe_blur_prior_px);
+  if (!fit.ok || fit.r2 < o.min_fit_r2) {
+    out.why = "no periodic stripes";
+    return;
+  }
+  const double profile_periods = prof.size() / fit.period_lines;
+  if (profile_periods < 1.0) {
+    out.why = "no periodic stripes";
+    return;
+  }
+  out.fit = fit;
+  out.profile_first_line = p.line0 + first;
+  out.exposure_lines = exposure_lines;
+  out.clip = clip;
+  out.ambient = ambient;
+  // The ID test frees the blur around its prior even where this fit held it
+  // (tracking, the second pass over a saturated lamp): a blur held at a wrong value
+  // is what moves a clipped profile's duty (the ramps' slope and the plateaus'
+  // width trade amplitude, blur and duty).
+  out.blur_centre_lines = o.stripe_blur_from_rim ? blur_sigma : o.stripe_blur_sigma_px;
+  out.blur_prior_lines = o.stripe_blur_from_rim ? 0.0 : o.stripe_blur_prior_px;
+  out.line_first = p.line0 + e.ymin;
+  out.line_last = p.line0 + e.ymax;
+  set_stripe_features(L, fit, ambient, out.line_first, out.line_last, static_cast<double>(prof.size()), cam, o);
+  out.profile = std::move(prof);
+  out.ok = true;
+}
+
+}  // namespace vlcloc::decoder_detail
