@@ -283,7 +283,6 @@ void bind_pipeline(py::module_& m) {
       .def_readonly("offset", &StripeFit::offset)
       .def_readonly("exposure_lines", &StripeFit::exposure_lines)
       .def_readonly("r2", &StripeFit::r2)
-      .def_readonly("blur_box_lines", &StripeFit::blur_box_lines)
       .def_readonly("blur_sigma_lines", &StripeFit::blur_sigma_lines)
       .def_readonly("period_sigma_lines", &StripeFit::period_sigma_lines, "Standard error of period_lines.")
       .def_readonly("duty_sigma", &StripeFit::duty_sigma, "Standard error of duty.")

@@ -23,77 +23,16 @@
 namespace vlcloc {
 namespace {
 
-// On-time integral I(c) = int_0^c on(u) du = floor(c) duty + min(frac(c), duty)
-// (box_square below), and its integral J(c) = int_0^c I(u) du:
-// J(c) and dJ/dduty for any c, whole cycles taken out in closed form.
-inline void on_integral2_d(double c, double duty, double& J, double& dJ) noexcept {
-  const double n = std::floor(c), f = c - n;
-  J = duty * n * (n - 1.0) * 0.5 + n * (duty - 0.5 * duty * duty) + n * duty * f;
-  dJ = n * (n - 1.0) * 0.5 + n * (1.0 - duty) + n * f;
-  if (f <= duty) {
-    J += 0.5 * f * f;
-  } else {
-    J += 0.5 * duty * duty + duty * (f - duty);
-    dJ += f - duty;
-  }
-}
-
-// K(c) = int_0^c J(u) du and dK/dduty, closed form (c = n + f):
-//   K(n) = duty n(n-1)(n-2)/6 + (3 duty/2 - duty^2/2) n(n-1)/2 + n (duty/2 - duty^2/2 + duty^3/6)
-//   K(n + f) = K(n) + J(n) f + n duty f^2/2 + h3(f),
-//   h3(f) = f^3/6 (f <= duty), duty^3/6 + duty f^2/2 - duty^2 f/2 (f > duty).
-inline void on_integral3_d(double c, double duty, double& K, double& dK) noexcept {
-  const double n = std::floor(c), f = c - n, d = duty;
-  const double n1 = n * (n - 1.0) * 0.5, n2 = n * (n - 1.0) * (n - 2.0) / 6.0;
-  const double an = d * n1 + n * (d - 0.5 * d * d), dan = n1 + n * (1.0 - d);
-  K = d * n2 + (1.5 * d - 0.5 * d * d) * n1 + n * (0.5 * d - 0.5 * d * d + d * d * d / 6.0) + an * f +
-      0.5 * n * d * f * f;
-  dK = n2 + (1.5 - d) * n1 + n * (0.5 - d + 0.5 * d * d) + dan * f + 0.5 * n * f * f;
-  if (f <= d) {
-    K += f * f * f / 6.0;
-  } else {
-    K += d * d * d / 6.0 + 0.5 * d * f * f - 0.5 * d * d * f;
-    dK += 0.5 * (f - d) * (f - d);
-  }
-}
-
-// The square wave averaged over the exposure window [c0, c0 + w1] and then over
-// a triangle of two boxes of width wb (the Gaussian blur sigma, wb = sigma sqrt(6):
-// same variance, nearly the same shape): g = third difference of K over
-// (w1, wb, wb) / (w1 wb^2), with its derivatives. The third difference does not
-// change when c0 moves by whole cycles, so c0 is reduced to [0, 1) for precision.
+// The square wave's value and derivatives (in the window start c0, the window
+// width w1 and the duty) averaged over an exposure window.
 struct Smoothed {
-  double g, dc, dw1, dwb, dduty;
+  double g, dc, dw1, dduty;
 };
-inline Smoothed smoothed_square(double c0, double w1, double wb, double duty) noexcept {
-  c0 -= std::floor(c0);
-  // Corners c0 + e1 w1 + m wb, m = 0, 1 (twice), 2; sign (-1)^(3 - e1 - m).
-  double K[2][3], dK[2][3], J[2][3], dJ[2][3];
-  for (int e1 = 0; e1 < 2; ++e1)
-    for (int m = 0; m < 3; ++m) {
-      const double c = c0 + e1 * w1 + m * wb;
-      on_integral3_d(c, duty, K[e1][m], dK[e1][m]);
-      on_integral2_d(c, duty, J[e1][m], dJ[e1][m]);
-    }
-  const auto third = [](const double (&v)[2][3]) {
-    return (v[1][2] - 2.0 * v[1][1] + v[1][0]) - (v[0][2] - 2.0 * v[0][1] + v[0][0]);
-  };
-  const double inv = 1.0 / (w1 * wb * wb);
-  Smoothed s;
-  s.g = third(K) * inv;
-  s.dc = third(J) * inv;
-  s.dduty = third(dK) * inv;
-  // d/dw1: second difference over (wb, wb) of J at c0 + w1.
-  s.dw1 = (J[1][2] - 2.0 * J[1][1] + J[1][0]) * inv - s.g / w1;
-  // d/dwb, both blur boxes together: d/dwb [K(x + 2wb) - 2K(x + wb) + K(x)] = 2J(x + 2wb) - 2J(x + wb).
-  const double num = (2.0 * J[1][2] - 2.0 * J[1][1]) - (2.0 * J[0][2] - 2.0 * J[0][1]);
-  s.dwb = num * inv - 2.0 * s.g / wb;
-  return s;
-}
 
-// The square wave averaged over the exposure window [c0, c0 + w1] alone (no
-// sub-line triangle): (I(c0 + w1) - I(c0)) / w1 and its derivatives; piecewise
-// linear in c0, continuous as long as w1 > 0. Six times cheaper than smoothed_square.
+// The square wave averaged over the exposure window [c0, c0 + w1]:
+// (I(c0 + w1) - I(c0)) / w1 with the on-time integral I(c) = floor(c) duty +
+// min(frac(c), duty), and its derivatives; piecewise linear in c0, continuous as
+// long as w1 > 0.
 inline Smoothed box_square(double c0, double w1, double duty) noexcept {
   c0 -= std::floor(c0);
   const double c1 = c0 + w1;
@@ -105,7 +44,6 @@ inline Smoothed box_square(double c0, double w1, double duty) noexcept {
   s.g = (I1 - I0) / w1;
   s.dc = (on1 - on0) / w1;
   s.dw1 = (on1 - s.g) / w1;
-  s.dwb = 0.0;
   s.dduty = (dI1 - dI0) / w1;
   return s;
 }
@@ -165,7 +103,6 @@ struct Problem {
   // the period and the duty, weights in cost units (residual variance / tolerance^2).
   double code_period = 0.0, code_period_weight = 0.0;
   double code_duty = 0.0, code_duty_weight = 0.0;
-  static constexpr double kSmoothBox = 0.0;  // no sub-line triangle (box_square)
   // Scratch of evaluate() and sse(), reused across the fit's evaluations (a Problem
   // lives inside one fit call: never shared between threads). The kernel is rebuilt
   // only when the blur changes (never, when it is not fitted).
@@ -189,12 +126,12 @@ struct Problem {
   // Exposure-smoothed square wave at (possibly negative) local line i, unclipped,
   // and (when J != nullptr) its gradient in parameters 0-5.
   double base(const Params& p, int i, double* J) const noexcept {
-    const double P = p[0], E = smoothing(p), b = 0.0;
+    const double P = p[0], E = smoothing(p);
     const double c = i / P + p[1];
     const Smoothed t = box_square(c, E / P, p[2]);
     if (J) {
-      const double dcdP = (-i + b) / (P * P);
-      J[0] = p[3] * (t.dc * dcdP - t.dw1 * E / (P * P) - t.dwb * b / (P * P));
+      const double dcdP = -i / (P * P);
+      J[0] = p[3] * (t.dc * dcdP - t.dw1 * E / (P * P));
       J[1] = p[3] * t.dc;
       J[2] = p[3] * t.dduty;
       J[3] = t.g;
@@ -395,7 +332,6 @@ void set_model(StripeFit& out, const Problem& pr, const Params& p, double first_
   out.amplitude = p[3];
   out.offset = p[4];
   out.exposure_lines = pr.smoothing(p);
-  out.blur_box_lines = Problem::kSmoothBox;
   out.blur_sigma_lines = pr.blur_sigma(p);
 }
 
@@ -408,18 +344,16 @@ double residual_sse(const Problem& pr, const Params& p) {
   return s;
 }
 
-}  // namespace
+// A periodogram peak: period (lines), power and the fundamental's complex amplitude.
+struct Peak {
+  double P, power;
+  std::complex<double> z;
+};
 
-StripeFit fit_stripe_profile(const std::vector<double>& y, double first_line, double exposure_lines,
-                             double clip_level, double blur_sigma_lines, double off_level,
-                             double blur_prior_sigma_lines) {
-  StripeFit out;
+// The strongest local maxima (at most two) of the periodogram of the detrended
+// profile (y minus its mean `mean` and its linear trend).
+std::vector<Peak> periodogram_peaks(const std::vector<double>& y, double mean) {
   const int n = static_cast<int>(y.size());
-  if (n < 6 || !is_finite(first_line)) return out;
-  const ProfileStats st = profile_stats(y);
-  if (!st.ok) return out;
-  const double mean = st.mean, lo = st.lo, hi = st.hi, sst = st.sst;
-
   // Linear trend removed before the periodogram so that a brightness gradient
   // across the lamp does not look like a long period.
   double sx = 0.0, sxx = 0.0, sxy = 0.0;
@@ -434,10 +368,6 @@ StripeFit fit_stripe_profile(const std::vector<double>& y, double first_line, do
   for (int i = 0; i < n; ++i) d[i] = y[i] - mean - slope * (i - 0.5 * (n - 1));
 
   // Periodogram on a geometric grid of periods (2 lines .. 2 x profile length).
-  struct Peak {
-    double P, power;
-    std::complex<double> z;
-  };
   std::vector<Peak> grid;
   for (double P = 2.0; P <= 2.0 * n; P *= 1.03) {
     const std::complex<double> step = std::polar(1.0, -2.0 * kPi / P);
@@ -448,7 +378,7 @@ StripeFit fit_stripe_profile(const std::vector<double>& y, double first_line, do
     }
     grid.push_back({P, std::norm(z), z});
   }
-  // Local maxima, strongest first; at most three starts.
+  // Local maxima, strongest first; at most two starts.
   std::vector<Peak> peaks;
   for (std::size_t k = 0; k < grid.size(); ++k) {
     const bool left = k == 0 || grid[k].power >= grid[k - 1].power;
@@ -456,8 +386,66 @@ StripeFit fit_stripe_profile(const std::vector<double>& y, double first_line, do
     if (left && right) peaks.push_back(grid[k]);
   }
   std::sort(peaks.begin(), peaks.end(), [](const Peak& a, const Peak& b) { return a.power > b.power; });
-  if (peaks.empty()) return out;
   if (peaks.size() > 2) peaks.resize(2);
+  return peaks;
+}
+
+// The LM start from periodogram peak pk for the problem q: its period, the phase
+// of its fundamental, and (exposure known) the duty its fundamental implies.
+Params start_from_peak(const Problem& q, const Peak& pk, double duty0, const ProfileStats& st, int n) {
+  Params p{};
+  p[0] = pk.P;
+  p[2] = duty0;
+  p[4] = q.off_level >= 0.0 ? q.off_level : st.lo;
+  p[3] = st.hi - p[4] > 0.0 ? st.hi - p[4] : st.hi - st.lo;
+  p[5] = q.known_exposure >= 0.0 ? 0.0 : std::min(1.0, 0.5 * pk.P);
+  p[6] = q.sigma;
+  const double w = q.smoothing(p) / pk.P;
+  if (q.known_exposure >= 0.0 && st.mean - p[4] > 0.0) {
+    // Duty from the fundamental: a square wave of amplitude A and duty d has mean
+    // A d above its off level and fundamental amplitude (2 A / pi) sin(pi d), so
+    // a1 / mean = 2 sin(pi d) / (pi d) (decreasing in d), times what the exposure
+    // box (|sinc w|) and the line blur (exp(-2 pi^2 sigma^2 / P^2)) leave of it.
+    // When the harmonics are gone the fit cannot leave the basin of its start
+    // (a min(duty, 1 - duty)-like mirror fits nearly as well), and the mean-range
+    // guess `duty0` says little about a near-sinusoid.
+    const double a1 = 2.0 * std::abs(pk.z) / n;
+    const double sw = std::abs(std::sin(kPi * w) / (kPi * w));
+    const double att = sw * std::exp(-2.0 * kPi * kPi * q.sigma * q.sigma / (pk.P * pk.P));
+    const double target = att > 1e-3 ? a1 / ((st.mean - p[4]) * att) : 0.0;
+    if (target > 0.0) {
+      double d_lo = 0.01, d_hi = 0.99;  // 2 sin(pi d) / (pi d) from ~2 to ~0
+      for (int it = 0; it < 40; ++it) {
+        const double dm = 0.5 * (d_lo + d_hi);
+        (2.0 * std::sin(kPi * dm) / (kPi * dm) > target ? d_lo : d_hi) = dm;
+      }
+      p[2] = 0.5 * (d_lo + d_hi);
+      p[3] = (st.mean - p[4]) / p[2];
+    }
+  }
+  // Fundamental of the on-for-duty square wave at c = i/P + phi + w/2:
+  // arg Z = 2 pi (phi + w/2) - pi duty, plus pi where the exposure box's
+  // sinc(w) is negative (an exposure of 1-2, 3-4, ... periods inverts the
+  // fundamental: long exposures on fast column readouts).
+  const double flip = std::sin(kPi * w) < 0.0 ? 0.5 : 0.0;
+  p[1] = (std::arg(pk.z) + kPi * p[2]) / (2.0 * kPi) - 0.5 * w + flip;
+  return p;
+}
+
+}  // namespace
+
+StripeFit fit_stripe_profile(const std::vector<double>& y, double first_line, double exposure_lines,
+                             double clip_level, double blur_sigma_lines, double off_level,
+                             double blur_prior_sigma_lines) {
+  StripeFit out;
+  const int n = static_cast<int>(y.size());
+  if (n < 6 || !is_finite(first_line)) return out;
+  const ProfileStats st = profile_stats(y);
+  if (!st.ok) return out;
+  const double mean = st.mean, lo = st.lo, hi = st.hi, sst = st.sst;
+
+  const std::vector<Peak> peaks = periodogram_peaks(y, mean);
+  if (peaks.empty()) return out;
 
   Problem pr{y, exposure_lines > 0.0 ? exposure_lines : -1.0, clip_level,
              blur_sigma_lines > 0.0 && is_finite(blur_sigma_lines) ? std::min(blur_sigma_lines, 20.0) : 0.0,
@@ -470,42 +458,7 @@ StripeFit fit_stripe_profile(const std::vector<double>& y, double first_line, do
     double best_cost = -1.0;
     for (const Peak& pk : peaks) {
       if (pk.power < 0.5 * peaks.front().power) break;
-      Params p{};
-      p[0] = pk.P;
-      p[2] = duty0;
-      p[4] = q.off_level >= 0.0 ? q.off_level : lo;
-      p[3] = hi - p[4] > 0.0 ? hi - p[4] : hi - lo;
-      p[5] = q.known_exposure >= 0.0 ? 0.0 : std::min(1.0, 0.5 * pk.P);
-      p[6] = q.sigma;
-      const double w = q.smoothing(p) / pk.P;
-      if (q.known_exposure >= 0.0 && mean - p[4] > 0.0) {
-        // Duty from the fundamental: a square wave of amplitude A and duty d has mean
-        // A d above its off level and fundamental amplitude (2 A / pi) sin(pi d), so
-        // a1 / mean = 2 sin(pi d) / (pi d) (decreasing in d), times what the exposure
-        // box (|sinc w|) and the line blur (exp(-2 pi^2 sigma^2 / P^2)) leave of it.
-        // When the harmonics are gone the fit cannot leave the basin of its start
-        // (a min(duty, 1 - duty)-like mirror fits nearly as well), and the mean-range
-        // guess `duty0` says little about a near-sinusoid.
-        const double a1 = 2.0 * std::abs(pk.z) / n;
-        const double sw = std::abs(std::sin(kPi * w) / (kPi * w));
-        const double att = sw * std::exp(-2.0 * kPi * kPi * q.sigma * q.sigma / (pk.P * pk.P));
-        const double target = att > 1e-3 ? a1 / ((mean - p[4]) * att) : 0.0;
-        if (target > 0.0) {
-          double d_lo = 0.01, d_hi = 0.99;  // 2 sin(pi d) / (pi d) from ~2 to ~0
-          for (int it = 0; it < 40; ++it) {
-            const double dm = 0.5 * (d_lo + d_hi);
-            (2.0 * std::sin(kPi * dm) / (kPi * dm) > target ? d_lo : d_hi) = dm;
-          }
-          p[2] = 0.5 * (d_lo + d_hi);
-          p[3] = (mean - p[4]) / p[2];
-        }
-      }
-      // Fundamental of the on-for-duty square wave at c = i/P + phi + w/2:
-      // arg Z = 2 pi (phi + w/2) - pi duty, plus pi where the exposure box's
-      // sinc(w) is negative (an exposure of 1-2, 3-4, ... periods inverts the
-      // fundamental: long exposures on fast column readouts).
-      const double flip = std::sin(kPi * w) < 0.0 ? 0.5 : 0.0;
-      p[1] = (std::arg(pk.z) + kPi * p[2]) / (2.0 * kPi) - 0.5 * w + flip;
+      Params p = start_from_peak(q, pk, duty0, st, n);
       const double c = levenberg_marquardt(q, p, 30);
       if (best_cost < 0.0 || c < best_cost) {
         best_cost = c;
@@ -692,13 +645,12 @@ StripeHypothesis test_stripe_hypothesis(const std::vector<double>& y, double fir
 double stripe_profile_level(const StripeFit& fit, double line) noexcept {
   if (!fit.ok || !(fit.period_lines > 0.0)) return 0.0;
   // Same as Problem::evaluate, with the phase referred to line 0.
-  const double P = fit.period_lines, b = fit.blur_box_lines;
+  const double P = fit.period_lines;
   const LineKernel k(fit.blur_sigma_lines);
   double v = 0.0;
   for (int j = -k.r; j <= k.r; ++j) {
-    const double c = (line - j) / P + fit.phase - b / P;
-    v += k.w[j + k.r] * (b > 0.0 ? smoothed_square(c, fit.exposure_lines / P, b / P, fit.duty).g
-                                 : box_square(c, std::max(0.5, fit.exposure_lines) / P, fit.duty).g);
+    const double c = (line - j) / P + fit.phase;
+    v += k.w[j + k.r] * box_square(c, std::max(0.5, fit.exposure_lines) / P, fit.duty).g;
   }
   return fit.offset + fit.amplitude * v;
 }

@@ -212,7 +212,6 @@ struct StripeFit {
   double amplitude = 0.0;
   double offset = 0.0;
   double exposure_lines = 0.0;
-  double blur_box_lines = 0.0;  // width of each of the model's two sub-line smoothing boxes
   double blur_sigma_lines = 0.0;  // Gaussian blur across lines (discrete, line to line)
   double r2 = 0.0;      // fraction of the profile's variance explained
   // Standard errors of period and duty from the LM's normal matrix at the solution

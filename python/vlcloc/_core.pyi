@@ -1381,9 +1381,6 @@ class StripeFit:
     def amplitude(self) -> float:
         ...
     @property
-    def blur_box_lines(self) -> float:
-        ...
-    @property
     def blur_sigma_lines(self) -> float:
         ...
     @property
