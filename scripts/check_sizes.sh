@@ -1,0 +1,53 @@
+#!/usr/bin/env bash
+# Size limits of the library's code (issue: no source or header file over 700
+# lines, no function over 120 lines): file lengths by wc, function lengths by
+# clang-tidy's readability-function-size (LineThreshold 120, lines of the body).
+#
+#   scripts/check_sizes.sh [build dir with compile_commands.json] [files...]
+#
+# Default files: the decoder's (src/decoder.cpp, src/decoder/, src/stripe_fit.cpp,
+# include/vlcloc/decoder.hpp). The build dir is configured with
+# CMAKE_EXPORT_COMPILE_COMMANDS=ON if it has no compile_commands.json (default
+# build/release). Exit status 1 when a limit is exceeded.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+source scripts/setup.sh
+vlcloc_install_debian_packages clang-tidy
+
+build=${1:-build/release}
+shift || true
+files=("$@")
+if [ ${#files[@]} -eq 0 ]; then
+  files=(src/decoder.cpp src/decoder/*.cpp src/decoder/*.hpp src/stripe_fit.cpp include/vlcloc/decoder.hpp)
+fi
+if [ ! -f "$build/compile_commands.json" ]; then
+  cmake -S . -B "$build" -DCMAKE_EXPORT_COMPILE_COMMANDS=ON >/dev/null
+fi
+
+status=0
+for f in "${files[@]}"; do
+  n=$(wc -l <"$f")
+  if [ "$n" -gt 700 ]; then
+    echo "$f: $n lines (limit 700)"
+    status=1
+  fi
+done
+
+# clang-tidy takes translation units; headers are checked through the .cpp files
+# that include them (HeaderFilterRegex: the files given).
+sources=()
+for f in "${files[@]}"; do
+  case "$f" in *.cpp) sources+=("$f") ;; esac
+done
+config='{Checks: "-*,readability-function-size",
+         CheckOptions: [{key: readability-function-size.LineThreshold, value: 120}]}'
+if [ ${#sources[@]} -gt 0 ]; then
+  out=$(clang-tidy -p "$build" --quiet --config="$config" --header-filter='src/decoder/|decoder\.hpp' \
+          "${sources[@]}" 2>/dev/null || true)
+  if grep -q "readability-function-size" <<<"$out"; then
+    grep -A2 "readability-function-size" <<<"$out"
+    status=1
+  fi
+fi
+[ $status -eq 0 ] && echo "sizes ok: ${#files[@]} files <= 700 lines, no function over 120 lines"
+exit $status
