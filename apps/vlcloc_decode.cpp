@@ -31,7 +31,8 @@ constexpr const char* kUsage =
     "  --leds FILE            LED map (leds.yaml)\n"
     "  --json                 print one JSON object instead of the table\n"
     "  --overlay FILE.png     draw ellipses, ids, rim points, border flags, rejected blobs\n"
-    "  --estimate-line-time F photograph a lamp of PWM frequency F Hz; prints line_time_s\n"
+    "  --estimate-line-time F photograph a lamp of PWM frequency F Hz (or let it light the\n"
+    "                         whole sensor through a diffuser); prints line_time_s\n"
     "  --readout rows|columns rolling-shutter direction for --estimate-line-time (default:\n"
     "                         the camera's, or rows)\n"
     "  --exposure-s S         line exposure for --estimate-line-time (default: the camera's)\n"
@@ -114,13 +115,18 @@ int main(int argc, char** argv) {
         std::cout << "{\"image\": " << json_string(image_path) << ", \"reason\": " << json_string(std::string(to_string(e.reason)))
                   << ", \"line_time_s\": " << (e.reason == Reason::kOk ? num(e.line_time_s, 9) : "null")
                   << ", \"period_lines\": " << num(e.period_lines) << ", \"periods_in_view\": " << num(e.periods_in_view)
-                  << ", \"lamps_used\": " << e.lamps_used << "}\n";
+                  << ", \"lamps_used\": " << e.lamps_used << ", \"flat_field\": " << (e.flat_field ? "true" : "false")
+                  << "}\n";
       } else if (e.reason == Reason::kOk) {
         std::printf("line_time_s: %.9g\n", e.line_time_s);
-        std::printf("(stripe period %.3f lines, %.1f periods in view, %d modulated blob(s) seen)\n", e.period_lines,
-                    e.periods_in_view, e.lamps_used);
+        if (e.flat_field)
+          std::printf("(band period %.3f lines over the whole frame, %.1f periods in view: a flat field, no lamp outline)\n",
+                      e.period_lines, e.periods_in_view);
+        else
+          std::printf("(stripe period %.3f lines, %.1f periods in view, %d modulated blob(s) seen)\n", e.period_lines,
+                      e.periods_in_view, e.lamps_used);
       } else {
-        std::printf("no estimate: %s (need one lamp with >= 1.5 stripe periods in view)\n",
+        std::printf("no estimate: %s (need one lamp, or bands across the frame, with >= 1.5 periods in view)\n",
                     std::string(to_string(e.reason)).c_str());
       }
       return e.reason == Reason::kOk ? 0 : 1;

@@ -243,6 +243,8 @@ void bind_pipeline(py::module_& m) {
       .def_readonly("period_lines", &LineTimeEstimate::period_lines)
       .def_readonly("periods_in_view", &LineTimeEstimate::periods_in_view)
       .def_readonly("lamps_used", &LineTimeEstimate::lamps_used)
+      .def_readonly("flat_field", &LineTimeEstimate::flat_field,
+                    "No lamp outline: the bands across the whole frame were read on every line's mean.")
       .def("__repr__", [](const LineTimeEstimate& e) {
         std::ostringstream os;
         os << "LineTimeEstimate(" << reason_name(e.reason) << ", line_time_s=" << e.line_time_s

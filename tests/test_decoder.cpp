@@ -1,5 +1,6 @@
 // The stripe decoder on rendered frames (render_frame gives the exact truth).
 #include <support/decoder_scenes.hpp>
+#include <vlcloc/dataset.hpp>
 #include <vlcloc/decoder.hpp>
 #include <vlcloc/simulator.hpp>
 
@@ -485,6 +486,32 @@ TEST_CASE("line time is measured from a photo of a lamp of known frequency") {
   Image black(640, 480, 1, PixelDepth::k8U);
   CHECK(estimate_line_time_s(black.view(), 1000.0).reason == Reason::kNoLamp);
   CHECK(estimate_line_time_s(black.view(), -1.0).reason == Reason::kInvalidInput);
+}
+
+TEST_CASE("line time from a real flat-field frame (1000 Hz LED through a diffuser, tests/data/realdata)") {
+  // A Nikon 1 J1 video frame, bands across the whole sensor and no lamp outline; its
+  // authors measured the readout as 15.730 ms over 1080 rows: 14.565 us a line.
+  const Image img = read_image(std::string(VLCLOC_SOURCE_DIR) + "/tests/data/realdata/rs_1000hz_nikon1j1_1080p.png");
+  const double truth_s = 15.730e-3 / 1080.0;
+  for (const double exposure_s : {0.0, 1.0 / 16000.0}) {
+    const LineTimeEstimate e = estimate_line_time_s(img.view(), 1000.0, Readout::kRows, exposure_s);
+    REQUIRE(e.reason == Reason::kOk);
+    CHECK(e.flat_field);
+    CHECK(e.periods_in_view > 15.0);
+    CHECK(std::abs(e.line_time_s / truth_s - 1.0) < 0.005);
+  }
+  // The same frame turned by 90 degrees, read as a column-readout sensor: the same period.
+  REQUIRE(img.channels == 3);
+  cv::Mat m(img.height, img.width, CV_8UC3, const_cast<std::uint8_t*>(img.bytes.data()),
+            static_cast<std::size_t>(img.stride_bytes())),
+      mt;
+  cv::transpose(m, mt);
+  const ImageView vt{mt.data, mt.cols, mt.rows, 3, PixelDepth::k8U, static_cast<std::ptrdiff_t>(mt.step)};
+  const LineTimeEstimate et = estimate_line_time_s(vt, 1000.0, Readout::kColumns);
+  REQUIRE(et.reason == Reason::kOk);
+  CHECK(std::abs(et.line_time_s / truth_s - 1.0) < 0.005);
+  // Read as rows, the turned frame has no bands along its lines: no estimate.
+  CHECK(estimate_line_time_s(vt, 1000.0, Readout::kRows).reason == Reason::kNoLamp);
 }
 
 TEST_CASE("a 6000x4000 phone JPEG: lamps of 20-50 px with 2-5 periods, distractors, rows and columns") {

@@ -183,13 +183,18 @@ class StripeDecoder {
 
 // Rolling-shutter calibration: the line time from a photo of a lamp of known PWM
 // frequency, line_time_s = 1 / (frequency * stripe period in lines). Uses the
-// modulated blob with the most stripe periods in view.
+// modulated blob with the most stripe periods in view; when no blob has
+// min_periods, a flat field (the lamp lighting the whole sensor through a diffuser,
+// bands and no outline) is read on every line's mean.
 struct LineTimeEstimate {
   Reason reason = Reason::kNoLamp;  // kOk, kInvalidInput, kNoLamp (no modulated blob)
   double line_time_s = 0.0;
   double period_lines = 0.0;
   double periods_in_view = 0.0;
   int lamps_used = 0;  // modulated blobs found (the best one is used)
+  // No lamp with enough periods in view, but bands across the whole frame (a lamp
+  // lighting the sensor through a diffuser): the period was read on every line's mean.
+  bool flat_field = false;
 };
 
 LineTimeEstimate estimate_line_time_s(const ImageView& image, double lamp_frequency_hz,

@@ -1357,6 +1357,11 @@ class LineTimeEstimate:
     def __repr__(self) -> str:
         ...
     @property
+    def flat_field(self) -> bool:
+        """
+        No lamp outline: the bands across the whole frame were read on every line's mean.
+        """
+    @property
     def lamps_used(self) -> int:
         ...
     @property

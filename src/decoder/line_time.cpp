@@ -2,9 +2,38 @@
 // a photo of a lamp of known PWM frequency.
 #include "stages.hpp"
 
+#include <opencv2/core.hpp>
+
+#include <algorithm>
 #include <cmath>
 
 namespace vlcloc {
+namespace {
+
+// A flat field: one lamp lighting the whole sensor (a diffuser over the lens, the
+// usual line-time calibration set-up) gives bands across the frame and no outline,
+// so the blob search finds no lamp. Every pixel of a line is exposed over the same
+// interval, so the line's mean carries the band: the stripe fit reads the period
+// over every line of the frame (tens of periods: ~0.1% on a real 1080p frame).
+// Vignetting only scales a line's mean, which the fit's amplitude absorbs to first
+// order. nullopt when the profile is not a modulated square wave (min_fit_r2,
+// min_modulation, min_periods as for a lamp).
+std::optional<StripeFit> fit_flat_field(const cv::Mat& grey, Readout readout, double exposure_lines,
+                                        double full_scale, const DecoderOptions& o) {
+  cv::Mat mean;
+  cv::reduce(grey, mean, readout == Readout::kRows ? 1 : 0, cv::REDUCE_AVG, CV_64F);
+  std::vector<double> prof(mean.begin<double>(), mean.end<double>());
+  if (prof.size() < 6) return std::nullopt;
+  const auto [lo, hi] = std::minmax_element(prof.begin(), prof.end());
+  if (!(*hi - *lo >= o.min_modulation * *hi)) return std::nullopt;
+  // A line's mean reaches the clip only when the whole line is clipped.
+  const double clip = *hi >= decoder_detail::kClip * full_scale ? decoder_detail::kClip * full_scale : 0.0;
+  const StripeFit fit = fit_stripe_profile(prof, 0.0, exposure_lines, clip);
+  if (!fit.ok || fit.r2 < o.min_fit_r2 || !(prof.size() / fit.period_lines >= o.min_periods)) return std::nullopt;
+  return fit;
+}
+
+}  // namespace
 
 using decoder_detail::full_scale_of;
 using decoder_detail::kSameLampLineTimePx;
@@ -46,7 +75,21 @@ LineTimeEstimate estimate_line_time_s(const ImageView& image, double lamp_freque
     if (!best || l.periods_in_view > best->periods_in_view) best = &l;
   }
   if (!best || best->periods_in_view < options.min_periods) {
-    out.reason = Reason::kNoLamp;
+    const double full_scale = full_scale_of(image);
+    auto fit = fit_flat_field(grey, readout, -1.0, full_scale, options);
+    if (!fit) {
+      out.reason = Reason::kNoLamp;
+      return out;
+    }
+    out.line_time_s = 1.0 / (lamp_frequency_hz * fit->period_lines);
+    if (exposure_s > 0.0) {  // again with the exposure smoothing known, in lines
+      if (auto again = fit_flat_field(grey, readout, exposure_s / out.line_time_s, full_scale, options)) fit = again;
+    }
+    out.flat_field = true;
+    out.period_lines = fit->period_lines;
+    out.periods_in_view = (readout == Readout::kRows ? grey.rows : grey.cols) / fit->period_lines;
+    out.line_time_s = 1.0 / (lamp_frequency_hz * fit->period_lines);
+    out.reason = Reason::kOk;
     return out;
   }
   out.period_lines = best->period_lines;
