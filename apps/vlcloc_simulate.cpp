@@ -23,7 +23,7 @@ void usage(std::FILE* out) {
                "       vlcloc_simulate --list-presets\n"
                "\n"
                "Renders rolling-shutter frames of PWM-modulated ceiling lamps and writes a\n"
-               "dataset folder: camera.yaml, leds.yaml, frames.csv + frames/*.png, imu.csv\n"
+               "dataset folder: camera.yaml, leds.yaml, frames.csv + frames/*.png (.jpg), imu.csv\n"
                "(attitude with gravity/compass errors), groundtruth.csv, and truth.csv (the\n"
                "exact ellipse, centre image and stripe period of every visible lamp per frame).\n"
                "The same scene and seed give the same bytes. Scene format: docs/simulator.md.\n"
@@ -33,7 +33,15 @@ void usage(std::FILE* out) {
                "  --seed N          random seed (default 1)\n"
                "  --frames N        number of frames (default: the scene's)\n"
                "  --list-presets    print the preset names, one per line\n"
-               "  --quiet           no progress bar\n");
+               "  --quiet           no progress bar\n"
+               "\n"
+               "Presets:\n");
+  for (const auto& n : simulation_preset_names())
+    std::fprintf(out, "  %-24s %s\n", n.c_str(), simulation_preset_description(n).c_str());
+  std::fprintf(out,
+               "\nThe real-optics-* presets render what real photos of lamps show beyond a uniform\n"
+               "disk: wide dark bands, glare halos the stripes cross, reflector rings and uneven\n"
+               "emitters, colour JPEG with vignetting (docs/simulator.md, \"Real optics\").\n");
 }
 
 bool parse_u64(const char* s, std::uint64_t& v) {

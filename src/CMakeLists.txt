@@ -9,6 +9,7 @@ add_library(vlcloc STATIC
   dataset.cpp
   image_io.cpp
   simulator.cpp
+  lamp_optics.cpp
   simulation.cpp
 )
 add_library(vlcloc::vlcloc ALIAS vlcloc)

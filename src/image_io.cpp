@@ -60,4 +60,28 @@ void write_png(const std::string& path, const Image& img) {
   if (!out) throw DatasetError(path, 0, "image", "write error");
 }
 
+void write_jpeg(const std::string& path, const Image& img, int quality) {
+  if (img.width <= 0 || img.height <= 0) throw DatasetError(path, 0, "image", "image is empty");
+  if (img.depth != PixelDepth::k8U) throw DatasetError(path, 0, "image", "JPEG needs 8-bit samples");
+  if (img.channels != 1 && img.channels != 3)
+    throw DatasetError(path, 0, "image", "JPEG needs 1 or 3 channels, found " + std::to_string(img.channels));
+  if (quality < 1 || quality > 100) throw DatasetError(path, 0, "image", "JPEG quality must be in [1, 100]");
+  if (img.bytes.size() != static_cast<std::size_t>(img.stride_bytes()) * static_cast<std::size_t>(img.height))
+    throw DatasetError(path, 0, "image", "pixel buffer size does not match width x height x channels");
+  const cv::Mat m(img.height, img.width, CV_8UC(img.channels), const_cast<std::uint8_t*>(img.bytes.data()),
+                  static_cast<std::size_t>(img.stride_bytes()));
+  std::vector<std::uint8_t> jpg;
+  try {
+    if (!cv::imencode(".jpg", m, jpg, {cv::IMWRITE_JPEG_QUALITY, quality}))
+      throw DatasetError(path, 0, "image", "cannot encode JPEG");
+  } catch (const cv::Exception& e) {
+    throw DatasetError(path, 0, "image", std::string("cannot encode JPEG: ") + e.what());
+  }
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  if (!out) throw DatasetError(path, 0, "image", "cannot create file (folder missing or not writable?)");
+  out.write(reinterpret_cast<const char*>(jpg.data()), static_cast<std::streamsize>(jpg.size()));
+  out.flush();
+  if (!out) throw DatasetError(path, 0, "image", "write error");
+}
+
 }  // namespace vlcloc

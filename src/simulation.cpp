@@ -7,6 +7,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <array>
 #include <cinttypes>
 #include <cmath>
 #include <cstdio>
@@ -106,6 +107,173 @@ SimulationScene grid_walk() {
   return s;
 }
 
+// ---- The real-optics family (docs/simulator.md "Real optics") ----------------------
+// A 33 MP phone main camera: 7712x4352, ~66 deg horizontal field of view, the full
+// frame read out in ~30 ms (7 us per row), a 1/20000 s exposure.
+Camera phone33_camera() {
+  Camera cam;
+  cam.width = 7712;
+  cam.height = 4352;
+  cam.K << 5900.0, 0.0, 3855.5, 0.0, 5900.0, 2175.5, 0.0, 0.0, 1.0;
+  cam.line_time_s = 7.0e-6;
+  cam.exposure_s = 50e-6;
+  cam.distortion << 0.04, -0.08, 0.0, 0.0, 0.02, 0, 0, 0;
+  return cam;
+}
+
+// An 8 MP camera module (IMX219 class): 3264x2448, ~64 deg field of view, 19 us per
+// row (2448 rows + blanking at 20 fps), a 40 us exposure (about 2 lines).
+Camera module8_camera() {
+  Camera cam;
+  cam.width = 3264;
+  cam.height = 2448;
+  cam.K << 2600.0, 0.0, 1631.5, 0.0, 2600.0, 1223.5, 0.0, 0.0, 1.0;
+  cam.line_time_s = 19e-6;
+  cam.exposure_s = 40e-6;
+  cam.distortion << -0.08, 0.03, 0.0, 0.0, 0.0, 0, 0, 0;
+  return cam;
+}
+
+// 2 x 3 lamps at `spacing` around the origin at height z, with the given codes.
+LedMap lamp_rows(double spacing, double z, double radius, const std::vector<std::pair<double, double>>& codes) {
+  LedMap m;
+  m.map_north_rad = deg_to_rad(15.0);
+  for (std::size_t k = 0; k < codes.size(); ++k) {
+    Lamp l;
+    l.id = std::string(k + 1 < 10 ? "R0" : "R") + std::to_string(k + 1);
+    const double c = static_cast<double>(k % 3) - 1.0, r = static_cast<double>(k / 3) - 0.5;
+    l.position = Eigen::Vector3d(c * spacing, r * spacing, z);
+    l.radius = radius;
+    l.frequency_hz = codes[k].first;
+    l.duty_cycle = codes[k].second;
+    m.lamps.push_back(l);
+  }
+  return m;
+}
+
+// Held poses looking up under the lamps: {x, y, depth below the lamps, yaw, tilt,
+// tilt axis} with x, y in units of the lamp spacing.
+void add_poses(SimulationScene& s, double spacing, double z, const std::vector<std::array<double, 6>>& P) {
+  s.trajectory = Trajectory{};
+  s.trajectory.kind = Trajectory::Kind::kStatic;
+  for (const auto& p : P)
+    s.trajectory.poses.push_back(upward_pose({p[0] * spacing, p[1] * spacing, z - p[2]}, p[3], p[4], p[5]));
+  s.frame_rate_hz = 2.0;
+  s.frames = 0;
+  s.write_imu = true;
+}
+
+// Bare LEDs behind a small lens on a 33 MP phone: a 5 mm radius emitter, 20-27 px
+// at 1.1-1.5 m, saturated (6x full scale when on), a glare halo reaching 2-4 core
+// radii; 2.0-3.1 kHz (48-71 lines per period, more than the core's diameter).
+SimulationScene bare_led_scene(const std::string& name) {
+  SimulationScene s;
+  s.name = name;
+  s.camera = phone33_camera();
+  const double z = 2.8, spacing = 0.45;
+  s.leds = lamp_rows(spacing, z, 0.005, {{2000.0, 0.5}, {2180.0, 0.3}, {2380.0, 0.7}, {2600.0, 0.4}, {2830.0, 0.6}, {3090.0, 0.35}});
+  s.render.ambient = 0.03;
+  s.render.lamp_brightness = 6.0;
+  s.render.blur_sigma_px = 1.5;
+  s.render.isp_blur_sigma_px = 0.8;
+  s.render.read_noise = 0.004;
+  s.render.full_well_electrons = 6000.0;
+  s.render.glare.halo_fraction = 0.25;
+  s.render.glare.halo_width_px = 28.0;
+  s.render.glare.halo_beta = 2.0;
+  add_poses(s, spacing, z,
+            {{{0.0, 0.0, 1.3, 0, 0, 0}}, {{0.2, 0.1, 1.1, 20, 6, 90}}, {{-0.2, -0.1, 1.5, -10, 8, 0}},
+             {{0.1, 0.2, 1.2, 180, 5, 45}}, {{0.0, -0.2, 1.4, 90, 7, 200}}, {{-0.1, 0.1, 1.25, 10, 4, 300}}});
+  return s;
+}
+
+// Reflector downlights on an 8 MP module: 7 cm radius, ~70 px at 2.6 m, a bright
+// diffuser centre, a darker cone, a reflector ring, uneven by +-15%: ~4x brightness
+// range inside a lamp; 1.5-4.4 kHz (35-12 lines per period).
+SimulationScene reflector_scene(const std::string& name) {
+  SimulationScene s;
+  s.name = name;
+  s.camera = module8_camera();
+  const double z = 3.0, spacing = 1.1;
+  s.leds = lamp_rows(spacing, z, 0.07, {{1500.0, 0.5}, {1850.0, 0.3}, {2300.0, 0.7}, {2850.0, 0.4}, {3550.0, 0.6}, {4400.0, 0.35}});
+  s.render.ambient = 0.04;
+  s.render.lamp_brightness = 0.45;
+  s.render.blur_sigma_px = 1.0;
+  s.render.isp_blur_sigma_px = 0.6;
+  s.render.read_noise = 0.004;
+  s.render.full_well_electrons = 8000.0;
+  s.render.radiance.centre_gain = 1.2;
+  s.render.radiance.centre_width = 0.3;
+  s.render.radiance.ring_gain = 0.8;
+  s.render.radiance.ring_radius = 0.85;
+  s.render.radiance.ring_width = 0.05;
+  s.render.radiance.edge_level = 0.7;
+  s.render.radiance.unevenness = 0.15;
+  add_poses(s, spacing, z,
+            {{{0.0, 0.0, 2.6, 0, 0, 0}}, {{0.1, 0.1, 2.4, 15, 6, 90}}, {{-0.1, -0.05, 2.8, -20, 8, 0}},
+             {{0.05, 0.1, 2.2, 170, 5, 45}}, {{0.0, -0.1, 2.5, 95, 7, 200}}, {{-0.1, 0.05, 2.7, 5, 4, 300}}});
+  return s;
+}
+
+// What a phone or a module stores: 8-bit colour JPEG, strong compression, the sRGB-
+// like tone curve, vignetting, a cool-white lamp and a warmer ceiling.
+void camera_output(SimulationScene& s, int quality, double vignetting_loss) {
+  s.render.bit_depth = 8;
+  s.render.channels = 3;
+  s.render.response.gamma = 2.2;
+  s.render.response.vignetting_loss = vignetting_loss;
+  s.render.response.lamp_colour_bgr = Eigen::Vector3d(1.0, 0.97, 0.9);
+  s.render.response.ambient_colour_bgr = Eigen::Vector3d(0.85, 0.95, 1.0);
+  s.image_format = SimulationScene::ImageFormat::kJpeg;
+  s.jpeg_quality = quality;
+}
+
+SimulationScene real_optics_preset(const std::string& name) {
+  if (name == "real-optics-wide-bands") {
+    // Low frequencies at a module's long line time: periods 25-60 lines, dark runs
+    // 13-25 lines (after the 2-line exposure), 2.4-7 periods across 70-90 px lamps.
+    SimulationScene s;
+    s.name = name;
+    s.camera = module8_camera();
+    const double z = 2.8, spacing = 1.0;
+    s.leds = lamp_rows(spacing, z, 0.06, {{880.0, 0.55}, {1050.0, 0.45}, {1250.0, 0.6}, {1480.0, 0.4}, {1760.0, 0.5}, {2100.0, 0.35}});
+    s.render.ambient = 0.04;
+    s.render.lamp_brightness = 0.85;
+    s.render.blur_sigma_px = 1.0;
+    s.render.isp_blur_sigma_px = 0.6;
+    s.render.read_noise = 0.004;
+    s.render.full_well_electrons = 8000.0;
+    add_poses(s, spacing, z,
+              {{{0.0, 0.0, 2.0, 0, 0, 0}}, {{0.1, 0.1, 1.8, 15, 6, 90}}, {{-0.1, -0.05, 2.2, -20, 8, 0}},
+               {{0.05, 0.1, 1.7, 170, 5, 45}}, {{0.0, -0.1, 1.9, 95, 7, 200}}, {{-0.1, 0.05, 2.1, 5, 4, 300}}});
+    return s;
+  }
+  if (name == "real-optics-bare-led") return bare_led_scene(name);
+  if (name == "real-optics-reflector") return reflector_scene(name);
+  if (name == "real-optics-phone") {
+    // The bare LEDs as a phone stores them, held lower and tilted so that lamps are
+    // cut by the border in some frames.
+    SimulationScene s = bare_led_scene(name);
+    camera_output(s, 70, 0.5);
+    s.render.ambient = 0.02;
+    add_poses(s, 0.45, 2.8,
+              {{{0.0, 0.0, 1.3, 0, 0, 0}}, {{0.9, 0.3, 1.1, 20, 12, 0}}, {{-0.6, -0.2, 1.2, -10, 14, 180}},
+               {{0.1, 0.5, 1.2, 180, 10, 90}}, {{0.0, -0.3, 1.4, 90, 7, 200}}, {{-0.8, 0.1, 1.0, 10, 9, 300}}});
+    return s;
+  }
+  if (name == "real-optics-module") {
+    // The reflector downlights as an 8 MP module stores them.
+    SimulationScene s = reflector_scene(name);
+    camera_output(s, 65, 0.4);
+    s.render.ambient = 0.02;
+    add_poses(s, 1.1, 3.0,
+              {{{0.0, 0.0, 2.6, 0, 0, 0}}, {{0.7, 0.2, 2.2, 15, 12, 0}}, {{-0.6, -0.1, 2.4, -20, 14, 180}},
+               {{0.05, 0.4, 2.3, 170, 10, 90}}, {{0.0, -0.3, 2.5, 95, 7, 200}}, {{-0.7, 0.05, 2.0, 5, 9, 300}}});
+    return s;
+  }
+  throw std::invalid_argument("unknown preset '" + name + "' (vlcloc_simulate --list-presets)");
+}
+
 }  // namespace
 
 Pose trajectory_pose(const Trajectory& tr, double frame_rate_hz, double t_s) {
@@ -155,7 +323,27 @@ int scene_frame_count(const SimulationScene& s) {
 }
 
 std::vector<std::string> simulation_preset_names() {
-  return {"two-lamps-static", "grid-walk", "hard", "one-lamp", "no-imu"};
+  return {"two-lamps-static", "grid-walk", "hard", "one-lamp", "no-imu", "real-optics-wide-bands", "real-optics-bare-led",
+          "real-optics-reflector", "real-optics-phone", "real-optics-module"};
+}
+
+std::string simulation_preset_description(const std::string& name) {
+  if (name == "two-lamps-static") return "2 lamps, 12 held poses below them, 1920x1080";
+  if (name == "grid-walk") return "the default: a 3x4 grid, a 5 s walk at 0.8 m/s, 150 frames, 1920x1080";
+  if (name == "hard") return "grid-walk with a barrel lens, blur, noise, saturation and distractors, 120 frames";
+  if (name == "one-lamp") return "1 lamp, 8 held poses";
+  if (name == "no-imu") return "grid-walk without imu.csv, 90 frames";
+  if (name == "real-optics-wide-bands")
+    return "8 MP module (19 us/line), 0.9-2.1 kHz: 25-60-line periods, 13-25-line dark bands; 6 poses";
+  if (name == "real-optics-bare-led")
+    return "33 MP phone (7 us/line), bare LEDs: 20-27 px saturated core, striped glare halo to 2-4x; 6 poses";
+  if (name == "real-optics-reflector")
+    return "8 MP module, 70 px reflector downlights: bright centre, ring, ~4x uneven; 1.5-4.4 kHz; 6 poses";
+  if (name == "real-optics-phone")
+    return "real-optics-bare-led as a phone stores it: colour JPEG q70, tone curve, vignetting, border cuts";
+  if (name == "real-optics-module")
+    return "real-optics-reflector as a module stores it: colour JPEG q65, tone curve, vignetting, border cuts";
+  throw std::invalid_argument("unknown preset '" + name + "' (vlcloc_simulate --list-presets)");
 }
 
 SimulationScene simulation_preset(const std::string& name) {
@@ -233,6 +421,7 @@ SimulationScene simulation_preset(const std::string& name) {
     s.frames = 120;
     return s;
   }
+  if (name.rfind("real-optics-", 0) == 0) return real_optics_preset(name);
   throw std::invalid_argument("unknown preset '" + name + "' (vlcloc_simulate --list-presets)");
 }
 
@@ -351,6 +540,57 @@ Distractor parse_distractor(const Yaml& y, const YAML::Node& n, const std::strin
   if (!(d.radius_m > 0.0) || !(d.size_m.minCoeff() > 0.0) || !(d.brightness >= 0.0) || !(d.blur_sigma_px >= 0.0))
     y.fail(n, p.substr(0, p.size() - 1), "radius_m and size_m must be > 0, brightness and blur_sigma_px >= 0");
   return d;
+}
+
+// render.radiance, render.glare, render.response (lamp_optics.hpp): each key
+// optional, ranges as render_frame checks them.
+void parse_optics(const Yaml& y, const YAML::Node& r, RenderOptions& o) {
+  const auto range = [&](const YAML::Node& n, const std::string& field, double v, double lo, double hi, bool lo_open,
+                         bool hi_open) {
+    if ((lo_open ? !(v > lo) : !(v >= lo)) || (hi_open ? !(v < hi) : !(v <= hi)))
+      y.fail(n, field,
+             std::string("must be in ") + (lo_open ? "(" : "[") + std::to_string(lo) + ", " + std::to_string(hi) +
+                 (hi_open ? ")" : "]"));
+    return v;
+  };
+  const auto num = [&](const YAML::Node& m, const std::string& path, const char* key, double& v, double lo, double hi,
+                       bool lo_open, bool hi_open) {
+    if (!m[key]) return;
+    v = range(m[key], path + key, y.number(m, key, path, v), lo, hi, lo_open, hi_open);
+  };
+  constexpr double kBig = 1e9;
+  if (const YAML::Node m = r["radiance"]) {
+    if (!m.IsMap()) y.fail(m, "render.radiance", "must be a map");
+    const std::string p = "render.radiance.";
+    LampRadiance& a = o.radiance;
+    num(m, p, "centre_gain", a.centre_gain, 0.0, kBig, false, false);
+    num(m, p, "centre_width", a.centre_width, 0.0, kBig, true, false);
+    num(m, p, "ring_gain", a.ring_gain, 0.0, kBig, false, false);
+    num(m, p, "ring_radius", a.ring_radius, 0.0, 1.0, true, false);
+    num(m, p, "ring_width", a.ring_width, 0.0, kBig, true, false);
+    num(m, p, "edge_level", a.edge_level, 0.0, 1.0, false, false);
+    num(m, p, "unevenness", a.unevenness, 0.0, 1.0, false, true);
+  }
+  if (const YAML::Node m = r["glare"]) {
+    if (!m.IsMap()) y.fail(m, "render.glare", "must be a map");
+    const std::string p = "render.glare.";
+    num(m, p, "halo_fraction", o.glare.halo_fraction, 0.0, 1.0, false, true);
+    num(m, p, "halo_width_px", o.glare.halo_width_px, 0.0, 200.0, true, false);
+    num(m, p, "halo_beta", o.glare.halo_beta, 1.0, 10.0, true, false);
+  }
+  if (const YAML::Node m = r["response"]) {
+    if (!m.IsMap()) y.fail(m, "render.response", "must be a map");
+    const std::string p = "render.response.";
+    CameraResponse& c = o.response;
+    num(m, p, "vignetting_loss", c.vignetting_loss, 0.0, 1.0, false, true);
+    num(m, p, "gamma", c.gamma, 1.0, 4.0, false, false);
+    for (const char* k : {"lamp_colour_bgr", "ambient_colour_bgr"})
+      if (m[k]) {
+        const Eigen::Vector3d v = y.vec<3>(m[k], p + k);
+        if (!(v.minCoeff() >= 0.0)) y.fail(m[k], p + k, "must be >= 0");
+        (std::string(k) == "lamp_colour_bgr" ? c.lamp_colour_bgr : c.ambient_colour_bgr) = v;
+      }
+  }
 }
 
 }  // namespace
@@ -496,9 +736,22 @@ SimulationScene load_simulation_scene(const std::string& path) {
     for (const char* k : {"exposure_s", "lamp_brightness", "ambient", "blur_sigma_px", "isp_blur_sigma_px", "read_noise",
                           "full_well_electrons", "gain"})
       if (r[k] && !(y.number(r, k, p, 0.0) >= 0.0)) y.fail(r[k], p + k, "must be >= 0");
+    parse_optics(y, r, o);
     if (o.blur_sigma_px > 50.0) y.fail(r["blur_sigma_px"], p + "blur_sigma_px", "must be <= 50");
     if (o.isp_blur_sigma_px > 50.0) y.fail(r["isp_blur_sigma_px"], p + "isp_blur_sigma_px", "must be <= 50");
   }
+  if (const YAML::Node f = root["image_format"]) {
+    const auto v = y.as<std::string>(f, "image_format");
+    if (v == "png") s.image_format = SimulationScene::ImageFormat::kPng;
+    else if (v == "jpeg") s.image_format = SimulationScene::ImageFormat::kJpeg;
+    else y.fail(f, "image_format", "must be png or jpeg, found '" + v + "'");
+  }
+  if (const YAML::Node q = root["jpeg_quality"]) {
+    s.jpeg_quality = y.as<int>(q, "jpeg_quality");
+    if (s.jpeg_quality < 1 || s.jpeg_quality > 100) y.fail(q, "jpeg_quality", "must be in [1, 100]");
+  }
+  if (s.image_format == SimulationScene::ImageFormat::kJpeg && s.render.bit_depth != 8)
+    y.fail(root["image_format"] ? root["image_format"] : root, "image_format", "jpeg needs render.bit_depth 8");
   if (const YAML::Node d = root["distractors"]) {
     if (!d.IsSequence()) y.fail(d, "distractors", "must be a sequence");
     s.render.distractors.clear();
@@ -518,6 +771,10 @@ SimulationSummary simulate_dataset(const SimulationScene& scene, const std::stri
   if (const auto e = validate(scene.leds)) throw std::invalid_argument("simulate: leds: " + *e);
   if (!(scene.frame_rate_hz > 0.0)) throw std::invalid_argument("simulate: frame_rate_hz must be > 0");
   if (scene.write_imu && !(scene.imu_rate_hz > 0.0)) throw std::invalid_argument("simulate: imu_rate_hz must be > 0");
+  const bool jpeg = scene.image_format == SimulationScene::ImageFormat::kJpeg;
+  if (jpeg && scene.render.bit_depth != 8) throw std::invalid_argument("simulate: JPEG frames need render.bit_depth 8");
+  if (jpeg && (scene.jpeg_quality < 1 || scene.jpeg_quality > 100))
+    throw std::invalid_argument("simulate: jpeg_quality must be in [1, 100]");
   const int n = frames_override > 0 ? frames_override : scene_frame_count(scene);
   const std::int64_t start_ns = static_cast<std::int64_t>(std::llround(scene.start_time_s * 1e9));
   const auto frame_ns = [&](int i) {
@@ -530,7 +787,7 @@ SimulationSummary simulate_dataset(const SimulationScene& scene, const std::stri
   ds.leds = scene.leds;
   for (int i = 0; i < n; ++i) {
     char name[32];
-    std::snprintf(name, sizeof name, "%06d.png", i);
+    std::snprintf(name, sizeof name, jpeg ? "%06d.jpg" : "%06d.png", i);
     const std::int64_t t = frame_ns(i);
     ds.frames.push_back({t, name});
     ds.groundtruth.push_back({t, trajectory_pose(scene.trajectory, scene.frame_rate_hz, (t - start_ns) * 1e-9)});
@@ -580,7 +837,8 @@ SimulationSummary simulate_dataset(const SimulationScene& scene, const std::stri
     const auto& f = ds.frames[static_cast<std::size_t>(i)];
     const RenderedFrame r = render_frame(scene.camera, scene.leds, ds.groundtruth[static_cast<std::size_t>(i)].map_from_cam,
                                          f.timestamp_ns * 1e-9, ro, mix64(seed + 0x5157ull * (i + 1)));
-    write_png(ds.frame_path(static_cast<std::size_t>(i)), r.image);
+    if (jpeg) write_jpeg(ds.frame_path(static_cast<std::size_t>(i)), r.image, scene.jpeg_quality);
+    else write_png(ds.frame_path(static_cast<std::size_t>(i)), r.image);
     int visible = 0;
     for (const LampTruth& l : r.lamps) {
       if (!l.visible) continue;

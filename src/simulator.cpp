@@ -1,6 +1,8 @@
 // Rolling-shutter renderer (include/vlcloc/simulator.hpp, docs/simulator.md).
 #include <vlcloc/simulator.hpp>
 
+#include "lamp_optics_raster.hpp"
+
 #include <Eigen/SVD>
 
 #include <algorithm>
@@ -11,7 +13,9 @@
 #include <random>
 #include <stdexcept>
 #include <string>
+#include <tuple>
 #include <type_traits>
+#include <utility>
 
 namespace vlcloc {
 namespace {
@@ -311,6 +315,153 @@ Box clip_box(double umin, double vmin, double umax, double vmax, int margin, con
   return b;
 }
 
+// ---- Real optics (lamp_optics.hpp) ---------------------------------------------------
+void check_optics(const RenderOptions& o) {
+  const LampRadiance& r = o.radiance;
+  check(is_finite(r.centre_gain) && r.centre_gain >= 0.0, "radiance.centre_gain must be >= 0");
+  check(is_finite(r.centre_width) && r.centre_width > 0.0, "radiance.centre_width must be > 0");
+  check(is_finite(r.ring_gain) && r.ring_gain >= 0.0, "radiance.ring_gain must be >= 0");
+  check(is_finite(r.ring_radius) && r.ring_radius > 0.0 && r.ring_radius <= 1.0, "radiance.ring_radius must be in (0, 1]");
+  check(is_finite(r.ring_width) && r.ring_width > 0.0, "radiance.ring_width must be > 0");
+  check(is_finite(r.edge_level) && r.edge_level >= 0.0 && r.edge_level <= 1.0, "radiance.edge_level must be in [0, 1]");
+  check(is_finite(r.unevenness) && r.unevenness >= 0.0 && r.unevenness < 1.0, "radiance.unevenness must be in [0, 1)");
+  const GlarePsf& g = o.glare;
+  check(is_finite(g.halo_fraction) && g.halo_fraction >= 0.0 && g.halo_fraction < 1.0,
+        "glare.halo_fraction must be in [0, 1)");
+  check(is_finite(g.halo_width_px) && g.halo_width_px > 0.0 && g.halo_width_px <= 200.0,
+        "glare.halo_width_px must be in (0, 200]");
+  check(is_finite(g.halo_beta) && g.halo_beta > 1.0 && g.halo_beta <= 10.0, "glare.halo_beta must be in (1, 10]");
+  const CameraResponse& c = o.response;
+  check(is_finite(c.vignetting_loss) && c.vignetting_loss >= 0.0 && c.vignetting_loss < 1.0,
+        "response.vignetting_loss must be in [0, 1)");
+  check(is_finite(c.gamma) && c.gamma >= 1.0 && c.gamma <= 4.0, "response.gamma must be in [1, 4]");
+  check(is_finite(c.lamp_colour_bgr) && c.lamp_colour_bgr.minCoeff() >= 0.0, "response.lamp_colour_bgr must be >= 0");
+  check(is_finite(c.ambient_colour_bgr) && c.ambient_colour_bgr.minCoeff() >= 0.0,
+        "response.ambient_colour_bgr must be >= 0");
+}
+
+// Angle of lamp i's unevenness: its own stream of (phase_seed, index), apart from
+// the PWM phase's, so that turning the unevenness on changes no phase.
+double radiance_angle(std::uint64_t phase_seed, std::size_t i) {
+  std::mt19937_64 rng(splitmix64(phase_seed ^ splitmix64(i + 1) ^ 0x6C616D7052616469ull));
+  return std::uniform_real_distribution<double>(-kPi, kPi)(rng);
+}
+
+// Multiplies each pixel's coverage by the lamp's radiance at the point of the
+// lamp's plane the pixel centre sees: (u, v, 1) ~ lamp_from_pixel * (x, y, 1) in
+// lamp radii, x the ideal (undistorted) pixel centre, the mean of its corners'.
+void weight_by_radiance(std::vector<float>& cov, const Camera& cam, const Box& box, const Eigen::Matrix3d& lamp_from_pixel,
+                        const LampRadiance& radiance, double angle_rad) {
+  const UndistortedGrid grid(cam, box);
+  for (int j = 0; j < box.h(); ++j)
+    for (int i = 0; i < box.w(); ++i) {
+      float& c = cov[static_cast<std::size_t>(j) * box.w() + i];
+      if (c == 0.0f) continue;
+      const Eigen::Vector2d p = 0.25 * (grid.at(i, j) + grid.at(i + 1, j) + grid.at(i, j + 1) + grid.at(i + 1, j + 1));
+      const Eigen::Vector3d q = lamp_from_pixel * Eigen::Vector3d(p.x(), p.y(), 1.0);
+      if (!(q.z() != 0.0)) continue;
+      const double u = q.x() / q.z(), v = q.y() / q.z();
+      c *= static_cast<float>(lamp_radiance(radiance, std::hypot(u, v), std::atan2(v, u) - angle_rad));
+    }
+}
+
+// Stored value (fraction of full scale) of linear signal s: clip, then the tone curve.
+double stored_value(double s, double gain, double gamma) {
+  const double v = std::clamp(gain * s, 0.0, 1.0);
+  return gamma == 1.0 ? v : std::pow(v, 1.0 / gamma);
+}
+
+// Vignetting of the whole frame: V(p) = (1 + a q^2)^-2 (lamp_optics.hpp) as
+// 1 / (1 + a_px (dx^2 + dy^2))^2 with a_px = a / (farthest corner distance)^2.
+struct Vignetting {
+  double a_px = 0.0, cx = 0.0, cy = 0.0;
+  Vignetting(const Camera& cam, const CameraResponse& r) : cx(cam.K(0, 2)), cy(cam.K(1, 2)) {
+    if (!(r.vignetting_loss > 0.0)) return;
+    double d2 = 0.0;
+    for (const double x : {-0.5, cam.width - 0.5})
+      for (const double y : {-0.5, cam.height - 0.5}) d2 = std::max(d2, (x - cx) * (x - cx) + (y - cy) * (y - cy));
+    a_px = (1.0 / std::sqrt(1.0 - std::min(r.vignetting_loss, 0.999)) - 1.0) / d2;
+  }
+  float at(int x, int y) const noexcept {
+    const double s = 1.0 + a_px * ((x - cx) * (x - cx) + (y - cy) * (y - cy));
+    return static_cast<float>(1.0 / (s * s));
+  }
+};
+
+// The lines (in-frame, clipped to the image) on which a source's full-on light
+// (box buffer `light` times `brightness`) lifts the stored value of some pixel by
+// >= LampTruth::kLitRise above the ambient (green channel in colour).
+std::pair<int, int> lit_line_range(const std::vector<float>& light, const Box& box, double brightness, const Camera& cam,
+                                   const RenderOptions& o) {
+  const bool rows = cam.readout == Readout::kRows;
+  const Vignetting vig(cam, o.response);
+  const bool colour = o.channels == 3;
+  const double lamp_c = colour ? o.response.lamp_colour_bgr[1] : 1.0;
+  const double amb = o.ambient * (colour ? o.response.ambient_colour_bgr[1] : 1.0);
+  int first = -1, last = -1;
+  for (int y = std::max(0, box.y0); y <= std::min(cam.height - 1, box.y1); ++y)
+    for (int x = std::max(0, box.x0); x <= std::min(cam.width - 1, box.x1); ++x) {
+      const float l = light[static_cast<std::size_t>(y - box.y0) * box.w() + (x - box.x0)];
+      if (!(l > 0.0f)) continue;
+      const double V = vig.at(x, y);
+      const double rise = stored_value(V * (amb + lamp_c * brightness * l), o.gain, o.response.gamma) -
+                          stored_value(V * amb, o.gain, o.response.gamma);
+      if (rise < LampTruth::kLitRise) continue;
+      const int line = rows ? y : x;
+      first = first < 0 ? line : std::min(first, line);
+      last = std::max(last, line);
+    }
+  return {first, last};
+}
+
+// The sensor stage with a CameraResponse that is not the identity: per pixel and
+// channel s_c = V(p) (ambient * ambient_colour_c + light * lamp_colour_c), then
+// gain * s_c + n_c (n_c independent per channel), clipping, the tone curve (a
+// 16-bit table), quantisation.
+template <typename T>
+void emit_with_response(Image& out, const std::vector<std::vector<float>>& light, const Camera& cam,
+                        const RenderOptions& o, std::uint64_t seed) {
+  const int W = cam.width, H = cam.height, C = o.channels;
+  const float full = o.bit_depth == 8 ? 255.0f : 65535.0f;
+  const Vignetting vig(cam, o.response);
+  const bool shot = o.full_well_electrons > 0.0;
+  const bool noisy = shot || o.read_noise > 0.0;
+  const float gain = static_cast<float>(o.gain);
+  const float inv_fw = shot ? static_cast<float>(1.0 / o.full_well_electrons) : 0.0f;
+  const float read2 = static_cast<float>(o.read_noise * o.read_noise);
+  float lamp_c[3] = {1.0f, 1.0f, 1.0f}, amb_c[3] = {1.0f, 1.0f, 1.0f};
+  if (C == 3)
+    for (int c = 0; c < 3; ++c) {
+      lamp_c[c] = static_cast<float>(o.response.lamp_colour_bgr[c]);
+      amb_c[c] = static_cast<float>(o.response.ambient_colour_bgr[c]);
+    }
+  constexpr int kLut = 1 << 16;
+  std::vector<T> tone(kLut);
+  for (int i = 0; i < kLut; ++i) {
+    const double v = static_cast<double>(i) / (kLut - 1);
+    tone[static_cast<std::size_t>(i)] =
+        static_cast<T>((o.response.gamma == 1.0 ? v : std::pow(v, 1.0 / o.response.gamma)) * full + 0.5);
+  }
+  NormalStream normal(splitmix64(seed));
+  const float ambient = static_cast<float>(o.ambient);
+  for (int y = 0; y < H; ++y) {
+    T* row = reinterpret_cast<T*>(out.row(y));
+    const auto& lrow = light[static_cast<std::size_t>(y)];
+    for (int x = 0; x < W; ++x) {
+      const float V = vig.at(x, y);
+      const float l = lrow.empty() ? 0.0f : lrow[static_cast<std::size_t>(x)];
+      for (int c = 0; c < C; ++c) {
+        const float s = V * (ambient * amb_c[c] + l * lamp_c[c]);
+        float v = gain * s;
+        if (noisy) v += std::sqrt(gain * gain * std::max(s, 0.0f) * inv_fw + read2) * normal();
+        const float u = std::min(std::max(v, 0.0f), 1.0f);
+        const T q = tone[static_cast<std::size_t>(u * (kLut - 1) + 0.5f)];
+        std::memcpy(row + static_cast<std::size_t>(x) * C + c, &q, sizeof(T));
+      }
+    }
+  }
+}
+
 }  // namespace
 
 double pwm_on_fraction(double c0, double width_cycles, double duty) noexcept {
@@ -341,6 +492,7 @@ RenderedFrame render_frame(const Camera& cam, const LedMap& leds, const Pose& ma
   check(is_finite(o.read_noise) && o.read_noise >= 0.0, "read_noise must be >= 0");
   check(is_finite(o.full_well_electrons) && o.full_well_electrons >= 0.0, "full_well_electrons must be >= 0");
   check(is_finite(o.gain) && o.gain >= 0.0, "gain must be >= 0");
+  check_optics(o);
   check(is_finite(leds.map_north_rad), "map_north is not finite");
   for (std::size_t i = 0; i < leds.lamps.size(); ++i) {
     const Lamp& l = leds.lamps[i];
@@ -371,6 +523,7 @@ RenderedFrame render_frame(const Camera& cam, const LedMap& leds, const Pose& ma
   const bool rows = cam.readout == Readout::kRows;
   const double r2_valid = valid_radius2(cam);
   const int ss = o.supersample;
+  const int glare_margin = glare_halo_radius_px(o.glare);  // the halo's reach (0 when off)
 
   // Per-lamp PWM phase at line 0: f * t0 + a free-running offset from (phase_seed, index).
   std::vector<double> phase(leds.lamps.size());
@@ -447,15 +600,18 @@ RenderedFrame render_frame(const Camera& cam, const LedMap& leds, const Pose& ma
     const auto e = cam.has_distortion() ? fit_ellipse(rim) : ellipse_from_conic(g.conic);
     if (e) g.ellipse = *e;
     // Sampling 360 points leaves at most r (1 - cos 0.5 deg) < 0.01 px unseen for r < 300 px.
-    const int margin = 2 + static_cast<int>(std::ceil(4.0 * std::hypot(sigma, o.isp_blur_sigma_px)));
+    const int margin = 2 + static_cast<int>(std::ceil(4.0 * std::hypot(sigma, o.isp_blur_sigma_px))) + glare_margin;
     g.box = clip_box(umin, vmin, umax, vmax, margin, cam);
     g.visible = umax >= -0.5 && vmax >= -0.5 && umin <= W - 0.5 && vmin <= H - 0.5 && !g.box.empty();
     g.on_border = g.visible && (umin < -0.5 || vmin < -0.5 || umax > W - 0.5 || vmax > H - 0.5);
     g.small = !e || e->semi_minor < 3.0;
     return g;
   };
+  // `truth` (map lamps only) gets the lit lines and selects the lamp's radiance
+  // pattern, seen through lamp_from_pixel (ideal pixel -> lamp plane in radii).
   const auto render_disk = [&](const DiskGeometry& g, double brightness, std::optional<std::size_t> lamp,
-                               double sigma) {
+                               double sigma, LampTruth* truth = nullptr,
+                               const Eigen::Matrix3d& lamp_from_pixel = Eigen::Matrix3d::Identity()) {
     const Eigen::Matrix3d Cm = g.conic.C;
     const auto inside = [&Cm](const Eigen::Vector2d& p) {
       const Eigen::Vector3d x(p.x(), p.y(), 1.0);
@@ -464,11 +620,16 @@ RenderedFrame render_frame(const Camera& cam, const LedMap& leds, const Pose& ma
     SourceRaster s;
     s.box = g.box;
     s.light = coverage(cam, g.box, inside, ss, g.small);
+    if (truth && !o.radiance.is_uniform())
+      weight_by_radiance(s.light, cam, g.box, lamp_from_pixel, o.radiance, truth->radiance_angle_rad);
     // The lens blurs the scene at every instant; the rolling shutter then samples
     // each line's exposure window: pixel = (blur * disk) * m(line). The optics blur
     // the outline, not the stripes (the blurred disk spreads into neighbouring
     // lines, which carry those lines' modulation).
     gaussian_blur(s.light, g.box.w(), g.box.h(), sigma);
+    // The glare halo is light of the same instant too: before the modulation.
+    detail::apply_glare(s.light, g.box.w(), g.box.h(), o.glare);
+    if (truth) std::tie(truth->lit_first_line, truth->lit_last_line) = lit_line_range(s.light, g.box, brightness, cam, o);
     std::vector<float> mod;
     if (lamp) mod = rows ? line_modulation(*lamp, g.box.y0, g.box.y1) : line_modulation(*lamp, g.box.x0, g.box.x1);
     for (int j = 0; j < g.box.h(); ++j)
@@ -479,6 +640,18 @@ RenderedFrame render_frame(const Camera& cam, const LedMap& leds, const Pose& ma
         v *= static_cast<float>(brightness) * m;
       }
     add_source(std::move(s));
+  };
+
+  // Ideal pixel -> point of a horizontal disk's plane in its radii: the inverse of
+  // K R_cw [r ex, r ey, centre - t] (as for the window below).
+  const auto lamp_from_pixel = [&](const Eigen::Vector3d& centre, double radius) -> Eigen::Matrix3d {
+    if (o.radiance.is_uniform()) return Eigen::Matrix3d::Identity();
+    const Eigen::Matrix3d R_cw = map_from_cam.R.transpose();
+    Eigen::Matrix3d Hm;
+    Hm.col(0) = cam.K * R_cw * Eigen::Vector3d(radius, 0.0, 0.0);
+    Hm.col(1) = cam.K * R_cw * Eigen::Vector3d(0.0, radius, 0.0);
+    Hm.col(2) = cam.K * R_cw * (centre - map_from_cam.t);
+    return Hm.inverse();
   };
 
   RenderedFrame out;
@@ -500,7 +673,9 @@ RenderedFrame render_frame(const Camera& cam, const LedMap& leds, const Pose& ma
     t.conic_undistorted = g.conic;
     t.ellipse = g.ellipse;
     t.center_px = g.center_px;
-    if (g.visible && o.lamp_brightness > 0.0) render_disk(g, o.lamp_brightness, i, o.blur_sigma_px);
+    t.radiance_angle_rad = radiance_angle(o.phase_seed, i);
+    if (g.visible && o.lamp_brightness > 0.0)
+      render_disk(g, o.lamp_brightness, i, o.blur_sigma_px, &t, lamp_from_pixel(L.position, L.radius));
   }
 
   for (const Distractor& d : o.distractors) {
@@ -545,7 +720,8 @@ RenderedFrame render_frame(const Camera& cam, const LedMap& leds, const Pose& ma
     }
     if (!ok || !(d.brightness > 0.0)) continue;
     const Box box =
-        clip_box(umin, vmin, umax, vmax, 2 + static_cast<int>(std::ceil(4.0 * std::hypot(sigma, o.isp_blur_sigma_px))), cam);
+        clip_box(umin, vmin, umax, vmax,
+                 2 + static_cast<int>(std::ceil(4.0 * std::hypot(sigma, o.isp_blur_sigma_px))) + glare_margin, cam);
     if (box.empty() || umax < -0.5 || vmax < -0.5 || umin > W - 0.5 || vmin > H - 0.5) continue;
     const auto inside = [&Hinv, hx, hy](const Eigen::Vector2d& p) {
       const Eigen::Vector3d q = Hinv * Eigen::Vector3d(p.x(), p.y(), 1.0);
@@ -556,6 +732,7 @@ RenderedFrame render_frame(const Camera& cam, const LedMap& leds, const Pose& ma
     s.box = box;
     s.light = coverage(cam, box, inside, ss, box.w() < 8 || box.h() < 8);
     gaussian_blur(s.light, box.w(), box.h(), sigma);
+    detail::apply_glare(s.light, box.w(), box.h(), o.glare);
     for (auto& v : s.light) v *= static_cast<float>(d.brightness);
     add_source(std::move(s));
   }
@@ -605,7 +782,10 @@ RenderedFrame render_frame(const Camera& cam, const LedMap& leds, const Pose& ma
     }
   };
   // 16-bit samples are stored in native byte order (write_png handles it).
-  if (depth == PixelDepth::k8U) {
+  if (!o.response.is_identity()) {
+    if (depth == PixelDepth::k8U) emit_with_response<std::uint8_t>(out.image, light, cam, o, seed);
+    else emit_with_response<std::uint16_t>(out.image, light, cam, o, seed);
+  } else if (depth == PixelDepth::k8U) {
     if (noisy) emit(std::uint8_t{}, std::true_type{});
     else emit(std::uint8_t{}, std::false_type{});
   } else {

@@ -635,9 +635,12 @@ TEST_CASE("imu.csv errors: the requested sigmas, wandering like a bias", "[simul
 
 TEST_CASE("presets: distinct separable lamps, lamps in view, tilt within bounds", "[simulator]") {
   const auto names = simulation_preset_names();
-  CHECK(names == std::vector<std::string>{"two-lamps-static", "grid-walk", "hard", "one-lamp", "no-imu"});
+  CHECK(names == std::vector<std::string>{"two-lamps-static", "grid-walk", "hard", "one-lamp", "no-imu",
+                                          "real-optics-wide-bands", "real-optics-bare-led", "real-optics-reflector",
+                                          "real-optics-phone", "real-optics-module"});
   CHECK_THROWS_AS(simulation_preset("nope"), std::invalid_argument);
   for (const auto& name : names) {
+    if (name.rfind("real-optics-", 0) == 0) continue;  // other cameras and depths: test_lamp_optics
     INFO(name);
     const SimulationScene s = simulation_preset(name);
     CHECK_FALSE(validate(s.camera).has_value());

@@ -128,6 +128,10 @@ std::optional<Pose> groundtruth_at(const Dataset& ds, std::int64_t t_ns);
 Image read_image(const std::string& path);
 // Writes a PNG (8- or 16-bit, 1/3/4 channels). Throws DatasetError on failure.
 void write_png(const std::string& path, const Image& img);
+// Writes a baseline JPEG (8-bit, 1 or 3 channels; colour with 4:2:0 chroma
+// subsampling, as libjpeg and phones do) at quality in [1, 100]. Throws DatasetError
+// on failure or for a 16-bit image.
+void write_jpeg(const std::string& path, const Image& img, int quality);
 
 // One TUM trajectory line "timestamp_s x y z qx qy qz qw\n" (w last), the time in
 // seconds with 9 decimals (exact from nanoseconds). Throws std::invalid_argument

@@ -20,12 +20,17 @@
 //    quantisation to 8 or 16 bits.
 //  - the pose is held fixed during the readout of one frame (no motion blur or
 //    rolling-shutter skew from motion).
+//  - real optics (lamp_optics.hpp, all off by default): a radiance pattern across each
+//    lamp's face (weights the coverage), a glare halo (with the optics blur, before
+//    the readout, so the stripes cross the halo too), vignetting, colour and a tone
+//    curve in the sensor stage.
 // Deterministic by seed; no global state; safe to call from several threads.
 #pragma once
 
 #include <vlcloc/camera.hpp>
 #include <vlcloc/conic.hpp>
 #include <vlcloc/image.hpp>
+#include <vlcloc/lamp_optics.hpp>
 #include <vlcloc/led_map.hpp>
 #include <vlcloc/pose.hpp>
 
@@ -78,6 +83,11 @@ struct RenderOptions {
   // it stays the same from frame to frame as a free-running lamp driver's does.
   std::uint64_t phase_seed = 0;
   std::vector<Distractor> distractors;
+  // Real optics (lamp_optics.hpp, docs/simulator.md "Real optics"); the defaults are
+  // off and leave the output unchanged.
+  LampRadiance radiance;    // brightness across each map lamp's face
+  GlarePsf glare;           // halo around every source, before the readout
+  CameraResponse response;  // vignetting, colour, tone curve
 };
 
 // Ground truth of one map lamp in one rendered frame.
@@ -97,6 +107,17 @@ struct LampTruth {
   double phase = 0.0;                // PWM cycle position at the start of exposure of line 0, [0, 1)
   double frequency_hz = 0.0;
   double duty_cycle = 0.0;
+  // The in-frame lines (rows, or columns for Readout::kColumns) on which the lamp's
+  // own light, were it on for the whole exposure, raises the stored value of some
+  // pixel by >= kLitRise of full scale above the ambient there (after vignetting,
+  // gain, clipping and the tone curve; green channel in colour): the region its
+  // stripes can be read over, halo included. -1, -1 when there is none.
+  static constexpr double kLitRise = 0.1;
+  int lit_first_line = -1;
+  int lit_last_line = -1;
+  // Angle (radians, from map +x towards +y) of the lamp's unevenness
+  // (LampRadiance::unevenness), drawn from (phase_seed, lamp index).
+  double radiance_angle_rad = 0.0;
 };
 
 struct RenderedFrame {
@@ -157,6 +178,11 @@ struct SimulationScene {
   bool write_imu = true;
   double imu_rate_hz = 100.0;
   AttitudeNoise attitude_noise;
+  // Frame files: PNG (lossless, the default) or JPEG at jpeg_quality in [1, 100] (what
+  // a phone or a camera module stores; 8-bit only).
+  enum class ImageFormat { kPng, kJpeg };
+  ImageFormat image_format = ImageFormat::kPng;
+  int jpeg_quality = 90;
 };
 
 // Pose of the camera at time t_s (seconds since the first frame).
@@ -164,10 +190,14 @@ Pose trajectory_pose(const Trajectory& trajectory, double frame_rate_hz, double 
 // Number of frames the scene renders (SimulationScene::frames, or its default).
 int scene_frame_count(const SimulationScene& scene);
 
-// Built-in scenes: two-lamps-static, grid-walk, hard, one-lamp, no-imu.
+// Built-in scenes: two-lamps-static, grid-walk, hard, one-lamp, no-imu, and the
+// real-optics-* family (real-optics-wide-bands, -bare-led, -reflector, -phone, -module).
 std::vector<std::string> simulation_preset_names();
 // Throws std::invalid_argument for an unknown name.
 SimulationScene simulation_preset(const std::string& name);
+// One line saying what the preset renders (vlcloc_simulate --help). Throws
+// std::invalid_argument for an unknown name.
+std::string simulation_preset_description(const std::string& name);
 // Reads a scene YAML file (docs/simulator.md). Throws DatasetError naming file,
 // line and field.
 SimulationScene load_simulation_scene(const std::string& path);
@@ -179,7 +209,7 @@ struct SimulationSummary {
   int frames_without_lamp = 0;
 };
 
-// Writes the dataset folder (camera.yaml, leds.yaml, frames.csv, frames/*.png,
+// Writes the dataset folder (camera.yaml, leds.yaml, frames.csv, frames/*.png or *.jpg,
 // imu.csv unless !write_imu, groundtruth.csv) plus truth.csv, the per-frame, per-lamp
 // ground truth of the rendered lamps (docs/simulator.md). frames_override > 0
 // replaces the scene's frame count. progress(done, total) is called after each frame.
