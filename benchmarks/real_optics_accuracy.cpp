@@ -4,6 +4,7 @@
 // truth (never against the decoder's own model of a lamp).
 //
 //   build/<dir>/benchmarks/real_optics_accuracy [frames_per_class=30] [seed=1]
+//   build/<dir>/benchmarks/real_optics_accuracy --figure OUT.png   (docs/figures/real_optics.png)
 //
 // A lamp is scored when its core's image radius (LampTruth::ellipse.semi_major) is
 // >= 12 px, its projected centre is inside the frame and its stripes show >= 2
@@ -11,6 +12,8 @@
 // stored value by >= 0.1 of full scale, halo included). Lamps cut by the border
 // are scored (class 4 cuts them on purpose) and counted apart too. A lamp whose
 // stripes the exposure erases (|sinc(E / P)| < 0.2) is not scored (counted apart).
+// A fifth suite has all the effects at once (module: reflectors at low frequencies
+// stored as a camera does; phone: bare LEDs stored as a phone does).
 // Matched: the nearest detection within max(3 px, 0.3 r) of the core's ellipse
 // centre (max(3 px, 0.5 r) for a cut lamp). Identified: that detection carries the
 // lamp's map index; wrong: another lamp's; unknown: no index (reason: its note);
@@ -23,6 +26,7 @@
 
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include <algorithm>
 #include <chrono>
@@ -156,14 +160,67 @@ void score(const RenderedFrame& fr, const Camera& cam, const RenderOptions& ro, 
 
 double pct(int a, int b) { return 100.0 * a / std::max(1, b); }
 
+// One render per class side by side: the largest whole lamp of the first frame of
+// each class (class 4 as its JPEG), cropped to its lit region, 360 px panels.
+int write_figure(const std::string& path) {
+  const OpticsClass classes[] = {OpticsClass::kWideBands, OpticsClass::kBareLed, OpticsClass::kReflector,
+                                 OpticsClass::kCameraOutput};
+  std::vector<cv::Mat> panels;
+  for (const OpticsClass cls : classes) {
+    std::mt19937_64 rng(100 + static_cast<unsigned>(cls));
+    for (int attempt = 0; attempt < 50; ++attempt) {
+      OpticsSceneOptions o;
+      o.cls = cls;
+      o.phone = cls == OpticsClass::kCameraOutput;
+      const OpticsScene os = make_optics_scene(rng, o);
+      const DecoderScene& sc = os.scene;
+      const RenderedFrame fr = render_frame(sc.camera, sc.map, sc.map_from_cam, 0.0, sc.render, rng());
+      const Image im = os.jpeg_quality > 0 ? jpeg_round_trip(fr.image, os.jpeg_quality) : fr.image;
+      const LampTruth* best = nullptr;
+      for (const LampTruth& t : fr.lamps)
+        if (t.visible && !t.on_border && lit_periods(t) >= 2.5 && (!best || t.ellipse.semi_major > best->ellipse.semi_major))
+          best = &t;
+      if (!best) continue;
+      const double half = std::max(0.6 * (best->lit_last_line - best->lit_first_line + 1), 1.3 * best->ellipse.semi_major);
+      const int x0 = std::max(0, static_cast<int>(best->ellipse.center.x() - half));
+      const int y0 = std::max(0, static_cast<int>(best->ellipse.center.y() - half));
+      const int x1 = std::min(im.width, static_cast<int>(best->ellipse.center.x() + half));
+      const int y1 = std::min(im.height, static_cast<int>(best->ellipse.center.y() + half));
+      const cv::Mat m(im.height, im.width, CV_8UC(im.channels), const_cast<std::uint8_t*>(im.bytes.data()));
+      cv::Mat crop = m(cv::Rect(x0, y0, x1 - x0, y1 - y0)).clone(), panel;
+      if (crop.channels() == 1) cv::cvtColor(crop, crop, cv::COLOR_GRAY2BGR);
+      cv::resize(crop, panel, cv::Size(360, 360), 0, 0, crop.cols > 360 ? cv::INTER_AREA : cv::INTER_LINEAR);
+      char label[96];
+      std::snprintf(label, sizeof label, "%s: r %.0f px, P %.0f lines", optics_class_name(cls), best->ellipse.semi_major,
+                    best->stripe_period_lines);
+      cv::rectangle(panel, cv::Rect(0, 0, 360, 22), cv::Scalar(0, 0, 0), cv::FILLED);
+      cv::putText(panel, label, cv::Point(6, 16), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
+      panels.push_back(panel);
+      break;
+    }
+  }
+  if (panels.size() != 4) {
+    std::fprintf(stderr, "real_optics_accuracy: no lamp to show for some class\n");
+    return 1;
+  }
+  cv::Mat out;
+  cv::hconcat(panels, out);
+  if (!cv::imwrite(path, out)) {
+    std::fprintf(stderr, "real_optics_accuracy: cannot write %s\n", path.c_str());
+    return 1;
+  }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (argc == 3 && std::strcmp(argv[1], "--figure") == 0) return write_figure(argv[2]);
   const int frames = argc > 1 ? std::atoi(argv[1]) : 30;
   const unsigned seed = argc > 2 ? static_cast<unsigned>(std::atoi(argv[2])) : 1u;
   cv::setNumThreads(1);
   const OpticsClass classes[] = {OpticsClass::kWideBands, OpticsClass::kBareLed, OpticsClass::kReflector,
-                                 OpticsClass::kCameraOutput};
+                                 OpticsClass::kCameraOutput, OpticsClass::kCombined};
   std::map<int, ClassStats> stats;
   const auto t_run = std::chrono::steady_clock::now();
   for (const OpticsClass cls : classes) {

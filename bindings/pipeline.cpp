@@ -354,6 +354,50 @@ void bind_pipeline(py::module_& m) {
       .def_readwrite("source_lamp", &Distractor::source_lamp)
       .def_readwrite("blur_sigma_px", &Distractor::blur_sigma_px);
 
+  // Real optics (lamp_optics.hpp; docs/simulator.md "Real optics"): all off by default.
+  auto lrad = py::class_<LampRadiance>(
+      m, "LampRadiance",
+      "Radiance across a lamp's face: base(rho) (1 + unevenness cos theta) + centre_gain exp(-rho^2 / 2 centre_width^2) "
+      "+ ring_gain exp(-(rho - ring_radius)^2 / 2 ring_width^2), base = 1 - (1 - edge_level) rho^2; rho in lamp radii. "
+      "The defaults are a uniform disk.");
+  def_kwargs_init<LampRadiance>(lrad);
+  lrad.def_readwrite("centre_gain", &LampRadiance::centre_gain, "A bright centre, >= 0.")
+      .def_readwrite("centre_width", &LampRadiance::centre_width, "Lamp radii, > 0.")
+      .def_readwrite("ring_gain", &LampRadiance::ring_gain, "A reflector's bright ring, >= 0.")
+      .def_readwrite("ring_radius", &LampRadiance::ring_radius, "Lamp radii, (0, 1].")
+      .def_readwrite("ring_width", &LampRadiance::ring_width, "Lamp radii, > 0.")
+      .def_readwrite("edge_level", &LampRadiance::edge_level, "Base level at the rim relative to the centre, [0, 1].")
+      .def_readwrite("unevenness", &LampRadiance::unevenness, "Amplitude of the angular variation, [0, 1).")
+      .def("is_uniform", &LampRadiance::is_uniform, "True for the uniform disk (the default).");
+  m.def("lamp_radiance", &lamp_radiance, py::arg("radiance"), py::arg("rho"), py::arg("theta_rad"),
+        "Relative radiance L(rho, theta) of the pattern (theta relative to the lamp's own angle).");
+  auto glare = py::class_<GlarePsf>(
+      m, "GlarePsf",
+      "Glare halo applied to every source before the readout (so the stripes cross it): (1 - halo_fraction) G + "
+      "halo_fraction (M * G), M the Moffat profile (1 + r^2 / halo_width_px^2)^-halo_beta, truncated at 1/1000 of "
+      "its peak and normalised.");
+  def_kwargs_init<GlarePsf>(glare);
+  glare.def_readwrite("halo_fraction", &GlarePsf::halo_fraction, "Share of the light in the halo, [0, 1); 0 = none.")
+      .def_readwrite("halo_width_px", &GlarePsf::halo_width_px, "Moffat alpha, pixels, (0, 200].")
+      .def_readwrite("halo_beta", &GlarePsf::halo_beta, "Moffat tail exponent, (1, 10].")
+      .def("enabled", &GlarePsf::enabled, "True when halo_fraction > 0.");
+  m.def("glare_halo_radius_px", &glare_halo_radius_px, py::arg("glare"),
+        "Radius of the truncated halo kernel, pixels (0 when the halo is off).");
+  m.def("glare_halo_profile", &glare_halo_profile, py::arg("glare"), py::arg("r_px"),
+        "The normalised, truncated halo profile at distance r_px (sums to 1 over the pixel grid).");
+  auto resp = py::class_<CameraResponse>(
+      m, "CameraResponse",
+      "Camera output beyond the raw sensor: vignetting (1 + a q^2)^-2 with 1 - vignetting_loss at the farthest "
+      "corner, per-channel colours of lamps and ambient (3 channels), tone curve v^(1/gamma).");
+  def_kwargs_init<CameraResponse>(resp);
+  resp.def_readwrite("vignetting_loss", &CameraResponse::vignetting_loss, "Illumination lost at the farthest corner, [0, 1).")
+      .def_readwrite("gamma", &CameraResponse::gamma, "Tone curve exponent, [1, 4]; 1 = linear.")
+      .def_readwrite("lamp_colour_bgr", &CameraResponse::lamp_colour_bgr, "Per-channel gains (B, G, R) of the lamps' light.")
+      .def_readwrite("ambient_colour_bgr", &CameraResponse::ambient_colour_bgr, "Per-channel gains (B, G, R) of the ambient.")
+      .def("is_identity", &CameraResponse::is_identity, "True for the raw sensor output (the default).");
+  m.def("vignetting_factor", &vignetting_factor, py::arg("response"), py::arg("q"),
+        "V at normalised distance q (1 = the farthest image corner) from the principal point.");
+
   auto rop = py::class_<RenderOptions>(m, "RenderOptions", "How render_frame draws a frame (docs/simulator.md).");
   def_kwargs_init<RenderOptions>(rop);
   rop.def_readwrite("bit_depth", &RenderOptions::bit_depth, "8 or 16.")
@@ -368,7 +412,10 @@ void bind_pipeline(py::module_& m) {
       .def_readwrite("full_well_electrons", &RenderOptions::full_well_electrons)
       .def_readwrite("gain", &RenderOptions::gain)
       .def_readwrite("phase_seed", &RenderOptions::phase_seed)
-      .def_readwrite("distractors", &RenderOptions::distractors, "List of Distractor (a copy; assign to replace).");
+      .def_readwrite("distractors", &RenderOptions::distractors, "List of Distractor (a copy; assign to replace).")
+      .def_readwrite("radiance", &RenderOptions::radiance, "LampRadiance of each map lamp's face (a copy; assign to replace).")
+      .def_readwrite("glare", &RenderOptions::glare, "GlarePsf around every source (a copy; assign to replace).")
+      .def_readwrite("response", &RenderOptions::response, "CameraResponse (a copy; assign to replace).");
 
   py::class_<LampTruth>(m, "LampTruth", "Ground truth of one map lamp in one rendered frame.")
       .def_readonly("map_index", &LampTruth::map_index)
@@ -383,6 +430,11 @@ void bind_pipeline(py::module_& m) {
       .def_readonly("phase", &LampTruth::phase)
       .def_readonly("frequency_hz", &LampTruth::frequency_hz)
       .def_readonly("duty_cycle", &LampTruth::duty_cycle)
+      .def_readonly("lit_first_line", &LampTruth::lit_first_line,
+                    "First in-frame line on which the lamp's full-on light lifts a stored value by >= 0.1 of full "
+                    "scale above the ambient (halo included); -1 when none.")
+      .def_readonly("lit_last_line", &LampTruth::lit_last_line, "Last such line; -1 when none.")
+      .def_readonly("radiance_angle_rad", &LampTruth::radiance_angle_rad, "Direction of the lamp's unevenness.")
       .def("__repr__", [](const LampTruth& t) {
         std::ostringstream os;
         os << "LampTruth(id='" << t.id << "', visible=" << (t.visible ? "True" : "False")
@@ -447,6 +499,16 @@ void bind_pipeline(py::module_& m) {
       .def_readwrite("write_imu", &SimulationScene::write_imu)
       .def_readwrite("imu_rate_hz", &SimulationScene::imu_rate_hz)
       .def_readwrite("attitude_noise", &SimulationScene::attitude_noise)
+      .def_property(
+          "image_format",
+          [](const SimulationScene& s) { return s.image_format == SimulationScene::ImageFormat::kJpeg ? "jpeg" : "png"; },
+          [](SimulationScene& s, const std::string& f) {
+            if (f == "png") s.image_format = SimulationScene::ImageFormat::kPng;
+            else if (f == "jpeg") s.image_format = SimulationScene::ImageFormat::kJpeg;
+            else throw py::value_error("image_format must be 'png' or 'jpeg'");
+          },
+          "'png' (default) or 'jpeg' frame files.")
+      .def_readwrite("jpeg_quality", &SimulationScene::jpeg_quality, "JPEG quality, [1, 100].")
       .def("__repr__", [](const SimulationScene& s) {
         return "SimulationScene(name='" + s.name + "', " + std::to_string(s.leds.lamps.size()) + " lamps, " +
                std::to_string(scene_frame_count(s)) + " frames)";
@@ -456,6 +518,8 @@ void bind_pipeline(py::module_& m) {
   m.def("scene_frame_count", &scene_frame_count, py::arg("scene"), "Number of frames the scene renders.");
   m.def("simulation_preset_names", &simulation_preset_names, "Names of the built-in scenes.");
   m.def("simulation_preset", &simulation_preset, py::arg("name"), "A built-in scene (ValueError for an unknown name).");
+  m.def("simulation_preset_description", &simulation_preset_description, py::arg("name"),
+        "One line saying what the preset renders (ValueError for an unknown name).");
   m.def("load_simulation_scene", &load_simulation_scene, py::arg("path"),
         "Reads a scene YAML file (DatasetError names file, line and field).");
   py::class_<SimulationSummary>(m, "SimulationSummary", "What simulate_dataset wrote.")
@@ -597,6 +661,13 @@ void bind_pipeline(py::module_& m) {
   m.def(
       "write_png", [](const std::string& path, const py::object& image) { write_png(path, image_from_numpy(image)); },
       py::arg("path"), py::arg("image"), "Writes a numpy image (uint8/uint16, 1/3/4 channels) as PNG.");
+  m.def(
+      "write_jpeg",
+      [](const std::string& path, const py::object& image, int quality) {
+        write_jpeg(path, image_from_numpy(image), quality);
+      },
+      py::arg("path"), py::arg("image"), py::arg("quality") = 90,
+      "Writes a numpy image (uint8, 1 or 3 channels) as a baseline JPEG of quality 1-100.");
   m.def(
       "tum_line",
       [](std::int64_t t, const Pose& p) {

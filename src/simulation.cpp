@@ -164,7 +164,7 @@ void add_poses(SimulationScene& s, double spacing, double z, const std::vector<s
 }
 
 // Bare LEDs behind a small lens on a 33 MP phone: a 5 mm radius emitter, 20-27 px
-// at 1.1-1.5 m, saturated (6x full scale when on), a glare halo reaching 2-4 core
+// at 1.1-1.5 m, saturated (12x full scale when on), a glare halo reaching 2-4 core
 // radii; 2.0-3.1 kHz (48-71 lines per period, more than the core's diameter).
 SimulationScene bare_led_scene(const std::string& name) {
   SimulationScene s;
@@ -173,14 +173,14 @@ SimulationScene bare_led_scene(const std::string& name) {
   const double z = 2.8, spacing = 0.45;
   s.leds = lamp_rows(spacing, z, 0.005, {{2000.0, 0.5}, {2180.0, 0.3}, {2380.0, 0.7}, {2600.0, 0.4}, {2830.0, 0.6}, {3090.0, 0.35}});
   s.render.ambient = 0.03;
-  s.render.lamp_brightness = 6.0;
+  s.render.lamp_brightness = 12.0;
   s.render.blur_sigma_px = 1.5;
   s.render.isp_blur_sigma_px = 0.8;
   s.render.read_noise = 0.004;
   s.render.full_well_electrons = 6000.0;
-  s.render.glare.halo_fraction = 0.25;
-  s.render.glare.halo_width_px = 28.0;
-  s.render.glare.halo_beta = 2.0;
+  s.render.glare.halo_fraction = 0.3;
+  s.render.glare.halo_width_px = 35.0;
+  s.render.glare.halo_beta = 1.8;
   add_poses(s, spacing, z,
             {{{0.0, 0.0, 1.3, 0, 0, 0}}, {{0.2, 0.1, 1.1, 20, 6, 90}}, {{-0.2, -0.1, 1.5, -10, 8, 0}},
              {{0.1, 0.2, 1.2, 180, 5, 45}}, {{0.0, -0.2, 1.4, 90, 7, 200}}, {{-0.1, 0.1, 1.25, 10, 4, 300}}});
@@ -231,7 +231,7 @@ void camera_output(SimulationScene& s, int quality, double vignetting_loss) {
 SimulationScene real_optics_preset(const std::string& name) {
   if (name == "real-optics-wide-bands") {
     // Low frequencies at a module's long line time: periods 25-60 lines, dark runs
-    // 13-25 lines (after the 2-line exposure), 2.4-7 periods across 70-90 px lamps.
+    // 13-26 lines (after the 2-line exposure), 2.4-7 periods across 71-92 px lamps.
     SimulationScene s;
     s.name = name;
     s.camera = module8_camera();
@@ -334,7 +334,7 @@ std::string simulation_preset_description(const std::string& name) {
   if (name == "one-lamp") return "1 lamp, 8 held poses";
   if (name == "no-imu") return "grid-walk without imu.csv, 90 frames";
   if (name == "real-optics-wide-bands")
-    return "8 MP module (19 us/line), 0.9-2.1 kHz: 25-60-line periods, 13-25-line dark bands; 6 poses";
+    return "8 MP module (19 us/line), 0.9-2.1 kHz: 25-60-line periods, 13-26-line dark bands; 6 poses";
   if (name == "real-optics-bare-led")
     return "33 MP phone (7 us/line), bare LEDs: 20-27 px saturated core, striped glare halo to 2-4x; 6 poses";
   if (name == "real-optics-reflector")

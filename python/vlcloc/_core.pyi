@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy
 import typing
 from . import _timing
-__all__: list[str] = ['AndroidOrientation', 'AttitudeMeasurement', 'AttitudeNoise', 'AttitudeSample', 'CalibrationFormat', 'Camera', 'CameraFile', 'CrlbResult', 'Dataset', 'DatasetError', 'DecodeResult', 'DecoderOptions', 'DetectedLamp', 'DeviceMounting', 'Distractor', 'Ellipse', 'ErrorStats', 'ExactOptions', 'ExactSolution', 'FrameOutcome', 'FrameRecord', 'GroundTruthSample', 'ImageConic', 'Lamp', 'LampObservation', 'LampRelative', 'LampTruth', 'LedMap', 'LineTimeEstimate', 'LocalizationMethod', 'LocalizationResult', 'Localizer', 'LocalizerOptions', 'LocalizerTrack', 'PI', 'PatentAngles', 'PatentLampObservation', 'PatentOptions', 'PatentProblem', 'PatentRollConvention', 'PatentSolution', 'PatentZPairing', 'PnpOptions', 'Pose', 'Readout', 'Reason', 'RefinementBackend', 'RefinementOptions', 'RefinementResult', 'RejectedBlob', 'RenderOptions', 'RenderedFrame', 'ReplayOptions', 'ReplayResult', 'ReplaySummary', 'SimulationScene', 'SimulationSummary', 'SolverChoice', 'StripeCode', 'StripeDecoder', 'StripeFit', 'StripeHypothesis', 'Trajectory', 'android_orientation', 'attitude_from_patent_angles', 'bearing_enu', 'built_with_ceres', 'conic_from_ellipse', 'conic_reprojection_residual_px', 'deg_to_rad', 'disk_image_conic', 'distort_normalized', 'draw_decode_overlay', 'ellipse_from_conic', 'enu_from_android', 'enu_from_map', 'error_stats', 'estimate_line_time_s', 'fit_conic_direct', 'fit_stripe_profile', 'groundtruth_at', 'interpolate_attitude', 'load_camera', 'load_camera_file', 'load_led_map', 'load_simulation_scene', 'localize_lamps', 'locate_lamp_gravity', 'map_from_enu', 'normalize_conic', 'normalized_to_pixel', 'parse_solver_choice', 'patent_angles_from_attitude', 'pixel_to_normalized', 'polar', 'pole', 'pose_crlb', 'pwm_on_fraction', 'rad_to_deg', 'read_dataset', 'read_image', 'refine_pose', 'refinement_available', 'render_frame', 'replay_dataset', 'rot_x', 'rot_y', 'rot_z', 'sampson_distance', 'sampson_distances', 'save_camera', 'save_led_map', 'scene_frame_count', 'simulate_dataset', 'simulation_preset', 'simulation_preset_names', 'solve_multi_led_gravity', 'solve_one_led_compass', 'solve_pnp_lamps', 'solve_two_led_exact', 'solve_two_led_patent', 'summary_text', 'test_stripe_hypothesis', 'trajectory_pose', 'tum_line', 'up_in_camera', 'vanishing_line', 'version', 'wrap_2pi', 'wrap_pi', 'write_dataset_index', 'write_error_plot', 'write_frame_table_csv', 'write_png', 'write_report_json', 'write_tum_trajectory']
+__all__: list[str] = ['AndroidOrientation', 'AttitudeMeasurement', 'AttitudeNoise', 'AttitudeSample', 'CalibrationFormat', 'Camera', 'CameraFile', 'CameraResponse', 'CrlbResult', 'Dataset', 'DatasetError', 'DecodeResult', 'DecoderOptions', 'DetectedLamp', 'DeviceMounting', 'Distractor', 'Ellipse', 'ErrorStats', 'ExactOptions', 'ExactSolution', 'FrameOutcome', 'FrameRecord', 'GlarePsf', 'GroundTruthSample', 'ImageConic', 'Lamp', 'LampObservation', 'LampRadiance', 'LampRelative', 'LampTruth', 'LedMap', 'LineTimeEstimate', 'LocalizationMethod', 'LocalizationResult', 'Localizer', 'LocalizerOptions', 'LocalizerTrack', 'PI', 'PatentAngles', 'PatentLampObservation', 'PatentOptions', 'PatentProblem', 'PatentRollConvention', 'PatentSolution', 'PatentZPairing', 'PnpOptions', 'Pose', 'Readout', 'Reason', 'RefinementBackend', 'RefinementOptions', 'RefinementResult', 'RejectedBlob', 'RenderOptions', 'RenderedFrame', 'ReplayOptions', 'ReplayResult', 'ReplaySummary', 'SimulationScene', 'SimulationSummary', 'SolverChoice', 'StripeCode', 'StripeDecoder', 'StripeFit', 'StripeHypothesis', 'Trajectory', 'android_orientation', 'attitude_from_patent_angles', 'bearing_enu', 'built_with_ceres', 'conic_from_ellipse', 'conic_reprojection_residual_px', 'deg_to_rad', 'disk_image_conic', 'distort_normalized', 'draw_decode_overlay', 'ellipse_from_conic', 'enu_from_android', 'enu_from_map', 'error_stats', 'estimate_line_time_s', 'fit_conic_direct', 'fit_stripe_profile', 'glare_halo_profile', 'glare_halo_radius_px', 'groundtruth_at', 'interpolate_attitude', 'lamp_radiance', 'load_camera', 'load_camera_file', 'load_led_map', 'load_simulation_scene', 'localize_lamps', 'locate_lamp_gravity', 'map_from_enu', 'normalize_conic', 'normalized_to_pixel', 'parse_solver_choice', 'patent_angles_from_attitude', 'pixel_to_normalized', 'polar', 'pole', 'pose_crlb', 'pwm_on_fraction', 'rad_to_deg', 'read_dataset', 'read_image', 'refine_pose', 'refinement_available', 'render_frame', 'replay_dataset', 'rot_x', 'rot_y', 'rot_z', 'sampson_distance', 'sampson_distances', 'save_camera', 'save_led_map', 'scene_frame_count', 'simulate_dataset', 'simulation_preset', 'simulation_preset_description', 'simulation_preset_names', 'solve_multi_led_gravity', 'solve_one_led_compass', 'solve_pnp_lamps', 'solve_two_led_exact', 'solve_two_led_patent', 'summary_text', 'test_stripe_hypothesis', 'trajectory_pose', 'tum_line', 'up_in_camera', 'vanishing_line', 'version', 'vignetting_factor', 'wrap_2pi', 'wrap_pi', 'write_dataset_index', 'write_error_plot', 'write_frame_table_csv', 'write_jpeg', 'write_png', 'write_report_json', 'write_tum_trajectory']
 class Reason:
     """
     Why a per-frame computation carries no value (Reason.OK when it does). `reason.text` is the phrase the C++ library prints.
@@ -1521,6 +1521,154 @@ class Distractor:
         """
         Every field may be given as a keyword argument; the others keep their defaults.
         """
+class LampRadiance:
+    """
+    Radiance across a lamp's face: base(rho) (1 + unevenness cos theta) + centre_gain exp(-rho^2 / 2 centre_width^2) + ring_gain exp(-(rho - ring_radius)^2 / 2 ring_width^2), base = 1 - (1 - edge_level) rho^2; rho in lamp radii. The defaults are a uniform disk.
+    """
+    def __init__(self, **kwargs) -> None:
+        """
+        Every field may be given as a keyword argument; the others keep their defaults.
+        """
+    @property
+    def centre_gain(self) -> float:
+        """
+        A bright centre, >= 0.
+        """
+    @centre_gain.setter
+    def centre_gain(self, arg0: float) -> None:
+        ...
+    @property
+    def centre_width(self) -> float:
+        """
+        Lamp radii, > 0.
+        """
+    @centre_width.setter
+    def centre_width(self, arg0: float) -> None:
+        ...
+    @property
+    def edge_level(self) -> float:
+        """
+        Base level at the rim relative to the centre, [0, 1].
+        """
+    @edge_level.setter
+    def edge_level(self, arg0: float) -> None:
+        ...
+    def is_uniform(self) -> bool:
+        """
+        True for the uniform disk (the default).
+        """
+    @property
+    def ring_gain(self) -> float:
+        """
+        A reflector's bright ring, >= 0.
+        """
+    @ring_gain.setter
+    def ring_gain(self, arg0: float) -> None:
+        ...
+    @property
+    def ring_radius(self) -> float:
+        """
+        Lamp radii, (0, 1].
+        """
+    @ring_radius.setter
+    def ring_radius(self, arg0: float) -> None:
+        ...
+    @property
+    def ring_width(self) -> float:
+        """
+        Lamp radii, > 0.
+        """
+    @ring_width.setter
+    def ring_width(self, arg0: float) -> None:
+        ...
+    @property
+    def unevenness(self) -> float:
+        """
+        Amplitude of the angular variation, [0, 1).
+        """
+    @unevenness.setter
+    def unevenness(self, arg0: float) -> None:
+        ...
+class GlarePsf:
+    """
+    Glare halo applied to every source before the readout (so the stripes cross it): (1 - halo_fraction) G + halo_fraction (M * G), M the Moffat profile (1 + r^2 / halo_width_px^2)^-halo_beta, truncated at 1/1000 of its peak and normalised.
+    """
+    def __init__(self, **kwargs) -> None:
+        """
+        Every field may be given as a keyword argument; the others keep their defaults.
+        """
+    def enabled(self) -> bool:
+        """
+        True when halo_fraction > 0.
+        """
+    @property
+    def halo_beta(self) -> float:
+        """
+        Moffat tail exponent, (1, 10].
+        """
+    @halo_beta.setter
+    def halo_beta(self, arg0: float) -> None:
+        ...
+    @property
+    def halo_fraction(self) -> float:
+        """
+        Share of the light in the halo, [0, 1); 0 = none.
+        """
+    @halo_fraction.setter
+    def halo_fraction(self, arg0: float) -> None:
+        ...
+    @property
+    def halo_width_px(self) -> float:
+        """
+        Moffat alpha, pixels, (0, 200].
+        """
+    @halo_width_px.setter
+    def halo_width_px(self, arg0: float) -> None:
+        ...
+class CameraResponse:
+    """
+    Camera output beyond the raw sensor: vignetting (1 + a q^2)^-2 with 1 - vignetting_loss at the farthest corner, per-channel colours of lamps and ambient (3 channels), tone curve v^(1/gamma).
+    """
+    def __init__(self, **kwargs) -> None:
+        """
+        Every field may be given as a keyword argument; the others keep their defaults.
+        """
+    @property
+    def ambient_colour_bgr(self) -> numpy.ndarray[tuple[typing.Literal[3], typing.Literal[1]], numpy.dtype[numpy.float64]]:
+        """
+        Per-channel gains (B, G, R) of the ambient.
+        """
+    @ambient_colour_bgr.setter
+    def ambient_colour_bgr(self, arg0: numpy.ndarray[tuple[typing.Literal[3], typing.Literal[1]], numpy.dtype[numpy.float64]]) -> None:
+        ...
+    @property
+    def gamma(self) -> float:
+        """
+        Tone curve exponent, [1, 4]; 1 = linear.
+        """
+    @gamma.setter
+    def gamma(self, arg0: float) -> None:
+        ...
+    def is_identity(self) -> bool:
+        """
+        True for the raw sensor output (the default).
+        """
+    @property
+    def lamp_colour_bgr(self) -> numpy.ndarray[tuple[typing.Literal[3], typing.Literal[1]], numpy.dtype[numpy.float64]]:
+        """
+        Per-channel gains (B, G, R) of the lamps' light.
+        """
+    @lamp_colour_bgr.setter
+    def lamp_colour_bgr(self, arg0: numpy.ndarray[tuple[typing.Literal[3], typing.Literal[1]], numpy.dtype[numpy.float64]]) -> None:
+        ...
+    @property
+    def vignetting_loss(self) -> float:
+        """
+        Illumination lost at the farthest corner, [0, 1).
+        """
+    @vignetting_loss.setter
+    def vignetting_loss(self, arg0: float) -> None:
+        ...
 class RenderOptions:
     """
     How render_frame draws a frame (docs/simulator.md).
@@ -1563,6 +1711,30 @@ class RenderOptions:
     @distractors.setter
     def distractors(self, arg0: list[Distractor]) -> None:
         ...
+    @property
+    def glare(self) -> GlarePsf:
+        """
+        GlarePsf around every source (a copy; assign to replace).
+        """
+    @glare.setter
+    def glare(self, arg0: GlarePsf) -> None:
+        ...
+    @property
+    def radiance(self) -> LampRadiance:
+        """
+        LampRadiance of each map lamp's face (a copy; assign to replace).
+        """
+    @radiance.setter
+    def radiance(self, arg0: LampRadiance) -> None:
+        ...
+    @property
+    def response(self) -> CameraResponse:
+        """
+        CameraResponse (a copy; assign to replace).
+        """
+    @response.setter
+    def response(self, arg0: CameraResponse) -> None:
+        ...
 class LampTruth:
     """
     Ground truth of one map lamp in one rendered frame.
@@ -1597,6 +1769,16 @@ class LampTruth:
     def in_front(self) -> bool:
         ...
     @property
+    def lit_first_line(self) -> int:
+        """
+        First in-frame line on which the lamp's full-on light lifts a stored value by >= 0.1 of full scale above the ambient (halo included); -1 when none.
+        """
+    @property
+    def lit_last_line(self) -> int:
+        """
+        Last such line; -1 when none.
+        """
+    @property
     def map_index(self) -> int:
         ...
     @property
@@ -1605,6 +1787,11 @@ class LampTruth:
     @property
     def phase(self) -> float:
         ...
+    @property
+    def radiance_angle_rad(self) -> float:
+        """
+        Direction of the lamp's unevenness.
+        """
     @property
     def stripe_period_lines(self) -> float:
         ...
@@ -1732,6 +1919,22 @@ class SimulationScene:
         """
     @frames.setter
     def frames(self, arg0: int) -> None:
+        ...
+    @property
+    def image_format(self) -> str:
+        """
+        'png' (default) or 'jpeg' frame files.
+        """
+    @image_format.setter
+    def image_format(self, arg0: str) -> None:
+        ...
+    @property
+    def jpeg_quality(self) -> int:
+        """
+        JPEG quality, [1, 100].
+        """
+    @jpeg_quality.setter
+    def jpeg_quality(self, arg0: int) -> None:
         ...
 class SimulationSummary:
     """
@@ -2387,6 +2590,14 @@ def fit_stripe_profile(profile: list[float], first_line: float = 0.0, exposure_l
     """
     Fits a box-smoothed square wave to a line profile (exposure_lines <= 0: fitted too; off_level >= 0: the lamp's off level as a prior on the offset).
     """
+def glare_halo_profile(glare: GlarePsf, r_px: float) -> float:
+    """
+    The normalised, truncated halo profile at distance r_px (sums to 1 over the pixel grid).
+    """
+def glare_halo_radius_px(glare: GlarePsf) -> int:
+    """
+    Radius of the truncated halo kernel, pixels (0 when the halo is off).
+    """
 def groundtruth_at(dataset: Dataset, t_ns: int) -> Pose | None:
     """
     The ground-truth pose within 1 ms of t_ns, or None.
@@ -2394,6 +2605,10 @@ def groundtruth_at(dataset: Dataset, t_ns: int) -> Pose | None:
 def interpolate_attitude(samples: list[AttitudeSample], t_ns: int) -> numpy.ndarray[tuple[typing.Literal[4], typing.Literal[1]], numpy.dtype[numpy.float64]] | None:
     """
     Slerped R_enu_cam [w, x, y, z] at t_ns, or None outside the samples.
+    """
+def lamp_radiance(radiance: LampRadiance, rho: float, theta_rad: float) -> float:
+    """
+    Relative radiance L(rho, theta) of the pattern (theta relative to the lamp's own angle).
     """
 def load_camera(path: str) -> Camera:
     """
@@ -2533,6 +2748,10 @@ def simulation_preset(name: str) -> SimulationScene:
     """
     A built-in scene (ValueError for an unknown name).
     """
+def simulation_preset_description(name: str) -> str:
+    """
+    One line saying what the preset renders (ValueError for an unknown name).
+    """
 def simulation_preset_names() -> list[str]:
     """
     Names of the built-in scenes.
@@ -2585,6 +2804,10 @@ def version() -> str:
     """
     The C++ library's version, 'MAJOR.MINOR.PATCH'.
     """
+def vignetting_factor(response: CameraResponse, q: float) -> float:
+    """
+    V at normalised distance q (1 = the farthest image corner) from the principal point.
+    """
 def wrap_2pi(angle_rad: float) -> float:
     """
     Wraps an angle to [0, 2 pi).
@@ -2604,6 +2827,10 @@ def write_error_plot(path: str, result: ReplayResult, dataset: Dataset) -> None:
 def write_frame_table_csv(path: str, result: ReplayResult) -> None:
     """
     One row per frame.
+    """
+def write_jpeg(path: str, image: typing.Any, quality: int = 90) -> None:
+    """
+    Writes a numpy image (uint8, 1 or 3 channels) as a baseline JPEG of quality 1-100.
     """
 def write_png(path: str, image: typing.Any) -> None:
     """

@@ -249,3 +249,47 @@ def test_concurrent_decodes_agree(decoder, frame):
     assert all(not t.is_alive() for t in threads)
     for r in out:
         assert r.matched_ids == ref.matched_ids
+
+
+def test_real_optics_options_and_presets(scene, pose, tmp_path):
+    names = vlcloc.simulation_preset_names()
+    assert {"real-optics-bare-led", "real-optics-phone", "real-optics-module"} <= set(names)
+    assert all(vlcloc.simulation_preset_description(n) for n in names)
+    with pytest.raises(ValueError):
+        vlcloc.simulation_preset_description("nope")
+    phone = vlcloc.simulation_preset("real-optics-phone")
+    assert phone.image_format == "jpeg" and phone.render.glare.enabled()
+    assert (phone.camera.width, phone.camera.height) == (7712, 4352)
+    # Off by default.
+    o = scene.render
+    base = vlcloc.render_frame(scene.camera, scene.leds, pose, options=o, seed=3)
+    d = vlcloc.RenderOptions()
+    assert d.radiance.is_uniform() and d.response.is_identity() and not d.glare.enabled()
+    # A halo, a pattern, a tone curve and colour change the frame; the halo widens the lit lines.
+    o2 = vlcloc.RenderOptions(bit_depth=8, channels=3, ambient=o.ambient, lamp_brightness=3.0,
+                              glare=vlcloc.GlarePsf(halo_fraction=0.3, halo_width_px=20.0),
+                              radiance=vlcloc.LampRadiance(centre_gain=1.0, unevenness=0.2),
+                              response=vlcloc.CameraResponse(gamma=2.2, vignetting_loss=0.4,
+                                                             lamp_colour_bgr=np.array([1.0, 0.95, 0.85])))
+    fr = vlcloc.render_frame(scene.camera, scene.leds, pose, options=o2, seed=3)
+    assert fr.image.shape == (scene.camera.height, scene.camera.width, 3)
+    plain = vlcloc.render_frame(scene.camera, scene.leds, pose, options=vlcloc.RenderOptions(
+        bit_depth=8, channels=3, ambient=o.ambient, lamp_brightness=3.0), seed=3)
+    for a, b in zip(fr.lamps, plain.lamps):
+        if a.visible and not a.on_border:
+            assert a.lit_last_line - a.lit_first_line > b.lit_last_line - b.lit_first_line
+    assert base.lamps[0].lit_first_line >= 0
+    g = vlcloc.GlarePsf(halo_fraction=0.2, halo_width_px=5.0, halo_beta=2.0)
+    R = vlcloc.glare_halo_radius_px(g)
+    total = sum(vlcloc.glare_halo_profile(g, float(np.hypot(x, y)))
+                for x in range(-R, R + 1) for y in range(-R, R + 1))
+    assert abs(total - 1.0) < 1e-9
+    assert abs(vlcloc.vignetting_factor(vlcloc.CameraResponse(vignetting_loss=0.4), 1.0) - 0.6) < 1e-12
+    assert vlcloc.lamp_radiance(vlcloc.LampRadiance(), 0.5, 0.0) == 1.0
+    p = str(tmp_path / "f.jpg")
+    vlcloc.write_jpeg(p, fr.image, 70)
+    back = vlcloc.read_image(p)
+    assert back.shape == fr.image.shape
+    with pytest.raises(ValueError):
+        vlcloc.render_frame(scene.camera, scene.leds, pose, options=vlcloc.RenderOptions(
+            glare=vlcloc.GlarePsf(halo_fraction=1.0)))

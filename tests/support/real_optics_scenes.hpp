@@ -21,6 +21,7 @@ enum class OpticsClass {
   kBareLed = 2,       // a small saturated core and a striped glare halo, no crisp rim
   kReflector = 3,     // a bright centre, a reflector ring, brightness varying 2-5x inside a lamp
   kCameraOutput = 4,  // colour JPEG (quality 50-75), tone curve, vignetting, border cuts, 2-4 periods
+  kCombined = 5,      // all at once: module -> 1 + 3 + 4 (reflectors at low frequencies), phone -> 2 + 4
 };
 
 inline const char* optics_class_name(OpticsClass c) {
@@ -29,6 +30,7 @@ inline const char* optics_class_name(OpticsClass c) {
     case OpticsClass::kBareLed: return "2 bare LED + halo";
     case OpticsClass::kReflector: return "3 reflector / uneven";
     case OpticsClass::kCameraOutput: return "4 camera output";
+    case OpticsClass::kCombined: return "1-4 combined";
   }
   return "?";
 }
@@ -36,7 +38,7 @@ inline const char* optics_class_name(OpticsClass c) {
 struct OpticsSceneOptions {
   OpticsClass cls = OpticsClass::kWideBands;
   Readout readout = Readout::kRows;
-  bool phone = false;      // kCameraOutput: the 33 MP phone (else the 8 MP module)
+  bool phone = false;      // kCameraOutput, kCombined: the 33 MP phone (else the 8 MP module)
   double crop = 1.0;       // keep this fraction of the sensor (centred; same pixels and line time)
   bool distractors = true;
 };
@@ -61,7 +63,14 @@ template <typename Rng>
 OpticsScene make_optics_scene(Rng& rng, const OpticsSceneOptions& o) {
   std::uniform_real_distribution<double> U(0.0, 1.0);
   const auto lerp = [&](double a, double b) { return a + (b - a) * U(rng); };
-  const bool phone = o.cls == OpticsClass::kBareLed || (o.cls == OpticsClass::kCameraOutput && o.phone);
+  const bool phone = o.cls == OpticsClass::kBareLed ||
+                     ((o.cls == OpticsClass::kCameraOutput || o.cls == OpticsClass::kCombined) && o.phone);
+  // The class whose lamps this scene draws (combined: the phone's bare LEDs or the
+  // module's reflectors, at the module's low frequencies), and whether it is stored
+  // as a camera does.
+  const bool combined = o.cls == OpticsClass::kCombined;
+  const OpticsClass lamp_cls = combined ? (phone ? OpticsClass::kBareLed : OpticsClass::kReflector) : o.cls;
+  const bool output = o.cls == OpticsClass::kCameraOutput || combined;
   OpticsScene out;
   DecoderScene& s = out.scene;
   Camera& cam = s.camera;
@@ -89,7 +98,8 @@ OpticsScene make_optics_scene(Rng& rng, const OpticsSceneOptions& o) {
   r.lamp_brightness = lerp(0.7, 1.3);
   std::vector<std::pair<double, double>> codes;
   const int n = 9;
-  switch (o.cls) {
+  switch (lamp_cls) {
+    case OpticsClass::kCombined: break;  // never: lamp_cls is one of 1-4
     case OpticsClass::kWideBands: {
       radius_px = lerp(35.0, 90.0);
       r.exposure_s = lerp(20e-6, 60e-6);
@@ -106,12 +116,12 @@ OpticsScene make_optics_scene(Rng& rng, const OpticsSceneOptions& o) {
     case OpticsClass::kBareLed: {
       radius_px = lerp(12.0, 30.0);
       r.exposure_s = lerp(30e-6, 80e-6);
-      r.lamp_brightness = lerp(3.0, 10.0);  // the core saturates
-      r.glare.halo_fraction = lerp(0.15, 0.35);
-      r.glare.halo_width_px = lerp(0.8, 1.6) * radius_px;
-      r.glare.halo_beta = lerp(1.6, 2.6);
-      // The halo reaches ~2.5 core radii: 2-4.5 periods over it.
-      f_mid = 1.0 / ((2.0 * 2.5 * radius_px / lerp(2.0, 4.5)) * lt);
+      r.lamp_brightness = 5.0 * std::pow(4.0, U(rng));  // 5-20x full scale: the core saturates
+      r.glare.halo_fraction = lerp(0.2, 0.4);
+      r.glare.halo_width_px = lerp(1.0, 2.0) * radius_px;
+      r.glare.halo_beta = lerp(1.5, 2.5);
+      // The halo reaches ~3 core radii: 2-4.5 periods over it.
+      f_mid = 1.0 / ((2.0 * 3.0 * radius_px / lerp(2.0, 4.5)) * lt);
       break;
     }
     case OpticsClass::kReflector: {
@@ -130,32 +140,41 @@ OpticsScene make_optics_scene(Rng& rng, const OpticsSceneOptions& o) {
       double peak = 0.0;
       for (int i = 0; i <= 40; ++i) peak = std::max(peak, lamp_radiance(a, i / 40.0, 0.0) * (1.0 + a.unevenness));
       r.lamp_brightness = lerp(0.7, 1.5) / peak;  // the brightest part at 0.7-1.5 of full scale
+      if (combined) {  // the module's reflectors at low frequencies: wide dark bands
+        const double E = r.exposure_s / lt;
+        for (int i = 0; i < n; ++i) {
+          const double P = 25.0 * std::pow(1.12, i);
+          codes.emplace_back(1.0 / (P * lt), std::clamp(1.0 - (lerp(12.0, std::min(30.0, 0.7 * P)) + E) / P, 0.2, 0.8));
+        }
+      }
       f_mid = 1.0 / ((2.0 * radius_px / lerp(2.0, 6.0)) * lt);
       break;
     }
     case OpticsClass::kCameraOutput: {
       radius_px = lerp(15.0, phone ? 50.0 : 60.0);
       r.exposure_s = phone ? lerp(30e-6, 80e-6) : lerp(20e-6, 60e-6);
-      r.channels = 3;
-      r.response.gamma = 2.2;
-      r.response.vignetting_loss = lerp(0.3, 0.6);
-      r.response.lamp_colour_bgr = Eigen::Vector3d(lerp(0.9, 1.0), lerp(0.93, 1.0), lerp(0.8, 0.95));
-      r.response.ambient_colour_bgr = Eigen::Vector3d(lerp(0.75, 0.95), lerp(0.9, 1.0), 1.0);
-      r.ambient = lerp(0.01, 0.04);
-      out.jpeg_quality = static_cast<int>(lerp(50.0, 75.0));
       f_mid = 1.0 / ((2.0 * radius_px / lerp(2.0, 4.0)) * lt);
       break;
     }
+  }
+  if (output) {
+    r.channels = 3;
+    r.response.gamma = 2.2;
+    r.response.vignetting_loss = lerp(0.3, 0.6);
+    r.response.lamp_colour_bgr = Eigen::Vector3d(lerp(0.9, 1.0), lerp(0.93, 1.0), lerp(0.8, 0.95));
+    r.response.ambient_colour_bgr = Eigen::Vector3d(lerp(0.75, 0.95), lerp(0.9, 1.0), 1.0);
+    r.ambient = lerp(0.01, 0.04);
+    out.jpeg_quality = static_cast<int>(lerp(50.0, 75.0));
   }
   if (codes.empty()) codes = decoder_map_codes(n, f_mid);
   std::shuffle(codes.begin(), codes.end(), rng);
   cam.exposure_s = r.exposure_s;
 
-  const double depth = o.cls == OpticsClass::kBareLed ? 1.3 : 2.5;  // metres below the lamp plane
+  const double depth = lamp_cls == OpticsClass::kBareLed ? 1.3 : 2.5;  // metres below the lamp plane
   const double radius_m = radius_px * depth / fpx;
   const double lamp_z = 3.0;
   // Bare LEDs are small for their spacing; the others 6-9 radii apart.
-  const double spacing = o.cls == OpticsClass::kBareLed ? lerp(10.0, 14.0) * radius_m : lerp(6.0, 9.0) * radius_m;
+  const double spacing = lamp_cls == OpticsClass::kBareLed ? lerp(10.0, 14.0) * radius_m : lerp(6.0, 9.0) * radius_m;
   s.map.map_north_rad = 0.0;
   for (int i = 0; i < n; ++i) {
     Lamp l;
@@ -166,12 +185,12 @@ OpticsScene make_optics_scene(Rng& rng, const OpticsSceneOptions& o) {
     l.duty_cycle = codes[static_cast<std::size_t>(i)].second;
     s.map.lamps.push_back(l);
   }
-  const double tilt = lerp(0.0, deg_to_rad(o.cls == OpticsClass::kCameraOutput ? 20.0 : 12.0));
+  const double tilt = lerp(0.0, deg_to_rad(output ? 20.0 : 12.0));
   s.map_from_cam.R = upward_camera_rotation(lerp(-kPi, kPi), tilt, lerp(-kPi, kPi));
   // Camera output: the grid is pushed towards a corner of the view, so that lamps are
   // cut by the border; elsewhere it is near the centre.
   double shift = 0.5 * spacing;
-  if (o.cls == OpticsClass::kCameraOutput) {
+  if (output) {
     const double half_w = 0.5 * cam.width * depth / fpx, half_h = 0.5 * cam.height * depth / fpx;
     shift = std::max(0.5 * spacing, std::min(half_w, half_h) - 0.5 * spacing);
   }
@@ -183,7 +202,7 @@ OpticsScene make_optics_scene(Rng& rng, const OpticsSceneOptions& o) {
     d.kind = Distractor::Kind::kUnmodulatedLamp;
     d.position = s.map.lamps[0].position + Eigen::Vector3d(0.5 * spacing, 0.0, 0.0);
     d.radius_m = 0.8 * radius_m;
-    d.brightness = o.cls == OpticsClass::kBareLed ? 0.5 * r.lamp_brightness : 0.8;
+    d.brightness = lamp_cls == OpticsClass::kBareLed ? 0.5 * r.lamp_brightness : 0.8;
     r.distractors.push_back(d);
     Distractor w;
     w.kind = Distractor::Kind::kWindow;
