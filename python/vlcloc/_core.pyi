@@ -1529,6 +1529,10 @@ class LampRadiance:
         """
         Every field may be given as a keyword argument; the others keep their defaults.
         """
+    def is_uniform(self) -> bool:
+        """
+        True for the uniform disk (the default).
+        """
     @property
     def centre_gain(self) -> float:
         """
@@ -1553,10 +1557,6 @@ class LampRadiance:
     @edge_level.setter
     def edge_level(self, arg0: float) -> None:
         ...
-    def is_uniform(self) -> bool:
-        """
-        True for the uniform disk (the default).
-        """
     @property
     def ring_gain(self) -> float:
         """
@@ -1633,6 +1633,10 @@ class CameraResponse:
         """
         Every field may be given as a keyword argument; the others keep their defaults.
         """
+    def is_identity(self) -> bool:
+        """
+        True for the raw sensor output (the default).
+        """
     @property
     def ambient_colour_bgr(self) -> numpy.ndarray[tuple[typing.Literal[3], typing.Literal[1]], numpy.dtype[numpy.float64]]:
         """
@@ -1649,10 +1653,6 @@ class CameraResponse:
     @gamma.setter
     def gamma(self, arg0: float) -> None:
         ...
-    def is_identity(self) -> bool:
-        """
-        True for the raw sensor output (the default).
-        """
     @property
     def lamp_colour_bgr(self) -> numpy.ndarray[tuple[typing.Literal[3], typing.Literal[1]], numpy.dtype[numpy.float64]]:
         """
@@ -1926,7 +1926,7 @@ class SimulationScene:
         'png' (default) or 'jpeg' frame files.
         """
     @image_format.setter
-    def image_format(self, arg0: str) -> None:
+    def image_format(self, arg1: str) -> None:
         ...
     @property
     def jpeg_quality(self) -> int:
