@@ -9,6 +9,7 @@
 // a 24 MP phone photo: lamps of 20-50 px radius with 2-5 periods, more optics and
 // ISP blur, long exposures (6-16 lines), more noise, distractors next to the lamps.
 // DECODER_DEBUG=1 prints every miss and every distractor read as a lamp.
+#include <support/jpeg.hpp>
 #include <support/decoder_scenes.hpp>
 #include <vlcloc/decoder.hpp>
 #include <vlcloc/simulator.hpp>
@@ -59,18 +60,6 @@ struct Suite {
   // (identified or not) and blobs rejected as "dim for a lamp" (reflections).
   std::vector<double> lamp_level_ratio, dim_level_ratio;
 };
-
-// Encodes the frame as a JPEG of the given quality and decodes it again (what a
-// phone stores), 8-bit only.
-Image jpeg_round_trip(const Image& im, int quality) {
-  const cv::Mat m(im.height, im.width, CV_8UC(im.channels), const_cast<std::uint8_t*>(im.bytes.data()));
-  std::vector<std::uint8_t> buf;
-  cv::imencode(".jpg", m, buf, {cv::IMWRITE_JPEG_QUALITY, quality});
-  const cv::Mat d = cv::imdecode(buf, cv::IMREAD_UNCHANGED);
-  Image out(d.cols, d.rows, d.channels(), PixelDepth::k8U);
-  for (int y = 0; y < d.rows; ++y) std::memcpy(out.row(y), d.ptr(y), static_cast<std::size_t>(d.cols) * d.channels());
-  return out;
-}
 
 // DECODER_FRAMES="3,17,250": decode only these frames (index over both suites, 1080p
 // first; the others are generated but not rendered, so the random stream is the same).

@@ -20,6 +20,7 @@
 // missed: no detection (reason: the nearest rejected blob within the lit radius).
 // Distractors: identified detections near no visible lamp of that ID.
 // DECODER_DEBUG=1 prints every miss and wrong ID; DECODER_DUMP=dir writes them.
+#include <support/jpeg.hpp>
 #include <support/real_optics_scenes.hpp>
 #include <vlcloc/decoder.hpp>
 #include <vlcloc/simulator.hpp>
@@ -42,16 +43,6 @@ using namespace vlcloc;
 using namespace vlcloc::testing;
 
 namespace {
-
-Image jpeg_round_trip(const Image& im, int quality) {
-  const cv::Mat m(im.height, im.width, CV_8UC(im.channels), const_cast<std::uint8_t*>(im.bytes.data()));
-  std::vector<std::uint8_t> buf;
-  cv::imencode(".jpg", m, buf, {cv::IMWRITE_JPEG_QUALITY, quality});
-  const cv::Mat d = cv::imdecode(buf, cv::IMREAD_UNCHANGED);
-  Image out(d.cols, d.rows, d.channels(), PixelDepth::k8U);
-  for (int y = 0; y < d.rows; ++y) std::memcpy(out.row(y), d.ptr(y), static_cast<std::size_t>(d.cols) * d.channels());
-  return out;
-}
 
 // A decoder message without its numbers: "not an ellipse (rim RMS 2.3 px)" -> "not an ellipse".
 std::string reason_key(const std::string& why) {

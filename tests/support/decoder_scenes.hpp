@@ -15,6 +15,35 @@
 
 namespace vlcloc::testing {
 
+// Between the lamps of a square grid (decoder_map order): an ordinary light of
+// `steady_brightness`, a window turned by window_yaw_rad, and a dimmer, blurred
+// reflection of the middle lamp.
+inline void add_grid_distractors(RenderOptions& r, const LedMap& map, double spacing, double radius_m,
+                                 double steady_brightness, double window_yaw_rad) {
+  const std::size_t n = map.lamps.size();
+  Distractor d;
+  d.kind = Distractor::Kind::kUnmodulatedLamp;
+  d.position = map.lamps[0].position + Eigen::Vector3d(0.5 * spacing, 0.0, 0.0);
+  d.radius_m = 0.8 * radius_m;
+  d.brightness = steady_brightness;
+  r.distractors.push_back(d);
+  Distractor w;
+  w.kind = Distractor::Kind::kWindow;
+  w.position = map.lamps[n - 1].position + Eigen::Vector3d(-0.5 * spacing, 0.0, 0.0);
+  w.size_m = Eigen::Vector2d(1.5 * radius_m, 2.5 * radius_m);
+  w.yaw_rad = window_yaw_rad;
+  w.brightness = 0.7;
+  r.distractors.push_back(w);
+  Distractor rf;
+  rf.kind = Distractor::Kind::kReflection;
+  rf.source_lamp = n / 2;
+  rf.position = map.lamps[n / 2].position + Eigen::Vector3d(0.0, 0.5 * spacing, 0.0);
+  rf.radius_m = 1.2 * radius_m;
+  rf.brightness = 0.35;
+  rf.blur_sigma_px = 3.0;
+  r.distractors.push_back(rf);
+}
+
 struct DecoderSceneOptions {
   double radius_px = 30.0;      // lamp radius in the image (untilted, at the image centre)
   double periods = 3.0;         // stripe periods across a lamp's diameter (mean over the map)
@@ -108,30 +137,7 @@ DecoderScene make_decoder_scene(Rng& rng, const DecoderSceneOptions& o) {
   r.read_noise = o.read_noise;
   r.full_well_electrons = o.full_well_electrons;
   r.phase_seed = static_cast<std::uint64_t>(U(rng) * 1e9);
-  if (o.distractors) {
-    // Between the lamps of the grid: an ordinary light, a window, a reflection.
-    Distractor d;
-    d.kind = Distractor::Kind::kUnmodulatedLamp;
-    d.position = s.map.lamps[0].position + Eigen::Vector3d(0.5 * spacing, 0.0, 0.0);
-    d.radius_m = 0.8 * radius_m;
-    d.brightness = 0.8;
-    r.distractors.push_back(d);
-    Distractor w;
-    w.kind = Distractor::Kind::kWindow;
-    w.position = s.map.lamps[n - 1].position + Eigen::Vector3d(-0.5 * spacing, 0.0, 0.0);
-    w.size_m = Eigen::Vector2d(1.5 * radius_m, 2.5 * radius_m);
-    w.yaw_rad = lerp(0.0, kPi);
-    w.brightness = 0.7;
-    r.distractors.push_back(w);
-    Distractor rf;
-    rf.kind = Distractor::Kind::kReflection;
-    rf.source_lamp = static_cast<std::size_t>(n / 2);
-    rf.position = s.map.lamps[n / 2].position + Eigen::Vector3d(0.0, 0.5 * spacing, 0.0);
-    rf.radius_m = 1.2 * radius_m;
-    rf.brightness = 0.35;
-    rf.blur_sigma_px = 3.0;
-    r.distractors.push_back(rf);
-  }
+  if (o.distractors) add_grid_distractors(r, s.map, spacing, radius_m, 0.8, lerp(0.0, kPi));
   return s;
 }
 

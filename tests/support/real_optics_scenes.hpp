@@ -196,30 +196,9 @@ OpticsScene make_optics_scene(Rng& rng, const OpticsSceneOptions& o) {
   }
   s.map_from_cam.t = Eigen::Vector3d(lerp(-1.0, 1.0) * shift, lerp(-1.0, 1.0) * shift, lamp_z - depth);
   r.phase_seed = static_cast<std::uint64_t>(U(rng) * 1e9);
-  if (o.distractors) {
-    // As decoder_scenes.hpp: a steady lamp, a window, a reflection of a lamp.
-    Distractor d;
-    d.kind = Distractor::Kind::kUnmodulatedLamp;
-    d.position = s.map.lamps[0].position + Eigen::Vector3d(0.5 * spacing, 0.0, 0.0);
-    d.radius_m = 0.8 * radius_m;
-    d.brightness = lamp_cls == OpticsClass::kBareLed ? 0.5 * r.lamp_brightness : 0.8;
-    r.distractors.push_back(d);
-    Distractor w;
-    w.kind = Distractor::Kind::kWindow;
-    w.position = s.map.lamps[n - 1].position + Eigen::Vector3d(-0.5 * spacing, 0.0, 0.0);
-    w.size_m = Eigen::Vector2d(1.5 * radius_m, 2.5 * radius_m);
-    w.yaw_rad = lerp(0.0, kPi);
-    w.brightness = 0.7;
-    r.distractors.push_back(w);
-    Distractor rf;
-    rf.kind = Distractor::Kind::kReflection;
-    rf.source_lamp = static_cast<std::size_t>(n / 2);
-    rf.position = s.map.lamps[n / 2].position + Eigen::Vector3d(0.0, 0.5 * spacing, 0.0);
-    rf.radius_m = 1.2 * radius_m;
-    rf.brightness = 0.35;
-    rf.blur_sigma_px = 3.0;
-    r.distractors.push_back(rf);
-  }
+  if (o.distractors)  // as decoder_scenes.hpp; a bare LED's steady neighbour is half as bright
+    add_grid_distractors(r, s.map, spacing, radius_m, lamp_cls == OpticsClass::kBareLed ? 0.5 * r.lamp_brightness : 0.8,
+                         lerp(0.0, kPi));
   return out;
 }
 
