@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <exception>
+#include <optional>
 #include <string>
 #include <unistd.h>
 
@@ -18,8 +19,8 @@ namespace {
 
 void usage(std::FILE* out) {
   std::fprintf(out,
-               "usage: vlcloc_simulate --preset NAME --out DIR [--seed N] [--frames N]\n"
-               "       vlcloc_simulate SCENE.yaml --out DIR [--seed N] [--frames N]\n"
+               "usage: vlcloc_simulate --preset NAME --out DIR [--seed N] [--frames N] [--video [mkv|mp4]]\n"
+               "       vlcloc_simulate SCENE.yaml --out DIR [--seed N] [--frames N] [--video [mkv|mp4]]\n"
                "       vlcloc_simulate --list-presets\n"
                "\n"
                "Renders rolling-shutter frames of PWM-modulated ceiling lamps and writes a\n"
@@ -33,7 +34,10 @@ void usage(std::FILE* out) {
                "  --seed N          random seed (default 1)\n"
                "  --frames N        number of frames (default: the scene's)\n"
                "  --list-presets    print the preset names, one per line\n"
-               "  --quiet           no progress bar\n");
+               "  --quiet           no progress bar\n"
+               "  --video [mkv|mp4] write the frames as one video frames/video.mkv (FFV1, lossless;\n"
+               "                    the default) or frames/video.mp4 (H.264, lossy, OpenCV's bit rate)\n"
+               "                    instead of PNGs; frames.csv then names video.mkv#0, #1, ...\n");
 }
 
 bool parse_u64(const char* s, std::uint64_t& v) {
@@ -51,6 +55,7 @@ int main(int argc, char** argv) {
   std::string preset, scene_file, out;
   std::uint64_t seed = 1, frames = 0;
   bool quiet = false;
+  std::optional<VideoCodec> video;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     const auto value = [&](const char* what) -> const char* {
@@ -82,6 +87,10 @@ int main(int argc, char** argv) {
       }
     } else if (a == "--quiet") {
       quiet = true;
+    } else if (a == "--video") {
+      video = VideoCodec::kFfv1;
+      if (i + 1 < argc && (std::strcmp(argv[i + 1], "mkv") == 0 || std::strcmp(argv[i + 1], "mp4") == 0))
+        video = std::strcmp(argv[++i], "mp4") == 0 ? VideoCodec::kH264 : VideoCodec::kFfv1;
     } else if (!a.empty() && a[0] == '-') {
       std::fprintf(stderr, "vlcloc_simulate: unknown option %s\n", a.c_str());
       usage(stderr);
@@ -117,6 +126,14 @@ int main(int argc, char** argv) {
       }
     };
     const SimulationSummary s = simulate_dataset(scene, out, seed, static_cast<int>(frames), progress);
+    if (video) {
+      FrameEncoding enc;
+      enc.kind = FrameEncoding::Kind::kVideo;
+      enc.codec = *video;
+      enc.fps = scene.frame_rate_hz;
+      if (!quiet) std::fprintf(stderr, "vlcloc_simulate: encoding the frames as one video\n");
+      convert_dataset(out, out, enc);
+    }
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::fprintf(stderr,
                  "vlcloc_simulate: %s: %d frames, %d imu samples, %.2f lamps visible per frame, "

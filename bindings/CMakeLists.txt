@@ -15,7 +15,8 @@ pybind11_add_module(_core MODULE
   geometry.cpp
   solvers.cpp
   pipeline.cpp
-  timing.cpp)
+  timing.cpp
+  media.cpp)
 target_link_libraries(_core PRIVATE vlcloc::localizer)
 target_compile_features(_core PRIVATE cxx_std_17)
 vlcloc_set_warnings(_core)

@@ -501,7 +501,8 @@ void bind_pipeline(py::module_& m) {
       .def(py::init([](std::int64_t t, std::string f) { return FrameRecord{t, std::move(f)}; }),
            py::arg("timestamp_ns") = 0, py::arg("filename") = "")
       .def_readwrite("timestamp_ns", &FrameRecord::timestamp_ns, "Start of exposure of line 0.")
-      .def_readwrite("filename", &FrameRecord::filename, "Relative to DATASET/frames/.")
+      .def_readwrite("filename", &FrameRecord::filename, "Relative to DATASET/frames/; 'NAME#INDEX' names a video frame.")
+      .def_readonly("line", &FrameRecord::line, "Its line in frames.csv (1-based; 0 when not read from a file).")
       .def("__repr__", [](const FrameRecord& f) {
         return "FrameRecord(timestamp_ns=" + std::to_string(f.timestamp_ns) + ", filename='" + f.filename + "')";
       });
@@ -585,15 +586,17 @@ void bind_pipeline(py::module_& m) {
         "The ground-truth pose within 1 ms of t_ns, or None.");
   m.def(
       "read_image",
-      [](const std::string& path) {
+      [](const std::string& path, bool grey) {
         Image img;
         {
           py::gil_scoped_release release;
-          img = read_image(path);
+          img = read_image(path, grey ? ImageReadMode::kGrey : ImageReadMode::kAsStored);
         }
         return image_to_numpy(std::move(img));
       },
-      py::arg("path"), "Reads an image as stored (8/16-bit, grey/BGR/BGRA) into numpy. Raises DatasetError.");
+      py::arg("path"), py::arg("grey") = false,
+      "Reads a still (PNG, JPEG, TIFF) as stored (8/16-bit, grey/BGR/BGRA) into numpy; grey=True: one channel "
+      "(colour through the decoder's BGR2GRAY). Raises DatasetError.");
   m.def(
       "write_png", [](const std::string& path, const py::object& image) { write_png(path, image_from_numpy(image)); },
       py::arg("path"), py::arg("image"), "Writes a numpy image (uint8/uint16, 1/3/4 channels) as PNG.");

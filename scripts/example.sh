@@ -4,7 +4,7 @@
 # prints the summary; the trajectory, report and error plot land in build/example/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bash scripts/build.sh
+bash scripts/build.sh apps   # the library and the apps; scripts/test.sh builds the rest
 bin=build/release/apps
 data=build/example/grid-walk
 if [ ! -f "$data/frames.csv" ]; then

@@ -14,7 +14,7 @@ seconds="${1:-30}"
 shift || true
 targets=("$@")
 if [ ${#targets[@]} -eq 0 ]; then
-  targets=(camera_yaml leds_yaml dataset_csv decoder_image decoder_raw)
+  targets=(camera_yaml leds_yaml dataset_csv decoder_image decoder_raw png_read)
 fi
 jobs="${VLCLOC_JOBS:-$(nproc)}"
 

@@ -5,7 +5,7 @@ set -euo pipefail
 
 VLCLOC_DEBIAN_PACKAGES=(
   cmake ninja-build g++ pkg-config
-  libeigen3-dev libopencv-dev libceres-dev libyaml-cpp-dev
+  libeigen3-dev libopencv-dev libceres-dev libyaml-cpp-dev libdeflate-dev libspng-dev
   catch2 libbenchmark-dev pybind11-dev
   python3 python3-venv python3-dev
 )
@@ -19,8 +19,13 @@ vlcloc_install_debian_packages() {
   local sudo=""
   if [ "$(id -u)" -ne 0 ]; then sudo="sudo"; fi
   echo "== installing Debian packages: ${missing[*]}"
+  echo "   (with their dependencies; a few minutes on a fresh machine)"
+  echo "== apt-get update"
   $sudo apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+  # Progress: one line per package set up, numbered against apt's own count.
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y --no-install-recommends "${missing[@]}" |
+    awk '/newly installed/ { total = $3 + $1; print "   " $0; fflush() }
+         /^Setting up / { n++; printf "   [%d/%s] %s\n", n, total ? total : "?", $3; fflush() }'
 }
 
 vlcloc_install_debian_packages "${VLCLOC_DEBIAN_PACKAGES[@]}"

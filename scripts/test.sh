@@ -1,21 +1,17 @@
 #!/usr/bin/env bash
 # The whole test suite: installs what is missing, builds, runs every C++ test
-# (ctest), then installs the Python package into a venv under build/ with
-# `pip install .` and runs its pytest suite, then the sanitizer builds and short
-# fuzz runs.
+# (ctest), then runs the README's Python commands in a fresh venv under build/
+# (`pip install ".[examples]"`, the walk example) and the pytest suite, then the
+# sanitizer builds and short fuzz runs.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/build.sh
 ctest --preset release
 
-echo "== Python: pip install . into build/venv, then pytest"
-if [ ! -x build/venv/bin/python ]; then
-  python3 -m venv build/venv
-fi
-pip_q=(-q --disable-pip-version-check)
-build/venv/bin/pip install "${pip_q[@]}" numpy pytest matplotlib
-# scikit-build-core keeps its build folder in build/<wheel tag>, so this is incremental.
-CMAKE_BUILD_PARALLEL_LEVEL="$(nproc)" build/venv/bin/pip install "${pip_q[@]}" .
+echo "== Python: the README's commands as written in a fresh venv (build/venv), then pytest"
+# scikit-build-core keeps its build folder in build/<wheel tag>, so the install is incremental.
+python3 tests/readme/run_readme_commands.py build/venv build/readme
+build/venv/bin/pip install -q --disable-pip-version-check pytest
 build/venv/bin/python -m pytest -q tests/python
 
 # Robustness (docs/robustness.md): the whole suite under ASan+UBSan, the threaded

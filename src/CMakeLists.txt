@@ -8,6 +8,9 @@ add_library(vlcloc STATIC
   calibration_yaml.cpp
   dataset.cpp
   image_io.cpp
+  png_read.cpp
+  video_io.cpp
+  dataset_convert.cpp
   simulator.cpp
   simulation.cpp
 )
@@ -26,6 +29,12 @@ install(TARGETS vlcloc EXPORT vlclocTargets
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 if(VLCLOC_HAVE_CERES)
   target_compile_definitions(vlcloc PRIVATE VLCLOC_HAVE_CERES)
+endif()
+if(VLCLOC_HAVE_LIBDEFLATE)
+  # PkgConfig::LIBDEFLATE is not exported: the installed static library names the
+  # shared library by path, so that its consumers link it too.
+  target_link_libraries(vlcloc PRIVATE $<BUILD_INTERFACE:PkgConfig::LIBDEFLATE> $<INSTALL_INTERFACE:${LIBDEFLATE_LINK_LIBRARIES}>)
+  target_compile_definitions(vlcloc PRIVATE VLCLOC_HAVE_LIBDEFLATE)
 endif()
 
 # vlcloc::refine: the optional Ceres refinement (include/vlcloc/refinement.hpp).

@@ -2,6 +2,8 @@
 // attitude interpolation, ground-truth lookup and TUM output.
 #include <vlcloc/dataset.hpp>
 
+#include <vlcloc/video.hpp>
+
 #include "io_util.hpp"
 
 #include <algorithm>
@@ -143,7 +145,12 @@ std::vector<FrameRecord> read_frames(const std::string& path) {
     fr.timestamp_ns = f.timestamp(r, 0);
     check_increasing(f, r, out.empty() ? 0 : out.back().timestamp_ns, fr.timestamp_ns, out.empty());
     fr.filename = detail::trim(r.cells[1]);
+    fr.line = r.line;
     if (fr.filename.empty()) f.fail(r.line, "filename", "is empty");
+    // NAME#INDEX: a video frame (video.hpp). Digits that do not fit int64 are no index.
+    if (const auto hash = fr.filename.rfind('#'); hash != std::string::npos && hash > 0 && hash + 1 < fr.filename.size() &&
+        fr.filename.find_first_not_of("0123456789", hash + 1) == std::string::npos && !parse_video_frame_name(fr.filename))
+      f.fail(r.line, "filename", "video frame index out of range in '" + fr.filename + "'");
     out.push_back(std::move(fr));
   }
   return out;

@@ -1,8 +1,10 @@
-// Dataset replay: frames in parallel (contiguous chunks so tracking works inside
-// each), results in frame order, summary against the ground truth.
+// Dataset replay: frames in parallel (blocks of consecutive frames so tracking
+// works inside each), video frames decoded once in order and handed to the
+// workers, results in frame order, summary against the ground truth.
 #include <vlcloc/replay.hpp>
 
 #include <vlcloc/json.hpp>
+#include <vlcloc/video.hpp>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -11,7 +13,9 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <iomanip>
 #include <map>
@@ -23,6 +27,7 @@ namespace vlcloc {
 
 namespace {
 
+namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 double ms_since(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
@@ -34,24 +39,151 @@ double yaw_error(const Eigen::Matrix3d& R_est, const Eigen::Matrix3d& R_true) {
   return std::atan2(E(1, 0) - E(0, 1), E(0, 0) + E(1, 1));
 }
 
+// The frames of the videos that frames.csv names (NAME#INDEX rows), decoded on
+// one thread, each video once and front to back, and handed to the workers by
+// row. At most `capacity` decoded frames wait for their worker. Rows of a video
+// out of order, past its end, or of a video that cannot be opened come back as
+// an error naming frames.csv's line and field; the other rows are unaffected.
+class VideoFeed {
+ public:
+  VideoFeed(const Dataset& ds, std::size_t capacity) : ds_(ds), capacity_(std::max<std::size_t>(capacity, 1)) {
+    const std::size_t n = ds.frames.size();
+    names_.resize(n);
+    slots_.resize(n);
+    bool any = false;
+    for (std::size_t i = 0; i < n; ++i) {
+      names_[i] = parse_video_frame_name(ds.frames[i].filename);
+      any = any || names_[i].has_value();
+    }
+    if (any) thread_ = std::thread([this] { run(); });
+  }
+  ~VideoFeed() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      stop_ = true;
+    }
+    changed_.notify_all();
+    if (thread_.joinable()) thread_.join();
+  }
+  VideoFeed(const VideoFeed&) = delete;
+  VideoFeed& operator=(const VideoFeed&) = delete;
+
+  bool is_video(std::size_t i) const { return names_[i].has_value(); }
+
+  // Waits for row i's frame; false with `error` set when it cannot be had.
+  bool take(std::size_t i, Image& img, std::string& error) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    changed_.wait(lock, [&] { return slots_[i].state != Slot::kPending; });
+    Slot& s = slots_[i];
+    const bool ok = s.state == Slot::kReady;
+    if (ok) {
+      img = std::move(s.image);
+      --buffered_;
+    } else {
+      error = std::move(s.error);
+    }
+    s = Slot{};
+    s.state = Slot::kTaken;
+    lock.unlock();
+    changed_.notify_all();
+    return ok;
+  }
+
+ private:
+  struct Slot {
+    enum State { kPending, kReady, kFailed, kTaken } state = kPending;
+    Image image;
+    std::string error;
+  };
+  struct Video {
+    std::optional<VideoReader> reader;
+    std::string open_error;
+    std::int64_t last_index = -1;  // of the last row served
+  };
+
+  void run() {
+    std::map<std::string, Video> videos;
+    const std::string csv = (fs::path(ds_.root) / "frames.csv").string();
+    for (std::size_t i = 0; i < names_.size(); ++i) {
+      if (!names_[i]) continue;
+      {
+        std::unique_lock<std::mutex> lock(mutex_);
+        changed_.wait(lock, [&] { return stop_ || buffered_ < capacity_; });
+        if (stop_) break;
+      }
+      const VideoFrameName& v = *names_[i];
+      const std::string where = csv + ":" + std::to_string(ds_.frames[i].line) + ": filename: ";
+      const std::string path = (fs::path(ds_.root) / "frames" / v.video).string();
+      auto [it, first] = videos.try_emplace(v.video);
+      Video& video = it->second;
+      if (first) {
+        try {
+          video.reader.emplace(path, /*grey=*/true);
+        } catch (const DatasetError& e) {
+          video.open_error = e.message;
+        }
+      }
+      Slot s;
+      s.state = Slot::kFailed;
+      if (!video.reader) {
+        s.error = where + "cannot read video " + path + ": " + video.open_error;
+      } else if (v.index <= video.last_index) {
+        s.error = where + "frame " + std::to_string(v.index) + " of " + v.video + " after frame " +
+                  std::to_string(video.last_index) + " (rows of one video need increasing indices; a video is read once, in order)";
+      } else if (!video.reader->skip_to(v.index) || !video.reader->read(s.image)) {
+        s.error = where + "frame " + std::to_string(v.index) + " is past the end of " + v.video + " (" +
+                  std::to_string(video.reader->next_index()) + " frames)";
+      } else {
+        s.state = Slot::kReady;
+        video.last_index = v.index;
+      }
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (s.state == Slot::kReady) ++buffered_;
+        slots_[i] = std::move(s);
+      }
+      changed_.notify_all();
+    }
+  }
+
+  const Dataset& ds_;
+  const std::size_t capacity_;
+  std::vector<std::optional<VideoFrameName>> names_;
+  std::vector<Slot> slots_;
+  std::size_t buffered_ = 0;
+  bool stop_ = false;
+  std::mutex mutex_;
+  std::condition_variable changed_;
+  std::thread thread_;
+};
+
 void process_frame(const Dataset& ds, const Localizer& loc, const ReplayOptions& opt, std::size_t i,
-                   LocalizerTrack& track, FrameOutcome& out) {
+                   VideoFeed& videos, LocalizerTrack& track, FrameOutcome& out) {
   const FrameRecord& f = ds.frames[i];
   out.index = i;
   out.timestamp_ns = f.timestamp_ns;
   out.filename = f.filename;
   const auto t0 = Clock::now();
   Image img;
-  try {
-    img = read_image(ds.frame_path(i));
-    out.image_read = true;
-  } catch (const std::exception& e) {
-    out.warning = e.what();
+  const auto not_read = [&](std::string why) {
+    out.warning = std::move(why);
     out.result.reason = Reason::kInvalidInput;
     out.result.why = "image not read";
     out.result.timestamp_ns = f.timestamp_ns;
     track = LocalizerTrack{};
-    return;
+  };
+  if (videos.is_video(i)) {
+    std::string error;
+    if (!videos.take(i, img, error)) return not_read(std::move(error));
+    out.image_read = true;
+  } else {
+    try {
+      // Grey: the decoder's own conversion, done once here instead of per search.
+      img = read_image(ds.frame_path(i), ImageReadMode::kGrey);
+      out.image_read = true;
+    } catch (const std::exception& e) {
+      return not_read(e.what());
+    }
   }
   out.read_ms = ms_since(t0);
   std::optional<Eigen::Quaterniond> q;
@@ -108,24 +240,32 @@ ReplayResult replay_dataset(const Dataset& ds, const ReplayOptions& opt) {
   threads = static_cast<int>(std::min<std::size_t>(threads, std::max<std::size_t>(n, 1)));
   std::atomic<std::size_t> done{0};
   std::mutex progress_mutex;
-  const std::size_t chunk = (n + threads - 1) / std::max(threads, 1);
-  const auto work = [&](std::size_t begin, std::size_t end) {
-    LocalizerTrack track;
-    for (std::size_t i = begin; i < end; ++i) {
-      process_frame(ds, loc, opt, i, track, r.frames[i]);
-      const std::size_t d = ++done;
-      if (opt.progress) {
-        std::lock_guard<std::mutex> lock(progress_mutex);
-        opt.progress(d, n);
+  // Blocks of consecutive frames, handed out in order; each block is one
+  // tracking run. A block is at most one full-search period long, so that a
+  // video's frames (decoded in order by VideoFeed) reach every worker early and
+  // the track restarts where the localizer would search the whole frame anyway.
+  const std::size_t per_thread = (n + threads - 1) / std::max(threads, 1);
+  const std::size_t block =
+      std::max<std::size_t>(1, std::min<std::size_t>(per_thread, static_cast<std::size_t>(std::max(1, opt.localizer.full_search_every))));
+  const std::size_t blocks = (n + block - 1) / block;
+  VideoFeed videos(ds, static_cast<std::size_t>(threads) * block + static_cast<std::size_t>(threads));
+  std::atomic<std::size_t> next_block{0};
+  const auto work = [&] {
+    for (std::size_t b = next_block++; b < blocks; b = next_block++) {
+      LocalizerTrack track;
+      for (std::size_t i = b * block, end = std::min(n, i + block); i < end; ++i) {
+        process_frame(ds, loc, opt, i, videos, track, r.frames[i]);
+        const std::size_t d = ++done;
+        if (opt.progress) {
+          std::lock_guard<std::mutex> lock(progress_mutex);
+          opt.progress(d, n);
+        }
       }
     }
   };
   std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t) {
-    const std::size_t b = t * chunk, e = std::min(n, b + chunk);
-    if (b < e) pool.emplace_back(work, b, e);
-  }
-  work(0, std::min(n, chunk));
+  for (int t = 1; t < threads; ++t) pool.emplace_back(work);
+  work();
   for (auto& th : pool) th.join();
 
   ReplaySummary& s = r.summary;

@@ -16,12 +16,14 @@
 #include <vlcloc/image.hpp>
 #include <vlcloc/led_map.hpp>
 #include <vlcloc/pose.hpp>
+#include <vlcloc/video.hpp>
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <ostream>
 #include <stdexcept>
@@ -71,7 +73,8 @@ void save_led_map(const LedMap& map, const std::string& path);
 
 struct FrameRecord {
   std::int64_t timestamp_ns = 0;  // start of exposure of line 0
-  std::string filename;           // relative to DATASET/frames/
+  std::string filename;           // relative to DATASET/frames/; "NAME#INDEX" names a video frame (video.hpp)
+  int line = 0;                   // its line in frames.csv (1-based; 0 when not read from a file)
 };
 
 // imu.csv row: attitude of the camera frame in the ENU frame (R_enu_cam), as the
@@ -105,7 +108,10 @@ struct Dataset {
 // Reads and checks the whole index (not the images). Throws DatasetError for a
 // missing or unparsable file, a wrong CSV header or column count, a malformed
 // row, non-increasing timestamps, a NaN, a non-unit quaternion (|q| off 1 by more
-// than 1e-3; small deviations are renormalised), an empty folder or frames.csv.
+// than 1e-3; small deviations are renormalised), an empty folder or frames.csv,
+// a video frame index too large for int64. Video rows out of order, an index
+// past a video's end and an unreadable video are per-frame problems for the
+// reader (replay reports them with frames.csv's file, line and field).
 Dataset read_dataset(const std::string& dir);
 
 // Writes camera.yaml, leds.yaml, frames.csv, imu.csv and groundtruth.csv (each
@@ -123,11 +129,46 @@ std::optional<Eigen::Quaterniond> interpolate_attitude(const std::vector<Attitud
 // The ground-truth pose at a frame's timestamp: the nearest sample within 1 ms.
 std::optional<Pose> groundtruth_at(const Dataset& ds, std::int64_t t_ns);
 
-// Reads an image as stored (8/16-bit, grey/BGR/BGRA; PNG or anything OpenCV
-// reads). Throws DatasetError(path, 0, "image", ...) if missing, unreadable or truncated.
-Image read_image(const std::string& path);
+enum class ImageReadMode {
+  kAsStored,  // 8/16-bit, grey/BGR/BGRA as in the file
+  kGrey,      // one channel, the depth as stored: colour goes through cv::COLOR_BGR2GRAY
+              // (BGRA2GRAY), the conversion the decoder applies, so localizing gives the same result
+};
+
+// Reads a still image: PNG (8- or 16-bit), JPEG, TIFF or anything else OpenCV
+// reads; grey, colour or with alpha. Non-interlaced 8/16-bit grey, RGB or RGBA
+// PNGs without palette or tRNS are decoded by vlcloc's own reader (libdeflate's
+// inflate; the same pixels as OpenCV's, about twice as fast, docs/dataset.md)
+// when built with libdeflate; everything else, and any damaged PNG, by OpenCV.
+// Throws DatasetError(path, 0, "image", ...) if missing, unreadable or truncated.
+Image read_image(const std::string& path, ImageReadMode mode = ImageReadMode::kAsStored);
 // Writes a PNG (8- or 16-bit, 1/3/4 channels). Throws DatasetError on failure.
 void write_png(const std::string& path, const Image& img);
+// Writes a still by the name's extension: .png (as write_png), .jpg/.jpeg (8-bit,
+// grey or BGR, at jpeg_quality 1-100), .tif/.tiff (8/16-bit, 1/3/4 channels,
+// lossless). Throws DatasetError for another extension or what the format cannot hold.
+void write_image(const std::string& path, const Image& img, int jpeg_quality = 95);
+
+// How convert_dataset writes the frames.
+struct FrameEncoding {
+  enum class Kind { kStills, kVideo };
+  Kind kind = Kind::kStills;
+  std::string still_extension = ".png";  // kStills: .png, .jpg/.jpeg or .tif/.tiff (write_image)
+  int jpeg_quality = 95;                 // kStills, JPEG: 1-100 (OpenCV/libjpeg quality)
+  VideoCodec codec = VideoCodec::kFfv1;  // kVideo: FFV1 in .mkv (lossless) or H.264 in .mp4
+  std::string video_name;                // kVideo: file in frames/; empty: "video.mkv" / "video.mp4"
+  double fps = 30.0;                     // kVideo: the container's nominal rate (frames.csv has the times)
+};
+
+// Rewrites a dataset's frames in another encoding: stills named like the
+// originals with the new extension, or one video whose frame k is frames.csv's
+// row k (rows NAME#k). The index files (and the simulator's truth.csv) are
+// carried over unchanged except frames.csv. out_dir may be in_dir: the new
+// frames are written first, then frames.csv, then the old frame files removed.
+// Video needs 8-bit frames of one size (16-bit frames throw DatasetError, as
+// do unreadable frames and what the chosen format cannot hold). progress(done, total).
+void convert_dataset(const std::string& in_dir, const std::string& out_dir, const FrameEncoding& encoding,
+                     const std::function<void(std::size_t, std::size_t)>& progress = {});
 
 // One TUM trajectory line "timestamp_s x y z qx qy qz qw\n" (w last), the time in
 // seconds with 9 decimals (exact from nanoseconds). Throws std::invalid_argument

@@ -16,8 +16,12 @@ namespace vlcloc {
 
 struct ReplayOptions {
   LocalizerOptions localizer;
-  int threads = 0;  // 0: all cores. Frames are split into contiguous chunks, one per
-                    // thread, so that tracking works inside each chunk.
+  int threads = 0;  // 0: all cores. Frames go to the threads in blocks of consecutive
+                    // frames (at most localizer.full_search_every long, at most
+                    // frames/threads), and tracking works inside each block. Stills
+                    // are read by the worker (grey, read_image kGrey); the frames of
+                    // videos (NAME#INDEX rows) by one thread that decodes each video
+                    // once, in order, a few blocks ahead of the workers.
   bool keep_decodes = false;  // keep each frame's DecodeResult (overlays); costs memory
   // Called from worker threads (serialised) after each frame: (frames done, total).
   std::function<void(std::size_t, std::size_t)> progress;
@@ -28,10 +32,11 @@ struct FrameOutcome {
   std::int64_t timestamp_ns = 0;
   std::string filename;
   LocalizationResult result;   // decode dropped unless keep_decodes
-  bool image_read = false;     // false: the image could not be read (warning says why)
+  bool image_read = false;     // false: the image could not be read (warning says why: for a
+                               // video row, frames.csv's file, line and field)
   bool attitude_used = false;
   std::string warning;         // per-frame problem (unreadable image, no attitude at this time, ...)
-  double read_ms = 0.0;        // reading + decoding the image file
+  double read_ms = 0.0;        // reading + decoding the image file (a video frame: waiting for it)
   std::optional<double> position_error_m;  // against groundtruth.csv
   std::optional<double> yaw_error_rad;
 };

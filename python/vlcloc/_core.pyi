@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy
 import typing
 from . import _timing
-__all__: list[str] = ['AndroidOrientation', 'AttitudeMeasurement', 'AttitudeNoise', 'AttitudeSample', 'CalibrationFormat', 'Camera', 'CameraFile', 'CrlbResult', 'Dataset', 'DatasetError', 'DecodeResult', 'DecoderOptions', 'DetectedLamp', 'DeviceMounting', 'Distractor', 'Ellipse', 'ErrorStats', 'ExactOptions', 'ExactSolution', 'FrameOutcome', 'FrameRecord', 'GroundTruthSample', 'ImageConic', 'Lamp', 'LampObservation', 'LampRelative', 'LampTruth', 'LedMap', 'LineTimeEstimate', 'LocalizationMethod', 'LocalizationResult', 'Localizer', 'LocalizerOptions', 'LocalizerTrack', 'PI', 'PatentAngles', 'PatentLampObservation', 'PatentOptions', 'PatentProblem', 'PatentRollConvention', 'PatentSolution', 'PatentZPairing', 'PnpOptions', 'Pose', 'Readout', 'Reason', 'RefinementBackend', 'RefinementOptions', 'RefinementResult', 'RejectedBlob', 'RenderOptions', 'RenderedFrame', 'ReplayOptions', 'ReplayResult', 'ReplaySummary', 'SimulationScene', 'SimulationSummary', 'SolverChoice', 'StripeCode', 'StripeDecoder', 'StripeFit', 'StripeHypothesis', 'Trajectory', 'android_orientation', 'attitude_from_patent_angles', 'bearing_enu', 'built_with_ceres', 'conic_from_ellipse', 'conic_reprojection_residual_px', 'deg_to_rad', 'disk_image_conic', 'distort_normalized', 'draw_decode_overlay', 'ellipse_from_conic', 'enu_from_android', 'enu_from_map', 'error_stats', 'estimate_line_time_s', 'fit_conic_direct', 'fit_stripe_profile', 'groundtruth_at', 'interpolate_attitude', 'load_camera', 'load_camera_file', 'load_led_map', 'load_simulation_scene', 'localize_lamps', 'locate_lamp_gravity', 'map_from_enu', 'normalize_conic', 'normalized_to_pixel', 'parse_solver_choice', 'patent_angles_from_attitude', 'pixel_to_normalized', 'polar', 'pole', 'pose_crlb', 'pwm_on_fraction', 'rad_to_deg', 'read_dataset', 'read_image', 'refine_pose', 'refinement_available', 'render_frame', 'replay_dataset', 'rot_x', 'rot_y', 'rot_z', 'sampson_distance', 'sampson_distances', 'save_camera', 'save_led_map', 'scene_frame_count', 'simulate_dataset', 'simulation_preset', 'simulation_preset_names', 'solve_multi_led_gravity', 'solve_one_led_compass', 'solve_pnp_lamps', 'solve_two_led_exact', 'solve_two_led_patent', 'summary_text', 'test_stripe_hypothesis', 'trajectory_pose', 'tum_line', 'up_in_camera', 'vanishing_line', 'version', 'wrap_2pi', 'wrap_pi', 'write_dataset_index', 'write_error_plot', 'write_frame_table_csv', 'write_png', 'write_report_json', 'write_tum_trajectory']
+__all__: list[str] = ['AndroidOrientation', 'AttitudeMeasurement', 'AttitudeNoise', 'AttitudeSample', 'CalibrationFormat', 'Camera', 'CameraFile', 'CrlbResult', 'Dataset', 'DatasetError', 'DecodeResult', 'DecoderOptions', 'DetectedLamp', 'DeviceMounting', 'Distractor', 'Ellipse', 'ErrorStats', 'ExactOptions', 'ExactSolution', 'FrameEncoding', 'FrameOutcome', 'FrameRecord', 'GroundTruthSample', 'ImageConic', 'Lamp', 'LampObservation', 'LampRelative', 'LampTruth', 'LedMap', 'LineTimeEstimate', 'LocalizationMethod', 'LocalizationResult', 'Localizer', 'LocalizerOptions', 'LocalizerTrack', 'PI', 'PatentAngles', 'PatentLampObservation', 'PatentOptions', 'PatentProblem', 'PatentRollConvention', 'PatentSolution', 'PatentZPairing', 'PnpOptions', 'Pose', 'Readout', 'Reason', 'RefinementBackend', 'RefinementOptions', 'RefinementResult', 'RejectedBlob', 'RenderOptions', 'RenderedFrame', 'ReplayOptions', 'ReplayResult', 'ReplaySummary', 'SimulationScene', 'SimulationSummary', 'SolverChoice', 'StripeCode', 'StripeDecoder', 'StripeFit', 'StripeHypothesis', 'Trajectory', 'VideoCodec', 'VideoReader', 'VideoWriter', 'android_orientation', 'attitude_from_patent_angles', 'bearing_enu', 'built_with_ceres', 'conic_from_ellipse', 'conic_reprojection_residual_px', 'convert_dataset', 'deg_to_rad', 'disk_image_conic', 'distort_normalized', 'draw_decode_overlay', 'ellipse_from_conic', 'enu_from_android', 'enu_from_map', 'error_stats', 'estimate_line_time_s', 'fit_conic_direct', 'fit_stripe_profile', 'groundtruth_at', 'interpolate_attitude', 'load_camera', 'load_camera_file', 'load_led_map', 'load_simulation_scene', 'localize_lamps', 'locate_lamp_gravity', 'map_from_enu', 'normalize_conic', 'normalized_to_pixel', 'parse_solver_choice', 'parse_video_frame_name', 'patent_angles_from_attitude', 'pixel_to_normalized', 'polar', 'pole', 'pose_crlb', 'pwm_on_fraction', 'rad_to_deg', 'read_dataset', 'read_image', 'refine_pose', 'refinement_available', 'render_frame', 'replay_dataset', 'rot_x', 'rot_y', 'rot_z', 'sampson_distance', 'sampson_distances', 'save_camera', 'save_led_map', 'scene_frame_count', 'simulate_dataset', 'simulation_preset', 'simulation_preset_names', 'solve_multi_led_gravity', 'solve_one_led_compass', 'solve_pnp_lamps', 'solve_two_led_exact', 'solve_two_led_patent', 'summary_text', 'test_stripe_hypothesis', 'trajectory_pose', 'tum_line', 'up_in_camera', 'vanishing_line', 'version', 'video_frame_name', 'wrap_2pi', 'wrap_pi', 'write_dataset_index', 'write_error_plot', 'write_frame_table_csv', 'write_image', 'write_png', 'write_report_json', 'write_tum_trajectory']
 class Reason:
     """
     Why a per-frame computation carries no value (Reason.OK when it does). `reason.text` is the phrase the C++ library prints.
@@ -1814,11 +1814,16 @@ class FrameRecord:
     @property
     def filename(self) -> str:
         """
-        Relative to DATASET/frames/.
+        Relative to DATASET/frames/; 'NAME#INDEX' names a video frame.
         """
     @filename.setter
     def filename(self, arg0: str) -> None:
         ...
+    @property
+    def line(self) -> int:
+        """
+        Its line in frames.csv (1-based; 0 when not read from a file).
+        """
     @property
     def timestamp_ns(self) -> int:
         """
@@ -2319,6 +2324,144 @@ class ReplayResult:
         """
         float [N] yaw error, radians (0 where has_error is False).
         """
+class VideoCodec:
+    """
+    Video codec and container of VideoWriter / convert_dataset.
+    
+    Members:
+    
+      FFV1 : FFV1 in .mkv, lossless
+    
+      H264 : H.264 (libx264) in .mp4, lossy, OpenCV's bit rate
+    """
+    FFV1: typing.ClassVar[VideoCodec]
+    H264: typing.ClassVar[VideoCodec]
+    __members__: typing.ClassVar[dict[str, VideoCodec]]
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: int) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: int) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class VideoReader:
+    """
+    Reads a video's frames in order (never seeks). read() -> numpy BGR uint8, or grey (grey=True); None at the end.
+    """
+    def __init__(self, path: str, grey: bool = False) -> None:
+        ...
+    def read(self) -> typing.Any:
+        """
+        The next frame, or None at the end of the stream.
+        """
+    def skip_to(self, index: int) -> bool:
+        """
+        Decodes forward until next_index == index; False when the stream ends or index is behind.
+        """
+    @property
+    def frame_count_estimate(self) -> int:
+        """
+        The container's frame count as FFmpeg estimates it (0: unknown).
+        """
+    @property
+    def next_index(self) -> int:
+        """
+        Index of the frame read() returns next.
+        """
+    @property
+    def path(self) -> str:
+        ...
+class VideoWriter:
+    """
+    Writes 8-bit frames (grey or BGR) of one size into one video file.
+    """
+    def __enter__(self) -> VideoWriter:
+        ...
+    def __exit__(self, *args) -> None:
+        ...
+    def __init__(self, path: str, codec: VideoCodec, width: int, height: int, colour: bool, fps: float = 30.0) -> None:
+        ...
+    def close(self) -> None:
+        """
+        Flushes and closes the file.
+        """
+    def write(self, frame: typing.Any) -> None:
+        """
+        Appends a frame (uint8, HxW or HxWx3). Raises DatasetError for another size or layout.
+        """
+    @property
+    def frames_written(self) -> int:
+        ...
+class FrameEncoding:
+    """
+    How convert_dataset writes the frames.
+    """
+    class Kind:
+        """
+        Members:
+        
+          STILLS
+        
+          VIDEO
+        """
+        STILLS: typing.ClassVar[FrameEncoding.Kind]
+        VIDEO: typing.ClassVar[FrameEncoding.Kind]
+        __members__: typing.ClassVar[dict[str, FrameEncoding.Kind]]
+        def __eq__(self, other: typing.Any) -> bool:
+            ...
+        def __getstate__(self) -> int:
+            ...
+        def __hash__(self) -> int:
+            ...
+        def __index__(self) -> int:
+            ...
+        def __init__(self, value: int) -> None:
+            ...
+        def __int__(self) -> int:
+            ...
+        def __ne__(self, other: typing.Any) -> bool:
+            ...
+        def __repr__(self) -> str:
+            ...
+        def __setstate__(self, state: int) -> None:
+            ...
+        def __str__(self) -> str:
+            ...
+        @property
+        def name(self) -> str:
+            ...
+        @property
+        def value(self) -> int:
+            ...
+    codec: VideoCodec
+    fps: float
+    jpeg_quality: int
+    kind: FrameEncoding.Kind
+    still_extension: str
+    video_name: str
+    def __init__(self, **kwargs) -> None:
+        """
+        Every field may be given as a keyword argument; the others keep their defaults.
+        """
 def android_orientation(R_enu_dev: numpy.ndarray[tuple[typing.Literal[3], typing.Literal[3]], numpy.dtype[numpy.float64]]) -> AndroidOrientation:
     """
     getOrientation's angles of the device attitude R_enu_dev.
@@ -2342,6 +2485,10 @@ def conic_from_ellipse(ellipse: Ellipse) -> ImageConic:
 def conic_reprojection_residual_px(K: numpy.ndarray[tuple[typing.Literal[3], typing.Literal[3]], numpy.dtype[numpy.float64]], map_from_cam: Pose, observation: LampObservation) -> float:
     """
     RMS distance (px) of the predicted disk rim to the observed conic (inf when it cannot be evaluated).
+    """
+def convert_dataset(in_dir: str, out_dir: str, encoding: FrameEncoding) -> None:
+    """
+    Rewrites a dataset's frames as other stills or one video (frames.csv rows NAME#k); out_dir may be in_dir. Raises DatasetError.
     """
 def deg_to_rad(deg: float) -> float:
     """
@@ -2435,6 +2582,10 @@ def parse_solver_choice(name: str) -> SolverChoice | None:
     """
     'patent', 'exact', 'refined' -> SolverChoice; None otherwise.
     """
+def parse_video_frame_name(filename: str) -> tuple[str, int] | None:
+    """
+    'NAME#INDEX' -> (NAME, INDEX); a still image's name -> None.
+    """
 def patent_angles_from_attitude(R_enu_cam: numpy.ndarray[tuple[typing.Literal[3], typing.Literal[3]], numpy.dtype[numpy.float64]], mount: DeviceMounting = ...) -> PatentAngles:
     """
     The patent's angles of a camera attitude R_enu_cam.
@@ -2467,9 +2618,9 @@ def read_dataset(dir: str) -> Dataset:
     """
     Reads and checks a dataset folder's index. Raises DatasetError.
     """
-def read_image(path: str) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
+def read_image(path: str, grey: bool = False) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
     """
-    Reads an image as stored (8/16-bit, grey/BGR/BGRA) into numpy. Raises DatasetError.
+    Reads a still (PNG, JPEG, TIFF) as stored (8/16-bit, grey/BGR/BGRA) into numpy; grey=True: one channel (colour through the decoder's BGR2GRAY). Raises DatasetError.
     """
 def refine_pose(camera: Camera, lamps: typing.Sequence, start: Pose, attitude: AttitudeMeasurement | None = None, options: RefinementOptions = ...) -> RefinementResult:
     """
@@ -2585,6 +2736,10 @@ def version() -> str:
     """
     The C++ library's version, 'MAJOR.MINOR.PATCH'.
     """
+def video_frame_name(video: str, index: int) -> str:
+    """
+    (NAME, INDEX) -> 'NAME#INDEX'.
+    """
 def wrap_2pi(angle_rad: float) -> float:
     """
     Wraps an angle to [0, 2 pi).
@@ -2604,6 +2759,10 @@ def write_error_plot(path: str, result: ReplayResult, dataset: Dataset) -> None:
 def write_frame_table_csv(path: str, result: ReplayResult) -> None:
     """
     One row per frame.
+    """
+def write_image(path: str, image: typing.Any, jpeg_quality: int = 95) -> None:
+    """
+    Writes a still by the extension: .png, .jpg/.jpeg (8-bit, grey or BGR), .tif/.tiff. Raises DatasetError.
     """
 def write_png(path: str, image: typing.Any) -> None:
     """

@@ -4,7 +4,7 @@
 #    compiled with coverage instrumentation too), run by scripts/fuzz.sh;
 #  - fuzz_<name>_replay: a plain program that runs the target on the seed corpus
 #    corpus/<name>/ and the crash reproducers regressions/<name>/ (ctest, every build).
-set(VLCLOC_FUZZ_TARGETS camera_yaml leds_yaml dataset_csv decoder_image decoder_raw)
+set(VLCLOC_FUZZ_TARGETS camera_yaml leds_yaml dataset_csv decoder_image decoder_raw png_read)
 
 if(VLCLOC_BUILD_FUZZERS)
   foreach(lib vlcloc vlcloc_localizer)
@@ -14,7 +14,7 @@ endif()
 
 foreach(name ${VLCLOC_FUZZ_TARGETS})
   set(libs vlcloc::vlcloc)
-  if(name MATCHES "^decoder_")
+  if(name MATCHES "^decoder_|^png_")
     list(APPEND libs ${OpenCV_LIBS})
   endif()
   if(VLCLOC_BUILD_FUZZERS)

@@ -1,0 +1,102 @@
+// vlcloc_convert: a dataset folder with its frames re-encoded (PNG/JPEG/TIFF
+// stills or one FFV1/H.264 video), the rest of the index carried over.
+#include <vlcloc/dataset.hpp>
+
+#include <cstdio>
+#include <cstdlib>
+#include <exception>
+#include <string>
+
+using namespace vlcloc;
+
+namespace {
+
+void usage(std::FILE* out) {
+  std::fprintf(out,
+               "usage: vlcloc_convert DATASET --out DIR --to FORMAT [--jpeg-quality Q]\n"
+               "Writes DATASET's frames in another encoding into DIR (may be DATASET itself)\n"
+               "and copies camera.yaml, leds.yaml, imu.csv, groundtruth.csv, truth.csv.\n\n"
+               "  --to png|jpeg|tiff  stills, named like the originals\n"
+               "  --to mkv            one video frames/video.mkv, FFV1 (lossless)\n"
+               "  --to mp4            one video frames/video.mp4, H.264 (lossy, OpenCV's bit rate)\n"
+               "  --jpeg-quality Q    1-100 (default 95)\n"
+               "  --quiet             no progress\n"
+               "Exit status: 0 on success, 1 for a dataset or encoding error, 2 for bad arguments.\n");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string in, out, to;
+  int quality = 95;
+  bool quiet = false;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    const auto value = [&](const char* name) -> std::string {
+      if (i + 1 >= argc) {
+        std::fprintf(stderr, "vlcloc_convert: %s needs a value\n", name);
+        std::exit(2);
+      }
+      return argv[++i];
+    };
+    if (a == "-h" || a == "--help") {
+      usage(stdout);
+      return 0;
+    } else if (a == "--out") {
+      out = value("--out");
+    } else if (a == "--to") {
+      to = value("--to");
+    } else if (a == "--jpeg-quality") {
+      const std::string v = value("--jpeg-quality");
+      char* end = nullptr;
+      const long q = std::strtol(v.c_str(), &end, 10);
+      if (!end || *end || q < 1 || q > 100) {
+        std::fprintf(stderr, "vlcloc_convert: --jpeg-quality takes a whole number from 1 to 100\n");
+        return 2;
+      }
+      quality = static_cast<int>(q);
+    } else if (a == "--quiet") {
+      quiet = true;
+    } else if (!a.empty() && a[0] == '-') {
+      std::fprintf(stderr, "vlcloc_convert: unknown option %s (see --help)\n", a.c_str());
+      return 2;
+    } else if (in.empty()) {
+      in = a;
+    } else {
+      std::fprintf(stderr, "vlcloc_convert: more than one dataset given\n");
+      return 2;
+    }
+  }
+  FrameEncoding enc;
+  enc.jpeg_quality = quality;
+  if (to == "png" || to == "jpeg" || to == "tiff") {
+    enc.still_extension = to == "png" ? ".png" : to == "jpeg" ? ".jpg" : ".tiff";
+  } else if (to == "mkv" || to == "mp4") {
+    enc.kind = FrameEncoding::Kind::kVideo;
+    enc.codec = to == "mkv" ? VideoCodec::kFfv1 : VideoCodec::kH264;
+  } else {
+    std::fprintf(stderr, "vlcloc_convert: --to takes png, jpeg, tiff, mkv or mp4\n");
+    usage(stderr);
+    return 2;
+  }
+  if (in.empty() || out.empty()) {
+    std::fprintf(stderr, "vlcloc_convert: give DATASET and --out DIR\n");
+    usage(stderr);
+    return 2;
+  }
+  try {
+    int last_decile = -1;
+    convert_dataset(in, out, enc, [&](std::size_t done, std::size_t total) {
+      if (quiet) return;
+      const int d = static_cast<int>(done * 10 / total);
+      if (d != last_decile) {
+        last_decile = d;
+        std::fprintf(stderr, "vlcloc_convert: %zu/%zu frames\n", done, total);
+      }
+    });
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "vlcloc_convert: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
