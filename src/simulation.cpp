@@ -837,7 +837,7 @@ SimulationSummary simulate_dataset(const SimulationScene& scene, const std::stri
     const auto& f = ds.frames[static_cast<std::size_t>(i)];
     const RenderedFrame r = render_frame(scene.camera, scene.leds, ds.groundtruth[static_cast<std::size_t>(i)].map_from_cam,
                                          f.timestamp_ns * 1e-9, ro, mix64(seed + 0x5157ull * (i + 1)));
-    if (jpeg) write_jpeg(ds.frame_path(static_cast<std::size_t>(i)), r.image, scene.jpeg_quality);
+    if (jpeg) write_image(ds.frame_path(static_cast<std::size_t>(i)), r.image, scene.jpeg_quality);
     else write_png(ds.frame_path(static_cast<std::size_t>(i)), r.image);
     int visible = 0;
     for (const LampTruth& l : r.lamps) {

@@ -280,7 +280,7 @@ TEST_CASE("class 4: vignetting, colour, JPEG frames, lamps cut by the border", "
   quiet.full_well_electrons = 0.0;
   const RenderedFrame fr = render_frame(s.camera, s.map, s.map_from_cam, 0.0, quiet, 2);
   const std::string path = (std::filesystem::temp_directory_path() / "vlcloc_test_lamp_optics.jpg").string();
-  write_jpeg(path, fr.image, os.jpeg_quality);
+  write_image(path, fr.image, os.jpeg_quality);
   const Image back = read_image(path);
   std::filesystem::remove(path);
   REQUIRE(back.channels == 3);
@@ -289,7 +289,7 @@ TEST_CASE("class 4: vignetting, colour, JPEG frames, lamps cut by the border", "
   double diff = 0.0;
   for (std::size_t i = 0; i < back.bytes.size(); ++i) diff += std::abs(back.bytes[i] - fr.image.bytes[i]);
   CHECK(diff / back.bytes.size() < 2.0);
-  CHECK_THROWS_AS(write_jpeg(path, amb.image, 80), DatasetError);  // 16-bit
+  CHECK_THROWS_AS(write_image(path, amb.image, 80), DatasetError);  // 16-bit
   // The grid is pushed to the border: over a few draws, lamps are cut.
   int cut = 0;
   for (int k = 0; k < 4; ++k) {

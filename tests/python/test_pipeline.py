@@ -287,7 +287,7 @@ def test_real_optics_options_and_presets(scene, pose, tmp_path):
     assert abs(vlcloc.vignetting_factor(vlcloc.CameraResponse(vignetting_loss=0.4), 1.0) - 0.6) < 1e-12
     assert vlcloc.lamp_radiance(vlcloc.LampRadiance(), 0.5, 0.0) == 1.0
     p = str(tmp_path / "f.jpg")
-    vlcloc.write_jpeg(p, fr.image, 70)
+    vlcloc.write_image(p, fr.image, 70)
     back = vlcloc.read_image(p)
     assert back.shape == fr.image.shape
     with pytest.raises(ValueError):
