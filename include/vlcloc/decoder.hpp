@@ -118,6 +118,10 @@ struct DetectedLamp {
   // solvers take; nullopt when undistortion failed.
   std::optional<ImageConic> conic_undistorted;
   double rim_rms_px = 0.0;                    // RMS distance of the rim points to the ellipse
+  // The ellipse is a conic the solvers can use (a crisp rim: rim_rms_px <= DecoderOptions::max_rim_rms_px).
+  // A lamp without one (a bare LED's glare halo) keeps its id, centre and stripe features,
+  // and the localizer uses it as a bearing to its centre.
+  bool conic_usable = true;
 
   double frequency_hz = 0.0;  // 0 when line_time_s is unknown or too few periods
   double duty_cycle = 0.0;    // exposure-smoothing corrected
