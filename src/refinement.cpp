@@ -59,10 +59,20 @@ struct RimPoint {
   Eigen::Matrix2d Mt;  // (d b / d raw pixel)^T: raw-pixel gradient = Mt * gradient in b
 };
 
+// A centre-only lamp's measurement (LampObservation::center_px) and what its
+// residual needs of the camera.
+struct CentrePoint {
+  Eigen::Vector2d measured_px = Eigen::Vector2d::Zero();  // raw pixels
+  double inv_sigma = 1.0;                                  // 1 / RefinementOptions::center_sigma_px
+  Eigen::Matrix3d K = Eigen::Matrix3d::Identity();
+  DistortionCoeffs distortion = DistortionCoeffs::Zero();
+};
+
 struct LampData {
   Eigen::Vector3d center;
   double radius = 0.0;
   std::vector<RimPoint> points;
+  std::optional<CentrePoint> centre;  // set: a centre-only lamp (no points)
 };
 
 Eigen::Matrix3d hat(const Eigen::Vector3d& w) {
@@ -144,6 +154,71 @@ inline bool point_residual(const RimPoint& p, const Vec6& q, double inv_sigma, d
         2.0 * bx * inv_ng - c * w[0], by * by * inv_ng - c * w[1] * by, 2.0 * by * inv_ng - c * w[1], inv_ng;
   }
   return true;
+}
+
+// ---- Centre-only lamps: a 2-D point residual -----------------------------------------
+//
+// The measured point is the centre of the disk's image ellipse (solvers/centres.hpp):
+// the image of the camera ray X_c - (r^2 / Z) R^T a_h, X_c = R^T (c - t), Z = X_c.z,
+// a_h = (R02, R12, 0), mapped to raw pixels by the distortion model: the distorted
+// image's centre to first order only; the second-order term (the distortion's
+// curvature times the ellipse's size squared) is left out: on a barrel lens with
+// k1 = -0.12 it moves the fitted pose by up to 2.1 mm (tests/test_refinement_centres.cpp).
+// Residual: (predicted - measured) / center_sigma_px per axis, plain least squares
+// (the solvers drop a wrong ID before). Its Jacobian by forward-mode automatic
+// differentiation (ceres::Jet) of this small function in both backends: exact, and
+// one code path for the model.
+// R = Exp(dtheta) * R_ref (defined with the Ceres backend below).
+template <typename T>
+Eigen::Matrix<T, 3, 3> rotation_from(const T* dtheta, const Eigen::Matrix3d& R_ref);
+
+// Raw pixel of the lamp's image-ellipse centre at x = (t, dtheta), R = Exp(dtheta) R_ref.
+// False when the lamp is not in front of the camera.
+template <typename T>
+bool centre_pixel(const T* x, const Eigen::Matrix3d& R_ref, const LampData& lamp, T* px) {
+  const CentrePoint& c = *lamp.centre;
+  const Eigen::Matrix<T, 3, 3> R = rotation_from(x + 3, R_ref);
+  const Eigen::Matrix<T, 3, 1> v(T(lamp.center.x()) - x[0], T(lamp.center.y()) - x[1], T(lamp.center.z()) - x[2]);
+  const Eigen::Matrix<T, 3, 1> X = R.transpose() * v;
+  if (!(X.z() > T(0.0))) return false;
+  const Eigen::Matrix<T, 3, 1> a_h(R(0, 2), R(1, 2), T(0.0));
+  const Eigen::Matrix<T, 3, 1> y = X - (T(lamp.radius * lamp.radius) / X.z()) * (R.transpose() * a_h);
+  if (!(y.z() > T(0.0))) return false;
+  const T xn = y.x() / y.z(), yn = y.y() / y.z();
+  const DistortionCoeffs& d = c.distortion;
+  const T r2 = xn * xn + yn * yn, r4 = r2 * r2, r6 = r4 * r2;
+  const T radial = (T(1.0) + d[0] * r2 + d[1] * r4 + d[4] * r6) / (T(1.0) + d[5] * r2 + d[6] * r4 + d[7] * r6);
+  const T xd = xn * radial + T(2.0 * d[2]) * xn * yn + T(d[3]) * (r2 + T(2.0) * xn * xn);
+  const T yd = yn * radial + T(d[2]) * (r2 + T(2.0) * yn * yn) + T(2.0 * d[3]) * xn * yn;
+  px[0] = T(c.K(0, 0)) * xd + T(c.K(0, 1)) * yd + T(c.K(0, 2));
+  px[1] = T(c.K(1, 1)) * yd + T(c.K(1, 2));
+  return true;
+}
+
+// Whitened residual of a centre-only lamp at (t, R) and, if J, its Jacobian with
+// respect to (dt, dtheta) (left perturbation); *distance_px the miss in raw pixels.
+bool centre_residual(const LampData& lamp, const Eigen::Vector3d& t, const Eigen::Matrix3d& R, Eigen::Vector2d* r,
+                     Eigen::Matrix<double, 2, 6>* J, double* distance_px) {
+  const CentrePoint& c = *lamp.centre;
+  if (J) {
+    using Jet = ceres::Jet<double, 6>;
+    Jet x[6];
+    for (int i = 0; i < 3; ++i) x[i] = Jet(t[i], i);
+    for (int i = 3; i < 6; ++i) x[i] = Jet(0.0, i);
+    Jet px[2];
+    if (!centre_pixel(x, R, lamp, px)) return false;
+    for (int k = 0; k < 2; ++k) {
+      (*r)[k] = (px[k].a - c.measured_px[k]) * c.inv_sigma;
+      J->row(k) = px[k].v.transpose() * c.inv_sigma;
+    }
+  } else {
+    const double x[6] = {t.x(), t.y(), t.z(), 0.0, 0.0, 0.0};
+    double px[2];
+    if (!centre_pixel(x, R, lamp, px)) return false;
+    *r = (Eigen::Vector2d(px[0], px[1]) - c.measured_px) * c.inv_sigma;
+  }
+  *distance_px = r->norm() / c.inv_sigma;
+  return is_finite(*r) && (!J || is_finite(*J));
 }
 
 // Huber's loss on a whitened distance e: rho = e^2 (|e| <= k), 2k|e| - k^2 beyond;
@@ -260,6 +335,16 @@ bool evaluate(const std::vector<LampData>& lamps, const Priors& priors, double i
   ev.g.setZero();
   double rho_sum = 0.0;
   for (const LampData& lamp : lamps) {
+    if (lamp.centre) {
+      Eigen::Vector2d r;
+      Eigen::Matrix<double, 2, 6> J;
+      double d = 0.0;
+      if (!centre_residual(lamp, t, R, &r, normal ? &J : nullptr, &d)) return false;
+      rho_sum += r.squaredNorm();
+      ev.sum_sq_px += d * d;
+      if (normal) ev.H.noalias() += J.transpose() * J, ev.g.noalias() += J.transpose() * r;
+      continue;
+    }
     Vec6 q;
     Mat6 Jq;
     conic_and_jacobian(lamp, t, R, &q, normal ? &Jq : nullptr);
@@ -465,6 +550,20 @@ class LampRimCost final : public ceres::CostFunction {
   double huber_k_;
 };
 
+struct LampCentreCost {
+  const LampData* lamp;
+  const Eigen::Matrix3d* R_ref;
+  template <typename T>
+  bool operator()(const T* x, T* r) const {
+    T px[2];
+    if (!centre_pixel(x, *R_ref, *lamp, px)) return false;
+    const CentrePoint& c = *lamp->centre;
+    r[0] = (px[0] - T(c.measured_px.x())) * T(c.inv_sigma);
+    r[1] = (px[1] - T(c.measured_px.y())) * T(c.inv_sigma);
+    return true;
+  }
+};
+
 struct GravityPriorCost {
   const Eigen::Matrix3d* R_ref;
   Eigen::Vector3d up_cam_sensor;
@@ -502,7 +601,13 @@ bool ceres_solve(const std::vector<LampData>& lamps, const Priors& priors, doubl
   po.enable_fast_removal = false;
   po.disable_all_safety_checks = true;  // the blocks below are well formed by construction
   ceres::Problem problem(po);           // owns the cost functions
-  for (const LampData& lamp : lamps) problem.AddResidualBlock(new LampRimCost(&lamp, &R_ref, inv_sigma, huber_k), nullptr, x);
+  for (const LampData& lamp : lamps) {
+    if (lamp.centre)
+      problem.AddResidualBlock(
+          new ceres::AutoDiffCostFunction<LampCentreCost, 2, 6>(new LampCentreCost{&lamp, &R_ref}), nullptr, x);
+    else
+      problem.AddResidualBlock(new LampRimCost(&lamp, &R_ref, inv_sigma, huber_k), nullptr, x);
+  }
   if (priors.gravity)
     problem.AddResidualBlock(new ceres::AutoDiffCostFunction<GravityPriorCost, 2, 6>(new GravityPriorCost{
                                  &R_ref, priors.up_cam_sensor, priors.inv_gravity_sigma}),
@@ -536,11 +641,37 @@ struct Prepared {
   std::vector<LampData> lamps;
   Priors priors;
   int points_used = 0;
+  int centres_used = 0;  // centre-only lamps
 };
 
 bool valid_rotation(const Eigen::Matrix3d& R) {
   return is_finite(R) && (R.transpose() * R - Eigen::Matrix3d::Identity()).norm() < 1e-6 &&
          R.determinant() > 0.0;
+}
+
+// A centre-only lamp (LampObservation::center_px) into `out`; the problem in words, or null.
+const char* prepare_centre(const Camera& camera, const LampObservation& obs, const RefinementOptions& options,
+                           Prepared* out) {
+  if (!is_finite(obs.lamp_position) || !(obs.lamp_radius >= 0.0) || !is_finite(obs.lamp_radius))
+    return "lamp position/radius not finite or radius < 0";
+  if (!is_finite(*obs.center_px)) return "lamp centre is NaN/Inf";
+  LampData lamp;
+  lamp.center = obs.lamp_position;
+  lamp.radius = obs.lamp_radius;
+  lamp.centre = CentrePoint{*obs.center_px, 1.0 / options.center_sigma_px, camera.K, camera.distortion};
+  out->lamps.push_back(std::move(lamp));
+  ++out->centres_used;
+  return nullptr;
+}
+
+// Whether the lamps and priors fix all six pose parameters. A lamp's conic fixes
+// five (one circle leaves the rotation about its vertical axis free), a centre two,
+// gravity two, the compass one: a circle needs gravity and yaw or a second lamp;
+// centres alone need three, or two and gravity.
+bool enough_constraints(int conics, int centres, const Priors& pr) {
+  if (conics >= 2) return true;
+  if (conics == 1) return centres >= 1 || (pr.gravity && pr.yaw);
+  return centres >= 3 || (centres == 2 && pr.gravity);
 }
 
 // Validates the input and undistorts the rim points once (the per-point Jacobian
@@ -553,7 +684,8 @@ Reason prepare(const Camera& camera, const std::vector<LampObservation>& lamps, 
     return *why = "start pose is not a finite rigid transform", Reason::kInvalidInput;
   if (!(options.rim_sigma_px > 0.0) || !is_finite(options.rim_sigma_px) || !(options.huber_px > 0.0) ||
       !(options.prior_bound_probability > 0.0) || !(options.prior_bound_probability < 1.0) || !(options.max_rms_px > 0.0) || options.max_iterations < 1 ||
-      !(options.function_tolerance >= 0.0) || !(options.parameter_tolerance >= 0.0))
+      !(options.function_tolerance >= 0.0) || !(options.parameter_tolerance >= 0.0) ||
+      !(options.center_sigma_px > 0.0) || !is_finite(options.center_sigma_px))
     return *why = "refinement options out of range", Reason::kInvalidInput;
   if (attitude) {
     if (!valid_rotation(attitude->R_map_cam) || !(attitude->gravity_sigma_rad > 0.0) ||
@@ -575,7 +707,12 @@ Reason prepare(const Camera& camera, const std::vector<LampObservation>& lamps, 
   out->lamps.clear();
   out->lamps.reserve(lamps.size());
   out->points_used = 0;
+  out->centres_used = 0;
   for (const LampObservation& obs : lamps) {
+    if (obs.center_px) {
+      if (const char* w = prepare_centre(camera, obs, options, out)) return *why = w, Reason::kInvalidInput;
+      continue;
+    }
     if (!is_finite(obs.lamp_position) || !(obs.lamp_radius > 0.0) || !is_finite(obs.lamp_radius))
       return *why = "lamp position/radius not finite or radius <= 0", Reason::kInvalidInput;
     LampData lamp;
@@ -598,10 +735,10 @@ Reason prepare(const Camera& camera, const std::vector<LampObservation>& lamps, 
     out->points_used += static_cast<int>(lamp.points.size());
     out->lamps.push_back(std::move(lamp));
   }
-  // One circle leaves the rotation about its vertical axis free: it needs the
-  // gravity and yaw priors; otherwise two lamps.
-  if (out->lamps.empty() || (out->lamps.size() < 2 && !(pr.gravity && pr.yaw)))
-    return *why = "need two lamps with rim points (or one with gravity and yaw)", Reason::kNotEnoughLamps;
+  if (!enough_constraints(static_cast<int>(out->lamps.size()) - out->centres_used, out->centres_used, pr))
+    return *why = "need two lamps with rim points (or one with gravity and yaw), or with centre-only lamps: "
+                  "a conic and a centre, three centres, or two centres and gravity",
+           Reason::kNotEnoughLamps;
   return Reason::kOk;
 }
 
@@ -615,6 +752,7 @@ std::optional<Pose> closed_form_start(const Camera& camera, const std::vector<La
   obs.reserve(data.size());
   std::vector<Eigen::Vector2d> px;
   for (const LampData& lamp : data) {
+    if (lamp.centre) continue;  // the closed forms take conics
     px.clear();
     for (const RimPoint& p : lamp.points) px.push_back((K * p.b.homogeneous()).hnormalized());
     const auto conic = fit_conic_direct(px);
@@ -661,7 +799,10 @@ RefinementResult refine_pose(const Camera& camera, const std::vector<LampObserva
   RefinementResult result;
   result.map_from_cam = start;
   result.rim_points_used = prep.points_used;
-  const auto rms_of = [&](const Evaluation& ev) { return std::sqrt(ev.sum_sq_px / std::max(1, prep.points_used)); };
+  result.centres_used = prep.centres_used;
+  const auto rms_of = [&](const Evaluation& ev) {
+    return std::sqrt(ev.sum_sq_px / std::max(1, prep.points_used + prep.centres_used));
+  };
   // The objective is the Huber cost plus the priors. Its value at the start is
   // what the result must not exceed.
   Evaluation start_eval;
@@ -712,7 +853,8 @@ RefinementResult refine_pose(const Camera& camera, const std::vector<LampObserva
       std::vector<LampData> coarse;
       coarse.reserve(data.size());
       for (const LampData& lamp : data) {
-        LampData c{lamp.center, lamp.radius, {}};
+        LampData c = lamp;  // a centre-only lamp keeps its centre
+        c.points.clear();
         const std::size_t stride = std::max<std::size_t>(1, lamp.points.size() / kCoarsePoints);
         c.points.reserve(lamp.points.size() / stride + 1);
         for (std::size_t i = 0; i < lamp.points.size(); i += stride) c.points.push_back(lamp.points[i]);
@@ -844,12 +986,22 @@ bool refinement_residuals(const Camera& camera, const std::vector<LampObservatio
   std::string why;
   if (!residuals || prepare(camera, lamps, pose, attitude, options, &prep, &why) != Reason::kOk) return false;
   const Priors& pr = prep.priors;
-  const int rows = prep.points_used + (pr.gravity ? 2 : 0) + (pr.yaw ? 1 : 0);
+  const int rows = prep.points_used + 2 * prep.centres_used + (pr.gravity ? 2 : 0) + (pr.yaw ? 1 : 0);
   residuals->resize(rows);
   if (jacobian) jacobian->resize(rows, 6);
   const double inv_sigma = 1.0 / options.rim_sigma_px;
   int row = 0;
   for (const LampData& lamp : prep.lamps) {
+    if (lamp.centre) {
+      Eigen::Vector2d r;
+      Eigen::Matrix<double, 2, 6> J;
+      double d = 0.0;
+      if (!centre_residual(lamp, pose.t, pose.R, &r, jacobian ? &J : nullptr, &d)) return false;
+      residuals->segment<2>(row) = r;
+      if (jacobian) jacobian->middleRows<2>(row) = J;
+      row += 2;
+      continue;
+    }
     Vec6 q;
     Mat6 Jq;
     conic_and_jacobian(lamp, pose.t, pose.R, &q, jacobian ? &Jq : nullptr);

@@ -62,6 +62,9 @@ struct RefinementOptions {
   // a wrong local minimum leaves rim points pixels away from the conic.
   double max_rms_px = 3.0;
   int min_rim_points_per_lamp = 6; // lamps with fewer usable points are skipped
+  // 1 sigma of a centre-only lamp's measured centre (LampObservation::center_px), per
+  // image axis, raw pixels: the decoder's centre of a glare halo is good to ~1 px.
+  double center_sigma_px = 1.0;
 };
 
 struct RefinementResult {
@@ -81,15 +84,21 @@ struct RefinementResult {
   double initial_cost = 0.0;  // 0.5 * sum of squared whitened residuals at the start
   double final_cost = 0.0;    // same at the returned pose
   int iterations = 0;
-  double rms_px = 0.0;        // rms point-to-conic distance at the returned pose, raw pixels
+  // rms at the returned pose, raw pixels, over the rim points' distances to their
+  // conics and the centre-only lamps' centre misses
+  double rms_px = 0.0;
   int rim_points_used = 0;
+  int centres_used = 0;       // centre-only lamps (a 2-D point residual each)
 };
 
 // True when the library was built with the Ceres refinement.
 bool refinement_available() noexcept;
 
 // Refines `start` (e.g. the exact closed-form solution) using every lamp's
-// rim_points_px, lamp_position and lamp_radius (the conic field is not used).
+// rim_points_px, lamp_position and lamp_radius (the conic field is not used); a
+// lamp with center_px set contributes its centre instead: the residual is the
+// reprojected centre of the disk's image ellipse (solvers/centres.hpp) minus the
+// measured centre, over center_sigma_px, in raw pixels.
 // `attitude` may be null (no prior: a pure 6-DoF fit, needs enough lamps).
 // Never returns a pose with a higher cost than the start's.
 // Thread-safe on distinct data.
@@ -100,8 +109,9 @@ RefinementResult refine_pose(const Camera& camera, const std::vector<LampObserva
 // The refinement's whitened least-squares residuals at `pose` (no robust loss) and
 // their analytic Jacobian with respect to the pose update (dt, dtheta):
 // t + dt, R_map_cam = Exp(dtheta) R (map frame, left; REP-103 column order). Rows:
-// every usable rim point of every usable lamp (Sampson distance / rim_sigma_px),
-// then the two gravity residuals and the yaw residual when those priors are used.
+// every usable rim point of every usable lamp (Sampson distance / rim_sigma_px) or,
+// for a centre-only lamp, its two centre residuals (x, y) in the lamps' order, then
+// the two gravity residuals and the yaw residual when those priors are used.
 // For tests and diagnostics (e.g. checking the Jacobian numerically). Returns
 // false on invalid input, too few lamps or an undefined residual. `jacobian` may be null.
 bool refinement_residuals(const Camera& camera, const std::vector<LampObservation>& lamps, const Pose& pose,
