@@ -2,11 +2,14 @@
 // in view -> optional Ceres refinement (docs/localizer.md).
 #include <vlcloc/localizer.hpp>
 
+#include <vlcloc/solvers/p3p.hpp>
 #include <vlcloc/solvers/pnp.hpp>
+#include <vlcloc/solvers/up2p.hpp>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 
 namespace vlcloc {
@@ -28,6 +31,9 @@ std::string_view to_string(LocalizationMethod m) noexcept {
     case LocalizationMethod::kMultiLedGravity: return "exact-multi-led-gravity";
     case LocalizationMethod::kOneLedCompass: return "exact-1led-compass";
     case LocalizationMethod::kPnpNoAttitude: return "pnp-no-attitude";
+    case LocalizationMethod::kMixedConicsCentres: return "mixed-conics-centres";
+    case LocalizationMethod::kPnpCentres: return "pnp-centres";
+    case LocalizationMethod::kUp2pCentres: return "up2p-centres-gravity";
   }
   return "unknown";
 }
@@ -101,6 +107,7 @@ LocalizationResult fail(LocalizationResult r, Reason reason, std::string why) {
   r.method = LocalizationMethod::kNone;
   r.refined = false;
   r.lamp_ids.clear();
+  r.centre_lamps_used = 0;
   return r;
 }
 
@@ -162,6 +169,216 @@ void solve_exact_path(const Camera& camera, const std::vector<UsedLamp>& lamps,
   }
   r.reason = Reason::kOk;
 }
+
+// ---- Frames with centre-only lamps (docs/localizer.md, "Lamps without a usable conic") ----
+
+// A matched lamp without a usable conic: its measured centre (the decoder's
+// ellipse centre), raw and ideal pixels.
+struct CentreLamp {
+  LampCentreObservation obs;  // ideal pixels, for the solvers
+  Eigen::Vector2d raw_px = Eigen::Vector2d::Zero();
+  std::string id;
+};
+
+std::optional<CentreLamp> centre_lamp_of(const Camera& camera, const DetectedLamp& d, const Lamp& lamp) {
+  const auto ideal = undistort_pixel(camera, d.ellipse.center);
+  if (!ideal) return std::nullopt;
+  return CentreLamp{{*ideal, lamp.position, lamp.radius}, d.ellipse.center, lamp.id};
+}
+
+// The refinement's observation of a centre-only lamp.
+LampObservation centre_observation(const CentreLamp& c) {
+  LampObservation o;
+  o.lamp_position = c.obs.lamp_position;
+  o.lamp_radius = c.obs.lamp_radius;
+  o.center_px = c.raw_px;
+  return o;
+}
+
+// Gauss-Newton covariance of a pose from lamp centres alone (each with its own
+// pixel sigma), the angle sensor as a prior: (sum J^T J / sigma^2 + priors)^-1 with
+// J the centre's ideal-pixel Jacobian (left rotation, as everywhere). nullopt when
+// singular.
+std::optional<Eigen::Matrix<double, 6, 6>> centre_covariance(const Camera& camera, const Pose& pose,
+                                                             const std::vector<LampCentreObservation>& obs,
+                                                             const std::vector<double>& sigma_px,
+                                                             const std::optional<AttitudeMeasurement>& att) {
+  using Mat6 = Eigen::Matrix<double, 6, 6>;
+  Mat6 I = Mat6::Zero();
+  const Eigen::Matrix3d Rt = pose.R.transpose();
+  const Eigen::Matrix2d K2 = camera.K.topLeftCorner<2, 2>();
+  for (std::size_t i = 0; i < obs.size(); ++i) {
+    const Eigen::Vector3d v = obs[i].lamp_position - pose.t;
+    const Eigen::Vector3d X = Rt * v;
+    if (!(X.z() > 0.0)) return std::nullopt;
+    Eigen::Matrix<double, 2, 3> dxn;
+    dxn << 1.0 / X.z(), 0.0, -X.x() / (X.z() * X.z()), 0.0, 1.0 / X.z(), -X.y() / (X.z() * X.z());
+    Eigen::Matrix3d vx;
+    vx << 0.0, -v.z(), v.y(), v.z(), 0.0, -v.x(), -v.y(), v.x(), 0.0;
+    Eigen::Matrix<double, 3, 6> dX;
+    dX.leftCols<3>() = -Rt;
+    dX.rightCols<3>() = Rt * vx;
+    const Eigen::Matrix<double, 2, 6> J = K2 * dxn * dX;
+    I.noalias() += J.transpose() * J / (sigma_px[i] * sigma_px[i]);
+  }
+  if (att) {
+    I(3, 3) += 1.0 / (att->gravity_sigma_rad * att->gravity_sigma_rad);
+    I(4, 4) += 1.0 / (att->gravity_sigma_rad * att->gravity_sigma_rad);
+    if (att->has_yaw) I(5, 5) += 1.0 / (att->yaw_sigma_rad * att->yaw_sigma_rad);
+  }
+  const Eigen::SelfAdjointEigenSolver<Mat6> es(I);
+  const auto& l = es.eigenvalues();
+  if (es.info() != Eigen::Success || !(l.minCoeff() > 1e-12 * l.maxCoeff()) || !(l.minCoeff() > 0.0)) return std::nullopt;
+  Mat6 cov = es.eigenvectors() * l.cwiseInverse().asDiagonal() * es.eigenvectors().transpose();
+  cov = 0.5 * (cov + cov.transpose());
+  if (!is_finite(cov)) return std::nullopt;
+  return cov;
+}
+
+// The refinement over the conic lamps' rim points and the centre-only lamps'
+// centres from r.map_from_cam (opt.solver kRefined and Ceres built); r keeps its
+// closed form when the refinement is rejected.
+void refine_with_centres(const Camera& camera, const std::vector<UsedLamp>& conics,
+                         const std::vector<CentreLamp>& centres, const std::optional<AttitudeMeasurement>& att,
+                         const LocalizerOptions& opt, LocalizationResult& r) {
+  if (opt.solver != SolverChoice::kRefined || !refinement_available()) {
+    r.why += "; not refined (" + std::string(opt.solver != SolverChoice::kRefined ? "solver is not 'refined'"
+                                                                                   : "built without Ceres") + ")";
+    return;
+  }
+  std::vector<LampObservation> obs;
+  obs.reserve(conics.size() + centres.size());
+  for (const auto& l : conics) obs.push_back(l.obs);
+  for (const auto& c : centres) obs.push_back(centre_observation(c));
+  RefinementOptions ropt = opt.refinement;
+  ropt.closed_form_start = false;  // the start is the closed form of these lamps
+  const RefinementResult ref = refine_pose(camera, obs, r.map_from_cam, att ? &*att : nullptr, ropt);
+  if (ref.reason == Reason::kOk) {
+    r.map_from_cam = ref.map_from_cam;
+    r.refined = true;
+    r.residual_px = ref.rms_px;
+    if (ref.has_covariance) r.covariance = ref.covariance;
+    r.why += "; refined";
+  } else {
+    r.why += "; refinement kept the closed form: " + ref.why;
+  }
+}
+
+// Fewer than two usable conics: every lamp is a bearing to its centre (a conic
+// lamp's is its ellipse's centre). 3+ bearings: PnP on the centres; 2 + gravity:
+// the upright two-point solve. Then the refinement with conics and centres. Fills r.
+void solve_centre_path(const Camera& camera, const std::vector<UsedLamp>& conics,
+                       const std::vector<CentreLamp>& centres, const std::optional<AttitudeMeasurement>& att,
+                       const LocalizerOptions& opt, LocalizationResult& r) {
+  const Eigen::Matrix3d& K = camera.K;
+  std::vector<LampCentreObservation> obs;
+  std::vector<double> sigma_px;
+  std::vector<std::string> ids;
+  for (const auto& l : conics) {
+    obs.push_back({l.ellipse_undistorted.center, l.obs.lamp_position, l.obs.lamp_radius});
+    // An ellipse fitted to N rim points places its centre to sigma_rim / sqrt(N / 2).
+    const double n = static_cast<double>(std::max<std::size_t>(l.obs.rim_points_px.size(), 16));
+    sigma_px.push_back(opt.refinement.rim_sigma_px / std::sqrt(n / 2.0));
+    ids.push_back(l.id);
+  }
+  for (const auto& c : centres) {
+    obs.push_back(c.obs);
+    sigma_px.push_back(opt.refinement.center_sigma_px);
+    ids.push_back(c.id);
+  }
+  if (obs.size() > kMaxCentreLamps) obs.resize(kMaxCentreLamps);
+  CentreSolution s;
+  if (obs.size() >= 3) {
+    r.method = LocalizationMethod::kPnpCentres;
+    P3pOptions po;
+    po.outlier_threshold_px = opt.exact.outlier_threshold_px;
+    s = solve_p3p_centres(K, obs.data(), obs.size(), po);
+    // Three bearings may fit several poses: the angle sensor decides (the smallest tilt
+    // difference), otherwise the frame is ambiguous.
+    if (s.reason == Reason::kAmbiguous && att) {
+      const Eigen::Vector3d up = up_in_camera(att->R_map_cam);
+      int best = 0;
+      for (int k = 1; k < s.count; ++k)
+        if (up_in_camera(s.poses[k].map_from_cam.R).dot(up) > up_in_camera(s.poses[best].map_from_cam.R).dot(up)) best = k;
+      std::swap(s.poses[0], s.poses[best]);
+      s.reason = Reason::kOk;
+      s.why = "three centres: the pose nearest the angle sensor's tilt";
+    }
+  } else if (obs.size() == 2 && att) {
+    r.method = LocalizationMethod::kUp2pCentres;
+    Up2pOptions uo;
+    uo.max_compass_disagreement_rad = opt.exact.max_compass_disagreement_rad;
+    s = solve_up2p_centres(K, obs[0], obs[1], *att, uo);
+  } else {
+    r.method = LocalizationMethod::kNone;
+    return fail_into(r, att ? Reason::kNotEnoughLamps : Reason::kNoAttitude,
+                     att ? "one lamp without a usable conic: 2 are needed with the angle sensor"
+                         : "lamps without a usable conic: 3 are needed without an angle sensor (or 2 with it), " +
+                               std::to_string(obs.size()) + " in view");
+  }
+  if (!s.ok()) return fail_into(r, s.reason, std::string(to_string(r.method)) + ": " + s.why);
+  std::vector<UsedLamp> used_conics;
+  std::vector<CentreLamp> used_centres;
+  std::vector<LampCentreObservation> used_obs;
+  std::vector<double> used_sigma;
+  for (std::size_t i = 0; i < obs.size(); ++i) {
+    if (!((s.inlier_mask >> i) & 1u)) continue;
+    r.lamp_ids.push_back(ids[i]);
+    used_obs.push_back(obs[i]);
+    used_sigma.push_back(sigma_px[i]);
+    if (i < conics.size()) used_conics.push_back(conics[i]);
+    else used_centres.push_back(centres[i - conics.size()]);
+  }
+  r.centre_lamps_used = static_cast<int>(used_centres.size());
+  r.map_from_cam = s.best().map_from_cam;
+  r.residual_px = s.best().residual_px;
+  const auto cov = centre_covariance(camera, r.map_from_cam, used_obs, used_sigma, att);
+  if (!cov) return fail_into(r, Reason::kDegenerateGeometry, std::string(to_string(r.method)) + ": singular covariance");
+  r.covariance = *cov;
+  r.why = std::string(to_string(r.method)) + (s.why && *s.why ? std::string(": ") + s.why : std::string());
+  refine_with_centres(camera, used_conics, used_centres, att, opt, r);
+  r.reason = Reason::kOk;
+}
+
+// A frame with centre-only lamps: two or more usable conics take today's closed
+// form and the centres join in the refinement; otherwise the centre path.
+void solve_with_centres(const Camera& camera, const std::vector<UsedLamp>& inner, const std::vector<UsedLamp>& border,
+                        const std::vector<CentreLamp>& centres, const std::optional<AttitudeMeasurement>& att,
+                        const LocalizerOptions& opt, LocalizationResult& r) {
+  std::vector<UsedLamp> conics = inner;
+  if (opt.use_border_lamps || conics.size() < 2) conics.insert(conics.end(), border.begin(), border.end());
+  if (conics.size() > kMaxExactLamps) conics.resize(kMaxExactLamps);
+  if (conics.size() < 2) return solve_centre_path(camera, conics, centres, att, opt, r);
+  LocalizerOptions closed = opt;
+  closed.solver = SolverChoice::kExact;  // the refinement below takes the centres too
+  solve_exact_path(camera, conics, att, closed, r);
+  if (!r.ok()) return;
+  std::vector<UsedLamp> used;
+  for (const auto& l : conics)
+    if (std::find(r.lamp_ids.begin(), r.lamp_ids.end(), l.id) != r.lamp_ids.end()) used.push_back(l);
+  if (opt.solver != SolverChoice::kRefined || !refinement_available()) {
+    r.why += "; centre-only lamps unused (no refinement)";
+    return;
+  }
+  refine_with_centres(camera, used, centres, att, opt, r);
+  if (r.refined) {  // the centres were used: the method says so
+    r.method = LocalizationMethod::kMixedConicsCentres;
+    for (const auto& c : centres) r.lamp_ids.push_back(c.id);
+    r.centre_lamps_used = static_cast<int>(centres.size());
+  }
+}
+}  // namespace
+
+namespace {
+// The checks and figures every successful path ends with.
+LocalizationResult finish_result(LocalizationResult r, Clock::time_point t0) {
+  if (!is_finite(r.map_from_cam.t) || !is_finite(r.map_from_cam.R) || !is_finite(r.covariance))
+    return fail(std::move(r), Reason::kDegenerateGeometry, "non-finite pose");
+  r.position_sigma_m = std::sqrt(std::max(0.0, r.covariance.topLeftCorner<3, 3>().trace()));
+  r.solve_ms = ms_since(t0);
+  r.reason = Reason::kOk;
+  return r;
+}
 }  // namespace
 
 LocalizationResult localize_lamps(const Camera& camera, const LedMap& map, const DecodeResult& decoded,
@@ -174,9 +391,14 @@ LocalizationResult localize_lamps(const Camera& camera, const LedMap& map, const
 
   // Matched lamps with a usable conic; lamps cut by the border only if needed.
   std::vector<UsedLamp> inner, border;
+  std::vector<CentreLamp> centres;  // matched, without a usable conic
   for (const auto& d : decoded.lamps) {
     if (d.reason != Reason::kOk || !d.map_index || *d.map_index >= map.lamps.size()) continue;
     ++r.lamps_matched;
+    if (!d.conic_usable) {
+      if (auto c = centre_lamp_of(camera, d, map.lamps[*d.map_index])) centres.push_back(std::move(*c));
+      continue;
+    }
     if (!d.conic_undistorted) continue;
     const auto e = ellipse_from_conic(*d.conic_undistorted);
     if (!e) continue;
@@ -197,6 +419,11 @@ LocalizationResult localize_lamps(const Camera& camera, const LedMap& map, const
     a.yaw_sigma_rad = opt.yaw_sigma_rad;
     a.has_yaw = true;
     att = a;
+  }
+  if (!centres.empty() && opt.solver != SolverChoice::kPatent) {
+    solve_with_centres(camera, inner, border, centres, att, opt, r);
+    if (!r.ok()) return r;
+    return finish_result(std::move(r), t0);
   }
   // Without an angle sensor two lamps suffice: both conics give the ceiling's
   // normal (solvers/pnp.hpp), the pair gives yaw and position.
@@ -263,12 +490,7 @@ LocalizationResult localize_lamps(const Camera& camera, const LedMap& map, const
     if (!attempt.ok()) return attempt;
     r = std::move(attempt);
   }
-  if (!is_finite(r.map_from_cam.t) || !is_finite(r.map_from_cam.R) || !is_finite(r.covariance))
-    return fail(std::move(r), Reason::kDegenerateGeometry, "non-finite pose");
-  r.position_sigma_m = std::sqrt(std::max(0.0, r.covariance.topLeftCorner<3, 3>().trace()));
-  r.solve_ms = ms_since(t0);
-  r.reason = Reason::kOk;
-  return r;
+  return finish_result(std::move(r), t0);
 }
 
 Localizer::Localizer(Camera camera, LedMap map, LocalizerOptions options)

@@ -241,6 +241,16 @@ void write_report_json(const std::string& path, const ReplayResult& r, const Dat
     os << (first ? "" : ", ") << "\"" << k << "\": " << v;
     first = false;
   }
+  // Which path localized the frames (LocalizationMethod: conics, centres, or both).
+  os << "},\n  \"methods\": {";
+  std::map<std::string, int> methods;
+  for (const auto& f : r.frames)
+    if (f.result.ok()) ++methods[std::string(to_string(f.result.method))];
+  first = true;
+  for (const auto& [k, v] : methods) {
+    os << (first ? "" : ", ") << "\"" << k << "\": " << v;
+    first = false;
+  }
   os << "}\n}\n";
 }
 

@@ -33,6 +33,7 @@ vlcloc_add_test(test_refinement SOURCES test_refinement.cpp LIBS vlcloc::refine)
 vlcloc_add_test(test_refinement_centres SOURCES test_refinement_centres.cpp LIBS vlcloc::refine)
 vlcloc_add_test(test_decoder SOURCES test_decoder.cpp LIBS ${OpenCV_LIBS})
 vlcloc_add_test(test_localizer SOURCES test_localizer.cpp LIBS vlcloc::localizer)
+vlcloc_add_test(test_localizer_centres SOURCES test_localizer_centres.cpp LIBS vlcloc::localizer)
 vlcloc_add_test(test_robustness SOURCES test_robustness.cpp LIBS vlcloc::localizer)
 
 # An outside project that does find_package(vlcloc CONFIG REQUIRED) against an

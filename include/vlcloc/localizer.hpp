@@ -8,6 +8,11 @@
 //          2+ lamps + gravity      solve_multi_led_gravity (exact, no mirror ambiguity)
 //          1 lamp + compass        solve_one_led_compass
 //          2+ lamps, no attitude   solve_pnp_lamps
+//        lamps without a usable conic (DetectedLamp::conic_usable false) count as
+//        bearings to their centres:
+//          2+ conics + centres     the conics' closed form, then the refinement with both
+//          3+ bearings             solve_p3p_centres (no attitude needed)
+//          2 bearings + gravity    solve_up2p_centres
 //     -> Ceres refinement on the rim points with the angle sensor as a prior
 //        (when built with Ceres and the solver is kRefined)
 #pragma once
@@ -44,6 +49,10 @@ enum class LocalizationMethod {
   kMultiLedGravity,  // 3+ lamps + gravity
   kOneLedCompass,    // 1 lamp + gravity + compass yaw
   kPnpNoAttitude,    // 2+ lamps, no angle sensor
+  // Frames with centre-only lamps (DetectedLamp::conic_usable false):
+  kMixedConicsCentres,  // 2+ usable conics: their closed form, refined with the centres too
+  kPnpCentres,          // fewer conics, 3+ lamps as bearings to their centres (PnP), then refined
+  kUp2pCentres,         // fewer conics, 2 lamps as bearings + gravity (upright 2-point), then refined
 };
 
 std::string_view to_string(SolverChoice s) noexcept;
@@ -78,6 +87,7 @@ struct LocalizationResult {
   LocalizationMethod method = LocalizationMethod::kNone;
   bool refined = false;
   std::vector<std::string> lamp_ids;      // lamps used in the solution
+  int centre_lamps_used = 0;              // of those, used by their centre only (no usable conic)
   int lamps_detected = 0;                 // modulated lamps the decoder found
   int lamps_matched = 0;                  // of those, matched to the map
   double residual_px = 0.0;               // RMS conic/rim reprojection residual
