@@ -369,6 +369,9 @@ void bind_geometry(py::module_& m) {
           "rim_points_px", [](const LampObservation& o) { return points_to_numpy(o.rim_points_px); },
           [](LampObservation& o, const py::object& p) { o.rim_points_px = numpy_to_points(p); },
           "N x 2 raw rim pixels (a copy).")
+      .def_readwrite("center_px", &LampObservation::center_px,
+                     "A centre-only lamp's measured centre, raw pixels (the refinement then fits this point "
+                     "instead of rim points); None for a lamp with a conic.")
       .def("__repr__", [](const LampObservation& o) {
         std::ostringstream os;
         os << "LampObservation(lamp_position=" << fmt_vec(o.lamp_position) << ", lamp_radius=" << o.lamp_radius

@@ -140,6 +140,9 @@ void bind_pipeline(py::module_& m) {
       .def_readonly("conic_undistorted", &DetectedLamp::conic_undistorted,
                     "Conic fitted to the undistorted rim points (what the solvers take), or None.")
       .def_readonly("rim_rms_px", &DetectedLamp::rim_rms_px)
+      .def_readonly("conic_usable", &DetectedLamp::conic_usable,
+                    "The ellipse is a conic the solvers can use (a crisp rim); False: the lamp is used as a bearing "
+                    "to its centre.")
       .def_readonly("frequency_hz", &DetectedLamp::frequency_hz)
       .def_readonly("duty_cycle", &DetectedLamp::duty_cycle)
       .def_readonly("frequency_sigma_hz", &DetectedLamp::frequency_sigma_hz,
@@ -618,6 +621,9 @@ void bind_pipeline(py::module_& m) {
       .value("MULTI_LED_GRAVITY", LocalizationMethod::kMultiLedGravity)
       .value("ONE_LED_COMPASS", LocalizationMethod::kOneLedCompass)
       .value("PNP_NO_ATTITUDE", LocalizationMethod::kPnpNoAttitude)
+      .value("MIXED_CONICS_CENTRES", LocalizationMethod::kMixedConicsCentres)
+      .value("PNP_CENTRES", LocalizationMethod::kPnpCentres)
+      .value("UP2P_CENTRES", LocalizationMethod::kUp2pCentres)
       .def_property_readonly("text", [](LocalizationMethod x) { return std::string(to_string(x)); });
   m.def(
       "parse_solver_choice", [](const std::string& s) { return parse_solver_choice(s); }, py::arg("name"),
@@ -653,6 +659,8 @@ void bind_pipeline(py::module_& m) {
       .def_readonly("method", &LocalizationResult::method)
       .def_readonly("refined", &LocalizationResult::refined)
       .def_readonly("lamp_ids", &LocalizationResult::lamp_ids)
+      .def_readonly("centre_lamps_used", &LocalizationResult::centre_lamps_used,
+                    "Of lamp_ids, the lamps used by their centre only (no usable conic).")
       .def_readonly("lamps_detected", &LocalizationResult::lamps_detected)
       .def_readonly("lamps_matched", &LocalizationResult::lamps_matched)
       .def_readonly("residual_px", &LocalizationResult::residual_px)

@@ -4,9 +4,12 @@
 
 #include <vlcloc/crlb.hpp>
 #include <vlcloc/refinement.hpp>
+#include <vlcloc/solvers/centres.hpp>
 #include <vlcloc/solvers/exact.hpp>
+#include <vlcloc/solvers/p3p.hpp>
 #include <vlcloc/solvers/patent.hpp>
 #include <vlcloc/solvers/pnp.hpp>
+#include <vlcloc/solvers/up2p.hpp>
 
 namespace vlcloc::python {
 
@@ -16,6 +19,13 @@ std::vector<LampObservation> observations_from(const py::sequence& seq) {
   std::vector<LampObservation> out;
   out.reserve(py::len(seq));
   for (const auto& o : seq) out.push_back(o.cast<const LampObservation&>());
+  return out;
+}
+
+std::vector<LampCentreObservation> centres_from(const py::sequence& seq) {
+  std::vector<LampCentreObservation> out;
+  out.reserve(py::len(seq));
+  for (const auto& o : seq) out.push_back(o.cast<const LampCentreObservation&>());
   return out;
 }
 
@@ -185,6 +195,87 @@ void bind_solvers(py::module_& m) {
       },
       py::arg("K"), py::arg("observations"), py::arg("options") = PnpOptions{},
       "6-DoF pose from >= 2 lamps' conics without an angle sensor.");
+  // ---- Centre-only lamps (solvers/centres.hpp, p3p.hpp, up2p.hpp) -----------------------
+  py::class_<LampCentreObservation>(m, "LampCentreObservation",
+                                    "A lamp seen only as a point: its measured centre (ideal pixels), position, radius.")
+      .def(py::init([](const Eigen::Vector2d& c, const Eigen::Vector3d& p, double r) {
+             return LampCentreObservation{c, p, r};
+           }),
+           py::arg("center_px") = Eigen::Vector2d(Eigen::Vector2d::Zero()),
+           py::arg("lamp_position") = Eigen::Vector3d(Eigen::Vector3d::Zero()), py::arg("lamp_radius") = 0.0,
+           "lamp_radius > 0: center_px is the centre of the disk's image ellipse (corrected by the solvers); "
+           "0: a point source.")
+      .def_readwrite("center_px", &LampCentreObservation::center_px, "Measured centre, ideal (undistorted) pixels.")
+      .def_readwrite("lamp_position", &LampCentreObservation::lamp_position, "Centre of the disk, map frame.")
+      .def_readwrite("lamp_radius", &LampCentreObservation::lamp_radius, "Metres; 0 for a point source.")
+      .def("__repr__", [](const LampCentreObservation& o) {
+        std::ostringstream os;
+        os << "LampCentreObservation(center_px=" << fmt_vec(o.center_px) << ", lamp_position=" << fmt_vec(o.lamp_position)
+           << ", lamp_radius=" << o.lamp_radius << ")";
+        return os.str();
+      });
+  py::class_<CentrePose>(m, "CentrePose", "One pose a centre solver found.")
+      .def_readonly("map_from_cam", &CentrePose::map_from_cam, "Camera-to-map pose.")
+      .def_readonly("residual_px", &CentrePose::residual_px, "RMS centre reprojection over the lamps used, ideal px.")
+      .def_readonly("compass_disagreement_rad", &CentrePose::compass_disagreement_rad,
+                    "up2p with a compass: solved yaw minus the compass's; 0 otherwise.");
+  py::class_<CentreSolution>(m, "CentreSolution", "Every pose a centre solver found, best first, and why it failed.")
+      .def_readonly("reason", &CentreSolution::reason)
+      .def_property_readonly("why", [](const CentreSolution& s) { return std::string(s.why); })
+      .def_property_readonly(
+          "poses",
+          [](const CentreSolution& s) { return std::vector<CentrePose>(s.poses.begin(), s.poses.begin() + s.count); },
+          "The candidates, best first (also for AMBIGUOUS).")
+      .def_property_readonly("best", &CentreSolution::best, "poses[0]: the answer when ok.")
+      .def_readonly("inlier_mask", &CentreSolution::inlier_mask, "Bit i set: observation i was used.")
+      .def_readonly("lamps_used", &CentreSolution::lamps_used)
+      .def_property_readonly("ok", &CentreSolution::ok)
+      .def("__bool__", &CentreSolution::ok)
+      .def("__repr__", [](const CentreSolution& s) {
+        std::ostringstream os;
+        os << "CentreSolution(" << reason_repr(s.reason) << ", poses=" << s.count;
+        if (s.count > 0) os << ", t=" << fmt_vec(s.best().map_from_cam.t) << ", residual_px=" << s.best().residual_px;
+        if (*s.why) os << ", why='" << s.why << "'";
+        os << ")";
+        return os.str();
+      });
+  auto p3po = py::class_<P3pOptions>(m, "P3pOptions", "Options of solve_p3p_centres.");
+  def_kwargs_init<P3pOptions>(p3po);
+  p3po.def_readwrite("outlier_threshold_px", &P3pOptions::outlier_threshold_px,
+                     "n >= 4: a centre missing a hypothesis by more than this (ideal px) is not its inlier.")
+      .def_readwrite("max_triples", &P3pOptions::max_triples)
+      .def_readwrite("gn_iterations", &P3pOptions::gn_iterations)
+      .def_readwrite("bias_rounds", &P3pOptions::bias_rounds, "Rounds of the ellipse-centre correction.");
+  auto up2po = py::class_<Up2pOptions>(m, "Up2pOptions", "Options of solve_up2p_centres.");
+  def_kwargs_init<Up2pOptions>(up2po);
+  up2po.def_readwrite("bias_rounds", &Up2pOptions::bias_rounds, "Rounds of the ellipse-centre correction.")
+      .def_readwrite("max_compass_disagreement_rad", &Up2pOptions::max_compass_disagreement_rad,
+                     "0 = no compass check.");
+  m.def(
+      "solve_p3p_centres",
+      [](const Eigen::Matrix3d& K, const py::sequence& obs, const P3pOptions& o) {
+        const auto v = centres_from(obs);
+        return solve_p3p_centres(K, v.data(), v.size(), o);
+      },
+      py::arg("K"), py::arg("observations"), py::arg("options") = P3pOptions{},
+      "6-DoF pose from >= 3 lamp centres, no attitude: every pose with its error (AMBIGUOUS: three centres "
+      "fit several).");
+  m.def("solve_up2p_centres", &solve_up2p_centres, py::arg("K"), py::arg("a"), py::arg("b"), py::arg("attitude"),
+        py::arg("options") = Up2pOptions{},
+        "Pose from two lamp centres + gravity (upright two-point); the compass picks between two solutions.");
+  m.def("lamp_image_center_px", &lamp_image_center_px, py::arg("K"), py::arg("map_from_cam"), py::arg("lamp_position"),
+        py::arg("radius"),
+        "Centre of a horizontal disk's image ellipse (ideal px); the centre's own image for radius 0; None when "
+        "the disk is not wholly in front of the camera.");
+  m.def(
+      "centre_reprojection_residual_px",
+      [](const Eigen::Matrix3d& K, const Pose& p, const py::sequence& obs) {
+        const auto v = centres_from(obs);
+        return centre_reprojection_residual_px(K, p, v.data(), v.size());
+      },
+      py::arg("K"), py::arg("map_from_cam"), py::arg("observations"),
+      "RMS miss (ideal px) of the predicted centres (the model of lamp_image_center_px); inf if none can be evaluated.");
+
   m.def(
       "conic_reprojection_residual_px",
       [](const Eigen::Matrix3d& K, const Pose& p, const LampObservation& o) {
@@ -214,7 +305,9 @@ void bind_solvers(py::module_& m) {
       .def_readwrite("use_yaw_prior", &RefinementOptions::use_yaw_prior)
       .def_readwrite("closed_form_start", &RefinementOptions::closed_form_start)
       .def_readwrite("max_rms_px", &RefinementOptions::max_rms_px)
-      .def_readwrite("min_rim_points_per_lamp", &RefinementOptions::min_rim_points_per_lamp);
+      .def_readwrite("min_rim_points_per_lamp", &RefinementOptions::min_rim_points_per_lamp)
+      .def_readwrite("center_sigma_px", &RefinementOptions::center_sigma_px,
+                     "1 sigma of a centre-only lamp's measured centre, per axis, raw pixels.");
 
   py::class_<RefinementResult>(m, "RefinementResult", "Result of refine_pose.")
       .def_readonly("reason", &RefinementResult::reason)
@@ -228,6 +321,7 @@ void bind_solvers(py::module_& m) {
       .def_readonly("iterations", &RefinementResult::iterations)
       .def_readonly("rms_px", &RefinementResult::rms_px)
       .def_readonly("rim_points_used", &RefinementResult::rim_points_used)
+      .def_readonly("centres_used", &RefinementResult::centres_used, "Centre-only lamps (a point residual each).")
       .def_property_readonly("ok", [](const RefinementResult& r) { return r.reason == Reason::kOk; })
       .def("__repr__", [](const RefinementResult& r) {
         std::ostringstream os;

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy
 import typing
 from . import _timing
-__all__: list[str] = ['AndroidOrientation', 'AttitudeMeasurement', 'AttitudeNoise', 'AttitudeSample', 'CalibrationFormat', 'Camera', 'CameraFile', 'CrlbResult', 'Dataset', 'DatasetError', 'DecodeResult', 'DecoderOptions', 'DetectedLamp', 'DeviceMounting', 'Distractor', 'Ellipse', 'ErrorStats', 'ExactOptions', 'ExactSolution', 'FrameOutcome', 'FrameRecord', 'GroundTruthSample', 'ImageConic', 'Lamp', 'LampObservation', 'LampRelative', 'LampTruth', 'LedMap', 'LineTimeEstimate', 'LocalizationMethod', 'LocalizationResult', 'Localizer', 'LocalizerOptions', 'LocalizerTrack', 'PI', 'PatentAngles', 'PatentLampObservation', 'PatentOptions', 'PatentProblem', 'PatentRollConvention', 'PatentSolution', 'PatentZPairing', 'PnpOptions', 'Pose', 'Readout', 'Reason', 'RefinementBackend', 'RefinementOptions', 'RefinementResult', 'RejectedBlob', 'RenderOptions', 'RenderedFrame', 'ReplayOptions', 'ReplayResult', 'ReplaySummary', 'SimulationScene', 'SimulationSummary', 'SolverChoice', 'StripeCode', 'StripeDecoder', 'StripeFit', 'StripeHypothesis', 'Trajectory', 'android_orientation', 'attitude_from_patent_angles', 'bearing_enu', 'built_with_ceres', 'conic_from_ellipse', 'conic_reprojection_residual_px', 'deg_to_rad', 'disk_image_conic', 'distort_normalized', 'draw_decode_overlay', 'ellipse_from_conic', 'enu_from_android', 'enu_from_map', 'error_stats', 'estimate_line_time_s', 'fit_conic_direct', 'fit_stripe_profile', 'groundtruth_at', 'interpolate_attitude', 'load_camera', 'load_camera_file', 'load_led_map', 'load_simulation_scene', 'localize_lamps', 'locate_lamp_gravity', 'map_from_enu', 'normalize_conic', 'normalized_to_pixel', 'parse_solver_choice', 'patent_angles_from_attitude', 'pixel_to_normalized', 'polar', 'pole', 'pose_crlb', 'pwm_on_fraction', 'rad_to_deg', 'read_dataset', 'read_image', 'refine_pose', 'refinement_available', 'render_frame', 'replay_dataset', 'rot_x', 'rot_y', 'rot_z', 'sampson_distance', 'sampson_distances', 'save_camera', 'save_led_map', 'scene_frame_count', 'simulate_dataset', 'simulation_preset', 'simulation_preset_names', 'solve_multi_led_gravity', 'solve_one_led_compass', 'solve_pnp_lamps', 'solve_two_led_exact', 'solve_two_led_patent', 'summary_text', 'test_stripe_hypothesis', 'trajectory_pose', 'tum_line', 'up_in_camera', 'vanishing_line', 'version', 'wrap_2pi', 'wrap_pi', 'write_dataset_index', 'write_error_plot', 'write_frame_table_csv', 'write_png', 'write_report_json', 'write_tum_trajectory']
+__all__: list[str] = ['AndroidOrientation', 'AttitudeMeasurement', 'AttitudeNoise', 'AttitudeSample', 'CalibrationFormat', 'Camera', 'CameraFile', 'CentrePose', 'CentreSolution', 'CrlbResult', 'Dataset', 'DatasetError', 'DecodeResult', 'DecoderOptions', 'DetectedLamp', 'DeviceMounting', 'Distractor', 'Ellipse', 'ErrorStats', 'ExactOptions', 'ExactSolution', 'FrameOutcome', 'FrameRecord', 'GroundTruthSample', 'ImageConic', 'Lamp', 'LampCentreObservation', 'LampObservation', 'LampRelative', 'LampTruth', 'LedMap', 'LineTimeEstimate', 'LocalizationMethod', 'LocalizationResult', 'Localizer', 'LocalizerOptions', 'LocalizerTrack', 'P3pOptions', 'PI', 'PatentAngles', 'PatentLampObservation', 'PatentOptions', 'PatentProblem', 'PatentRollConvention', 'PatentSolution', 'PatentZPairing', 'PnpOptions', 'Pose', 'Readout', 'Reason', 'RefinementBackend', 'RefinementOptions', 'RefinementResult', 'RejectedBlob', 'RenderOptions', 'RenderedFrame', 'ReplayOptions', 'ReplayResult', 'ReplaySummary', 'SimulationScene', 'SimulationSummary', 'SolverChoice', 'StripeCode', 'StripeDecoder', 'StripeFit', 'StripeHypothesis', 'Trajectory', 'Up2pOptions', 'android_orientation', 'attitude_from_patent_angles', 'bearing_enu', 'built_with_ceres', 'centre_reprojection_residual_px', 'conic_from_ellipse', 'conic_reprojection_residual_px', 'deg_to_rad', 'disk_image_conic', 'distort_normalized', 'draw_decode_overlay', 'ellipse_from_conic', 'enu_from_android', 'enu_from_map', 'error_stats', 'estimate_line_time_s', 'fit_conic_direct', 'fit_stripe_profile', 'groundtruth_at', 'interpolate_attitude', 'lamp_image_center_px', 'load_camera', 'load_camera_file', 'load_led_map', 'load_simulation_scene', 'localize_lamps', 'locate_lamp_gravity', 'map_from_enu', 'normalize_conic', 'normalized_to_pixel', 'parse_solver_choice', 'patent_angles_from_attitude', 'pixel_to_normalized', 'polar', 'pole', 'pose_crlb', 'pwm_on_fraction', 'rad_to_deg', 'read_dataset', 'read_image', 'refine_pose', 'refinement_available', 'render_frame', 'replay_dataset', 'rot_x', 'rot_y', 'rot_z', 'sampson_distance', 'sampson_distances', 'save_camera', 'save_led_map', 'scene_frame_count', 'simulate_dataset', 'simulation_preset', 'simulation_preset_names', 'solve_multi_led_gravity', 'solve_one_led_compass', 'solve_p3p_centres', 'solve_pnp_lamps', 'solve_two_led_exact', 'solve_two_led_patent', 'solve_up2p_centres', 'summary_text', 'test_stripe_hypothesis', 'trajectory_pose', 'tum_line', 'up_in_camera', 'vanishing_line', 'version', 'wrap_2pi', 'wrap_pi', 'write_dataset_index', 'write_error_plot', 'write_frame_table_csv', 'write_png', 'write_report_json', 'write_tum_trajectory']
 class Reason:
     """
     Why a per-frame computation carries no value (Reason.OK when it does). `reason.text` is the phrase the C++ library prints.
@@ -614,6 +614,14 @@ class LampObservation:
     @rim_points_px.setter
     def rim_points_px(self, arg1: typing.Any) -> None:
         ...
+    @property
+    def center_px(self) -> numpy.ndarray[tuple[typing.Literal[2], typing.Literal[1]], numpy.dtype[numpy.float64]] | None:
+        """
+        A centre-only lamp's measured centre, raw pixels (the refinement then fits this point instead of rim points); None for a lamp with a conic.
+        """
+    @center_px.setter
+    def center_px(self, arg0: numpy.ndarray[tuple[typing.Literal[2], typing.Literal[1]], numpy.dtype[numpy.float64]] | None) -> None:
+        ...
 class PatentZPairing:
     """
     Which pairs of Z candidates S2.3 compares.
@@ -959,6 +967,116 @@ class PnpOptions:
         """
         Every field may be given as a keyword argument; the others keep their defaults.
         """
+class LampCentreObservation:
+    """
+    A lamp seen only as a point: its measured centre (ideal pixels), position, radius.
+    """
+    def __init__(self, center_px: numpy.ndarray[tuple[typing.Literal[2], typing.Literal[1]], numpy.dtype[numpy.float64]] = ..., lamp_position: numpy.ndarray[tuple[typing.Literal[3], typing.Literal[1]], numpy.dtype[numpy.float64]] = ..., lamp_radius: float = 0.0) -> None:
+        """
+        lamp_radius > 0: center_px is the centre of the disk's image ellipse (corrected by the solvers); 0: a point source.
+        """
+    def __repr__(self) -> str:
+        ...
+    @property
+    def center_px(self) -> numpy.ndarray[tuple[typing.Literal[2], typing.Literal[1]], numpy.dtype[numpy.float64]]:
+        """
+        Measured centre, ideal (undistorted) pixels.
+        """
+    @center_px.setter
+    def center_px(self, arg0: numpy.ndarray[tuple[typing.Literal[2], typing.Literal[1]], numpy.dtype[numpy.float64]]) -> None:
+        ...
+    @property
+    def lamp_position(self) -> numpy.ndarray[tuple[typing.Literal[3], typing.Literal[1]], numpy.dtype[numpy.float64]]:
+        """
+        Centre of the disk, map frame.
+        """
+    @lamp_position.setter
+    def lamp_position(self, arg0: numpy.ndarray[tuple[typing.Literal[3], typing.Literal[1]], numpy.dtype[numpy.float64]]) -> None:
+        ...
+    @property
+    def lamp_radius(self) -> float:
+        """
+        Metres; 0 for a point source.
+        """
+    @lamp_radius.setter
+    def lamp_radius(self, arg0: float) -> None:
+        ...
+class CentrePose:
+    """
+    One pose a centre solver found.
+    """
+    @property
+    def compass_disagreement_rad(self) -> float:
+        """
+        up2p with a compass: solved yaw minus the compass's; 0 otherwise.
+        """
+    @property
+    def map_from_cam(self) -> Pose:
+        """
+        Camera-to-map pose.
+        """
+    @property
+    def residual_px(self) -> float:
+        """
+        RMS centre reprojection over the lamps used, ideal px.
+        """
+class CentreSolution:
+    """
+    Every pose a centre solver found, best first, and why it failed.
+    """
+    def __bool__(self) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    @property
+    def best(self) -> CentrePose:
+        """
+        poses[0]: the answer when ok.
+        """
+    @property
+    def inlier_mask(self) -> int:
+        """
+        Bit i set: observation i was used.
+        """
+    @property
+    def lamps_used(self) -> int:
+        ...
+    @property
+    def ok(self) -> bool:
+        ...
+    @property
+    def poses(self) -> list[CentrePose]:
+        """
+        The candidates, best first (also for AMBIGUOUS).
+        """
+    @property
+    def reason(self) -> Reason:
+        ...
+    @property
+    def why(self) -> str:
+        ...
+class P3pOptions:
+    """
+    Options of solve_p3p_centres.
+    """
+    bias_rounds: int
+    gn_iterations: int
+    max_triples: int
+    outlier_threshold_px: float
+    def __init__(self, **kwargs) -> None:
+        """
+        Every field may be given as a keyword argument; the others keep their defaults.
+        """
+class Up2pOptions:
+    """
+    Options of solve_up2p_centres.
+    """
+    bias_rounds: int
+    max_compass_disagreement_rad: float
+    def __init__(self, **kwargs) -> None:
+        """
+        Every field may be given as a keyword argument; the others keep their defaults.
+        """
 class RefinementBackend:
     """
     Which solver minimises the refinement's objective.
@@ -1008,6 +1126,7 @@ class RefinementOptions:
     huber_px: float
     max_iterations: int
     max_rms_px: float
+    center_sigma_px: float
     min_rim_points_per_lamp: int
     rim_sigma_px: float
     use_yaw_prior: bool
@@ -1074,6 +1193,11 @@ class RefinementResult:
     @property
     def rim_points_used(self) -> int:
         ...
+    @property
+    def centres_used(self) -> int:
+        """
+        Centre-only lamps (a point residual each).
+        """
     @property
     def rms_px(self) -> float:
         ...
@@ -1261,6 +1385,11 @@ class DetectedLamp:
     @property
     def rim_rms_px(self) -> float:
         ...
+    @property
+    def conic_usable(self) -> bool:
+        """
+        The ellipse is a conic the solvers can use (a crisp rim); False: the lamp is used as a bearing to its centre.
+        """
     @property
     def stripe_blur_lines(self) -> float:
         """
@@ -1952,13 +2081,22 @@ class LocalizationMethod:
       ONE_LED_COMPASS
     
       PNP_NO_ATTITUDE
+    
+      MIXED_CONICS_CENTRES
+    
+      PNP_CENTRES
+    
+      UP2P_CENTRES
     """
+    MIXED_CONICS_CENTRES: typing.ClassVar[LocalizationMethod]
     MULTI_LED_GRAVITY: typing.ClassVar[LocalizationMethod]
     NONE: typing.ClassVar[LocalizationMethod]
     ONE_LED_COMPASS: typing.ClassVar[LocalizationMethod]
     PATENT_TWO_LED: typing.ClassVar[LocalizationMethod]
+    PNP_CENTRES: typing.ClassVar[LocalizationMethod]
     PNP_NO_ATTITUDE: typing.ClassVar[LocalizationMethod]
     TWO_LED_GRAVITY: typing.ClassVar[LocalizationMethod]
+    UP2P_CENTRES: typing.ClassVar[LocalizationMethod]
     __members__: typing.ClassVar[dict[str, LocalizationMethod]]
     def __eq__(self, other: typing.Any) -> bool:
         ...
@@ -2031,6 +2169,11 @@ class LocalizationResult:
     @property
     def lamp_ids(self) -> list[str]:
         ...
+    @property
+    def centre_lamps_used(self) -> int:
+        """
+        Of lamp_ids, the lamps used by their centre only (no usable conic).
+        """
     @property
     def lamps_detected(self) -> int:
         ...
@@ -2335,6 +2478,10 @@ def built_with_ceres() -> bool:
     """
     Whether the Ceres refinement was built into this module.
     """
+def centre_reprojection_residual_px(K: numpy.ndarray[tuple[typing.Literal[3], typing.Literal[3]], numpy.dtype[numpy.float64]], map_from_cam: Pose, observations: typing.Sequence) -> float:
+    """
+    RMS miss (ideal px) of the predicted centres (the model of lamp_image_center_px); inf if none can be evaluated.
+    """
 def conic_from_ellipse(ellipse: Ellipse) -> ImageConic:
     """
     Ellipse -> normalised conic.
@@ -2394,6 +2541,10 @@ def groundtruth_at(dataset: Dataset, t_ns: int) -> Pose | None:
 def interpolate_attitude(samples: list[AttitudeSample], t_ns: int) -> numpy.ndarray[tuple[typing.Literal[4], typing.Literal[1]], numpy.dtype[numpy.float64]] | None:
     """
     Slerped R_enu_cam [w, x, y, z] at t_ns, or None outside the samples.
+    """
+def lamp_image_center_px(K: numpy.ndarray[tuple[typing.Literal[3], typing.Literal[3]], numpy.dtype[numpy.float64]], map_from_cam: Pose, lamp_position: numpy.ndarray[tuple[typing.Literal[3], typing.Literal[1]], numpy.dtype[numpy.float64]], radius: float) -> numpy.ndarray[tuple[typing.Literal[2], typing.Literal[1]], numpy.dtype[numpy.float64]] | None:
+    """
+    Centre of a horizontal disk's image ellipse (ideal px); the centre's own image for radius 0; None when the disk is not wholly in front of the camera.
     """
 def load_camera(path: str) -> Camera:
     """
@@ -2545,6 +2696,10 @@ def solve_one_led_compass(K: numpy.ndarray[tuple[typing.Literal[3], typing.Liter
     """
     Pose from one lamp + gravity + the compass yaw.
     """
+def solve_p3p_centres(K: numpy.ndarray[tuple[typing.Literal[3], typing.Literal[3]], numpy.dtype[numpy.float64]], observations: typing.Sequence, options: P3pOptions = ...) -> CentreSolution:
+    """
+    6-DoF pose from >= 3 lamp centres, no attitude: every pose with its error (AMBIGUOUS: three centres fit several).
+    """
 def solve_pnp_lamps(K: numpy.ndarray[tuple[typing.Literal[3], typing.Literal[3]], numpy.dtype[numpy.float64]], observations: typing.Sequence, options: PnpOptions = ...) -> ExactSolution:
     """
     6-DoF pose from >= 2 lamps' conics without an angle sensor.
@@ -2552,6 +2707,10 @@ def solve_pnp_lamps(K: numpy.ndarray[tuple[typing.Literal[3], typing.Literal[3]]
 def solve_two_led_exact(K: numpy.ndarray[tuple[typing.Literal[3], typing.Literal[3]], numpy.dtype[numpy.float64]], a: LampObservation, b: LampObservation, attitude: AttitudeMeasurement, options: ExactOptions = ...) -> ExactSolution:
     """
     Exact pose from two lamps + gravity (yaw from the lamps, no mirror ambiguity).
+    """
+def solve_up2p_centres(K: numpy.ndarray[tuple[typing.Literal[3], typing.Literal[3]], numpy.dtype[numpy.float64]], a: LampCentreObservation, b: LampCentreObservation, attitude: AttitudeMeasurement, options: Up2pOptions = ...) -> CentreSolution:
+    """
+    Pose from two lamp centres + gravity (upright two-point); the compass picks between two solutions.
     """
 def solve_two_led_patent(problem: PatentProblem, options: PatentOptions = ...) -> PatentSolution:
     """

@@ -158,3 +158,70 @@ def test_refinement_unavailable_is_a_value():
         pytest.skip("built with Ceres")
     r = vlcloc.refine_pose(CAM, observe(next(random_poses(1, 15)), rim_points=8), vlcloc.Pose())
     assert r.reason == vlcloc.Reason.UNAVAILABLE
+
+
+def centres_of(pose, lamps=LAMPS, radius=RADIUS):
+    """Lamps seen only as points: the centres of their exact image ellipses (the conic's centre)."""
+    return [vlcloc.LampCentreObservation(vlcloc.ellipse_from_conic(vlcloc.disk_image_conic(K, pose, c, radius)).center,
+                                         c, radius) for c in lamps]
+
+
+def test_p3p_centres_recovers_the_pose_without_attitude():
+    for pose in random_poses(50, 20):
+        obs = centres_of(pose)
+        s = vlcloc.solve_p3p_centres(K, obs)
+        assert s.ok and s and s.lamps_used == 4 and s.inlier_mask == 15
+        np.testing.assert_allclose(s.best.map_from_cam.t, pose.t, atol=1e-8)
+        np.testing.assert_allclose(s.best.map_from_cam.R, pose.R, atol=1e-8)
+        assert s.best.residual_px < 1e-6 and len(s.poses) >= 1
+        assert vlcloc.centre_reprojection_residual_px(K, pose, obs) < 1e-9
+    assert "CentreSolution(Reason.OK" in repr(s)
+    # Three centres: every pose that fits comes back; the truth is among them.
+    s3 = vlcloc.solve_p3p_centres(K, centres_of(pose, LAMPS[:3]), vlcloc.P3pOptions(max_triples=10))
+    assert s3.reason in (vlcloc.Reason.OK, vlcloc.Reason.AMBIGUOUS)
+    assert min(np.linalg.norm(p.map_from_cam.t - pose.t) for p in s3.poses) < 1e-8
+    assert vlcloc.solve_p3p_centres(K, obs[:2]).reason == vlcloc.Reason.NOT_ENOUGH_LAMPS
+
+
+def test_up2p_centres_with_gravity_and_a_wrong_compass():
+    for pose in random_poses(50, 21):
+        a, b = centres_of(pose, LAMPS[:2])
+        att = vlcloc.AttitudeMeasurement(R_map_cam=vlcloc.rot_z(0.2) @ pose.R)
+        s = vlcloc.solve_up2p_centres(K, a, b, att)
+        assert s.ok and len(s.poses) == 1
+        np.testing.assert_allclose(s.best.map_from_cam.t, pose.t, atol=1e-8)
+        assert s.best.compass_disagreement_rad == pytest.approx(-0.2, abs=1e-9)
+    same = vlcloc.solve_up2p_centres(K, a, a, att, vlcloc.Up2pOptions(bias_rounds=2))
+    assert same.reason == vlcloc.Reason.DEGENERATE_GEOMETRY and same.why
+
+
+def test_lamp_image_center_and_centre_fields():
+    pose = next(random_poses(1, 22))
+    c0 = vlcloc.lamp_image_center_px(K, pose, LAMPS[0], 0.0)
+    px = K @ (pose.R.T @ (LAMPS[0] - pose.t))
+    np.testing.assert_allclose(c0, px[:2] / px[2], atol=1e-9)
+    c1 = vlcloc.lamp_image_center_px(K, pose, LAMPS[0], RADIUS)
+    e = vlcloc.ellipse_from_conic(vlcloc.disk_image_conic(K, pose, LAMPS[0], RADIUS))
+    np.testing.assert_allclose(c1, e.center, atol=1e-7)
+    o = vlcloc.LampObservation(lamp_position=LAMPS[0], lamp_radius=RADIUS)
+    assert o.center_px is None
+    o.center_px = c1
+    np.testing.assert_allclose(o.center_px, c1)
+    assert vlcloc.RefinementOptions(center_sigma_px=0.7).center_sigma_px == 0.7
+    assert vlcloc.LocalizationMethod.PNP_CENTRES.text == "pnp-centres"
+    assert vlcloc.LocalizationMethod.UP2P_CENTRES.text == "up2p-centres-gravity"
+    assert vlcloc.LocalizationMethod.MIXED_CONICS_CENTRES.text == "mixed-conics-centres"
+
+
+@pytest.mark.skipif(not vlcloc.refinement_available(), reason="built without Ceres")
+def test_refinement_with_centre_only_lamps():
+    pose = next(random_poses(1, 23))
+    obs = observe(pose, rim_points=80)
+    for o, c in zip(obs[2:], centres_of(pose, LAMPS[2:])):
+        o.rim_points_px = np.zeros((0, 2))
+        o.center_px = c.center_px  # an undistorted camera: raw = ideal pixels
+    start = vlcloc.Pose(R=vlcloc.rot_z(0.01) @ pose.R, t=pose.t + np.array([0.01, -0.01, 0.005]))
+    r = vlcloc.refine_pose(CAM, obs, start, None)
+    assert r.reason == vlcloc.Reason.OK, r.why
+    assert r.centres_used == 2
+    np.testing.assert_allclose(r.map_from_cam.t, pose.t, atol=1e-6)
