@@ -464,6 +464,12 @@ LedMap load_led_map(const std::string& path) {
     l.duty_cycle = f.finite_number(du, p + ".duty_cycle");
     if (!(l.duty_cycle > 0.0 && l.duty_cycle < 1.0))
       f.fail(du, p + ".duty_cycle", "must be in (0, 1), found " + du.Scalar());
+    if (const YAML::Node sv = YamlFile::optional(e, "surveyed"); sv.IsDefined()) {
+      const std::string v = f.scalar(sv, p + ".surveyed");
+      if (v == "true" || v == "True" || v == "TRUE") l.surveyed = true;
+      else if (v == "false" || v == "False" || v == "FALSE") l.surveyed = false;
+      else f.fail(sv, p + ".surveyed", "expected true or false, found '" + v + "'");
+    }
     map.lamps.push_back(std::move(l));
     lines.push_back(YamlFile::line_of(id));
   }
@@ -482,7 +488,8 @@ void save_led_map(const LedMap& map, const std::string& path) {
   for (const Lamp& l : map.lamps) {
     os << "  - { id: " << quoted(l.id) << ", position: [ " << num(l.position.x()) << ", "
        << num(l.position.y()) << ", " << num(l.position.z()) << " ], radius: " << num(l.radius)
-       << ", frequency_hz: " << num(l.frequency_hz) << ", duty_cycle: " << num(l.duty_cycle) << " }\n";
+       << ", frequency_hz: " << num(l.frequency_hz) << ", duty_cycle: " << num(l.duty_cycle)
+       << (l.surveyed ? "" : ", surveyed: false") << " }\n";  // the key's default is true
   }
   detail::write_text_file(path, os.str(), "leds");
 }

@@ -29,6 +29,9 @@
 #include <vlcloc/solvers/exact.hpp>
 #include <vlcloc/solvers/pnp.hpp>
 
+#include "pose_priors_ceres.hpp"
+#include "rim_residual.hpp"
+
 #include <ceres/ceres.h>
 #include <ceres/rotation.h>
 
@@ -54,10 +57,11 @@ using Vec6 = Eigen::Matrix<double, 6, 1>;
 using Mat6 = Eigen::Matrix<double, 6, 6>;
 using Row6 = Eigen::Matrix<double, 1, 6>;
 
-struct RimPoint {
-  Eigen::Vector2d b;   // undistorted normalised coordinates
-  Eigen::Matrix2d Mt;  // (d b / d raw pixel)^T: raw-pixel gradient = Mt * gradient in b
-};
+// The rim point, its residual and the conic entries: src/rim_residual.hpp (shared
+// with the survey).
+using detail::RimPoint;
+using detail::point_residual;
+using detail::huber_residual;
 
 struct LampData {
   Eigen::Vector3d center;
@@ -117,33 +121,6 @@ void conic_and_jacobian(const LampData& lamp, const Eigen::Vector3d& t, const Ei
     const Eigen::Matrix3d M = Rt * W * (hat(Eigen::Vector3d::Unit(j)) * R);
     Jq->col(3 + j) = entries(M + M.transpose());
   }
-}
-
-// Whitened Sampson distance of one point and its derivative with respect to q.
-// Returns false when the conic's gradient vanishes at the point.
-inline bool point_residual(const RimPoint& p, const Vec6& q, double inv_sigma, double* e, double* distance_px,
-                           Row6* de_dq) {
-  const double bx = p.b.x(), by = p.b.y();
-  const double Qb0 = q[0] * bx + q[1] * by + q[2];
-  const double Qb1 = q[1] * bx + q[3] * by + q[4];
-  const double Qb2 = q[2] * bx + q[4] * by + q[5];
-  const double F = bx * Qb0 + by * Qb1 + Qb2;
-  const Eigen::Vector2d gb(2.0 * Qb0, 2.0 * Qb1);
-  const Eigen::Vector2d g = p.Mt * gb;
-  const double ng = g.norm();
-  if (!(ng > 0.0) || !std::isfinite(ng) || !std::isfinite(F)) return false;
-  const double one_over_ng = 1.0 / ng;
-  const double d = F * one_over_ng;
-  *distance_px = d;
-  *e = d * inv_sigma;
-  if (de_dq) {
-    const Eigen::Vector2d w = p.Mt.transpose() * (g * one_over_ng);  // d|g| = w . d(gb)
-    const double inv_ng = inv_sigma * one_over_ng, c = d * inv_ng * 2.0;
-    // F = b^T Q b; gb0 = 2 (q0 bx + q1 by + q2), gb1 = 2 (q1 bx + q3 by + q4).
-    (*de_dq) << bx * bx * inv_ng - c * w[0] * bx, 2.0 * bx * by * inv_ng - c * (w[0] * by + w[1] * bx),
-        2.0 * bx * inv_ng - c * w[0], by * by * inv_ng - c * w[1] * by, 2.0 * by * inv_ng - c * w[1], inv_ng;
-  }
-  return true;
 }
 
 // Huber's loss on a whitened distance e: rho = e^2 (|e| <= k), 2k|e| - k^2 beyond;
@@ -381,43 +358,18 @@ bool levenberg_marquardt(const std::vector<LampData>& lamps, const Priors& prior
 
 // ---- Ceres backend: the same residuals as ceres::CostFunctions ---------------------
 
-// R = Exp(dtheta) * R_ref for any scalar type (Jet or double).
-template <typename T>
-Eigen::Matrix<T, 3, 3> rotation_from(const T* dtheta, const Eigen::Matrix3d& R_ref) {
-  T Rd[9];
-  ceres::AngleAxisToRotationMatrix(dtheta, ceres::RowMajorAdapter3x3(Rd));
-  const Eigen::Map<const Eigen::Matrix<T, 3, 3, Eigen::RowMajor>> E(Rd);
-  return E * R_ref.cast<T>();
-}
+// rotation_from, GravityPriorCost, YawPriorCost: src/pose_priors_ceres.hpp (shared
+// with the survey).
+using detail::rotation_from;
+using detail::GravityPriorCost;
+using detail::YawPriorCost;
 
 // The six distinct entries (Q00, Q01, Q02, Q11, Q12, Q22) of the lamp's conic in
 // normalised camera coordinates, at x = (t, dtheta).
 template <typename T>
 Eigen::Matrix<T, 6, 1> conic_entries(const T* x, const Eigen::Matrix3d& R_ref, const LampData& lamp) {
-  const Eigen::Matrix<T, 3, 3> R = rotation_from(x + 3, R_ref);
-  const T a = T(lamp.center.z()) - x[2];
-  const T dx = x[0] - T(lamp.center.x());
-  const T dy = x[1] - T(lamp.center.y());
-  Eigen::Matrix<T, 3, 3> W;
-  W << a * a, T(0.0), a * dx, T(0.0), a * a, a * dy, a * dx, a * dy,
-      dx * dx + dy * dy - T(lamp.radius * lamp.radius);
-  const Eigen::Matrix<T, 3, 3> Q = R.transpose() * W * R;
-  Eigen::Matrix<T, 6, 1> q;
-  q << Q(0, 0), Q(0, 1), Q(0, 2), Q(1, 1), Q(1, 2), Q(2, 2);
-  return q;
-}
-
-// Huber's loss applied per point as a residual transform: r^2 = rho(e^2), so the
-// per-lamp block (whose squared norm Ceres sums) carries one robust term per point.
-inline double huber_residual(double e, double k, double* dr_de) {
-  const double ae = std::abs(e);
-  if (ae <= k) {
-    *dr_de = 1.0;
-    return e;
-  }
-  const double r = std::sqrt(2.0 * k * ae - k * k);
-  *dr_de = k / r;
-  return e < 0.0 ? -r : r;
+  return detail::rim_conic_entries<T>(rotation_from(x + 3, R_ref), Eigen::Matrix<T, 3, 1>(x[0], x[1], x[2]),
+                                      lamp.center.cast<T>(), T(lamp.radius));
 }
 
 class LampRimCost final : public ceres::CostFunction {
@@ -463,32 +415,6 @@ class LampRimCost final : public ceres::CostFunction {
   const Eigen::Matrix3d* R_ref_;
   double inv_sigma_;
   double huber_k_;
-};
-
-struct GravityPriorCost {
-  const Eigen::Matrix3d* R_ref;
-  Eigen::Vector3d up_cam_sensor;
-  double inv_sigma;
-  template <typename T>
-  bool operator()(const T* x, T* r) const {
-    const Eigen::Matrix<T, 3, 1> v = rotation_from(x + 3, *R_ref) * up_cam_sensor.cast<T>();
-    r[0] = v.x() * T(inv_sigma);
-    r[1] = v.y() * T(inv_sigma);
-    return true;
-  }
-};
-
-struct YawPriorCost {
-  const Eigen::Matrix3d* R_ref;
-  Eigen::Matrix3d R_sensor;
-  double inv_sigma;
-  template <typename T>
-  bool operator()(const T* x, T* r) const {
-    const Eigen::Matrix<T, 3, 3> D = rotation_from(x + 3, *R_ref) * R_sensor.transpose().cast<T>();
-    using std::atan2;
-    r[0] = atan2(D(1, 0) - D(0, 1), D(0, 0) + D(1, 1)) * T(inv_sigma);
-    return true;
-  }
 };
 
 // One Levenberg-Marquardt solve of all six parameters with Ceres (dense normal
@@ -570,8 +496,6 @@ Reason prepare(const Camera& camera, const std::vector<LampObservation>& lamps, 
     pr.inv_gravity_sigma = 1.0 / attitude->gravity_sigma_rad;
     pr.inv_yaw_sigma = pr.yaw ? 1.0 / attitude->yaw_sigma_rad : 0.0;
   }
-  const Eigen::Matrix2d K2 = camera.K.topLeftCorner<2, 2>();
-  const Eigen::Matrix2d K2_inv_t = K2.inverse().transpose();
   out->lamps.clear();
   out->lamps.reserve(lamps.size());
   out->points_used = 0;
@@ -584,15 +508,8 @@ Reason prepare(const Camera& camera, const std::vector<LampObservation>& lamps, 
     lamp.points.reserve(obs.rim_points_px.size());
     for (const Eigen::Vector2d& px : obs.rim_points_px) {
       if (!is_finite(px)) return *why = "rim point is NaN/Inf", Reason::kInvalidInput;
-      const auto xn = undistort_to_normalized(camera, px);
-      if (!xn) continue;  // outside the distortion model's invertible range
-      if (!camera.has_distortion()) {
-        lamp.points.push_back({*xn, K2_inv_t});
-        continue;
-      }
-      const Eigen::Matrix2d draw_db = K2 * distort_normalized_jacobian(camera.distortion, *xn);
-      if (!(std::abs(draw_db.determinant()) > 1e-12)) continue;
-      lamp.points.push_back({*xn, draw_db.inverse().transpose()});
+      // Skipped outside the distortion model's invertible range.
+      if (const auto rp = detail::rim_point_from_pixel(camera, px)) lamp.points.push_back(*rp);
     }
     if (static_cast<int>(lamp.points.size()) < options.min_rim_points_per_lamp) continue;
     out->points_used += static_cast<int>(lamp.points.size());

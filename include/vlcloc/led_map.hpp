@@ -17,6 +17,10 @@ struct Lamp {
   double radius = 0.0;                                  // metres; the disk is horizontal, facing down
   double frequency_hz = 0.0;                            // PWM frequency
   double duty_cycle = 0.5;                              // fraction of each period the lamp is on
+  // leds.yaml `surveyed` (default true): the position is measured and trusted;
+  // false marks a rough prior (a floor plan) that a survey may move
+  // (vlcloc/survey.hpp). Localization ignores it.
+  bool surveyed = true;
 };
 
 struct LedMap {

@@ -1,0 +1,54 @@
+// The angle sensor's priors on a pose as Ceres cost functors, shared by the pose
+// refinement's Ceres backend (src/refinement.cpp) and the map survey
+// (src/survey_fit.cpp). A pose's parameter block is x = (t, dtheta), 6 numbers:
+// R_map_cam = Exp(dtheta) R_ref, the optical centre t (map frame).
+#pragma once
+
+#include <ceres/rotation.h>
+
+#include <Eigen/Core>
+
+#include <cmath>
+
+namespace vlcloc::detail {
+
+// R = Exp(dtheta) * R_ref for any scalar type (Jet or double).
+template <typename T>
+Eigen::Matrix<T, 3, 3> rotation_from(const T* dtheta, const Eigen::Matrix3d& R_ref) {
+  T Rd[9];
+  ceres::AngleAxisToRotationMatrix(dtheta, ceres::RowMajorAdapter3x3(Rd));
+  const Eigen::Map<const Eigen::Matrix<T, 3, 3, Eigen::RowMajor>> E(Rd);
+  return E * R_ref.cast<T>();
+}
+
+// Gravity prior: the sensor's "up" (map +z seen in the camera frame), mapped into
+// the map by the estimate, must be vertical; its horizontal components are, to
+// first order, the two tilt errors.
+struct GravityPriorCost {
+  const Eigen::Matrix3d* R_ref;
+  Eigen::Vector3d up_cam_sensor;
+  double inv_sigma;
+  template <typename T>
+  bool operator()(const T* x, T* r) const {
+    const Eigen::Matrix<T, 3, 1> v = rotation_from(x + 3, *R_ref) * up_cam_sensor.cast<T>();
+    r[0] = v.x() * T(inv_sigma);
+    r[1] = v.y() * T(inv_sigma);
+    return true;
+  }
+};
+
+// Compass prior: the angle about map z of R R_sensor^T.
+struct YawPriorCost {
+  const Eigen::Matrix3d* R_ref;
+  Eigen::Matrix3d R_sensor;
+  double inv_sigma;
+  template <typename T>
+  bool operator()(const T* x, T* r) const {
+    const Eigen::Matrix<T, 3, 3> D = rotation_from(x + 3, *R_ref) * R_sensor.transpose().cast<T>();
+    using std::atan2;
+    r[0] = atan2(D(1, 0) - D(0, 1), D(0, 0) + D(1, 1)) * T(inv_sigma);
+    return true;
+  }
+};
+
+}  // namespace vlcloc::detail
