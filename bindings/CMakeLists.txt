@@ -15,8 +15,9 @@ pybind11_add_module(_core MODULE
   geometry.cpp
   solvers.cpp
   pipeline.cpp
-  timing.cpp)
-target_link_libraries(_core PRIVATE vlcloc::localizer)
+  timing.cpp
+  survey.cpp)
+target_link_libraries(_core PRIVATE vlcloc::localizer vlcloc::survey)
 target_compile_features(_core PRIVATE cxx_std_17)
 vlcloc_set_warnings(_core)
 

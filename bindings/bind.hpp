@@ -28,6 +28,7 @@ void bind_geometry(py::module_& m);
 void bind_solvers(py::module_& m);
 void bind_pipeline(py::module_& m);
 void bind_timing(py::module_& m);
+void bind_survey(py::module_& m);
 
 // "Reason.OK", "Reason.NO_LAMP", ... (the Python enum's spelling, for __repr__).
 std::string reason_name(Reason r);

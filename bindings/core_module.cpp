@@ -71,4 +71,5 @@ PYBIND11_MODULE(_core, m) {
   vlcloc::python::bind_solvers(m);
   vlcloc::python::bind_pipeline(m);
   vlcloc::python::bind_timing(m);
+  vlcloc::python::bind_survey(m);
 }

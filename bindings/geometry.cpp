@@ -304,16 +304,18 @@ void bind_geometry(py::module_& m) {
 
   // ---- LED map ---------------------------------------------------------------------
   py::class_<Lamp>(m, "Lamp", "A ceiling lamp: a horizontal disk facing down, PWM-modulated.")
-      .def(py::init([](std::string id, const Eigen::Vector3d& position, double radius, double f, double duty) {
-             return Lamp{std::move(id), position, radius, f, duty};
-           }),
+      .def(py::init([](std::string id, const Eigen::Vector3d& position, double radius, double f, double duty,
+                       bool surveyed) { return Lamp{std::move(id), position, radius, f, duty, surveyed}; }),
            py::arg("id") = "", py::arg("position") = Eigen::Vector3d(Eigen::Vector3d::Zero()), py::arg("radius") = 0.0,
-           py::arg("frequency_hz") = 0.0, py::arg("duty_cycle") = 0.5)
+           py::arg("frequency_hz") = 0.0, py::arg("duty_cycle") = 0.5, py::arg("surveyed") = true)
       .def_readwrite("id", &Lamp::id)
       .def_readwrite("position", &Lamp::position, "Centre of the emitting disk, map frame, metres.")
       .def_readwrite("radius", &Lamp::radius, "Disk radius, metres.")
       .def_readwrite("frequency_hz", &Lamp::frequency_hz, "PWM frequency.")
       .def_readwrite("duty_cycle", &Lamp::duty_cycle, "Fraction of each period the lamp is on.")
+      .def_readwrite("surveyed", &Lamp::surveyed,
+                     "leds.yaml `surveyed` (default True): the position is measured; False: a rough prior a survey "
+                     "may move. Localization ignores it.")
       .def(
           "validate", [](const Lamp& l) { return validate(l); }, "What is wrong with the lamp, or None.")
       .def("__repr__", [](const Lamp& l) {

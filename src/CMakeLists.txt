@@ -59,3 +59,21 @@ install(TARGETS vlcloc_localizer EXPORT vlclocTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+# vlcloc::survey: the lamp-map survey and the code-plan check (include/vlcloc/survey.hpp).
+# The fits need Ceres; without it survey_dataset reports Reason::kUnavailable.
+add_library(vlcloc_lampsurvey STATIC survey_report.cpp survey_codes.cpp)
+if(VLCLOC_HAVE_CERES)
+  target_sources(vlcloc_lampsurvey PRIVATE survey_fit.cpp)
+  target_link_libraries(vlcloc_lampsurvey PRIVATE Ceres::ceres)
+else()
+  target_sources(vlcloc_lampsurvey PRIVATE survey_unavailable.cpp)
+endif()
+add_library(vlcloc::survey ALIAS vlcloc_lampsurvey)
+target_link_libraries(vlcloc_lampsurvey PUBLIC vlcloc_localizer PRIVATE ${OpenCV_LIBS})
+set_target_properties(vlcloc_lampsurvey PROPERTIES EXPORT_NAME survey)
+vlcloc_set_warnings(vlcloc_lampsurvey)
+install(TARGETS vlcloc_lampsurvey EXPORT vlclocTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -31,6 +31,7 @@ vlcloc_add_test(test_refinement SOURCES test_refinement.cpp LIBS vlcloc::refine)
 vlcloc_add_test(test_decoder SOURCES test_decoder.cpp LIBS ${OpenCV_LIBS})
 vlcloc_add_test(test_localizer SOURCES test_localizer.cpp LIBS vlcloc::localizer)
 vlcloc_add_test(test_robustness SOURCES test_robustness.cpp LIBS vlcloc::localizer)
+vlcloc_add_test(test_survey SOURCES test_survey.cpp LIBS vlcloc::survey)
 
 # An outside project that does find_package(vlcloc CONFIG REQUIRED) against an
 # installed tree, then builds and runs.

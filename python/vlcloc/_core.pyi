@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy
 import typing
 from . import _timing
-__all__: list[str] = ['AndroidOrientation', 'AttitudeMeasurement', 'AttitudeNoise', 'AttitudeSample', 'CalibrationFormat', 'Camera', 'CameraFile', 'CrlbResult', 'Dataset', 'DatasetError', 'DecodeResult', 'DecoderOptions', 'DetectedLamp', 'DeviceMounting', 'Distractor', 'Ellipse', 'ErrorStats', 'ExactOptions', 'ExactSolution', 'FrameOutcome', 'FrameRecord', 'GroundTruthSample', 'ImageConic', 'Lamp', 'LampObservation', 'LampRelative', 'LampTruth', 'LedMap', 'LineTimeEstimate', 'LocalizationMethod', 'LocalizationResult', 'Localizer', 'LocalizerOptions', 'LocalizerTrack', 'PI', 'PatentAngles', 'PatentLampObservation', 'PatentOptions', 'PatentProblem', 'PatentRollConvention', 'PatentSolution', 'PatentZPairing', 'PnpOptions', 'Pose', 'Readout', 'Reason', 'RefinementBackend', 'RefinementOptions', 'RefinementResult', 'RejectedBlob', 'RenderOptions', 'RenderedFrame', 'ReplayOptions', 'ReplayResult', 'ReplaySummary', 'SimulationScene', 'SimulationSummary', 'SolverChoice', 'StripeCode', 'StripeDecoder', 'StripeFit', 'StripeHypothesis', 'Trajectory', 'android_orientation', 'attitude_from_patent_angles', 'bearing_enu', 'built_with_ceres', 'conic_from_ellipse', 'conic_reprojection_residual_px', 'deg_to_rad', 'disk_image_conic', 'distort_normalized', 'draw_decode_overlay', 'ellipse_from_conic', 'enu_from_android', 'enu_from_map', 'error_stats', 'estimate_line_time_s', 'fit_conic_direct', 'fit_stripe_profile', 'groundtruth_at', 'interpolate_attitude', 'load_camera', 'load_camera_file', 'load_led_map', 'load_simulation_scene', 'localize_lamps', 'locate_lamp_gravity', 'map_from_enu', 'normalize_conic', 'normalized_to_pixel', 'parse_solver_choice', 'patent_angles_from_attitude', 'pixel_to_normalized', 'polar', 'pole', 'pose_crlb', 'pwm_on_fraction', 'rad_to_deg', 'read_dataset', 'read_image', 'refine_pose', 'refinement_available', 'render_frame', 'replay_dataset', 'rot_x', 'rot_y', 'rot_z', 'sampson_distance', 'sampson_distances', 'save_camera', 'save_led_map', 'scene_frame_count', 'simulate_dataset', 'simulation_preset', 'simulation_preset_names', 'solve_multi_led_gravity', 'solve_one_led_compass', 'solve_pnp_lamps', 'solve_two_led_exact', 'solve_two_led_patent', 'summary_text', 'test_stripe_hypothesis', 'trajectory_pose', 'tum_line', 'up_in_camera', 'vanishing_line', 'version', 'wrap_2pi', 'wrap_pi', 'write_dataset_index', 'write_error_plot', 'write_frame_table_csv', 'write_png', 'write_report_json', 'write_tum_trajectory']
+__all__: list[str] = ['AndroidOrientation', 'AttitudeMeasurement', 'AttitudeNoise', 'AttitudeSample', 'CalibrationFormat', 'Camera', 'CameraFile', 'CodeCheckOptions', 'CodeCheckResult', 'CodePairCheck', 'CrlbResult', 'Dataset', 'DatasetError', 'DecodeResult', 'DecoderOptions', 'DetectedLamp', 'DeviceMounting', 'Distractor', 'Ellipse', 'ErrorStats', 'ExactOptions', 'ExactSolution', 'FrameOutcome', 'FrameRecord', 'GroundTruthSample', 'ImageConic', 'Lamp', 'LampCode', 'LampObservation', 'LampRelative', 'LampSurvey', 'LampSurveyStatus', 'LampTruth', 'LedMap', 'LineTimeEstimate', 'LocalizationMethod', 'LocalizationResult', 'Localizer', 'LocalizerOptions', 'LocalizerTrack', 'MeasuredCode', 'PI', 'PatentAngles', 'PatentLampObservation', 'PatentOptions', 'PatentProblem', 'PatentRollConvention', 'PatentSolution', 'PatentZPairing', 'PnpOptions', 'Pose', 'Readout', 'Reason', 'RefinementBackend', 'RefinementOptions', 'RefinementResult', 'RejectedBlob', 'RenderOptions', 'RenderedFrame', 'ReplayOptions', 'ReplayResult', 'ReplaySummary', 'SimulationScene', 'SimulationSummary', 'SolverChoice', 'StripeCode', 'StripeDecoder', 'StripeFit', 'StripeHypothesis', 'SurveyOptions', 'SurveyResult', 'Trajectory', 'android_orientation', 'attitude_from_patent_angles', 'bearing_enu', 'built_with_ceres', 'check_codes', 'code_distance', 'conic_from_ellipse', 'conic_reprojection_residual_px', 'deg_to_rad', 'disk_image_conic', 'distort_normalized', 'draw_decode_overlay', 'ellipse_from_conic', 'enu_from_android', 'enu_from_map', 'error_stats', 'estimate_line_time_s', 'fit_conic_direct', 'fit_stripe_profile', 'groundtruth_at', 'interpolate_attitude', 'load_camera', 'load_camera_file', 'load_led_map', 'load_simulation_scene', 'localize_lamps', 'locate_lamp_gravity', 'map_from_enu', 'normalize_conic', 'normalized_to_pixel', 'parse_solver_choice', 'patent_angles_from_attitude', 'pixel_to_normalized', 'polar', 'pole', 'pose_crlb', 'pwm_on_fraction', 'rad_to_deg', 'read_dataset', 'read_image', 'refine_pose', 'refinement_available', 'render_frame', 'replay_dataset', 'rot_x', 'rot_y', 'rot_z', 'sampson_distance', 'sampson_distances', 'save_camera', 'save_led_map', 'scene_frame_count', 'simulate_dataset', 'simulation_preset', 'simulation_preset_names', 'solve_multi_led_gravity', 'solve_one_led_compass', 'solve_pnp_lamps', 'solve_two_led_exact', 'solve_two_led_patent', 'summary_text', 'survey', 'survey_available', 'test_stripe_hypothesis', 'trajectory_pose', 'tum_line', 'up_in_camera', 'vanishing_line', 'version', 'wrap_2pi', 'wrap_pi', 'write_dataset_index', 'write_error_plot', 'write_frame_table_csv', 'write_png', 'write_report_json', 'write_tum_trajectory']
 class Reason:
     """
     Why a per-frame computation carries no value (Reason.OK when it does). `reason.text` is the phrase the C++ library prints.
@@ -494,7 +494,7 @@ class Lamp:
     A ceiling lamp: a horizontal disk facing down, PWM-modulated.
     """
     id: str
-    def __init__(self, id: str = '', position: numpy.ndarray[tuple[typing.Literal[3], typing.Literal[1]], numpy.dtype[numpy.float64]] = ..., radius: float = 0.0, frequency_hz: float = 0.0, duty_cycle: float = 0.5) -> None:
+    def __init__(self, id: str = '', position: numpy.ndarray[tuple[typing.Literal[3], typing.Literal[1]], numpy.dtype[numpy.float64]] = ..., radius: float = 0.0, frequency_hz: float = 0.0, duty_cycle: float = 0.5, surveyed: bool = True) -> None:
         ...
     def __repr__(self) -> str:
         ...
@@ -533,6 +533,14 @@ class Lamp:
         """
     @radius.setter
     def radius(self, arg0: float) -> None:
+        ...
+    @property
+    def surveyed(self) -> bool:
+        """
+        leds.yaml `surveyed` (default True): the position is measured; False: a rough prior a survey may move. Localization ignores it.
+        """
+    @surveyed.setter
+    def surveyed(self, arg0: bool) -> None:
         ...
 class LedMap:
     """
@@ -2319,6 +2327,323 @@ class ReplayResult:
         """
         float [N] yaw error, radians (0 where has_error is False).
         """
+class LampSurveyStatus:
+    """
+    What the survey did with a lamp.
+    
+    Members:
+    
+      SURVEYED : fitted
+    
+      ANCHOR : surveyed: true without ground truth: held at the prior
+    
+      TOO_FEW_FRAMES : seen fully in fewer than min_frames frames: left as it was
+    
+      UNSEEN : never identified: left as it was
+    
+      FAILED : the fit left it undefined: left as it was
+    """
+    ANCHOR: typing.ClassVar[LampSurveyStatus]
+    FAILED: typing.ClassVar[LampSurveyStatus]
+    SURVEYED: typing.ClassVar[LampSurveyStatus]
+    TOO_FEW_FRAMES: typing.ClassVar[LampSurveyStatus]
+    UNSEEN: typing.ClassVar[LampSurveyStatus]
+    __members__: typing.ClassVar[dict[str, LampSurveyStatus]]
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: int) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: int) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def text(self) -> str:
+        """
+        The status in words.
+        """
+    @property
+    def value(self) -> int:
+        ...
+class SurveyOptions:
+    """
+    Options of survey (docs/survey.md).
+    """
+    huber_px: float
+    ignore_groundtruth: bool
+    localizer: LocalizerOptions
+    max_iterations: int
+    min_frames: int
+    min_rim_points: int
+    prior_position_sigma_m: float
+    prior_radius_sigma: float
+    rim_sigma_px: float
+    threads: int
+    def __init__(self, **kwargs) -> None:
+        """
+        Every field may be given as a keyword argument; the others keep their defaults.
+        """
+class MeasuredCode:
+    """
+    A lamp's code as the camera reads it, over its detections.
+    """
+    @property
+    def detections(self) -> int:
+        ...
+    @property
+    def duty_mean(self) -> float:
+        ...
+    @property
+    def duty_std(self) -> float:
+        ...
+    @property
+    def frequency_mean_hz(self) -> float:
+        ...
+    @property
+    def frequency_std_hz(self) -> float:
+        ...
+class LampSurvey:
+    """
+    One lamp of the survey report.
+    """
+    def __repr__(self) -> str:
+        ...
+    @property
+    def code(self) -> MeasuredCode:
+        ...
+    @property
+    def frames(self) -> list[int]:
+        """
+        Indices of the frames it was identified in.
+        """
+    @property
+    def frames_used(self) -> int:
+        """
+        Frames it was seen fully in and used by the fit.
+        """
+    @property
+    def has_covariance(self) -> bool:
+        ...
+    @property
+    def id(self) -> str:
+        ...
+    @property
+    def note(self) -> str:
+        """
+        Why, in words.
+        """
+    @property
+    def position_covariance(self) -> numpy.ndarray[tuple[typing.Literal[3], typing.Literal[3]], numpy.dtype[numpy.float64]]:
+        """
+        3x3, m^2, from the fit.
+        """
+    @property
+    def position_sigma_m(self) -> numpy.ndarray[tuple[typing.Literal[3], typing.Literal[1]], numpy.dtype[numpy.float64]]:
+        """
+        1 sigma per axis, metres.
+        """
+    @property
+    def prior(self) -> Lamp:
+        """
+        The lamp as in the prior map.
+        """
+    @property
+    def radius_sigma_m(self) -> float:
+        ...
+    @property
+    def rim_points_used(self) -> int:
+        ...
+    @property
+    def rim_rms_px(self) -> float:
+        ...
+    @property
+    def shift_m(self) -> float:
+        """
+        Distance moved from the prior position.
+        """
+    @property
+    def status(self) -> LampSurveyStatus:
+        ...
+    @property
+    def surveyed(self) -> Lamp:
+        """
+        The lamp as written to the surveyed map.
+        """
+class SurveyResult:
+    """
+    The surveyed map and the report.
+    """
+    def __repr__(self) -> str:
+        ...
+    def report_json(self, dataset: Dataset) -> str:
+        """
+        The JSON report vlcloc_survey --report writes.
+        """
+    def summary_text(self) -> str:
+        """
+        One line per lamp, as vlcloc_survey prints.
+        """
+    def write_plot(self, path: str) -> None:
+        """
+        PNG from above: prior, surveyed, 1 sigma, camera path.
+        """
+    @property
+    def decode_s(self) -> float:
+        ...
+    @property
+    def fit_s(self) -> float:
+        ...
+    @property
+    def frames(self) -> int:
+        ...
+    @property
+    def frames_used(self) -> int:
+        ...
+    @property
+    def iterations(self) -> int:
+        ...
+    @property
+    def lamps(self) -> list[LampSurvey]:
+        """
+        One LampSurvey per map lamp, in map order.
+        """
+    @property
+    def map(self) -> LedMap:
+        """
+        The surveyed map (save_led_map writes it as leds.yaml).
+        """
+    @property
+    def ok(self) -> bool:
+        ...
+    @property
+    def poses(self) -> list[Pose | None]:
+        """
+        Per frame: the pose used (ground truth or fitted), or None.
+        """
+    @property
+    def reason(self) -> Reason:
+        ...
+    @property
+    def rim_rms_px(self) -> float:
+        ...
+    @property
+    def used_groundtruth(self) -> bool:
+        ...
+    @property
+    def why(self) -> str:
+        ...
+class CodeCheckOptions:
+    """
+    Options of check_codes.
+    """
+    decoder: DecoderOptions
+    min_radius_px: float
+    render: RenderOptions
+    renders_per_lamp: int
+    screen_distance: float
+    seed: int
+    def __init__(self, **kwargs) -> None:
+        """
+        Every field may be given as a keyword argument; the others keep their defaults.
+        """
+class LampCode:
+    """
+    A lamp's stripe code on the checked camera.
+    """
+    @property
+    def duty_cycle(self) -> float:
+        ...
+    @property
+    def frequency_hz(self) -> float:
+        ...
+    @property
+    def id(self) -> str:
+        ...
+    @property
+    def note(self) -> str:
+        ...
+    @property
+    def period_lines(self) -> float:
+        ...
+    @property
+    def periods_in_view(self) -> float:
+        ...
+class CodePairCheck:
+    """
+    One pair of codes: distance, renders, verdict, suggestion.
+    """
+    @property
+    def a(self) -> int:
+        ...
+    @property
+    def ambiguous(self) -> int:
+        ...
+    @property
+    def b(self) -> int:
+        ...
+    @property
+    def confused(self) -> bool:
+        ...
+    @property
+    def distance(self) -> float:
+        ...
+    @property
+    def read_as_other(self) -> int:
+        ...
+    @property
+    def rendered(self) -> bool:
+        ...
+    @property
+    def renders(self) -> int:
+        ...
+    @property
+    def suggested_frequency_hz(self) -> float:
+        ...
+    @property
+    def suggestion(self) -> str:
+        ...
+    @property
+    def suggestion_verified(self) -> bool:
+        ...
+    @property
+    def unread(self) -> int:
+        ...
+class CodeCheckResult:
+    """
+    check_codes' answer.
+    """
+    @property
+    def confused_pairs(self) -> int:
+        ...
+    @property
+    def exposure_s(self) -> float:
+        ...
+    @property
+    def lamps(self) -> list[LampCode]:
+        ...
+    @property
+    def line_time_s(self) -> float:
+        ...
+    @property
+    def pairs(self) -> list[CodePairCheck]:
+        """
+        Every pair, by increasing distance.
+        """
 def android_orientation(R_enu_dev: numpy.ndarray[tuple[typing.Literal[3], typing.Literal[3]], numpy.dtype[numpy.float64]]) -> AndroidOrientation:
     """
     getOrientation's angles of the device attitude R_enu_dev.
@@ -2334,6 +2659,14 @@ def bearing_enu(d_enu: numpy.ndarray[tuple[typing.Literal[3], typing.Literal[1]]
 def built_with_ceres() -> bool:
     """
     Whether the Ceres refinement was built into this module.
+    """
+def check_codes(camera: Camera, leds: LedMap, options: CodeCheckOptions = ...) -> CodeCheckResult:
+    """
+    Which pairs of the map's codes the decoder confuses on this camera at options.min_radius_px, rendered and decoded. Releases the GIL.
+    """
+def code_distance(a: Lamp, b: Lamp, decoder: DecoderOptions = ...) -> float:
+    """
+    The decoder's tolerance distance between two lamps' codes.
     """
 def conic_from_ellipse(ellipse: Ellipse) -> ImageConic:
     """
@@ -2560,6 +2893,20 @@ def solve_two_led_patent(problem: PatentProblem, options: PatentOptions = ...) -
 def summary_text(summary: ReplaySummary) -> str:
     """
     The summary as the text vlcloc_replay prints.
+    """
+@typing.overload
+def survey(dataset: Dataset, options: SurveyOptions = ...) -> SurveyResult:
+    """
+    Surveys a Dataset's lamps, its leds.yaml as the prior map: returns the surveyed map (`.map`) and the report (`.lamps`, `.report_json(dataset)`). Raises DatasetError without ground truth and fewer than two anchors. Releases the GIL.
+    """
+@typing.overload
+def survey(dataset: str, options: SurveyOptions = ...) -> SurveyResult:
+    """
+    Reads the dataset folder and surveys it.
+    """
+def survey_available() -> bool:
+    """
+    Whether the survey's fits (Ceres) were built.
     """
 def test_stripe_hypothesis(profile: list[float], first_line: float, exposure_lines: float, clip_level: float, off_level: float, blur_sigma_lines: float, blur_prior_sigma_lines: float, fitted: StripeFit, code: StripeCode) -> StripeHypothesis:
     """
