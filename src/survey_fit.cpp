@@ -527,6 +527,11 @@ SurveyResult survey_dataset(const Dataset& ds, const SurveyOptions& opt) {
     ls.rim_points_used = lamp_n[j];
     ls.rim_rms_px = lamp_n[j] ? std::sqrt(lamp_sq[j] / lamp_n[j]) : 0.0;
     if (!unknown[j]) continue;
+    if (!problem.HasParameterBlock(lamp_x[j].data()) || lamp_frames[j] == 0) {
+      ls.status = LampSurveyStatus::kFailed;
+      ls.note = "every frame that sees it fully was left out of the fit: left as in the prior map";
+      continue;
+    }
     const auto& l = lamp_x[j];
     const Eigen::Vector3d c(l[0], l[1], l[2]);
     if (!is_finite(c) || !(l[3] > 0.0) || !std::isfinite(l[3])) {
