@@ -72,4 +72,5 @@ PYBIND11_MODULE(_core, m) {
   vlcloc::python::bind_pipeline(m);
   vlcloc::python::bind_timing(m);
   vlcloc::python::bind_media(m);
+  vlcloc::python::bind_survey(m);
 }
