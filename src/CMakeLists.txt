@@ -10,6 +10,7 @@ add_library(vlcloc STATIC
   image_io.cpp
   simulator.cpp
   simulation.cpp
+  motion.cpp
 )
 add_library(vlcloc::vlcloc ALIAS vlcloc)
 target_include_directories(vlcloc PUBLIC

@@ -55,14 +55,20 @@ using Mat6 = Eigen::Matrix<double, 6, 6>;
 using Row6 = Eigen::Matrix<double, 1, 6>;
 
 struct RimPoint {
-  Eigen::Vector2d b;   // undistorted normalised coordinates
+  Eigen::Vector2d b;   // undistorted normalised coordinates (with motion: turned to the frame time)
   Eigen::Matrix2d Mt;  // (d b / d raw pixel)^T: raw-pixel gradient = Mt * gradient in b
+  double tau = 0.0;    // readout time of the point's line after the frame's timestamp, s
 };
 
 struct LampData {
   Eigen::Vector3d center;
   double radius = 0.0;
   std::vector<RimPoint> points;
+  // Moving camera (ReadoutMotion with a velocity): point i is seen from t + velocity *
+  // tau_i, i.e. by the camera at t the lamp looks moved by -velocity * tau_i.
+  bool moving = false;
+  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();
+  double mean_tau = 0.0;
 };
 
 Eigen::Matrix3d hat(const Eigen::Vector3d& w) {
@@ -117,6 +123,27 @@ void conic_and_jacobian(const LampData& lamp, const Eigen::Vector3d& t, const Ei
     const Eigen::Matrix3d M = Rt * W * (hat(Eigen::Vector3d::Unit(j)) * R);
     Jq->col(3 + j) = entries(M + M.transpose());
   }
+}
+
+// A moving camera's conic at readout time tau (docs/refinement.md, "Moving camera"):
+// with d(tau) = d + v tau and a(tau) = a - v_z tau, W(tau) = W + tau W1 + tau^2 W2
+// exactly, so q(tau) = q + tau q1 + tau^2 q2 with q_k the entries of R^T W_k R. The
+// Jacobians use q's (the velocity moves the lamp by ~1 cm of ~2 m: the first-order
+// change of the Jacobian is ~0.5%, which slows Gauss-Newton a little, not its optimum
+// on these exact residuals by more than that fraction of the noise).
+void conic_motion_terms(const LampData& lamp, const Eigen::Vector3d& t, const Eigen::Matrix3d& R, Vec6* q1, Vec6* q2) {
+  const double a = lamp.center.z() - t.z();
+  const double dx = t.x() - lamp.center.x();
+  const double dy = t.y() - lamp.center.y();
+  const Eigen::Vector3d& v = lamp.velocity;
+  Eigen::Matrix3d W1, W2;
+  W1 << -2.0 * a * v.z(), 0.0, a * v.x() - v.z() * dx, 0.0, -2.0 * a * v.z(), a * v.y() - v.z() * dy,
+      a * v.x() - v.z() * dx, a * v.y() - v.z() * dy, 2.0 * (dx * v.x() + dy * v.y());
+  W2 << v.z() * v.z(), 0.0, -v.z() * v.x(), 0.0, v.z() * v.z(), -v.z() * v.y(), -v.z() * v.x(), -v.z() * v.y(),
+      v.x() * v.x() + v.y() * v.y();
+  const Eigen::Matrix3d Rt = R.transpose();
+  *q1 = entries(Rt * W1 * R);
+  *q2 = entries(Rt * W2 * R);
 }
 
 // Whitened Sampson distance of one point and its derivative with respect to q.
@@ -260,14 +287,17 @@ bool evaluate(const std::vector<LampData>& lamps, const Priors& priors, double i
   ev.g.setZero();
   double rho_sum = 0.0;
   for (const LampData& lamp : lamps) {
-    Vec6 q;
+    Vec6 q, q1, q2;
     Mat6 Jq;
     conic_and_jacobian(lamp, t, R, &q, normal ? &Jq : nullptr);
+    if (lamp.moving) conic_motion_terms(lamp, t, R, &q1, &q2);
     const Eigen::Index n = static_cast<Eigen::Index>(lamp.points.size());
     Row6 de_dq;
     for (Eigen::Index i = 0; i < n; ++i) {
       double e = 0.0, d = 0.0, w = 1.0;
-      if (!point_residual(lamp.points[static_cast<std::size_t>(i)], q, inv_sigma, &e, &d, normal ? &de_dq : nullptr))
+      const RimPoint& pt = lamp.points[static_cast<std::size_t>(i)];
+      const Vec6 qi = lamp.moving ? Vec6(q + pt.tau * (q1 + pt.tau * q2)) : q;
+      if (!point_residual(pt, qi, inv_sigma, &e, &d, normal ? &de_dq : nullptr))
         return false;
       rho_sum += huber_rho(e, huber_k, &w);
       ev.sum_sq_px += d * d;
@@ -446,11 +476,16 @@ class LampRimCost final : public ceres::CostFunction {
       q = conic_entries(x, *R_ref_, *lamp_);
     }
     if (!is_finite(q)) return false;
+    Vec6 q1 = Vec6::Zero(), q2 = Vec6::Zero();
+    if (lamp_->moving)
+      conic_motion_terms(*lamp_, Eigen::Vector3d(x[0], x[1], x[2]), rotation_from(x + 3, *R_ref_), &q1, &q2);
     const int n = num_residuals();
     for (int i = 0; i < n; ++i) {
       double e = 0.0, dist = 0.0;
       Row6 de_dq;
-      if (!point_residual(lamp_->points[i], q, inv_sigma_, &e, &dist, want_j ? &de_dq : nullptr)) return false;
+      const RimPoint& pt = lamp_->points[static_cast<std::size_t>(i)];
+      const Vec6 qi = lamp_->moving ? Vec6(q + pt.tau * (q1 + pt.tau * q2)) : q;
+      if (!point_residual(pt, qi, inv_sigma_, &e, &dist, want_j ? &de_dq : nullptr)) return false;
       double dr_de = 1.0;
       residuals[i] = huber_residual(e, huber_k_, &dr_de);
       if (want_j) Eigen::Map<Row6>(jacobians[0] + 6 * i) = (dr_de * de_dq) * Jq;
@@ -536,6 +571,7 @@ struct Prepared {
   std::vector<LampData> lamps;
   Priors priors;
   int points_used = 0;
+  double mean_tau = 0.0;  // readout time of the used points, mean (s)
 };
 
 bool valid_rotation(const Eigen::Matrix3d& R) {
@@ -543,12 +579,43 @@ bool valid_rotation(const Eigen::Matrix3d& R) {
          R.determinant() > 0.0;
 }
 
+// A moving camera's rim points (prepare, after undistortion): each point's readout
+// time tau from its raw pixel's line, its ray turned into the camera at the frame's
+// timestamp, b' = pi(R_rel(tau) (b, 1)) (exact for the rotation), the raw-pixel
+// metric carried through that map, Mt' = Mt J^T with J = d b' / d b; the lamp
+// marked moving when there is a velocity (conic_motion_terms). Points the turn puts
+// behind the camera are dropped.
+void move_to_frame_time(const ReadoutMotion& motion, LampData* lamp) {
+  std::vector<RimPoint> kept;
+  kept.reserve(lamp->points.size());
+  double tau_sum = 0.0;
+  for (RimPoint p : lamp->points) {
+    const Eigen::Matrix3d R_rel = motion.rotation_at(p.tau);
+    const Eigen::Vector3d b3 = R_rel * p.b.homogeneous();
+    if (!(b3.z() > 1e-9)) continue;
+    const Eigen::Vector2d b_new = b3.head<2>() / b3.z();
+    Eigen::Matrix<double, 2, 3> dpi;
+    dpi << 1.0, 0.0, -b_new.x(), 0.0, 1.0, -b_new.y();
+    const Eigen::Matrix2d J = (dpi * R_rel.leftCols<2>()) / b3.z();
+    p.b = b_new;
+    p.Mt = p.Mt * J.transpose();
+    tau_sum += p.tau;
+    kept.push_back(p);
+  }
+  lamp->points = std::move(kept);
+  lamp->mean_tau = lamp->points.empty() ? 0.0 : tau_sum / static_cast<double>(lamp->points.size());
+  lamp->moving = !motion.velocity_mps.isZero(0.0);
+  lamp->velocity = motion.velocity_mps;
+}
+
 // Validates the input and undistorts the rim points once (the per-point Jacobian
 // carries the raw-pixel metric). Returns kOk or the reason with *why.
 Reason prepare(const Camera& camera, const std::vector<LampObservation>& lamps, const Pose& start,
-               const AttitudeMeasurement* attitude, const RefinementOptions& options, Prepared* out,
-               std::string* why) {
+               const AttitudeMeasurement* attitude, const ReadoutMotion* motion, const RefinementOptions& options,
+               Prepared* out, std::string* why) {
   if (const auto w = validate(camera)) return *why = std::string(*w), Reason::kInvalidInput;
+  if (motion && !motion->valid()) return *why = "readout motion is not finite or its samples are not increasing", Reason::kInvalidInput;
+  if (motion && motion->still()) motion = nullptr;  // one pose: exactly the still model
   if (!valid_rotation(start.R) || !is_finite(start.t))
     return *why = "start pose is not a finite rigid transform", Reason::kInvalidInput;
   if (!(options.rim_sigma_px > 0.0) || !is_finite(options.rim_sigma_px) || !(options.huber_px > 0.0) ||
@@ -587,17 +654,20 @@ Reason prepare(const Camera& camera, const std::vector<LampObservation>& lamps, 
       const auto xn = undistort_to_normalized(camera, px);
       if (!xn) continue;  // outside the distortion model's invertible range
       if (!camera.has_distortion()) {
-        lamp.points.push_back({*xn, K2_inv_t});
+        lamp.points.push_back({*xn, K2_inv_t, readout_time_s(camera, px)});
         continue;
       }
       const Eigen::Matrix2d draw_db = K2 * distort_normalized_jacobian(camera.distortion, *xn);
       if (!(std::abs(draw_db.determinant()) > 1e-12)) continue;
-      lamp.points.push_back({*xn, draw_db.inverse().transpose()});
+      lamp.points.push_back({*xn, draw_db.inverse().transpose(), readout_time_s(camera, px)});
     }
+    if (motion) move_to_frame_time(*motion, &lamp);
     if (static_cast<int>(lamp.points.size()) < options.min_rim_points_per_lamp) continue;
     out->points_used += static_cast<int>(lamp.points.size());
+    for (const RimPoint& p : lamp.points) out->mean_tau += p.tau;
     out->lamps.push_back(std::move(lamp));
   }
+  if (out->points_used > 0) out->mean_tau /= out->points_used;
   // One circle leaves the rotation about its vertical axis free: it needs the
   // gravity and yaw priors; otherwise two lamps.
   if (out->lamps.empty() || (out->lamps.size() < 2 && !(pr.gravity && pr.yaw)))
@@ -621,7 +691,9 @@ std::optional<Pose> closed_form_start(const Camera& camera, const std::vector<La
     if (!conic) continue;
     LampObservation o;
     o.conic = *conic;
-    o.lamp_position = lamp.center;
+    // A moving camera's points are turned to the frame time already; its motion
+    // moves the lamp by -velocity * tau (at the lamp's mean time, for the conic).
+    o.lamp_position = lamp.moving ? Eigen::Vector3d(lamp.center - lamp.velocity * lamp.mean_tau) : lamp.center;
     o.lamp_radius = lamp.radius;
     obs.push_back(std::move(o));
   }
@@ -647,11 +719,17 @@ RefinementResult fail(Reason reason, std::string why, const Pose& start) {
 RefinementResult refine_pose(const Camera& camera, const std::vector<LampObservation>& lamps,
                              const Pose& start, const AttitudeMeasurement* attitude,
                              const RefinementOptions& options) {
+  return refine_pose(camera, lamps, start, attitude, nullptr, options);
+}
+
+RefinementResult refine_pose(const Camera& camera, const std::vector<LampObservation>& lamps,
+                             const Pose& start, const AttitudeMeasurement* attitude, const ReadoutMotion* motion,
+                             const RefinementOptions& options) {
   // ---- Validate (no NaN in, no NaN out) ----------------------------------------
   const Pose safe_start = is_finite(start.R) && is_finite(start.t) ? start : Pose{};
   Prepared prep;
   std::string why;
-  if (const Reason r = prepare(camera, lamps, start, attitude, options, &prep, &why); r != Reason::kOk)
+  if (const Reason r = prepare(camera, lamps, start, attitude, motion, options, &prep, &why); r != Reason::kOk)
     return fail(r, why, safe_start);
   const std::vector<LampData>& data = prep.lamps;
   const Priors& priors = prep.priors;
@@ -712,7 +790,8 @@ RefinementResult refine_pose(const Camera& camera, const std::vector<LampObserva
       std::vector<LampData> coarse;
       coarse.reserve(data.size());
       for (const LampData& lamp : data) {
-        LampData c{lamp.center, lamp.radius, {}};
+        LampData c = lamp;
+        c.points.clear();
         const std::size_t stride = std::max<std::size_t>(1, lamp.points.size() / kCoarsePoints);
         c.points.reserve(lamp.points.size() / stride + 1);
         for (std::size_t i = 0; i < lamp.points.size(); i += stride) c.points.push_back(lamp.points[i]);
@@ -828,6 +907,9 @@ RefinementResult refine_pose(const Camera& camera, const std::vector<LampObserva
     if (es.info() == Eigen::Success && l.minCoeff() > 1e-12 * l.maxCoeff() && l.minCoeff() > 0.0) {
       Mat6 cov = es.eigenvectors() * l.cwiseInverse().asDiagonal() * es.eigenvectors().transpose();
       cov = 0.5 * (cov + cov.transpose());
+      // The velocity's uncertainty: an error dv makes the points look as seen from
+      // t + dv tau_i, which the fit absorbs as dt ~ dv * mean(tau) (first order).
+      if (motion && !motion->still()) cov.topLeftCorner<3, 3>() += square(prep.mean_tau) * motion->velocity_covariance;
       if (is_finite(cov)) {
         result.covariance = cov;
         result.has_covariance = true;
@@ -840,9 +922,16 @@ RefinementResult refine_pose(const Camera& camera, const std::vector<LampObserva
 bool refinement_residuals(const Camera& camera, const std::vector<LampObservation>& lamps, const Pose& pose,
                           const AttitudeMeasurement* attitude, const RefinementOptions& options,
                           Eigen::VectorXd* residuals, Eigen::Matrix<double, Eigen::Dynamic, 6>* jacobian) {
+  return refinement_residuals(camera, lamps, pose, attitude, nullptr, options, residuals, jacobian);
+}
+
+bool refinement_residuals(const Camera& camera, const std::vector<LampObservation>& lamps, const Pose& pose,
+                          const AttitudeMeasurement* attitude, const ReadoutMotion* motion,
+                          const RefinementOptions& options, Eigen::VectorXd* residuals,
+                          Eigen::Matrix<double, Eigen::Dynamic, 6>* jacobian) {
   Prepared prep;
   std::string why;
-  if (!residuals || prepare(camera, lamps, pose, attitude, options, &prep, &why) != Reason::kOk) return false;
+  if (!residuals || prepare(camera, lamps, pose, attitude, motion, options, &prep, &why) != Reason::kOk) return false;
   const Priors& pr = prep.priors;
   const int rows = prep.points_used + (pr.gravity ? 2 : 0) + (pr.yaw ? 1 : 0);
   residuals->resize(rows);
@@ -850,13 +939,15 @@ bool refinement_residuals(const Camera& camera, const std::vector<LampObservatio
   const double inv_sigma = 1.0 / options.rim_sigma_px;
   int row = 0;
   for (const LampData& lamp : prep.lamps) {
-    Vec6 q;
+    Vec6 q, q1, q2;
     Mat6 Jq;
     conic_and_jacobian(lamp, pose.t, pose.R, &q, jacobian ? &Jq : nullptr);
+    if (lamp.moving) conic_motion_terms(lamp, pose.t, pose.R, &q1, &q2);
     for (const RimPoint& p : lamp.points) {
       double e = 0.0, d = 0.0;
       Row6 de_dq;
-      if (!point_residual(p, q, inv_sigma, &e, &d, jacobian ? &de_dq : nullptr)) return false;
+      const Vec6 qi = lamp.moving ? Vec6(q + p.tau * (q1 + p.tau * q2)) : q;
+      if (!point_residual(p, qi, inv_sigma, &e, &d, jacobian ? &de_dq : nullptr)) return false;
       (*residuals)[row] = e;
       if (jacobian) jacobian->row(row) = de_dq * Jq;
       ++row;
