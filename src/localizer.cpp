@@ -4,8 +4,12 @@
 
 #include <vlcloc/solvers/pnp.hpp>
 
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <cmath>
 #include <stdexcept>
 
@@ -106,14 +110,59 @@ LocalizationResult fail(LocalizationResult r, Reason reason, std::string why) {
 
 void fail_into(LocalizationResult& r, Reason reason, std::string why) { r = fail(std::move(r), reason, std::move(why)); }
 
+// Mean readout time of a lamp's rim points (its conic's centre line without them).
+double lamp_readout_time_s(const Camera& camera, const UsedLamp& l) {
+  if (l.obs.rim_points_px.empty()) {
+    const auto c = project(camera, camera.K.inverse() * l.ellipse_undistorted.center.homogeneous());
+    return c ? readout_time_s(camera, *c) : readout_time_s(camera, l.ellipse_undistorted.center);
+  }
+  double tau = 0.0;
+  for (const auto& p : l.obs.rim_points_px) tau += readout_time_s(camera, p);
+  return tau / static_cast<double>(l.obs.rim_points_px.size());
+}
+
+// What a closed form sees of a lamp on a moving camera: its conic turned to the frame
+// time by the rotation at the lamp's mean rim time tau (conic_at_frame_time) and its
+// centre moved by -velocity * tau, so that the closed form solves the pose at the
+// frame's timestamp with each lamp's own attitude (the sensor's gravity at its time).
+LampObservation at_frame_time(const Camera& camera, const UsedLamp& l, const ReadoutMotion& motion) {
+  LampObservation o = l.obs;
+  const double tau = lamp_readout_time_s(camera, l);
+  if (const auto C = normalize_conic(conic_at_frame_time(camera.K, l.obs.conic.C, motion.rotation_at(tau)))) o.conic = *C;
+  o.lamp_position = l.obs.lamp_position - motion.velocity_mps * tau;
+  return o;
+}
+
+// The closed forms' covariance plus the velocity's: mean(tau)^2 * velocity_covariance.
+void add_velocity_covariance(const Camera& camera, const std::vector<UsedLamp>& lamps, const ReadoutMotion* motion,
+                             Eigen::Matrix<double, 6, 6>& cov) {
+  if (!motion || lamps.empty()) return;
+  double tau = 0.0;
+  for (const auto& l : lamps) tau += lamp_readout_time_s(camera, l);
+  tau /= static_cast<double>(lamps.size());
+  cov.topLeftCorner<3, 3>() += tau * tau * motion->velocity_covariance;
+}
+
+// Mean readout time over the used lamps' rim points (each lamp's mean time where it
+// has none), as the refinement weighs them.
+double mean_readout_time_s(const Camera& camera, const std::vector<UsedLamp>& lamps) {
+  double tau = 0.0, n = 0.0;
+  for (const auto& l : lamps) {
+    const double w = static_cast<double>(std::max<std::size_t>(1, l.obs.rim_points_px.size()));
+    tau += w * lamp_readout_time_s(camera, l);
+    n += w;
+  }
+  return n > 0.0 ? tau / n : 0.0;
+}
+
 // The exact closed forms for what is in view, then the refinement. Fills r.
 void solve_exact_path(const Camera& camera, const std::vector<UsedLamp>& lamps,
-                      const std::optional<AttitudeMeasurement>& att, const LocalizerOptions& opt,
-                      LocalizationResult& r) {
+                      const std::optional<AttitudeMeasurement>& att, const ReadoutMotion* motion,
+                      const LocalizerOptions& opt, LocalizationResult& r) {
   const Eigen::Matrix3d& K = camera.K;
   std::vector<LampObservation> obs;
   obs.reserve(lamps.size());
-  for (const auto& l : lamps) obs.push_back(l.obs);
+  for (const auto& l : lamps) obs.push_back(motion ? at_frame_time(camera, l, *motion) : l.obs);
   ExactSolution s;
   if (att && lamps.size() >= 2) {
     s = solve_multi_led_gravity(K, obs.data(), obs.size(), *att, opt.exact);
@@ -143,13 +192,15 @@ void solve_exact_path(const Camera& camera, const std::vector<UsedLamp>& lamps,
   const double sigma_g = att ? opt.gravity_sigma_rad : std::max(s.residual_px / camera.fx(), 1e-4);
   r.covariance = closed_form_covariance(used, r.map_from_cam, sigma_g, opt.yaw_sigma_rad, opt.refinement.rim_sigma_px,
                                         camera.fx(), r.method == LocalizationMethod::kOneLedCompass);
+  add_velocity_covariance(camera, used, motion, r.covariance);
+  r.readout_time_s = mean_readout_time_s(camera, used);
   r.why = std::string(to_string(r.method)) + (s.why && *s.why ? std::string(": ") + s.why : std::string());
   if (opt.solver == SolverChoice::kRefined && refinement_available()) {
     // The start is the closed form of these lamps already: the refinement need not
     // compute its own (RefinementOptions::closed_form_start).
     RefinementOptions ropt = opt.refinement;
     ropt.closed_form_start = false;
-    const RefinementResult ref = refine_pose(camera, used_obs, s.map_from_cam, att ? &*att : nullptr, ropt);
+    const RefinementResult ref = refine_pose(camera, used_obs, s.map_from_cam, att ? &*att : nullptr, motion, ropt);
     if (ref.reason == Reason::kOk) {
       r.map_from_cam = ref.map_from_cam;
       r.refined = true;
@@ -167,8 +218,17 @@ void solve_exact_path(const Camera& camera, const std::vector<UsedLamp>& lamps,
 LocalizationResult localize_lamps(const Camera& camera, const LedMap& map, const DecodeResult& decoded,
                                   const std::optional<Eigen::Quaterniond>& q_enu_cam,
                                   const LocalizerOptions& opt) {
+  return localize_lamps(camera, map, decoded, q_enu_cam, nullptr, opt);
+}
+
+LocalizationResult localize_lamps(const Camera& camera, const LedMap& map, const DecodeResult& decoded,
+                                  const std::optional<Eigen::Quaterniond>& q_enu_cam, const ReadoutMotion* motion,
+                                  const LocalizerOptions& opt) {
   const auto t0 = Clock::now();
   LocalizationResult r;
+  if (motion && !motion->valid())
+    return fail(std::move(r), Reason::kInvalidInput, "readout motion is not finite or its samples are not increasing");
+  if (motion) r.readout_motion = *motion;
   r.decode_ms = decoded.decode_ms;
   r.lamps_detected = static_cast<int>(decoded.lamps.size());
 
@@ -249,12 +309,12 @@ LocalizationResult localize_lamps(const Camera& camera, const LedMap& map, const
     r.why = std::string("patent: ") + s.why;
   } else {
     LocalizationResult attempt = r;
-    solve_exact_path(camera, lamps, att, opt, attempt);
+    solve_exact_path(camera, lamps, att, motion, opt, attempt);
     // A lamp cut by the border has a less reliable ellipse: when it spoils the fit,
     // solve again from the lamps fully in view.
     if (!attempt.ok() && lamps.size() > inner.size() && inner.size() >= needed) {
       LocalizationResult retry = r;
-      solve_exact_path(camera, inner, att, opt, retry);
+      solve_exact_path(camera, inner, att, motion, opt, retry);
       if (retry.ok()) {
         retry.why += " (lamps cut by the border left out: " + attempt.why + ")";
         attempt = std::move(retry);
@@ -263,6 +323,7 @@ LocalizationResult localize_lamps(const Camera& camera, const LedMap& map, const
     if (!attempt.ok()) return attempt;
     r = std::move(attempt);
   }
+  if (motion && !motion->still() && opt.solver != SolverChoice::kPatent) r.why += "; readout motion: " + motion->source;
   if (!is_finite(r.map_from_cam.t) || !is_finite(r.map_from_cam.R) || !is_finite(r.covariance))
     return fail(std::move(r), Reason::kDegenerateGeometry, "non-finite pose");
   r.position_sigma_m = std::sqrt(std::max(0.0, r.covariance.topLeftCorner<3, 3>().trace()));
@@ -271,11 +332,98 @@ LocalizationResult localize_lamps(const Camera& camera, const LedMap& map, const
   return r;
 }
 
+namespace {
+
+// chi-square (3 dof) upper quantile: erfc(sqrt(x/2)) + sqrt(2x/pi) exp(-x/2) = p.
+double chi2_3_quantile(double p) {
+  const auto tail = [](double x) { return std::erfc(std::sqrt(0.5 * x)) + std::sqrt(2.0 * x / kPi) * std::exp(-0.5 * x); };
+  double lo = 0.0, hi = 200.0;
+  for (int i = 0; i < 100; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (tail(mid) > p ? lo : hi) = mid;
+  }
+  return hi;
+}
+
+// x^T S^-1 x, or 0 when S is not invertible.
+double mahalanobis2(const Eigen::Vector3d& x, const Eigen::Matrix3d& S) {
+  const Eigen::LDLT<Eigen::Matrix3d> ldlt(S);
+  if (ldlt.info() != Eigen::Success || !(S.trace() > 0.0)) return 0.0;
+  const double m = x.dot(ldlt.solve(x));
+  return std::isfinite(m) ? m : 0.0;
+}
+
+}  // namespace
+
+ReadoutMotion readout_motion_from_track(const LocalizerTrack& track, std::int64_t t_ns,
+                                        const std::optional<ReadoutMotion>& sensor_rotation, const Camera& camera,
+                                        const LocalizerOptions& opt) {
+  ReadoutMotion m;
+  std::string rotation_source = "no rotation over the readout";
+  if (sensor_rotation && sensor_rotation->valid()) {
+    m.rotation_tau_s = sensor_rotation->rotation_tau_s;
+    m.rotation = sensor_rotation->rotation;
+    m.angular_velocity_rad_s = sensor_rotation->angular_velocity_rad_s;
+    rotation_source = sensor_rotation->source.empty() ? "the angle sensor's rotation" : sensor_rotation->source;
+  }
+  const double threshold = chi2_3_quantile(opt.motion_significance);
+  // The track's last two poses, if they and this frame are close enough in time.
+  const auto& P = track.poses;
+  const bool usable = P.size() == 2 && P[1].timestamp_ns > P[0].timestamp_ns && t_ns > P[1].timestamp_ns &&
+                      (P[1].timestamp_ns - P[0].timestamp_ns) * 1e-9 <= opt.track_max_gap_s &&
+                      (t_ns - P[1].timestamp_ns) * 1e-9 <= opt.track_max_gap_s &&
+                      (P[1].timestamp_ns - P[0].timestamp_ns) * 1e-9 + P[1].readout_time_s - P[0].readout_time_s > 0.0;
+  const double sigma_new = opt.new_track_velocity_sigma_mps;
+  m.velocity_covariance = sigma_new * sigma_new * Eigen::Matrix3d::Identity();
+  std::string velocity_source = "new track: velocity 0";
+  if (usable) {
+    // Between the two poses at their lamps' times; the velocity at their midpoint,
+    // applied at this frame's mid-readout.
+    const double dt = (P[1].timestamp_ns - P[0].timestamp_ns) * 1e-9 + P[1].readout_time_s - P[0].readout_time_s;
+    const double age = (t_ns - P[1].timestamp_ns) * 1e-9 - P[1].readout_time_s + 0.5 * dt + 0.5 * readout_duration_s(camera);
+    const Eigen::Vector3d v = (P[1].map_from_cam.t - P[0].map_from_cam.t) / dt;
+    const double sa = opt.acceleration_sigma_mps2 * age;
+    m.velocity_covariance = (P[0].covariance.topLeftCorner<3, 3>() + P[1].covariance.topLeftCorner<3, 3>()) / (dt * dt) +
+                            sa * sa * Eigen::Matrix3d::Identity();
+    char buf[96];
+    if (is_finite(v) && mahalanobis2(v, m.velocity_covariance) > threshold) {
+      m.velocity_mps = v;
+      std::snprintf(buf, sizeof buf, "velocity %.2f m/s from the track", v.norm());
+    } else {
+      std::snprintf(buf, sizeof buf, "track velocity %.2f m/s not significant: 0", is_finite(v) ? v.norm() : 0.0);
+    }
+    velocity_source = buf;
+    if (!sensor_rotation) {
+      // Without the sensor: the track's rotation rate, in the camera frame.
+      const Eigen::AngleAxisd aa(P[0].map_from_cam.R.transpose() * P[1].map_from_cam.R);
+      const Eigen::Vector3d w = aa.angle() * aa.axis() / dt;
+      const Eigen::Matrix3d S = (P[0].covariance.bottomRightCorner<3, 3>() + P[1].covariance.bottomRightCorner<3, 3>()) / (dt * dt);
+      // The covariance is of a rotation on the left (map frame): turn it to the camera's.
+      const Eigen::Matrix3d Rt = P[1].map_from_cam.R.transpose();
+      if (is_finite(w) && mahalanobis2(w, Rt * S * Rt.transpose()) > threshold) {
+        m.angular_velocity_rad_s = w;
+        std::snprintf(buf, sizeof buf, "rotation rate %.1f deg/s from the track", rad_to_deg(w.norm()));
+        rotation_source = buf;
+      }
+    }
+  }
+  if (!is_finite(m.velocity_covariance)) m.velocity_covariance = sigma_new * sigma_new * Eigen::Matrix3d::Identity();
+  m.source = rotation_source + "; " + velocity_source;
+  return m;
+}
+
 Localizer::Localizer(Camera camera, LedMap map, LocalizerOptions options)
     : options_(std::move(options)), decoder_(std::move(camera), std::move(map), options_.decoder) {}
 
 LocalizationResult Localizer::localize(const ImageView& image, std::int64_t timestamp_ns,
                                        const std::optional<Eigen::Quaterniond>& q_enu_cam,
+                                       LocalizerTrack* track) const {
+  return localize(image, timestamp_ns, q_enu_cam, std::nullopt, track);
+}
+
+LocalizationResult Localizer::localize(const ImageView& image, std::int64_t timestamp_ns,
+                                       const std::optional<Eigen::Quaterniond>& q_enu_cam,
+                                       const std::optional<ReadoutMotion>& sensor_rotation,
                                        LocalizerTrack* track) const {
   DecodeResult decoded;
   const bool tracking = options_.use_tracking && track && track->previous && !track->previous->lamps.empty() &&
@@ -287,9 +435,32 @@ LocalizationResult Localizer::localize(const ImageView& image, std::int64_t time
     decoded = decoder_.decode(image);
     if (track) track->frames_since_full_search = 0;
   }
-  LocalizationResult r = localize_lamps(decoder_.camera(), decoder_.map(), decoded, q_enu_cam, options_);
+  std::optional<ReadoutMotion> motion;
+  if (options_.per_line_motion)
+    motion = readout_motion_from_track(track ? *track : LocalizerTrack{}, timestamp_ns, sensor_rotation,
+                                       decoder_.camera(), options_);
+  LocalizationResult r =
+      localize_lamps(decoder_.camera(), decoder_.map(), decoded, q_enu_cam, motion ? &*motion : nullptr, options_);
   r.timestamp_ns = timestamp_ns;
   if (track) track->previous = decoded;
+  if (track && r.ok()) {
+    // The pose's own uncertainty, without the velocity's (else a velocity that starts
+    // uncertain would stay insignificant from frame to frame).
+    Eigen::Matrix<double, 6, 6> cov = r.covariance;
+    Pose at_lamps = r.map_from_cam;
+    if (motion) {
+      // Less the velocity's share; kept positive definite (the refinement's share was
+      // weighted by the points it used, which may differ slightly).
+      Eigen::Matrix3d P = cov.topLeftCorner<3, 3>() - r.readout_time_s * r.readout_time_s * motion->velocity_covariance;
+      const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(0.5 * (P + P.transpose()));
+      P = es.eigenvectors() * es.eigenvalues().cwiseMax(1e-8).asDiagonal() * es.eigenvectors().transpose();
+      cov.topLeftCorner<3, 3>() = P;
+      at_lamps.t += motion->velocity_mps * r.readout_time_s;
+      at_lamps.R = at_lamps.R * motion->rotation_at(r.readout_time_s);
+    }
+    track->poses.push_back({timestamp_ns, motion ? r.readout_time_s : 0.0, at_lamps, cov});
+    if (track->poses.size() > 2) track->poses.erase(track->poses.begin());
+  }
   r.decode = std::move(decoded);
   return r;
 }
