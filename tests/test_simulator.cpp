@@ -635,7 +635,8 @@ TEST_CASE("imu.csv errors: the requested sigmas, wandering like a bias", "[simul
 
 TEST_CASE("presets: distinct separable lamps, lamps in view, tilt within bounds", "[simulator]") {
   const auto names = simulation_preset_names();
-  CHECK(names == std::vector<std::string>{"two-lamps-static", "grid-walk", "hard", "one-lamp", "no-imu"});
+  CHECK(names == std::vector<std::string>{"two-lamps-static", "grid-walk", "hard", "one-lamp", "no-imu", "walk-turn",
+                                          "hand-shake", "robot-vibration"});
   CHECK_THROWS_AS(simulation_preset("nope"), std::invalid_argument);
   for (const auto& name : names) {
     INFO(name);

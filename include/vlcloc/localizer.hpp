@@ -67,8 +67,9 @@ struct LocalizerOptions {
   bool use_border_lamps = false;  // lamps cut by the border only when too few others
   // The time model (docs/localizer.md): each lamp is seen from the pose at its own
   // lines' time; the reported pose is the one at the frame's timestamp. false: the
-  // frame is one pose (every lamp seen at the timestamp).
-  bool per_line_motion = true;
+  // frame is one pose (every lamp seen at the timestamp). Off by default until it
+  // meets its accuracy target on moving-camera renders (docs/accuracy.md).
+  bool per_line_motion = false;
   // The velocity within the frame, and without the sensor's rotation its rotation
   // rate, come from the track's last two poses when they and this frame are at most
   // track_max_gap_s apart, and when they differ from zero by more than the
