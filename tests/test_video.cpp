@@ -77,11 +77,13 @@ ReplayResult replay(const std::string& dir) {
   return replay_dataset(read_dataset(dir), o);
 }
 
-// A simulated 6-frame PNG dataset, made once per test run.
+// A simulated 6-frame PNG dataset, made once per test process in a folder of its
+// own (ctest runs the test cases as parallel processes: a shared folder would be
+// removed and rewritten under another case's replay).
 const fs::path& simulated() {
+  static const TempDir holder;
   static const fs::path dir = [] {
-    const fs::path p = fs::temp_directory_path() / "vlcloc_test_video_sim";
-    fs::remove_all(p);
+    const fs::path p = holder.path / "sim";
     simulate_dataset(simulation_preset("two-lamps-static"), p.string(), 5, 6);
     return p;
   }();
