@@ -31,12 +31,12 @@ vlcloc_install_debian_packages() {
 
 vlcloc_install_debian_packages "${VLCLOC_DEBIAN_PACKAGES[@]}"
 
-# Compiler cache: a rebuild after a small change, a second build tree, and the
-# Python package's own CMake build (pip install .) reuse the objects already
-# compiled. Paths are rewritten relative to the repository so the release tree and
-# pip's build/<wheel tag> tree (both two levels down) share them. Only when the
-# caller has not chosen a launcher; configure-time (a tree configured before keeps
-# what it had).
+# Compiler cache: a rebuild after a small change and a second build tree of the
+# same sources reuse the objects already compiled (paths made relative to the
+# repository). Only when the caller has not chosen a launcher; read at configure
+# time (a tree configured before keeps what it had). Pip's build/<wheel tag> tree
+# was meant to reuse the release tree's objects too; in a fresh-clone CI run it
+# compiled the library again (the reason is not found yet).
 if command -v ccache >/dev/null 2>&1 && [ -z "${CMAKE_CXX_COMPILER_LAUNCHER:-}" ]; then
   export CMAKE_CXX_COMPILER_LAUNCHER=ccache CMAKE_C_COMPILER_LAUNCHER=ccache
   export CCACHE_BASEDIR="${CCACHE_BASEDIR:-$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)}"
