@@ -35,8 +35,8 @@ def test_surveyed_key_round_trips(tmp_path):
 @pytest.mark.skipif(not vlcloc.survey_available(), reason="built without Ceres")
 def test_survey_with_groundtruth_returns_map_and_report(walk):
     ds = vlcloc.read_dataset(str(walk))
-    truth = ds.leds
-    ds.leds = moved(truth, [[0.06, -0.03, 0.04], [-0.05, 0.07, -0.02]], scale=1.1)
+    truth = vlcloc.read_dataset(str(walk)).leds  # kept apart: moved() edits the lamps it is given
+    ds.leds = moved(ds.leds, [[0.06, -0.03, 0.04], [-0.05, 0.07, -0.02]], scale=1.1)
     r = vlcloc.survey(ds, vlcloc.SurveyOptions(threads=2))
     assert r.ok, r.why
     assert r.used_groundtruth
@@ -66,11 +66,17 @@ def test_survey_without_groundtruth_needs_two_anchors(walk):
 
 
 def test_check_codes_flags_a_close_pair():
-    cam = vlcloc.simulation_preset("grid-walk").camera
-    leds = vlcloc.LedMap([vlcloc.Lamp("A", [0, 0, 3], 0.05, 1800.0, 0.5),
-                          vlcloc.Lamp("B", [1, 0, 3], 0.05, 1830.0, 0.5),
-                          vlcloc.Lamp("C", [2, 0, 3], 0.05, 3600.0, 0.3)])
-    r = vlcloc.check_codes(cam, leds, vlcloc.CodeCheckOptions(min_radius_px=25.0, renders_per_lamp=3))
+    # The camera and the close pair of tests/test_survey.cpp, where renders decoded
+    # independently confirm the confusion (2% apart in frequency, same duty).
+    cam = vlcloc.Camera()
+    cam.width, cam.height = 640, 480
+    cam.K = np.array([[900.0, 0.0, 319.5], [0.0, 900.0, 239.5], [0.0, 0.0, 1.0]])
+    cam.line_time_s = 1.0 / (30.0 * 500.0)
+    cam.exposure_s = 60e-6
+    leds = vlcloc.LedMap([vlcloc.Lamp("A", [0, 0, 3], 0.06, 1800.0, 0.5),
+                          vlcloc.Lamp("B", [1, 0, 3], 0.06, 1836.0, 0.5),
+                          vlcloc.Lamp("C", [2, 0, 3], 0.06, 3600.0, 0.3)])
+    r = vlcloc.check_codes(cam, leds, vlcloc.CodeCheckOptions(min_radius_px=24.0, renders_per_lamp=4))
     assert r.confused_pairs == 1
     ab = r.pairs[0]
     assert (ab.a, ab.b) == (0, 1) and ab.confused and ab.rendered
