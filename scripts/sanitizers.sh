@@ -23,8 +23,9 @@ if [ "$what" = all ] || [ "$what" = asan ]; then
   asan_tests=(test_dataset test_simulator test_decoder test_localizer test_robustness)
   echo "== ASan+UBSan: build (build/asan): ${asan_tests[*]}, the fuzz corpus replays, vlcloc_replay"
   cmake --preset asan >/dev/null
-  cmake --build --preset asan -j "$jobs" --target "${asan_tests[@]}" vlcloc_replay \
-    fuzz_camera_yaml_replay fuzz_leds_yaml_replay fuzz_dataset_csv_replay fuzz_decoder_image_replay fuzz_decoder_raw_replay
+  replays=()
+  for f in tests/fuzz/fuzz_*.cpp; do replays+=("$(basename "$f" .cpp)_replay"); done
+  cmake --build --preset asan -j "$jobs" --target "${asan_tests[@]}" vlcloc_replay "${replays[@]}"
   regex="^($(IFS='|'; echo "${asan_tests[*]}")): |^fuzz_corpus_|^replay_cli_bad_datasets$"
   ctest --preset asan -R "$regex"
 fi
