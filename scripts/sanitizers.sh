@@ -21,12 +21,13 @@ if [ "$what" = all ] || [ "$what" = asan ]; then
   # tests are fixed-size Eigen arithmetic, run in the release build; building them
   # here too would double the sanitizer build for little.
   asan_tests=(test_dataset test_simulator test_decoder test_localizer test_robustness)
-  echo "== ASan+UBSan: build (build/asan): ${asan_tests[*]}, the fuzz corpus replays, vlcloc_replay"
+  echo "== ASan+UBSan: build (build/asan): ${asan_tests[*]}, the fuzz corpus replays, vlcloc_replay and vlcloc_simulate"
   cmake --preset asan >/dev/null
   replays=()
   for f in tests/fuzz/fuzz_*.cpp; do replays+=("$(basename "$f" .cpp)_replay"); done
-  cmake --build --preset asan -j "$jobs" --target "${asan_tests[@]}" vlcloc_replay "${replays[@]}"
-  regex="^($(IFS='|'; echo "${asan_tests[*]}")): |^fuzz_corpus_|^replay_cli_bad_datasets$"
+  cmake --build --preset asan -j "$jobs" --target "${asan_tests[@]}" vlcloc_replay vlcloc_simulate "${replays[@]}"
+  # ctest names: "<executable>:<test case>" (a space after the colon or not).
+  regex="^($(IFS='|'; echo "${asan_tests[*]}")):|^fuzz_corpus_|^replay_cli_bad_datasets$"
   ctest --preset asan -R "$regex"
 fi
 
