@@ -133,6 +133,9 @@ std::optional<Image> decode_png_fast(const std::uint8_t* data, std::size_t size)
     if (len > size - pos - 12) return std::nullopt;
     const std::uint8_t* type = data + pos + 4;
     const std::uint8_t* body = data + pos + 8;
+    // A chunk type is four ASCII letters (PNG spec 5.3); libpng refuses anything else.
+    for (int k = 0; k < 4; ++k)
+      if (!((type[k] >= 'A' && type[k] <= 'Z') || (type[k] >= 'a' && type[k] <= 'z'))) return std::nullopt;
     const bool critical = (type[0] & 0x20) == 0;
     const bool is_idat = std::memcmp(type, "IDAT", 4) == 0;
     if (critical || is_idat || std::memcmp(type, "tRNS", 4) == 0) {  // ancillary chunks are skipped unchecked, as libpng does
