@@ -32,11 +32,13 @@ vlcloc_install_debian_packages() {
 vlcloc_install_debian_packages "${VLCLOC_DEBIAN_PACKAGES[@]}"
 
 # Compiler cache: a rebuild after a small change and a second build tree of the
-# same sources reuse the objects already compiled (paths made relative to the
-# repository). Only when the caller has not chosen a launcher; read at configure
-# time (a tree configured before keeps what it had). Pip's build/<wheel tag> tree
-# was meant to reuse the release tree's objects too; in a fresh-clone CI run it
-# compiled the library again (the reason is not found yet).
+# same sources (pip's build/<wheel tag> beside build/release) reuse the objects
+# already compiled (paths made relative to the repository). Only when the caller has
+# not chosen a launcher; read at configure time (a tree configured before keeps what
+# it had). ccache keys an object on the compiler's name too, and scikit-build-core
+# sets CXX to Python's sysconfig compiler (g++) when CXX is unset while CMake alone
+# picks c++: one name for both, so that pip's tree hits the release tree's objects.
+export CC="${CC:-gcc}" CXX="${CXX:-g++}"
 if command -v ccache >/dev/null 2>&1 && [ -z "${CMAKE_CXX_COMPILER_LAUNCHER:-}" ]; then
   export CMAKE_CXX_COMPILER_LAUNCHER=ccache CMAKE_C_COMPILER_LAUNCHER=ccache
   export CCACHE_BASEDIR="${CCACHE_BASEDIR:-$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)}"
