@@ -86,7 +86,10 @@ inline std::optional<Ellipse> ellipse_from_conic(const ImageConic& conic) noexce
   const Eigen::Vector2d center = -A.inverse() * b;
   const double s = center.dot(A * center) - C(2, 2);  // (x-c)^T A (x-c) = s on the conic
   if (!(s > 0.0)) return std::nullopt;                 // imaginary or a point
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(A / s);
+  // The closed form of a symmetric 2x2 (computeDirect): exact here, and a fraction of
+  // the iterative solver's template instantiation, which every includer paid.
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es;
+  es.computeDirect(A / s);
   const Eigen::Vector2d l = es.eigenvalues();  // ascending
   if (!(l(0) > 0.0) || !(l(1) > 0.0) || !is_finite(l)) return std::nullopt;
   Ellipse e;

@@ -56,8 +56,18 @@ struct LampRelative {
 
 // A rotation taking camera-frame vectors to a gravity-aligned frame: the minimal
 // rotation that turns up_cam onto +z (its yaw is arbitrary but deterministic).
+// Rodrigues' formula for the rotation of a onto z, R = I + [v]x + [v]x^2 / (1 + c) with
+// v = a x z, c = a . z: what Quaternion::FromTwoVectors computes, without the SVD it
+// instantiates for the opposite case (up = -z here: a half turn about x).
 inline Eigen::Matrix3d gravity_frame_from_up(const Eigen::Vector3d& up_cam) noexcept {
-  return Eigen::Quaterniond::FromTwoVectors(up_cam, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const double n = up_cam.norm();
+  if (!(n > 0.0)) return Eigen::Matrix3d::Identity();
+  const Eigen::Vector3d a = up_cam / n;
+  const double c = a.z();
+  if (c < -1.0 + 1e-12) return Eigen::Vector3d(1.0, -1.0, -1.0).asDiagonal();
+  Eigen::Matrix3d V;  // [a x z]_x with a x z = (a_y, -a_x, 0)
+  V << 0.0, 0.0, -a.x(), 0.0, 0.0, -a.y(), a.x(), a.y(), 0.0;
+  return Eigen::Matrix3d::Identity() + V + V * V / (1.0 + c);
 }
 
 // Yaw of a camera-to-map rotation: heading of the camera's x axis in the map's
