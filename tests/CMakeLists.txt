@@ -1,7 +1,10 @@
 find_package(Catch2 2 REQUIRED)
 include(Catch)
 
-# One test executable per concept header keeps rebuilds local; all share a main.
+# One test file per concept header; files of one layer share an executable, compiled as
+# one translation unit (UNITY_BUILD). Every test file includes the header-only geometry
+# and solvers, and instantiating their Eigen templates is most of a test file's compile
+# time (a 50-line test took as long as a 350-line one): one unity file pays it once.
 add_library(vlcloc_test_main STATIC main.cpp)
 target_link_libraries(vlcloc_test_main PUBLIC Catch2::Catch2)
 # C++17 here too: Catch2 v2 compiles its std::string_view printer only under C++17, and
@@ -15,29 +18,31 @@ function(vlcloc_add_test name)
   target_link_libraries(${name} PRIVATE vlcloc_test_main vlcloc::vlcloc ${T_LIBS})
   vlcloc_set_warnings(${name})
   target_compile_definitions(${name} PRIVATE VLCLOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  list(LENGTH T_SOURCES n)
+  if(n GREATER 1)
+    set_target_properties(${name} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 0)
+  endif()
   catch_discover_tests(${name} TEST_PREFIX "${name}: ")
 endfunction()
 
-vlcloc_add_test(test_camera SOURCES test_camera.cpp LIBS ${OpenCV_LIBS})
-vlcloc_add_test(test_conic SOURCES test_conic.cpp)
-vlcloc_add_test(test_attitude SOURCES test_attitude.cpp)
-vlcloc_add_test(test_solver_patent SOURCES test_solver_patent.cpp)
+# Geometry and closed-form solvers (the Eigen-only layer).
+vlcloc_add_test(test_geometry
+  SOURCES test_camera.cpp test_conic.cpp test_conic_fit.cpp test_attitude.cpp
+          test_solver_patent.cpp test_solver_exact.cpp test_solver_pnp.cpp
+          test_solver_p3p.cpp test_solver_up2p.cpp
+  LIBS ${OpenCV_LIBS})
 vlcloc_add_test(test_dataset SOURCES test_dataset.cpp LIBS ${OpenCV_LIBS})
-vlcloc_add_test(test_conic_fit SOURCES test_conic_fit.cpp)
-vlcloc_add_test(test_solver_exact SOURCES test_solver_exact.cpp)
-vlcloc_add_test(test_solver_pnp SOURCES test_solver_pnp.cpp)
-vlcloc_add_test(test_solver_p3p SOURCES test_solver_p3p.cpp LIBS ${OpenCV_LIBS})
-vlcloc_add_test(test_solver_up2p SOURCES test_solver_up2p.cpp)
 vlcloc_add_test(test_simulator SOURCES test_simulator.cpp LIBS ${OpenCV_LIBS})
 vlcloc_add_test(test_lamp_optics SOURCES test_lamp_optics.cpp)
-vlcloc_add_test(test_refinement SOURCES test_refinement.cpp LIBS vlcloc::refine)
-vlcloc_add_test(test_refinement_centres SOURCES test_refinement_centres.cpp LIBS vlcloc::refine)
+vlcloc_add_test(test_refinement SOURCES test_refinement.cpp test_refinement_centres.cpp LIBS vlcloc::refine)
 vlcloc_add_test(test_decoder SOURCES test_decoder.cpp LIBS ${OpenCV_LIBS})
-vlcloc_add_test(test_localizer SOURCES test_localizer.cpp LIBS vlcloc::localizer)
-vlcloc_add_test(test_localizer_centres SOURCES test_localizer_centres.cpp LIBS vlcloc::localizer)
+vlcloc_add_test(test_localizer SOURCES test_localizer.cpp test_localizer_centres.cpp LIBS vlcloc::localizer)
 vlcloc_add_test(test_robustness SOURCES test_robustness.cpp LIBS vlcloc::localizer)
 vlcloc_add_test(test_video SOURCES test_video.cpp LIBS vlcloc::localizer ${OpenCV_LIBS})
 vlcloc_add_test(test_survey SOURCES test_survey.cpp LIBS vlcloc::survey)
+
+# Every C++ block of README.md, compiled (and the first one run).
+add_subdirectory(readme)
 
 # An outside project that does find_package(vlcloc CONFIG REQUIRED) against an
 # installed tree, then builds and runs.
@@ -50,6 +55,16 @@ add_test(NAME find_package_consumer
     -DGENERATOR=${CMAKE_GENERATOR}
     -P ${CMAKE_CURRENT_SOURCE_DIR}/find_package/run.cmake)
 set_tests_properties(find_package_consumer PROPERTIES TIMEOUT 600)
+# The same for an outside project that links only vlcloc::geometry (Eigen alone).
+add_test(NAME find_package_geometry_consumer
+  COMMAND ${CMAKE_COMMAND}
+    -DVLCLOC_BINARY_DIR=${PROJECT_BINARY_DIR}
+    -DCONSUMER_SOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/find_package_geometry
+    -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/find_package_geometry_work
+    -DCONFIG=$<CONFIG>
+    -DGENERATOR=${CMAKE_GENERATOR}
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/find_package/run.cmake)
+set_tests_properties(find_package_geometry_consumer PROPERTIES TIMEOUT 600)
 # vlcloc_replay on broken datasets: exit status and message for each kind of damage.
 if(VLCLOC_BUILD_APPS)
   find_package(Python3 COMPONENTS Interpreter)

@@ -31,24 +31,7 @@ std::vector<LampObservation> observations(const testing::Scene& s, int points, d
   return obs;
 }
 
-[[maybe_unused]] Pose perturbed(const Pose& p, double rot_rad, double pos_m, std::mt19937& rng) {
-  std::normal_distribution<double> N(0.0, 1.0);
-  const Eigen::Vector3d w(N(rng), N(rng), N(rng)), d(N(rng), N(rng), N(rng));
-  return Pose{testing::small_rotation(rot_rad * w.normalized()) * p.R, p.t + pos_m * d.normalized()};
-}
-
-[[maybe_unused]] double rotation_error_rad(const Eigen::Matrix3d& A, const Eigen::Matrix3d& B) {
-  return Eigen::AngleAxisd(A * B.transpose()).angle();
-}
-
 [[maybe_unused]] bool finite_pose(const Pose& p) { return is_finite(p.R) && is_finite(p.t); }
-
-// A camera with noticeable barrel distortion, to check that distortion is handled consistently.
-[[maybe_unused]] Camera distorted_camera() {
-  Camera c = testing::test_camera();
-  c.distortion << -0.12, 0.05, 0.0008, -0.0005, 0.0, 0.0, 0.0, 0.0;
-  return c;
-}
 
 }  // namespace
 
@@ -76,13 +59,13 @@ TEST_CASE("refinement: recovers the truth from a perturbed start on exact points
     double worst_t = 0.0, worst_r = 0.0;
     for (int i = 0; i < 200; ++i) {
       auto s = testing::random_scene(rng);
-      if (distort) s.camera = distorted_camera();
+      if (distort) s.camera = testing::distorted_camera();
       const auto obs = observations(s, 100, 0.0, rng);
       // Sensor exact (its prior is then centred on the truth); start 0.5 deg / 2 cm off
       // (the closed forms are ~0.3 deg / 1 cm off).
       AttitudeMeasurement att;
       att.R_map_cam = s.map_from_cam.R;
-      const Pose start = perturbed(s.map_from_cam, deg_to_rad(0.5), 0.02, rng);
+      const Pose start = testing::perturbed(s.map_from_cam, deg_to_rad(0.5), 0.02, rng);
       const auto r = refine_pose(s.camera, obs, start, &att);
       ++n;
       if (r.reason != Reason::kOk) {
@@ -91,7 +74,7 @@ TEST_CASE("refinement: recovers the truth from a perturbed start on exact points
       }
       ++ok;
       worst_t = std::max(worst_t, (r.map_from_cam.t - s.map_from_cam.t).norm());
-      worst_r = std::max(worst_r, rotation_error_rad(r.map_from_cam.R, s.map_from_cam.R));
+      worst_r = std::max(worst_r, testing::rotation_error_rad(r.map_from_cam.R, s.map_from_cam.R));
     }
     INFO("distortion " << distort << ": ok " << ok << "/" << n << ", worst " << worst_t << " m, " << worst_r << " rad");
     CHECK(ok == n);
@@ -112,11 +95,11 @@ TEST_CASE("refinement: analytic Jacobian matches central differences", "[refinem
     testing::SceneOptions so;
     so.max_tilt_rad = deg_to_rad(35.0);
     auto s = testing::random_scene(rng, so);
-    if (i % 2) s.camera = distorted_camera();
+    if (i % 2) s.camera = testing::distorted_camera();
     const auto obs = observations(s, 40, 0.3, rng);
     const auto att = testing::noisy_attitude(s.map_from_cam.R, deg_to_rad(0.3), deg_to_rad(3.0), rng);
     // Away from the optimum, so no residual is near zero by construction.
-    const Pose at = perturbed(s.map_from_cam, deg_to_rad(1.0), 0.03, rng);
+    const Pose at = testing::perturbed(s.map_from_cam, deg_to_rad(1.0), 0.03, rng);
     RefinementOptions o;
     Eigen::VectorXd r;
     Eigen::Matrix<double, Eigen::Dynamic, 6> J;
@@ -165,7 +148,7 @@ TEST_CASE("refinement: dense and Ceres backends reach the same optimum", "[refin
     testing::SceneOptions so;
     so.max_tilt_rad = deg_to_rad(35.0);
     auto s = testing::random_scene(rng, so);
-    if (i % 3 == 0) s.camera = distorted_camera();
+    if (i % 3 == 0) s.camera = testing::distorted_camera();
     auto obs = observations(s, 100, 0.3, rng);
     // Every 4th scene: a few stray rim points, so the robust stage runs too.
     if (i % 4 == 1) {
@@ -173,7 +156,7 @@ TEST_CASE("refinement: dense and Ceres backends reach the same optimum", "[refin
       ++robust;
     }
     const auto att = testing::noisy_attitude(s.map_from_cam.R, deg_to_rad(0.3), deg_to_rad(3.0), rng);
-    const Pose start = perturbed(s.map_from_cam, deg_to_rad(0.5), 0.02, rng);
+    const Pose start = testing::perturbed(s.map_from_cam, deg_to_rad(0.5), 0.02, rng);
     const auto a = refine_pose(s.camera, obs, start, i % 5 == 4 ? nullptr : &att, dense);
     const auto b = refine_pose(s.camera, obs, start, i % 5 == 4 ? nullptr : &att, ref);
     ++n;
@@ -183,7 +166,7 @@ TEST_CASE("refinement: dense and Ceres backends reach the same optimum", "[refin
     if (a.reason != Reason::kOk) continue;
     ++both_ok;
     worst_t = std::max(worst_t, (a.map_from_cam.t - b.map_from_cam.t).norm());
-    worst_r = std::max(worst_r, rotation_error_rad(a.map_from_cam.R, b.map_from_cam.R));
+    worst_r = std::max(worst_r, testing::rotation_error_rad(a.map_from_cam.R, b.map_from_cam.R));
     REQUIRE((a.has_covariance && b.has_covariance));
     worst_cov = std::max(worst_cov, (a.covariance - b.covariance).norm() / b.covariance.norm());
     CHECK(std::abs(a.final_cost - b.final_cost) <= 1e-9 * (1.0 + b.final_cost));
@@ -201,7 +184,7 @@ TEST_CASE("refinement: bit-for-bit deterministic", "[refinement]") {
   const auto s = testing::random_scene(rng);
   const auto obs = observations(s, 200, 0.3, rng);
   const auto att = testing::noisy_attitude(s.map_from_cam.R, deg_to_rad(0.3), deg_to_rad(3.0), rng);
-  const Pose start = perturbed(s.map_from_cam, deg_to_rad(0.3), 0.01, rng);
+  const Pose start = testing::perturbed(s.map_from_cam, deg_to_rad(0.3), 0.01, rng);
   const auto a = refine_pose(s.camera, obs, start, &att);
   for (int i = 0; i < 3; ++i) {
     const auto b = refine_pose(s.camera, obs, start, &att);
@@ -222,7 +205,7 @@ TEST_CASE("refinement: never ends worse than the start", "[refinement][property]
     const auto att = testing::noisy_attitude(s.map_from_cam.R, deg_to_rad(0.3), deg_to_rad(3.0), rng);
     // Starts from good to poor, including the truth itself.
     const double scale = (i % 4) * 0.5;
-    const Pose start = i % 4 == 0 ? s.map_from_cam : perturbed(s.map_from_cam, deg_to_rad(2.0 * scale), 0.1 * scale, rng);
+    const Pose start = i % 4 == 0 ? s.map_from_cam : testing::perturbed(s.map_from_cam, deg_to_rad(2.0 * scale), 0.1 * scale, rng);
     RefinementOptions o;
     if ((i / 4) % 2) o.backend = RefinementBackend::kCeres;  // both backends, every kind of start
     const auto r = refine_pose(s.camera, obs, start, &att, o);
@@ -405,7 +388,7 @@ TEST_CASE("refinement: reported sigma is calibrated", "[refinement][property]") 
     const auto s = testing::random_scene(rng, so);
     const auto obs = observations(s, 100, 0.3, rng);
     const auto att = testing::noisy_attitude(s.map_from_cam.R, deg_to_rad(0.3), deg_to_rad(3.0), rng);
-    const auto r = refine_pose(s.camera, obs, perturbed(s.map_from_cam, deg_to_rad(0.5), 0.02, rng), &att);
+    const auto r = refine_pose(s.camera, obs, testing::perturbed(s.map_from_cam, deg_to_rad(0.5), 0.02, rng), &att);
     if (r.reason != Reason::kOk || !r.has_covariance) continue;
     ++used;
     Eigen::Matrix<double, 6, 1> err;

@@ -57,22 +57,6 @@ std::vector<LampObservation> mixed(const testing::Scene& s, int conics, double r
   return obs;
 }
 
-Pose perturbed(const Pose& p, double rot_rad, double pos_m, std::mt19937& rng) {
-  std::normal_distribution<double> N(0.0, 1.0);
-  const Eigen::Vector3d w(N(rng), N(rng), N(rng)), d(N(rng), N(rng), N(rng));
-  return Pose{testing::small_rotation(rot_rad * w.normalized()) * p.R, p.t + pos_m * d.normalized()};
-}
-
-double rotation_error_rad(const Eigen::Matrix3d& A, const Eigen::Matrix3d& B) {
-  return Eigen::AngleAxisd(A * B.transpose()).angle();
-}
-
-Camera distorted_camera() {
-  Camera c = testing::test_camera();
-  c.distortion << -0.12, 0.05, 0.0008, -0.0005, 0.0, 0.0, 0.0, 0.0;
-  return c;
-}
-
 testing::SceneOptions scene_options(int lamps) {
   testing::SceneOptions so;
   so.max_tilt_rad = deg_to_rad(35.0);
@@ -91,10 +75,10 @@ TEST_CASE("refinement, centres: the Jacobian matches central differences", "[ref
   double worst = 0.0;
   for (int i = 0; i < 60; ++i) {
     auto s = testing::random_scene(rng, scene_options(4));
-    if (i % 2) s.camera = distorted_camera();
+    if (i % 2) s.camera = testing::distorted_camera();
     const auto obs = mixed(s, i % 3, 0.3, 1.0, rng);
     const auto att = testing::noisy_attitude(s.map_from_cam.R, deg_to_rad(0.3), deg_to_rad(3.0), rng);
-    const Pose at = perturbed(s.map_from_cam, deg_to_rad(1.0), 0.03, rng);
+    const Pose at = testing::perturbed(s.map_from_cam, deg_to_rad(1.0), 0.03, rng);
     RefinementOptions o;
     Eigen::VectorXd r;
     Eigen::Matrix<double, Eigen::Dynamic, 6> J;
@@ -144,14 +128,14 @@ TEST_CASE("refinement, centres: exact data recovered from a perturbed start, bot
     o.max_iterations = 50;
     o.closed_form_start = false;
     o.backend = i % 8 < 4 ? RefinementBackend::kDense : RefinementBackend::kCeres;
-    const Pose start = perturbed(s.map_from_cam, deg_to_rad(0.5), 0.01, rng);
+    const Pose start = testing::perturbed(s.map_from_cam, deg_to_rad(0.5), 0.01, rng);
     const auto r = refine_pose(s.camera, obs, start, kd[2] ? &att : nullptr, o);
     INFO("kind " << i % 4 << ": " << r.why);
     REQUIRE(r.reason == Reason::kOk);
     CHECK(r.centres_used == kd[1] - kd[0]);
     ++runs;
     worst_t = std::max(worst_t, (r.map_from_cam.t - s.map_from_cam.t).norm());
-    worst_R = std::max(worst_R, rotation_error_rad(r.map_from_cam.R, s.map_from_cam.R));
+    worst_R = std::max(worst_R, testing::rotation_error_rad(r.map_from_cam.R, s.map_from_cam.R));
   }
   // The centroid of 4000 rim points is the ellipse's centre to ~1e-6 px.
   CHECK(worst_t < 1e-6);
@@ -164,11 +148,11 @@ TEST_CASE("refinement, centres: a distorted lens, the centre to first order", "[
   double worst_t = 0.0;
   for (int i = 0; i < 100; ++i) {
     auto s = testing::random_scene(rng, scene_options(4));
-    s.camera = distorted_camera();
+    s.camera = testing::distorted_camera();
     const auto obs = mixed(s, 0, 0.0, 0.0, rng);
     RefinementOptions o;
     o.closed_form_start = false;
-    const auto r = refine_pose(s.camera, obs, perturbed(s.map_from_cam, deg_to_rad(0.5), 0.01, rng), nullptr, o);
+    const auto r = refine_pose(s.camera, obs, testing::perturbed(s.map_from_cam, deg_to_rad(0.5), 0.01, rng), nullptr, o);
     REQUIRE(r.reason == Reason::kOk);
     worst_t = std::max(worst_t, (r.map_from_cam.t - s.map_from_cam.t).norm());
   }
@@ -189,10 +173,10 @@ TEST_CASE("refinement, centres: dense and Ceres reach the same optimum", "[refin
   int both = 0;
   for (int i = 0; i < 100; ++i) {
     auto s = testing::random_scene(rng, scene_options(4));
-    if (i % 2) s.camera = distorted_camera();
+    if (i % 2) s.camera = testing::distorted_camera();
     const auto obs = mixed(s, i % 3, 0.3, 1.0, rng);
     const auto att = testing::noisy_attitude(s.map_from_cam.R, deg_to_rad(0.3), deg_to_rad(3.0), rng);
-    const Pose start = perturbed(s.map_from_cam, deg_to_rad(0.5), 0.02, rng);
+    const Pose start = testing::perturbed(s.map_from_cam, deg_to_rad(0.5), 0.02, rng);
     const auto a = refine_pose(s.camera, obs, start, &att, dense);
     const auto b = refine_pose(s.camera, obs, start, &att, ref);
     INFO(a.why << " | " << b.why);
@@ -221,7 +205,7 @@ TEST_CASE("refinement, centres: the covariance is calibrated (Monte Carlo)", "[r
       const auto obs = mixed(s, conics, 0.3, 1.0, rng);
       const auto att = testing::noisy_attitude(s.map_from_cam.R, deg_to_rad(0.3), deg_to_rad(3.0), rng);
       RefinementOptions o;
-      const auto r = refine_pose(s.camera, obs, perturbed(s.map_from_cam, deg_to_rad(0.3), 0.01, rng), &att, o);
+      const auto r = refine_pose(s.camera, obs, testing::perturbed(s.map_from_cam, deg_to_rad(0.3), 0.01, rng), &att, o);
       if (r.reason != Reason::kOk || !r.has_covariance) continue;
       ++used;
       Eigen::Matrix<double, 6, 1> err;

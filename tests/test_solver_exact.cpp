@@ -15,17 +15,6 @@ using namespace vlcloc;
 namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-std::vector<LampObservation> observations(const testing::Scene& s) {
-  std::vector<LampObservation> obs;
-  for (std::size_t k = 0; k < s.conics.size(); ++k) obs.push_back({s.conics[k], s.lamp_positions[k], s.lamp_radius, {}});
-  return obs;
-}
-
-// Rotation angle between two rotations, accurate near zero (atan2 on the quaternion).
-double rotation_error(const Eigen::Matrix3d& A, const Eigen::Matrix3d& B) {
-  return Eigen::AngleAxisd(Eigen::Quaterniond(A.transpose() * B).normalized()).angle();
-}
-
 void check_finite(const ExactSolution& s) {
   CHECK(is_finite(s.map_from_cam.R));
   CHECK(is_finite(s.map_from_cam.t));
@@ -79,7 +68,7 @@ TEST_CASE("solve_two_led_exact: exact on 10,000 noise-free poses (any, pitch-onl
     o.tilt_kind = c.kind;
     for (int i = 0; i < c.count; ++i) {
       const auto s = testing::random_scene(rng, o);
-      const auto obs = observations(s);
+      const auto obs = testing::exact_observations(s);
       AttitudeMeasurement att;
       // The compass is off by up to 30 degrees: the solver must not need it.
       att.R_map_cam = rot_z(deg_to_rad(30.0) * U(rng)) * s.map_from_cam.R;
@@ -87,7 +76,7 @@ TEST_CASE("solve_two_led_exact: exact on 10,000 noise-free poses (any, pitch-onl
       INFO(sol.why);
       REQUIRE(sol.ok());
       max_pos = std::max(max_pos, (sol.map_from_cam.t - s.map_from_cam.t).norm());
-      max_rot = std::max(max_rot, rotation_error(sol.map_from_cam.R, s.map_from_cam.R));
+      max_rot = std::max(max_rot, testing::rotation_error_rad(sol.map_from_cam.R, s.map_from_cam.R));
       max_yaw = std::max(max_yaw, std::abs(wrap_pi(sol.yaw_rad - yaw_of(s.map_from_cam.R))));
       max_res = std::max(max_res, sol.residual_px);
       CHECK(sol.inlier_mask == 3u);
@@ -123,12 +112,12 @@ TEST_CASE("solve_one_led_compass: exact with an exact compass", "[exact][propert
   double max_pos = 0.0;
   for (int i = 0; i < 2000; ++i) {
     const auto s = testing::random_scene(rng, o);
-    const auto obs = observations(s);
+    const auto obs = testing::exact_observations(s);
     AttitudeMeasurement att{s.map_from_cam.R};
     const auto sol = solve_one_led_compass(s.camera.K, obs[0], att);
     REQUIRE(sol.ok());
     max_pos = std::max(max_pos, (sol.map_from_cam.t - s.map_from_cam.t).norm());
-    CHECK(rotation_error(sol.map_from_cam.R, s.map_from_cam.R) < 1e-12);
+    CHECK(testing::rotation_error_rad(sol.map_from_cam.R, s.map_from_cam.R) < 1e-12);
     // Via the N-lamp entry point as well.
     const auto sol_n = solve_multi_led_gravity(s.camera.K, obs.data(), 1, att);
     REQUIRE(sol_n.ok());
@@ -140,7 +129,7 @@ TEST_CASE("solve_one_led_compass: exact with an exact compass", "[exact][propert
   const auto s = testing::random_scene(rng2, o);
   AttitudeMeasurement no_yaw{s.map_from_cam.R};
   no_yaw.has_yaw = false;
-  CHECK(solve_one_led_compass(s.camera.K, observations(s)[0], no_yaw).reason == Reason::kNoAttitude);
+  CHECK(solve_one_led_compass(s.camera.K, testing::exact_observations(s)[0], no_yaw).reason == Reason::kNoAttitude);
 }
 
 TEST_CASE("solve_multi_led_gravity: exact for N lamps", "[exact][property]") {
@@ -155,14 +144,14 @@ TEST_CASE("solve_multi_led_gravity: exact for N lamps", "[exact][property]") {
   for (int i = 0; i < 1000; ++i) {
     o.lamps = 2 + i % 5;
     const auto s = testing::random_scene(rng, o);
-    const auto obs = observations(s);
+    const auto obs = testing::exact_observations(s);
     AttitudeMeasurement att{rot_z(deg_to_rad(20.0) * U(rng)) * s.map_from_cam.R};
     const auto sol = solve_multi_led_gravity(s.camera.K, obs.data(), obs.size(), att);
     INFO(sol.why);
     REQUIRE(sol.ok());
     CHECK(sol.lamps_used == o.lamps);
     max_pos = std::max(max_pos, (sol.map_from_cam.t - s.map_from_cam.t).norm());
-    max_rot = std::max(max_rot, rotation_error(sol.map_from_cam.R, s.map_from_cam.R));
+    max_rot = std::max(max_rot, testing::rotation_error_rad(sol.map_from_cam.R, s.map_from_cam.R));
   }
   CHECK(max_pos < 1e-8);
   CHECK(max_rot < 1e-8);
@@ -181,7 +170,7 @@ TEST_CASE("solve_multi_led_gravity: one wrong ID among N >= 3 does not move the 
   for (int i = 0; i < 600; ++i) {
     o.lamps = 3 + i % 4;
     const auto s = testing::random_scene(rng, o);
-    auto obs = observations(s);
+    auto obs = testing::exact_observations(s);
     const bool noisy = i % 2 == 1;
     if (noisy) {
       // Conics fitted to rim points with 0.3 px noise.
@@ -225,7 +214,7 @@ TEST_CASE("solve_two_led_exact: swapped IDs are flagged", "[exact][outlier]") {
   int flagged = 0, total = 0;
   for (int i = 0; i < 500; ++i) {
     const auto s = testing::random_scene(rng, o);
-    auto obs = observations(s);
+    auto obs = testing::exact_observations(s);
     obs[1].lamp_position += Eigen::Vector3d(0.8, 0.3, 0.0);  // lamp 1 matched to the wrong map lamp
     const auto sol = solve_two_led_exact(s.camera.K, obs[0], obs[1], AttitudeMeasurement{s.map_from_cam.R});
     check_finite(sol);
@@ -239,7 +228,7 @@ TEST_CASE("solve_two_led_exact: swapped IDs are flagged", "[exact][outlier]") {
 TEST_CASE("solve_two_led_exact: compass sanity check", "[exact]") {
   std::mt19937 rng(307);
   const auto s = testing::random_scene(rng);
-  const auto obs = observations(s);
+  const auto obs = testing::exact_observations(s);
   ExactOptions opt;
   opt.max_compass_disagreement_rad = deg_to_rad(20.0);
   AttitudeMeasurement good{rot_z(deg_to_rad(10.0)) * s.map_from_cam.R};
@@ -255,7 +244,7 @@ TEST_CASE("solve_two_led_exact: compass sanity check", "[exact]") {
 TEST_CASE("conic_reprojection_residual_px: zero at the truth, grows with the error", "[exact]") {
   std::mt19937 rng(308);
   const auto s = testing::random_scene(rng);
-  const auto obs = observations(s);
+  const auto obs = testing::exact_observations(s);
   CHECK(conic_reprojection_residual_px(s.camera.K, s.map_from_cam, obs.data(), obs.size()) < 1e-7);
   Pose moved = s.map_from_cam;
   moved.t.x() += 0.01;
@@ -272,7 +261,7 @@ TEST_CASE("exact solvers: bad input gives a Reason, never NaN", "[exact][bad_inp
   std::mt19937 rng(309);
   const auto s = testing::random_scene(rng);
   const Eigen::Matrix3d K = s.camera.K;
-  const auto obs = observations(s);
+  const auto obs = testing::exact_observations(s);
   const AttitudeMeasurement att{s.map_from_cam.R};
   const auto two = [&](LampObservation a, LampObservation b, AttitudeMeasurement at = {}) {
     const auto sol = solve_two_led_exact(K, a, b, at);

@@ -16,10 +16,6 @@ using namespace vlcloc;
 
 namespace {
 
-double rotation_error(const Eigen::Matrix3d& A, const Eigen::Matrix3d& B) {
-  return Eigen::AngleAxisd(Eigen::Quaterniond(A.transpose() * B).normalized()).angle();
-}
-
 // Pixels of map points by OpenCV (rvec/tvec of the map-to-camera transform).
 std::vector<Eigen::Vector2d> cv_project(const Camera& cam, const Pose& map_from_cam,
                                         const std::vector<Eigen::Vector3d>& X) {
@@ -135,7 +131,7 @@ TEST_CASE("p3p_minimal: exact on random non-coplanar triples (cv::projectPoints)
     double best = std::numeric_limits<double>::infinity(), best_R = 0.0;
     for (int p = 0; p < n; ++p) {
       const double e = (poses[p].t - s.map_from_cam.t).norm() / (1.0 + s.map_from_cam.t.norm());
-      if (e < best) best = e, best_R = rotation_error(poses[p].R, s.map_from_cam.R);
+      if (e < best) best = e, best_R = testing::rotation_error_rad(poses[p].R, s.map_from_cam.R);
       // Every solution reprojects the three points.
       for (int k = 0; k < 3; ++k) {
         const Eigen::Vector3d Xc = poses[p].to_camera(X[k]);
@@ -175,13 +171,13 @@ TEST_CASE("solve_p3p_centres: exact for n = 3..8 point sources, all poses physic
       const Pose& P = sol.poses[p].map_from_cam;
       for (const auto& L : s.lamps) CHECK(P.t.z() < L.z());
       const double e = (P.t - s.map_from_cam.t).norm() / (1.0 + s.map_from_cam.t.norm());
-      if (e < best) best = e, best_R = rotation_error(P.R, s.map_from_cam.R);
+      if (e < best) best = e, best_R = testing::rotation_error_rad(P.R, s.map_from_cam.R);
       if (p > 0) CHECK(sol.poses[p].residual_px >= sol.poses[p - 1].residual_px);
     }
     if (n >= 4) {
       CHECK(sol.lamps_used == n);
       best = (sol.best().map_from_cam.t - s.map_from_cam.t).norm() / (1.0 + s.map_from_cam.t.norm());
-      best_R = rotation_error(sol.best().map_from_cam.R, s.map_from_cam.R);
+      best_R = testing::rotation_error_rad(sol.best().map_from_cam.R, s.map_from_cam.R);
     }
     worst_t = std::max(worst_t, best);
     worst_R = std::max(worst_R, best_R);
@@ -216,7 +212,7 @@ TEST_CASE("solve_p3p_centres: disk lamps measured at their ellipse centres (bias
     INFO(sol.why);
     REQUIRE(sol.ok());
     worst_t = std::max(worst_t, (sol.best().map_from_cam.t - s.map_from_cam.t).norm());
-    worst_R = std::max(worst_R, rotation_error(sol.best().map_from_cam.R, s.map_from_cam.R));
+    worst_R = std::max(worst_R, testing::rotation_error_rad(sol.best().map_from_cam.R, s.map_from_cam.R));
     // Treating the ellipse centres as the centres' images errs by the bias.
     const auto naive = solve_p3p_centres(s.camera.K, as_points.data(), as_points.size());
     REQUIRE(naive.ok());

@@ -12,14 +12,6 @@
 using namespace vlcloc;
 
 namespace {
-std::vector<LampObservation> observations(const testing::Scene& s) {
-  std::vector<LampObservation> obs;
-  for (std::size_t k = 0; k < s.conics.size(); ++k) obs.push_back({s.conics[k], s.lamp_positions[k], s.lamp_radius, {}});
-  return obs;
-}
-double rotation_error(const Eigen::Matrix3d& A, const Eigen::Matrix3d& B) {
-  return Eigen::AngleAxisd(Eigen::Quaterniond(A.transpose() * B).normalized()).angle();
-}
 testing::SceneOptions many_lamps() {
   testing::SceneOptions o;
   o.max_tilt_rad = deg_to_rad(45.0);
@@ -55,13 +47,13 @@ TEST_CASE("solve_pnp_lamps: exact without attitude", "[pnp][property]") {
     else if (i % 5 == 1) o.tilt_kind = testing::SceneOptions::TiltKind::kRollOnly;
     else o.tilt_kind = testing::SceneOptions::TiltKind::kAny;
     const auto s = testing::random_scene(rng, o);
-    const auto obs = observations(s);
+    const auto obs = testing::exact_observations(s);
     const auto sol = solve_pnp_lamps(s.camera.K, obs.data(), obs.size());
     INFO(sol.why);
     REQUIRE(sol.ok());
     CHECK(sol.lamps_used == o.lamps);
     max_pos = std::max(max_pos, (sol.map_from_cam.t - s.map_from_cam.t).norm());
-    max_rot = std::max(max_rot, rotation_error(sol.map_from_cam.R, s.map_from_cam.R));
+    max_rot = std::max(max_rot, testing::rotation_error_rad(sol.map_from_cam.R, s.map_from_cam.R));
     max_res = std::max(max_res, sol.residual_px);
   }
   CHECK(max_pos < 1e-8);
@@ -77,7 +69,7 @@ TEST_CASE("solve_pnp_lamps: a wrong ID among N >= 3 lamps does not move the answ
   for (int i = 0; i < 300; ++i) {
     o.lamps = 3 + i % 4;
     const auto s = testing::random_scene(rng, o);
-    auto obs = observations(s);
+    auto obs = testing::exact_observations(s);
     const std::size_t bad = static_cast<std::size_t>(U(rng) * obs.size()) % obs.size();
     const double ang = 2.0 * kPi * U(rng), d = 0.5 + 1.5 * U(rng);
     obs[bad].lamp_position += Eigen::Vector3d(d * std::cos(ang), d * std::sin(ang), 0.0);
@@ -98,7 +90,7 @@ TEST_CASE("solve_pnp_lamps: refinement on the centres beats the conic normal und
   std::vector<double> rot_closed, rot_refined, pos_refined;
   for (int i = 0; i < 300; ++i) {
     const auto s = testing::random_scene(rng, o);
-    auto obs = observations(s);
+    auto obs = testing::exact_observations(s);
     for (std::size_t k = 0; k < obs.size(); ++k) {
       auto pts = testing::sampled_rim_pixels(s.camera, s.map_from_cam, s.lamp_positions[k], s.lamp_radius, 64);
       for (auto& p : pts) p += Eigen::Vector2d(N(rng), N(rng));
@@ -109,8 +101,8 @@ TEST_CASE("solve_pnp_lamps: refinement on the centres beats the conic normal und
     const auto a = solve_pnp_lamps(s.camera.K, obs.data(), obs.size(), closed);
     const auto b = solve_pnp_lamps(s.camera.K, obs.data(), obs.size());
     if (!a.ok() || !b.ok()) continue;
-    rot_closed.push_back(rotation_error(a.map_from_cam.R, s.map_from_cam.R));
-    rot_refined.push_back(rotation_error(b.map_from_cam.R, s.map_from_cam.R));
+    rot_closed.push_back(testing::rotation_error_rad(a.map_from_cam.R, s.map_from_cam.R));
+    rot_refined.push_back(testing::rotation_error_rad(b.map_from_cam.R, s.map_from_cam.R));
     pos_refined.push_back((b.map_from_cam.t - s.map_from_cam.t).norm());
   }
   WARN("PnP, 4 lamps, 0.3 px rim noise: rotation error median closed form "
@@ -127,7 +119,7 @@ TEST_CASE("solve_pnp_lamps: bad input gives a Reason, never NaN", "[pnp][bad_inp
   auto o = many_lamps();
   o.lamps = 3;
   const auto s = testing::random_scene(rng, o);
-  auto obs = observations(s);
+  auto obs = testing::exact_observations(s);
   const Eigen::Matrix3d K = s.camera.K;
   const auto check = [&](const std::vector<LampObservation>& v, std::size_t n) {
     const auto sol = solve_pnp_lamps(K, v.data(), n);

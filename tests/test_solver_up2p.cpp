@@ -14,9 +14,6 @@
 using namespace vlcloc;
 
 namespace {
-double rotation_error(const Eigen::Matrix3d& A, const Eigen::Matrix3d& B) {
-  return Eigen::AngleAxisd(Eigen::Quaterniond(A.transpose() * B).normalized()).angle();
-}
 // The truth's attitude with its yaw turned by `yaw_error` (a compass that is off).
 AttitudeMeasurement attitude_of(const Pose& truth, double yaw_error, bool has_yaw = true) {
   AttitudeMeasurement a;
@@ -46,7 +43,7 @@ TEST_CASE("solve_up2p_centres: exact for point sources, any compass error", "[up
     REQUIRE(sol.ok());
     CHECK(sol.count == 1);  // one ceiling: the mirror solution is above it
     worst_t = std::max(worst_t, (sol.best().map_from_cam.t - s.map_from_cam.t).norm());
-    worst_R = std::max(worst_R, rotation_error(sol.best().map_from_cam.R, s.map_from_cam.R));
+    worst_R = std::max(worst_R, testing::rotation_error_rad(sol.best().map_from_cam.R, s.map_from_cam.R));
     worst_yaw = std::max(worst_yaw, std::abs(wrap_pi(sol.best().compass_disagreement_rad + yaw_error)));
     CHECK(sol.best().residual_px < 1e-6);
   }

@@ -79,4 +79,11 @@ inline Eigen::Matrix3d small_rotation(const Eigen::Vector3d& v) {
                         : Eigen::Matrix3d::Identity();
 }
 
+// p turned by rot_rad about a random axis and moved by pos_m in a random direction.
+inline Pose perturbed(const Pose& p, double rot_rad, double pos_m, std::mt19937& rng) {
+  std::normal_distribution<double> N(0.0, 1.0);
+  const Eigen::Vector3d w(N(rng), N(rng), N(rng)), d(N(rng), N(rng), N(rng));
+  return Pose{small_rotation(rot_rad * w.normalized()) * p.R, p.t + pos_m * d.normalized()};
+}
+
 }  // namespace vlcloc::testing

@@ -3,8 +3,17 @@
 // projection (conic.hpp), never from a solver's formulas.
 #pragma once
 
-#include <vlcloc/vlcloc.hpp>
+#include <vlcloc/attitude.hpp>
+#include <vlcloc/camera.hpp>
+#include <vlcloc/conic.hpp>
+#include <vlcloc/observation.hpp>
+#include <vlcloc/pose.hpp>
+#include <vlcloc/solvers/patent.hpp>
 
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <cmath>
 #include <random>
 #include <vector>
 
@@ -138,6 +147,25 @@ inline PatentProblem patent_problem_of(const Scene& s, double map_north_rad) {
   p.angles = patent_angles_from_attitude(enu_from_map(map_north_rad) * s.map_from_cam.R);
   for (int k = 0; k < 2; ++k) p.lamps[k] = {s.ellipses[k].center, s.ellipses[k].semi_major, s.lamp_positions[k]};
   return p;
+}
+
+// Rotation angle between two rotations, accurate near zero (atan2 on the quaternion).
+inline double rotation_error_rad(const Eigen::Matrix3d& A, const Eigen::Matrix3d& B) {
+  return Eigen::AngleAxisd(Eigen::Quaterniond(A.transpose() * B).normalized()).angle();
+}
+
+// The scene's lamps as solver input: exact conics, no rim points.
+inline std::vector<LampObservation> exact_observations(const Scene& s) {
+  std::vector<LampObservation> obs;
+  for (std::size_t k = 0; k < s.conics.size(); ++k) obs.push_back({s.conics[k], s.lamp_positions[k], s.lamp_radius, {}});
+  return obs;
+}
+
+// The test camera with noticeable barrel distortion, to check that distortion is handled consistently.
+inline Camera distorted_camera() {
+  Camera c = test_camera();
+  c.distortion << -0.12, 0.05, 0.0008, -0.0005, 0.0, 0.0, 0.0, 0.0;
+  return c;
 }
 
 }  // namespace vlcloc::testing
