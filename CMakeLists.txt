@@ -100,6 +100,8 @@ endif()
 # ---- Install + package config ------------------------------------------------------
 include(CMakePackageConfigHelpers)
 install(DIRECTORY include/vlcloc DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+# Two export sets, so that find_package(vlcloc COMPONENTS geometry) asks for Eigen alone.
+install(EXPORT vlclocGeometryTargets NAMESPACE vlcloc:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/vlcloc)
 install(EXPORT vlclocTargets NAMESPACE vlcloc:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/vlcloc)
 configure_package_config_file(cmake/vlclocConfig.cmake.in ${PROJECT_BINARY_DIR}/vlclocConfig.cmake
   INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/vlcloc)

@@ -1,3 +1,17 @@
+# vlcloc::geometry: the header-only, Eigen-only layer: camera, conics and the conic
+# fit, attitude, the lamp map's types, the closed-form solvers and the Cramer-Rao
+# bound (include/vlcloc/{common,pose,camera,conic,conic_fit,attitude,observation,
+# led_map,crlb,solvers}.hpp, solvers/). A project that has only Eigen can use it.
+add_library(vlcloc_geometry INTERFACE)
+add_library(vlcloc::geometry ALIAS vlcloc_geometry)
+target_include_directories(vlcloc_geometry INTERFACE
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_compile_features(vlcloc_geometry INTERFACE cxx_std_17)
+target_link_libraries(vlcloc_geometry INTERFACE Eigen3::Eigen)
+set_target_properties(vlcloc_geometry PROPERTIES EXPORT_NAME geometry)
+install(TARGETS vlcloc_geometry EXPORT vlclocGeometryTargets)
+
 # vlcloc::vlcloc: the header-mostly library plus its compiled parts (file I/O,
 # OpenCV decoding and rendering). OpenCV and yaml-cpp stay private.
 add_library(vlcloc STATIC
@@ -26,11 +40,7 @@ add_library(vlcloc STATIC
   simulation.cpp
 )
 add_library(vlcloc::vlcloc ALIAS vlcloc)
-target_include_directories(vlcloc PUBLIC
-  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_compile_features(vlcloc PUBLIC cxx_std_17)
-target_link_libraries(vlcloc PUBLIC Eigen3::Eigen PRIVATE ${OpenCV_LIBS} yaml-cpp)
+target_link_libraries(vlcloc PUBLIC vlcloc_geometry PRIVATE ${OpenCV_LIBS} yaml-cpp)
 target_compile_definitions(vlcloc PRIVATE VLCLOC_VERSION="${PROJECT_VERSION}")
 set_target_properties(vlcloc PROPERTIES EXPORT_NAME vlcloc)
 vlcloc_set_warnings(vlcloc)
