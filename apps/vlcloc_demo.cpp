@@ -1,9 +1,14 @@
 // vlcloc_demo: the patent's two-LED solver on a built-in scene, printing the
 // recovered position beside the truth.
-#include <vlcloc/vlcloc.hpp>
+#include <vlcloc/attitude.hpp>
+#include <vlcloc/common.hpp>
+#include <vlcloc/conic.hpp>
+#include <vlcloc/pose.hpp>
+#include <vlcloc/solvers/patent.hpp>
 
 #include <cstdio>
 #include <cstring>
+#include <string>
 
 using namespace vlcloc;
 
