@@ -148,6 +148,11 @@ int main(int argc, char** argv) {
                  "%d frames without a lamp, %.1f s -> %s\n",
                  scene.name.c_str(), s.frames, s.imu_samples, s.mean_lamps_visible, s.frames_without_lamp, secs,
                  out.c_str());
+    if (scene.motion_during_readout)
+      std::fprintf(stderr,
+                   "vlcloc_simulate: each line rendered from its own pose; motion within one line's exposure "
+                   "(not rendered): median %.3f px, max %.3f px per frame\n",
+                   s.median_motion_blur_px, s.max_motion_blur_px);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "vlcloc_simulate: %s\n", e.what());
     return 1;

@@ -274,6 +274,43 @@ SimulationScene real_optics_preset(const std::string& name) {
   throw std::invalid_argument("unknown preset '" + name + "' (vlcloc_simulate --list-presets)");
 }
 
+// The motion a walk's turning, a hand's shake and a robot's vibration add
+// (Trajectory): yaw and tilt offsets and a vertical offset, smooth in time.
+Pose walk_motion(const Trajectory& tr, double t_s, double yaw, Eigen::Vector2d tilt, Eigen::Vector3d p) {
+  if (tr.turn_rate_rad_s != 0.0) {
+    // Two sinusoids, peak rates 0.7 and 0.3 x turn_rate: |rate| spreads from 0 to turn_rate.
+    const double w1 = 2.0 * kPi / tr.turn_period_s, w2 = w1 / 0.37;
+    yaw += 0.7 * tr.turn_rate_rad_s / w1 * std::sin(w1 * t_s) + 0.3 * tr.turn_rate_rad_s / w2 * std::sin(w2 * t_s + 1.0);
+  }
+  if (tr.shake_rad != 0.0) {
+    const double w = 2.0 * kPi * tr.shake_frequency_hz;
+    const double a = tr.shake_rad;
+    tilt += Eigen::Vector2d(a * std::sin(w * t_s) + 0.5 * a * std::sin(1.7 * w * t_s + 0.4),
+                            a * std::sin(w * t_s + 1.3) + 0.5 * a * std::sin(1.7 * w * t_s + 2.1));
+    yaw += 0.5 * a * std::sin(1.3 * w * t_s + 0.7);
+  }
+  if (tr.vibration_rad != 0.0 || tr.vibration_m != 0.0) {
+    const double w = 2.0 * kPi * tr.vibration_frequency_hz;
+    tilt += tr.vibration_rad * Eigen::Vector2d(std::sin(w * t_s), std::sin(1.13 * w * t_s + 0.9));
+    p.z() += tr.vibration_m * std::sin(0.87 * w * t_s + 0.3);
+  }
+  return Pose{upward_rotation(yaw, tilt), p};
+}
+
+// A walk under the grid-walk lamps with motion during the readout, an angle sensor
+// at 200 Hz whose error changes smoothly (bias_step_s) with a gyro-grade relative
+// rotation (white part ~0.01 deg in yaw).
+SimulationScene moving_walk(const std::string& name) {
+  SimulationScene s = grid_walk();
+  s.name = name;
+  s.motion_during_readout = true;
+  s.imu_rate_hz = 200.0;
+  s.attitude_noise.bias_step_s = 1.0;
+  s.attitude_noise.white_fraction = 1e-5;
+  s.frames = 150;
+  return s;
+}
+
 }  // namespace
 
 Pose trajectory_pose(const Trajectory& tr, double frame_rate_hz, double t_s) {
@@ -312,7 +349,9 @@ Pose trajectory_pose(const Trajectory& tr, double frame_rate_hz, double t_s) {
                              m * (0.45 * std::sin(0.5 * omega * t_s + 2.0) + 0.25 * std::sin(0.23 * omega * t_s)));
   // Image y (device top) points along the heading: yaw = heading - 90 deg, plus a wobble.
   const double yaw = heading - 0.5 * kPi + 0.08 * std::sin(0.5 * omega * t_s);
-  return Pose{upward_rotation(yaw, tilt), p};
+  if (tr.turn_rate_rad_s == 0.0 && tr.shake_rad == 0.0 && tr.vibration_rad == 0.0 && tr.vibration_m == 0.0)
+    return Pose{upward_rotation(yaw, tilt), p};
+  return walk_motion(tr, t_s, yaw, tilt, p);
 }
 
 int scene_frame_count(const SimulationScene& s) {
@@ -324,7 +363,7 @@ int scene_frame_count(const SimulationScene& s) {
 
 std::vector<std::string> simulation_preset_names() {
   return {"two-lamps-static", "grid-walk", "hard", "one-lamp", "no-imu", "real-optics-wide-bands", "real-optics-bare-led",
-          "real-optics-reflector", "real-optics-phone", "real-optics-module"};
+          "real-optics-reflector", "real-optics-phone", "real-optics-module", "walk-turn", "hand-shake", "robot-vibration"};
 }
 
 std::string simulation_preset_description(const std::string& name) {
@@ -343,11 +382,46 @@ std::string simulation_preset_description(const std::string& name) {
     return "real-optics-bare-led as a phone stores it: colour JPEG q70, tone curve, vignetting, border cuts";
   if (name == "real-optics-module")
     return "real-optics-reflector as a module stores it: colour JPEG q65, tone curve, vignetting, border cuts";
+  if (name == "walk-turn") return "grid-walk at 1 m/s turning (rotation rate median ~80 deg/s), lines drawn from their own pose, imu 200 Hz";
+  if (name == "hand-shake") return "grid-walk at 0.5 m/s with a hand's tremor (1 deg at 4 Hz), lines from their own pose, imu 200 Hz";
+  if (name == "robot-vibration")
+    return "a robot at 1.5 m/s looking up, 0.1 deg / 0.5 mm vibration at 25 Hz, lines from their own pose, imu 400 Hz";
   throw std::invalid_argument("unknown preset '" + name + "' (vlcloc_simulate --list-presets)");
 }
 
 SimulationScene simulation_preset(const std::string& name) {
   if (name == "grid-walk") return grid_walk();
+  if (name == "walk-turn") {
+    // Walking at 1 m/s and turning: |yaw rate| from 0 to ~150 deg/s, median ~70 deg/s
+    // (with the walk's tilt sway: ~80 deg/s of total rotation rate).
+    SimulationScene s = moving_walk(name);
+    s.trajectory.speed_mps = 1.0;
+    s.trajectory.turn_rate_rad_s = deg_to_rad(120.0);
+    s.trajectory.turn_period_s = 2.5;
+    return s;
+  }
+  if (name == "hand-shake") {
+    // A slow walk (0.5 m/s) with a hand's tremor: 1 deg at 4 Hz and 0.5 deg at 6.8 Hz.
+    SimulationScene s = moving_walk(name);
+    s.trajectory.speed_mps = 0.5;
+    s.trajectory.shake_rad = deg_to_rad(1.0);
+    s.trajectory.shake_frequency_hz = 4.0;
+    return s;
+  }
+  if (name == "robot-vibration") {
+    // A robot at 1.5 m/s, camera looking straight up (no sway), turning at its corners,
+    // vibrating 0.1 deg and 0.5 mm at 25 Hz; its angle sensor at 400 Hz.
+    SimulationScene s = moving_walk(name);
+    s.trajectory.speed_mps = 1.5;
+    s.trajectory.max_tilt_rad = deg_to_rad(1.0);
+    s.trajectory.turn_rate_rad_s = deg_to_rad(40.0);
+    s.trajectory.turn_period_s = 4.0;
+    s.trajectory.vibration_rad = deg_to_rad(0.1);
+    s.trajectory.vibration_m = 0.0005;
+    s.trajectory.vibration_frequency_hz = 25.0;
+    s.imu_rate_hz = 400.0;
+    return s;
+  }
   if (name == "no-imu") {
     SimulationScene s = grid_walk();
     s.name = name;
@@ -689,11 +763,23 @@ SimulationScene load_simulation_scene(const std::string& path) {
       s.trajectory.sway_period_s = y.number(t, "sway_period_s", p, s.trajectory.sway_period_s);
       if (!(s.trajectory.speed_mps > 0.0)) y.fail(t, p + "speed_mps", "must be > 0");
       if (!(s.trajectory.sway_period_s > 0.0)) y.fail(t, p + "sway_period_s", "must be > 0");
+      auto& tr = s.trajectory;
+      tr.turn_rate_rad_s = deg_to_rad(y.number(t, "turn_rate_deg_s", p, rad_to_deg(tr.turn_rate_rad_s)));
+      tr.turn_period_s = y.number(t, "turn_period_s", p, tr.turn_period_s);
+      tr.shake_rad = deg_to_rad(y.number(t, "shake_deg", p, rad_to_deg(tr.shake_rad)));
+      tr.shake_frequency_hz = y.number(t, "shake_frequency_hz", p, tr.shake_frequency_hz);
+      tr.vibration_rad = deg_to_rad(y.number(t, "vibration_deg", p, rad_to_deg(tr.vibration_rad)));
+      tr.vibration_m = y.number(t, "vibration_m", p, tr.vibration_m);
+      tr.vibration_frequency_hz = y.number(t, "vibration_frequency_hz", p, tr.vibration_frequency_hz);
+      if (!(tr.turn_period_s > 0.0)) y.fail(t, p + "turn_period_s", "must be > 0");
+      if (!(tr.shake_frequency_hz > 0.0)) y.fail(t, p + "shake_frequency_hz", "must be > 0");
+      if (!(tr.vibration_frequency_hz > 0.0)) y.fail(t, p + "vibration_frequency_hz", "must be > 0");
     } else {
       y.fail(t, p + "type", "must be static or walk, found '" + type + "'");
     }
     s.frame_rate_hz = y.number(t, "frame_rate_hz", p, s.frame_rate_hz);
     if (t["frames"]) s.frames = y.as<int>(t["frames"], p + "frames");
+    if (t["motion_during_readout"]) s.motion_during_readout = y.as<bool>(t["motion_during_readout"], p + "motion_during_readout");
     if (!(s.frame_rate_hz > 0.0) || s.frame_rate_hz > 1000.0) y.fail(t, p + "frame_rate_hz", "must be in (0, 1000]");
     if (s.frames < 0) y.fail(t["frames"], p + "frames", "must be >= 0");
   }
@@ -709,6 +795,8 @@ SimulationScene load_simulation_scene(const std::string& path) {
     a.yaw_sigma_rad = deg_to_rad(y.number(im, "yaw_sigma_deg", p, rad_to_deg(a.yaw_sigma_rad)));
     a.correlation_time_s = y.number(im, "correlation_time_s", p, a.correlation_time_s);
     a.white_fraction = y.number(im, "white_fraction", p, a.white_fraction);
+    a.bias_step_s = y.number(im, "bias_step_s", p, a.bias_step_s);
+    if (!(a.bias_step_s >= 0.0)) y.fail(im["bias_step_s"], p + "bias_step_s", "must be >= 0");
     if (!(s.imu_rate_hz > 0.0) || s.imu_rate_hz > 10000.0) y.fail(im, p + "rate_hz", "must be in (0, 10000]");
     if (!(a.gravity_sigma_rad >= 0.0) || !(a.yaw_sigma_rad >= 0.0)) y.fail(im, p + "gravity_sigma_deg", "sigmas must be >= 0");
     if (!(a.correlation_time_s > 0.0)) y.fail(im, p + "correlation_time_s", "must be > 0");
@@ -805,11 +893,29 @@ SimulationSummary simulate_dataset(const SimulationScene& scene, const std::stri
     Eigen::Vector3d bias(s_bias.x() * N(rng), s_bias.y() * N(rng), s_bias.z() * N(rng));  // stationary start
     const double t_end = (frame_ns(n - 1) - start_ns) * 1e-9 + 0.2;
     const Eigen::Matrix3d R_enu_map = enu_from_map(scene.leds.map_north_rad);
+    // bias_step_s > 0: the Gauss-Markov values at knots bias_step_s apart, linear between.
+    const double step = a.bias_step_s;
+    const double phi_knot = step > 0.0 ? std::exp(-step / a.correlation_time_s) : 0.0;
+    Eigen::Vector3d knot0 = bias, knot1 = bias;
+    double knot1_t = -0.2;
+    const auto advance_knot = [&] {
+      knot0 = knot1;
+      for (int j = 0; j < 3; ++j) knot1[j] = phi_knot * knot1[j] + s_bias[j] * std::sqrt(1.0 - phi_knot * phi_knot) * N(rng);
+      knot1_t += step;
+    };
     for (long k = 0;; ++k) {
       const double t = -0.2 + k * dt;
       if (t > t_end) break;
-      if (k > 0)
+      if (step > 0.0) {
+        while (knot1_t < t || k == 0) {
+          advance_knot();
+          if (k == 0) break;
+        }
+        const double u = std::clamp(1.0 - (knot1_t - t) / step, 0.0, 1.0);
+        bias = (1.0 - u) * knot0 + u * knot1;
+      } else if (k > 0) {
         for (int j = 0; j < 3; ++j) bias[j] = phi * bias[j] + s_bias[j] * std::sqrt(1.0 - phi * phi) * N(rng);
+      }
       const Eigen::Vector3d e(bias.x() + s_white.x() * N(rng), bias.y() + s_white.y() * N(rng),
                               bias.z() + s_white.z() * N(rng));
       const Eigen::Matrix3d R_true = R_enu_map * trajectory_pose(scene.trajectory, scene.frame_rate_hz, t).R;
@@ -833,10 +939,23 @@ SimulationSummary simulate_dataset(const SimulationScene& scene, const std::stri
   sum.frames = n;
   sum.imu_samples = static_cast<int>(ds.imu.size());
   long visible_total = 0;
+  std::vector<double> blur;
   for (int i = 0; i < n; ++i) {
     const auto& f = ds.frames[static_cast<std::size_t>(i)];
-    const RenderedFrame r = render_frame(scene.camera, scene.leds, ds.groundtruth[static_cast<std::size_t>(i)].map_from_cam,
-                                         f.timestamp_ns * 1e-9, ro, mix64(seed + 0x5157ull * (i + 1)));
+    const std::uint64_t frame_seed = mix64(seed + 0x5157ull * (i + 1));
+    RenderedFrame r;
+    if (scene.motion_during_readout) {
+      // Line k from the pose at timestamp + k * line_time_s (groundtruth.csv: the pose at line 0).
+      const double t_frame = (f.timestamp_ns - start_ns) * 1e-9;
+      const PoseAtReadoutTime pose_at = [&](double tau) {
+        return trajectory_pose(scene.trajectory, scene.frame_rate_hz, t_frame + tau);
+      };
+      r = render_frame_moving(scene.camera, scene.leds, pose_at, f.timestamp_ns * 1e-9, ro, frame_seed);
+      blur.push_back(r.motion_blur_px);
+    } else {
+      r = render_frame(scene.camera, scene.leds, ds.groundtruth[static_cast<std::size_t>(i)].map_from_cam,
+                       f.timestamp_ns * 1e-9, ro, frame_seed);
+    }
     if (jpeg) write_image(ds.frame_path(static_cast<std::size_t>(i)), r.image, scene.jpeg_quality);
     else write_png(ds.frame_path(static_cast<std::size_t>(i)), r.image);
     int visible = 0;
@@ -858,6 +977,11 @@ SimulationSummary simulate_dataset(const SimulationScene& scene, const std::stri
   }
   if (std::fclose(truth) != 0) throw DatasetError(truth_path, 0, "file", "write failed");
   sum.mean_lamps_visible = n > 0 ? static_cast<double>(visible_total) / n : 0.0;
+  if (!blur.empty()) {
+    std::sort(blur.begin(), blur.end());
+    sum.median_motion_blur_px = blur[blur.size() / 2];
+    sum.max_motion_blur_px = blur.back();
+  }
   return sum;
 }
 

@@ -236,6 +236,45 @@ std::vector<float> coverage(const Camera& cam, const Box& box, Inside inside, in
   return cov;
 }
 
+// coverage() for a shape that changes from line to line (a moving camera's rolling
+// shutter): inside(p, line) with `line` the readout line of the pixel (its row, or
+// its column with rows == false). A pixel is decided by its four corners tested
+// against its own line's shape, then supersampled as in coverage().
+template <typename InsideAtLine>
+std::vector<float> coverage_per_line(const Camera& cam, const Box& box, InsideAtLine inside, int ss,
+                                     bool always_supersample, bool rows) {
+  const UndistortedGrid grid(cam, box);
+  std::vector<float> cov(static_cast<std::size_t>(box.w()) * box.h(), 0.0f);
+  const double inv_ss = 1.0 / ss, inv_n = 1.0 / (ss * ss);
+  for (int j = 0; j < box.h(); ++j) {
+    for (int i = 0; i < box.w(); ++i) {
+      const int line = rows ? box.y0 + j : box.x0 + i;
+      const Eigen::Vector2d& p00 = grid.at(i, j);
+      const Eigen::Vector2d& p10 = grid.at(i + 1, j);
+      const Eigen::Vector2d& p01 = grid.at(i, j + 1);
+      const Eigen::Vector2d& p11 = grid.at(i + 1, j + 1);
+      const int s = (inside(p00, line) < 0.0) + (inside(p10, line) < 0.0) + (inside(p01, line) < 0.0) +
+                    (inside(p11, line) < 0.0);
+      float& c = cov[static_cast<std::size_t>(j) * box.w() + i];
+      if (!always_supersample && (s == 0 || s == 4)) {
+        c = s == 4 ? 1.0f : 0.0f;
+        continue;
+      }
+      int n_in = 0;
+      for (int sy = 0; sy < ss; ++sy) {
+        const double fy = (sy + 0.5) * inv_ss;
+        const Eigen::Vector2d a = p00 + fy * (p01 - p00), b = p10 + fy * (p11 - p10);
+        for (int sx = 0; sx < ss; ++sx) {
+          const double fx = (sx + 0.5) * inv_ss;
+          if (inside(a + fx * (b - a), line) < 0.0) ++n_in;
+        }
+      }
+      c = static_cast<float>(n_in * inv_n);
+    }
+  }
+  return cov;
+}
+
 // Separable Gaussian blur of a w x h buffer, zero outside (the caller's box holds
 // all the light plus a 4 sigma margin, so zero padding is exact).
 void gaussian_blur(std::vector<float>& buf, int w, int h, double sigma) {
@@ -462,6 +501,34 @@ void emit_with_response(Image& out, const std::vector<std::vector<float>>& light
   }
 }
 
+// The pose of a moving camera at readout line `line` (continuous), checked finite.
+Pose pose_at_line(const PoseAtReadoutTime& motion, const Camera& cam, double line) {
+  const Pose p = motion(line * cam.line_time_s);
+  check(is_finite(p.R) && is_finite(p.t), "pose at readout time " + std::to_string(line * cam.line_time_s) +
+                                              " s has NaN/Inf entries");
+  return p;
+}
+
+// The readout line at which a moving camera sees the map point X: the fixed point of
+// line = line_of(project(pose(line), X)), by iteration from line 0. It contracts when
+// the image moves by much less than a line per line time (2 deg of turn per line
+// time), i.e. for any camera a person or a robot carries. nullopt when X is not in
+// front of the camera at some step.
+std::optional<double> line_seeing(const PoseAtReadoutTime& motion, const Camera& cam, const Eigen::Vector3d& X,
+                                  double r2_valid) {
+  double line = 0.0;
+  for (int it = 0; it < 6; ++it) {
+    const Eigen::Vector3d Xc = pose_at_line(motion, cam, line).to_camera(X);
+    if (!(Xc.z() > 1e-6) || (Xc.head<2>() / Xc.z()).squaredNorm() > r2_valid) return std::nullopt;
+    const auto px = project(cam, Xc);
+    if (!px) return std::nullopt;
+    const double next = cam.readout == Readout::kRows ? px->y() : px->x();
+    if (std::abs(next - line) < 1e-6) return next;
+    line = next;
+  }
+  return line;
+}
+
 }  // namespace
 
 double pwm_on_fraction(double c0, double width_cycles, double duty) noexcept {
@@ -473,8 +540,12 @@ double pwm_on_fraction(double c0, double width_cycles, double duty) noexcept {
   return std::clamp(f, 0.0, 1.0);
 }
 
-RenderedFrame render_frame(const Camera& cam, const LedMap& leds, const Pose& map_from_cam,
-                           double frame_time_s, const RenderOptions& o, std::uint64_t seed) {
+// The renderer of render_frame and render_frame_moving: `motion` null draws every line
+// from map_from_cam, otherwise line k from (*motion)(k * line_time_s) (map_from_cam is
+// then its pose at line 0).
+static RenderedFrame render_frame_impl(const Camera& cam, const LedMap& leds, const Pose& map_from_cam,
+                                       const PoseAtReadoutTime* motion, double frame_time_s, const RenderOptions& o,
+                                       std::uint64_t seed) {
   // ---- Validate -------------------------------------------------------------------
   if (const auto e = validate(cam)) throw std::invalid_argument("render_frame: camera: " + std::string(*e));
   check(is_finite(map_from_cam.R) && is_finite(map_from_cam.t), "pose has NaN/Inf entries");
@@ -571,8 +642,69 @@ RenderedFrame render_frame(const Camera& cam, const LedMap& leds, const Pose& ma
     Eigen::Vector2d center_px = Eigen::Vector2d::Zero();
     Box box;
     bool small = false;
+    // Moving camera: the disk's conic on each line of the box (ideal pixels), from
+    // line_conics_first on; line_conic_ok false where the line's pose has no conic.
+    int line_conics_first = 0;
+    std::vector<Eigen::Matrix3d> line_conics;
+    std::vector<char> line_conic_ok;
+  };
+  // A moving camera's disk: the truth from the pose at the line of the centre's image,
+  // the box from every rim point seen at its own line, a conic per line of the box.
+  const auto moving_disk_geometry = [&](const Eigen::Vector3d& centre, double radius, double sigma) {
+    DiskGeometry g;
+    const auto line_c = line_seeing(*motion, cam, centre, r2_valid);
+    if (!line_c) return g;
+    const Pose pose_c = pose_at_line(*motion, cam, *line_c);
+    const auto C = disk_image_conic(cam.K, pose_c, centre, radius);
+    if (!C) return g;
+    g.conic = *C;
+    constexpr int kRim = 360;
+    std::vector<Eigen::Vector2d> rim, rim_c;
+    rim.reserve(kRim);
+    rim_c.reserve(kRim);
+    double umin = 1e300, vmin = 1e300, umax = -1e300, vmax = -1e300;
+    for (int k = 0; k < kRim; ++k) {
+      const double th = 2.0 * kPi * k / kRim;
+      const Eigen::Vector3d X = centre + radius * Eigen::Vector3d(std::cos(th), std::sin(th), 0.0);
+      const auto line = line_seeing(*motion, cam, X, r2_valid);
+      if (!line) return g;
+      const auto px = project(cam, pose_at_line(*motion, cam, *line).to_camera(X));
+      const Eigen::Vector3d Xc = pose_c.to_camera(X);
+      const auto px_c = (Xc.z() > 1e-6 && (Xc.head<2>() / Xc.z()).squaredNorm() <= r2_valid) ? project(cam, Xc) : std::nullopt;
+      if (!px || !px_c) return g;
+      rim.push_back(*px);
+      rim_c.push_back(*px_c);
+      umin = std::min(umin, px->x()), umax = std::max(umax, px->x());
+      vmin = std::min(vmin, px->y()), vmax = std::max(vmax, px->y());
+    }
+    const auto c = project(cam, pose_c.to_camera(centre));
+    if (!c) return g;
+    g.in_front = true;
+    g.center_px = *c;
+    const auto e = cam.has_distortion() ? fit_ellipse(rim_c) : ellipse_from_conic(g.conic);
+    if (e) g.ellipse = *e;
+    // One pixel more than the still box: the outline between two sampled rim points
+    // is sheared by at most the motion over those lines.
+    const int margin = 3 + static_cast<int>(std::ceil(4.0 * std::hypot(sigma, o.isp_blur_sigma_px))) + glare_margin;
+    g.box = clip_box(umin, vmin, umax, vmax, margin, cam);
+    g.visible = umax >= -0.5 && vmax >= -0.5 && umin <= W - 0.5 && vmin <= H - 0.5 && !g.box.empty();
+    g.on_border = g.visible && (umin < -0.5 || vmin < -0.5 || umax > W - 0.5 || vmax > H - 0.5);
+    g.small = !e || e->semi_minor < 3.0;
+    if (!g.visible) return g;
+    g.line_conics_first = rows ? g.box.y0 : g.box.x0;
+    const int n_lines = rows ? g.box.h() : g.box.w();
+    g.line_conics.resize(static_cast<std::size_t>(n_lines));
+    g.line_conic_ok.assign(static_cast<std::size_t>(n_lines), 0);
+    for (int k = 0; k < n_lines; ++k) {
+      const auto Ck = disk_image_conic(cam.K, pose_at_line(*motion, cam, g.line_conics_first + k), centre, radius);
+      if (!Ck) continue;
+      g.line_conics[static_cast<std::size_t>(k)] = Ck->C;
+      g.line_conic_ok[static_cast<std::size_t>(k)] = 1;
+    }
+    return g;
   };
   const auto disk_geometry = [&](const Eigen::Vector3d& centre, double radius, double sigma) {
+    if (motion) return moving_disk_geometry(centre, radius, sigma);
     DiskGeometry g;
     const auto C = disk_image_conic(cam.K, map_from_cam, centre, radius);
     if (!C) return g;
@@ -619,7 +751,17 @@ RenderedFrame render_frame(const Camera& cam, const LedMap& leds, const Pose& ma
     };
     SourceRaster s;
     s.box = g.box;
-    s.light = coverage(cam, g.box, inside, ss, g.small);
+    if (g.line_conics.empty()) {
+      s.light = coverage(cam, g.box, inside, ss, g.small);
+    } else {
+      const auto inside_at_line = [&g](const Eigen::Vector2d& p, int line) {
+        const std::size_t k = static_cast<std::size_t>(line - g.line_conics_first);
+        if (!g.line_conic_ok[k]) return 1.0;
+        const Eigen::Vector3d x(p.x(), p.y(), 1.0);
+        return x.dot(g.line_conics[k] * x);
+      };
+      s.light = coverage_per_line(cam, g.box, inside_at_line, ss, g.small, rows);
+    }
     if (truth && !o.radiance.is_uniform())
       weight_by_radiance(s.light, cam, g.box, lamp_from_pixel, o.radiance, truth->radiance_angle_rad);
     // The lens blurs the scene at every instant; the rolling shutter then samples
@@ -643,15 +785,31 @@ RenderedFrame render_frame(const Camera& cam, const LedMap& leds, const Pose& ma
   };
 
   // Ideal pixel -> point of a horizontal disk's plane in its radii: the inverse of
-  // K R_cw [r ex, r ey, centre - t] (as for the window below).
+  // K R_cw [r ex, r ey, centre - t] (as for the window below). A moving camera's
+  // pattern is seen from the pose at the line of the centre's image (the pattern
+  // moves by the lamp's shear, under a pixel at 2 deg per readout for a 70 px lamp).
   const auto lamp_from_pixel = [&](const Eigen::Vector3d& centre, double radius) -> Eigen::Matrix3d {
     if (o.radiance.is_uniform()) return Eigen::Matrix3d::Identity();
-    const Eigen::Matrix3d R_cw = map_from_cam.R.transpose();
+    Pose pose = map_from_cam;
+    if (motion) {
+      const auto line = line_seeing(*motion, cam, centre, r2_valid);
+      if (line) pose = pose_at_line(*motion, cam, *line);
+    }
+    const Eigen::Matrix3d R_cw = pose.R.transpose();
     Eigen::Matrix3d Hm;
     Hm.col(0) = cam.K * R_cw * Eigen::Vector3d(radius, 0.0, 0.0);
     Hm.col(1) = cam.K * R_cw * Eigen::Vector3d(0.0, radius, 0.0);
-    Hm.col(2) = cam.K * R_cw * (centre - map_from_cam.t);
+    Hm.col(2) = cam.K * R_cw * (centre - pose.t);
     return Hm.inverse();
+  };
+  // How far the image of X moves during the exposure of the line that sees it.
+  const auto line_motion_blur_px = [&](const Eigen::Vector3d& X) {
+    const auto line = line_seeing(*motion, cam, X, r2_valid);
+    if (!line) return 0.0;
+    const double tau = *line * cam.line_time_s;
+    const auto a = project(cam, (*motion)(tau).to_camera(X));
+    const auto b = project(cam, (*motion)(tau + exposure).to_camera(X));
+    return a && b ? (*a - *b).norm() : 0.0;
   };
 
   RenderedFrame out;
@@ -676,6 +834,7 @@ RenderedFrame render_frame(const Camera& cam, const LedMap& leds, const Pose& ma
     t.radiance_angle_rad = radiance_angle(o.phase_seed, i);
     if (g.visible && o.lamp_brightness > 0.0)
       render_disk(g, o.lamp_brightness, i, o.blur_sigma_px, &t, lamp_from_pixel(L.position, L.radius));
+    if (motion && g.visible) out.motion_blur_px = std::max(out.motion_blur_px, line_motion_blur_px(L.position));
   }
 
   for (const Distractor& d : o.distractors) {
@@ -689,13 +848,18 @@ RenderedFrame render_frame(const Camera& cam, const LedMap& leds, const Pose& ma
       continue;
     }
     // Window: a horizontal rectangle; ideal pixels map to its plane by the inverse
-    // of H = K [R_cw ex, R_cw ey, R_cw (p - t)].
+    // of H = K [R_cw ex, R_cw ey, R_cw (p - t)]. A moving camera sees it from the
+    // pose at its centre's line (a distractor: its shear does not matter).
+    std::optional<double> window_line = 0.0;
+    if (motion) window_line = line_seeing(*motion, cam, d.position, r2_valid);
+    if (!window_line) continue;
+    const Pose window_pose = motion ? pose_at_line(*motion, cam, *window_line) : map_from_cam;
     const Eigen::Vector3d ex(std::cos(d.yaw_rad), std::sin(d.yaw_rad), 0.0), ey(-ex.y(), ex.x(), 0.0);
-    const Eigen::Matrix3d R_cw = map_from_cam.R.transpose();
+    const Eigen::Matrix3d R_cw = window_pose.R.transpose();
     Eigen::Matrix3d Hm;
     Hm.col(0) = cam.K * R_cw * ex;
     Hm.col(1) = cam.K * R_cw * ey;
-    Hm.col(2) = cam.K * R_cw * (d.position - map_from_cam.t);
+    Hm.col(2) = cam.K * R_cw * (d.position - window_pose.t);
     Eigen::FullPivLU<Eigen::Matrix3d> lu(Hm);
     if (!lu.isInvertible()) continue;
     const Eigen::Matrix3d Hinv = lu.inverse();
@@ -708,7 +872,7 @@ RenderedFrame render_frame(const Camera& cam, const LedMap& leds, const Pose& ma
       const double f = -1.0 + 2.0 * (k % kEdge) / kEdge;
       const double a = side == 0 ? f * hx : side == 1 ? hx : side == 2 ? -f * hx : -hx;
       const double b = side == 0 ? -hy : side == 1 ? f * hy : side == 2 ? hy : -f * hy;
-      const Eigen::Vector3d Xc = map_from_cam.to_camera(d.position + a * ex + b * ey);
+      const Eigen::Vector3d Xc = window_pose.to_camera(d.position + a * ex + b * ey);
       if (!(Xc.z() > 1e-6) || (Xc.head<2>() / Xc.z()).squaredNorm() > r2_valid) ok = false;
       const auto px = ok ? project(cam, Xc) : std::nullopt;
       if (!px) {
@@ -793,6 +957,19 @@ RenderedFrame render_frame(const Camera& cam, const LedMap& leds, const Pose& ma
     else emit(std::uint16_t{}, std::false_type{});
   }
   return out;
+}
+
+RenderedFrame render_frame(const Camera& cam, const LedMap& leds, const Pose& map_from_cam, double frame_time_s,
+                           const RenderOptions& o, std::uint64_t seed) {
+  return render_frame_impl(cam, leds, map_from_cam, nullptr, frame_time_s, o, seed);
+}
+
+RenderedFrame render_frame_moving(const Camera& cam, const LedMap& leds, const PoseAtReadoutTime& map_from_cam_at,
+                                  double frame_time_s, const RenderOptions& o, std::uint64_t seed) {
+  if (!map_from_cam_at) throw std::invalid_argument("render_frame_moving: no pose function");
+  const Pose p0 = map_from_cam_at(0.0);
+  check(is_finite(p0.R) && is_finite(p0.t), "pose at readout time 0 has NaN/Inf entries");
+  return render_frame_impl(cam, leds, p0, &map_from_cam_at, frame_time_s, o, seed);
 }
 
 }  // namespace vlcloc

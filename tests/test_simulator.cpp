@@ -637,7 +637,8 @@ TEST_CASE("presets: distinct separable lamps, lamps in view, tilt within bounds"
   const auto names = simulation_preset_names();
   CHECK(names == std::vector<std::string>{"two-lamps-static", "grid-walk", "hard", "one-lamp", "no-imu",
                                           "real-optics-wide-bands", "real-optics-bare-led", "real-optics-reflector",
-                                          "real-optics-phone", "real-optics-module"});
+                                          "real-optics-phone", "real-optics-module", "walk-turn", "hand-shake",
+                                          "robot-vibration"});
   CHECK_THROWS_AS(simulation_preset("nope"), std::invalid_argument);
   for (const auto& name : names) {
     if (name.rfind("real-optics-", 0) == 0) continue;  // other cameras and depths: test_lamp_optics
@@ -770,4 +771,164 @@ TEST_CASE("16-bit and colour frames survive write_png / read_image; threads rend
   ser[1] = render_frame(scene.camera, map, scene.map_from_cam, 0.2, o, 2);
   CHECK(par[0].image.bytes == ser[0].image.bytes);
   CHECK(par[1].image.bytes == ser[1].image.bytes);
+}
+
+namespace {
+
+// A camera turning at rate_rad_s about an axis (camera frame) and moving at v_mps
+// (map frame) from `start`: the pose at tau seconds after line 0.
+PoseAtReadoutTime turning_camera(const Pose& start, const Eigen::Vector3d& w_cam, const Eigen::Vector3d& v_map) {
+  return [=](double tau) {
+    Pose p;
+    const Eigen::Vector3d r = w_cam * tau;
+    p.R = start.R * (r.norm() > 0.0 ? Eigen::AngleAxisd(r.norm(), r.normalized()).toRotationMatrix()
+                                    : Eigen::Matrix3d::Identity());
+    p.t = start.t + v_map * tau;
+    return p;
+  };
+}
+
+// Where the rim of a horizontal disk crosses image line y (rows readout) when seen
+// from `pose`: the x of the crossings of the projected rim polygon (4000 points),
+// left and right. The independent construction: each line's pose projects the rim.
+std::optional<std::pair<double, double>> rim_chord(const Camera& cam, const Pose& pose, const Eigen::Vector3d& c,
+                                                   double r, double y) {
+  constexpr int kN = 4000;
+  std::vector<double> xs;
+  Eigen::Vector2d prev;
+  for (int k = 0; k <= kN; ++k) {
+    const double th = 2.0 * kPi * k / kN;
+    const auto px = project(cam, pose.to_camera(c + r * Eigen::Vector3d(std::cos(th), std::sin(th), 0.0)));
+    if (!px) return std::nullopt;
+    if (k > 0 && (prev.y() - y) * (px->y() - y) < 0.0)
+      xs.push_back(prev.x() + (y - prev.y()) / (px->y() - prev.y()) * (px->x() - prev.x()));
+    prev = *px;
+  }
+  if (xs.size() != 2) return std::nullopt;
+  return std::make_pair(std::min(xs[0], xs[1]), std::max(xs[0], xs[1]));
+}
+
+}  // namespace
+
+TEST_CASE("moving camera: each line's edges are the rim projected from that line's pose", "[simulator][motion]") {
+  // Duty 1, no blur or noise, 16 x 16 supersampling: a pixel's value is its coverage,
+  // so a row's sum is the lamp's area in the row's strip and its first moment that
+  // area's centroid. Against the same from the chords of the rim projected from the
+  // pose at the row's time (the strip integrated over 16 sub-rows); the still render
+  // from the line-0 pose is pixels away.
+  Camera cam = test_camera();
+  RenderOptions o = clean_options();
+  o.supersample = 16;
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  int rows_checked = 0;
+  double worst_width = 0.0, worst_mid = 0.0, still_max = 0.0;
+  for (int trial = 0; trial < 6; ++trial) {
+    Pose start;
+    start.R = vlcloc::testing::upward_camera_rotation(U(rng) * kPi, deg_to_rad(10.0) * std::abs(U(rng)), U(rng) * kPi);
+    start.t = Eigen::Vector3d(0.1 * U(rng), 0.1 * U(rng), 1.0);
+    // 100-200 deg/s about a random axis, 1.5 m/s.
+    const Eigen::Vector3d w = deg_to_rad(150.0 + 50.0 * U(rng)) * Eigen::Vector3d(U(rng), U(rng), U(rng)).normalized();
+    const Eigen::Vector3d v = 1.5 * Eigen::Vector3d(U(rng), U(rng), 0.2 * U(rng)).normalized();
+    const PoseAtReadoutTime motion = turning_camera(start, w, v);
+    // A lamp seen near the middle of the frame at mid-readout.
+    const Pose mid = motion(540 * cam.line_time_s);
+    const Eigen::Vector3d ray = mid.R * (cam.K.inverse() * Eigen::Vector3d(960 + 300 * U(rng), 540 + 200 * U(rng), 1.0));
+    const Eigen::Vector3d c = mid.t + ray * (2.0 / ray.z());
+    LedMap map;
+    map.lamps.push_back(Lamp{"A", c, 0.075, 1000.0, 1.0});
+    const RenderedFrame fr = render_frame_moving(cam, map, motion, 0.0, o, 1);
+    const RenderedFrame still = render_frame(cam, map, start, 0.0, o, 1);
+    REQUIRE(fr.lamps[0].visible);
+    CHECK(fr.motion_blur_px > 0.0);
+    const Ellipse& e = fr.lamps[0].ellipse;
+    for (int y = static_cast<int>(e.center.y() - 0.8 * e.semi_minor); y <= static_cast<int>(e.center.y() + 0.8 * e.semi_minor); ++y) {
+      double area = 0.0, moment = 0.0, area_still = 0.0, moment_still = 0.0;
+      bool ok = true;
+      for (int k = 0; k < 16 && ok; ++k) {
+        const double yy = y - 0.5 + (k + 0.5) / 16.0;
+        const auto chord = rim_chord(cam, motion(y * cam.line_time_s), c, 0.075, yy);
+        const auto chord_still = rim_chord(cam, start, c, 0.075, yy);
+        if (!chord || !chord_still) ok = false;
+        else {
+          area += (chord->second - chord->first) / 16.0;
+          moment += 0.5 * (chord->second * chord->second - chord->first * chord->first) / 16.0;
+          area_still += (chord_still->second - chord_still->first) / 16.0;
+          moment_still += 0.5 * (chord_still->second * chord_still->second - chord_still->first * chord_still->first) / 16.0;
+        }
+      }
+      if (!ok) continue;
+      double sum = 0.0, sum_x = 0.0;
+      for (int x = 0; x < cam.width; ++x) {
+        const double v_px = pixel(fr.image, x, y);
+        sum += v_px;
+        sum_x += v_px * x;
+      }
+      REQUIRE(sum > 0.0);
+      worst_width = std::max(worst_width, std::abs(sum - area));
+      worst_mid = std::max(worst_mid, std::abs(sum_x / sum - moment / area));
+      still_max = std::max(still_max, std::abs(moment_still / area_still - moment / area));
+      ++rows_checked;
+    }
+    // The per-line render differs from the still one.
+    double diff = 0.0;
+    for (int y = 0; y < cam.height; y += 2)
+      for (int x = 0; x < cam.width; x += 2) diff += std::abs(pixel(fr.image, x, y) - pixel(still.image, x, y));
+    CHECK(diff > 10.0);
+  }
+  CHECK(rows_checked > 200);
+  // 16 x 16 samples per edge pixel: the area of each edge pixel is good to ~1/256.
+  CHECK(worst_width < 0.05);
+  CHECK(worst_mid < 0.05);
+  CHECK(still_max > 3.0);  // the per-line geometry matters at these rates
+}
+
+TEST_CASE("moving camera: a constant pose renders as render_frame", "[simulator][motion]") {
+  const auto scene = random_scene(*std::make_unique<std::mt19937>(9), SceneOptions{});
+  LedMap map;
+  for (std::size_t i = 0; i < scene.lamp_positions.size(); ++i)
+    map.lamps.push_back(Lamp{"L" + std::to_string(i), scene.lamp_positions[i], scene.lamp_radius, 1500.0 + 300.0 * i, 0.4});
+  RenderOptions o;
+  o.read_noise = 0.01;
+  o.distractors = {{Distractor::Kind::kWindow, scene.lamp_positions[0] + Eigen::Vector3d(0.3, 0.3, 0.0), 0.0,
+                    {0.2, 0.3}, 0.0, 0.9, 0, 0.0}};
+  const Pose pose = scene.map_from_cam;
+  const auto a = render_frame(scene.camera, map, pose, 0.25, o, 4);
+  const auto b = render_frame_moving(scene.camera, map, [&](double) { return pose; }, 0.25, o, 4);
+  CHECK(a.image.bytes == b.image.bytes);
+  CHECK(b.motion_blur_px == 0.0);
+  for (std::size_t i = 0; i < a.lamps.size(); ++i) CHECK((a.lamps[i].conic_undistorted.C - b.lamps[i].conic_undistorted.C).norm() < 1e-9 * a.lamps[i].conic_undistorted.C.norm());
+  CHECK_THROWS_WITH(render_frame_moving(scene.camera, map,
+                                        [&](double tau) {
+                                          Pose p = pose;
+                                          if (tau > 0.0) p.t.x() = std::nan("");
+                                          return p;
+                                        },
+                                        0.25, o, 4),
+                    Catch::Contains("NaN"));
+}
+
+TEST_CASE("motion presets: moving during the readout, imu at 200-400 Hz, turn rates as stated", "[simulator][motion]") {
+  for (const std::string name : {"walk-turn", "hand-shake", "robot-vibration"}) {
+    const SimulationScene s = simulation_preset(name);
+    CHECK(s.motion_during_readout);
+    CHECK(s.imu_rate_hz >= 100.0);
+    CHECK(s.imu_rate_hz <= 400.0);
+  }
+  // walk-turn: 1 m/s, the rotation rate's median 60-100 deg/s, p90 <= 200 deg/s (the
+  // path's corners turn faster for a moment).
+  const SimulationScene s = simulation_preset("walk-turn");
+  std::vector<double> rates, speeds;
+  const double dt = 1e-3;
+  for (double t = 0.0; t < 5.0; t += 0.01) {
+    const Pose a = trajectory_pose(s.trajectory, s.frame_rate_hz, t), b = trajectory_pose(s.trajectory, s.frame_rate_hz, t + dt);
+    rates.push_back(rad_to_deg(Eigen::AngleAxisd(a.R.transpose() * b.R).angle() / dt));
+    speeds.push_back((b.t - a.t).norm() / dt);
+  }
+  std::sort(rates.begin(), rates.end());
+  std::sort(speeds.begin(), speeds.end());
+  CHECK(speeds[speeds.size() / 2] == Approx(1.0).margin(0.1));
+  CHECK(rates[rates.size() / 2] > 60.0);
+  CHECK(rates[rates.size() / 2] < 100.0);
+  CHECK(rates[rates.size() * 9 / 10] < 200.0);
 }

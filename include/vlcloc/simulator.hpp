@@ -18,8 +18,12 @@
 //    on the light, which does smooth the stripes, ambient, shot noise (Poisson,
 //    Gaussian approximation), gain, read noise, saturation at full scale,
 //    quantisation to 8 or 16 bits.
-//  - the pose is held fixed during the readout of one frame (no motion blur or
-//    rolling-shutter skew from motion).
+//  - render_frame holds the pose fixed during the readout of one frame;
+//    render_frame_moving draws each line from its own pose, the pose at the start of
+//    that line's exposure (t0 + k * line_time_s): a moving camera's lamps are sheared
+//    and displaced as a rolling shutter sees them. The pose is held during one line's
+//    exposure (no motion blur within a line; RenderedFrame::motion_blur_px says how
+//    much that neglects).
 //  - real optics (lamp_optics.hpp, all off by default): a radiance pattern across each
 //    lamp's face (weights the coverage), a glare halo (with the optics blur, before
 //    the readout, so the stripes cross the halo too), vignetting, colour and a tone
@@ -123,6 +127,10 @@ struct LampTruth {
 struct RenderedFrame {
   Image image;
   std::vector<LampTruth> lamps;  // one per map lamp, in map order
+  // render_frame_moving: the largest image motion of a rendered lamp's centre during
+  // one line's exposure (pixels), the motion blur the per-line render neglects. 0 for
+  // render_frame.
+  double motion_blur_px = 0.0;
 };
 
 // Fraction of the window [c0, c0 + width_cycles] (in PWM cycles) during which a square
@@ -136,6 +144,20 @@ double pwm_on_fraction(double c0, double width_cycles, double duty) noexcept;
 RenderedFrame render_frame(const Camera& camera, const LedMap& leds, const Pose& map_from_cam,
                            double frame_time_s, const RenderOptions& options, std::uint64_t seed);
 
+// The camera's pose as a function of the time since the start of exposure of line 0
+// (seconds): map_from_cam_at(k * line_time_s) is the pose line k is read from.
+using PoseAtReadoutTime = std::function<Pose(double tau_s)>;
+
+// Renders one frame of a camera that moves during the readout: line k (row or
+// column, Camera::readout) is drawn from map_from_cam_at(k * line_time_s), lamps and
+// distractor disks per line (each line's exact conic), windows from the pose at
+// their centre's line. LampTruth holds the lamp's image from the pose at the line of
+// its centre's image (self-consistent: that line is where the centre is seen). With a
+// constant pose the image equals render_frame's. Throws as render_frame does, and
+// std::invalid_argument when a pose is not finite.
+RenderedFrame render_frame_moving(const Camera& camera, const LedMap& leds, const PoseAtReadoutTime& map_from_cam_at,
+                                  double frame_time_s, const RenderOptions& options, std::uint64_t seed);
+
 // ---- Scenes and datasets (what vlcloc_simulate runs) --------------------------------
 
 // Errors of the angle sensor, applied to the true R_enu_cam as
@@ -148,6 +170,11 @@ struct AttitudeNoise {
   double yaw_sigma_rad = deg_to_rad(3.0);      // compass (e_yaw)
   double correlation_time_s = 5.0;             // of the Gauss-Markov part
   double white_fraction = 0.2;                 // share of the variance that is white
+  // 0: a new Gauss-Markov value at every sample. > 0: values at knots this far apart,
+  // interpolated linearly between them: a fused sensor's error changes smoothly, so
+  // the relative rotation over a frame's readout is the gyro's (with
+  // white_fraction ~ 0). The motion presets use 1 s.
+  double bias_step_s = 0.0;
 };
 
 // The camera's path. kStatic: frame i is taken at poses[i / frames_per_pose] (the
@@ -155,6 +182,14 @@ struct AttitudeNoise {
 // next). kWalk: the optical centre moves along the polyline `waypoints` at speed_mps
 // (ping-pong at the ends), looking up, heading along the path, with a step-rhythm
 // sway of the tilt (|tilt| <= max_tilt_rad) and a 2 cm vertical bob.
+//
+// Motion on top of a walk (all 0 by default, as the walk above):
+//  - turning: the heading oscillates with two sinusoids (periods turn_period_s and
+//    0.37 turn_period_s) whose peak yaw rates are 0.7 and 0.3 x turn_rate_rad_s;
+//  - a hand's shake: tilt and yaw tremor of amplitude shake_rad at shake_frequency_hz
+//    (and at 1.7x it, half the amplitude);
+//  - a robot's vibration: tilt of amplitude vibration_rad and a vertical motion of
+//    vibration_m at vibration_frequency_hz.
 struct Trajectory {
   enum class Kind { kStatic, kWalk };
   Kind kind = Kind::kStatic;
@@ -164,6 +199,13 @@ struct Trajectory {
   double speed_mps = 0.7;
   double max_tilt_rad = deg_to_rad(20.0);
   double sway_period_s = 1.1;
+  double turn_rate_rad_s = 0.0;
+  double turn_period_s = 2.0;
+  double shake_rad = 0.0;
+  double shake_frequency_hz = 9.0;
+  double vibration_rad = 0.0;
+  double vibration_m = 0.0;
+  double vibration_frequency_hz = 25.0;
 };
 
 struct SimulationScene {
@@ -183,6 +225,9 @@ struct SimulationScene {
   enum class ImageFormat { kPng, kJpeg };
   ImageFormat image_format = ImageFormat::kPng;
   int jpeg_quality = 90;
+  // true: each line is rendered from the trajectory's pose at its own time
+  // (render_frame_moving); false: the frame from the pose at its timestamp.
+  bool motion_during_readout = false;
 };
 
 // Pose of the camera at time t_s (seconds since the first frame).
@@ -191,7 +236,9 @@ Pose trajectory_pose(const Trajectory& trajectory, double frame_rate_hz, double 
 int scene_frame_count(const SimulationScene& scene);
 
 // Built-in scenes: two-lamps-static, grid-walk, hard, one-lamp, no-imu, and the
-// real-optics-* family (real-optics-wide-bands, -bare-led, -reflector, -phone, -module).
+// Built-in scenes: two-lamps-static, grid-walk, hard, one-lamp, no-imu, the
+// real-optics-* family (real-optics-wide-bands, -bare-led, -reflector, -phone, -module),
+// and cameras moving during the readout: walk-turn, hand-shake, robot-vibration.
 std::vector<std::string> simulation_preset_names();
 // Throws std::invalid_argument for an unknown name.
 SimulationScene simulation_preset(const std::string& name);
@@ -207,6 +254,9 @@ struct SimulationSummary {
   int imu_samples = 0;
   double mean_lamps_visible = 0.0;  // per frame
   int frames_without_lamp = 0;
+  // Motion during the readout: the per-frame motion_blur_px, median and largest.
+  double median_motion_blur_px = 0.0;
+  double max_motion_blur_px = 0.0;
 };
 
 // Writes the dataset folder (camera.yaml, leds.yaml, frames.csv, frames/*.png or *.jpg,
