@@ -24,6 +24,7 @@ add_library(vlcloc STATIC
   simulator.cpp
   lamp_optics.cpp
   simulation.cpp
+  motion.cpp
 )
 add_library(vlcloc::vlcloc ALIAS vlcloc)
 target_include_directories(vlcloc PUBLIC
@@ -53,7 +54,7 @@ endif()
 # vlcloc::refine is an interface target, so consumers can always link it.
 target_sources(vlcloc PRIVATE refinement_unavailable.cpp)
 if(VLCLOC_HAVE_CERES)
-  add_library(vlcloc_refine STATIC refinement.cpp)
+  add_library(vlcloc_refine STATIC refinement.cpp refinement_prepare.cpp refinement_ceres.cpp)
   target_link_libraries(vlcloc_refine PUBLIC vlcloc PRIVATE Ceres::ceres)
   target_compile_definitions(vlcloc_refine PUBLIC VLCLOC_HAVE_CERES=1)
   vlcloc_set_warnings(vlcloc_refine)

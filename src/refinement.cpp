@@ -23,17 +23,13 @@
 // M = R^T W [e_j]x R; each point's d(residual)/dq is closed form, and the normal
 // equations are accumulated in q-space per lamp (Hq += w de/dq^T de/dq) and mapped
 // once, H += Jq^T Hq Jq. Ceres: Jq from ceres::Jet, one residual block per lamp.
+//
+// Parts: the model (src/refinement_model.hpp), the input and the closed-form start
+// (src/refinement_prepare.cpp), the Ceres backend (src/refinement_ceres.cpp); here the
+// dense backend and refine_pose.
 #include <vlcloc/refinement.hpp>
 
-#include <vlcloc/conic_fit.hpp>
-#include <vlcloc/solvers/exact.hpp>
-#include <vlcloc/solvers/pnp.hpp>
-
-#include "pose_priors_ceres.hpp"
-#include "rim_residual.hpp"
-
-#include <ceres/ceres.h>
-#include <ceres/rotation.h>
+#include "refinement_model.hpp"
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
@@ -43,7 +39,6 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
-#include <memory>
 #include <optional>
 #include <utility>
 
@@ -51,233 +46,10 @@ namespace vlcloc {
 
 bool refinement_available() noexcept { return true; }
 
+// The model, the input and the Ceres backend: src/refinement_model.hpp.
+using namespace refinement_detail;
+
 namespace {
-
-using Vec6 = Eigen::Matrix<double, 6, 1>;
-using Mat6 = Eigen::Matrix<double, 6, 6>;
-using Row6 = Eigen::Matrix<double, 1, 6>;
-
-// The rim point, its residual and the conic entries: src/rim_residual.hpp (shared
-// with the survey).
-using detail::RimPoint;
-using detail::point_residual;
-using detail::huber_residual;
-// rotation_from, GravityPriorCost, YawPriorCost: src/pose_priors_ceres.hpp (shared
-// with the survey).
-using detail::rotation_from;
-using detail::GravityPriorCost;
-using detail::YawPriorCost;
-
-// A centre-only lamp's measurement (LampObservation::center_px) and what its
-// residual needs of the camera.
-struct CentrePoint {
-  Eigen::Vector2d measured_px = Eigen::Vector2d::Zero();  // raw pixels
-  double inv_sigma = 1.0;                                  // 1 / RefinementOptions::center_sigma_px
-  Eigen::Matrix3d K = Eigen::Matrix3d::Identity();
-  DistortionCoeffs distortion = DistortionCoeffs::Zero();
-};
-
-struct LampData {
-  Eigen::Vector3d center;
-  double radius = 0.0;
-  std::vector<RimPoint> points;
-  std::optional<CentrePoint> centre;  // set: a centre-only lamp (no points)
-};
-
-Eigen::Matrix3d hat(const Eigen::Vector3d& w) {
-  Eigen::Matrix3d W;
-  W << 0.0, -w.z(), w.y(), w.z(), 0.0, -w.x(), -w.y(), w.x(), 0.0;
-  return W;
-}
-
-// Exp of so(3) (Rodrigues), with the series near zero.
-Eigen::Matrix3d exp_so3(const Eigen::Vector3d& w) {
-  const double th2 = w.squaredNorm();
-  double A, B;
-  if (th2 < 1e-10) {
-    A = 1.0 - th2 / 6.0;
-    B = 0.5 - th2 / 24.0;
-  } else {
-    const double th = std::sqrt(th2);
-    A = std::sin(th) / th;
-    B = (1.0 - std::cos(th)) / th2;
-  }
-  const Eigen::Matrix3d W = hat(w);
-  return Eigen::Matrix3d::Identity() + A * W + B * (W * W);
-}
-
-Vec6 entries(const Eigen::Matrix3d& Q) {
-  Vec6 q;
-  q << Q(0, 0), Q(0, 1), Q(0, 2), Q(1, 1), Q(1, 2), Q(2, 2);
-  return q;
-}
-
-// The lamp's conic entries q at (t, R) and, if Jq, dq/d(dt, dtheta) (left perturbation).
-void conic_and_jacobian(const LampData& lamp, const Eigen::Vector3d& t, const Eigen::Matrix3d& R, Vec6* q,
-                        Mat6* Jq) {
-  const double a = lamp.center.z() - t.z();
-  const double dx = t.x() - lamp.center.x();
-  const double dy = t.y() - lamp.center.y();
-  Eigen::Matrix3d W;
-  W << a * a, 0.0, a * dx, 0.0, a * a, a * dy, a * dx, a * dy, dx * dx + dy * dy - lamp.radius * lamp.radius;
-  const Eigen::Matrix3d Rt = R.transpose();
-  const Eigen::Matrix3d WR = W * R;
-  *q = entries(Rt * WR);
-  if (!Jq) return;
-  Eigen::Matrix3d dW;
-  dW << 0.0, 0.0, a, 0.0, 0.0, 0.0, a, 0.0, 2.0 * dx;  // d/dt_x
-  Jq->col(0) = entries(Rt * dW * R);
-  dW << 0.0, 0.0, 0.0, 0.0, 0.0, a, 0.0, a, 2.0 * dy;  // d/dt_y
-  Jq->col(1) = entries(Rt * dW * R);
-  dW << -2.0 * a, 0.0, -dx, 0.0, -2.0 * a, -dy, -dx, -dy, 0.0;  // d/dt_z (da = -dt_z)
-  Jq->col(2) = entries(Rt * dW * R);
-  // W [e_j]x R = W (e_j x R): columns e_j x R.col(k).
-  for (int j = 0; j < 3; ++j) {
-    const Eigen::Matrix3d M = Rt * W * (hat(Eigen::Vector3d::Unit(j)) * R);
-    Jq->col(3 + j) = entries(M + M.transpose());
-  }
-}
-
-// ---- Centre-only lamps: a 2-D point residual -----------------------------------------
-//
-// The measured point is the centre of the disk's image ellipse (solvers/centres.hpp):
-// the image of the camera ray X_c - (r^2 / Z) R^T a_h, X_c = R^T (c - t), Z = X_c.z,
-// a_h = (R02, R12, 0), mapped to raw pixels by the distortion model: the distorted
-// image's centre to first order only; the second-order term (the distortion's
-// curvature times the ellipse's size squared) is left out: on a barrel lens with
-// k1 = -0.12 it moves the fitted pose by up to 2.1 mm (tests/test_refinement_centres.cpp).
-// Residual: (predicted - measured) / center_sigma_px per axis, plain least squares
-// (the solvers drop a wrong ID before). Its Jacobian by forward-mode automatic
-// differentiation (ceres::Jet) of this small function in both backends: exact, and
-// one code path for the model.
-// Raw pixel of the lamp's image-ellipse centre at x = (t, dtheta), R = Exp(dtheta) R_ref.
-// False when the lamp is not in front of the camera.
-template <typename T>
-bool centre_pixel(const T* x, const Eigen::Matrix3d& R_ref, const LampData& lamp, T* px) {
-  const CentrePoint& c = *lamp.centre;
-  const Eigen::Matrix<T, 3, 3> R = rotation_from(x + 3, R_ref);
-  const Eigen::Matrix<T, 3, 1> v(T(lamp.center.x()) - x[0], T(lamp.center.y()) - x[1], T(lamp.center.z()) - x[2]);
-  const Eigen::Matrix<T, 3, 1> X = R.transpose() * v;
-  if (!(X.z() > T(0.0))) return false;
-  const Eigen::Matrix<T, 3, 1> a_h(R(0, 2), R(1, 2), T(0.0));
-  const Eigen::Matrix<T, 3, 1> y = X - (T(lamp.radius * lamp.radius) / X.z()) * (R.transpose() * a_h);
-  if (!(y.z() > T(0.0))) return false;
-  const T xn = y.x() / y.z(), yn = y.y() / y.z();
-  const DistortionCoeffs& d = c.distortion;
-  const T r2 = xn * xn + yn * yn, r4 = r2 * r2, r6 = r4 * r2;
-  const T radial = (T(1.0) + d[0] * r2 + d[1] * r4 + d[4] * r6) / (T(1.0) + d[5] * r2 + d[6] * r4 + d[7] * r6);
-  const T xd = xn * radial + T(2.0 * d[2]) * xn * yn + T(d[3]) * (r2 + T(2.0) * xn * xn);
-  const T yd = yn * radial + T(d[2]) * (r2 + T(2.0) * yn * yn) + T(2.0 * d[3]) * xn * yn;
-  px[0] = T(c.K(0, 0)) * xd + T(c.K(0, 1)) * yd + T(c.K(0, 2));
-  px[1] = T(c.K(1, 1)) * yd + T(c.K(1, 2));
-  return true;
-}
-
-// Whitened residual of a centre-only lamp at (t, R) and, if J, its Jacobian with
-// respect to (dt, dtheta) (left perturbation); *distance_px the miss in raw pixels.
-bool centre_residual(const LampData& lamp, const Eigen::Vector3d& t, const Eigen::Matrix3d& R, Eigen::Vector2d* r,
-                     Eigen::Matrix<double, 2, 6>* J, double* distance_px) {
-  const CentrePoint& c = *lamp.centre;
-  if (J) {
-    using Jet = ceres::Jet<double, 6>;
-    Jet x[6];
-    for (int i = 0; i < 3; ++i) x[i] = Jet(t[i], i);
-    for (int i = 3; i < 6; ++i) x[i] = Jet(0.0, i);
-    Jet px[2];
-    if (!centre_pixel(x, R, lamp, px)) return false;
-    for (int k = 0; k < 2; ++k) {
-      (*r)[k] = (px[k].a - c.measured_px[k]) * c.inv_sigma;
-      J->row(k) = px[k].v.transpose() * c.inv_sigma;
-    }
-  } else {
-    const double x[6] = {t.x(), t.y(), t.z(), 0.0, 0.0, 0.0};
-    double px[2];
-    if (!centre_pixel(x, R, lamp, px)) return false;
-    *r = (Eigen::Vector2d(px[0], px[1]) - c.measured_px) * c.inv_sigma;
-  }
-  *distance_px = r->norm() / c.inv_sigma;
-  return is_finite(*r) && (!J || is_finite(*J));
-}
-
-// Huber's loss on a whitened distance e: rho = e^2 (|e| <= k), 2k|e| - k^2 beyond;
-// the objective is 0.5 * sum rho. IRLS weight rho'(e^2) = 1 or k/|e|.
-inline double huber_rho(double e, double k, double* weight) {
-  const double ae = std::abs(e);
-  if (ae <= k) {
-    *weight = 1.0;
-    return e * e;
-  }
-  *weight = k / ae;
-  return 2.0 * k * ae - k * k;
-}
-
-// The priors, shared by both backends' objective.
-struct Priors {
-  bool gravity = false, yaw = false;
-  Eigen::Vector3d up_cam_sensor = Eigen::Vector3d::UnitZ();  // R_sensor^T e_z
-  Eigen::Matrix3d R_sensor = Eigen::Matrix3d::Identity();
-  double inv_gravity_sigma = 0.0, inv_yaw_sigma = 0.0;
-};
-
-// Gravity prior: the sensor's "up" (map +z seen in the camera frame), mapped into
-// the map by the estimate, must be vertical. Its horizontal components are, to
-// first order, the two tilt errors (rotations about map x and y); invariant to yaw.
-// d(R u) = dtheta x (R u): rows (0, v_z, -v_y) and (-v_z, 0, v_x).
-void gravity_residual(const Priors& p, const Eigen::Matrix3d& R, Eigen::Vector2d* r,
-                      Eigen::Matrix<double, 2, 6>* J) {
-  const Eigen::Vector3d v = R * p.up_cam_sensor;
-  *r = v.head<2>() * p.inv_gravity_sigma;
-  if (J) {
-    J->setZero();
-    (*J)(0, 4) = v.z(), (*J)(0, 5) = -v.y();
-    (*J)(1, 3) = -v.z(), (*J)(1, 5) = v.x();
-    *J *= p.inv_gravity_sigma;
-  }
-}
-
-// Compass prior: the angle about map z of D = R R_sensor^T (exact for a pure yaw
-// difference, first order otherwise). With dD = [dtheta]x D, s = D10 - D01 and
-// c = D00 + D11: ds = (-D20, -D21, c) . dtheta, dc = (-D21, D20, -s) . dtheta.
-void yaw_residual(const Priors& p, const Eigen::Matrix3d& R, double* r, Row6* J) {
-  const Eigen::Matrix3d D = R * p.R_sensor.transpose();
-  const double s = D(1, 0) - D(0, 1), c = D(0, 0) + D(1, 1);
-  *r = std::atan2(s, c) * p.inv_yaw_sigma;
-  if (J) {
-    const double n = p.inv_yaw_sigma / (s * s + c * c);
-    J->setZero();
-    (*J)(3) = (c * -D(2, 0) - s * -D(2, 1)) * n;
-    (*J)(4) = (c * -D(2, 1) - s * D(2, 0)) * n;
-    (*J)(5) = (c * c + s * s) * n;
-  }
-}
-
-double tilt_difference_rad(const Eigen::Matrix3d& R, const Eigen::Matrix3d& R_sensor) {
-  const Eigen::Vector3d a = R.transpose() * Eigen::Vector3d::UnitZ();
-  const Eigen::Vector3d b = R_sensor.transpose() * Eigen::Vector3d::UnitZ();
-  return std::atan2(a.cross(b).norm(), a.dot(b));
-}
-
-double yaw_difference_rad(const Eigen::Matrix3d& R, const Eigen::Matrix3d& R_sensor) {
-  const Eigen::Matrix3d D = R * R_sensor.transpose();
-  return std::atan2(D(1, 0) - D(0, 1), D(0, 0) + D(1, 1));
-}
-
-inline double square(double x) noexcept { return x * x; }
-
-// x with P(chi^2_dof > x) = p, for dof 2 or 3 (the prior bound's quantile).
-// dof 2: P = exp(-x/2). dof 3: P = erfc(sqrt(x/2)) + sqrt(2x/pi) exp(-x/2),
-// decreasing in x: bisection to 1e-12 relative.
-double chi_square_quantile_upper(int dof, double p) noexcept {
-  if (dof == 2) return -2.0 * std::log(p);
-  const auto tail = [](double x) { return std::erfc(std::sqrt(0.5 * x)) + std::sqrt(2.0 * x / kPi) * std::exp(-0.5 * x); };
-  double lo = 0.0, hi = 1.0;
-  while (tail(hi) > p && hi < 1e4) hi *= 2.0;
-  for (int i = 0; i < 200 && hi - lo > 1e-12 * hi; ++i) {
-    const double mid = 0.5 * (lo + hi);
-    (tail(mid) > p ? lo : hi) = mid;
-  }
-  return hi;
-}
 
 // ---- The objective and its Gauss-Newton normal equations (dense backend) --------
 
@@ -323,14 +95,16 @@ bool evaluate(const std::vector<LampData>& lamps, const Priors& priors, double i
       if (normal) ev.H.noalias() += J.transpose() * J, ev.g.noalias() += J.transpose() * r;
       continue;
     }
-    Vec6 q;
+    Vec6 q, q1, q2;
     Mat6 Jq;
     conic_and_jacobian(lamp, t, R, &q, normal ? &Jq : nullptr);
+    if (lamp.moving) conic_motion_terms(lamp, t, R, &q1, &q2);
     const Eigen::Index n = static_cast<Eigen::Index>(lamp.points.size());
     Row6 de_dq;
     for (Eigen::Index i = 0; i < n; ++i) {
       double e = 0.0, d = 0.0, w = 1.0;
-      if (!point_residual(lamp.points[static_cast<std::size_t>(i)], q, inv_sigma, &e, &d, normal ? &de_dq : nullptr))
+      const LinePoint& pt = lamp.points[static_cast<std::size_t>(i)];
+      if (!point_residual(pt, conic_at_point(lamp, pt, q, q1, q2), inv_sigma, &e, &d, normal ? &de_dq : nullptr))
         return false;
       rho_sum += huber_rho(e, huber_k, &w);
       ev.sum_sq_px += d * d;
@@ -442,248 +216,6 @@ bool levenberg_marquardt(const std::vector<LampData>& lamps, const Priors& prior
   return true;
 }
 
-// ---- Ceres backend: the same residuals as ceres::CostFunctions ---------------------
-
-// The six distinct entries (Q00, Q01, Q02, Q11, Q12, Q22) of the lamp's conic in
-// normalised camera coordinates, at x = (t, dtheta).
-template <typename T>
-Eigen::Matrix<T, 6, 1> conic_entries(const T* x, const Eigen::Matrix3d& R_ref, const LampData& lamp) {
-  return detail::rim_conic_entries<T>(rotation_from(x + 3, R_ref), Eigen::Matrix<T, 3, 1>(x[0], x[1], x[2]),
-                                      lamp.center.cast<T>(), T(lamp.radius));
-}
-
-class LampRimCost final : public ceres::CostFunction {
- public:
-  LampRimCost(const LampData* lamp, const Eigen::Matrix3d* R_ref, double inv_sigma, double huber_k)
-      : lamp_(lamp), R_ref_(R_ref), inv_sigma_(inv_sigma), huber_k_(huber_k) {
-    set_num_residuals(static_cast<int>(lamp->points.size()));
-    mutable_parameter_block_sizes()->push_back(6);
-  }
-
-  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
-    const double* x = parameters[0];
-    const bool want_j = jacobians != nullptr && jacobians[0] != nullptr;
-    Vec6 q;
-    Mat6 Jq;  // d q / d x
-    if (want_j) {
-      using Jet = ceres::Jet<double, 6>;
-      Jet xj[6];
-      for (int i = 0; i < 6; ++i) xj[i] = Jet(x[i], i);
-      const Eigen::Matrix<Jet, 6, 1> qj = conic_entries(xj, *R_ref_, *lamp_);
-      for (int i = 0; i < 6; ++i) {
-        q[i] = qj[i].a;
-        Jq.row(i) = qj[i].v.transpose();
-      }
-    } else {
-      q = conic_entries(x, *R_ref_, *lamp_);
-    }
-    if (!is_finite(q)) return false;
-    const int n = num_residuals();
-    for (int i = 0; i < n; ++i) {
-      double e = 0.0, dist = 0.0;
-      Row6 de_dq;
-      if (!point_residual(lamp_->points[i], q, inv_sigma_, &e, &dist, want_j ? &de_dq : nullptr)) return false;
-      double dr_de = 1.0;
-      residuals[i] = huber_residual(e, huber_k_, &dr_de);
-      if (want_j) Eigen::Map<Row6>(jacobians[0] + 6 * i) = (dr_de * de_dq) * Jq;
-    }
-    return true;
-  }
-
- private:
-  const LampData* lamp_;
-  const Eigen::Matrix3d* R_ref_;
-  double inv_sigma_;
-  double huber_k_;
-};
-
-struct LampCentreCost {
-  const LampData* lamp;
-  const Eigen::Matrix3d* R_ref;
-  template <typename T>
-  bool operator()(const T* x, T* r) const {
-    T px[2];
-    if (!centre_pixel(x, *R_ref, *lamp, px)) return false;
-    const CentrePoint& c = *lamp->centre;
-    r[0] = (px[0] - T(c.measured_px.x())) * T(c.inv_sigma);
-    r[1] = (px[1] - T(c.measured_px.y())) * T(c.inv_sigma);
-    return true;
-  }
-};
-
-// One Levenberg-Marquardt solve of all six parameters with Ceres (dense normal
-// Cholesky), from (*t, *R); the result replaces them.
-bool ceres_solve(const std::vector<LampData>& lamps, const Priors& priors, double inv_sigma, double huber_k,
-                 const RefinementOptions& options, Eigen::Vector3d* t, Eigen::Matrix3d* R, int* iterations,
-                 std::string* message) {
-  const Eigen::Matrix3d R_ref = *R;
-  double x[6] = {t->x(), t->y(), t->z(), 0.0, 0.0, 0.0};
-  ceres::Problem::Options po;
-  po.enable_fast_removal = false;
-  po.disable_all_safety_checks = true;  // the blocks below are well formed by construction
-  ceres::Problem problem(po);           // owns the cost functions
-  for (const LampData& lamp : lamps) {
-    if (lamp.centre)
-      problem.AddResidualBlock(
-          new ceres::AutoDiffCostFunction<LampCentreCost, 2, 6>(new LampCentreCost{&lamp, &R_ref}), nullptr, x);
-    else
-      problem.AddResidualBlock(new LampRimCost(&lamp, &R_ref, inv_sigma, huber_k), nullptr, x);
-  }
-  if (priors.gravity)
-    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<GravityPriorCost, 2, 6>(new GravityPriorCost{
-                                 &R_ref, priors.up_cam_sensor, priors.inv_gravity_sigma}),
-                             nullptr, x);
-  if (priors.yaw)
-    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<YawPriorCost, 1, 6>(
-                                 new YawPriorCost{&R_ref, priors.R_sensor, priors.inv_yaw_sigma}),
-                             nullptr, x);
-  ceres::Solver::Options so;
-  so.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;  // 6 unknowns: J^T J is tiny
-  so.max_num_iterations = options.max_iterations;
-  so.num_threads = 1;
-  so.logging_type = ceres::SILENT;
-  so.minimizer_progress_to_stdout = false;
-  so.function_tolerance = options.function_tolerance;
-  so.parameter_tolerance = options.parameter_tolerance;
-  so.gradient_tolerance = 1e-10;
-  ceres::Solver::Summary summary;
-  ceres::Solve(so, &problem, &summary);
-  *iterations += static_cast<int>(summary.iterations.size()) - 1;
-  *message = summary.message;
-  if (!summary.IsSolutionUsable() || !std::all_of(x, x + 6, [](double v) { return std::isfinite(v); })) return false;
-  *t = Eigen::Vector3d(x[0], x[1], x[2]);
-  *R = rotation_from(x + 3, R_ref);
-  return true;
-}
-
-// ---- Input preparation ---------------------------------------------------------------
-
-struct Prepared {
-  std::vector<LampData> lamps;
-  Priors priors;
-  int points_used = 0;
-  int centres_used = 0;  // centre-only lamps
-};
-
-bool valid_rotation(const Eigen::Matrix3d& R) {
-  return is_finite(R) && (R.transpose() * R - Eigen::Matrix3d::Identity()).norm() < 1e-6 &&
-         R.determinant() > 0.0;
-}
-
-// A centre-only lamp (LampObservation::center_px) into `out`; the problem in words, or null.
-const char* prepare_centre(const Camera& camera, const LampObservation& obs, const RefinementOptions& options,
-                           Prepared* out) {
-  if (!is_finite(obs.lamp_position) || !(obs.lamp_radius >= 0.0) || !is_finite(obs.lamp_radius))
-    return "lamp position/radius not finite or radius < 0";
-  if (!is_finite(*obs.center_px)) return "lamp centre is NaN/Inf";
-  LampData lamp;
-  lamp.center = obs.lamp_position;
-  lamp.radius = obs.lamp_radius;
-  lamp.centre = CentrePoint{*obs.center_px, 1.0 / options.center_sigma_px, camera.K, camera.distortion};
-  out->lamps.push_back(std::move(lamp));
-  ++out->centres_used;
-  return nullptr;
-}
-
-// Whether the lamps and priors fix all six pose parameters. A lamp's conic fixes
-// five (one circle leaves the rotation about its vertical axis free), a centre two,
-// gravity two, the compass one: a circle needs gravity and yaw or a second lamp;
-// centres alone need three, or two and gravity.
-bool enough_constraints(int conics, int centres, const Priors& pr) {
-  if (conics >= 2) return true;
-  if (conics == 1) return centres >= 1 || (pr.gravity && pr.yaw);
-  return centres >= 3 || (centres == 2 && pr.gravity);
-}
-
-// Validates the input and undistorts the rim points once (the per-point Jacobian
-// carries the raw-pixel metric). Returns kOk or the reason with *why.
-Reason prepare(const Camera& camera, const std::vector<LampObservation>& lamps, const Pose& start,
-               const AttitudeMeasurement* attitude, const RefinementOptions& options, Prepared* out,
-               std::string* why) {
-  if (const auto w = validate(camera)) return *why = std::string(*w), Reason::kInvalidInput;
-  if (!valid_rotation(start.R) || !is_finite(start.t))
-    return *why = "start pose is not a finite rigid transform", Reason::kInvalidInput;
-  if (!(options.rim_sigma_px > 0.0) || !is_finite(options.rim_sigma_px) || !(options.huber_px > 0.0) ||
-      !(options.prior_bound_probability > 0.0) || !(options.prior_bound_probability < 1.0) || !(options.max_rms_px > 0.0) || options.max_iterations < 1 ||
-      !(options.function_tolerance >= 0.0) || !(options.parameter_tolerance >= 0.0) ||
-      !(options.center_sigma_px > 0.0) || !is_finite(options.center_sigma_px))
-    return *why = "refinement options out of range", Reason::kInvalidInput;
-  if (attitude) {
-    if (!valid_rotation(attitude->R_map_cam) || !(attitude->gravity_sigma_rad > 0.0) ||
-        !is_finite(attitude->gravity_sigma_rad) ||
-        (attitude->has_yaw && (!(attitude->yaw_sigma_rad > 0.0) || !is_finite(attitude->yaw_sigma_rad))))
-      return *why = "attitude measurement is not finite or has sigma <= 0", Reason::kInvalidInput;
-  }
-  Priors& pr = out->priors;
-  pr.gravity = attitude != nullptr;
-  pr.yaw = attitude && attitude->has_yaw && options.use_yaw_prior;
-  if (attitude) {
-    pr.R_sensor = attitude->R_map_cam;
-    pr.up_cam_sensor = attitude->R_map_cam.transpose() * Eigen::Vector3d::UnitZ();
-    pr.inv_gravity_sigma = 1.0 / attitude->gravity_sigma_rad;
-    pr.inv_yaw_sigma = pr.yaw ? 1.0 / attitude->yaw_sigma_rad : 0.0;
-  }
-  out->lamps.clear();
-  out->lamps.reserve(lamps.size());
-  out->points_used = 0;
-  out->centres_used = 0;
-  for (const LampObservation& obs : lamps) {
-    if (obs.center_px) {
-      if (const char* w = prepare_centre(camera, obs, options, out)) return *why = w, Reason::kInvalidInput;
-      continue;
-    }
-    if (!is_finite(obs.lamp_position) || !(obs.lamp_radius > 0.0) || !is_finite(obs.lamp_radius))
-      return *why = "lamp position/radius not finite or radius <= 0", Reason::kInvalidInput;
-    LampData lamp;
-    lamp.center = obs.lamp_position;
-    lamp.radius = obs.lamp_radius;
-    lamp.points.reserve(obs.rim_points_px.size());
-    for (const Eigen::Vector2d& px : obs.rim_points_px) {
-      if (!is_finite(px)) return *why = "rim point is NaN/Inf", Reason::kInvalidInput;
-      // Skipped outside the distortion model's invertible range.
-      if (const auto rp = detail::rim_point_from_pixel(camera, px)) lamp.points.push_back(*rp);
-    }
-    if (static_cast<int>(lamp.points.size()) < options.min_rim_points_per_lamp) continue;
-    out->points_used += static_cast<int>(lamp.points.size());
-    out->lamps.push_back(std::move(lamp));
-  }
-  if (!enough_constraints(static_cast<int>(out->lamps.size()) - out->centres_used, out->centres_used, pr))
-    return *why = "need two lamps with rim points (or one with gravity and yaw), or with centre-only lamps: "
-                  "a conic and a centre, three centres, or two centres and gravity",
-           Reason::kNotEnoughLamps;
-  return Reason::kOk;
-}
-
-// The closed-form pose of the prepared rim points: a conic fitted to each lamp's
-// undistorted points (ideal pixels), then the exact gravity solver (one lamp: with
-// the compass) or, without a sensor, the lamp PnP. nullopt when it has no answer.
-std::optional<Pose> closed_form_start(const Camera& camera, const std::vector<LampData>& data,
-                                      const AttitudeMeasurement* attitude) {
-  const Eigen::Matrix3d& K = camera.K;
-  std::vector<LampObservation> obs;
-  obs.reserve(data.size());
-  std::vector<Eigen::Vector2d> px;
-  for (const LampData& lamp : data) {
-    if (lamp.centre) continue;  // the closed forms take conics
-    px.clear();
-    for (const RimPoint& p : lamp.points) px.push_back((K * p.b.homogeneous()).hnormalized());
-    const auto conic = fit_conic_direct(px);
-    if (!conic) continue;
-    LampObservation o;
-    o.conic = *conic;
-    o.lamp_position = lamp.center;
-    o.lamp_radius = lamp.radius;
-    obs.push_back(std::move(o));
-  }
-  ExactSolution s;
-  if (attitude && obs.size() == 1) s = solve_one_led_compass(K, obs.front(), *attitude);
-  else if (attitude && obs.size() >= 2) s = solve_multi_led_gravity(K, obs.data(), obs.size(), *attitude);
-  else if (!attitude && obs.size() >= 2) s = solve_pnp_lamps(K, obs.data(), obs.size());
-  else return std::nullopt;
-  if (!s.ok() || !valid_rotation(s.map_from_cam.R) || !is_finite(s.map_from_cam.t)) return std::nullopt;
-  return s.map_from_cam;
-}
-
 RefinementResult fail(Reason reason, std::string why, const Pose& start) {
   RefinementResult r;
   r.reason = reason;
@@ -697,11 +229,17 @@ RefinementResult fail(Reason reason, std::string why, const Pose& start) {
 RefinementResult refine_pose(const Camera& camera, const std::vector<LampObservation>& lamps,
                              const Pose& start, const AttitudeMeasurement* attitude,
                              const RefinementOptions& options) {
+  return refine_pose(camera, lamps, start, attitude, nullptr, options);
+}
+
+RefinementResult refine_pose(const Camera& camera, const std::vector<LampObservation>& lamps,
+                             const Pose& start, const AttitudeMeasurement* attitude, const ReadoutMotion* motion,
+                             const RefinementOptions& options) {
   // ---- Validate (no NaN in, no NaN out) ----------------------------------------
   const Pose safe_start = is_finite(start.R) && is_finite(start.t) ? start : Pose{};
   Prepared prep;
   std::string why;
-  if (const Reason r = prepare(camera, lamps, start, attitude, options, &prep, &why); r != Reason::kOk)
+  if (const Reason r = prepare(camera, lamps, start, attitude, motion, options, &prep, &why); r != Reason::kOk)
     return fail(r, why, safe_start);
   const std::vector<LampData>& data = prep.lamps;
   const Priors& priors = prep.priors;
@@ -882,6 +420,9 @@ RefinementResult refine_pose(const Camera& camera, const std::vector<LampObserva
     if (es.info() == Eigen::Success && l.minCoeff() > 1e-12 * l.maxCoeff() && l.minCoeff() > 0.0) {
       Mat6 cov = es.eigenvectors() * l.cwiseInverse().asDiagonal() * es.eigenvectors().transpose();
       cov = 0.5 * (cov + cov.transpose());
+      // The velocity's uncertainty: an error dv makes the points look as seen from
+      // t + dv tau_i, which the fit absorbs as dt ~ dv * mean(tau) (first order).
+      if (motion && !motion->still()) cov.topLeftCorner<3, 3>() += square(prep.mean_tau_s) * motion->velocity_covariance;
       if (is_finite(cov)) {
         result.covariance = cov;
         result.has_covariance = true;
@@ -889,59 +430,6 @@ RefinementResult refine_pose(const Camera& camera, const std::vector<LampObserva
     }
   }
   return result;
-}
-
-bool refinement_residuals(const Camera& camera, const std::vector<LampObservation>& lamps, const Pose& pose,
-                          const AttitudeMeasurement* attitude, const RefinementOptions& options,
-                          Eigen::VectorXd* residuals, Eigen::Matrix<double, Eigen::Dynamic, 6>* jacobian) {
-  Prepared prep;
-  std::string why;
-  if (!residuals || prepare(camera, lamps, pose, attitude, options, &prep, &why) != Reason::kOk) return false;
-  const Priors& pr = prep.priors;
-  const int rows = prep.points_used + 2 * prep.centres_used + (pr.gravity ? 2 : 0) + (pr.yaw ? 1 : 0);
-  residuals->resize(rows);
-  if (jacobian) jacobian->resize(rows, 6);
-  const double inv_sigma = 1.0 / options.rim_sigma_px;
-  int row = 0;
-  for (const LampData& lamp : prep.lamps) {
-    if (lamp.centre) {
-      Eigen::Vector2d r;
-      Eigen::Matrix<double, 2, 6> J;
-      double d = 0.0;
-      if (!centre_residual(lamp, pose.t, pose.R, &r, jacobian ? &J : nullptr, &d)) return false;
-      residuals->segment<2>(row) = r;
-      if (jacobian) jacobian->middleRows<2>(row) = J;
-      row += 2;
-      continue;
-    }
-    Vec6 q;
-    Mat6 Jq;
-    conic_and_jacobian(lamp, pose.t, pose.R, &q, jacobian ? &Jq : nullptr);
-    for (const RimPoint& p : lamp.points) {
-      double e = 0.0, d = 0.0;
-      Row6 de_dq;
-      if (!point_residual(p, q, inv_sigma, &e, &d, jacobian ? &de_dq : nullptr)) return false;
-      (*residuals)[row] = e;
-      if (jacobian) jacobian->row(row) = de_dq * Jq;
-      ++row;
-    }
-  }
-  if (pr.gravity) {
-    Eigen::Vector2d r;
-    Eigen::Matrix<double, 2, 6> J;
-    gravity_residual(pr, pose.R, &r, jacobian ? &J : nullptr);
-    residuals->segment<2>(row) = r;
-    if (jacobian) jacobian->middleRows<2>(row) = J;
-    row += 2;
-  }
-  if (pr.yaw) {
-    double r = 0.0;
-    Row6 J;
-    yaw_residual(pr, pose.R, &r, jacobian ? &J : nullptr);
-    (*residuals)[row] = r;
-    if (jacobian) jacobian->row(row) = J;
-  }
-  return is_finite(*residuals) && (!jacobian || is_finite(*jacobian));
 }
 
 }  // namespace vlcloc

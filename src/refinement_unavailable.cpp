@@ -18,6 +18,19 @@ RefinementResult refine_pose(const Camera& /*camera*/, const std::vector<LampObs
   return r;
 }
 
+RefinementResult refine_pose(const Camera& camera, const std::vector<LampObservation>& lamps, const Pose& start,
+                             const AttitudeMeasurement* attitude, const ReadoutMotion* /*motion*/,
+                             const RefinementOptions& options) {
+  return refine_pose(camera, lamps, start, attitude, options);
+}
+
+bool refinement_residuals(const Camera& /*camera*/, const std::vector<LampObservation>& /*lamps*/,
+                          const Pose& /*pose*/, const AttitudeMeasurement* /*attitude*/,
+                          const ReadoutMotion* /*motion*/, const RefinementOptions& /*options*/,
+                          Eigen::VectorXd* /*residuals*/, Eigen::Matrix<double, Eigen::Dynamic, 6>* /*jacobian*/) {
+  return false;
+}
+
 bool refinement_residuals(const Camera& /*camera*/, const std::vector<LampObservation>& /*lamps*/,
                           const Pose& /*pose*/, const AttitudeMeasurement* /*attitude*/,
                           const RefinementOptions& /*options*/, Eigen::VectorXd* /*residuals*/,

@@ -517,3 +517,145 @@ TEST_CASE("refinement: the prior bound is a chi-square test of the sensor's stat
   }
 }
 #endif  // VLCLOC_HAVE_CERES
+
+namespace {
+
+// A camera turning at w (camera frame, constant) and moving at v (map frame) from
+// the pose `p0` at the frame's timestamp, and each rim point projected from the pose
+// at its own line's time: the fixed point line = row(project(pose(line), X)),
+// iterated here independently of the refinement (which never projects).
+struct MovingCase {
+  Pose p0;
+  Eigen::Vector3d w, v;
+  Pose at(const Camera& cam, double line) const {
+    const double tau = line * cam.line_time_s;
+    return Pose{p0.R * testing::small_rotation(w * tau), p0.t + v * tau};
+  }
+  ReadoutMotion motion() const {
+    ReadoutMotion m;
+    m.angular_velocity_rad_s = w;
+    m.velocity_mps = v;
+    m.velocity_covariance = 0.01 * Eigen::Matrix3d::Identity();
+    return m;
+  }
+};
+
+std::vector<LampObservation> moving_observations(const testing::Scene& s, const MovingCase& mc, int points,
+                                                 double sigma_px, std::mt19937& rng) {
+  std::normal_distribution<double> N(0.0, 1.0);
+  std::vector<LampObservation> obs;
+  for (const auto& L : s.lamp_positions) {
+    LampObservation o;
+    o.lamp_position = L;
+    o.lamp_radius = s.lamp_radius;
+    for (int k = 0; k < points; ++k) {
+      const double th = 2.0 * kPi * k / points;
+      const Eigen::Vector3d X = L + s.lamp_radius * Eigen::Vector3d(std::cos(th), std::sin(th), 0.0);
+      double line = 540.0;
+      std::optional<Eigen::Vector2d> px;
+      for (int it = 0; it < 8; ++it) {
+        px = project(s.camera, mc.at(s.camera, line).to_camera(X));
+        if (!px) break;
+        line = px->y();
+      }
+      if (px) o.rim_points_px.push_back(*px + sigma_px * Eigen::Vector2d(N(rng), N(rng)));
+    }
+    obs.push_back(o);
+  }
+  return obs;
+}
+
+}  // namespace
+
+TEST_CASE("refinement: a moving camera's residuals vanish at the frame-time pose", "[refinement][motion]") {
+  // Exact per-line points: the per-line model's residuals are ~0 at the truth, the
+  // frame-as-one-pose model's are pixels; with distortion too.
+  std::mt19937 rng(31);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  for (int trial = 0; trial < 20; ++trial) {
+    testing::SceneOptions so;
+    so.lamps = 3;
+    auto s = testing::random_scene(rng, so);
+    if (trial % 2) s.camera.distortion << -0.12, 0.05, 0.0008, -0.0005, 0.0, 0.0, 0.0, 0.0;
+    MovingCase mc{s.map_from_cam, deg_to_rad(150.0) * Eigen::Vector3d(U(rng), U(rng), U(rng)).normalized(),
+                  1.5 * Eigen::Vector3d(U(rng), U(rng), 0.3 * U(rng)).normalized()};
+    const auto obs = moving_observations(s, mc, 120, 0.0, rng);
+    const ReadoutMotion m = mc.motion();
+    Eigen::VectorXd r_moving, r_still;
+    RefinementOptions o;
+    REQUIRE(refinement_residuals(s.camera, obs, s.map_from_cam, nullptr, &m, o, &r_moving, nullptr));
+    REQUIRE(refinement_residuals(s.camera, obs, s.map_from_cam, nullptr, o, &r_still, nullptr));
+    // Whitened by 0.3 px: 1e-4 is 3e-5 px.
+    CHECK(r_moving.lpNorm<Eigen::Infinity>() < 1e-4);
+    CHECK(r_still.lpNorm<Eigen::Infinity>() > 3.0);
+  }
+}
+
+TEST_CASE("refinement: a moving camera's pose at the frame time is recovered", "[refinement][motion][property]") {
+  // 0.3 px noise, 2 lamps, gravity + compass at the frame time, 130-200 deg/s and
+  // 1 m/s: the per-line model is as accurate as the still model on a still camera
+  // in the same scenes (same noise), the one-pose model is several times worse.
+  std::mt19937 rng(32);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  std::vector<double> err_moving, err_one_pose, err_still_camera;
+  int n = 0;
+  while (n < 60) {
+    testing::SceneOptions so;
+    so.lamps = 2;
+    const auto s = testing::random_scene(rng, so);
+    MovingCase mc{s.map_from_cam, deg_to_rad(130.0 + 70.0 * U(rng)) * Eigen::Vector3d(U(rng), U(rng), U(rng)).normalized(),
+                  Eigen::Vector3d(U(rng), U(rng), 0.2 * U(rng)).normalized()};
+    const auto obs = moving_observations(s, mc, 200, 0.3, rng);
+    const auto still_obs = observations(s, 200, 0.3, rng);
+    bool ok = true;
+    for (const auto& o : obs) ok = ok && o.rim_points_px.size() == 200;
+    if (!ok) continue;
+    const AttitudeMeasurement att = testing::noisy_attitude(s.map_from_cam.R, deg_to_rad(0.3), deg_to_rad(3.0), rng);
+    const ReadoutMotion m = mc.motion();
+    const Pose start = perturbed(s.map_from_cam, deg_to_rad(0.5), 0.01, rng);
+    const auto a = refine_pose(s.camera, obs, start, &att, &m);
+    const auto b = refine_pose(s.camera, obs, start, &att);
+    const auto c = refine_pose(s.camera, still_obs, start, &att);
+    REQUIRE(a.reason == Reason::kOk);
+    REQUIRE(c.reason == Reason::kOk);
+    err_moving.push_back((a.map_from_cam.t - s.map_from_cam.t).norm());
+    err_still_camera.push_back((c.map_from_cam.t - s.map_from_cam.t).norm());
+    // The one-pose model on the moving camera's points (the start when it is rejected).
+    err_one_pose.push_back((b.map_from_cam.t - s.map_from_cam.t).norm());
+    // The velocity's uncertainty is in the covariance: + mean(tau)^2 * 0.01 (m/s)^2 per axis.
+    double tau = 0.0, count = 0.0;
+    for (const auto& o : obs)
+      for (const auto& p : o.rim_points_px) tau += readout_time_s(s.camera, p), count += 1.0;
+    tau /= count;
+    CHECK(a.covariance.topLeftCorner<3, 3>().trace() >= 3.0 * 0.01 * tau * tau);
+    ++n;
+  }
+  const auto quantile = [](std::vector<double> v, double q) {
+    std::sort(v.begin(), v.end());
+    return v[static_cast<std::size_t>(q * (v.size() - 1))];
+  };
+  CHECK(quantile(err_moving, 0.5) < 1.25 * quantile(err_still_camera, 0.5) + 0.0003);
+  CHECK(quantile(err_moving, 0.9) < 1.25 * quantile(err_still_camera, 0.9) + 0.0005);
+  CHECK(quantile(err_one_pose, 0.5) > 2.0 * quantile(err_moving, 0.5));
+}
+
+TEST_CASE("refinement: a still readout motion gives the still answer bit for bit", "[refinement][motion]") {
+  std::mt19937 rng(33);
+  const auto s = testing::random_scene(rng, testing::SceneOptions{});
+  const auto obs = observations(s, 150, 0.3, rng);
+  const AttitudeMeasurement att = testing::noisy_attitude(s.map_from_cam.R, deg_to_rad(0.3), deg_to_rad(3.0), rng);
+  const Pose start = perturbed(s.map_from_cam, deg_to_rad(0.3), 0.005, rng);
+  ReadoutMotion still;
+  const auto a = refine_pose(s.camera, obs, start, &att, &still);
+  const auto b = refine_pose(s.camera, obs, start, &att);
+  REQUIRE(a.reason == Reason::kOk);
+  CHECK(a.map_from_cam.t == b.map_from_cam.t);
+  CHECK(a.map_from_cam.R == b.map_from_cam.R);
+  CHECK(a.covariance == b.covariance);
+  // A NaN in the motion is invalid input, not a NaN out.
+  ReadoutMotion bad;
+  bad.velocity_mps.x() = std::nan("");
+  const auto c = refine_pose(s.camera, obs, start, &att, &bad);
+  CHECK(c.reason == Reason::kInvalidInput);
+  CHECK(finite_pose(c.map_from_cam));
+}

@@ -12,6 +12,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <random>
 
 using namespace vlcloc;
@@ -264,4 +265,122 @@ TEST_CASE("refinement, centres: too few constraints and bad centres give a reaso
   bad.center_sigma_px = 0.0;
   obs[1].center_px->x() = 500.0;
   CHECK(refine_pose(s.camera, obs, start, nullptr, bad).reason == Reason::kInvalidInput);
+}
+
+namespace {
+
+// A camera turning at w (camera frame) and moving at v (map frame) from p0 at the
+// frame's timestamp; a map point seen at its own line: the fixed point line =
+// row(project(pose(line), X)), iterated here independently of the refinement.
+struct Moving {
+  Pose p0;
+  Eigen::Vector3d w, v;
+  Pose at(const Camera& cam, double line) const {
+    const double tau = line * cam.line_time_s;
+    return Pose{p0.R * testing::small_rotation(w * tau), p0.t + v * tau};
+  }
+  std::optional<Eigen::Vector2d> seen(const Camera& cam, const Eigen::Vector3d& X) const {
+    double line = 0.5 * cam.height;
+    std::optional<Eigen::Vector2d> px;
+    for (int it = 0; it < 12; ++it) {
+      px = project(cam, at(cam, line).to_camera(X));
+      if (!px) return std::nullopt;
+      line = px->y();
+    }
+    return px;
+  }
+};
+
+// Lamps [0, conics) with rim points, the rest centre-only: the area centroid of the
+// rim polygon, each rim point seen at its own line (what a blob centroid measures on
+// a rolling shutter).
+std::vector<LampObservation> moving_mixed(const testing::Scene& s, const Moving& mv, int conics) {
+  std::vector<LampObservation> obs;
+  for (std::size_t k = 0; k < s.lamp_positions.size(); ++k) {
+    LampObservation o;
+    o.lamp_position = s.lamp_positions[k];
+    o.lamp_radius = s.lamp_radius;
+    const int n = static_cast<int>(k) < conics ? 150 : 2000;
+    std::vector<Eigen::Vector2d> rim;
+    for (int i = 0; i < n; ++i) {
+      const double th = 2.0 * kPi * i / n;
+      if (const auto px = mv.seen(s.camera, o.lamp_position + o.lamp_radius * Eigen::Vector3d(std::cos(th), std::sin(th), 0.0)))
+        rim.push_back(*px);
+    }
+    if (static_cast<int>(rim.size()) != n) return {};
+    if (static_cast<int>(k) < conics) {
+      o.rim_points_px = rim;
+    } else {
+      double A = 0.0;
+      Eigen::Vector2d C = Eigen::Vector2d::Zero();
+      for (int i = 0; i < n; ++i) {
+        const Eigen::Vector2d& a = rim[static_cast<std::size_t>(i)];
+        const Eigen::Vector2d& b = rim[static_cast<std::size_t>((i + 1) % n)];
+        const double cr = a.x() * b.y() - b.x() * a.y();
+        A += cr;
+        C += (a + b) * cr;
+      }
+      o.center_px = C / (3.0 * A);
+    }
+    obs.push_back(o);
+  }
+  return obs;
+}
+
+}  // namespace
+
+TEST_CASE("refinement, centres: a moving camera's centre is seen from its line's pose", "[refinement][centres][motion]") {
+  if (!refinement_available()) return;
+  // 150 deg/s and 1.5 m/s. A rolling shutter shears and stretches the disk's image
+  // along the readout. To first order (image motion uniform over the disk) that map
+  // is affine about the centre's line and keeps the centroid; what is left is second
+  // order, the motion's change across the disk (a roll's displacement grows with the
+  // distance from the principal point): rate x the disk's readout time x its radius,
+  // 2.6 rad/s x 3 ms x 50 px ~ 0.2 px (measured 0.16 px worst), while the frame as
+  // one pose misses by the whole motion since the timestamp (pixels).
+  std::mt19937 rng(1711);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  double worst_moving = 0.0, least_one_pose = 1e300, worst_t = 0.0, least_one_pose_t = 1e300;
+  int runs = 0;
+  for (int trial = 0; trial < 40 && runs < 20; ++trial) {
+    const auto s = testing::random_scene(rng, scene_options(4));
+    const Moving mv{s.map_from_cam, deg_to_rad(150.0) * Eigen::Vector3d(U(rng), U(rng), U(rng)).normalized(),
+                    1.5 * Eigen::Vector3d(U(rng), U(rng), 0.3 * U(rng)).normalized()};
+    const auto obs = moving_mixed(s, mv, trial % 2 ? 2 : 0);  // mixed, and centres alone
+    if (obs.empty()) continue;
+    ReadoutMotion m;
+    m.angular_velocity_rad_s = mv.w;
+    m.velocity_mps = mv.v;
+    m.velocity_covariance = 0.01 * Eigen::Matrix3d::Identity();
+    RefinementOptions o;
+    Eigen::VectorXd r_moving, r_still;
+    REQUIRE(refinement_residuals(s.camera, obs, s.map_from_cam, nullptr, &m, o, &r_moving, nullptr));
+    REQUIRE(refinement_residuals(s.camera, obs, s.map_from_cam, nullptr, o, &r_still, nullptr));
+    // The centres' rows are the last 2 per centre lamp (whitened by center_sigma_px).
+    const int centres = static_cast<int>(obs.size()) - (trial % 2 ? 2 : 0);
+    const Eigen::Index tail = 2 * centres;
+    worst_moving = std::max(worst_moving, r_moving.tail(tail).lpNorm<Eigen::Infinity>() * o.center_sigma_px);
+    least_one_pose = std::min(least_one_pose, r_still.tail(tail).lpNorm<Eigen::Infinity>() * o.center_sigma_px);
+    // Exact data from a perturbed start: the pose at the frame's timestamp.
+    o.closed_form_start = false;
+    o.function_tolerance = 1e-15;
+    o.parameter_tolerance = 1e-14;
+    o.max_iterations = 50;
+    o.backend = runs % 2 ? RefinementBackend::kCeres : RefinementBackend::kDense;
+    const Pose start = perturbed(s.map_from_cam, deg_to_rad(0.5), 0.01, rng);
+    const auto r = refine_pose(s.camera, obs, start, nullptr, &m, o);
+    const auto one = refine_pose(s.camera, obs, start, nullptr, o);
+    INFO(r.why);
+    REQUIRE(r.reason == Reason::kOk);
+    worst_t = std::max(worst_t, (r.map_from_cam.t - s.map_from_cam.t).norm());
+    if (one.reason == Reason::kOk) least_one_pose_t = std::min(least_one_pose_t, (one.map_from_cam.t - s.map_from_cam.t).norm());
+    ++runs;
+  }
+  REQUIRE(runs >= 10);
+  INFO("centre miss at the truth: per-line " << worst_moving << " px, one pose at least " << least_one_pose
+                                               << " px; position error: per-line " << worst_t << " m, one pose at least "
+                                               << least_one_pose_t << " m");
+  CHECK(worst_moving < 0.3);  // second order, below the default center_sigma_px
+  CHECK(least_one_pose > 30.0 * worst_moving);
+  CHECK(worst_t < 0.1 * least_one_pose_t);
 }

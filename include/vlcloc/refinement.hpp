@@ -21,6 +21,7 @@
 #include <vlcloc/attitude.hpp>
 #include <vlcloc/camera.hpp>
 #include <vlcloc/common.hpp>
+#include <vlcloc/motion.hpp>
 #include <vlcloc/observation.hpp>
 #include <vlcloc/pose.hpp>
 
@@ -106,6 +107,18 @@ RefinementResult refine_pose(const Camera& camera, const std::vector<LampObserva
                              const Pose& start, const AttitudeMeasurement* attitude,
                              const RefinementOptions& options = {});
 
+// The same for a camera that moves during the readout (docs/refinement.md, "Moving
+// camera"): each rim point is fitted with the pose at its own line's time tau
+// (readout_time_s), R(tau) = R * motion.rotation_at(tau) and t(tau) = t +
+// motion.velocity_mps * tau; `start`, the result and the attitude prior are the pose
+// at the frame's timestamp. A centre-only lamp (center_px) is seen from the pose at
+// its centre's line (exact to first order: tests/test_refinement_centres.cpp). The
+// covariance adds the velocity's, mean(tau)^2 * velocity_covariance, to the position.
+// A null or still() motion is refine_pose above.
+RefinementResult refine_pose(const Camera& camera, const std::vector<LampObservation>& lamps,
+                             const Pose& start, const AttitudeMeasurement* attitude, const ReadoutMotion* motion,
+                             const RefinementOptions& options = {});
+
 // The refinement's whitened least-squares residuals at `pose` (no robust loss) and
 // their analytic Jacobian with respect to the pose update (dt, dtheta):
 // t + dt, R_map_cam = Exp(dtheta) R (map frame, left; REP-103 column order). Rows:
@@ -117,5 +130,12 @@ RefinementResult refine_pose(const Camera& camera, const std::vector<LampObserva
 bool refinement_residuals(const Camera& camera, const std::vector<LampObservation>& lamps, const Pose& pose,
                           const AttitudeMeasurement* attitude, const RefinementOptions& options,
                           Eigen::VectorXd* residuals, Eigen::Matrix<double, Eigen::Dynamic, 6>* jacobian);
+// With a moving camera's readout motion (the residuals of the refine_pose overload;
+// the Jacobian is the one it uses: the pose derivative at the frame-time lamp
+// positions).
+bool refinement_residuals(const Camera& camera, const std::vector<LampObservation>& lamps, const Pose& pose,
+                          const AttitudeMeasurement* attitude, const ReadoutMotion* motion,
+                          const RefinementOptions& options, Eigen::VectorXd* residuals,
+                          Eigen::Matrix<double, Eigen::Dynamic, 6>* jacobian);
 
 }  // namespace vlcloc

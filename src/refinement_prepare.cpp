@@ -1,0 +1,239 @@
+// The refinement's input (src/refinement_model.hpp): validation, undistortion of the
+// rim points, the readout times of a moving camera, the closed-form start, and the
+// residuals at a given pose (refinement_residuals).
+#include "refinement_model.hpp"
+
+#include <vlcloc/conic_fit.hpp>
+#include <vlcloc/solvers/exact.hpp>
+#include <vlcloc/solvers/pnp.hpp>
+
+#include <algorithm>
+#include <utility>
+
+namespace vlcloc {
+namespace refinement_detail {
+namespace {
+
+// A centre-only lamp (LampObservation::center_px) into `out`; the problem in words, or null.
+const char* prepare_centre(const Camera& camera, const LampObservation& obs, const ReadoutMotion* motion,
+                           const RefinementOptions& options, Prepared* out) {
+  if (!is_finite(obs.lamp_position) || !(obs.lamp_radius >= 0.0) || !is_finite(obs.lamp_radius))
+    return "lamp position/radius not finite or radius < 0";
+  if (!is_finite(*obs.center_px)) return "lamp centre is NaN/Inf";
+  LampData lamp;
+  lamp.center = obs.lamp_position;
+  lamp.radius = obs.lamp_radius;
+  lamp.centre = CentrePoint{*obs.center_px, 1.0 / options.center_sigma_px, camera.K, camera.distortion};
+  if (motion) {
+    // Seen from the pose at its line's time (the centre's line: the disk's lines
+    // straddle it, and the pose is linear in time to first order across them).
+    const double tau = readout_time_s(camera, *obs.center_px);
+    lamp.centre->R_rel = motion->rotation_at(tau);
+    lamp.centre->offset_m = motion->velocity_mps * tau;
+    lamp.mean_tau_s = tau;
+  }
+  out->mean_tau_s += lamp.mean_tau_s;
+  out->lamps.push_back(std::move(lamp));
+  ++out->centres_used;
+  return nullptr;
+}
+
+// A moving camera's rim points (prepare, after undistortion): each point's ray turned
+// into the camera at the frame's timestamp, b' = pi(R_rel(tau) (b, 1)) (exact for the
+// rotation), the raw-pixel metric carried through that map, Mt' = Mt J^T with
+// J = d b' / d b; the lamp marked moving when there is a velocity (conic_motion_terms).
+// Points the turn puts behind the camera are dropped.
+void move_to_frame_time(const ReadoutMotion& motion, LampData* lamp) {
+  std::vector<LinePoint> kept;
+  kept.reserve(lamp->points.size());
+  double tau_sum = 0.0;
+  for (LinePoint p : lamp->points) {
+    const Eigen::Matrix3d R_rel = motion.rotation_at(p.tau_s);
+    const Eigen::Vector3d b3 = R_rel * p.b.homogeneous();
+    if (!(b3.z() > 1e-9)) continue;
+    const Eigen::Vector2d b_new = b3.head<2>() / b3.z();
+    Eigen::Matrix<double, 2, 3> dpi;
+    dpi << 1.0, 0.0, -b_new.x(), 0.0, 1.0, -b_new.y();
+    const Eigen::Matrix2d J = (dpi * R_rel.leftCols<2>()) / b3.z();
+    p.b = b_new;
+    p.Mt = p.Mt * J.transpose();
+    tau_sum += p.tau_s;
+    kept.push_back(p);
+  }
+  lamp->points = std::move(kept);
+  lamp->mean_tau_s = lamp->points.empty() ? 0.0 : tau_sum / static_cast<double>(lamp->points.size());
+  lamp->moving = !motion.velocity_mps.isZero(0.0);
+  lamp->velocity = motion.velocity_mps;
+}
+
+// Whether the lamps and priors fix all six pose parameters. A lamp's conic fixes
+// five (one circle leaves the rotation about its vertical axis free), a centre two,
+// gravity two, the compass one: a circle needs gravity and yaw or a second lamp;
+// centres alone need three, or two and gravity.
+bool enough_constraints(int conics, int centres, const Priors& pr) {
+  if (conics >= 2) return true;
+  if (conics == 1) return centres >= 1 || (pr.gravity && pr.yaw);
+  return centres >= 3 || (centres == 2 && pr.gravity);
+}
+
+}  // namespace
+
+Reason prepare(const Camera& camera, const std::vector<LampObservation>& lamps, const Pose& start,
+               const AttitudeMeasurement* attitude, const ReadoutMotion* motion, const RefinementOptions& options,
+               Prepared* out, std::string* why) {
+  if (const auto w = validate(camera)) return *why = std::string(*w), Reason::kInvalidInput;
+  if (motion && !motion->valid())
+    return *why = "readout motion is not finite or its samples are not increasing", Reason::kInvalidInput;
+  if (motion && motion->still()) motion = nullptr;  // one pose: exactly the still model
+  if (!valid_rotation(start.R) || !is_finite(start.t))
+    return *why = "start pose is not a finite rigid transform", Reason::kInvalidInput;
+  if (!(options.rim_sigma_px > 0.0) || !is_finite(options.rim_sigma_px) || !(options.huber_px > 0.0) ||
+      !(options.prior_bound_probability > 0.0) || !(options.prior_bound_probability < 1.0) || !(options.max_rms_px > 0.0) || options.max_iterations < 1 ||
+      !(options.function_tolerance >= 0.0) || !(options.parameter_tolerance >= 0.0) ||
+      !(options.center_sigma_px > 0.0) || !is_finite(options.center_sigma_px))
+    return *why = "refinement options out of range", Reason::kInvalidInput;
+  if (attitude) {
+    if (!valid_rotation(attitude->R_map_cam) || !(attitude->gravity_sigma_rad > 0.0) ||
+        !is_finite(attitude->gravity_sigma_rad) ||
+        (attitude->has_yaw && (!(attitude->yaw_sigma_rad > 0.0) || !is_finite(attitude->yaw_sigma_rad))))
+      return *why = "attitude measurement is not finite or has sigma <= 0", Reason::kInvalidInput;
+  }
+  Priors& pr = out->priors;
+  pr.gravity = attitude != nullptr;
+  pr.yaw = attitude && attitude->has_yaw && options.use_yaw_prior;
+  if (attitude) {
+    pr.R_sensor = attitude->R_map_cam;
+    pr.up_cam_sensor = attitude->R_map_cam.transpose() * Eigen::Vector3d::UnitZ();
+    pr.inv_gravity_sigma = 1.0 / attitude->gravity_sigma_rad;
+    pr.inv_yaw_sigma = pr.yaw ? 1.0 / attitude->yaw_sigma_rad : 0.0;
+  }
+  out->lamps.clear();
+  out->lamps.reserve(lamps.size());
+  out->points_used = 0;
+  out->centres_used = 0;
+  out->mean_tau_s = 0.0;
+  for (const LampObservation& obs : lamps) {
+    if (obs.center_px) {
+      if (const char* w = prepare_centre(camera, obs, motion, options, out)) return *why = w, Reason::kInvalidInput;
+      continue;
+    }
+    if (!is_finite(obs.lamp_position) || !(obs.lamp_radius > 0.0) || !is_finite(obs.lamp_radius))
+      return *why = "lamp position/radius not finite or radius <= 0", Reason::kInvalidInput;
+    LampData lamp;
+    lamp.center = obs.lamp_position;
+    lamp.radius = obs.lamp_radius;
+    lamp.points.reserve(obs.rim_points_px.size());
+    for (const Eigen::Vector2d& px : obs.rim_points_px) {
+      if (!is_finite(px)) return *why = "rim point is NaN/Inf", Reason::kInvalidInput;
+      // Skipped outside the distortion model's invertible range.
+      if (const auto rp = detail::rim_point_from_pixel(camera, px)) lamp.points.push_back({*rp, readout_time_s(camera, px)});
+    }
+    if (motion) move_to_frame_time(*motion, &lamp);
+    if (static_cast<int>(lamp.points.size()) < options.min_rim_points_per_lamp) continue;
+    out->points_used += static_cast<int>(lamp.points.size());
+    for (const LinePoint& p : lamp.points) out->mean_tau_s += p.tau_s;
+    out->lamps.push_back(std::move(lamp));
+  }
+  if (out->points_used + out->centres_used > 0) out->mean_tau_s /= out->points_used + out->centres_used;
+  if (!enough_constraints(static_cast<int>(out->lamps.size()) - out->centres_used, out->centres_used, pr))
+    return *why = "need two lamps with rim points (or one with gravity and yaw), or with centre-only lamps: "
+                  "a conic and a centre, three centres, or two centres and gravity",
+           Reason::kNotEnoughLamps;
+  return Reason::kOk;
+}
+
+std::optional<Pose> closed_form_start(const Camera& camera, const std::vector<LampData>& data,
+                                      const AttitudeMeasurement* attitude) {
+  const Eigen::Matrix3d& K = camera.K;
+  std::vector<LampObservation> obs;
+  obs.reserve(data.size());
+  std::vector<Eigen::Vector2d> px;
+  for (const LampData& lamp : data) {
+    if (lamp.centre) continue;  // the closed forms take conics
+    px.clear();
+    for (const LinePoint& p : lamp.points) px.push_back((K * p.b.homogeneous()).hnormalized());
+    const auto conic = fit_conic_direct(px);
+    if (!conic) continue;
+    LampObservation o;
+    o.conic = *conic;
+    // A moving camera's points are turned to the frame time already; its motion
+    // moves the lamp by -velocity * tau (at the lamp's mean time, for the conic).
+    o.lamp_position = lamp.moving ? Eigen::Vector3d(lamp.center - lamp.velocity * lamp.mean_tau_s) : lamp.center;
+    o.lamp_radius = lamp.radius;
+    obs.push_back(std::move(o));
+  }
+  ExactSolution s;
+  if (attitude && obs.size() == 1) s = solve_one_led_compass(K, obs.front(), *attitude);
+  else if (attitude && obs.size() >= 2) s = solve_multi_led_gravity(K, obs.data(), obs.size(), *attitude);
+  else if (!attitude && obs.size() >= 2) s = solve_pnp_lamps(K, obs.data(), obs.size());
+  else return std::nullopt;
+  if (!s.ok() || !valid_rotation(s.map_from_cam.R) || !is_finite(s.map_from_cam.t)) return std::nullopt;
+  return s.map_from_cam;
+}
+
+}  // namespace refinement_detail
+
+bool refinement_residuals(const Camera& camera, const std::vector<LampObservation>& lamps, const Pose& pose,
+                          const AttitudeMeasurement* attitude, const RefinementOptions& options,
+                          Eigen::VectorXd* residuals, Eigen::Matrix<double, Eigen::Dynamic, 6>* jacobian) {
+  return refinement_residuals(camera, lamps, pose, attitude, nullptr, options, residuals, jacobian);
+}
+
+bool refinement_residuals(const Camera& camera, const std::vector<LampObservation>& lamps, const Pose& pose,
+                          const AttitudeMeasurement* attitude, const ReadoutMotion* motion,
+                          const RefinementOptions& options, Eigen::VectorXd* residuals,
+                          Eigen::Matrix<double, Eigen::Dynamic, 6>* jacobian) {
+  using namespace refinement_detail;
+  Prepared prep;
+  std::string why;
+  if (!residuals || prepare(camera, lamps, pose, attitude, motion, options, &prep, &why) != Reason::kOk) return false;
+  const Priors& pr = prep.priors;
+  const int rows = prep.points_used + 2 * prep.centres_used + (pr.gravity ? 2 : 0) + (pr.yaw ? 1 : 0);
+  residuals->resize(rows);
+  if (jacobian) jacobian->resize(rows, 6);
+  const double inv_sigma = 1.0 / options.rim_sigma_px;
+  int row = 0;
+  for (const LampData& lamp : prep.lamps) {
+    if (lamp.centre) {
+      Eigen::Vector2d r;
+      Eigen::Matrix<double, 2, 6> J;
+      double d = 0.0;
+      if (!centre_residual(lamp, pose.t, pose.R, &r, jacobian ? &J : nullptr, &d)) return false;
+      residuals->segment<2>(row) = r;
+      if (jacobian) jacobian->middleRows<2>(row) = J;
+      row += 2;
+      continue;
+    }
+    Vec6 q, q1, q2;
+    Mat6 Jq;
+    conic_and_jacobian(lamp, pose.t, pose.R, &q, jacobian ? &Jq : nullptr);
+    if (lamp.moving) conic_motion_terms(lamp, pose.t, pose.R, &q1, &q2);
+    for (const LinePoint& p : lamp.points) {
+      double e = 0.0, d = 0.0;
+      Row6 de_dq;
+      if (!point_residual(p, conic_at_point(lamp, p, q, q1, q2), inv_sigma, &e, &d, jacobian ? &de_dq : nullptr))
+        return false;
+      (*residuals)[row] = e;
+      if (jacobian) jacobian->row(row) = de_dq * Jq;
+      ++row;
+    }
+  }
+  if (pr.gravity) {
+    Eigen::Vector2d r;
+    Eigen::Matrix<double, 2, 6> J;
+    gravity_residual(pr, pose.R, &r, jacobian ? &J : nullptr);
+    residuals->segment<2>(row) = r;
+    if (jacobian) jacobian->middleRows<2>(row) = J;
+    row += 2;
+  }
+  if (pr.yaw) {
+    double r = 0.0;
+    Row6 J;
+    yaw_residual(pr, pose.R, &r, jacobian ? &J : nullptr);
+    (*residuals)[row] = r;
+    if (jacobian) jacobian->row(row) = J;
+  }
+  return is_finite(*residuals) && (!jacobian || is_finite(*jacobian));
+}
+
+}  // namespace vlcloc
