@@ -29,6 +29,9 @@ void usage(std::FILE* out) {
                "  --threads N       worker threads (default: all cores)\n"
                "  --gravity-sigma-deg S  the angle sensor's tilt error, 1 sigma per axis (default 0.3)\n"
                "  --yaw-sigma-deg S      its compass error, 1 sigma (default 3)\n"
+               "  --per-line-motion      the time model: each lamp seen from the pose at its lines'\n"
+               "                    time (docs/localizer.md)\n"
+               "  --frame-as-one-pose    every lamp seen at the frame's timestamp (the default)\n"
                "  --quiet           no progress bar\n"
                "  -h, --help        this text\n"
                "Exit status: 0 on success, 1 for a broken dataset (the message names file, line, field),\n"
@@ -110,6 +113,10 @@ int main(int argc, char** argv) {
         return 2;
       }
       (a == "--gravity-sigma-deg" ? opt.localizer.gravity_sigma_rad : opt.localizer.yaw_sigma_rad) = deg_to_rad(deg);
+    } else if (a == "--frame-as-one-pose") {
+      opt.localizer.per_line_motion = false;
+    } else if (a == "--per-line-motion") {
+      opt.localizer.per_line_motion = true;
     } else if (a == "--quiet") {
       quiet = true;
     } else if (!a.empty() && a[0] == '-') {

@@ -71,7 +71,7 @@ install(TARGETS vlcloc_refine EXPORT vlclocTargets
 
 # vlcloc::localizer: decoder + solvers + (optional) refinement joined per frame,
 # and dataset replay. Apps and the Python module link it.
-add_library(vlcloc_localizer STATIC localizer.cpp replay.cpp)
+add_library(vlcloc_localizer STATIC localizer.cpp localizer_motion.cpp replay.cpp)
 add_library(vlcloc::localizer ALIAS vlcloc_localizer)
 target_link_libraries(vlcloc_localizer PUBLIC vlcloc vlcloc_refine PRIVATE ${OpenCV_LIBS})
 set_target_properties(vlcloc_localizer PROPERTIES EXPORT_NAME localizer)

@@ -8,9 +8,12 @@
 
 #include "clock.hpp"
 
+#include <Eigen/Eigenvalues>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <optional>
 #include <stdexcept>
 
@@ -113,14 +116,60 @@ LocalizationResult fail(LocalizationResult r, Reason reason, std::string why) {
 
 void fail_into(LocalizationResult& r, Reason reason, std::string why) { r = fail(std::move(r), reason, std::move(why)); }
 
+// ---- The time model (docs/localizer.md, "Time model") ---------------------------------
+
+// Mean readout time of a lamp's rim points (its conic's centre line without them).
+double lamp_readout_time_s(const Camera& camera, const UsedLamp& l) {
+  if (l.obs.rim_points_px.empty()) {
+    const auto c = project(camera, camera.K.inverse() * l.ellipse_undistorted.center.homogeneous());
+    return c ? readout_time_s(camera, *c) : readout_time_s(camera, l.ellipse_undistorted.center);
+  }
+  double tau = 0.0;
+  for (const auto& p : l.obs.rim_points_px) tau += readout_time_s(camera, p);
+  return tau / static_cast<double>(l.obs.rim_points_px.size());
+}
+
+// What a closed form sees of a lamp on a moving camera: its conic turned to the frame
+// time by the rotation at the lamp's mean rim time tau (conic_at_frame_time) and its
+// centre moved by -velocity * tau, so that the closed form solves the pose at the
+// frame's timestamp with each lamp's own attitude (the sensor's gravity at its time).
+LampObservation at_frame_time(const Camera& camera, const UsedLamp& l, const ReadoutMotion& motion) {
+  LampObservation o = l.obs;
+  const double tau = lamp_readout_time_s(camera, l);
+  if (const auto C = normalize_conic(conic_at_frame_time(camera.K, l.obs.conic.C, motion.rotation_at(tau)))) o.conic = *C;
+  o.lamp_position = l.obs.lamp_position - motion.velocity_mps * tau;
+  return o;
+}
+
+// Mean readout time over the used lamps' rim points (each lamp's mean time where it
+// has none, a centre-only lamp's at its centre), as the refinement weighs them.
+double mean_readout_time_s(const Camera& camera, const std::vector<UsedLamp>& lamps,
+                           const std::vector<Eigen::Vector2d>& centres_px = {}) {
+  double tau = 0.0, n = 0.0;
+  for (const auto& l : lamps) {
+    const double w = static_cast<double>(std::max<std::size_t>(1, l.obs.rim_points_px.size()));
+    tau += w * lamp_readout_time_s(camera, l);
+    n += w;
+  }
+  for (const auto& c : centres_px) tau += readout_time_s(camera, c), n += 1.0;
+  return n > 0.0 ? tau / n : 0.0;
+}
+
+// A closed form's covariance plus the velocity's, tau^2 * velocity_covariance
+// (the refinement adds its own); records tau in r.readout_time_s.
+void add_velocity_covariance(const ReadoutMotion* motion, double tau, LocalizationResult& r) {
+  r.readout_time_s = motion ? tau : 0.0;
+  if (motion) r.covariance.topLeftCorner<3, 3>() += tau * tau * motion->velocity_covariance;
+}
+
 // The exact closed forms for what is in view, then the refinement. Fills r.
 void solve_exact_path(const Camera& camera, const std::vector<UsedLamp>& lamps,
-                      const std::optional<AttitudeMeasurement>& att, const LocalizerOptions& opt,
-                      LocalizationResult& r) {
+                      const std::optional<AttitudeMeasurement>& att, const ReadoutMotion* motion,
+                      const LocalizerOptions& opt, LocalizationResult& r) {
   const Eigen::Matrix3d& K = camera.K;
   std::vector<LampObservation> obs;
   obs.reserve(lamps.size());
-  for (const auto& l : lamps) obs.push_back(l.obs);
+  for (const auto& l : lamps) obs.push_back(motion ? at_frame_time(camera, l, *motion) : l.obs);
   ExactSolution s;
   if (att && lamps.size() >= 2) {
     s = solve_multi_led_gravity(K, obs.data(), obs.size(), *att, opt.exact);
@@ -150,13 +199,14 @@ void solve_exact_path(const Camera& camera, const std::vector<UsedLamp>& lamps,
   const double sigma_g = att ? opt.gravity_sigma_rad : std::max(s.residual_px / camera.fx(), 1e-4);
   r.covariance = closed_form_covariance(used, r.map_from_cam, sigma_g, opt.yaw_sigma_rad, opt.refinement.rim_sigma_px,
                                         camera.fx(), r.method == LocalizationMethod::kOneLedCompass);
+  add_velocity_covariance(motion, mean_readout_time_s(camera, used), r);
   r.why = std::string(to_string(r.method)) + (s.why && *s.why ? std::string(": ") + s.why : std::string());
   if (opt.solver == SolverChoice::kRefined && refinement_available()) {
     // The start is the closed form of these lamps already: the refinement need not
     // compute its own (RefinementOptions::closed_form_start).
     RefinementOptions ropt = opt.refinement;
     ropt.closed_form_start = false;
-    const RefinementResult ref = refine_pose(camera, used_obs, s.map_from_cam, att ? &*att : nullptr, ropt);
+    const RefinementResult ref = refine_pose(camera, used_obs, s.map_from_cam, att ? &*att : nullptr, motion, ropt);
     if (ref.reason == Reason::kOk) {
       r.map_from_cam = ref.map_from_cam;
       r.refined = true;
@@ -184,6 +234,18 @@ std::optional<CentreLamp> centre_lamp_of(const Camera& camera, const DetectedLam
   const auto ideal = undistort_pixel(camera, d.ellipse.center);
   if (!ideal) return std::nullopt;
   return CentreLamp{{*ideal, lamp.position, lamp.radius}, d.ellipse.center, lamp.id};
+}
+
+// What the centre solvers see of a bearing on a moving camera: the ideal pixel turned
+// to the frame time by the rotation at its line's time tau (x0 ~ K R_rel(tau) K^-1 x)
+// and the lamp moved by -velocity * tau (as at_frame_time does for a conic).
+LampCentreObservation centre_at_frame_time(const Camera& camera, const LampCentreObservation& o, double tau,
+                                           const ReadoutMotion& motion) {
+  LampCentreObservation m = o;
+  const Eigen::Vector3d x = camera.K * (motion.rotation_at(tau) * (camera.K.inverse() * o.center_px.homogeneous()));
+  if (x.z() > 0.0 && is_finite(x)) m.center_px = x.hnormalized();
+  m.lamp_position = o.lamp_position - motion.velocity_mps * tau;
+  return m;
 }
 
 // The refinement's observation of a centre-only lamp.
@@ -240,7 +302,7 @@ std::optional<Eigen::Matrix<double, 6, 6>> centre_covariance(const Camera& camer
 // closed form when the refinement is rejected.
 void refine_with_centres(const Camera& camera, const std::vector<UsedLamp>& conics,
                          const std::vector<CentreLamp>& centres, const std::optional<AttitudeMeasurement>& att,
-                         const LocalizerOptions& opt, LocalizationResult& r) {
+                         const ReadoutMotion* motion, const LocalizerOptions& opt, LocalizationResult& r) {
   if (opt.solver != SolverChoice::kRefined || !refinement_available()) {
     r.why += "; not refined (" + std::string(opt.solver != SolverChoice::kRefined ? "solver is not 'refined'"
                                                                                    : "built without Ceres") + ")";
@@ -252,7 +314,7 @@ void refine_with_centres(const Camera& camera, const std::vector<UsedLamp>& coni
   for (const auto& c : centres) obs.push_back(centre_observation(c));
   RefinementOptions ropt = opt.refinement;
   ropt.closed_form_start = false;  // the start is the closed form of these lamps
-  const RefinementResult ref = refine_pose(camera, obs, r.map_from_cam, att ? &*att : nullptr, ropt);
+  const RefinementResult ref = refine_pose(camera, obs, r.map_from_cam, att ? &*att : nullptr, motion, ropt);
   if (ref.reason == Reason::kOk) {
     r.map_from_cam = ref.map_from_cam;
     r.refined = true;
@@ -269,13 +331,15 @@ void refine_with_centres(const Camera& camera, const std::vector<UsedLamp>& coni
 // the upright two-point solve. Then the refinement with conics and centres. Fills r.
 void solve_centre_path(const Camera& camera, const std::vector<UsedLamp>& conics,
                        const std::vector<CentreLamp>& centres, const std::optional<AttitudeMeasurement>& att,
-                       const LocalizerOptions& opt, LocalizationResult& r) {
+                       const ReadoutMotion* motion, const LocalizerOptions& opt, LocalizationResult& r) {
   const Eigen::Matrix3d& K = camera.K;
   std::vector<LampCentreObservation> obs;
   std::vector<double> sigma_px;
   std::vector<std::string> ids;
+  std::vector<double> tau;  // readout time of each bearing
   for (const auto& l : conics) {
     obs.push_back({l.ellipse_undistorted.center, l.obs.lamp_position, l.obs.lamp_radius});
+    tau.push_back(lamp_readout_time_s(camera, l));
     // An ellipse fitted to N rim points places its centre to sigma_rim / sqrt(N / 2).
     const double n = static_cast<double>(std::max<std::size_t>(l.obs.rim_points_px.size(), 16));
     sigma_px.push_back(opt.refinement.rim_sigma_px / std::sqrt(n / 2.0));
@@ -285,8 +349,11 @@ void solve_centre_path(const Camera& camera, const std::vector<UsedLamp>& conics
     obs.push_back(c.obs);
     sigma_px.push_back(opt.refinement.center_sigma_px);
     ids.push_back(c.id);
+    tau.push_back(readout_time_s(camera, c.raw_px));
   }
   if (obs.size() > kMaxCentreLamps) obs.resize(kMaxCentreLamps);
+  if (motion)
+    for (std::size_t i = 0; i < obs.size(); ++i) obs[i] = centre_at_frame_time(camera, obs[i], tau[i], *motion);
   CentreSolution s;
   if (obs.size() >= 3) {
     r.method = LocalizationMethod::kPnpCentres;
@@ -335,8 +402,11 @@ void solve_centre_path(const Camera& camera, const std::vector<UsedLamp>& conics
   const auto cov = centre_covariance(camera, r.map_from_cam, used_obs, used_sigma, att);
   if (!cov) return fail_into(r, Reason::kDegenerateGeometry, std::string(to_string(r.method)) + ": singular covariance");
   r.covariance = *cov;
+  std::vector<Eigen::Vector2d> centre_px;
+  for (const auto& c : used_centres) centre_px.push_back(c.raw_px);
+  add_velocity_covariance(motion, mean_readout_time_s(camera, used_conics, centre_px), r);
   r.why = std::string(to_string(r.method)) + (s.why && *s.why ? std::string(": ") + s.why : std::string());
-  refine_with_centres(camera, used_conics, used_centres, att, opt, r);
+  refine_with_centres(camera, used_conics, used_centres, att, motion, opt, r);
   r.reason = Reason::kOk;
 }
 
@@ -344,14 +414,14 @@ void solve_centre_path(const Camera& camera, const std::vector<UsedLamp>& conics
 // form and the centres join in the refinement; otherwise the centre path.
 void solve_with_centres(const Camera& camera, const std::vector<UsedLamp>& inner, const std::vector<UsedLamp>& border,
                         const std::vector<CentreLamp>& centres, const std::optional<AttitudeMeasurement>& att,
-                        const LocalizerOptions& opt, LocalizationResult& r) {
+                        const ReadoutMotion* motion, const LocalizerOptions& opt, LocalizationResult& r) {
   std::vector<UsedLamp> conics = inner;
   if (opt.use_border_lamps || conics.size() < 2) conics.insert(conics.end(), border.begin(), border.end());
   if (conics.size() > kMaxExactLamps) conics.resize(kMaxExactLamps);
-  if (conics.size() < 2) return solve_centre_path(camera, conics, centres, att, opt, r);
+  if (conics.size() < 2) return solve_centre_path(camera, conics, centres, att, motion, opt, r);
   LocalizerOptions closed = opt;
   closed.solver = SolverChoice::kExact;  // the refinement below takes the centres too
-  solve_exact_path(camera, conics, att, closed, r);
+  solve_exact_path(camera, conics, att, motion, closed, r);
   if (!r.ok()) return;
   std::vector<UsedLamp> used;
   for (const auto& l : conics)
@@ -360,7 +430,7 @@ void solve_with_centres(const Camera& camera, const std::vector<UsedLamp>& inner
     r.why += "; centre-only lamps unused (no refinement)";
     return;
   }
-  refine_with_centres(camera, used, centres, att, opt, r);
+  refine_with_centres(camera, used, centres, att, motion, opt, r);
   if (r.refined) {  // the centres were used: the method says so
     r.method = LocalizationMethod::kMixedConicsCentres;
     for (const auto& c : centres) r.lamp_ids.push_back(c.id);
@@ -371,7 +441,9 @@ void solve_with_centres(const Camera& camera, const std::vector<UsedLamp>& inner
 
 namespace {
 // The checks and figures every successful path ends with.
-LocalizationResult finish_result(LocalizationResult r, Clock::time_point t0) {
+LocalizationResult finish_result(LocalizationResult r, Clock::time_point t0, const ReadoutMotion* motion) {
+  if (motion && !r.readout_motion.still() && r.method != LocalizationMethod::kPatentTwoLed)
+    r.why += "; readout motion: " + r.readout_motion.source;
   if (!is_finite(r.map_from_cam.t) || !is_finite(r.map_from_cam.R) || !is_finite(r.covariance))
     return fail(std::move(r), Reason::kDegenerateGeometry, "non-finite pose");
   r.position_sigma_m = std::sqrt(std::max(0.0, r.covariance.topLeftCorner<3, 3>().trace()));
@@ -384,8 +456,18 @@ LocalizationResult finish_result(LocalizationResult r, Clock::time_point t0) {
 LocalizationResult localize_lamps(const Camera& camera, const LedMap& map, const DecodeResult& decoded,
                                   const std::optional<Eigen::Quaterniond>& q_enu_cam,
                                   const LocalizerOptions& opt) {
+  return localize_lamps(camera, map, decoded, q_enu_cam, nullptr, opt);
+}
+
+LocalizationResult localize_lamps(const Camera& camera, const LedMap& map, const DecodeResult& decoded,
+                                  const std::optional<Eigen::Quaterniond>& q_enu_cam, const ReadoutMotion* motion,
+                                  const LocalizerOptions& opt) {
   const auto t0 = Clock::now();
   LocalizationResult r;
+  if (motion && !motion->valid())
+    return fail(std::move(r), Reason::kInvalidInput, "readout motion is not finite or its samples are not increasing");
+  if (motion) r.readout_motion = *motion;
+  if (motion && motion->still()) motion = nullptr;  // one pose: exactly the still model
   r.decode_ms = decoded.decode_ms;
   r.lamps_detected = static_cast<int>(decoded.lamps.size());
 
@@ -421,9 +503,9 @@ LocalizationResult localize_lamps(const Camera& camera, const LedMap& map, const
     att = a;
   }
   if (!centres.empty() && opt.solver != SolverChoice::kPatent) {
-    solve_with_centres(camera, inner, border, centres, att, opt, r);
+    solve_with_centres(camera, inner, border, centres, att, motion, opt, r);
     if (!r.ok()) return r;
-    return finish_result(std::move(r), t0);
+    return finish_result(std::move(r), t0, motion);
   }
   // Without an angle sensor two lamps suffice: both conics give the ceiling's
   // normal (solvers/pnp.hpp), the pair gives yaw and position.
@@ -476,12 +558,12 @@ LocalizationResult localize_lamps(const Camera& camera, const LedMap& map, const
     r.why = std::string("patent: ") + s.why;
   } else {
     LocalizationResult attempt = r;
-    solve_exact_path(camera, lamps, att, opt, attempt);
+    solve_exact_path(camera, lamps, att, motion, opt, attempt);
     // A lamp cut by the border has a less reliable ellipse: when it spoils the fit,
     // solve again from the lamps fully in view.
     if (!attempt.ok() && lamps.size() > inner.size() && inner.size() >= needed) {
       LocalizationResult retry = r;
-      solve_exact_path(camera, inner, att, opt, retry);
+      solve_exact_path(camera, inner, att, motion, opt, retry);
       if (retry.ok()) {
         retry.why += " (lamps cut by the border left out: " + attempt.why + ")";
         attempt = std::move(retry);
@@ -490,7 +572,7 @@ LocalizationResult localize_lamps(const Camera& camera, const LedMap& map, const
     if (!attempt.ok()) return attempt;
     r = std::move(attempt);
   }
-  return finish_result(std::move(r), t0);
+  return finish_result(std::move(r), t0, motion);
 }
 
 Localizer::Localizer(Camera camera, LedMap map, LocalizerOptions options)
@@ -498,6 +580,35 @@ Localizer::Localizer(Camera camera, LedMap map, LocalizerOptions options)
 
 LocalizationResult Localizer::localize(const ImageView& image, std::int64_t timestamp_ns,
                                        const std::optional<Eigen::Quaterniond>& q_enu_cam,
+                                       LocalizerTrack* track) const {
+  return localize(image, timestamp_ns, q_enu_cam, std::nullopt, track);
+}
+
+namespace {
+// The track's record of a localized frame: the pose at its lamps' mean readout time
+// and its covariance without the velocity's share (else a velocity that starts
+// uncertain would stay insignificant from frame to frame).
+LocalizerTrack::Localized localized_record(const LocalizationResult& r) {
+  Eigen::Matrix<double, 6, 6> cov = r.covariance;
+  Pose at_lamps = r.map_from_cam;
+  const ReadoutMotion* motion = r.readout_motion.still() ? nullptr : &r.readout_motion;
+  if (motion) {
+    // Less the velocity's share; kept positive definite (the refinement's share was
+    // weighted by the points it used, which may differ slightly).
+    Eigen::Matrix3d P = cov.topLeftCorner<3, 3>() - r.readout_time_s * r.readout_time_s * motion->velocity_covariance;
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(0.5 * (P + P.transpose()));
+    P = es.eigenvectors() * es.eigenvalues().cwiseMax(1e-8).asDiagonal() * es.eigenvectors().transpose();
+    cov.topLeftCorner<3, 3>() = P;
+    at_lamps.t += motion->velocity_mps * r.readout_time_s;
+    at_lamps.R = at_lamps.R * motion->rotation_at(r.readout_time_s);
+  }
+  return {r.timestamp_ns, motion ? r.readout_time_s : 0.0, at_lamps, cov};
+}
+}  // namespace
+
+LocalizationResult Localizer::localize(const ImageView& image, std::int64_t timestamp_ns,
+                                       const std::optional<Eigen::Quaterniond>& q_enu_cam,
+                                       const std::optional<ReadoutMotion>& sensor_rotation,
                                        LocalizerTrack* track) const {
   DecodeResult decoded;
   const bool tracking = options_.use_tracking && track && track->previous && !track->previous->lamps.empty() &&
@@ -509,9 +620,18 @@ LocalizationResult Localizer::localize(const ImageView& image, std::int64_t time
     decoded = decoder_.decode(image);
     if (track) track->frames_since_full_search = 0;
   }
-  LocalizationResult r = localize_lamps(decoder_.camera(), decoder_.map(), decoded, q_enu_cam, options_);
+  std::optional<ReadoutMotion> motion;
+  if (options_.per_line_motion)
+    motion = readout_motion_from_track(track ? *track : LocalizerTrack{}, timestamp_ns, sensor_rotation,
+                                       decoder_.camera(), options_);
+  LocalizationResult r =
+      localize_lamps(decoder_.camera(), decoder_.map(), decoded, q_enu_cam, motion ? &*motion : nullptr, options_);
   r.timestamp_ns = timestamp_ns;
   if (track) track->previous = decoded;
+  if (track && r.ok()) {
+    track->poses.push_back(localized_record(r));
+    if (track->poses.size() > 2) track->poses.erase(track->poses.begin());
+  }
   r.decode = std::move(decoded);
   return r;
 }

@@ -192,7 +192,11 @@ void process_frame(const Dataset& ds, const Localizer& loc, const ReplayOptions&
     if (!q) out.warning = "no attitude within one sample of this frame";
   }
   out.attitude_used = q.has_value();
-  out.result = loc.localize(img.view(), f.timestamp_ns, q, &track);
+  // The sensor's rotation over the readout (the time model, docs/localizer.md).
+  std::optional<ReadoutMotion> rotation;
+  if (q && loc.options().per_line_motion)
+    rotation = readout_rotation_from_imu(ds.imu, f.timestamp_ns, readout_duration_s(loc.camera()));
+  out.result = loc.localize(img.view(), f.timestamp_ns, q, rotation, &track);
   if (!opt.keep_decodes) out.result.decode = DecodeResult{};
   if (out.result.ok() && ds.has_groundtruth()) {
     if (const auto gt = groundtruth_at(ds, f.timestamp_ns)) {

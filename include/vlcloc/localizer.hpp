@@ -21,6 +21,7 @@
 #include <vlcloc/camera.hpp>
 #include <vlcloc/decoder.hpp>
 #include <vlcloc/led_map.hpp>
+#include <vlcloc/motion.hpp>
 #include <vlcloc/pose.hpp>
 #include <vlcloc/refinement.hpp>
 #include <vlcloc/solvers/exact.hpp>
@@ -73,6 +74,22 @@ struct LocalizerOptions {
   bool use_tracking = true;       // search around the previous frame's lamps
   int full_search_every = 15;     // with tracking: a full-frame search every N frames (new lamps)
   bool use_border_lamps = false;  // lamps cut by the border only when too few others
+  // The time model (docs/localizer.md): each lamp is seen from the pose at its own
+  // lines' time; the reported pose is the one at the frame's timestamp. false: the
+  // frame is one pose (every lamp seen at the timestamp). Off by default until it
+  // meets its accuracy target on moving-camera renders (docs/accuracy.md).
+  bool per_line_motion = false;
+  // The velocity within the frame, and without the sensor's rotation its rotation
+  // rate, come from the track's last two poses when they and this frame are at most
+  // track_max_gap_s apart, and when they differ from zero by more than the
+  // motion_significance quantile (chi-square, 3 dof) of their uncertainty: the poses'
+  // covariances, plus acceleration_sigma_mps2 times the time from the poses to this
+  // frame for the velocity.
+  double track_max_gap_s = 0.2;
+  double acceleration_sigma_mps2 = 2.0;
+  double motion_significance = 1e-3;
+  // A new track's velocity: 0, with this uncertainty in the covariance.
+  double new_track_velocity_sigma_mps = 1.0;
 };
 
 struct LocalizationResult {
@@ -94,6 +111,12 @@ struct LocalizationResult {
   double position_sigma_m = 0.0;          // sqrt(trace of the position covariance)
   double decode_ms = 0.0;
   double solve_ms = 0.0;
+  // The camera's motion over the readout the solution used (still() with
+  // per_line_motion off); its `source` says where the rotation and velocity came from.
+  ReadoutMotion readout_motion;
+  // Mean readout time of the used lamps (s after the timestamp): the covariance holds
+  // readout_time_s^2 * readout_motion.velocity_covariance for the velocity.
+  double readout_time_s = 0.0;
   DecodeResult decode;                    // what the decoder saw (overlays, tracking)
 
   bool ok() const noexcept { return reason == Reason::kOk; }
@@ -104,13 +127,40 @@ struct LocalizationResult {
 LocalizationResult localize_lamps(const Camera& camera, const LedMap& map, const DecodeResult& decoded,
                                   const std::optional<Eigen::Quaterniond>& q_enu_cam,
                                   const LocalizerOptions& options = {});
+// The same with the camera's motion over the readout (null: one pose). The closed
+// forms see each lamp's conic turned to the frame's time by the rotation at the lamp's
+// mean rim time and the lamp moved by -velocity * that time; the refinement fits each
+// rim point at its own line's time (refine_pose with motion). `q_enu_cam` is the
+// attitude at the frame's timestamp. The patent solver ignores the motion.
+LocalizationResult localize_lamps(const Camera& camera, const LedMap& map, const DecodeResult& decoded,
+                                  const std::optional<Eigen::Quaterniond>& q_enu_cam, const ReadoutMotion* motion,
+                                  const LocalizerOptions& options);
 
 // One Localizer per camera stream. localize() is const and thread-safe; the
 // tracking state lives in a LocalizerTrack that the caller owns, one per stream.
 struct LocalizerTrack {
   std::optional<DecodeResult> previous;
   int frames_since_full_search = 0;
+  // The last two localized frames (oldest first): the velocity within the next frame.
+  // Each holds the pose at its lamps' mean readout time (timestamp + readout_time_s),
+  // which the lamps determine whatever velocity was assumed (the pose at the timestamp
+  // carries the assumed velocity times readout_time_s: differencing those would feed
+  // the velocity back into itself), and the pose's covariance without the velocity's.
+  struct Localized {
+    std::int64_t timestamp_ns = 0;
+    double readout_time_s = 0.0;
+    Pose map_from_cam;  // at timestamp_ns + readout_time_s
+    Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Zero();
+  };
+  std::vector<Localized> poses;
 };
+
+// The camera's motion over the frame at timestamp_ns: the rotation from the angle
+// sensor's (sensor_rotation, e.g. readout_rotation_from_imu) or else the track's
+// rotation rate, the velocity from the track (LocalizerOptions: track_max_gap_s, ...).
+ReadoutMotion readout_motion_from_track(const LocalizerTrack& track, std::int64_t timestamp_ns,
+                                        const std::optional<ReadoutMotion>& sensor_rotation, const Camera& camera,
+                                        const LocalizerOptions& options);
 
 class Localizer {
  public:
@@ -122,6 +172,12 @@ class Localizer {
   LocalizationResult localize(const ImageView& image, std::int64_t timestamp_ns,
                               const std::optional<Eigen::Quaterniond>& q_enu_cam,
                               LocalizerTrack* track = nullptr) const;
+  // The same with the angle sensor's rotation over the readout (relative to
+  // q_enu_cam's time, the timestamp; readout_rotation_from_imu), which the time model
+  // uses in place of the track's rotation rate.
+  LocalizationResult localize(const ImageView& image, std::int64_t timestamp_ns,
+                              const std::optional<Eigen::Quaterniond>& q_enu_cam,
+                              const std::optional<ReadoutMotion>& sensor_rotation, LocalizerTrack* track) const;
 
   const Camera& camera() const noexcept { return decoder_.camera(); }
   const LedMap& map() const noexcept { return decoder_.map(); }
