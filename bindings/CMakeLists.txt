@@ -13,6 +13,7 @@ endif()
 pybind11_add_module(_core MODULE
   core_module.cpp
   geometry.cpp
+  motion.cpp
   solvers.cpp
   pipeline.cpp
   timing.cpp

@@ -25,6 +25,7 @@ namespace vlcloc::python {
 namespace py = pybind11;
 
 void bind_geometry(py::module_& m);
+void bind_motion(py::module_& m);
 void bind_solvers(py::module_& m);
 void bind_pipeline(py::module_& m);
 void bind_timing(py::module_& m);

@@ -68,6 +68,7 @@ PYBIND11_MODULE(_core, m) {
   m.def("rad_to_deg", &rad_to_deg, py::arg("rad"), "Radians -> degrees.");
 
   vlcloc::python::bind_geometry(m);
+  vlcloc::python::bind_motion(m);
   vlcloc::python::bind_solvers(m);
   vlcloc::python::bind_pipeline(m);
   vlcloc::python::bind_timing(m);

@@ -708,7 +708,15 @@ void bind_pipeline(py::module_& m) {
       .def_readwrite("yaw_sigma_rad", &LocalizerOptions::yaw_sigma_rad)
       .def_readwrite("use_tracking", &LocalizerOptions::use_tracking)
       .def_readwrite("full_search_every", &LocalizerOptions::full_search_every)
-      .def_readwrite("use_border_lamps", &LocalizerOptions::use_border_lamps);
+      .def_readwrite("use_border_lamps", &LocalizerOptions::use_border_lamps)
+      .def_readwrite("per_line_motion", &LocalizerOptions::per_line_motion,
+                     "The time model: each lamp seen from the pose at its lines' time (False: one pose).")
+      .def_readwrite("track_max_gap_s", &LocalizerOptions::track_max_gap_s,
+                     "The track's velocity only from poses at most this far apart (and from this frame).")
+      .def_readwrite("acceleration_sigma_mps2", &LocalizerOptions::acceleration_sigma_mps2)
+      .def_readwrite("motion_significance", &LocalizerOptions::motion_significance,
+                     "Chi-square (3 dof) tail probability for using the track's velocity / rotation rate.")
+      .def_readwrite("new_track_velocity_sigma_mps", &LocalizerOptions::new_track_velocity_sigma_mps);
 
   py::class_<LocalizationResult>(m, "LocalizationResult",
                                  "One frame's pose, or why there is none (reason, why). Never raises per frame.")
@@ -736,6 +744,8 @@ void bind_pipeline(py::module_& m) {
       .def_readonly("decode_ms", &LocalizationResult::decode_ms)
       .def_readonly("solve_ms", &LocalizationResult::solve_ms)
       .def_readonly("decode", &LocalizationResult::decode, "What the decoder saw.")
+      .def_readonly("readout_motion", &LocalizationResult::readout_motion,
+                    "The camera's motion over the readout the solution used (ReadoutMotion).")
       .def_property_readonly("ok", &LocalizationResult::ok)
       .def("__bool__", &LocalizationResult::ok)
       .def("__repr__", [](const LocalizationResult& r) {
@@ -777,17 +787,18 @@ void bind_pipeline(py::module_& m) {
       .def(
           "localize",
           [](const Localizer& L, const py::object& image, std::int64_t t_ns, const std::optional<Eigen::Vector4d>& q,
-             LocalizerTrack* track) {
+             LocalizerTrack* track, const std::optional<ReadoutMotion>& sensor_rotation) {
             py::array holder;
             const ImageView v = numpy_to_view(image, holder);
             const auto qq = optional_quat(q);
             py::gil_scoped_release release;
-            return L.localize(v, t_ns, qq, track);
+            return L.localize(v, t_ns, qq, sensor_rotation, track);
           },
           py::arg("image"), py::arg("timestamp_ns") = 0, py::arg("q_enu_cam") = py::none(),
-          py::arg("track") = nullptr,
+          py::arg("track") = nullptr, py::arg("sensor_rotation") = py::none(),
           "Pose of one frame. image: numpy H x W (x C), uint8/uint16; q_enu_cam: angle sensor R_enu_cam as "
-          "[w, x, y, z] or None; track: a LocalizerTrack to track lamps between frames.")
+          "[w, x, y, z] or None; track: a LocalizerTrack to track lamps between frames; sensor_rotation: "
+          "the sensor's rotation over the readout (readout_rotation_from_imu) or None.")
       .def_property_readonly("camera", &Localizer::camera)
       .def_property_readonly("map", &Localizer::map)
       .def_property_readonly("options", &Localizer::options);

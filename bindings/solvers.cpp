@@ -335,15 +335,17 @@ void bind_solvers(py::module_& m) {
   m.def(
       "refine_pose",
       [](const Camera& cam, const py::sequence& lamps, const Pose& start,
-         const std::optional<AttitudeMeasurement>& att, const RefinementOptions& o) {
+         const std::optional<AttitudeMeasurement>& att, const RefinementOptions& o,
+         const std::optional<ReadoutMotion>& motion) {
         const auto v = observations_from(lamps);
         py::gil_scoped_release release;
-        return refine_pose(cam, v, start, att ? &*att : nullptr, o);
+        return refine_pose(cam, v, start, att ? &*att : nullptr, motion ? &*motion : nullptr, o);
       },
       py::arg("camera"), py::arg("lamps"), py::arg("start"), py::arg("attitude") = py::none(),
-      py::arg("options") = RefinementOptions{},
+      py::arg("options") = RefinementOptions{}, py::arg("motion") = py::none(),
       "Maximum-likelihood refinement over the lamps' rim points with the angle sensor as a prior "
-      "(attitude=None: no prior). Releases the GIL.");
+      "(attitude=None: no prior). motion: a ReadoutMotion (each rim point fitted with the pose at its "
+      "line's time; the result is the pose at the frame's timestamp) or None. Releases the GIL.");
 
   // ---- CRLB -------------------------------------------------------------------------------
   py::class_<CrlbResult>(m, "CrlbResult", "Cramer-Rao bound on the pose.")

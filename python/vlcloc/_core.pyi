@@ -87,6 +87,100 @@ class DatasetError(ValueError):
     """
     A broken configuration or dataset index. str(e) is 'FILE:LINE: FIELD: message'; the attributes file, line (1-based, 0 when unknown), field and message carry the parts.
     """
+class ReadoutMotion:
+    """
+    The camera's motion over one frame's readout relative to its pose at the timestamp: R(tau) = R(0) rotation_at(tau), t(tau) = t(0) + velocity_mps tau (docs/localizer.md, Time model).
+    """
+    def __init__(self, **kwargs) -> None:
+        """
+        Every field may be given as a keyword argument; the others keep their defaults.
+        """
+    def __repr__(self) -> str:
+        ...
+    def rotation_at(self, tau_s: float) -> numpy.ndarray[tuple[typing.Literal[3], typing.Literal[3]], numpy.dtype[numpy.float64]]:
+        """
+        R_cam(0)_cam(tau) as a 3x3 matrix.
+        """
+    def still(self) -> bool:
+        """
+        True when the frame is one pose (no rotation, no velocity).
+        """
+    def valid(self) -> bool:
+        """
+        False for NaN/Inf or non-increasing sample times.
+        """
+    @property
+    def angular_velocity_rad_s(self) -> numpy.ndarray[tuple[typing.Literal[3], typing.Literal[1]], numpy.dtype[numpy.float64]]:
+        """
+        Camera-frame rotation rate used when there are no rotation samples.
+        """
+    @angular_velocity_rad_s.setter
+    def angular_velocity_rad_s(self, arg0: numpy.ndarray[tuple[typing.Literal[3], typing.Literal[1]], numpy.dtype[numpy.float64]]) -> None:
+        ...
+    @property
+    def rotation(self) -> list[numpy.ndarray[tuple[typing.Literal[4], typing.Literal[1]], numpy.dtype[numpy.float64]]]:
+        """
+        R_cam(0)_cam(tau) at rotation_tau_s, each [w, x, y, z] (slerped between, held beyond).
+        """
+    @rotation.setter
+    def rotation(self, arg0: list[numpy.ndarray[tuple[typing.Literal[4], typing.Literal[1]], numpy.dtype[numpy.float64]]]) -> None:
+        ...
+    @property
+    def rotation_tau_s(self) -> list[float]:
+        """
+        Sample times (s after the timestamp, increasing) of the relative rotation.
+        """
+    @rotation_tau_s.setter
+    def rotation_tau_s(self, arg0: list[float]) -> None:
+        ...
+    @property
+    def source(self) -> str:
+        """
+        Where the rotation and velocity came from.
+        """
+    @source.setter
+    def source(self, arg0: str) -> None:
+        ...
+    @property
+    def velocity_covariance(self) -> numpy.ndarray[tuple[typing.Literal[3], typing.Literal[3]], numpy.dtype[numpy.float64]]:
+        """
+        3x3, (m/s)^2.
+        """
+    @velocity_covariance.setter
+    def velocity_covariance(self, arg0: numpy.ndarray[tuple[typing.Literal[3], typing.Literal[3]], numpy.dtype[numpy.float64]]) -> None:
+        ...
+    @property
+    def velocity_mps(self) -> numpy.ndarray[tuple[typing.Literal[3], typing.Literal[1]], numpy.dtype[numpy.float64]]:
+        """
+        Optical centre's velocity, map frame.
+        """
+    @velocity_mps.setter
+    def velocity_mps(self, arg0: numpy.ndarray[tuple[typing.Literal[3], typing.Literal[1]], numpy.dtype[numpy.float64]]) -> None:
+        ...
+class ReadoutRotationOptions:
+    """
+    How readout_rotation_from_imu treats the imu.csv rows.
+    """
+    def __init__(self, **kwargs) -> None:
+        """
+        Every field may be given as a keyword argument; the others keep their defaults.
+        """
+    @property
+    def max_jitter_rad(self) -> float:
+        """
+        Above this per-row jitter a constant rate is fitted instead of interpolating.
+        """
+    @max_jitter_rad.setter
+    def max_jitter_rad(self, arg0: float) -> None:
+        ...
+    @property
+    def rate_significance(self) -> float:
+        """
+        Chi-square (3 dof) tail probability for using the fitted rate.
+        """
+    @rate_significance.setter
+    def rate_significance(self, arg0: float) -> None:
+        ...
 class Readout:
     """
     Which way the rolling shutter reads the sensor.
@@ -2359,10 +2453,36 @@ class LocalizerOptions:
     use_border_lamps: bool
     use_tracking: bool
     yaw_sigma_rad: float
+    acceleration_sigma_mps2: float
+    new_track_velocity_sigma_mps: float
     def __init__(self, **kwargs) -> None:
         """
         Every field may be given as a keyword argument; the others keep their defaults.
         """
+    @property
+    def motion_significance(self) -> float:
+        """
+        Chi-square (3 dof) tail probability for using the track's velocity / rotation rate.
+        """
+    @motion_significance.setter
+    def motion_significance(self, arg0: float) -> None:
+        ...
+    @property
+    def per_line_motion(self) -> bool:
+        """
+        The time model: each lamp seen from the pose at its lines' time (False: one pose).
+        """
+    @per_line_motion.setter
+    def per_line_motion(self, arg0: bool) -> None:
+        ...
+    @property
+    def track_max_gap_s(self) -> float:
+        """
+        The track's velocity only from poses at most this far apart (and from this frame).
+        """
+    @track_max_gap_s.setter
+    def track_max_gap_s(self, arg0: float) -> None:
+        ...
 class LocalizationResult:
     """
     One frame's pose, or why there is none (reason, why). Never raises per frame.
@@ -2384,6 +2504,11 @@ class LocalizationResult:
     @property
     def decode_ms(self) -> float:
         ...
+    @property
+    def readout_motion(self) -> ReadoutMotion:
+        """
+        The camera's motion over the readout the solution used (ReadoutMotion).
+        """
     @property
     def lamp_ids(self) -> list[str]:
         ...
@@ -2466,9 +2591,9 @@ class Localizer:
         """
         Raises ValueError for an invalid camera or map.
         """
-    def localize(self, image: typing.Any, timestamp_ns: int = 0, q_enu_cam: numpy.ndarray[tuple[typing.Literal[4], typing.Literal[1]], numpy.dtype[numpy.float64]] | None = None, track: LocalizerTrack = None) -> LocalizationResult:
+    def localize(self, image: typing.Any, timestamp_ns: int = 0, q_enu_cam: numpy.ndarray[tuple[typing.Literal[4], typing.Literal[1]], numpy.dtype[numpy.float64]] | None = None, track: LocalizerTrack = None, sensor_rotation: ReadoutMotion | None = None) -> LocalizationResult:
         """
-        Pose of one frame. image: numpy H x W (x C), uint8/uint16; q_enu_cam: angle sensor R_enu_cam as [w, x, y, z] or None; track: a LocalizerTrack to track lamps between frames.
+        Pose of one frame. image: numpy H x W (x C), uint8/uint16; q_enu_cam: angle sensor R_enu_cam as [w, x, y, z] or None; track: a LocalizerTrack to track lamps between frames; sensor_rotation: the sensor's rotation over the readout (readout_rotation_from_imu) or None.
         """
     @property
     def camera(self) -> Camera:
@@ -3295,9 +3420,21 @@ def read_image(path: str, grey: bool = False) -> numpy.ndarray[typing.Any, numpy
     """
     Reads a still (PNG, JPEG, TIFF) as stored (8/16-bit, grey/BGR/BGRA) into numpy; grey=True: one channel (colour through the decoder's BGR2GRAY). Raises DatasetError.
     """
-def refine_pose(camera: Camera, lamps: typing.Sequence, start: Pose, attitude: AttitudeMeasurement | None = None, options: RefinementOptions = ...) -> RefinementResult:
+def readout_duration_s(camera: Camera) -> float:
     """
-    Maximum-likelihood refinement over the lamps' rim points with the angle sensor as a prior (attitude=None: no prior). Releases the GIL.
+    Seconds from line 0's exposure start to the last line's.
+    """
+def readout_rotation_from_imu(imu: list[AttitudeSample], frame_timestamp_ns: int, readout_duration_s: float, options: ReadoutRotationOptions = ...) -> ReadoutMotion | None:
+    """
+    The angle sensor's rotation over a frame's readout from imu.csv rows (AttitudeSample list), interpolated, never extrapolated; None when the rows do not bracket the readout.
+    """
+def readout_time_s(camera: Camera, px: numpy.ndarray[tuple[typing.Literal[2], typing.Literal[1]], numpy.dtype[numpy.float64]]) -> float:
+    """
+    Seconds from the frame's timestamp to the start of exposure of raw pixel px's line.
+    """
+def refine_pose(camera: Camera, lamps: typing.Sequence, start: Pose, attitude: AttitudeMeasurement | None = None, options: RefinementOptions = ..., motion: ReadoutMotion | None = None) -> RefinementResult:
+    """
+    Maximum-likelihood refinement over the lamps' rim points with the angle sensor as a prior (attitude=None: no prior). motion: a ReadoutMotion (each rim point fitted with the pose at its line's time; the result is the pose at the frame's timestamp) or None. Releases the GIL.
     """
 def refinement_available() -> bool:
     """
