@@ -712,10 +712,10 @@ void bind_pipeline(py::module_& m) {
       .def_readwrite("per_line_motion", &LocalizerOptions::per_line_motion,
                      "The time model: each lamp seen from the pose at its lines' time (False: one pose).")
       .def_readwrite("track_max_gap_s", &LocalizerOptions::track_max_gap_s,
-                     "The track's velocity only from poses at most this far apart (and from this frame).")
+                     "The track's velocity only from poses at most this far apart in turn (and from this frame).")
       .def_readwrite("acceleration_sigma_mps2", &LocalizerOptions::acceleration_sigma_mps2)
       .def_readwrite("motion_significance", &LocalizerOptions::motion_significance,
-                     "Chi-square (3 dof) tail probability for using the track's velocity / rotation rate.")
+                     "Chi-square (3 dof) tail probability for using the track's rotation rate (without the sensor).")
       .def_readwrite("new_track_velocity_sigma_mps", &LocalizerOptions::new_track_velocity_sigma_mps);
 
   py::class_<LocalizationResult>(m, "LocalizationResult",

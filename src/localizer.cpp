@@ -155,6 +155,48 @@ double mean_readout_time_s(const Camera& camera, const std::vector<UsedLamp>& la
   return n > 0.0 ? tau / n : 0.0;
 }
 
+// The refinement with the time model and, when the motion is not still, as one pose
+// too: the lower cost wins. Both fit the same points with the same six parameters, so
+// the cost difference is the log-likelihood ratio of the two motion models: the
+// sensor's and the track's motion against none. A camera that really moves fits the
+// time model by pixels better (lamps at lines 10 ms apart are seen ~1 cm apart at
+// 1 m/s); a frame held at one pose (or a wrong motion) fits one pose better. Fills r
+// when accepted; r.readout_motion and r.readout_time_s say which model was used.
+bool refine_timed(const Camera& camera, const std::vector<LampObservation>& obs, const Pose& start,
+                  const std::optional<AttitudeMeasurement>& att, const ReadoutMotion* motion,
+                  const RefinementOptions& ropt, LocalizationResult& r) {
+  const AttitudeMeasurement* a = att ? &*att : nullptr;
+  RefinementResult ref = refine_pose(camera, obs, start, a, motion, ropt);
+  bool one_pose = false;
+  if (motion) {
+    RefinementResult still = refine_pose(camera, obs, start, a, nullptr, ropt);
+    if (still.reason == Reason::kOk && (ref.reason != Reason::kOk || still.final_cost < ref.final_cost)) {
+      char buf[128];
+      std::snprintf(buf, sizeof buf, "; one pose fits better (cost %.4g, time model %.4g)", still.final_cost,
+                    ref.reason == Reason::kOk ? ref.final_cost : std::nan(""));
+      ref = std::move(still);
+      ref.why += buf;
+      one_pose = true;
+    }
+  }
+  if (ref.reason != Reason::kOk) {
+    r.why += "; refinement kept the closed form: " + ref.why;
+    return false;
+  }
+  r.map_from_cam = ref.map_from_cam;
+  r.refined = true;
+  r.residual_px = ref.rms_px;
+  if (ref.has_covariance) r.covariance = ref.covariance;
+  r.why += "; refined";
+  if (one_pose) {
+    r.why += ref.why.substr(ref.why.rfind("; one pose"));
+    r.readout_motion = ReadoutMotion{};
+    r.readout_motion.source = "one pose (fits better than the time model)";
+    r.readout_time_s = 0.0;
+  }
+  return true;
+}
+
 // A closed form's covariance plus the velocity's, tau^2 * velocity_covariance
 // (the refinement adds its own); records tau in r.readout_time_s.
 void add_velocity_covariance(const ReadoutMotion* motion, double tau, LocalizationResult& r) {
@@ -206,16 +248,7 @@ void solve_exact_path(const Camera& camera, const std::vector<UsedLamp>& lamps,
     // compute its own (RefinementOptions::closed_form_start).
     RefinementOptions ropt = opt.refinement;
     ropt.closed_form_start = false;
-    const RefinementResult ref = refine_pose(camera, used_obs, s.map_from_cam, att ? &*att : nullptr, motion, ropt);
-    if (ref.reason == Reason::kOk) {
-      r.map_from_cam = ref.map_from_cam;
-      r.refined = true;
-      r.residual_px = ref.rms_px;
-      if (ref.has_covariance) r.covariance = ref.covariance;
-      r.why += "; refined";
-    } else {
-      r.why += "; refinement kept the closed form: " + ref.why;
-    }
+    refine_timed(camera, used_obs, s.map_from_cam, att, motion, ropt, r);
   }
   r.reason = Reason::kOk;
 }
@@ -314,16 +347,7 @@ void refine_with_centres(const Camera& camera, const std::vector<UsedLamp>& coni
   for (const auto& c : centres) obs.push_back(centre_observation(c));
   RefinementOptions ropt = opt.refinement;
   ropt.closed_form_start = false;  // the start is the closed form of these lamps
-  const RefinementResult ref = refine_pose(camera, obs, r.map_from_cam, att ? &*att : nullptr, motion, ropt);
-  if (ref.reason == Reason::kOk) {
-    r.map_from_cam = ref.map_from_cam;
-    r.refined = true;
-    r.residual_px = ref.rms_px;
-    if (ref.has_covariance) r.covariance = ref.covariance;
-    r.why += "; refined";
-  } else {
-    r.why += "; refinement kept the closed form: " + ref.why;
-  }
+  refine_timed(camera, obs, r.map_from_cam, att, motion, ropt, r);
 }
 
 // Fewer than two usable conics: every lamp is a bearing to its centre (a conic
@@ -630,7 +654,7 @@ LocalizationResult Localizer::localize(const ImageView& image, std::int64_t time
   if (track) track->previous = decoded;
   if (track && r.ok()) {
     track->poses.push_back(localized_record(r));
-    if (track->poses.size() > 2) track->poses.erase(track->poses.begin());
+    if (track->poses.size() > LocalizerTrack::kMaxPoses) track->poses.erase(track->poses.begin());
   }
   r.decode = std::move(decoded);
   return r;

@@ -45,39 +45,64 @@ ReadoutMotion readout_motion_from_track(const LocalizerTrack& track, std::int64_
     rotation_source = sensor_rotation->source.empty() ? "the angle sensor's rotation" : sensor_rotation->source;
   }
   const double threshold = chi2_3_quantile(opt.motion_significance);
-  // The track's last two poses, if they and this frame are close enough in time.
+  // The track's usable tail: the newest pose at most track_max_gap_s before this frame,
+  // each older one at most that before the next. Times s_i are of the poses' lamps,
+  // relative to this frame's timestamp.
   const auto& P = track.poses;
-  const bool usable = P.size() == 2 && P[1].timestamp_ns > P[0].timestamp_ns && t_ns > P[1].timestamp_ns &&
-                      (P[1].timestamp_ns - P[0].timestamp_ns) * 1e-9 <= opt.track_max_gap_s &&
-                      (t_ns - P[1].timestamp_ns) * 1e-9 <= opt.track_max_gap_s &&
-                      (P[1].timestamp_ns - P[0].timestamp_ns) * 1e-9 + P[1].readout_time_s - P[0].readout_time_s > 0.0;
+  const std::size_t n = P.size();
+  std::size_t first = n;
+  if (n >= 1 && t_ns > P[n - 1].timestamp_ns && (t_ns - P[n - 1].timestamp_ns) * 1e-9 <= opt.track_max_gap_s) {
+    first = n - 1;
+    while (first > 0 && P[first].timestamp_ns > P[first - 1].timestamp_ns &&
+           (P[first].timestamp_ns - P[first - 1].timestamp_ns) * 1e-9 <= opt.track_max_gap_s)
+      --first;
+  }
+  const auto s_of = [&](std::size_t i) { return (P[i].timestamp_ns - t_ns) * 1e-9 + P[i].readout_time_s; };
+  double s_mean = 0.0, s_var = 0.0;
+  for (std::size_t i = first; i < n; ++i) s_mean += s_of(i);
+  if (n > first) s_mean /= static_cast<double>(n - first);
+  for (std::size_t i = first; i < n; ++i) s_var += (s_of(i) - s_mean) * (s_of(i) - s_mean);
+  const bool usable = n - first >= 2 && s_var > 0.0 && s_of(n - 1) > s_of(n - 2);
   const double sigma_new = opt.new_track_velocity_sigma_mps;
   m.velocity_covariance = sigma_new * sigma_new * Eigen::Matrix3d::Identity();
   std::string velocity_source = "new track: velocity 0";
   if (usable) {
-    // Between the two poses at their lamps' times; the velocity at their midpoint,
-    // applied at this frame's mid-readout.
-    const double dt = (P[1].timestamp_ns - P[0].timestamp_ns) * 1e-9 + P[1].readout_time_s - P[0].readout_time_s;
-    const double age = (t_ns - P[1].timestamp_ns) * 1e-9 - P[1].readout_time_s + 0.5 * dt + 0.5 * readout_duration_s(camera);
-    const Eigen::Vector3d v = (P[1].map_from_cam.t - P[0].map_from_cam.t) / dt;
+    // The least-squares line through the tail's positions (two poses: their difference
+    // over their time apart): the velocity at their mean time, applied at this frame's
+    // mid-readout. Its covariance: the poses' mean over sum (s_i - mean)^2, plus the
+    // acceleration over its age.
+    Eigen::Vector3d p_mean = Eigen::Vector3d::Zero();
+    Eigen::Matrix3d C_mean = Eigen::Matrix3d::Zero();
+    for (std::size_t i = first; i < n; ++i) p_mean += P[i].map_from_cam.t, C_mean += P[i].covariance.topLeftCorner<3, 3>();
+    p_mean /= static_cast<double>(n - first);
+    C_mean /= static_cast<double>(n - first);
+    Eigen::Vector3d v = Eigen::Vector3d::Zero();
+    for (std::size_t i = first; i < n; ++i) v += (s_of(i) - s_mean) * (P[i].map_from_cam.t - p_mean);
+    v /= s_var;
+    const double age = -s_mean + 0.5 * readout_duration_s(camera);
     const double sa = opt.acceleration_sigma_mps2 * age;
-    m.velocity_covariance = (P[0].covariance.topLeftCorner<3, 3>() + P[1].covariance.topLeftCorner<3, 3>()) / (dt * dt) +
-                            sa * sa * Eigen::Matrix3d::Identity();
+    m.velocity_covariance = C_mean / s_var + sa * sa * Eigen::Matrix3d::Identity();
+    const double dt = s_of(n - 1) - s_of(n - 2);
+    // Not gated by its stated significance: the poses' covariances hold the sensor's
+    // tilt error (0.3 deg: ~1 cm at 2 m), which two poses 1/30 s apart share, so the
+    // difference is far better than they say (a 1 m/s walk looked insignificant). A
+    // wrong velocity is caught by the fit instead (refine_timed in src/localizer.cpp).
     char buf[96];
-    if (is_finite(v) && mahalanobis2(v, m.velocity_covariance) > threshold) {
+    if (is_finite(v)) {
       m.velocity_mps = v;
-      std::snprintf(buf, sizeof buf, "velocity %.2f m/s from the track", v.norm());
+      std::snprintf(buf, sizeof buf, "velocity %.2f m/s from the track's last %zu poses", v.norm(), n - first);
     } else {
-      std::snprintf(buf, sizeof buf, "track velocity %.2f m/s not significant: 0", is_finite(v) ? v.norm() : 0.0);
+      std::snprintf(buf, sizeof buf, "track velocity not finite: 0");
     }
     velocity_source = buf;
     if (!sensor_rotation) {
-      // Without the sensor: the track's rotation rate, in the camera frame.
-      const Eigen::AngleAxisd aa(P[0].map_from_cam.R.transpose() * P[1].map_from_cam.R);
+      // Without the sensor: the rotation rate between the last two poses, in the camera frame.
+      const Eigen::AngleAxisd aa(P[n - 2].map_from_cam.R.transpose() * P[n - 1].map_from_cam.R);
       const Eigen::Vector3d w = aa.angle() * aa.axis() / dt;
-      const Eigen::Matrix3d S = (P[0].covariance.bottomRightCorner<3, 3>() + P[1].covariance.bottomRightCorner<3, 3>()) / (dt * dt);
+      const Eigen::Matrix3d S =
+          (P[n - 2].covariance.bottomRightCorner<3, 3>() + P[n - 1].covariance.bottomRightCorner<3, 3>()) / (dt * dt);
       // The covariance is of a rotation on the left (map frame): turn it to the camera's.
-      const Eigen::Matrix3d Rt = P[1].map_from_cam.R.transpose();
+      const Eigen::Matrix3d Rt = P[n - 1].map_from_cam.R.transpose();
       if (is_finite(w) && mahalanobis2(w, Rt * S * Rt.transpose()) > threshold) {
         m.angular_velocity_rad_s = w;
         std::snprintf(buf, sizeof buf, "rotation rate %.1f deg/s from the track", rad_to_deg(w.norm()));

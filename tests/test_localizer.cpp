@@ -4,6 +4,7 @@
 #include <vlcloc/replay.hpp>
 #include <vlcloc/simulator.hpp>
 
+#include <support/rim_points.hpp>
 #include <support/scenes.hpp>
 
 #include <catch2/catch.hpp>
@@ -211,4 +212,68 @@ TEST_CASE("replay: an unreadable frame is skipped with a warning", "[replay]") {
   CHECK(r.summary.unreadable_images == 2);
   CHECK(r.frames[0].result.ok());
   CHECK(r.frames[3].result.ok());
+}
+
+TEST_CASE("localizer: the time model on a moving camera, one pose on a frame held still", "[localizer][motion]") {
+  // Two lamps; the camera turns at 100 deg/s and moves at 1 m/s during the readout.
+  // The track holds its two previous poses (at their lamps' mean time) 1/30 s apart,
+  // the sensor's rotation over the readout is the true rate.
+  Shot s = two_lamp_shot();
+  const Eigen::Vector3d w = deg_to_rad(100.0) * Eigen::Vector3d(0.3, 0.2, 1.0).normalized();  // camera frame
+  const Eigen::Vector3d v(0.8, 0.6, 0.0);                                                   // map frame, m/s
+  const auto pose_at = [&](double tau) { return Pose{s.truth.R * testing::small_rotation(w * tau), s.truth.t + v * tau}; };
+  RenderOptions ro;
+  const Image moving = render_frame_moving(s.camera, s.map, pose_at, 0.0, ro, 1).image;
+  ReadoutMotion sensor;
+  sensor.angular_velocity_rad_s = w;
+  sensor.source = "test: the true rate";
+  const std::int64_t t_ns = 1'000'000'000;
+  const auto seeded_track = [&] {
+    LocalizerTrack track;
+    for (int k = 2; k >= 1; --k) {
+      LocalizerTrack::Localized l;
+      l.timestamp_ns = t_ns - k * 33'333'333;
+      l.map_from_cam = Pose{s.truth.R, s.truth.t - v * (k * 0.033333333)};
+      l.covariance = 1e-6 * Eigen::Matrix<double, 6, 6>::Identity();
+      track.poses.push_back(l);
+    }
+    return track;
+  };
+  LocalizerOptions on;
+  on.per_line_motion = true;
+  on.use_tracking = false;
+  LocalizerOptions off = on;
+  off.per_line_motion = false;
+  const Localizer loc_on(s.camera, s.map, on), loc_off(s.camera, s.map, off);
+  LocalizerTrack t1 = seeded_track(), t2 = seeded_track();
+  const auto a = loc_on.localize(moving.view(), t_ns, s.q_enu_cam, sensor, &t1);
+  const auto b = loc_off.localize(moving.view(), t_ns, s.q_enu_cam, sensor, &t2);
+  INFO(a.why << " | " << b.why);
+  REQUIRE(a.ok());
+  REQUIRE(b.ok());
+  const double err_on = (a.map_from_cam.t - s.truth.t).norm(), err_off = (b.map_from_cam.t - s.truth.t).norm();
+  INFO("position error: time model " << err_on << " m, one pose " << err_off << " m");
+  CHECK(!a.readout_motion.still());
+  CHECK((a.readout_motion.velocity_mps - v).norm() < 1e-6);
+  CHECK(err_on < 0.005);  // as the still frame above: the decoder's rim error
+  CHECK(err_off > 3.0 * err_on);
+  if (refinement_available()) {
+    // The frame held at one pose with the same (now wrong) motion: the fit prefers one
+    // pose and gives the per_line_motion = false answer, to the solver's tolerance (its
+    // start is the motion-compensated closed form: measured 0.2 um apart).
+    LocalizerTrack t3 = seeded_track(), t4 = seeded_track();
+    const auto c = loc_on.localize(s.image.view(), t_ns, s.q_enu_cam, sensor, &t3);
+    const auto d = loc_off.localize(s.image.view(), t_ns, s.q_enu_cam, sensor, &t4);
+    INFO(c.why);
+    REQUIRE(c.ok());
+    CHECK(c.why.find("one pose fits better") != std::string::npos);
+    CHECK(c.readout_motion.still());
+    CHECK((c.map_from_cam.t - d.map_from_cam.t).norm() < 1e-5);
+  }
+  // A still motion (no sensor rotation, no track) is the one-pose answer bit for bit.
+  const auto e = loc_on.localize(s.image.view(), t_ns, s.q_enu_cam, std::nullopt, nullptr);
+  const auto f = loc_off.localize(s.image.view(), t_ns, s.q_enu_cam, std::nullopt, nullptr);
+  REQUIRE(e.ok());
+  CHECK(e.map_from_cam.t == f.map_from_cam.t);
+  CHECK(e.map_from_cam.R == f.map_from_cam.R);
 }

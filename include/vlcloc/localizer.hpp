@@ -79,12 +79,13 @@ struct LocalizerOptions {
   // frame is one pose (every lamp seen at the timestamp). Off by default until it
   // meets its accuracy target on moving-camera renders (docs/accuracy.md).
   bool per_line_motion = false;
-  // The velocity within the frame, and without the sensor's rotation its rotation
-  // rate, come from the track's last two poses when they and this frame are at most
-  // track_max_gap_s apart, and when they differ from zero by more than the
-  // motion_significance quantile (chi-square, 3 dof) of their uncertainty: the poses'
-  // covariances, plus acceleration_sigma_mps2 times the time from the poses to this
-  // frame for the velocity.
+  // The velocity within the frame comes from the track's last poses (LocalizerTrack)
+  // when they and this frame are at most track_max_gap_s apart in turn (its covariance:
+  // the poses' over their time spread, plus acceleration_sigma_mps2 times its age, squared).
+  // Without the sensor's rotation the rotation rate comes from the same two poses when
+  // it differs from zero by more than the motion_significance quantile (chi-square,
+  // 3 dof) of its uncertainty. With a motion that is not still the refinement is run
+  // with it and as one pose, and the lower cost wins (docs/localizer.md).
   double track_max_gap_s = 0.2;
   double acceleration_sigma_mps2 = 2.0;
   double motion_significance = 1e-3;
@@ -141,7 +142,9 @@ LocalizationResult localize_lamps(const Camera& camera, const LedMap& map, const
 struct LocalizerTrack {
   std::optional<DecodeResult> previous;
   int frames_since_full_search = 0;
-  // The last two localized frames (oldest first): the velocity within the next frame.
+  // The last kMaxPoses localized frames (oldest first): the velocity within the next
+  // frame, a straight line through their positions (1/10 s at 30 fps: the noise of two
+  // poses' difference over 1/30 s is ~3x larger).
   // Each holds the pose at its lamps' mean readout time (timestamp + readout_time_s),
   // which the lamps determine whatever velocity was assumed (the pose at the timestamp
   // carries the assumed velocity times readout_time_s: differencing those would feed
@@ -153,6 +156,7 @@ struct LocalizerTrack {
     Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Zero();
   };
   std::vector<Localized> poses;
+  static constexpr std::size_t kMaxPoses = 4;
 };
 
 // The camera's motion over the frame at timestamp_ns: the rotation from the angle

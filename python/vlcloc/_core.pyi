@@ -2462,7 +2462,7 @@ class LocalizerOptions:
     @property
     def motion_significance(self) -> float:
         """
-        Chi-square (3 dof) tail probability for using the track's velocity / rotation rate.
+        Chi-square (3 dof) tail probability for using the track's rotation rate (without the sensor).
         """
     @motion_significance.setter
     def motion_significance(self, arg0: float) -> None:
@@ -2478,7 +2478,7 @@ class LocalizerOptions:
     @property
     def track_max_gap_s(self) -> float:
         """
-        The track's velocity only from poses at most this far apart (and from this frame).
+        The track's velocity only from poses at most this far apart in turn (and from this frame).
         """
     @track_max_gap_s.setter
     def track_max_gap_s(self, arg0: float) -> None:
