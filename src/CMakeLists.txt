@@ -38,6 +38,7 @@ add_library(vlcloc STATIC
   simulator.cpp
   lamp_optics.cpp
   simulation.cpp
+  motion.cpp
 )
 add_library(vlcloc::vlcloc ALIAS vlcloc)
 target_link_libraries(vlcloc PUBLIC vlcloc_geometry PRIVATE ${OpenCV_LIBS} yaml-cpp)
@@ -63,7 +64,7 @@ endif()
 # vlcloc::refine is an interface target, so consumers can always link it.
 target_sources(vlcloc PRIVATE refinement_unavailable.cpp)
 if(VLCLOC_HAVE_CERES)
-  add_library(vlcloc_refine STATIC refinement.cpp)
+  add_library(vlcloc_refine STATIC refinement.cpp refinement_prepare.cpp refinement_ceres.cpp)
   target_link_libraries(vlcloc_refine PUBLIC vlcloc PRIVATE Ceres::ceres)
   target_compile_definitions(vlcloc_refine PUBLIC VLCLOC_HAVE_CERES=1)
   vlcloc_set_warnings(vlcloc_refine)
@@ -80,7 +81,7 @@ install(TARGETS vlcloc_refine EXPORT vlclocTargets
 
 # vlcloc::localizer: decoder + solvers + (optional) refinement joined per frame,
 # and dataset replay. Apps and the Python module link it.
-add_library(vlcloc_localizer STATIC localizer.cpp replay.cpp)
+add_library(vlcloc_localizer STATIC localizer.cpp localizer_motion.cpp replay.cpp)
 add_library(vlcloc::localizer ALIAS vlcloc_localizer)
 target_link_libraries(vlcloc_localizer PUBLIC vlcloc vlcloc_refine PRIVATE ${OpenCV_LIBS})
 set_target_properties(vlcloc_localizer PROPERTIES EXPORT_NAME localizer)

@@ -34,7 +34,7 @@ vlcloc_add_test(test_geometry
 vlcloc_add_test(test_dataset SOURCES test_dataset.cpp LIBS ${OpenCV_LIBS})
 vlcloc_add_test(test_simulator SOURCES test_simulator.cpp LIBS ${OpenCV_LIBS})
 vlcloc_add_test(test_lamp_optics SOURCES test_lamp_optics.cpp)
-vlcloc_add_test(test_refinement SOURCES test_refinement.cpp test_refinement_centres.cpp LIBS vlcloc::refine)
+vlcloc_add_test(test_refinement SOURCES test_refinement.cpp test_refinement_centres.cpp test_motion.cpp LIBS vlcloc::refine)
 vlcloc_add_test(test_decoder SOURCES test_decoder.cpp LIBS ${OpenCV_LIBS})
 vlcloc_add_test(test_localizer SOURCES test_localizer.cpp test_localizer_centres.cpp LIBS vlcloc::localizer)
 vlcloc_add_test(test_robustness SOURCES test_robustness.cpp LIBS vlcloc::localizer)

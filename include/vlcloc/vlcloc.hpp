@@ -28,6 +28,7 @@
 
 // Refinement, per-frame localization and replay (vlcloc::localizer).
 #include <vlcloc/localizer.hpp>
+#include <vlcloc/motion.hpp>
 #include <vlcloc/refinement.hpp>
 #include <vlcloc/replay.hpp>
 
