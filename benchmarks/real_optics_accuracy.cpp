@@ -3,7 +3,7 @@
 // lamp radiance, glare and camera-response options, scored against the renderer's
 // truth (never against the decoder's own model of a lamp).
 //
-//   build/<dir>/benchmarks/real_optics_accuracy [frames_per_class=30] [seed=1]
+//   build/<dir>/benchmarks/real_optics_accuracy [frames_per_class=30] [seed=1] [classes=12345]
 //   build/<dir>/benchmarks/real_optics_accuracy --figure OUT.png   (docs/figures/real_optics.png)
 //
 // A lamp is scored when its core's image radius (LampTruth::ellipse.semi_major) is
@@ -214,7 +214,10 @@ int main(int argc, char** argv) {
                                  OpticsClass::kCameraOutput, OpticsClass::kCombined};
   std::map<int, ClassStats> stats;
   const auto t_run = std::chrono::steady_clock::now();
+  const std::string only = argc > 3 ? argv[3] : "12345";  // the classes to run, by number
+  const auto run = [&](OpticsClass cls) { return only.find(static_cast<char>('0' + static_cast<int>(cls))) != std::string::npos; };
   for (const OpticsClass cls : classes) {
+    if (!run(cls)) continue;
     // One stream per class, so that a class's frames do not depend on the others'.
     std::mt19937_64 rng(seed * 1000003ull + static_cast<unsigned>(cls));
     ClassStats& s = stats[static_cast<int>(cls)];
@@ -251,6 +254,7 @@ int main(int argc, char** argv) {
               "| core radius px | lit periods | core periods | centre err median px | freq err median | decode median ms |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const OpticsClass cls : classes) {
+    if (!run(cls)) continue;
     ClassStats& s = stats[static_cast<int>(cls)];
     std::printf("| %s | %d | %d | %.2f%% | %d | %d | %d | %d | %d (%d) | %.0f-%.0f | %.1f-%.1f | %.1f-%.1f | %.2f | %.2f%% | %.1f |\n",
                 optics_class_name(cls), s.frames, s.lamps, pct(s.identified, s.lamps), s.wrong, s.unknown, s.missed,
@@ -261,6 +265,7 @@ int main(int argc, char** argv) {
   }
   std::printf("\nWhy lamps were not identified (count per reason, numbers stripped):\n\n");
   for (const OpticsClass cls : classes) {
+    if (!run(cls)) continue;
     ClassStats& s = stats[static_cast<int>(cls)];
     std::vector<std::pair<int, std::string>> v;
     for (const auto& [k, c] : s.reasons) v.emplace_back(c, k);

@@ -23,12 +23,14 @@ void reject_blurred(DecodeResult& res, const DecoderOptions& o) {
   // The limits are for a 1920-pixel-wide frame: the same optics blur more pixels
   // of a finer sensor (a 6000-pixel phone photo: x3.1).
   const double px_scale = std::max(1.0, std::max(res.width, res.height) / kReferenceFramePx);
+  // A lamp whose rim is no conic (a glare halo) has no outline: its edge width is
+  // the halo's falloff, not a blur (the dim and duplicate tests still apply to it).
   std::vector<double> blur;
   for (const auto& l : res.lamps)
-    if (l.map_index) blur.push_back(l.blur_sigma_px);
+    if (l.map_index && l.conic_usable) blur.push_back(l.blur_sigma_px);
   const double med = median_of(blur);
   for (auto& l : res.lamps) {
-    if (!l.map_index) continue;
+    if (!l.map_index || !l.conic_usable) continue;
     const bool too_blurred = l.blur_sigma_px > o.max_rim_blur_px * px_scale ||
                              (blur.size() >= 2 && l.blur_sigma_px > std::max(kMinRelativeBlurPx * px_scale, o.blur_ratio * med));
     if (too_blurred) {
@@ -45,12 +47,16 @@ void reject_blurred(DecodeResult& res, const DecoderOptions& o) {
 // two or more lamps, or next to one lamp, is caught whichever lamp it carries.
 void reject_dim(DecodeResult& res, const DecoderOptions& o) {
   if (!(o.min_brightness_ratio > 0.0)) return;
+  // A lamp whose rim is no conic (a saturated core in its halo) has no measured
+  // on-level to compare (its stripes are read on the halo): it is neither tested
+  // nor a reference (a reflection of it is caught as a duplicate ID).
+  const auto comparable = [](const DetectedLamp& L) { return L.map_index && L.conic_usable; };
   std::vector<bool> dim(res.lamps.size(), false);
   for (std::size_t i = 0; i < res.lamps.size(); ++i) {
-    if (!res.lamps[i].map_index) continue;
+    if (!comparable(res.lamps[i])) continue;
     std::vector<double> others;
     for (std::size_t j = 0; j < res.lamps.size(); ++j)
-      if (j != i && res.lamps[j].map_index) others.push_back(res.lamps[j].on_level);
+      if (j != i && comparable(res.lamps[j])) others.push_back(res.lamps[j].on_level);
     if (others.empty()) continue;
     dim[i] = res.lamps[i].on_level < o.min_brightness_ratio * median_of(others);
   }

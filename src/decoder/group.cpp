@@ -64,11 +64,13 @@ void measure_pieces(const Search& s, const Candidate& c, Readout readout, const 
                     const MeasureOne& measure_one, int depth, int& budget,
                     std::vector<std::pair<Candidate, Measured>>& out) {
   Measured m = measure_one(c);
-  // A lamp: an ellipse with stripes that match a map lamp (or too few periods to
-  // read a code). One whose code matches no lamp may be two objects merged too.
+  // A lamp: stripes that match a map lamp (its rim an ellipse or not: a bare LED's
+  // halo is no ellipse, and its bands would split apart), or an ellipse with too
+  // few periods to read a code. One whose code matches no lamp may be two objects
+  // merged too.
   const auto lamp_like = [&](const Measured& q) {
-    return q.ok && q.lamp.rim_rms_px <= o.max_rim_rms_px &&
-           (q.lamp.map_index.has_value() || !(q.lamp.frequency_hz > 0.0));
+    return q.ok && (q.lamp.map_index.has_value() ||
+                    (q.lamp.rim_rms_px <= o.max_rim_rms_px && !(q.lamp.frequency_hz > 0.0)));
   };
   if (!lamp_like(m) && depth > 0 && budget > 0) {
     const std::vector<Candidate> parts = split_at_widest_gap(s, c, readout, o);
@@ -119,9 +121,31 @@ void measure_region(const cv::Mat& grey, const cv::Rect& region, const Pipeline&
       Measured m2 = measure(grey, s, c, pl.cam, pl.o, pl.full_scale, &m.fit, &m.fit, m.lamp.blur_sigma_px);
       if (m2.ok) m = std::move(m2);
     }
+    // A rim that is no conic (a bare LED's glare), or a clipped blob whose stripes
+    // inside the rim give no frequency (a saturated core in its halo: the stripes go
+    // on beyond it): the stripes are read again over every line the light reaches.
+    // Kept when they give a frequency there; then the rim is no outline of the lamp
+    // (its light reaches past it), so the lamp reports its centre only.
+    // When its halo gives no stripes, a blob whose rim is no conic is not identified
+    // on the stripes inside that rim (they rest on a shape that is no lamp's outline).
+    const bool no_conic = m.lamp.rim_rms_px > pl.o.max_rim_rms_px;
+    bool halo_read = false;
+    if (no_conic || (m.clipped && (!m.ok || !(m.lamp.frequency_hz > 0.0)))) {
+      Measured mh = measure(grey, s, c, pl.cam, pl.o, pl.full_scale, nullptr, hint ? &*hint : nullptr, 0.0, true);
+      if (mh.ok && (mh.lamp.frequency_hz > 0.0 || !m.ok)) {
+        m = std::move(mh);
+        m.lamp.conic_usable = false;
+        halo_read = true;
+      }
+    }
     // Matched here, so that a blob whose stripes match no lamp of the map (a lamp
     // and a window merged into one ellipse-like blob) is split too (measure_pieces).
-    if (m.ok && m.lamp.rim_rms_px <= pl.o.max_rim_rms_px) match(m, pl.cam, pl.map, pl.o);
+    if (m.ok && (halo_read || !no_conic)) {
+      match(m, pl.cam, pl.map, pl.o);
+    } else if (m.ok) {
+      m.lamp.reason = Reason::kOutlier;
+      m.lamp.note = "not an ellipse (rim RMS " + std::to_string(m.lamp.rim_rms_px) + " px) and no stripes over a halo";
+    }
     return m;
   };
   std::vector<std::pair<Candidate, Measured>> pieces;
@@ -144,11 +168,8 @@ void measure_region(const cv::Mat& grey, const cv::Rect& region, const Pipeline&
                              (c.box.y + c.box.height >= r.y + r.height - s_scale_slack && r.y + r.height < grey.rows);
         if (touches) continue;
       }
-      if (m.lamp.rim_rms_px > pl.o.max_rim_rms_px) {
-        m.lamp.reason = Reason::kOutlier;
-        m.lamp.note = "not an ellipse (rim RMS " + std::to_string(m.lamp.rim_rms_px) + " px)";
-      }  // else matched in measure_one
-      // Undistorted conic for the solvers.
+      // Matched in measure_one. Undistorted conic for the solvers (a lamp whose rim
+      // is no conic, conic_usable false, gives them its centre only).
       m.lamp.conic_undistorted = undistorted_conic(m.lamp, pl.cam);
       res.lamps.push_back(std::move(m.lamp));
       brightness.push_back(m.brightness);

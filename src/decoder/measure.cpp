@@ -44,7 +44,7 @@ bool place_in_image(DetectedLamp& L, const LinePatch& p, const RimFit& rf, bool 
 
 Measured measure(const cv::Mat& grey, const Search& s, const Candidate& c, const Camera& cam,
                  const DecoderOptions& o, double full_scale, const StripeFit* saturated,
-                 const StripeFit* hint, double saturated_blur) {
+                 const StripeFit* hint, double saturated_blur, bool halo) {
   Measured out;
   const bool columns = cam.readout == Readout::kColumns;
   // Margins around the component: the search's quantisation (scale) plus the blur.
@@ -60,6 +60,7 @@ Measured measure(const cv::Mat& grey, const Search& s, const Candidate& c, const
     out.why = "no contrast";
     return out;
   }
+  out.clipped = lv.amax + lv.ambient >= kClip * full_scale;
   const RimPoints pts = find_rim_points(p, lv, ext, full_scale, saturated);
   if (pts.rim.size() < kMinRimPoints) {
     out.why = "too few rim points";
@@ -73,18 +74,44 @@ Measured measure(const cv::Mat& grey, const Search& s, const Candidate& c, const
   const Eigen::Matrix3d& C = rf.conic->C;
   // The second pass over a saturated lamp keeps the first pass's blur (rim_blur).
   const double blur_sigma = saturated ? saturated_blur : rim_blur(pts, *rf.conic);
-  const LineExtent extent = line_extent(C);
+  LineExtent extent = line_extent(C);
   if (!extent.ok) {
     out.why = "no ellipse fits the rim";
     return out;
   }
-  LineProfile prof = read_line_profile(p, C, extent, blur_sigma);
+  // A rim that is no conic (DecoderOptions::max_rim_rms_px: a bare LED's glare, a
+  // halo) is reported with its centre only (conic_usable false); `halo`: its stripes
+  // are read over every line the lamp's light reaches, normalised by its envelope
+  // (read_halo_profile), not inside an outline it does not have.
+  const bool conic_usable = rf.rms <= o.max_rim_rms_px;
+  LineProfile prof;
+  LinePatch wide;                                        // the halo's patch (kHaloReach)
+  Eigen::Vector2d halo_centre = Eigen::Vector2d::Zero();  // halo: the envelope's centre - the rim fit's
+  if (!halo) {
+    prof = read_line_profile(p, C, extent, blur_sigma);
+  } else {
+    const double half = 0.5 * std::max(c.box.width, c.box.height);
+    wide = cut_patch(grey, s, c, columns, static_cast<int>(std::ceil((kHaloReach - 1.0) * half)) + margin);
+    const Eigen::Vector2d shift(p.pos0 - wide.pos0, p.line0 - wide.line0);
+    const Eigen::Vector2d rim_centre = ellipse_from_conic(*rf.conic)->center + shift;
+    halo_centre = rim_centre;
+    prof = read_halo_profile(wide, halo_centre, kHaloReach * half, lv.ambient, full_scale);
+    halo_centre -= rim_centre;  // the move from the rim fit's centre
+    extent.ymin = prof.first - 0.5;
+    extent.ymax = prof.first + static_cast<double>(prof.values.size()) - 0.5;
+  }
   if (!place_in_image(out.lamp, p, rf, pts.cut_by_edge, grey.cols, grey.rows)) {
     out.why = "no ellipse fits the rim";
     return out;
   }
+  out.lamp.conic_usable = conic_usable;
+  if (halo) {
+    // The lamp's centre is the envelope's (patch offsets are the same in image pixels,
+    // with the axes swapped for column readout).
+    out.lamp.ellipse.center += p.columns ? Eigen::Vector2d(halo_centre.y(), halo_centre.x()) : halo_centre;
+  }
   out.brightness = lv.amax;
-  read_stripes(out, std::move(prof), p, extent, lv.ambient, blur_sigma, full_scale, cam, o, hint);
+  read_stripes(out, std::move(prof), halo ? wide : p, extent, lv.ambient, blur_sigma, full_scale, cam, o, hint);
   return out;
 }
 

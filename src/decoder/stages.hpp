@@ -85,6 +85,30 @@ constexpr double kReferenceFramePx = 1920.0;
 constexpr double kMinRelativeBlurPx = 1.5;
 // Tracking: lamps found through two overlapping boxes closer than this are one.
 constexpr double kSameLampPx = 1.0;
+// Halo profile (a lamp whose rim is no conic: a bare LED's saturated core in its
+// glare halo): a line joins the profile when the halo's envelope on it reaches this
+// fraction of the envelope's brightest unclipped level (the benchmark's "lit line"
+// is a lift of 0.1 of full scale; below ~0.1 the line's stripe level rests on a few
+// grey levels and the noise of m = sum g v / sum g^2 grows as 1 / envelope).
+constexpr double kHaloLineFraction = 0.1;
+// Rounds of the alternating fit (envelope <-> line levels): the rank-1 model
+// I = m(line) g(radius) converges in 2-3 from a flat start; one more as margin.
+constexpr int kHaloRounds = 4;
+// The halo is read within this many times the search component's half size around
+// the lamp's centre: the component is the part above the search threshold (~0.2 of
+// full scale for a saturated lamp), the halo's lit lines (a lift >= 0.1 of full
+// scale) reach past it. Light of another source inside that disk enters the
+// envelope's bins and biases the levels of its lines: 2x keeps the disk well inside
+// a lamp spacing of 6+ radii.
+constexpr double kHaloReach = 2.0;
+// The envelope's peak (the scale of kHaloLineFraction) is taken over bins with at
+// least this many pixels on bright lines: a bin next to the clipped core may hold
+// only a few pixels of dim lines, whose level v / m is noise.
+constexpr int kHaloMinBinPixels = 8;
+// The halo centre search starts with steps of this many pixels: the rim fit's centre
+// is off by up to ~half a stripe period along the readout axis (its points lie on the
+// bright lines); halving steps and repeated moves reach several times that.
+constexpr double kHaloCentreStepPx = 4.0;
 // Line-time calibration: the second pass's lamp is the first pass's when its centre
 // is within this many pixels on each axis.
 constexpr double kSameLampLineTimePx = 2.0;
@@ -188,9 +212,20 @@ struct LineProfile {
   std::vector<double> values;
   int first = -1;      // patch line of values[0]
   float pmax = 0.0f;   // brightest pixel that entered it
+  bool unclipped = false;  // the values are line levels of unclipped pixels only (read_halo_profile)
 };
 LineProfile read_line_profile(const LinePatch& p, const Eigen::Matrix3d& C, const LineExtent& e,
                               double blur_sigma);
+// The line profile of a lamp whose rim is no conic (a saturated core in a glare
+// halo): the glare acts before the readout, so every pixel of line i reads
+// ambient + m(i) g(x) with g the lamp's static image (core + halo). With g radial
+// around `centre` (patch coordinates), m and g are fitted alternately (least squares
+// over the unclipped pixels within `radius` of it); values[i] = ambient + m(i) * the
+// envelope's brightest unclipped level, over the lines the halo lights
+// (kHaloLineFraction).
+// centre: in, the rim fit's; out, the envelope's (the one that explains the pixels best).
+LineProfile read_halo_profile(const LinePatch& p, Eigen::Vector2d& centre, double radius, double ambient,
+                              double full_scale);
 
 // The stripe features of a lamp from its stripe fit; line_first, line_last: the
 // lamp's extent along the readout axis (absolute lines).
@@ -202,6 +237,7 @@ void set_stripe_features(DetectedLamp& L, const StripeFit& fit, double ambient, 
 struct Measured {
   bool ok = false;
   bool saturated = false;  // the lamp's brightest lines are clipped
+  bool clipped = false;    // some line of the blob reaches the clip (set even when !ok)
   StripeFit fit;
   std::string why;  // when !ok: why this blob is not a lamp
   DetectedLamp lamp;
@@ -222,9 +258,11 @@ void read_stripes(Measured& out, LineProfile&& lp, const LinePatch& p, const Lin
 
 // saturated: the stripe model of a first pass over a saturated lamp, and
 // saturated_blur the rim blur that pass measured. hint: a known stripe fit to start from.
+// halo: the stripes are read on the halo profile (read_halo_profile), not inside the
+// rim (for a lamp whose rim is no conic).
 Measured measure(const cv::Mat& grey, const Search& s, const Candidate& c, const Camera& cam,
                  const DecoderOptions& o, double full_scale, const StripeFit* saturated = nullptr,
-                 const StripeFit* hint = nullptr, double saturated_blur = 0.0);
+                 const StripeFit* hint = nullptr, double saturated_blur = 0.0, bool halo = false);
 
 // ---- ID match -------------------------------------------------------------------
 

@@ -112,6 +112,154 @@ LineProfile read_line_profile(const LinePatch& p, const Eigen::Matrix3d& C, cons
   return out;
 }
 
+namespace {
+
+// An unclipped pixel of the halo: its line, position and level above ambient.
+struct HaloPx {
+  int line, pos;
+  double v;
+};
+
+// Half-pixel radius bin of (line, pos) around c (pos, line).
+inline int halo_bin(const HaloPx& q, const Eigen::Vector2d& c) noexcept {
+  return static_cast<int>(2.0 * std::hypot(q.pos - c.x(), q.line - c.y()));
+}
+
+// The envelope g (per radius bin) that best explains the pixels for line levels m
+// (least squares: g_b = sum m v / sum m^2 over the bin); returns the fit's
+// explained energy sum_b (sum m v)^2 / sum m^2 (the residual is sum v^2 minus it).
+double halo_envelope(const std::vector<HaloPx>& px, const Eigen::Vector2d& c, const std::vector<double>& m,
+                     int bins, std::vector<double>& g) {
+  std::vector<double> num(bins, 0.0), den(bins, 0.0);
+  for (const HaloPx& q : px) {
+    const int b = std::min(bins - 1, halo_bin(q, c));
+    num[b] += m[q.line] * q.v;
+    den[b] += m[q.line] * m[q.line];
+  }
+  g.assign(bins, 0.0);
+  double explained = 0.0;
+  for (int k = 0; k < bins; ++k)
+    if (den[k] > 0.0) {
+      g[k] = num[k] / den[k];
+      explained += num[k] * g[k];
+    }
+  return explained;
+}
+
+// Alternating least squares of v = m(line) g(bin) from the current m (kHaloRounds).
+void halo_als(const std::vector<HaloPx>& px, const Eigen::Vector2d& c, int lines, int bins, std::vector<double>& m,
+              std::vector<double>& g, std::vector<char>& line_has) {
+  std::vector<double> num, den;
+  for (int round = 0; round < kHaloRounds; ++round) {
+    halo_envelope(px, c, m, bins, g);
+    num.assign(lines, 0.0);
+    den.assign(lines, 0.0);
+    for (const HaloPx& q : px) {
+      const double gq = g[std::min(bins - 1, halo_bin(q, c))];
+      num[q.line] += gq * q.v;
+      den[q.line] += gq * gq;
+    }
+    line_has.assign(lines, 0);
+    for (int i = 0; i < lines; ++i) {
+      line_has[i] = den[i] > 0.0;
+      m[i] = line_has[i] ? num[i] / den[i] : 0.0;
+    }
+  }
+}
+
+// The centre that the radial envelope explains best (for fixed line levels m):
+// coordinate descent in halving steps from kHaloCentreStepPx down to 1/8 px. The
+// rim fit's centre is biased along the readout axis (its points lie on the bright
+// lines only); the envelope's symmetry does not depend on which lines are bright.
+Eigen::Vector2d halo_centre(const std::vector<HaloPx>& px, Eigen::Vector2d c, const std::vector<double>& m,
+                            int bins) {
+  std::vector<double> g;
+  double best = halo_envelope(px, c, m, bins, g);
+  for (double step = kHaloCentreStepPx; step >= 0.125; step *= 0.5) {
+    bool moved = true;
+    while (moved) {
+      moved = false;
+      for (const Eigen::Vector2d& d : {Eigen::Vector2d(step, 0), Eigen::Vector2d(-step, 0), Eigen::Vector2d(0, step),
+                                      Eigen::Vector2d(0, -step)}) {
+        const double e = halo_envelope(px, c + d, m, bins, g);
+        if (e > best) {
+          best = e;
+          c += d;
+          moved = true;
+        }
+      }
+    }
+  }
+  return c;
+}
+
+}  // namespace
+
+LineProfile read_halo_profile(const LinePatch& p, Eigen::Vector2d& centre, double radius, double ambient,
+                              double full_scale) {
+  LineProfile out;
+  out.unclipped = true;
+  // The unclipped pixels within `radius` of the centre.
+  std::vector<HaloPx> px;
+  const float clip = static_cast<float>(kClip * full_scale);
+  for (int i = 0; i < p.lines; ++i) {
+    const double dy = i - centre.y();
+    if (std::abs(dy) > radius) continue;
+    const double half = std::sqrt(radius * radius - dy * dy);
+    const int a = std::max(0, static_cast<int>(std::ceil(centre.x() - half)));
+    const int b = std::min(p.len - 1, static_cast<int>(std::floor(centre.x() + half)));
+    for (int j = a; j <= b; ++j) {
+      const float v = p.at(i, j);
+      if (v < clip) px.push_back({i, j, v - ambient});
+    }
+  }
+  if (px.empty()) return out;
+  // Bins out to the radius plus the centre's largest move.
+  const int bins = static_cast<int>(2.0 * (radius + 2.0 * kHaloCentreStepPx)) + 2;
+  std::vector<double> m(p.lines, 1.0), g;
+  std::vector<char> line_has;
+  halo_als(px, centre, p.lines, bins, m, g, line_has);
+  centre = halo_centre(px, centre, m, bins);
+  halo_als(px, centre, p.lines, bins, m, g, line_has);
+  // Scale: g's brightest well-sampled bin is 1 (kHaloMinBinPixels on lines at least
+  // half on), m in grey levels there.
+  const double mmax = *std::max_element(m.begin(), m.end());
+  std::vector<int> count(bins, 0);
+  for (const HaloPx& q : px)
+    if (m[q.line] >= 0.5 * mmax) ++count[std::min(bins - 1, halo_bin(q, centre))];
+  double gmax = 0.0;
+  for (int k = 0; k < bins; ++k)
+    if (count[k] >= kHaloMinBinPixels) gmax = std::max(gmax, g[k]);
+  if (!(gmax > 0.0)) return out;
+  // The lines the halo lights: the envelope's brightest pixel on the line.
+  std::vector<double> line_peak(p.lines, 0.0);
+  for (const HaloPx& q : px)
+    line_peak[q.line] = std::max(line_peak[q.line], g[std::min(bins - 1, halo_bin(q, centre))] / gmax);
+  int first = -1, last = -1;
+  for (int i = 0; i < p.lines; ++i)
+    if (line_has[i] && line_peak[i] >= kHaloLineFraction) {
+      if (first < 0) first = i;
+      last = i;
+    }
+  if (first < 0) return out;
+  out.first = first;
+  std::vector<double>& val = out.values;
+  val.assign(static_cast<std::size_t>(last - first + 1), 0.0);
+  int prev = -1;  // last line with a level (lines between without one: interpolated)
+  for (int i = first; i <= last; ++i) {
+    if (!line_has[i]) continue;
+    const double level = ambient + m[i] * gmax;
+    val[static_cast<std::size_t>(i - first)] = level;
+    for (int k = prev + 1; prev >= 0 && k < i; ++k)
+      val[static_cast<std::size_t>(k - first)] =
+          val[static_cast<std::size_t>(prev - first)] +
+          (level - val[static_cast<std::size_t>(prev - first)]) * (k - prev) / static_cast<double>(i - prev);
+    out.pmax = std::max(out.pmax, static_cast<float>(level));
+    prev = i;
+  }
+  return out;
+}
+
 void set_stripe_features(DetectedLamp& L, const StripeFit& fit, double ambient, double line_first, double line_last,
                          double profile_lines, const Camera& cam, const DecoderOptions& o) {
   L.period_lines = fit.period_lines;
@@ -168,7 +316,7 @@ void read_stripes(Measured& out, LineProfile&& lp, const LinePatch& p, const Lin
   const double exposure_s = o.exposure_s > 0.0 ? o.exposure_s : cam.exposure_s;
   const double exposure_lines = exposure_s > 0.0 && cam.line_time_s > 0.0 ? exposure_s / cam.line_time_s : -1.0;
   // Saturated lamps: the profile is clipped; model it (the duty is read below the clip).
-  const double clip = lp.pmax >= kClip * full_scale ? kClip * full_scale : 0.0;
+  const double clip = !lp.unclipped && lp.pmax >= kClip * full_scale ? kClip * full_scale : 0.0;
   out.saturated = clip > 0.0;
   // Tracking (or the second pass over a saturated lamp): start from the known fit;
   // if that run does not land near it, fit from scratch.
