@@ -747,3 +747,43 @@ TEST_CASE("a saturated lamp's rim blur is read on its unclipped lines: not rejec
   CHECK(scored >= 20);
   CHECK(correct == scored);
 }
+
+TEST_CASE("bare LEDs (saturated core, striped glare halo): identified from the halo, centre only") {
+  // The real-optics-bare-led preset (33 MP phone, 20-27 px cores 12x over full scale,
+  // a Moffat halo to 2-4 core radii: docs/simulator.md), its first pose, rows and
+  // columns readout. Its rim is no ellipse: such a lamp comes back identified with
+  // conic_usable false, its stripes read over the halo, its centre the envelope's.
+  SimulationScene sc = simulation_preset("real-optics-bare-led");
+  Camera cam = sc.camera;
+  cam.exposure_s = sc.render.exposure_s;
+  for (const Readout readout : {Readout::kRows, Readout::kColumns}) {
+    cam.readout = readout;
+    const RenderedFrame fr = render_frame(cam, sc.leds, sc.trajectory.poses.at(0), 0.0, sc.render, 7);
+    const DecodeResult res = StripeDecoder(cam, sc.leds).decode(fr.image.view());
+    int centre_only = 0, off_centre = 0;
+    for (const DetectedLamp& l : res.lamps) {
+      if (!l.map_index) continue;
+      // Identified: the right lamp (0 wrong IDs: the ID is one of the lamps in view,
+      // and its frequency within 2% of that lamp's).
+      const LampTruth* t = nullptr;
+      for (const LampTruth& c : fr.lamps)
+        if (c.visible && c.map_index == *l.map_index) t = &c;
+      REQUIRE(t != nullptr);
+      INFO("lamp " << l.id << " r " << t->ellipse.semi_major << " px, rim RMS " << l.rim_rms_px << ", centre error "
+                   << (l.ellipse.center - t->ellipse.center).norm() << " px");
+      CHECK(l.frequency_hz == Approx(sc.leds.lamps[t->map_index].frequency_hz).epsilon(0.02));
+      // Centre within 0.3 of the core's radius of the truth (the real-optics
+      // benchmark's match radius, 7 px here; its median error on such lamps is
+      // 0.8 px). Not yet every lamp: a blob split into bands may carry the right ID
+      // with its centre on one band (the benchmark's "distractors" column); counted.
+      if ((l.ellipse.center - t->ellipse.center).norm() < 0.3 * t->ellipse.semi_major)
+        centre_only += !l.conic_usable;
+      else
+        ++off_centre;
+    }
+    CHECK(centre_only >= 2);
+    CHECK(off_centre <= 1);
+    std::cout << "bare LEDs (" << (readout == Readout::kRows ? "rows" : "columns") << "): " << centre_only
+              << " identified centre-only within 0.3 r, " << off_centre << " identified off-centre\n";
+  }
+}

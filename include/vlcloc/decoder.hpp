@@ -58,8 +58,11 @@ struct DecoderOptions {
   // ordinary light, a reflection without stripes -> not a lamp.
   double min_modulation = 0.15;
   double min_fit_r2 = 0.6;
-  // Rim points farther than this from the fitted ellipse RMS -> the blob is not an
-  // ellipse (reported with Reason::kOutlier).
+  // Rim-fit quality: rim points farther than this from the fitted ellipse (RMS) ->
+  // the rim is no conic (a crisp rim's half-level edges fit to 0.05-0.3 px; at 1 px the
+  // outline is not a disk's image: a bare LED's glare, a halo). Such a blob is read
+  // again over its halo and, when that gives its stripes, kept with conic_usable false
+  // (its ID and centre); otherwise it is not identified (Reason::kOutlier).
   double max_rim_rms_px = 1.0;
   // A lamp's outline is sharp; a reflection of one (on a glossy fixture, a window)
   // carries its stripes but a blurred outline. Blobs whose rim blur exceeds this,
@@ -118,9 +121,10 @@ struct DetectedLamp {
   // solvers take; nullopt when undistortion failed.
   std::optional<ImageConic> conic_undistorted;
   double rim_rms_px = 0.0;                    // RMS distance of the rim points to the ellipse
-  // The ellipse is a conic the solvers can use (a crisp rim: rim_rms_px <= DecoderOptions::max_rim_rms_px).
-  // A lamp without one (a bare LED's glare halo) keeps its id, centre and stripe features,
-  // and the localizer uses it as a bearing to its centre.
+  // The ellipse is a conic the solvers can use (a crisp rim: rim_rms_px <= DecoderOptions::max_rim_rms_px,
+  // and the lamp's stripes not read beyond it). A lamp without one (a bare LED's glare halo)
+  // keeps its id, centre (ellipse.center: the halo envelope's centre) and stripe features
+  // (read over the halo), and the localizer uses it as a bearing to its centre.
   bool conic_usable = true;
 
   double frequency_hz = 0.0;  // 0 when line_time_s is unknown or too few periods

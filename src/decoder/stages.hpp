@@ -109,6 +109,9 @@ constexpr int kHaloMinBinPixels = 8;
 // is off by up to ~half a stripe period along the readout axis (its points lie on the
 // bright lines); halving steps and repeated moves reach several times that.
 constexpr double kHaloCentreStepPx = 4.0;
+// ... on every this-many-th pixel of the halo (tens of thousands of pixels: a
+// quarter of them still gives thousands per radius bin range that fixes the centre).
+constexpr std::size_t kHaloCentreSubsample = 4;
 // Line-time calibration: the second pass's lamp is the first pass's when its centre
 // is within this many pixels on each axis.
 constexpr double kSameLampLineTimePx = 2.0;

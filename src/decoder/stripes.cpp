@@ -219,7 +219,14 @@ LineProfile read_halo_profile(const LinePatch& p, Eigen::Vector2d& centre, doubl
   std::vector<double> m(p.lines, 1.0), g;
   std::vector<char> line_has;
   halo_als(px, centre, p.lines, bins, m, g, line_has);
-  centre = halo_centre(px, centre, m, bins);
+  {
+    // The centre search on every kHaloCentreSubsample-th pixel (its cost is its ~25
+    // passes over the pixels; the ALS runs on all of them).
+    std::vector<HaloPx> sub;
+    sub.reserve(px.size() / kHaloCentreSubsample + 1);
+    for (std::size_t k = 0; k < px.size(); k += kHaloCentreSubsample) sub.push_back(px[k]);
+    centre = halo_centre(sub, centre, m, bins);
+  }
   halo_als(px, centre, p.lines, bins, m, g, line_has);
   // Scale: g's brightest well-sampled bin is 1 (kHaloMinBinPixels on lines at least
   // half on), m in grey levels there.
