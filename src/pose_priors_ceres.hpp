@@ -4,6 +4,8 @@
 // R_map_cam = Exp(dtheta) R_ref, the optical centre t (map frame).
 #pragma once
 
+#include <vlcloc/attitude.hpp>
+
 #include <ceres/rotation.h>
 
 #include <Eigen/Core>
@@ -44,9 +46,8 @@ struct YawPriorCost {
   double inv_sigma;
   template <typename T>
   bool operator()(const T* x, T* r) const {
-    const Eigen::Matrix<T, 3, 3> D = rotation_from(x + 3, *R_ref) * R_sensor.transpose().cast<T>();
-    using std::atan2;
-    r[0] = atan2(D(1, 0) - D(0, 1), D(0, 0) + D(1, 1)) * T(inv_sigma);
+    const Eigen::Matrix<T, 3, 3> R_sensor_t = R_sensor.cast<T>();
+    r[0] = yaw_difference_rad<T>(rotation_from(x + 3, *R_ref), R_sensor_t) * T(inv_sigma);
     return true;
   }
 };

@@ -255,7 +255,7 @@ inline void gravity_residual(const Priors& p, const Eigen::Matrix3d& R, Eigen::V
 inline void yaw_residual(const Priors& p, const Eigen::Matrix3d& R, double* r, Row6* J) {
   const Eigen::Matrix3d D = R * p.R_sensor.transpose();
   const double s = D(1, 0) - D(0, 1), c = D(0, 0) + D(1, 1);
-  *r = std::atan2(s, c) * p.inv_yaw_sigma;
+  *r = yaw_difference_rad(R, p.R_sensor) * p.inv_yaw_sigma;
   if (J) {
     const double n = p.inv_yaw_sigma / (s * s + c * c);
     J->setZero();
@@ -271,10 +271,6 @@ inline double tilt_difference_rad(const Eigen::Matrix3d& R, const Eigen::Matrix3
   return std::atan2(a.cross(b).norm(), a.dot(b));
 }
 
-inline double yaw_difference_rad(const Eigen::Matrix3d& R, const Eigen::Matrix3d& R_sensor) {
-  const Eigen::Matrix3d D = R * R_sensor.transpose();
-  return std::atan2(D(1, 0) - D(0, 1), D(0, 0) + D(1, 1));
-}
 
 inline double square(double x) noexcept { return x * x; }
 

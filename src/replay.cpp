@@ -3,6 +3,7 @@
 // workers, results in frame order, summary against the ground truth.
 #include <vlcloc/replay.hpp>
 
+#include <vlcloc/attitude.hpp>
 #include <vlcloc/json.hpp>
 #include <vlcloc/video.hpp>
 
@@ -33,11 +34,6 @@ namespace fs = std::filesystem;
 using detail::Clock;
 using detail::ms_since;
 
-// Yaw part of the rotation error R_est R_true^T (about map z).
-double yaw_error(const Eigen::Matrix3d& R_est, const Eigen::Matrix3d& R_true) {
-  const Eigen::Matrix3d E = R_est * R_true.transpose();
-  return std::atan2(E(1, 0) - E(0, 1), E(0, 0) + E(1, 1));
-}
 
 // The frames of the videos that frames.csv names (NAME#INDEX rows), decoded on
 // one thread, each video once and front to back, and handed to the workers by
@@ -201,7 +197,7 @@ void process_frame(const Dataset& ds, const Localizer& loc, const ReplayOptions&
   if (out.result.ok() && ds.has_groundtruth()) {
     if (const auto gt = groundtruth_at(ds, f.timestamp_ns)) {
       out.position_error_m = (out.result.map_from_cam.t - gt->t).norm();
-      out.yaw_error_rad = yaw_error(out.result.map_from_cam.R, gt->R);
+      out.yaw_error_rad = yaw_difference_rad(out.result.map_from_cam.R, gt->R);
     }
   }
 }

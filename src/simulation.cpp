@@ -4,6 +4,8 @@
 #include <vlcloc/dataset.hpp>
 #include <vlcloc/simulator.hpp>
 
+#include "splitmix64.hpp"
+
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -23,12 +25,7 @@ namespace fs = std::filesystem;
 namespace vlcloc {
 namespace {
 
-std::uint64_t mix64(std::uint64_t x) noexcept {
-  x += 0x9E3779B97F4A7C15ull;
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
-  return x ^ (x >> 31);
-}
+using detail::splitmix64;
 
 // Camera looking up (optical axis = map +z when untilted): image x along map
 // (cos yaw, sin yaw), then tilted by |tilt| about the horizontal axis tilt / |tilt|.
@@ -888,7 +885,7 @@ SimulationSummary simulate_dataset(const SimulationScene& scene, const std::stri
     const double wf = std::clamp(a.white_fraction, 0.0, 1.0);
     const Eigen::Vector3d sigma(a.gravity_sigma_rad, a.gravity_sigma_rad, a.yaw_sigma_rad);
     const Eigen::Vector3d s_bias = sigma * std::sqrt(1.0 - wf), s_white = sigma * std::sqrt(wf);
-    std::mt19937_64 rng(mix64(seed ^ 0x1A2B3C4D5E6F7081ull));
+    std::mt19937_64 rng(splitmix64(seed ^ 0x1A2B3C4D5E6F7081ull));
     std::normal_distribution<double> N(0.0, 1.0);
     Eigen::Vector3d bias(s_bias.x() * N(rng), s_bias.y() * N(rng), s_bias.z() * N(rng));  // stationary start
     const double t_end = (frame_ns(n - 1) - start_ns) * 1e-9 + 0.2;
@@ -934,7 +931,7 @@ SimulationSummary simulate_dataset(const SimulationScene& scene, const std::stri
                "semi_major_px,semi_minor_px,angle_deg,stripe_period_lines,phase_cycles,frequency_hz,duty_cycle,"
                "c11,c12,c13,c22,c23,c33\n");
   RenderOptions ro = scene.render;
-  ro.phase_seed = mix64(seed ^ mix64(scene.render.phase_seed));
+  ro.phase_seed = splitmix64(seed ^ splitmix64(scene.render.phase_seed));
   SimulationSummary sum;
   sum.frames = n;
   sum.imu_samples = static_cast<int>(ds.imu.size());
@@ -942,7 +939,7 @@ SimulationSummary simulate_dataset(const SimulationScene& scene, const std::stri
   std::vector<double> blur;
   for (int i = 0; i < n; ++i) {
     const auto& f = ds.frames[static_cast<std::size_t>(i)];
-    const std::uint64_t frame_seed = mix64(seed + 0x5157ull * (i + 1));
+    const std::uint64_t frame_seed = splitmix64(seed + 0x5157ull * (i + 1));
     RenderedFrame r;
     if (scene.motion_during_readout) {
       // Line k from the pose at timestamp + k * line_time_s (groundtruth.csv: the pose at line 0).

@@ -2,6 +2,7 @@
 #include <vlcloc/simulator.hpp>
 
 #include "lamp_optics_raster.hpp"
+#include "splitmix64.hpp"
 
 #include <Eigen/SVD>
 
@@ -112,12 +113,7 @@ class NormalStream {
   int left_ = 0;
 };
 
-std::uint64_t splitmix64(std::uint64_t x) noexcept {
-  x += 0x9E3779B97F4A7C15ull;
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
-  return x ^ (x >> 31);
-}
+using detail::splitmix64;
 
 // ---- Geometry helpers ----------------------------------------------------------------
 // Largest squared normalised radius the renderer trusts the distortion model at:

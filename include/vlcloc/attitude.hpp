@@ -132,4 +132,14 @@ inline Eigen::Vector3d up_in_camera(const Eigen::Matrix3d& R_world_cam) {
   return R_world_cam.transpose() * Eigen::Vector3d::UnitZ();
 }
 
+// The heading difference of two camera-to-map rotations: the angle about map z of
+// D = R_a R_b^T, atan2(D10 - D01, D00 + D11) (exact for a pure yaw difference, first
+// order otherwise). Templated for automatic differentiation (ceres::Jet).
+template <typename T>
+T yaw_difference_rad(const Eigen::Matrix<T, 3, 3>& R_a, const Eigen::Matrix<T, 3, 3>& R_b) {
+  using std::atan2;
+  const Eigen::Matrix<T, 3, 3> D = R_a * R_b.transpose();
+  return atan2(D(1, 0) - D(0, 1), D(0, 0) + D(1, 1));
+}
+
 }  // namespace vlcloc
