@@ -308,8 +308,7 @@ std::optional<Eigen::Matrix<double, 6, 6>> centre_covariance(const Camera& camer
     if (!(X.z() > 0.0)) return std::nullopt;
     Eigen::Matrix<double, 2, 3> dxn;
     dxn << 1.0 / X.z(), 0.0, -X.x() / (X.z() * X.z()), 0.0, 1.0 / X.z(), -X.y() / (X.z() * X.z());
-    Eigen::Matrix3d vx;
-    vx << 0.0, -v.z(), v.y(), v.z(), 0.0, -v.x(), -v.y(), v.x(), 0.0;
+    const Eigen::Matrix3d vx = skew(v);
     Eigen::Matrix<double, 3, 6> dX;
     dX.leftCols<3>() = -Rt;
     dX.rightCols<3>() = Rt * vx;

@@ -70,12 +70,6 @@ struct LampData {
   double mean_tau_s = 0.0;
 };
 
-inline Eigen::Matrix3d hat(const Eigen::Vector3d& w) {
-  Eigen::Matrix3d W;
-  W << 0.0, -w.z(), w.y(), w.z(), 0.0, -w.x(), -w.y(), w.x(), 0.0;
-  return W;
-}
-
 // Exp of so(3) (Rodrigues), with the series near zero.
 inline Eigen::Matrix3d exp_so3(const Eigen::Vector3d& w) {
   const double th2 = w.squaredNorm();
@@ -88,7 +82,7 @@ inline Eigen::Matrix3d exp_so3(const Eigen::Vector3d& w) {
     A = std::sin(th) / th;
     B = (1.0 - std::cos(th)) / th2;
   }
-  const Eigen::Matrix3d W = hat(w);
+  const Eigen::Matrix3d W = skew(w);
   return Eigen::Matrix3d::Identity() + A * W + B * (W * W);
 }
 
@@ -119,7 +113,7 @@ inline void conic_and_jacobian(const LampData& lamp, const Eigen::Vector3d& t, c
   Jq->col(2) = entries(Rt * dW * R);
   // W [e_j]x R = W (e_j x R): columns e_j x R.col(k).
   for (int j = 0; j < 3; ++j) {
-    const Eigen::Matrix3d M = Rt * W * (hat(Eigen::Vector3d::Unit(j)) * R);
+    const Eigen::Matrix3d M = Rt * W * (skew(Eigen::Vector3d::Unit(j)) * R);
     Jq->col(3 + j) = entries(M + M.transpose());
   }
 }

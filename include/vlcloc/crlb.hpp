@@ -62,8 +62,7 @@ inline CrlbResult pose_crlb(const Camera& camera, const std::vector<Eigen::Vecto
       dxn << 1.0 / Xc.z(), 0.0, -xn.x() / Xc.z(), 0.0, 1.0 / Xc.z(), -xn.y() / Xc.z();
       const Eigen::Matrix<double, 2, 3> dp_dXc = K2 * distort_normalized_jacobian(camera.distortion, xn) * dxn;
       // X_c = R^T (X - t): d/dt = -R^T; left rotation Exp(d) R: X_c += R^T [v]x d.
-      Eigen::Matrix3d vx;
-      vx << 0.0, -v.z(), v.y(), v.z(), 0.0, -v.x(), -v.y(), v.x(), 0.0;
+      const Eigen::Matrix3d vx = skew(v);
       Eigen::Matrix<double, 3, 6> dXc;
       dXc.leftCols<3>() = -Rt;
       dXc.rightCols<3>() = Rt * vx;

@@ -21,4 +21,11 @@ struct Pose {
   Eigen::Vector3d to_map(const Eigen::Vector3d& X_cam) const { return R * X_cam + t; }
 };
 
+// The cross-product matrix: skew(w) * x = w x x.
+inline Eigen::Matrix3d skew(const Eigen::Vector3d& w) {
+  Eigen::Matrix3d W;
+  W << 0.0, -w.z(), w.y(), w.z(), 0.0, -w.x(), -w.y(), w.x(), 0.0;
+  return W;
+}
+
 }  // namespace vlcloc
