@@ -42,7 +42,7 @@ done
 config='{Checks: "-*,readability-function-size",
          CheckOptions: [{key: readability-function-size.LineThreshold, value: 120}]}'
 if [ ${#sources[@]} -gt 0 ]; then
-  out=$(clang-tidy -p "$build" --quiet --config="$config" --header-filter='src/decoder/|decoder\.hpp' \
+  out=$(clang-tidy -p "$build" --quiet --config="$config" --header-filter='/(src|include/vlcloc)/' \
           "${sources[@]}" 2>/dev/null || true)
   if grep -q "readability-function-size" <<<"$out"; then
     grep -A2 "readability-function-size" <<<"$out"

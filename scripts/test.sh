@@ -8,12 +8,14 @@ cd "$(dirname "$0")/.."
 # Packages and the compiler cache (setup.sh exports its settings for pip's build too).
 source scripts/setup.sh
 bash scripts/build.sh
+# Style of what the last commit changed: formatting of its lines, file and function sizes.
+bash scripts/lint.sh
 ctest --preset release
 
 echo "== Python: the README's commands as written in a fresh venv (build/venv), then pytest"
 # scikit-build-core keeps its build folder in build/<wheel tag>, so the install is incremental.
 python3 tests/readme/run_readme_commands.py build/venv build/readme
-build/venv/bin/pip install -q --disable-pip-version-check pytest
+build/venv/bin/pip install -q --disable-pip-version-check -r tests/python/requirements.txt
 build/venv/bin/python -m pytest -q tests/python
 
 # Robustness (docs/robustness.md): the input, pixel and localizer tests under ASan+UBSan, the threaded
