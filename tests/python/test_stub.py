@@ -11,13 +11,15 @@ import pytest
 
 import vlcloc
 
-STUBGEN_VERSION = "2.5.5"
 ROOT = pathlib.Path(__file__).resolve().parents[2]
+# The pin lives in tests/python/requirements.txt (scripts/test.sh installs from it).
+STUBGEN_VERSION = next(line.split("==")[1].strip() for line in (ROOT / "tests/python/requirements.txt").read_text().splitlines()
+                       if line.startswith("pybind11-stubgen=="))
 
 
 def test_committed_stub_is_the_generated_one(tmp_path):
     pytest.importorskip("pybind11_stubgen")
-    assert importlib.metadata.version("pybind11-stubgen") == STUBGEN_VERSION, "pin: scripts/update_stub.sh"
+    assert importlib.metadata.version("pybind11-stubgen") == STUBGEN_VERSION, "tests/python/requirements.txt pins another version"
     if "site-packages" not in pathlib.Path(vlcloc.__file__).parts:
         pytest.skip("the stub is generated from the pip-installed module (pybind11 pinned in pyproject.toml)")
     subprocess.run([sys.executable, "-m", "pybind11_stubgen", "vlcloc._core", "-o", str(tmp_path),
