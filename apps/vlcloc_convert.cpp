@@ -2,6 +2,8 @@
 // stills or one FFV1/H.264 video), the rest of the index carried over.
 #include <vlcloc/dataset.hpp>
 
+#include "cli.hpp"
+
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
@@ -30,24 +32,17 @@ int main(int argc, char** argv) {
   std::string in, out, to;
   int quality = 95;
   bool quiet = false;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    const auto value = [&](const char* name) -> std::string {
-      if (i + 1 >= argc) {
-        std::fprintf(stderr, "vlcloc_convert: %s needs a value\n", name);
-        std::exit(2);
-      }
-      return argv[++i];
-    };
+  for (cli::ArgReader args("vlcloc_convert", argc, argv); args.next();) {
+    const std::string& a = args.arg();
     if (a == "-h" || a == "--help") {
       usage(stdout);
       return 0;
     } else if (a == "--out") {
-      out = value("--out");
+      out = args.value();
     } else if (a == "--to") {
-      to = value("--to");
+      to = args.value();
     } else if (a == "--jpeg-quality") {
-      const std::string v = value("--jpeg-quality");
+      const std::string v = args.value();
       char* end = nullptr;
       const long q = std::strtol(v.c_str(), &end, 10);
       if (!end || *end || q < 1 || q > 100) {

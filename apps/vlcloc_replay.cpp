@@ -2,6 +2,8 @@
 // ground truth when present (shared/spec/dataset-format.md).
 #include <vlcloc/replay.hpp>
 
+#include "cli.hpp"
+
 #include <chrono>
 #include <cstdio>
 #include <cstring>
@@ -64,37 +66,30 @@ int main(int argc, char** argv) {
   ReplayOptions opt;
   opt.localizer.solver = refinement_available() ? SolverChoice::kRefined : SolverChoice::kExact;
   bool quiet = false;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    const auto value = [&](const char* name) -> std::string {
-      if (i + 1 >= argc) {
-        std::fprintf(stderr, "vlcloc_replay: %s needs a value\n", name);
-        std::exit(2);
-      }
-      return argv[++i];
-    };
+  for (cli::ArgReader args("vlcloc_replay", argc, argv); args.next();) {
+    const std::string& a = args.arg();
     if (a == "-h" || a == "--help") {
       usage(stdout);
       return 0;
     } else if (a == "--out") {
-      out = value("--out");
+      out = args.value();
     } else if (a == "--csv") {
-      csv = value("--csv");
+      csv = args.value();
     } else if (a == "--report") {
-      report = value("--report");
+      report = args.value();
     } else if (a == "--plot") {
-      plot = value("--plot");
+      plot = args.value();
     } else if (a == "--overlay") {
-      overlay = value("--overlay");
+      overlay = args.value();
     } else if (a == "--solver") {
-      const auto s = parse_solver_choice(value("--solver"));
+      const auto s = parse_solver_choice(args.value());
       if (!s) {
         std::fprintf(stderr, "vlcloc_replay: --solver takes patent, exact or refined\n");
         return 2;
       }
       opt.localizer.solver = *s;
     } else if (a == "--threads") {
-      const std::string v = value("--threads");
+      const std::string v = args.value();
       char* end = nullptr;
       const long n = std::strtol(v.c_str(), &end, 10);
       if (!end || *end || n < 0 || n > 1024) {
@@ -105,7 +100,7 @@ int main(int argc, char** argv) {
     } else if (a == "--gravity-sigma-deg" || a == "--yaw-sigma-deg") {
       // The sensor's stated accuracy weights its priors in the refinement and
       // bounds how far a refined attitude may move from it.
-      const std::string v = value(a.c_str());
+      const std::string v = args.value();
       char* end = nullptr;
       const double deg = std::strtod(v.c_str(), &end);
       if (!end || *end || !(deg > 0.0) || !(deg <= 90.0)) {

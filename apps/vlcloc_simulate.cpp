@@ -3,6 +3,8 @@
 #include <vlcloc/dataset.hpp>
 #include <vlcloc/simulator.hpp>
 
+#include "cli.hpp"
+
 #include <cerrno>
 #include <chrono>
 #include <cstdio>
@@ -48,7 +50,8 @@ void usage(std::FILE* out) {
                "emitters, colour JPEG with vignetting (docs/simulator.md, \"Real optics\").\n");
 }
 
-bool parse_u64(const char* s, std::uint64_t& v) {
+bool parse_u64(const std::string& text, std::uint64_t& v) {
+  const char* s = text.c_str();
   char* end = nullptr;
   errno = 0;
   const unsigned long long x = std::strtoull(s, &end, 10);
@@ -64,15 +67,8 @@ int main(int argc, char** argv) {
   std::uint64_t seed = 1, frames = 0;
   bool quiet = false;
   std::optional<VideoCodec> video;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    const auto value = [&](const char* what) -> const char* {
-      if (i + 1 >= argc) {
-        std::fprintf(stderr, "vlcloc_simulate: %s needs a value\n", what);
-        std::exit(2);
-      }
-      return argv[++i];
-    };
+  for (cli::ArgReader args("vlcloc_simulate", argc, argv); args.next();) {
+    const std::string& a = args.arg();
     if (a == "--help" || a == "-h") {
       usage(stdout);
       return 0;
@@ -80,16 +76,16 @@ int main(int argc, char** argv) {
       for (const auto& n : simulation_preset_names()) std::printf("%s\n", n.c_str());
       return 0;
     } else if (a == "--preset") {
-      preset = value("--preset");
+      preset = args.value();
     } else if (a == "--out") {
-      out = value("--out");
+      out = args.value();
     } else if (a == "--seed") {
-      if (!parse_u64(value("--seed"), seed)) {
+      if (!parse_u64(args.value(), seed)) {
         std::fprintf(stderr, "vlcloc_simulate: --seed must be a non-negative integer\n");
         return 2;
       }
     } else if (a == "--frames") {
-      if (!parse_u64(value("--frames"), frames) || frames == 0 || frames > 1000000) {
+      if (!parse_u64(args.value(), frames) || frames == 0 || frames > 1000000) {
         std::fprintf(stderr, "vlcloc_simulate: --frames must be an integer in [1, 1000000]\n");
         return 2;
       }
@@ -97,8 +93,11 @@ int main(int argc, char** argv) {
       quiet = true;
     } else if (a == "--video") {
       video = VideoCodec::kFfv1;
-      if (i + 1 < argc && (std::strcmp(argv[i + 1], "mkv") == 0 || std::strcmp(argv[i + 1], "mp4") == 0))
-        video = std::strcmp(argv[++i], "mp4") == 0 ? VideoCodec::kH264 : VideoCodec::kFfv1;
+      const char* codec = args.peek();
+      if (codec && (std::strcmp(codec, "mkv") == 0 || std::strcmp(codec, "mp4") == 0)) {
+        video = std::strcmp(codec, "mp4") == 0 ? VideoCodec::kH264 : VideoCodec::kFfv1;
+        args.skip();
+      }
     } else if (!a.empty() && a[0] == '-') {
       std::fprintf(stderr, "vlcloc_simulate: unknown option %s\n", a.c_str());
       usage(stderr);

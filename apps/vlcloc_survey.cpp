@@ -2,6 +2,8 @@
 // a code plan before installation (docs/survey.md).
 #include <vlcloc/survey.hpp>
 
+#include "cli.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -69,42 +71,35 @@ int main(int argc, char** argv) {
   bool check = false, quiet = false;
   SurveyOptions opt;
   CodeCheckOptions cco;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    const auto value = [&](const char* name) -> std::string {
-      if (i + 1 >= argc) {
-        std::fprintf(stderr, "vlcloc_survey: %s needs a value\n", name);
-        std::exit(2);
-      }
-      return argv[++i];
-    };
+  for (cli::ArgReader args("vlcloc_survey", argc, argv); args.next();) {
+    const std::string& a = args.arg();
     if (a == "-h" || a == "--help") {
       usage(stdout);
       return 0;
     } else if (a == "--out") {
-      out = value("--out");
+      out = args.value();
     } else if (a == "--report") {
-      report = value("--report");
+      report = args.value();
     } else if (a == "--plot") {
-      plot = value("--plot");
+      plot = args.value();
     } else if (a == "--ignore-groundtruth") {
       opt.ignore_groundtruth = true;
     } else if (a == "--min-frames") {
-      opt.min_frames = static_cast<int>(number_arg(value("--min-frames"), "--min-frames", 1, 1e6));
+      opt.min_frames = static_cast<int>(number_arg(args.value(), "--min-frames", 1, 1e6));
     } else if (a == "--prior-sigma-m") {
-      opt.prior_position_sigma_m = number_arg(value("--prior-sigma-m"), "--prior-sigma-m", 1e-4, 100.0);
+      opt.prior_position_sigma_m = number_arg(args.value(), "--prior-sigma-m", 1e-4, 100.0);
     } else if (a == "--threads") {
-      opt.threads = static_cast<int>(number_arg(value("--threads"), "--threads", 0, 1024));
+      opt.threads = static_cast<int>(number_arg(args.value(), "--threads", 0, 1024));
     } else if (a == "--quiet") {
       quiet = true;
     } else if (a == "--check-codes") {
       check = true;
     } else if (a == "--camera") {
-      camera_path = value("--camera");
+      camera_path = args.value();
     } else if (a == "--leds") {
-      leds_path = value("--leds");
+      leds_path = args.value();
     } else if (a == "--min-radius-px") {
-      cco.min_radius_px = number_arg(value("--min-radius-px"), "--min-radius-px", 4.0, 5000.0);
+      cco.min_radius_px = number_arg(args.value(), "--min-radius-px", 4.0, 5000.0);
     } else if (!a.empty() && a[0] == '-') {
       std::fprintf(stderr, "vlcloc_survey: unknown option %s (see --help)\n", a.c_str());
       return 2;
