@@ -36,8 +36,12 @@ add_library(vlcloc STATIC
   video_io.cpp
   dataset_convert.cpp
   simulator.cpp
+  render_raster.cpp
+  render_sensor.cpp
   lamp_optics.cpp
   simulation.cpp
+  simulation_presets.cpp
+  simulation_yaml.cpp
   motion.cpp
 )
 add_library(vlcloc::vlcloc ALIAS vlcloc)

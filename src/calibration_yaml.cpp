@@ -3,6 +3,7 @@
 #include <vlcloc/dataset.hpp>
 
 #include "io_util.hpp"
+#include "yaml_file.hpp"
 
 #include <yaml-cpp/yaml.h>
 
@@ -17,165 +18,14 @@ namespace vlcloc {
 namespace {
 
 using detail::format_double;
+using detail::parse_yaml_file;
+using detail::YamlFile;
 
-// A parsed YAML file and the path it came from, for error messages.
-struct YamlFile {
-  std::string path;
-  YAML::Node root;
-
-  static int line_of(const YAML::Node& n) {
-    if (!n.IsDefined()) return 0;
-    const YAML::Mark m = n.Mark();
-    return m.is_null() ? 0 : m.line + 1;
-  }
-  [[noreturn]] void fail(const YAML::Node& at, const std::string& field, const std::string& msg) const {
-    throw DatasetError(path, line_of(at), field, msg);
-  }
-
-  // A key of a map that must be there; `field` is its full name for messages.
-  YAML::Node require(const YAML::Node& map, const std::string& key, const std::string& field) const {
-    if (!map.IsMap()) fail(map, field, "expected a map containing '" + key + "'");
-    const YAML::Node v = map[key];
-    if (!v.IsDefined()) fail(map, field, "missing key '" + key + "'");
-    if (v.IsNull()) fail(v, field, "has no value");
-    return v;
-  }
-  static YAML::Node optional(const YAML::Node& map, const std::string& key) {
-    if (!map.IsMap()) return YAML::Node(YAML::NodeType::Undefined);
-    const YAML::Node v = map[key];
-    if (!v.IsDefined() || v.IsNull()) return YAML::Node(YAML::NodeType::Undefined);
-    return v;
-  }
-
-  std::string scalar(const YAML::Node& n, const std::string& field) const {
-    if (!n.IsScalar()) fail(n, field, "expected a single value");
-    return n.Scalar();
-  }
-  // Any number, NaN/Inf included (callers say what range is allowed).
-  double number(const YAML::Node& n, const std::string& field) const {
-    const std::string s = scalar(n, field);
-    const auto v = detail::parse_double(s);
-    if (!v) fail(n, field, "not a number: '" + s + "'");
-    return *v;
-  }
-  double finite_number(const YAML::Node& n, const std::string& field) const {
-    const double v = number(n, field);
-    if (!std::isfinite(v)) fail(n, field, "must be a finite number, found '" + n.Scalar() + "'");
-    return v;
-  }
-  int integer(const YAML::Node& n, const std::string& field) const {
-    const std::string s = scalar(n, field);
-    const auto v = detail::parse_int64(s);
-    if (!v || *v < INT32_MIN || *v > INT32_MAX) fail(n, field, "expected an integer, found '" + s + "'");
-    return static_cast<int>(*v);
-  }
-  std::vector<double> numbers(const YAML::Node& seq, const std::string& field) const {
-    if (!seq.IsSequence()) fail(seq, field, "expected a sequence of numbers [a, b, ...]");
-    std::vector<double> out;
-    for (std::size_t i = 0; i < seq.size(); ++i) {
-      const std::string fi = field + "[" + std::to_string(i) + "]";
-      const YAML::Node e = seq[i];
-      if (e.IsSequence()) {  // nested rows [[a, b, c], [d, e, f], ...]
-        for (std::size_t j = 0; j < e.size(); ++j)
-          out.push_back(finite_number(e[j], fi + "[" + std::to_string(j) + "]"));
-      } else {
-        out.push_back(finite_number(e, fi));
-      }
-    }
-    return out;
-  }
-
-  struct Matrix {
-    int rows = -1, cols = -1;  // -1: a plain sequence, shape not stated
-    std::vector<double> data;
-  };
-  // A matrix as OpenCV writes it (!!opencv-matrix {rows, cols, dt, data}), as ROS
-  // writes it ({rows, cols, data}) or a plain sequence of numbers (row-major).
-  Matrix matrix(const YAML::Node& n, const std::string& field) const {
-    Matrix m;
-    if (n.IsSequence()) {
-      m.data = numbers(n, field);
-      if (n.size() > 0 && n[0].IsSequence()) {
-        m.rows = static_cast<int>(n.size());
-        m.cols = static_cast<int>(n[0].size());
-        if (static_cast<std::size_t>(m.rows) * m.cols != m.data.size())
-          fail(n, field, "rows of different lengths");
-      }
-      return m;
-    }
-    if (!n.IsMap())
-      fail(n, field, "expected a matrix: !!opencv-matrix {rows, cols, dt, data} or a sequence of numbers");
-    m.rows = integer(require(n, "rows", field + ".rows"), field + ".rows");
-    m.cols = integer(require(n, "cols", field + ".cols"), field + ".cols");
-    if (m.rows < 0 || m.cols < 0) fail(n, field, "rows and cols must be >= 0");
-    if (const YAML::Node dt = optional(n, "dt"); dt.IsDefined()) {
-      const std::string t = scalar(dt, field + ".dt");
-      if (t != "d" && t != "f") fail(dt, field + ".dt", "expected 'd' or 'f' (a real matrix), found '" + t + "'");
-    }
-    const YAML::Node data = require(n, "data", field + ".data");
-    m.data = numbers(data, field + ".data");
-    if (m.data.size() != static_cast<std::size_t>(m.rows) * static_cast<std::size_t>(m.cols))
-      fail(data, field + ".data",
-           "has " + std::to_string(m.data.size()) + " numbers, rows x cols = " + std::to_string(m.rows) +
-               " x " + std::to_string(m.cols));
-    return m;
-  }
-};
-
-// yaml-cpp keeps the first of two equal keys silently; YAML forbids them, and a
-// doubled key in a calibration file is a mistake worth naming.
-// `budget` bounds the walk: aliases can make a small file expand exponentially.
-void check_unique_keys(const YamlFile& f, const YAML::Node& n, const std::string& where, long& budget) {
-  if (--budget < 0) f.fail(n, "yaml", "file too large or its aliases expand too far");
-  if (n.IsMap()) {
-    std::vector<std::string> keys;
-    for (const auto& kv : n) {
-      const std::string k = kv.first.IsScalar() ? kv.first.Scalar() : std::string();
-      const std::string field = where.empty() ? k : where + "." + k;
-      if (!k.empty() && std::find(keys.begin(), keys.end(), k) != keys.end())
-        f.fail(kv.first, field, "duplicate key '" + k + "'");
-      keys.push_back(k);
-      check_unique_keys(f, kv.second, field, budget);
-    }
-  } else if (n.IsSequence()) {
-    for (std::size_t i = 0; i < n.size(); ++i)
-      check_unique_keys(f, n[i], where + "[" + std::to_string(i) + "]", budget);
-  }
-}
-
-// OpenCV's FileStorage writes "%YAML:1.0", which is not a YAML directive
-// yaml-cpp accepts; blank that line (keeping line numbers) before parsing.
-YamlFile parse_yaml_file(const std::string& path, const std::string& what) {
-  std::string text = detail::read_text_file(path, what);
-  if (text.compare(0, 3, "\xEF\xBB\xBF") == 0) text.erase(0, 3);  // UTF-8 BOM
-  if (text.compare(0, 6, "%YAML:") == 0) {
-    const auto eol = text.find('\n');
-    text.erase(0, eol == std::string::npos ? text.size() : eol);
-  }
-  YamlFile f;
-  f.path = path;
-  try {
-    f.root = YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    const int line = e.mark.is_null() ? 0 : e.mark.line + 1;
-    std::string msg = "unparsable YAML: " + e.msg;
-    if (!e.mark.is_null()) msg += " (column " + std::to_string(e.mark.column + 1) + ")";
-    throw DatasetError(path, line, "yaml", msg);
-  }
-  if (!f.root.IsMap())
-    throw DatasetError(path, YamlFile::line_of(f.root), "yaml",
-                       f.root.IsNull() || !f.root.IsDefined() ? "file is empty" : "expected a map of keys at the top level");
-  long budget = 1'000'000;  // nodes; a calibration file has a few hundred
-  check_unique_keys(f, f.root, "", budget);
-  return f;
-}
-
-void set_distortion(const YamlFile& f, const YAML::Node& at, const std::string& field,
-                    const std::vector<double>& d, Camera& cam) {
+void set_distortion(const YamlFile& f, const YAML::Node& at, const std::string& field, const std::vector<double>& d,
+                    Camera& cam) {
   const std::size_t n = d.size();
   if (n != 0 && n != 4 && n != 5 && n != 8)
-    f.fail(at, field,
-           "expected 0, 4, 5 or 8 coefficients (k1 k2 p1 p2 [k3 [k4 k5 k6]]), found " + std::to_string(n));
+    f.fail(at, field, "expected 0, 4, 5 or 8 coefficients (k1 k2 p1 p2 [k3 [k4 k5 k6]]), found " + std::to_string(n));
   cam.distortion.setZero();
   for (std::size_t i = 0; i < n; ++i) cam.distortion[static_cast<int>(i)] = d[i];
 }
@@ -238,9 +88,12 @@ void read_rolling_shutter(const YamlFile& f, const YAML::Node& primary, const YA
   std::string field;
   if (const YAML::Node ro = find("readout", &field); ro.IsDefined()) {
     const std::string s = f.scalar(ro, field);
-    if (s == "rows") cam.readout = Readout::kRows;
-    else if (s == "columns") cam.readout = Readout::kColumns;
-    else f.fail(ro, field, "expected 'rows' or 'columns', found '" + s + "'");
+    if (s == "rows")
+      cam.readout = Readout::kRows;
+    else if (s == "columns")
+      cam.readout = Readout::kColumns;
+    else
+      f.fail(ro, field, "expected 'rows' or 'columns', found '" + s + "'");
   }
   if (const YAML::Node ex = find("exposure_s", &field); ex.IsDefined()) {
     cam.exposure_s = f.number(ex, field);
@@ -284,8 +137,7 @@ CameraFile read_ros(const YamlFile& f) {
   const YAML::Node dm = YamlFile::optional(f.root, "distortion_model");
   if (dm.IsDefined()) model = f.scalar(dm, "distortion_model");
   if (model != "plumb_bob" && model != "rational_polynomial")
-    f.fail(dm, "distortion_model",
-           "'" + model + "' is not supported (plumb_bob and rational_polynomial are)");
+    f.fail(dm, "distortion_model", "'" + model + "' is not supported (plumb_bob and rational_polynomial are)");
   if (const YAML::Node d = YamlFile::optional(f.root, "distortion_coefficients"); d.IsDefined()) {
     const std::vector<double> v = distortion_vector(f, d, "distortion_coefficients");
     if (model == "rational_polynomial" && v.size() != 8 && !v.empty())
@@ -311,7 +163,8 @@ CameraFile read_kalibr(const YamlFile& f) {
   }
   const YAML::Node in = f.require(c, "intrinsics", "cam0.intrinsics");
   const std::vector<double> k = f.numbers(in, "cam0.intrinsics");
-  if (k.size() != 4) f.fail(in, "cam0.intrinsics", "expected [fu, fv, pu, pv], found " + std::to_string(k.size()) + " numbers");
+  if (k.size() != 4)
+    f.fail(in, "cam0.intrinsics", "expected [fu, fv, pu, pv], found " + std::to_string(k.size()) + " numbers");
   cam.K << k[0], 0.0, k[2], 0.0, k[1], k[3], 0.0, 0.0, 1.0;
   check_intrinsics(f, in, "cam0.intrinsics", cam);
   const YAML::Node res = f.require(c, "resolution", "cam0.resolution");
@@ -328,7 +181,8 @@ CameraFile read_kalibr(const YamlFile& f) {
     // Kalibr's radtan is [k1, k2, r1, r2] = OpenCV's (k1, k2, p1, p2).
     const std::vector<double> v = f.numbers(d, "cam0.distortion_coeffs");
     if (model == "radtan" && v.size() != 4)
-      f.fail(d, "cam0.distortion_coeffs", "radtan needs [k1, k2, r1, r2], found " + std::to_string(v.size()) + " numbers");
+      f.fail(d, "cam0.distortion_coeffs",
+             "radtan needs [k1, k2, r1, r2], found " + std::to_string(v.size()) + " numbers");
     for (double x : v)
       if (model == "none" && x != 0.0)
         f.fail(d, "cam0.distortion_coeffs", "distortion_model none with non-zero coefficients");
@@ -386,9 +240,12 @@ double degrees_for_exact_radians(double rad) {
 
 std::string_view to_string(CalibrationFormat f) noexcept {
   switch (f) {
-    case CalibrationFormat::kOpenCV: return "OpenCV FileStorage";
-    case CalibrationFormat::kROS: return "ROS camera_calibration";
-    case CalibrationFormat::kKalibr: return "Kalibr camchain";
+    case CalibrationFormat::kOpenCV:
+      return "OpenCV FileStorage";
+    case CalibrationFormat::kROS:
+      return "ROS camera_calibration";
+    case CalibrationFormat::kKalibr:
+      return "Kalibr camchain";
   }
   return "unknown";
 }
@@ -452,7 +309,8 @@ LedMap load_led_map(const std::string& path) {
         f.fail(id, p + ".id", "duplicate id '" + l.id + "' (first at line " + std::to_string(lines[j]) + ")");
     const YAML::Node pos = f.require(e, "position", p + ".position");
     const std::vector<double> xyz = f.numbers(pos, p + ".position");
-    if (xyz.size() != 3) f.fail(pos, p + ".position", "expected [x, y, z], found " + std::to_string(xyz.size()) + " numbers");
+    if (xyz.size() != 3)
+      f.fail(pos, p + ".position", "expected [x, y, z], found " + std::to_string(xyz.size()) + " numbers");
     l.position = Eigen::Vector3d(xyz[0], xyz[1], xyz[2]);
     const YAML::Node r = f.require(e, "radius", p + ".radius");
     l.radius = f.finite_number(r, p + ".radius");
@@ -466,9 +324,12 @@ LedMap load_led_map(const std::string& path) {
       f.fail(du, p + ".duty_cycle", "must be in (0, 1), found " + du.Scalar());
     if (const YAML::Node sv = YamlFile::optional(e, "surveyed"); sv.IsDefined()) {
       const std::string v = f.scalar(sv, p + ".surveyed");
-      if (v == "true" || v == "True" || v == "TRUE") l.surveyed = true;
-      else if (v == "false" || v == "False" || v == "FALSE") l.surveyed = false;
-      else f.fail(sv, p + ".surveyed", "expected true or false, found '" + v + "'");
+      if (v == "true" || v == "True" || v == "TRUE")
+        l.surveyed = true;
+      else if (v == "false" || v == "False" || v == "FALSE")
+        l.surveyed = false;
+      else
+        f.fail(sv, p + ".surveyed", "expected true or false, found '" + v + "'");
     }
     map.lamps.push_back(std::move(l));
     lines.push_back(YamlFile::line_of(id));
@@ -486,10 +347,10 @@ void save_led_map(const LedMap& map, const std::string& path) {
   os << "map_north_deg: " << num(degrees_for_exact_radians(map.map_north_rad)) << "\n";
   os << "leds:\n";
   for (const Lamp& l : map.lamps) {
-    os << "  - { id: " << quoted(l.id) << ", position: [ " << num(l.position.x()) << ", "
-       << num(l.position.y()) << ", " << num(l.position.z()) << " ], radius: " << num(l.radius)
-       << ", frequency_hz: " << num(l.frequency_hz) << ", duty_cycle: " << num(l.duty_cycle)
-       << (l.surveyed ? "" : ", surveyed: false") << " }\n";  // the key's default is true
+    os << "  - { id: " << quoted(l.id) << ", position: [ " << num(l.position.x()) << ", " << num(l.position.y()) << ", "
+       << num(l.position.z()) << " ], radius: " << num(l.radius) << ", frequency_hz: " << num(l.frequency_hz)
+       << ", duty_cycle: " << num(l.duty_cycle) << (l.surveyed ? "" : ", surveyed: false")
+       << " }\n";  // the key's default is true
   }
   detail::write_text_file(path, os.str(), "leds");
 }
