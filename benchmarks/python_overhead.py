@@ -9,6 +9,9 @@
    same buffer. Reported: medians and the ratio.
 
 Batches alternate between Python and C++ so that load on the machine hits both alike.
+The C++ loops live in vlcloc._core._timing, which only a benchmark build has:
+    pip install . -C cmake.define.VLCLOC_PYTHON_TIMING=ON
+(or CMake with -DVLCLOC_BUILD_PYTHON=ON -DVLCLOC_PYTHON_TIMING=ON).
 Usage: python benchmarks/python_overhead.py [--rounds 31] [--calls 2000] [--decodes 21]
 """
 
@@ -21,6 +24,9 @@ import numpy as np
 
 import vlcloc
 from vlcloc import _core
+
+if not hasattr(_core, "_timing"):
+    raise SystemExit("vlcloc._core._timing is missing: build with VLCLOC_PYTHON_TIMING=ON (see this file's docstring)")
 
 
 def exact_scene():

@@ -10,15 +10,33 @@ if(NOT pybind11_FOUND)
   find_package(pybind11 2.10 CONFIG REQUIRED HINTS ${_pybind11_dir})
 endif()
 
+# One file per header (bind.hpp: the shared helpers); compiled as two unity
+# translation units, since every file instantiates the same pybind11 templates.
 pybind11_add_module(_core MODULE
   core_module.cpp
-  geometry.cpp
+  camera.cpp
+  pose.cpp
+  conic.cpp
+  attitude.cpp
+  led_map.cpp
+  observation.cpp
   motion.cpp
   solvers.cpp
-  pipeline.cpp
-  timing.cpp
+  refinement.cpp
+  crlb.cpp
+  decoder.cpp
+  simulator.cpp
+  dataset.cpp
+  localizer.cpp
+  replay.cpp
   media.cpp
   survey.cpp)
+set_target_properties(_core PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 10)
+if(VLCLOC_PYTHON_TIMING)
+  # Benchmark builds only: pip install . -C cmake.define.VLCLOC_PYTHON_TIMING=ON
+  target_sources(_core PRIVATE timing.cpp)
+  target_compile_definitions(_core PRIVATE VLCLOC_PYTHON_TIMING)
+endif()
 target_link_libraries(_core PRIVATE vlcloc::localizer vlcloc::survey)
 target_compile_features(_core PRIVATE cxx_std_17)
 vlcloc_set_warnings(_core)

@@ -5,6 +5,7 @@
 
 #include <vlcloc/common.hpp>
 #include <vlcloc/image.hpp>
+#include <vlcloc/observation.hpp>
 
 #include <pybind11/eigen.h>
 #include <pybind11/numpy.h>
@@ -14,6 +15,8 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include <cstring>
+#include <functional>
 #include <memory>
 #include <sstream>
 #include <string>
@@ -24,10 +27,21 @@ namespace vlcloc::python {
 
 namespace py = pybind11;
 
-void bind_geometry(py::module_& m);
+void bind_camera(py::module_& m);
+void bind_pose(py::module_& m);
+void bind_conic(py::module_& m);
+void bind_attitude(py::module_& m);
+void bind_led_map(py::module_& m);
+void bind_observation(py::module_& m);
 void bind_motion(py::module_& m);
 void bind_solvers(py::module_& m);
-void bind_pipeline(py::module_& m);
+void bind_refinement(py::module_& m);
+void bind_crlb(py::module_& m);
+void bind_decoder(py::module_& m);
+void bind_simulator(py::module_& m);
+void bind_dataset(py::module_& m);
+void bind_localizer(py::module_& m);
+void bind_replay(py::module_& m);
 void bind_timing(py::module_& m);
 void bind_media(py::module_& m);
 void bind_survey(py::module_& m);
@@ -87,8 +101,7 @@ inline ImageView numpy_to_view(const py::handle& obj, py::array& holder) {
   py::array arr = py::array::ensure(obj);
   if (!arr) throw py::type_error("image must be a numpy array (H x W or H x W x C, uint8 or uint16)");
   if (arr.ndim() != 2 && arr.ndim() != 3)
-    throw py::value_error("image must have 2 (H x W) or 3 (H x W x C) dimensions, got " +
-                          std::to_string(arr.ndim()));
+    throw py::value_error("image must have 2 (H x W) or 3 (H x W x C) dimensions, got " + std::to_string(arr.ndim()));
   const int channels = arr.ndim() == 3 ? static_cast<int>(arr.shape(2)) : 1;
   if (channels != 1 && channels != 3 && channels != 4)
     throw py::value_error("image must have 1, 3 (BGR) or 4 (BGRA) channels, got " + std::to_string(channels));
@@ -104,8 +117,8 @@ inline ImageView numpy_to_view(const py::handle& obj, py::array& holder) {
     throw py::type_error("image dtype must be uint8 or uint16, got " + std::string(py::str(arr.dtype())));
   }
   const py::ssize_t item = arr.itemsize();
-  const bool packed = (arr.ndim() == 2 || arr.strides(2) == item) &&
-                      arr.strides(1) == item * channels && arr.strides(0) >= item * channels * arr.shape(1);
+  const bool packed = (arr.ndim() == 2 || arr.strides(2) == item) && arr.strides(1) == item * channels &&
+                      arr.strides(0) >= item * channels * arr.shape(1);
   if (!packed) {
     holder = py::array::ensure(arr, py::array::c_style);
     arr = holder;
@@ -179,6 +192,50 @@ inline std::string fmt_vec(const Eigen::VectorXd& v) {
   for (Eigen::Index i = 0; i < v.size(); ++i) os << (i ? ", " : "") << v[i];
   os << "]";
   return os.str();
+}
+
+// A Python callable usable from any C++ thread: takes the GIL to call (and to be
+// released); an exception it raises is reported as unraisable instead of
+// unwinding through C++ worker threads.
+template <typename... Args>
+std::function<void(Args...)> threadsafe_callback(const py::object& f) {
+  if (f.is_none()) return {};
+  std::shared_ptr<py::object> held(new py::object(f), [](py::object* p) {
+    py::gil_scoped_acquire gil;
+    delete p;
+  });
+  return [held](Args... args) {
+    py::gil_scoped_acquire gil;
+    try {
+      (*held)(args...);
+    } catch (py::error_already_set& e) {
+      e.discard_as_unraisable("vlcloc progress callback");
+    }
+  };
+}
+
+inline std::vector<LampObservation> observations_from(const py::sequence& seq) {
+  std::vector<LampObservation> out;
+  out.reserve(py::len(seq));
+  for (const auto& o : seq) out.push_back(o.cast<const LampObservation&>());
+  return out;
+}
+
+inline Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> rows3(
+    const std::vector<Eigen::Vector3d>& v) {
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> out(static_cast<Eigen::Index>(v.size()), 3);
+  for (std::size_t i = 0; i < v.size(); ++i) out.row(static_cast<Eigen::Index>(i)) = v[i].transpose();
+  return out;
+}
+
+// A numpy image copied into an Image (for calls that keep or write it).
+inline Image image_from_numpy(const py::object& obj) {
+  py::array holder;
+  const ImageView v = numpy_to_view(obj, holder);
+  Image img(v.width, v.height, v.channels, v.depth);
+  const auto row_bytes = static_cast<std::size_t>(img.stride_bytes());
+  for (int y = 0; y < v.height; ++y) std::memcpy(img.row(y), v.row(y), row_bytes);
+  return img;
 }
 
 }  // namespace vlcloc::python

@@ -12,6 +12,44 @@
 namespace py = pybind11;
 using namespace vlcloc;
 
+namespace vlcloc::python {
+
+std::string reason_name(Reason r) {
+  return std::string("Reason.") + [r] {
+    switch (r) {
+      case Reason::kOk:
+        return "OK";
+      case Reason::kInvalidInput:
+        return "INVALID_INPUT";
+      case Reason::kDegenerateGeometry:
+        return "DEGENERATE_GEOMETRY";
+      case Reason::kNoIntersection:
+        return "NO_INTERSECTION";
+      case Reason::kAmbiguous:
+        return "AMBIGUOUS";
+      case Reason::kNotEnoughLamps:
+        return "NOT_ENOUGH_LAMPS";
+      case Reason::kNoAttitude:
+        return "NO_ATTITUDE";
+      case Reason::kNoLamp:
+        return "NO_LAMP";
+      case Reason::kUnknownLamp:
+        return "UNKNOWN_LAMP";
+      case Reason::kOutlier:
+        return "OUTLIER";
+      case Reason::kNotConverged:
+        return "NOT_CONVERGED";
+      case Reason::kUnavailable:
+        return "UNAVAILABLE";
+      case Reason::kRejected:
+        return "REJECTED";
+    }
+    return "?";
+  }();
+}
+
+}  // namespace vlcloc::python
+
 PYBIND11_MODULE(_core, m) {
   m.doc() =
       "vlcloc: camera-based visible light positioning (compiled core). Units are SI and radians; "
@@ -60,18 +98,32 @@ PYBIND11_MODULE(_core, m) {
     }
   });
 
-  m.def("version", [] { return std::string(vlcloc::version()); }, "The C++ library's version, 'MAJOR.MINOR.PATCH'.");
+  m.def(
+      "version", [] { return std::string(vlcloc::version()); }, "The C++ library's version, 'MAJOR.MINOR.PATCH'.");
   m.def("built_with_ceres", &vlcloc::built_with_ceres, "Whether the Ceres refinement was built into this module.");
   m.attr("__version__") = std::string(vlcloc::version());
   m.attr("PI") = kPi;
   m.def("deg_to_rad", &deg_to_rad, py::arg("deg"), "Degrees -> radians.");
   m.def("rad_to_deg", &rad_to_deg, py::arg("rad"), "Radians -> degrees.");
 
-  vlcloc::python::bind_geometry(m);
+  vlcloc::python::bind_camera(m);
+  vlcloc::python::bind_pose(m);
+  vlcloc::python::bind_conic(m);
+  vlcloc::python::bind_attitude(m);
+  vlcloc::python::bind_led_map(m);
+  vlcloc::python::bind_observation(m);
   vlcloc::python::bind_motion(m);
   vlcloc::python::bind_solvers(m);
-  vlcloc::python::bind_pipeline(m);
+  vlcloc::python::bind_refinement(m);
+  vlcloc::python::bind_crlb(m);
+  vlcloc::python::bind_decoder(m);
+  vlcloc::python::bind_simulator(m);
+  vlcloc::python::bind_dataset(m);
+  vlcloc::python::bind_localizer(m);
+  vlcloc::python::bind_replay(m);
+#ifdef VLCLOC_PYTHON_TIMING
   vlcloc::python::bind_timing(m);
+#endif
   vlcloc::python::bind_media(m);
   vlcloc::python::bind_survey(m);
 }

@@ -2,33 +2,20 @@
 // rows) and re-encoding a dataset. Heavy calls release the GIL.
 #include "bind.hpp"
 
+#include <pybind11/functional.h>
+
 #include <vlcloc/dataset.hpp>
 #include <vlcloc/video.hpp>
-
-#include <pybind11/functional.h>
 
 #include <cstring>
 
 namespace vlcloc::python {
 
-namespace {
-
-Image copy_of_numpy(const py::object& obj) {
-  py::array holder;
-  const ImageView v = numpy_to_view(obj, holder);
-  Image img(v.width, v.height, v.channels, v.depth);
-  const auto row_bytes = static_cast<std::size_t>(img.stride_bytes());
-  for (int y = 0; y < v.height; ++y) std::memcpy(img.row(y), v.row(y), row_bytes);
-  return img;
-}
-
-}  // namespace
-
 void bind_media(py::module_& m) {
   m.def(
       "write_image",
       [](const std::string& path, const py::object& image, int jpeg_quality) {
-        const Image img = copy_of_numpy(image);
+        const Image img = image_from_numpy(image);
         py::gil_scoped_release release;
         write_image(path, img, jpeg_quality);
       },
@@ -91,7 +78,8 @@ void bind_media(py::module_& m) {
           py::arg("frame"), "Appends a frame (uint8, HxW or HxWx3). Raises DatasetError for another size or layout.")
       .def("close", &VideoWriter::close, "Flushes and closes the file.")
       .def_property_readonly("frames_written", &VideoWriter::frames_written)
-      .def("__enter__", [](VideoWriter& w) -> VideoWriter& { return w; }, py::return_value_policy::reference)
+      .def(
+          "__enter__", [](VideoWriter& w) -> VideoWriter& { return w; }, py::return_value_policy::reference)
       .def("__exit__", [](VideoWriter& w, const py::args&) { w.close(); });
 
   py::class_<FrameEncoding> enc(m, "FrameEncoding", "How convert_dataset writes the frames.");

@@ -1,5 +1,5 @@
-// Solvers: the patent's two-LED closed form, the exact gravity-aware closed
-// forms, the lamp PnP, the Ceres refinement and the Cramer-Rao bound.
+// Python bindings of include/vlcloc/solvers/*.hpp: the patent's two-lamp closed form, the exact gravity-aware closed
+// forms, the lamp PnP and the centre-only solvers.
 #include "bind.hpp"
 
 #include <vlcloc/crlb.hpp>
@@ -15,13 +15,6 @@ namespace vlcloc::python {
 
 namespace {
 
-std::vector<LampObservation> observations_from(const py::sequence& seq) {
-  std::vector<LampObservation> out;
-  out.reserve(py::len(seq));
-  for (const auto& o : seq) out.push_back(o.cast<const LampObservation&>());
-  return out;
-}
-
 std::vector<LampCentreObservation> centres_from(const py::sequence& seq) {
   std::vector<LampCentreObservation> out;
   out.reserve(py::len(seq));
@@ -29,29 +22,7 @@ std::vector<LampCentreObservation> centres_from(const py::sequence& seq) {
   return out;
 }
 
-std::string reason_repr(Reason r) { return std::string("Reason.") + [r] {
-    switch (r) {
-      case Reason::kOk: return "OK";
-      case Reason::kInvalidInput: return "INVALID_INPUT";
-      case Reason::kDegenerateGeometry: return "DEGENERATE_GEOMETRY";
-      case Reason::kNoIntersection: return "NO_INTERSECTION";
-      case Reason::kAmbiguous: return "AMBIGUOUS";
-      case Reason::kNotEnoughLamps: return "NOT_ENOUGH_LAMPS";
-      case Reason::kNoAttitude: return "NO_ATTITUDE";
-      case Reason::kNoLamp: return "NO_LAMP";
-      case Reason::kUnknownLamp: return "UNKNOWN_LAMP";
-      case Reason::kOutlier: return "OUTLIER";
-      case Reason::kNotConverged: return "NOT_CONVERGED";
-      case Reason::kUnavailable: return "UNAVAILABLE";
-      case Reason::kRejected: return "REJECTED";
-    }
-    return "?";
-  }();
-}
-
 }  // namespace
-
-std::string reason_name(Reason r) { return reason_repr(r); }
 
 void bind_solvers(py::module_& m) {
   // ---- Patent ------------------------------------------------------------------------
@@ -74,10 +45,9 @@ void bind_solvers(py::module_& m) {
       .def_readwrite("lamp_position", &PatentLampObservation::lamp_position, "Lamp (x, y, z) in the map.");
 
   py::class_<PatentProblem>(m, "PatentProblem", "Inputs of the patent's two-LED solver.")
-      .def(py::init([](const std::array<PatentLampObservation, 2>& lamps, double r, double f,
-                       const Eigen::Vector2d& pp, const PatentAngles& angles, double north) {
-             return PatentProblem{lamps, r, f, pp, angles, north};
-           }),
+      .def(py::init([](const std::array<PatentLampObservation, 2>& lamps, double r, double f, const Eigen::Vector2d& pp,
+                       const PatentAngles& angles,
+                       double north) { return PatentProblem{lamps, r, f, pp, angles, north}; }),
            py::arg("lamps"), py::arg("lamp_radius"), py::arg("focal_px"),
            py::arg("principal_point") = Eigen::Vector2d(Eigen::Vector2d::Zero()), py::arg("angles") = PatentAngles{},
            py::arg("map_north_rad") = 0.0, "lamps: a pair of PatentLampObservation.")
@@ -114,7 +84,7 @@ void bind_solvers(py::module_& m) {
       .def_property_readonly("ok", &PatentSolution::ok, "reason == Reason.OK")
       .def("__bool__", &PatentSolution::ok)
       .def("__repr__", [](const PatentSolution& s) {
-        if (!s.ok()) return "PatentSolution(" + reason_repr(s.reason) + ", why='" + s.why + "')";
+        if (!s.ok()) return "PatentSolution(" + reason_name(s.reason) + ", why='" + s.why + "')";
         return "PatentSolution(OK, position=" + fmt_vec(s.position) + ", why='" + s.why + "')";
       });
 
@@ -143,7 +113,7 @@ void bind_solvers(py::module_& m) {
       .def("__bool__", &ExactSolution::ok)
       .def("__repr__", [](const ExactSolution& s) {
         std::ostringstream os;
-        os << "ExactSolution(" << reason_repr(s.reason);
+        os << "ExactSolution(" << reason_name(s.reason);
         if (s.ok())
           os << ", t=" << fmt_vec(s.map_from_cam.t) << ", yaw_rad=" << s.yaw_rad << ", residual_px=" << s.residual_px
              << ", lamps_used=" << s.lamps_used;
@@ -195,9 +165,10 @@ void bind_solvers(py::module_& m) {
       },
       py::arg("K"), py::arg("observations"), py::arg("options") = PnpOptions{},
       "6-DoF pose from >= 2 lamps' conics without an angle sensor.");
+
   // ---- Centre-only lamps (solvers/centres.hpp, p3p.hpp, up2p.hpp) -----------------------
-  py::class_<LampCentreObservation>(m, "LampCentreObservation",
-                                    "A lamp seen only as a point: its measured centre (ideal pixels), position, radius.")
+  py::class_<LampCentreObservation>(
+      m, "LampCentreObservation", "A lamp seen only as a point: its measured centre (ideal pixels), position, radius.")
       .def(py::init([](const Eigen::Vector2d& c, const Eigen::Vector3d& p, double r) {
              return LampCentreObservation{c, p, r};
            }),
@@ -210,8 +181,8 @@ void bind_solvers(py::module_& m) {
       .def_readwrite("lamp_radius", &LampCentreObservation::lamp_radius, "Metres; 0 for a point source.")
       .def("__repr__", [](const LampCentreObservation& o) {
         std::ostringstream os;
-        os << "LampCentreObservation(center_px=" << fmt_vec(o.center_px) << ", lamp_position=" << fmt_vec(o.lamp_position)
-           << ", lamp_radius=" << o.lamp_radius << ")";
+        os << "LampCentreObservation(center_px=" << fmt_vec(o.center_px)
+           << ", lamp_position=" << fmt_vec(o.lamp_position) << ", lamp_radius=" << o.lamp_radius << ")";
         return os.str();
       });
   py::class_<CentrePose>(m, "CentrePose", "One pose a centre solver found.")
@@ -233,7 +204,7 @@ void bind_solvers(py::module_& m) {
       .def("__bool__", &CentreSolution::ok)
       .def("__repr__", [](const CentreSolution& s) {
         std::ostringstream os;
-        os << "CentreSolution(" << reason_repr(s.reason) << ", poses=" << s.count;
+        os << "CentreSolution(" << reason_name(s.reason) << ", poses=" << s.count;
         if (s.count > 0) os << ", t=" << fmt_vec(s.best().map_from_cam.t) << ", residual_px=" << s.best().residual_px;
         if (*s.why) os << ", why='" << s.why << "'";
         os << ")";
@@ -274,7 +245,8 @@ void bind_solvers(py::module_& m) {
         return centre_reprojection_residual_px(K, p, v.data(), v.size());
       },
       py::arg("K"), py::arg("map_from_cam"), py::arg("observations"),
-      "RMS miss (ideal px) of the predicted centres (the model of lamp_image_center_px); inf if none can be evaluated.");
+      "RMS miss (ideal px) of the predicted centres (the model of lamp_image_center_px); inf if none can be "
+      "evaluated.");
 
   m.def(
       "conic_reprojection_residual_px",
@@ -283,95 +255,6 @@ void bind_solvers(py::module_& m) {
       },
       py::arg("K"), py::arg("map_from_cam"), py::arg("observation"),
       "RMS distance (px) of the predicted disk rim to the observed conic (inf when it cannot be evaluated).");
-
-  // ---- Refinement ----------------------------------------------------------------------
-  py::enum_<RefinementBackend>(m, "RefinementBackend", "Which solver minimises the refinement's objective.")
-      .value("DENSE", RefinementBackend::kDense, "Hand-written Levenberg-Marquardt, analytic Jacobians (default).")
-      .value("CERES", RefinementBackend::kCeres, "ceres::Solve on the same residuals (reference).");
-  auto ropt = py::class_<RefinementOptions>(m, "RefinementOptions", "Options of refine_pose.");
-  def_kwargs_init<RefinementOptions>(ropt);
-  ropt.def_readwrite("backend", &RefinementOptions::backend)
-      .def_readwrite("rim_sigma_px", &RefinementOptions::rim_sigma_px)
-      .def_readwrite("huber_px", &RefinementOptions::huber_px)
-      .def_readwrite("max_iterations", &RefinementOptions::max_iterations)
-      .def_readwrite("function_tolerance", &RefinementOptions::function_tolerance,
-                     "Stop when a step lowers the cost by less than this fraction of it.")
-      .def_readwrite("parameter_tolerance", &RefinementOptions::parameter_tolerance,
-                     "Stop when the step is shorter than this times (|t| + this).")
-      .def_readwrite("estimate_covariance", &RefinementOptions::estimate_covariance)
-      .def_readwrite("prior_bound_probability", &RefinementOptions::prior_bound_probability,
-                     "Rate at which correct refinements are rejected by the chi-square test of the refined "
-                     "attitude against the sensor (sensor error as stated).")
-      .def_readwrite("use_yaw_prior", &RefinementOptions::use_yaw_prior)
-      .def_readwrite("closed_form_start", &RefinementOptions::closed_form_start)
-      .def_readwrite("max_rms_px", &RefinementOptions::max_rms_px)
-      .def_readwrite("min_rim_points_per_lamp", &RefinementOptions::min_rim_points_per_lamp)
-      .def_readwrite("center_sigma_px", &RefinementOptions::center_sigma_px,
-                     "1 sigma of a centre-only lamp's measured centre, per axis, raw pixels.");
-
-  py::class_<RefinementResult>(m, "RefinementResult", "Result of refine_pose.")
-      .def_readonly("reason", &RefinementResult::reason)
-      .def_readonly("why", &RefinementResult::why)
-      .def_readonly("map_from_cam", &RefinementResult::map_from_cam)
-      .def_readonly("covariance", &RefinementResult::covariance,
-                    "6x6 over (x, y, z, rot x, rot y, rot z), map frame, rotation on the left.")
-      .def_readonly("has_covariance", &RefinementResult::has_covariance)
-      .def_readonly("initial_cost", &RefinementResult::initial_cost)
-      .def_readonly("final_cost", &RefinementResult::final_cost)
-      .def_readonly("iterations", &RefinementResult::iterations)
-      .def_readonly("rms_px", &RefinementResult::rms_px)
-      .def_readonly("rim_points_used", &RefinementResult::rim_points_used)
-      .def_readonly("centres_used", &RefinementResult::centres_used, "Centre-only lamps (a point residual each).")
-      .def_property_readonly("ok", [](const RefinementResult& r) { return r.reason == Reason::kOk; })
-      .def("__repr__", [](const RefinementResult& r) {
-        std::ostringstream os;
-        os << "RefinementResult(" << reason_repr(r.reason) << ", t=" << fmt_vec(r.map_from_cam.t)
-           << ", rms_px=" << r.rms_px << ", iterations=" << r.iterations;
-        if (!r.why.empty()) os << ", why='" << r.why << "'";
-        os << ")";
-        return os.str();
-      });
-  m.def("refinement_available", &refinement_available, "True when built with the Ceres refinement.");
-  m.def(
-      "refine_pose",
-      [](const Camera& cam, const py::sequence& lamps, const Pose& start,
-         const std::optional<AttitudeMeasurement>& att, const RefinementOptions& o,
-         const std::optional<ReadoutMotion>& motion) {
-        const auto v = observations_from(lamps);
-        py::gil_scoped_release release;
-        return refine_pose(cam, v, start, att ? &*att : nullptr, motion ? &*motion : nullptr, o);
-      },
-      py::arg("camera"), py::arg("lamps"), py::arg("start"), py::arg("attitude") = py::none(),
-      py::arg("options") = RefinementOptions{}, py::arg("motion") = py::none(),
-      "Maximum-likelihood refinement over the lamps' rim points with the angle sensor as a prior "
-      "(attitude=None: no prior). motion: a ReadoutMotion (each rim point fitted with the pose at its "
-      "line's time; the result is the pose at the frame's timestamp) or None. Releases the GIL.");
-
-  // ---- CRLB -------------------------------------------------------------------------------
-  py::class_<CrlbResult>(m, "CrlbResult", "Cramer-Rao bound on the pose.")
-      .def_readonly("valid", &CrlbResult::valid)
-      .def_readonly("fisher_information", &CrlbResult::fisher_information)
-      .def_readonly("covariance_bound", &CrlbResult::covariance_bound)
-      .def_readonly("position_sigma_bound_m", &CrlbResult::position_sigma_bound_m)
-      .def_readonly("position_rmse_bound_m", &CrlbResult::position_rmse_bound_m)
-      .def_readonly("rotation_rmse_bound_rad", &CrlbResult::rotation_rmse_bound_rad)
-      .def("__repr__", [](const CrlbResult& c) {
-        std::ostringstream os;
-        os << "CrlbResult(valid=" << (c.valid ? "True" : "False")
-           << ", position_rmse_bound_m=" << c.position_rmse_bound_m
-           << ", rotation_rmse_bound_rad=" << c.rotation_rmse_bound_rad << ")";
-        return os.str();
-      });
-  m.def(
-      "pose_crlb",
-      [](const Camera& cam, const py::object& lamp_positions, double lamp_radius, const Pose& truth,
-         int rim_points_per_lamp, double rim_sigma_px, const std::optional<AttitudeMeasurement>& prior) {
-        const auto pos = numpy_to_points3(lamp_positions);
-        return pose_crlb(cam, pos, lamp_radius, truth, rim_points_per_lamp, rim_sigma_px, prior ? &*prior : nullptr);
-      },
-      py::arg("camera"), py::arg("lamp_positions"), py::arg("lamp_radius"), py::arg("truth"),
-      py::arg("rim_points_per_lamp"), py::arg("rim_sigma_px"), py::arg("prior") = py::none(),
-      "Cramer-Rao bound for rim points at equal angles on each lamp (lamp_positions N x 3).");
 }
 
 }  // namespace vlcloc::python
