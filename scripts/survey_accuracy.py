@@ -91,8 +91,12 @@ def errors(truth, surveyed, ids):
     return pos, rad
 
 
+def median_or_nan(v):
+    return statistics.median(v) if v else float("nan")
+
+
 def fmt_mm(v):
-    return "%.2f" % (1e3 * v)
+    return "—" if math.isnan(v) else "%.2f" % (1e3 * v)
 
 
 def main():
@@ -144,8 +148,8 @@ def main():
         all_gt += list(zip(pos, rad))
         sig = {l["id"]: l["position_sigma_m"] for l in rep["lamps"] if l["position_sigma_m"]}
         med_sig = statistics.median(math.sqrt(sum(x * x for x in sig[i])) for i in ids) if ids else float("nan")
-        rows_gt.append((name, nframes, len(seen3), len(ids), statistics.median(prior_pos), statistics.median(pos),
-                        max(pos), med_sig, max(rad)))
+        rows_gt.append((name, nframes, len(seen3), len(ids), median_or_nan(prior_pos), median_or_nan(pos),
+                        max(pos, default=float("nan")), med_sig, max(rad, default=float("nan"))))
 
         # Without ground truth: two anchors.
         anchors = sorted(truth, key=lambda l: -full.get(l["id"], 0))[:2]
@@ -166,8 +170,8 @@ def main():
         unknown3 = [i for i in seen3 if i not in anchor_ids]
         pos_all, _ = errors(truth, s_ng, unknown3)  # the ones not surveyed count at their prior error
         rows_nogt.append((name, ",".join(sorted(anchor_ids)), len(unknown3), len(ids_ng),
-                          statistics.median(prior_pos), statistics.median(pos), max(pos), max(rad),
-                          statistics.median(pos_all)))
+                          median_or_nan(prior_pos), median_or_nan(pos), max(pos, default=float("nan")),
+                          max(rad, default=float("nan")), median_or_nan(pos_all)))
 
         # Replays with each map, same frames, same ground truth.
         res = {}

@@ -99,7 +99,7 @@ install(TARGETS vlcloc_localizer EXPORT vlclocTargets
 # The fits need Ceres; without it survey_dataset reports Reason::kUnavailable.
 add_library(vlcloc_lampsurvey STATIC survey_report.cpp survey_codes.cpp)
 if(VLCLOC_HAVE_CERES)
-  target_sources(vlcloc_lampsurvey PRIVATE survey_fit.cpp)
+  target_sources(vlcloc_lampsurvey PRIVATE survey_fit.cpp survey_start.cpp)
   target_link_libraries(vlcloc_lampsurvey PRIVATE Ceres::ceres)
 else()
   target_sources(vlcloc_lampsurvey PRIVATE survey_unavailable.cpp)

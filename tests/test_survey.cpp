@@ -250,6 +250,28 @@ TEST_CASE("survey without ground truth: two anchors and the angle sensor", "[sur
   INFO("median pose error " << pose_err[pose_err.size() / 2] << " m");
   CHECK(pose_err[pose_err.size() / 2] < 0.02);
 
+  // Other priors, each lamp 5-10 cm off: the start (centres, then rims) must bring
+  // every one within the rim fit's basin, whatever the draw.
+  for (const std::uint64_t seed : {21u, 22u, 23u, 24u}) {
+    Dataset d = ds;
+    d.leds = perturbed(f.truth, seed);
+    for (std::size_t j = 0; j < d.leds.lamps.size(); ++j) {
+      const bool is_anchor = j == 1 || j == 4;
+      if (is_anchor) d.leds.lamps[j] = f.truth.lamps[j];
+      d.leds.lamps[j].surveyed = is_anchor;
+    }
+    const SurveyResult rs = survey_dataset(d, {});
+    REQUIRE(rs.ok());
+    std::vector<double> e;
+    for (std::size_t j = 0; j < rs.lamps.size(); ++j)
+      if (rs.lamps[j].status == LampSurveyStatus::kSurveyed)
+        e.push_back((rs.lamps[j].surveyed.position - f.truth.lamps[j].position).norm());
+    INFO("prior seed " << seed << ": " << survey_summary_text(rs));
+    REQUIRE(e.size() >= 3);
+    std::sort(e.begin(), e.end());
+    CHECK(e[e.size() / 2] < 0.010);
+  }
+
   // Fewer than two anchors: a clear error naming the key.
   ds.leds.lamps[4].surveyed = false;
   try {
@@ -284,9 +306,12 @@ Reads render_decode(const Camera& cam, const Lamp& a, const Lamp& b, double radi
     dm.lamps = {l, other};
     const DecodeResult d = StripeDecoder(cam, dm).decode(fr.image.view());
     for (const DetectedLamp& x : d.lamps) {
-      if (x.reason == Reason::kAmbiguous) ++out.ambiguous;
-      else if (x.reason == Reason::kOk && x.map_index == std::optional<std::size_t>(0)) ++out.right;
-      else if (x.reason == Reason::kOk) ++out.wrong;
+      if (x.reason == Reason::kAmbiguous)
+        ++out.ambiguous;
+      else if (x.reason == Reason::kOk && x.map_index == std::optional<std::size_t>(0))
+        ++out.right;
+      else if (x.reason == Reason::kOk)
+        ++out.wrong;
     }
   }
   return out;
