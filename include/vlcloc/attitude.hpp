@@ -128,8 +128,8 @@ struct AttitudeMeasurement {
 };
 
 // Gravity direction helpers. "Up" (map/ENU +z) expressed in the camera frame.
-inline Eigen::Vector3d up_in_camera(const Eigen::Matrix3d& R_world_cam) {
-  return R_world_cam.transpose() * Eigen::Vector3d::UnitZ();
+inline Eigen::Vector3d up_in_camera(const Eigen::Matrix3d& R_map_cam) {
+  return R_map_cam.transpose() * Eigen::Vector3d::UnitZ();
 }
 
 // The heading difference of two camera-to-map rotations: the angle about map z of
