@@ -24,9 +24,9 @@ if [ -n "$fmt" ] && ! grep -qE "^(no modified files to format|clang-format did n
   status=1
 fi
 
-echo "== sizes: the changed library files (<= 700 lines, no function over 120)"
+echo "== sizes: the changed library and binding files (<= 700 lines, no function over 120, no binding over 300)"
 mapfile -t changed < <(git diff --name-only --diff-filter=AM "$base" -- 'src/*.cpp' 'src/*.hpp' 'include/vlcloc/*.hpp' \
-                         'include/vlcloc/solvers/*.hpp')
+                         'include/vlcloc/solvers/*.hpp' 'bindings/*.cpp')
 if [ ${#changed[@]} -gt 0 ]; then
   bash scripts/check_sizes.sh build/release "${changed[@]}" || status=1
 else
