@@ -1,7 +1,11 @@
 // Decoder speed on one core: a 1920x1080 frame with 2-4 lamps (radius ~30 px,
 // 3-4 stripe periods across, blur, noise, distortion, distractors), full-frame
-// search and tracking mode. OpenCV's own thread pool is set to one thread.
+// search and tracking mode; and a 33 MP phone frame (7712x4352, the real-optics
+// phone camera) of bare LEDs in their glare halo (grey) or of diffuser lamps stored
+// as a colour JPEG. OpenCV's own thread pool is set to one thread.
 #include <support/decoder_scenes.hpp>
+#include <support/jpeg.hpp>
+#include <support/real_optics_scenes.hpp>
 #include <vlcloc/conic_fit.hpp>
 #include <vlcloc/decoder.hpp>
 #include <vlcloc/simulator.hpp>
@@ -72,6 +76,50 @@ void BM_DecodeTracking(benchmark::State& state) {
   state.counters["lamps_in_view"] = f.lamps;
 }
 BENCHMARK(BM_DecodeTracking)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+
+// A 33 MP frame of the real-optics phone camera (tests/support/real_optics_scenes.hpp,
+// as real_optics_accuracy renders it), rendered once: Arg 2 = class 2 (bare LEDs,
+// 8-bit grey), Arg 4 = class 4 (diffuser lamps, colour JPEG, cut by the border).
+// Drawn until at least 5 lamps are whole in view.
+struct PhoneFixture {
+  OpticsScene os;
+  Image image;
+  int lamps = 0;
+};
+
+PhoneFixture make_phone(int cls) {
+  cv::setNumThreads(1);
+  std::mt19937_64 rng(33u + static_cast<unsigned>(cls));
+  for (int attempt = 0; attempt < 100; ++attempt) {
+    OpticsSceneOptions o;
+    o.cls = static_cast<OpticsClass>(cls);
+    o.phone = true;
+    PhoneFixture f;
+    f.os = make_optics_scene(rng, o);
+    const DecoderScene& sc = f.os.scene;
+    const RenderedFrame fr = render_frame(sc.camera, sc.map, sc.map_from_cam, 0.0, sc.render, rng());
+    for (const auto& t : fr.lamps) f.lamps += t.visible && !t.on_border;
+    if (f.lamps < 5) continue;
+    f.image = f.os.jpeg_quality > 0 ? jpeg_round_trip(fr.image, f.os.jpeg_quality) : fr.image;
+    return f;
+  }
+  throw std::runtime_error("bench_decoder: no phone scene with 5 lamps in view");
+}
+
+void BM_DecodePhone33MP(benchmark::State& state) {
+  const PhoneFixture f = make_phone(static_cast<int>(state.range(0)));
+  const StripeDecoder dec(f.os.scene.camera, f.os.scene.map);
+  std::size_t identified = 0;
+  for (auto _ : state) {
+    const DecodeResult r = dec.decode(f.image.view());
+    identified = 0;
+    for (const auto& l : r.lamps) identified += l.map_index.has_value();
+    benchmark::DoNotOptimize(identified);
+  }
+  state.counters["lamps_in_view"] = f.lamps;
+  state.counters["identified"] = static_cast<double>(identified);
+}
+BENCHMARK(BM_DecodePhone33MP)->Arg(2)->Arg(4)->Unit(benchmark::kMillisecond);
 
 // The reference the issue states its targets against: a bare OpenCV pass
 // (threshold + close along the readout axis + findContours + fitEllipse), no

@@ -34,7 +34,7 @@ using decoder_detail::Pipeline;
 using decoder_detail::reject_blurred;
 using decoder_detail::reject_dim;
 using decoder_detail::resolve_duplicates;
-using decoder_detail::to_grey;
+using decoder_detail::to_frame;
 using detail::Clock;
 using detail::ms_since;
 
@@ -64,14 +64,14 @@ DecodeResult StripeDecoder::decode(const ImageView& image) const {
   DecodeResult res;
   res.width = std::max(0, image.width);
   res.height = std::max(0, image.height);
-  cv::Mat grey;
-  if (!to_grey(image, grey)) {
+  cv::Mat grey;  // the frame, grey or colour (converted where it is read)
+  if (!to_frame(image, grey)) {
     res.decode_ms = ms_since(t0);
     return res;
   }
   std::vector<double> brightness;
-  measure_region(grey, cv::Rect(0, 0, grey.cols, grey.rows), Pipeline{camera_, map_, options_, full_scale_of(image)},
-                 res, brightness, std::nullopt);
+  const Pipeline pl{camera_, map_, options_, full_scale_of(image)};
+  measure_region(grey, cv::Rect(0, 0, grey.cols, grey.rows), pl, res, brightness, std::nullopt);
   reject_blurred(res, options_);
   reject_dim(res, options_);
   resolve_duplicates(res, brightness);
@@ -84,7 +84,7 @@ DecodeResult StripeDecoder::track(const ImageView& image, const DecodeResult& pr
   bool have_prev = false;
   for (const auto& l : previous.lamps) have_prev = have_prev || l.map_index.has_value();
   cv::Mat grey;
-  if (!have_prev || previous.width != image.width || previous.height != image.height || !to_grey(image, grey)) {
+  if (!have_prev || previous.width != image.width || previous.height != image.height || !to_frame(image, grey)) {
     DecodeResult r = decode(image);
     r.decode_ms = ms_since(t0);
     return r;

@@ -109,10 +109,10 @@ std::optional<StripeFit> track_hint(const DetectedLamp* previous) {
 
 void measure_region(const cv::Mat& grey, const cv::Rect& region, const Pipeline& pl, DecodeResult& res,
                     std::vector<double>& brightness, const std::optional<cv::Rect>& must_be_inside,
-                    const DetectedLamp* previous) {
+                    const DetectedLamp* previous, const SearchLevel* level) {
   const std::optional<StripeFit> hint = track_hint(previous);
   const int close = close_lines_for(pl.cam, pl.map, pl.o, pl.cam.readout == Readout::kRows ? grey.rows : grey.cols);
-  const Search s = search_region(grey, region, pl.cam.readout, close, pl.o);
+  const Search s = search_region(grey, region, pl.cam.readout, close, pl.o, level);
   const int s_scale_slack = s.scale;
   const auto measure_one = [&](const Candidate& c) {
     Measured m = measure(grey, s, c, pl.cam, pl.o, pl.full_scale, nullptr, hint ? &*hint : nullptr);

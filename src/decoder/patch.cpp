@@ -89,26 +89,30 @@ void copy_lines(const cv::Mat& grey, const cv::Rect& r, bool columns, std::vecto
 
 }  // namespace
 
-LinePatch cut_patch(const cv::Mat& grey, const Search& s, const Candidate& c, bool columns, int margin) {
+LinePatch cut_patch(const cv::Mat& frame, const Search& s, const Candidate& c, bool columns, int margin) {
   LinePatch p;
   p.columns = columns;
   cv::Rect r(c.box.x - margin, c.box.y - margin, c.box.width + 2 * margin, c.box.height + 2 * margin);
-  r &= cv::Rect(0, 0, grey.cols, grey.rows);
+  r &= cv::Rect(0, 0, frame.cols, frame.rows);
+  // The patch's grey (a colour frame converted here only: to_frame).
+  cv::Mat grey;
+  to_grey_roi(frame, r, grey);
   p.lines = columns ? r.width : r.height;
   p.len = columns ? r.height : r.width;
   p.line0 = columns ? r.x : r.y;
   p.pos0 = columns ? r.y : r.x;
-  p.image_lines = columns ? grey.cols : grey.rows;
+  p.image_lines = columns ? frame.cols : frame.rows;
   p.at_start = p.pos0 == 0;
-  p.at_end = p.pos0 + p.len == (columns ? grey.rows : grey.cols);
+  p.at_end = p.pos0 + p.len == (columns ? frame.rows : frame.cols);
   p.v.resize(static_cast<std::size_t>(p.lines) * p.len);
   p.lo.assign(p.lines, -1);
   p.hi.assign(p.lines, -1);
   p.bright.assign(p.lines, 0);
+  const cv::Rect in_grey(0, 0, r.width, r.height);  // (grey is the patch's rectangle)
   if (grey.depth() == CV_16U)
-    copy_lines<std::uint16_t>(grey, r, columns, p.v);
+    copy_lines<std::uint16_t>(grey, in_grey, columns, p.v);
   else
-    copy_lines<std::uint8_t>(grey, r, columns, p.v);
+    copy_lines<std::uint8_t>(grey, in_grey, columns, p.v);
   // Spans of the component per line, from its runs (full-resolution pixels).
   const int S = s.scale;
   for (int ri : c.runs) {

@@ -16,11 +16,34 @@
 namespace vlcloc::decoder_detail {
 namespace {
 
+// Median and robust sigma (1.4826 MAD) of the `count` samples in a histogram.
+void median_sigma_of(const std::array<std::uint32_t, 256>& hist, std::uint32_t count, double& median, double& sigma) {
+  const auto quantile = [&](const std::array<std::uint32_t, 256>& h, double q) {
+    const double target = q * count;
+    double acc = 0.0;
+    for (int i = 0; i < 256; ++i) {
+      acc += h[i];
+      if (acc >= target) return i;
+    }
+    return 255;
+  };
+  const int med = quantile(hist, 0.5);
+  std::array<std::uint32_t, 256> dev{};
+  for (int i = 0; i < 256; ++i) dev[std::abs(i - med)] += hist[i];
+  const int mad = quantile(dev, 0.5);
+  median = med;
+  sigma = std::max(1.0, 1.4826 * mad);
+}
+
+// The histogram's sampling step: ~60000 samples (every step-th pixel of every
+// step-th row).
+int histogram_step(std::size_t pixels) { return std::max(1, static_cast<int>(std::sqrt(pixels / 60000.0))); }
+
 // Median and robust sigma (1.4826 MAD) of an 8-bit image from a subsampled
 // histogram, and its exact maximum (a lamp may be a few pixels).
 void median_sigma_8u(const cv::Mat& m, double& median, double& sigma, double& maxv) {
   std::array<std::uint32_t, 256> hist{};
-  const int step = std::max(1, static_cast<int>(std::sqrt(m.total() / 60000.0)));
+  const int step = histogram_step(m.total());
   std::uint32_t count = 0;
   std::uint8_t mx = 0;
   // Four partial histograms: a ceiling's pixels fall in a few bins, and incrementing
@@ -48,22 +71,14 @@ void median_sigma_8u(const cv::Mat& m, double& median, double& sigma, double& ma
   if (step == 1)
     for (int i = 0; i < 256; ++i)
       if (hist[i]) mx = static_cast<std::uint8_t>(i);
-  const auto quantile = [&](const std::array<std::uint32_t, 256>& h, double q) {
-    const double target = q * count;
-    double acc = 0.0;
-    for (int i = 0; i < 256; ++i) {
-      acc += h[i];
-      if (acc >= target) return i;
-    }
-    return 255;
-  };
-  const int med = quantile(hist, 0.5);
-  std::array<std::uint32_t, 256> dev{};
-  for (int i = 0; i < 256; ++i) dev[std::abs(i - med)] += hist[i];
-  const int mad = quantile(dev, 0.5);
-  median = med;
-  sigma = std::max(1.0, 1.4826 * mad);
+  median_sigma_of(hist, count, median, sigma);
   maxv = mx;
+}
+
+// The search threshold above the median (kSearchPeakFraction, kSearchNoiseSigmas,
+// kSearchMinStep).
+double search_threshold(double med, double sigma, double mx) {
+  return med + std::max({kSearchPeakFraction * (mx - med), kSearchNoiseSigmas * sigma, kSearchMinStep});
 }
 
 struct UnionFind {
@@ -92,31 +107,77 @@ inline void add_run(Candidate& c, std::array<int, 4>& e, const Run& r, int index
   e[3] = std::max(e[3], r.y);
 }
 
-// The frame region as the 8-bit search image: downscaled (INTER_AREA) by an
-// integer factor to at most max_search_pixels, 16-bit scaled to its maximum.
+// Block means of the frame's grey over scale x scale blocks, exactly as cv::resize
+// INTER_AREA computes them for an integer factor (its rounding below), without a
+// full-resolution grey image: a colour frame is converted a row at a time into a row
+// buffer (cv::cvtColor, the same grey as to_grey), and the rows are summed down the
+// block into per-column sums, then across it. One read of the frame: cv::resize's
+// area path for factors other than 2 ran ~3x slower, and a full-frame grey copy of a
+// 33 MP colour photo cost more than the rest of its decode (page faults included).
+// Acc: the column sums' type (uint16 holds 8-bit sums of up to 257 rows).
+template <typename T, typename Acc>
+void block_means(const cv::Mat& frame, const cv::Rect& r, int scale, int colour_code, cv::Mat& out) {
+  const int sw = r.width / scale, sh = r.height / scale, n = sw * scale;
+  out.create(sh, sw, cv::DataType<T>::type);
+  std::vector<Acc> col(static_cast<std::size_t>(n));
+  cv::Mat row_grey;
+  const float inv_area = 1.0f / static_cast<float>(scale * scale);
+  for (int by = 0; by < sh; ++by) {
+    std::fill(col.begin(), col.end(), Acc{0});
+    for (int k = 0; k < scale; ++k) {
+      const int y = r.y + by * scale + k;
+      const T* g = nullptr;
+      if (colour_code >= 0) {
+        cv::cvtColor(frame(cv::Rect(r.x, y, n, 1)), row_grey, colour_code);
+        g = row_grey.ptr<T>(0);
+      } else {
+        g = frame.ptr<T>(y) + r.x;
+      }
+      Acc* c = col.data();
+      for (int x = 0; x < n; ++x) c[x] = static_cast<Acc>(c[x] + g[x]);
+    }
+    T* o = out.ptr<T>(by);
+    for (int bx = 0; bx < sw; ++bx) {
+      std::uint32_t sum = 0;
+      const Acc* c = col.data() + static_cast<std::size_t>(bx) * scale;
+      for (int q = 0; q < scale; ++q) sum += c[q];
+      // (cv::resize's factor-2 path rounds (sum + 2) >> 2, half up; the others
+      // saturate_cast, half to even.)
+      o[bx] = scale == 2 ? static_cast<T>((sum + 2) >> 2) : cv::saturate_cast<T>(static_cast<float>(sum) * inv_area);
+    }
+  }
+}
+
+// The frame region as the 8-bit search image: downscaled (block means of its grey)
+// by an integer factor to at most max_search_pixels, 16-bit scaled to its maximum.
 struct SearchImage {
   int scale = 1;
   int width = 0, height = 0;  // 0: the region is smaller than one search pixel
   cv::Mat grey8;
 };
-SearchImage search_image(const cv::Mat& grey, const cv::Rect& region, const DecoderOptions& o) {
+SearchImage search_image(const cv::Mat& frame, const cv::Rect& region, const DecoderOptions& o,
+                         const SearchLevel* level) {
   SearchImage si;
-  const double px = static_cast<double>(region.area());
-  si.scale = std::max(1, static_cast<int>(std::ceil(std::sqrt(px / std::max(1.0, o.max_search_pixels)))));
+  si.scale = search_scale(region, o);
   const int sw = region.width / si.scale, sh = region.height / si.scale;
   if (sw < 1 || sh < 1) return si;
   si.width = sw;
   si.height = sh;
   cv::Mat small;
-  const cv::Mat sub = grey(cv::Rect(region.x, region.y, sw * si.scale, sh * si.scale));
-  if (si.scale > 1)
-    cv::resize(sub, small, cv::Size(sw, sh), 0, 0, cv::INTER_AREA);
+  const cv::Rect sub(region.x, region.y, sw * si.scale, sh * si.scale);
+  const int code = grey_code(frame);
+  if (si.scale == 1)
+    to_grey_roi(frame, sub, small);
+  else if (frame.depth() == CV_16U)
+    block_means<std::uint16_t, std::uint32_t>(frame, sub, si.scale, code, small);
+  else if (si.scale <= 257)
+    block_means<std::uint8_t, std::uint16_t>(frame, sub, si.scale, code, small);
   else
-    small = sub;
+    block_means<std::uint8_t, std::uint32_t>(frame, sub, si.scale, code, small);
   if (small.depth() == CV_16U) {
     double mx = 0.0;
-    cv::minMaxLoc(small, nullptr, &mx);
-    small.convertTo(si.grey8, CV_8U, 255.0 / std::max(mx, 1.0));
+    if (!level) cv::minMaxLoc(small, nullptr, &mx);
+    small.convertTo(si.grey8, CV_8U, level ? level->to8 : 255.0 / std::max(mx, 1.0));
   } else {
     si.grey8 = small;
   }
@@ -188,8 +249,7 @@ bool find_runs(const cv::Mat& small8, int sw, int sh, std::uint8_t t8, std::vect
 // other along the readout axis and touch (8-connected) across it. That is a
 // morphological close along the readout axis followed by connected components,
 // computed on runs (cost ~ the number of runs, not close_lines x pixels).
-void group_runs(Search& s, const std::vector<int>& row_start, int sh, Readout readout, int close_lines,
-                const DecoderOptions& o) {
+void group_runs(Search& s, const std::vector<int>& row_start, int sh, Readout readout, int close_lines, int min_area) {
   const cv::Rect& region = s.region;
   const int k = std::max(1, (close_lines + s.scale - 1) / s.scale);
   const int ky = readout == Readout::kRows ? k : 1;
@@ -220,8 +280,6 @@ void group_runs(Search& s, const std::vector<int>& row_start, int sh, Readout re
     const int c = comp_of[root];
     add_run(comps[c], ext[c], s.runs[i], static_cast<int>(i));
   }
-  const double min_r = std::max(0.5, o.min_radius_px / s.scale);
-  const int min_area = std::max(2, static_cast<int>(0.5 * kPi * min_r * min_r * 0.5));
   for (std::size_t c = 0; c < comps.size(); ++c) {
     if (comps[c].area < min_area) continue;
     const auto& e = ext[c];
@@ -231,23 +289,47 @@ void group_runs(Search& s, const std::vector<int>& row_start, int sh, Readout re
   }
 }
 
+// Blobs smaller than half a disk of min_radius_px (search pixels; at least 2).
+int min_blob_area(const DecoderOptions& o, int scale) {
+  const double min_r = std::max(0.5, o.min_radius_px / scale);
+  return std::max(2, static_cast<int>(0.5 * kPi * min_r * min_r * 0.5));
+}
+
 }  // namespace
 
-bool to_grey(const ImageView& v, cv::Mat& grey) {
+int search_scale(const cv::Rect& region, const DecoderOptions& o) {
+  const double px = static_cast<double>(region.area());
+  return std::max(1, static_cast<int>(std::ceil(std::sqrt(px / std::max(1.0, o.max_search_pixels)))));
+}
+
+bool to_frame(const ImageView& v, cv::Mat& frame) {
   if (v.empty() || v.width > kMaxSide || v.height > kMaxSide) return false;
   if (v.channels != 1 && v.channels != 3 && v.channels != 4) return false;
   const int bps = bytes_per_sample(v.depth);
   if (v.stride_bytes < static_cast<std::ptrdiff_t>(v.width) * v.channels * bps) return false;
   const int depth = v.depth == PixelDepth::k8U ? CV_8U : CV_16U;
-  const cv::Mat m(v.height, v.width, CV_MAKETYPE(depth, v.channels), const_cast<void*>(v.data),
+  frame = cv::Mat(v.height, v.width, CV_MAKETYPE(depth, v.channels), const_cast<void*>(v.data),
                   static_cast<std::size_t>(v.stride_bytes));
-  if (v.channels == 1)
-    grey = m;
-  else if (v.channels == 3)
-    cv::cvtColor(m, grey, cv::COLOR_BGR2GRAY);
-  else
-    cv::cvtColor(m, grey, cv::COLOR_BGRA2GRAY);
   return true;
+}
+
+bool to_grey(const ImageView& v, cv::Mat& grey) {
+  cv::Mat m;
+  if (!to_frame(v, m)) return false;
+  to_grey_roi(m, cv::Rect(0, 0, m.cols, m.rows), grey);
+  return true;
+}
+
+int grey_code(const cv::Mat& frame) {
+  return frame.channels() == 3 ? cv::COLOR_BGR2GRAY : frame.channels() == 4 ? cv::COLOR_BGRA2GRAY : -1;
+}
+
+void to_grey_roi(const cv::Mat& frame, const cv::Rect& r, cv::Mat& grey) {
+  const int code = grey_code(frame);
+  if (code < 0)
+    grey = frame(r);
+  else
+    cv::cvtColor(frame(r), grey, code);
 }
 
 double full_scale_of(const ImageView& v) { return v.depth == PixelDepth::k8U ? 255.0 : 65535.0; }
@@ -261,22 +343,26 @@ int close_lines_for(const Camera& cam, const LedMap& map, const DecoderOptions& 
   return std::clamp(static_cast<int>(std::ceil(gap)) + 2, 1, std::max(1, image_lines / 4));
 }
 
-Search search_region(const cv::Mat& grey, const cv::Rect& region, Readout readout, int close_lines,
-                     const DecoderOptions& o) {
+Search search_region(const cv::Mat& frame, const cv::Rect& region, Readout readout, int close_lines,
+                     const DecoderOptions& o, const SearchLevel* level) {
   Search s;
   s.region = region;
-  const SearchImage si = search_image(grey, region, o);
+  const SearchImage si = search_image(frame, region, o, level);
   s.scale = si.scale;
   if (si.width < 1) return s;
-  double med = 0.0, sigma = 1.0, mx = 0.0;
-  median_sigma_8u(si.grey8, med, sigma, mx);
-  const double thr =
-      med + std::max({kSearchPeakFraction * (mx - med), kSearchNoiseSigmas * sigma, kSearchMinStep});
-  if (!(thr < mx)) return s;
-  const std::uint8_t t8 = static_cast<std::uint8_t>(std::min(255.0, std::floor(thr)));
+  std::uint8_t t8 = 0;
+  if (level) {
+    t8 = level->t8;
+  } else {
+    double med = 0.0, sigma = 1.0, mx = 0.0;
+    median_sigma_8u(si.grey8, med, sigma, mx);
+    const double thr = search_threshold(med, sigma, mx);
+    if (!(thr < mx)) return s;
+    t8 = static_cast<std::uint8_t>(std::min(255.0, std::floor(thr)));
+  }
   std::vector<int> row_start;
   if (!find_runs(si.grey8, si.width, si.height, t8, s.runs, row_start)) return s;
-  group_runs(s, row_start, si.height, readout, close_lines, o);
+  group_runs(s, row_start, si.height, readout, close_lines, min_blob_area(o, s.scale));
   std::sort(s.candidates.begin(), s.candidates.end(),
             [](const Candidate& a, const Candidate& b) { return a.area > b.area; });
   if (static_cast<int>(s.candidates.size()) > o.max_candidates) s.candidates.resize(std::max(0, o.max_candidates));
@@ -344,8 +430,7 @@ std::vector<Candidate> split_at_widest_gap(const Search& s, const Candidate& c, 
     add_run(parts[k], ext[k], r, c.runs[i]);
   }
   if (parts.size() < 2) return {};
-  const double min_r = std::max(0.5, o.min_radius_px / s.scale);
-  const int min_area = std::max(2, static_cast<int>(0.5 * kPi * min_r * min_r * 0.5));
+  const int min_area = min_blob_area(o, s.scale);
   std::vector<Candidate> kept;
   for (std::size_t k = 0; k < parts.size(); ++k) {
     if (parts[k].area < min_area) continue;
@@ -355,6 +440,125 @@ std::vector<Candidate> split_at_widest_gap(const Search& s, const Candidate& c, 
     kept.push_back(std::move(parts[k]));
   }
   return kept;
+}
+
+// ---- Coarse search (docs/decoding.md, "Search": frames far above max_search_pixels) ----
+
+bool use_coarse_search(const cv::Mat& frame, const DecoderOptions& o) {
+  const int scale = search_scale(cv::Rect(0, 0, frame.cols, frame.rows), o);
+  return scale > 1 && 2.0 * o.min_radius_px <= kMaxLampSearchPixels * scale;
+}
+
+namespace {
+
+// Block maxima of the frame's grey over scale x scale blocks (the last row and
+// column of blocks partial), the grey converted a row at a time as block_means
+// does; and the grey of the pixels median_sigma_8u samples from the whole frame
+// (every step-th pixel of every step-th row).
+template <typename T>
+void block_max_and_samples(const cv::Mat& frame, int scale, int step, cv::Mat& out, std::vector<T>& samples) {
+  const int code = grey_code(frame);
+  const int sw = (frame.cols + scale - 1) / scale, sh = (frame.rows + scale - 1) / scale;
+  out.create(sh, sw, cv::DataType<T>::type);
+  std::vector<T> col(static_cast<std::size_t>(frame.cols));
+  cv::Mat row_grey;
+  for (int by = 0; by < sh; ++by) {
+    std::fill(col.begin(), col.end(), T{0});
+    for (int y = by * scale; y < std::min(frame.rows, (by + 1) * scale); ++y) {
+      const T* g = nullptr;
+      if (code >= 0) {
+        cv::cvtColor(frame.row(y), row_grey, code);
+        g = row_grey.ptr<T>(0);
+      } else {
+        g = frame.ptr<T>(y);
+      }
+      T* c = col.data();
+      for (int x = 0; x < frame.cols; ++x) c[x] = std::max(c[x], g[x]);
+      if (y % step == 0)
+        for (int x = 0; x < frame.cols; x += step) samples.push_back(g[x]);
+    }
+    T* o = out.ptr<T>(by);
+    for (int bx = 0; bx < sw; ++bx) {
+      T m = 0;
+      for (int x = bx * scale; x < std::min(frame.cols, (bx + 1) * scale); ++x) m = std::max(m, col[x]);
+      o[bx] = m;
+    }
+  }
+}
+
+// The boxes of the candidates, merged until no two overlap.
+std::vector<cv::Rect> merged_boxes(std::vector<cv::Rect> boxes) {
+  bool merged = true;
+  while (merged) {
+    merged = false;
+    for (std::size_t i = 0; i < boxes.size() && !merged; ++i)
+      for (std::size_t j = i + 1; j < boxes.size(); ++j)
+        if ((boxes[i] & boxes[j]).area() > 0) {
+          boxes[i] |= boxes[j];
+          boxes.erase(boxes.begin() + static_cast<std::ptrdiff_t>(j));
+          merged = true;
+          break;
+        }
+  }
+  std::sort(boxes.begin(), boxes.end(),
+            [](const cv::Rect& a, const cv::Rect& b) { return a.y != b.y ? a.y < b.y : a.x < b.x; });
+  return boxes;
+}
+
+}  // namespace
+
+std::vector<cv::Rect> coarse_boxes(const cv::Mat& frame, Readout readout, int close_lines, const DecoderOptions& o,
+                                   SearchLevel& level) {
+  const cv::Rect all(0, 0, frame.cols, frame.rows);
+  const int scale = search_scale(all, o), step = histogram_step(all.area());
+  cv::Mat bmax;
+  std::array<std::uint32_t, 256> hist{};
+  std::uint32_t count = 0;
+  double mx = 0.0;
+  // The frame's 8-bit search levels (search_image at scale 1: 16-bit scaled to the
+  // frame's maximum), from its block maxima (the maximum of the frame) and the
+  // samples of median_sigma_8u.
+  const auto add = [&](const cv::Mat& samples8) {
+    for (int k = 0; k < samples8.cols; ++k) ++hist[samples8.at<std::uint8_t>(0, k)];
+    count += static_cast<std::uint32_t>(samples8.cols);
+  };
+  if (frame.depth() == CV_16U) {
+    std::vector<std::uint16_t> samples;
+    block_max_and_samples(frame, scale, step, bmax, samples);
+    cv::minMaxLoc(bmax, nullptr, &mx);
+    level.to8 = 255.0 / std::max(mx, 1.0);
+    cv::Mat s8, m8;
+    cv::Mat(1, static_cast<int>(samples.size()), CV_16U, samples.data()).convertTo(s8, CV_8U, level.to8);
+    add(s8);
+    cv::Mat(1, 1, CV_64F, &mx).convertTo(m8, CV_8U, level.to8);
+    mx = m8.at<std::uint8_t>(0, 0);
+    bmax.convertTo(bmax, CV_8U, level.to8);
+  } else {
+    std::vector<std::uint8_t> samples;
+    block_max_and_samples(frame, scale, step, bmax, samples);
+    cv::minMaxLoc(bmax, nullptr, &mx);
+    add(cv::Mat(1, static_cast<int>(samples.size()), CV_8U, samples.data()));
+  }
+  double med = 0.0, sigma = 1.0;
+  median_sigma_of(hist, count, med, sigma);
+  const double thr = search_threshold(med, sigma, mx);
+  if (!(thr < mx) || count == 0) return {};
+  level.t8 = static_cast<std::uint8_t>(std::min(255.0, std::floor(thr)));
+  // A block is on when any of its pixels is above the frame's threshold: every
+  // component the search at full resolution finds lies inside one component here
+  // (the close, ceil(close / scale) blocks, bridges at least the lines it does).
+  Search s;
+  s.region = all;
+  s.scale = scale;
+  std::vector<int> row_start;
+  if (!find_runs(bmax, bmax.cols, bmax.rows, level.t8, s.runs, row_start)) return {};
+  group_runs(s, row_start, bmax.rows, readout, close_lines, 1);
+  std::sort(s.candidates.begin(), s.candidates.end(),
+            [](const Candidate& a, const Candidate& b) { return a.area > b.area; });
+  if (static_cast<int>(s.candidates.size()) > o.max_candidates) s.candidates.resize(std::max(0, o.max_candidates));
+  std::vector<cv::Rect> boxes;
+  for (const Candidate& c : s.candidates) boxes.push_back(c.box & all);
+  return merged_boxes(std::move(boxes));
 }
 
 }  // namespace vlcloc::decoder_detail

@@ -116,6 +116,16 @@ constexpr std::size_t kHaloCentreSubsample = 4;
 // is within this many pixels on each axis.
 constexpr double kSameLampLineTimePx = 2.0;
 
+// Coarse search (use_coarse_search): a frame whose search scale S
+// (max_search_pixels) leaves a lamp of min_radius_px at most this many search pixels
+// across (2 r_min / S) is searched coarse to fine: the reduced search cannot delimit
+// such a lamp at all (its runs give its rim and bright lines only to S px). On 8 MP
+// frames (S = 4: 2 search px) the reduced search is kept: searched at full
+// resolution, their large reflector and wide-band lamps lose 5 of 462 identified
+// (real_optics_accuracy 30 1, classes 1 and 3), while 33 MP frames (S = 8) of bare
+// LEDs gain 28 of 197.
+constexpr double kMaxLampSearchPixels = 1.0;
+
 // ---- Search ---------------------------------------------------------------------
 
 // A horizontal run of above-threshold pixels in the search image.
@@ -137,13 +147,40 @@ struct Search {
   std::vector<Candidate> candidates;
 };
 
-// Single-channel 8U or 16U view of any supported input; copies only for colour.
+// The frame the stages read: a view of the input (1, 3 or 4 channels, 8U or 16U),
+// no copy. A colour frame is converted to grey only where it is read: rows of the
+// search (search.cpp block_means) and the patches (cut_patch), with the conversion
+// to_grey makes, so a colour frame decodes exactly as its grey would.
+bool to_frame(const ImageView& v, cv::Mat& frame);
+// Single-channel 8U or 16U copy (view for grey input) of any supported input.
 bool to_grey(const ImageView& v, cv::Mat& grey);
+// The cv::cvtColor code to grey of a frame (-1: already grey), and the grey of its
+// rectangle r (a view when already grey).
+int grey_code(const cv::Mat& frame);
+void to_grey_roi(const cv::Mat& frame, const cv::Rect& r, cv::Mat& grey);
 double full_scale_of(const ImageView& v);
 // The close along the readout axis, in lines (DecoderOptions::close_lines).
 int close_lines_for(const Camera& cam, const LedMap& map, const DecoderOptions& o, int image_lines);
-Search search_region(const cv::Mat& grey, const cv::Rect& region, Readout readout, int close_lines,
-                     const DecoderOptions& o);
+// The search levels of a whole frame (coarse_boxes), for the search of a box
+// within it: 16-bit scaled to 8 bits by to8, the threshold t8 on that scale.
+struct SearchLevel {
+  double to8 = 1.0;
+  std::uint8_t t8 = 0;
+};
+// The search scale of a region (an integer factor: max_search_pixels).
+int search_scale(const cv::Rect& region, const DecoderOptions& o);
+// level: the frame's levels (else the region's own statistics give the threshold).
+Search search_region(const cv::Mat& frame, const cv::Rect& region, Readout readout, int close_lines,
+                     const DecoderOptions& o, const SearchLevel* level = nullptr);
+// Whether the frame is searched coarse to fine (kMinSearchPixelsAcross).
+bool use_coarse_search(const cv::Mat& frame, const DecoderOptions& o);
+// The coarse search: block maxima of the frame at its search scale, thresholded at
+// the level a search at full resolution would use (set in `level`), grouped as the
+// search groups runs; the boxes of the components, merged until none overlap. A
+// search at full resolution of each box with `level` finds what a search of the
+// whole frame at full resolution finds.
+std::vector<cv::Rect> coarse_boxes(const cv::Mat& frame, Readout readout, int close_lines, const DecoderOptions& o,
+                                   SearchLevel& level);
 std::vector<Candidate> split_at_widest_gap(const Search& s, const Candidate& c, Readout readout,
                                            const DecoderOptions& o);
 
@@ -166,7 +203,8 @@ struct LinePatch {
   }
 };
 
-LinePatch cut_patch(const cv::Mat& grey, const Search& s, const Candidate& c, bool columns, int margin);
+// frame: grey or colour (to_frame); the patch holds its grey.
+LinePatch cut_patch(const cv::Mat& frame, const Search& s, const Candidate& c, bool columns, int margin);
 
 // ---- Rim ------------------------------------------------------------------------
 
@@ -284,9 +322,14 @@ struct Pipeline {
 // res.lamps (their brightness to `brightness`) and the rest to res.rejected.
 // must_be_inside: a tracking box (lamps touching its edge are dropped); previous:
 // the lamp tracked (its stripe fit is the start).
+// level: the frame's search levels (coarse_boxes), for a box of the coarse search.
 void measure_region(const cv::Mat& grey, const cv::Rect& region, const Pipeline& pl, DecodeResult& res,
                     std::vector<double>& brightness, const std::optional<cv::Rect>& must_be_inside,
-                    const DetectedLamp* previous = nullptr);
+                    const DetectedLamp* previous = nullptr, const SearchLevel* level = nullptr);
+// The whole frame searched coarse to fine (use_coarse_search): each box of
+// coarse_boxes searched at full resolution and measured (measure_region).
+void measure_coarse_to_fine(const cv::Mat& frame, const Pipeline& pl, DecodeResult& res,
+                            std::vector<double>& brightness);
 
 // ---- Frame filters --------------------------------------------------------------
 

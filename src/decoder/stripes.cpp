@@ -120,21 +120,34 @@ struct HaloPx {
   double v;
 };
 
-// Half-pixel radius bin of (line, pos) around c (pos, line).
-inline int halo_bin(const HaloPx& q, const Eigen::Vector2d& c) noexcept {
-  return static_cast<int>(2.0 * std::hypot(q.pos - c.x(), q.line - c.y()));
+// Half-pixel radius bin of (line, pos) around c (pos, line). (sqrt of the sum of
+// squares, not std::hypot: no overflow is possible at these distances, and hypot's
+// care costs ~4x; the two differ by an ulp, which moves a bin only when 2 r lies
+// within an ulp of an integer.)
+template <typename Px>
+inline int halo_bin(const Px& q, const Eigen::Vector2d& c) noexcept {
+  const double dx = q.pos - c.x(), dy = q.line - c.y();
+  return static_cast<int>(2.0 * std::sqrt(dx * dx + dy * dy));
+}
+
+// The radius bin of every pixel around c, capped at bins - 1 (computed once per
+// centre: the alternating fit's rounds and the scale reuse them).
+std::vector<int> pixel_bins(const std::vector<HaloPx>& px, const Eigen::Vector2d& c, int bins) {
+  std::vector<int> b(px.size());
+  for (std::size_t k = 0; k < px.size(); ++k) b[k] = std::min(bins - 1, halo_bin(px[k], c));
+  return b;
 }
 
 // The envelope g (per radius bin) that best explains the pixels for line levels m
 // (least squares: g_b = sum m v / sum m^2 over the bin); returns the fit's
 // explained energy sum_b (sum m v)^2 / sum m^2 (the residual is sum v^2 minus it).
-double halo_envelope(const std::vector<HaloPx>& px, const Eigen::Vector2d& c, const std::vector<double>& m,
-                     int bins, std::vector<double>& g) {
+double halo_envelope(const std::vector<HaloPx>& px, const std::vector<int>& pb, const std::vector<double>& m, int bins,
+                     std::vector<double>& g) {
   std::vector<double> num(bins, 0.0), den(bins, 0.0);
-  for (const HaloPx& q : px) {
-    const int b = std::min(bins - 1, halo_bin(q, c));
-    num[b] += m[q.line] * q.v;
-    den[b] += m[q.line] * m[q.line];
+  for (std::size_t k = 0; k < px.size(); ++k) {
+    const HaloPx& q = px[k];
+    num[pb[k]] += m[q.line] * q.v;
+    den[pb[k]] += m[q.line] * m[q.line];
   }
   g.assign(bins, 0.0);
   double explained = 0.0;
@@ -146,16 +159,42 @@ double halo_envelope(const std::vector<HaloPx>& px, const Eigen::Vector2d& c, co
   return explained;
 }
 
-// Alternating least squares of v = m(line) g(bin) from the current m (kHaloRounds).
-void halo_als(const std::vector<HaloPx>& px, const Eigen::Vector2d& c, int lines, int bins, std::vector<double>& m,
+// A pixel of the centre search with its products for the fixed line levels m:
+// m v and m^2 (the terms halo_envelope sums per bin).
+struct CentrePx {
+  int line, pos;
+  double mv, mm;
+};
+
+// halo_envelope's explained energy around centre c, the bins computed on the fly
+// (the centre search: one pass per centre tried; the same sums in the same order).
+double explained_at(const std::vector<CentrePx>& px, const Eigen::Vector2d& c, int bins, std::vector<double>& num,
+                    std::vector<double>& den) {
+  num.assign(bins, 0.0);
+  den.assign(bins, 0.0);
+  for (const CentrePx& q : px) {
+    const int b = std::min(bins - 1, halo_bin(q, c));
+    num[b] += q.mv;
+    den[b] += q.mm;
+  }
+  double explained = 0.0;
+  for (int k = 0; k < bins; ++k)
+    if (den[k] > 0.0) explained += num[k] * (num[k] / den[k]);
+  return explained;
+}
+
+// Alternating least squares of v = m(line) g(bin) from the current m (kHaloRounds);
+// pb: the pixels' bins around the centre (pixel_bins).
+void halo_als(const std::vector<HaloPx>& px, const std::vector<int>& pb, int lines, int bins, std::vector<double>& m,
               std::vector<double>& g, std::vector<char>& line_has) {
   std::vector<double> num, den;
   for (int round = 0; round < kHaloRounds; ++round) {
-    halo_envelope(px, c, m, bins, g);
+    halo_envelope(px, pb, m, bins, g);
     num.assign(lines, 0.0);
     den.assign(lines, 0.0);
-    for (const HaloPx& q : px) {
-      const double gq = g[std::min(bins - 1, halo_bin(q, c))];
+    for (std::size_t k = 0; k < px.size(); ++k) {
+      const HaloPx& q = px[k];
+      const double gq = g[pb[k]];
       num[q.line] += gq * q.v;
       den[q.line] += gq * gq;
     }
@@ -173,15 +212,18 @@ void halo_als(const std::vector<HaloPx>& px, const Eigen::Vector2d& c, int lines
 // lines only); the envelope's symmetry does not depend on which lines are bright.
 Eigen::Vector2d halo_centre(const std::vector<HaloPx>& px, Eigen::Vector2d c, const std::vector<double>& m,
                             int bins) {
-  std::vector<double> g;
-  double best = halo_envelope(px, c, m, bins, g);
+  std::vector<CentrePx> cp;
+  cp.reserve(px.size());
+  for (const HaloPx& q : px) cp.push_back({q.line, q.pos, m[q.line] * q.v, m[q.line] * m[q.line]});
+  std::vector<double> num, den;
+  double best = explained_at(cp, c, bins, num, den);
   for (double step = kHaloCentreStepPx; step >= 0.125; step *= 0.5) {
     bool moved = true;
     while (moved) {
       moved = false;
       for (const Eigen::Vector2d& d : {Eigen::Vector2d(step, 0), Eigen::Vector2d(-step, 0), Eigen::Vector2d(0, step),
                                       Eigen::Vector2d(0, -step)}) {
-        const double e = halo_envelope(px, c + d, m, bins, g);
+        const double e = explained_at(cp, c + d, bins, num, den);
         if (e > best) {
           best = e;
           c += d;
@@ -218,7 +260,7 @@ LineProfile read_halo_profile(const LinePatch& p, Eigen::Vector2d& centre, doubl
   const int bins = static_cast<int>(2.0 * (radius + 2.0 * kHaloCentreStepPx)) + 2;
   std::vector<double> m(p.lines, 1.0), g;
   std::vector<char> line_has;
-  halo_als(px, centre, p.lines, bins, m, g, line_has);
+  halo_als(px, pixel_bins(px, centre, bins), p.lines, bins, m, g, line_has);
   {
     // The centre search on every kHaloCentreSubsample-th pixel (its cost is its ~25
     // passes over the pixels; the ALS runs on all of them).
@@ -227,21 +269,21 @@ LineProfile read_halo_profile(const LinePatch& p, Eigen::Vector2d& centre, doubl
     for (std::size_t k = 0; k < px.size(); k += kHaloCentreSubsample) sub.push_back(px[k]);
     centre = halo_centre(sub, centre, m, bins);
   }
-  halo_als(px, centre, p.lines, bins, m, g, line_has);
+  const std::vector<int> pb = pixel_bins(px, centre, bins);
+  halo_als(px, pb, p.lines, bins, m, g, line_has);
   // Scale: g's brightest well-sampled bin is 1 (kHaloMinBinPixels on lines at least
   // half on), m in grey levels there.
   const double mmax = *std::max_element(m.begin(), m.end());
   std::vector<int> count(bins, 0);
-  for (const HaloPx& q : px)
-    if (m[q.line] >= 0.5 * mmax) ++count[std::min(bins - 1, halo_bin(q, centre))];
+  for (std::size_t k = 0; k < px.size(); ++k)
+    if (m[px[k].line] >= 0.5 * mmax) ++count[pb[k]];
   double gmax = 0.0;
   for (int k = 0; k < bins; ++k)
     if (count[k] >= kHaloMinBinPixels) gmax = std::max(gmax, g[k]);
   if (!(gmax > 0.0)) return out;
   // The lines the halo lights: the envelope's brightest pixel on the line.
   std::vector<double> line_peak(p.lines, 0.0);
-  for (const HaloPx& q : px)
-    line_peak[q.line] = std::max(line_peak[q.line], g[std::min(bins - 1, halo_bin(q, centre))] / gmax);
+  for (std::size_t k = 0; k < px.size(); ++k) line_peak[px[k].line] = std::max(line_peak[px[k].line], g[pb[k]] / gmax);
   int first = -1, last = -1;
   for (int i = 0; i < p.lines; ++i)
     if (line_has[i] && line_peak[i] >= kHaloLineFraction) {

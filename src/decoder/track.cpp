@@ -1,5 +1,6 @@
 // Tracking (docs/decoding.md, "Tracking"): search boxes around the previous frame's
-// lamps, the lamps found in them merged into one frame result.
+// lamps, the lamps found in them merged into one frame result. And the boxes of the
+// coarse search of a large frame, each searched at full resolution.
 #include "stages.hpp"
 
 #include <cmath>
@@ -34,6 +35,24 @@ void merge_tracked(DecodeResult& res, std::vector<double>& brightness, DecodeRes
     brightness.push_back(part_brightness[k]);
   }
   for (auto& rj : part.rejected) res.rejected.push_back(std::move(rj));
+}
+
+void measure_coarse_to_fine(const cv::Mat& frame, const Pipeline& pl, DecodeResult& res,
+                            std::vector<double>& brightness) {
+  const int close = close_lines_for(pl.cam, pl.map, pl.o, pl.cam.readout == Readout::kRows ? frame.rows : frame.cols);
+  SearchLevel level;
+  for (const cv::Rect& box : coarse_boxes(frame, pl.cam.readout, close, pl.o, level)) {
+    DecodeResult part;
+    std::vector<double> b;
+    measure_region(frame, box, pl, part, b, std::nullopt, nullptr, &level);
+    // (The boxes do not overlap: every blob is in one; what is one lamp seen twice,
+    // as in a search of the whole frame, resolve_duplicates decides.)
+    for (std::size_t k = 0; k < part.lamps.size(); ++k) {
+      res.lamps.push_back(std::move(part.lamps[k]));
+      brightness.push_back(b[k]);
+    }
+    for (auto& rj : part.rejected) res.rejected.push_back(std::move(rj));
+  }
 }
 
 bool all_found(const DecodeResult& res, const std::vector<std::size_t>& wanted) {
