@@ -4,7 +4,10 @@
 // 1. Search (cheap, possibly on a downscaled frame): threshold adaptive to the
 //    frame's statistics (median + MAD), morphological close along the readout axis
 //    only (merges a lamp's bright bands across its dark stripes, not neighbours
-//    side by side), connected components (decoder/search.cpp).
+//    side by side), connected components (decoder/search.cpp). A frame so large
+//    that the reduced frame cannot delimit its smallest lamps is searched coarse to
+//    fine: block maxima find the boxes, each searched at full resolution
+//    (decoder/search.cpp coarse_boxes, decoder/track.cpp).
 // 2. Measure each candidate at full resolution, in "line coordinates" (one row per
 //    rolling-shutter line): within a line a lamp's brightness is constant, so its
 //    two rim crossings on every bright enough line are clean half-level edges that
@@ -71,7 +74,10 @@ DecodeResult StripeDecoder::decode(const ImageView& image) const {
   }
   std::vector<double> brightness;
   const Pipeline pl{camera_, map_, options_, full_scale_of(image)};
-  measure_region(grey, cv::Rect(0, 0, grey.cols, grey.rows), pl, res, brightness, std::nullopt);
+  if (decoder_detail::use_coarse_search(grey, options_))
+    decoder_detail::measure_coarse_to_fine(grey, pl, res, brightness);
+  else
+    measure_region(grey, cv::Rect(0, 0, grey.cols, grey.rows), pl, res, brightness, std::nullopt);
   reject_blurred(res, options_);
   reject_dim(res, options_);
   resolve_duplicates(res, brightness);

@@ -26,8 +26,9 @@ struct LargeFrame {
   Image image;  // as stored (class 4: colour JPEG)
 };
 
-// The first phone scene of the class with at least 5 lamps whole in view.
-LargeFrame large_frame(OpticsClass cls, Readout readout, unsigned seed) {
+// The first phone scene of the class with at least 5 lamps whole in view (bit_depth
+// 16: rendered at 16 bits instead of 8).
+LargeFrame large_frame(OpticsClass cls, Readout readout, unsigned seed, int bit_depth = 8) {
   std::mt19937_64 rng(seed);
   for (int attempt = 0; attempt < 50; ++attempt) {
     OpticsSceneOptions o;
@@ -36,6 +37,10 @@ LargeFrame large_frame(OpticsClass cls, Readout readout, unsigned seed) {
     o.readout = readout;
     LargeFrame f;
     f.os = make_optics_scene(rng, o);
+    if (bit_depth == 16) {
+      f.os.scene.render.bit_depth = 16;
+      f.os.jpeg_quality = 0;
+    }
     const DecoderScene& sc = f.os.scene;
     f.truth = render_frame(sc.camera, sc.map, sc.map_from_cam, 0.0, sc.render, rng());
     int whole = 0;
@@ -48,7 +53,52 @@ LargeFrame large_frame(OpticsClass cls, Readout readout, unsigned seed) {
   return {};
 }
 
+const DetectedLamp* identified_as(const DecodeResult& r, std::size_t map_index) {
+  for (const DetectedLamp& l : r.lamps)
+    if (l.map_index && *l.map_index == map_index) return &l;
+  return nullptr;
+}
+
 }  // namespace
+
+TEST_CASE("33 MP frames: the coarse search finds the lamps a search at full resolution finds") {
+  // Class 2 (bare LEDs in their glare halo, grey) read along rows, at 8 and 16 bits;
+  // class 4 (diffuser lamps stored as a colour JPEG, cut by the border) along columns.
+  // The reference searches the frame itself (max_search_pixels = its pixel count:
+  // scale 1).
+  struct Case {
+    OpticsClass cls;
+    Readout readout;
+    int bit_depth;
+  };
+  for (const Case& k : {Case{OpticsClass::kBareLed, Readout::kRows, 8}, Case{OpticsClass::kBareLed, Readout::kRows, 16},
+                        Case{OpticsClass::kCameraOutput, Readout::kColumns, 8}}) {
+    const OpticsClass cls = k.cls;
+    const LargeFrame f = large_frame(cls, k.readout, 15u + static_cast<unsigned>(cls), k.bit_depth);
+    const DecoderScene& sc = f.os.scene;
+    REQUIRE(f.image.width == 7712);
+    REQUIRE(f.image.height == 4352);
+    DecoderOptions full_res;
+    full_res.max_search_pixels = static_cast<double>(f.image.width) * f.image.height;
+    const DecodeResult coarse = StripeDecoder(sc.camera, sc.map).decode(f.image.view());
+    const DecodeResult fine = StripeDecoder(sc.camera, sc.map, full_res).decode(f.image.view());
+    INFO(optics_class_name(cls) << ", " << k.bit_depth << " bits");
+    int both = 0;
+    for (std::size_t i = 0; i < sc.map.lamps.size(); ++i) {
+      const DetectedLamp* a = identified_as(coarse, i);
+      const DetectedLamp* b = identified_as(fine, i);
+      INFO("lamp " << sc.map.lamps[i].id);
+      CHECK((a != nullptr) == (b != nullptr));
+      if (!a || !b) continue;
+      ++both;
+      CHECK((a->ellipse.center - b->ellipse.center).norm() < 0.5);
+    }
+    CHECK(both >= 3);
+    std::cout << "33 MP, " << optics_class_name(cls) << ", " << k.bit_depth << " bits: " << both
+              << " lamps identified by both searches; " << coarse.decode_ms << " ms coarse to fine, " << fine.decode_ms
+              << " ms full resolution\n";
+  }
+}
 
 TEST_CASE("33 MP colour frame: decoded exactly as its grey (cv::cvtColor) is") {
   // The decoder converts a colour frame only where it reads it (the search's rows,

@@ -86,6 +86,10 @@ struct DecoderOptions {
   int close_lines = 0;
   // Candidate search runs on the frame downscaled (integer factor) to at most
   // this many pixels; the rim and stripes are always measured at full resolution.
+  // When that factor leaves a lamp of min_radius_px at most one search pixel
+  // across (a 33 MP photo with the defaults), the search runs coarse to fine: the
+  // reduced frame's block maxima give boxes, each searched at full resolution
+  // (docs/decoding.md, "Search").
   double max_search_pixels = 0.6e6;
   int max_candidates = 64;  // largest blobs kept; bounds the work on any image
   // Tracking: search boxes = previous ellipse's box grown by this fraction of its
