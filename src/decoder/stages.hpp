@@ -176,7 +176,8 @@ Search search_region(const cv::Mat& frame, const cv::Rect& region, Readout reado
 bool use_coarse_search(const cv::Mat& frame, const DecoderOptions& o);
 // The coarse search: block maxima of the frame at its search scale, thresholded at
 // the level a search at full resolution would use (set in `level`), grouped as the
-// search groups runs; the boxes of the components, merged until none overlap. A
+// search groups runs; the boxes of the max_candidates largest components (blocks),
+// merged until none overlap (each box's search keeps max_candidates blobs). A
 // search at full resolution of each box with `level` finds what a search of the
 // whole frame at full resolution finds.
 std::vector<cv::Rect> coarse_boxes(const cv::Mat& frame, Readout readout, int close_lines, const DecoderOptions& o,
