@@ -4,7 +4,10 @@
 // 1. Search (cheap, possibly on a downscaled frame): threshold adaptive to the
 //    frame's statistics (median + MAD), morphological close along the readout axis
 //    only (merges a lamp's bright bands across its dark stripes, not neighbours
-//    side by side), connected components (decoder/search.cpp).
+//    side by side), connected components (decoder/search.cpp). A frame so large
+//    that the reduced frame cannot delimit its smallest lamps is searched coarse to
+//    fine: block maxima find the boxes, each searched at full resolution
+//    (decoder/search.cpp coarse_boxes, decoder/track.cpp).
 // 2. Measure each candidate at full resolution, in "line coordinates" (one row per
 //    rolling-shutter line): within a line a lamp's brightness is constant, so its
 //    two rim crossings on every bright enough line are clean half-level edges that
@@ -34,7 +37,7 @@ using decoder_detail::Pipeline;
 using decoder_detail::reject_blurred;
 using decoder_detail::reject_dim;
 using decoder_detail::resolve_duplicates;
-using decoder_detail::to_grey;
+using decoder_detail::to_frame;
 using detail::Clock;
 using detail::ms_since;
 
@@ -64,14 +67,17 @@ DecodeResult StripeDecoder::decode(const ImageView& image) const {
   DecodeResult res;
   res.width = std::max(0, image.width);
   res.height = std::max(0, image.height);
-  cv::Mat grey;
-  if (!to_grey(image, grey)) {
+  cv::Mat grey;  // the frame, grey or colour (converted where it is read)
+  if (!to_frame(image, grey)) {
     res.decode_ms = ms_since(t0);
     return res;
   }
   std::vector<double> brightness;
-  measure_region(grey, cv::Rect(0, 0, grey.cols, grey.rows), Pipeline{camera_, map_, options_, full_scale_of(image)},
-                 res, brightness, std::nullopt);
+  const Pipeline pl{camera_, map_, options_, full_scale_of(image)};
+  if (decoder_detail::use_coarse_search(grey, options_))
+    decoder_detail::measure_coarse_to_fine(grey, pl, res, brightness);
+  else
+    measure_region(grey, cv::Rect(0, 0, grey.cols, grey.rows), pl, res, brightness, std::nullopt);
   reject_blurred(res, options_);
   reject_dim(res, options_);
   resolve_duplicates(res, brightness);
@@ -84,7 +90,7 @@ DecodeResult StripeDecoder::track(const ImageView& image, const DecodeResult& pr
   bool have_prev = false;
   for (const auto& l : previous.lamps) have_prev = have_prev || l.map_index.has_value();
   cv::Mat grey;
-  if (!have_prev || previous.width != image.width || previous.height != image.height || !to_grey(image, grey)) {
+  if (!have_prev || previous.width != image.width || previous.height != image.height || !to_frame(image, grey)) {
     DecodeResult r = decode(image);
     r.decode_ms = ms_since(t0);
     return r;

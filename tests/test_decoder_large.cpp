@@ -1,0 +1,128 @@
+// The stripe decoder on 33 MP phone frames (the real-optics phone camera,
+// 7712x4352): the candidate search runs on the frame reduced to
+// DecoderOptions::max_search_pixels and each lamp is measured at full resolution;
+// a colour frame is converted to grey only where it is read.
+#include <support/jpeg.hpp>
+#include <support/real_optics_scenes.hpp>
+#include <vlcloc/decoder.hpp>
+#include <vlcloc/simulator.hpp>
+
+#include <catch2/catch.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <cstring>
+#include <iostream>
+#include <random>
+
+using namespace vlcloc;
+using namespace vlcloc::testing;
+
+namespace {
+
+struct LargeFrame {
+  OpticsScene os;
+  RenderedFrame truth;
+  Image image;  // as stored (class 4: colour JPEG)
+};
+
+// The first phone scene of the class with at least 5 lamps whole in view (bit_depth
+// 16: rendered at 16 bits instead of 8).
+LargeFrame large_frame(OpticsClass cls, Readout readout, unsigned seed, int bit_depth = 8) {
+  std::mt19937_64 rng(seed);
+  for (int attempt = 0; attempt < 50; ++attempt) {
+    OpticsSceneOptions o;
+    o.cls = cls;
+    o.phone = true;
+    o.readout = readout;
+    LargeFrame f;
+    f.os = make_optics_scene(rng, o);
+    if (bit_depth == 16) {
+      f.os.scene.render.bit_depth = 16;
+      f.os.jpeg_quality = 0;
+    }
+    const DecoderScene& sc = f.os.scene;
+    f.truth = render_frame(sc.camera, sc.map, sc.map_from_cam, 0.0, sc.render, rng());
+    int whole = 0;
+    for (const LampTruth& t : f.truth.lamps) whole += t.visible && !t.on_border;
+    if (whole < 5) continue;
+    f.image = f.os.jpeg_quality > 0 ? jpeg_round_trip(f.truth.image, f.os.jpeg_quality) : f.truth.image;
+    return f;
+  }
+  FAIL("no phone scene with 5 lamps in view");
+  return {};
+}
+
+const DetectedLamp* identified_as(const DecodeResult& r, std::size_t map_index) {
+  for (const DetectedLamp& l : r.lamps)
+    if (l.map_index && *l.map_index == map_index) return &l;
+  return nullptr;
+}
+
+}  // namespace
+
+TEST_CASE("33 MP frames: the coarse search finds the lamps a search at full resolution finds") {
+  // Class 2 (bare LEDs in their glare halo, grey) read along rows, at 8 and 16 bits;
+  // class 4 (diffuser lamps stored as a colour JPEG, cut by the border) along columns.
+  // The reference searches the frame itself (max_search_pixels = its pixel count:
+  // scale 1).
+  struct Case {
+    OpticsClass cls;
+    Readout readout;
+    int bit_depth;
+  };
+  for (const Case& k : {Case{OpticsClass::kBareLed, Readout::kRows, 8}, Case{OpticsClass::kBareLed, Readout::kRows, 16},
+                        Case{OpticsClass::kCameraOutput, Readout::kColumns, 8}}) {
+    const OpticsClass cls = k.cls;
+    const LargeFrame f = large_frame(cls, k.readout, 15u + static_cast<unsigned>(cls), k.bit_depth);
+    const DecoderScene& sc = f.os.scene;
+    REQUIRE(f.image.width == 7712);
+    REQUIRE(f.image.height == 4352);
+    DecoderOptions full_res;
+    full_res.max_search_pixels = static_cast<double>(f.image.width) * f.image.height;
+    const DecodeResult coarse = StripeDecoder(sc.camera, sc.map).decode(f.image.view());
+    const DecodeResult fine = StripeDecoder(sc.camera, sc.map, full_res).decode(f.image.view());
+    INFO(optics_class_name(cls) << ", " << k.bit_depth << " bits");
+    int both = 0;
+    for (std::size_t i = 0; i < sc.map.lamps.size(); ++i) {
+      const DetectedLamp* a = identified_as(coarse, i);
+      const DetectedLamp* b = identified_as(fine, i);
+      INFO("lamp " << sc.map.lamps[i].id);
+      CHECK((a != nullptr) == (b != nullptr));
+      if (!a || !b) continue;
+      ++both;
+      CHECK((a->ellipse.center - b->ellipse.center).norm() < 0.5);
+    }
+    CHECK(both >= 3);
+    std::cout << "33 MP, " << optics_class_name(cls) << ", " << k.bit_depth << " bits: " << both
+              << " lamps identified by both searches; " << coarse.decode_ms << " ms coarse to fine, " << fine.decode_ms
+              << " ms full resolution\n";
+  }
+}
+
+TEST_CASE("33 MP colour frame: decoded exactly as its grey (cv::cvtColor) is") {
+  // The decoder converts a colour frame only where it reads it (the search's rows,
+  // each lamp's patch), with the conversion cv::cvtColor makes of the whole frame.
+  const LargeFrame f = large_frame(OpticsClass::kCameraOutput, Readout::kRows, 43u);
+  const DecoderScene& sc = f.os.scene;
+  REQUIRE(f.image.channels == 3);
+  const cv::Mat colour(f.image.height, f.image.width, CV_8UC3, const_cast<std::uint8_t*>(f.image.bytes.data()));
+  cv::Mat g;
+  cv::cvtColor(colour, g, cv::COLOR_BGR2GRAY);
+  Image grey(g.cols, g.rows, 1, PixelDepth::k8U);
+  for (int y = 0; y < g.rows; ++y) std::memcpy(grey.row(y), g.ptr(y), static_cast<std::size_t>(g.cols));
+  const StripeDecoder dec(sc.camera, sc.map);
+  const DecodeResult a = dec.decode(f.image.view());
+  const DecodeResult b = dec.decode(grey.view());
+  REQUIRE(a.lamps.size() == b.lamps.size());
+  REQUIRE(a.rejected.size() == b.rejected.size());
+  int identified = 0;
+  for (std::size_t k = 0; k < a.lamps.size(); ++k) {
+    CHECK(a.lamps[k].map_index == b.lamps[k].map_index);
+    CHECK(a.lamps[k].ellipse.center == b.lamps[k].ellipse.center);
+    CHECK(a.lamps[k].frequency_hz == b.lamps[k].frequency_hz);
+    CHECK(a.lamps[k].duty_cycle == b.lamps[k].duty_cycle);
+    identified += a.lamps[k].map_index.has_value();
+  }
+  CHECK(identified >= 3);
+}
