@@ -34,6 +34,8 @@ void usage(std::FILE* out) {
                "  --ignore-groundtruth fit the poses even when groundtruth.csv is present\n"
                "  --min-frames N       frames a lamp must be seen fully in to be surveyed (default 3)\n"
                "  --prior-sigma-m S    1 sigma of the prior map's positions (default 0.10)\n"
+               "  --gravity-sigma-deg S  the angle sensor's tilt error, 1 sigma per axis (default 0.3)\n"
+               "  --yaw-sigma-deg S      its compass error, 1 sigma (default 3)\n"
                "  --threads N          decoding threads (default: all cores)\n"
                "  --quiet              no progress output\n\n"
                "code check (before installing the lamps):\n"
@@ -88,6 +90,11 @@ int main(int argc, char** argv) {
       opt.min_frames = static_cast<int>(number_arg(args.value(), "--min-frames", 1, 1e6));
     } else if (a == "--prior-sigma-m") {
       opt.prior_position_sigma_m = number_arg(args.value(), "--prior-sigma-m", 1e-4, 100.0);
+    } else if (a == "--gravity-sigma-deg" || a == "--yaw-sigma-deg") {
+      // The sensor's stated accuracy weights its priors on the poses (without ground
+      // truth), as in vlcloc_replay.
+      const double deg = number_arg(args.value(), a.c_str(), 1e-3, 90.0);
+      (a == "--gravity-sigma-deg" ? opt.localizer.gravity_sigma_rad : opt.localizer.yaw_sigma_rad) = deg_to_rad(deg);
     } else if (a == "--threads") {
       opt.threads = static_cast<int>(number_arg(args.value(), "--threads", 0, 1024));
     } else if (a == "--quiet") {

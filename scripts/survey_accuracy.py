@@ -28,6 +28,16 @@ import statistics
 import subprocess
 import sys
 
+# The angle sensor each preset simulates (docs/simulator.md), told to the survey and
+# the replays as a user states their sensor's accuracy: (gravity, compass) 1 sigma, degrees.
+SENSOR_SIGMA_DEG = {"hard": (0.5, 6.0)}
+
+
+def sensor_args(preset):
+    g, y = SENSOR_SIGMA_DEG.get(preset, (0.3, 3.0))
+    return ["--gravity-sigma-deg", str(g), "--yaw-sigma-deg", str(y)]
+
+
 LAMP_RE = re.compile(
     r'\{ id: "(?P<id>[^"]*)", position: \[ (?P<x>[^,]+), (?P<y>[^,]+), (?P<z>[^\]]+) \], radius: (?P<r>[^,]+), '
     r'frequency_hz: (?P<f>[^,]+), duty_cycle: (?P<d>[^,}]+?)(?:, surveyed: (?P<s>\w+))? \}')
@@ -138,7 +148,7 @@ def main():
         variant(truth_dir, gt_dir, prior, north)
         gt_map = os.path.join(base, "surveyed_gt.yaml")
         run([survey, gt_dir, "--out", gt_map, "--report", os.path.join(base, "survey_gt.json"),
-             "--plot", os.path.join(base, "survey_gt.png"), "--threads", str(a.threads), "--quiet"])
+             "--plot", os.path.join(base, "survey_gt.png"), "--threads", str(a.threads), "--quiet"] + sensor_args(preset))
         _, s_gt = read_leds(gt_map)
         rep = json.load(open(os.path.join(base, "survey_gt.json")))
         surveyed_ids = [l["id"] for l in rep["lamps"] if l["status"] == "surveyed"]
@@ -159,7 +169,7 @@ def main():
         variant(truth_dir, ng_dir, prior_ng, north, groundtruth=False)
         ng_map = os.path.join(base, "surveyed_nogt.yaml")
         run([survey, ng_dir, "--out", ng_map, "--report", os.path.join(base, "survey_nogt.json"),
-             "--plot", os.path.join(base, "survey_nogt.png"), "--threads", str(a.threads), "--quiet"])
+             "--plot", os.path.join(base, "survey_nogt.png"), "--threads", str(a.threads), "--quiet"] + sensor_args(preset))
         _, s_ng = read_leds(ng_map)
         rep = json.load(open(os.path.join(base, "survey_nogt.json")))
         surveyed_ids = [l["id"] for l in rep["lamps"] if l["status"] == "surveyed"]
@@ -179,7 +189,7 @@ def main():
             d = os.path.join(base, "replay_" + label)
             variant(truth_dir, d, [dict(l, s=True) for l in lamps], north)
             rj = os.path.join(base, "replay_%s.json" % label)
-            run([replay, d, "--report", rj, "--threads", str(a.threads), "--quiet"])
+            run([replay, d, "--report", rj, "--threads", str(a.threads), "--quiet"] + sensor_args(preset))
             res[label] = json.load(open(rj))
         t = res["true"]["position_error_mm"]["median"]
         rows_replay.append((name, res["true"]["coverage"], t, res["prior"]["position_error_mm"]["median"],
