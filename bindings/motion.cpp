@@ -33,6 +33,9 @@ void bind_motion(py::module_& m) {
                      "Camera-frame rotation rate used when there are no rotation samples.")
       .def_readwrite("velocity_mps", &ReadoutMotion::velocity_mps, "Optical centre's velocity, map frame.")
       .def_readwrite("velocity_covariance", &ReadoutMotion::velocity_covariance, "3x3, (m/s)^2.")
+      .def_readwrite("fit_velocity", &ReadoutMotion::fit_velocity,
+                     "True: velocity_mps and velocity_covariance are a prior and refine_pose fits the velocity; "
+                     "false: the velocity is measured and held.")
       .def_readwrite("source", &ReadoutMotion::source, "Where the rotation and velocity came from.")
       .def("rotation_at", &ReadoutMotion::rotation_at, py::arg("tau_s"), "R_cam(0)_cam(tau) as a 3x3 matrix.")
       .def("still", &ReadoutMotion::still, "True when the frame is one pose (no rotation, no velocity).")

@@ -740,6 +740,8 @@ void bind_pipeline(py::module_& m) {
       .def_readonly("lamps_detected", &LocalizationResult::lamps_detected)
       .def_readonly("lamps_matched", &LocalizationResult::lamps_matched)
       .def_readonly("residual_px", &LocalizationResult::residual_px)
+      .def_readonly("refinement_cost", &LocalizationResult::refinement_cost,
+                    "The refinement's final cost (the closed form's where it was kept), 0 without refinement.")
       .def_readonly("position_sigma_m", &LocalizationResult::position_sigma_m)
       .def_readonly("decode_ms", &LocalizationResult::decode_ms)
       .def_readonly("solve_ms", &LocalizationResult::solve_ms)
@@ -759,10 +761,19 @@ void bind_pipeline(py::module_& m) {
         return os.str();
       });
 
+  py::class_<LocalizerTrack::LampSighting>(m, "LampSighting",
+                                           "A lamp seen alone: the camera position at its mean readout time.")
+      .def_readonly("lamp_id", &LocalizerTrack::LampSighting::lamp_id)
+      .def_readonly("time_s", &LocalizerTrack::LampSighting::time_s, "Timestamp + the lamp's mean readout time, s.")
+      .def_readonly("camera_position_m", &LocalizerTrack::LampSighting::camera_position_m)
+      .def_readonly("sigma_m", &LocalizerTrack::LampSighting::sigma_m, "Its range precision, 1 sigma.");
+
   py::class_<LocalizerTrack>(m, "LocalizerTrack",
                              "Tracking state of one camera stream (owned by the caller; one per stream).")
       .def(py::init<>())
       .def_readonly("previous", &LocalizerTrack::previous, "The previous frame's DecodeResult, or None.")
+      .def_readonly("sightings", &LocalizerTrack::sightings,
+                    "The last frame's lamps seen one by one (the velocity across frames).")
       .def_readwrite("frames_since_full_search", &LocalizerTrack::frames_since_full_search)
       .def(
           "reset", [](LocalizerTrack& t) { t = LocalizerTrack{}; }, "Forgets the previous frame.");

@@ -307,7 +307,9 @@ void bind_solvers(py::module_& m) {
       .def_readwrite("max_rms_px", &RefinementOptions::max_rms_px)
       .def_readwrite("min_rim_points_per_lamp", &RefinementOptions::min_rim_points_per_lamp)
       .def_readwrite("center_sigma_px", &RefinementOptions::center_sigma_px,
-                     "1 sigma of a centre-only lamp's measured centre, per axis, raw pixels.");
+                     "1 sigma of a centre-only lamp's measured centre, per axis, raw pixels.")
+      .def_readwrite("fit_velocity", &RefinementOptions::fit_velocity,
+                     "With a motion whose fit_velocity is set: the velocity is fitted with the pose (dense backend).");
 
   py::class_<RefinementResult>(m, "RefinementResult", "Result of refine_pose.")
       .def_readonly("reason", &RefinementResult::reason)
@@ -322,6 +324,10 @@ void bind_solvers(py::module_& m) {
       .def_readonly("rms_px", &RefinementResult::rms_px)
       .def_readonly("rim_points_used", &RefinementResult::rim_points_used)
       .def_readonly("centres_used", &RefinementResult::centres_used, "Centre-only lamps (a point residual each).")
+      .def_readonly("velocity_fitted", &RefinementResult::velocity_fitted)
+      .def_readonly("velocity_mps", &RefinementResult::velocity_mps,
+                    "The velocity within the frame, map frame: fitted, or the motion's.")
+      .def_readonly("velocity_covariance", &RefinementResult::velocity_covariance, "3x3, (m/s)^2.")
       .def_property_readonly("ok", [](const RefinementResult& r) { return r.reason == Reason::kOk; })
       .def("__repr__", [](const RefinementResult& r) {
         std::ostringstream os;

@@ -1,10 +1,14 @@
 #!/usr/bin/env python3
 """Accuracy of vlcloc_replay on cameras that move during the readout (the simulator's
-motion presets and walk-turn at other turn rates), the time model (--per-line-motion) beside
---frame-as-one-pose on the same renders; prints the markdown tables of
-docs/accuracy.md ("Moving cameras"): by preset, and by the frame's rotation rate.
+motion presets and walk-turn at other turn rates), the time model (--per-line-motion, the
+default) beside --frame-as-one-pose on the same renders; prints the markdown tables of
+docs/accuracy.md ("Moving cameras"): by preset and seed, and by the frame's rotation rate
+(all seeds' walk-turn renders).
 
     python3 scripts/replay_motion.py [--build build/release] [--work build/motion] [--threads 2]
+                                     [--seeds 1,2,3]
+
+Renders go to WORK/sSEED/NAME (made once, reused).
 
 The rotation rate of a frame is the angle between the true attitudes of it and the
 next frame (groundtruth.csv) over their time difference.
@@ -76,31 +80,33 @@ def main():
     ap.add_argument("--build", default="build/release")
     ap.add_argument("--work", default="build/motion")
     ap.add_argument("--threads", default="2")
-    ap.add_argument("--seed", default="1")
+    ap.add_argument("--seeds", default="1", help="simulator seeds, comma separated")
     args = ap.parse_args()
     apps = os.path.join(args.build, "apps")
     os.makedirs(args.work, exist_ok=True)
-    sets = [(p, ["--preset", p]) for p in PRESETS]
+    specs = [(p, ["--preset", p]) for p in PRESETS]
     for rate in TURN_RATES:
         scene = os.path.join(args.work, f"turn{rate}.yaml")
         with open(scene, "w") as f:
             f.write(SCENE.format(rate=rate))
-        sets.append((f"walk-turn-{rate}", [scene]))
+        specs.append((f"walk-turn-{rate}", [scene]))
+    seeds = args.seeds.split(",")
+    sets = [(name, spec, seed) for seed in seeds for name, spec in specs]
     per_set, by_bin = [], {b: {"line": [], "one": [], "frames": 0} for b in BINS}
-    for name, spec in sets:
-        data = os.path.join(args.work, name)
+    for name, spec, seed in sets:
+        data = os.path.join(args.work, f"s{seed}", name)
         if not os.path.exists(os.path.join(data, "frames.csv")):
-            subprocess.run([os.path.join(apps, "vlcloc_simulate"), *spec, "--out", data, "--seed", args.seed,
+            subprocess.run([os.path.join(apps, "vlcloc_simulate"), *spec, "--out", data, "--seed", seed,
                             "--quiet"], check=True, stderr=subprocess.DEVNULL)
         res = {}
         for mode, extra in (("line", ["--per-line-motion"]), ("one", ["--frame-as-one-pose"])):
-            table = os.path.join(args.work, f"{name}-{mode}.csv")
+            table = os.path.join(args.work, f"s{seed}", f"{name}-{mode}.csv")
             subprocess.run([os.path.join(apps, "vlcloc_replay"), data, "--quiet", "--threads", args.threads,
                             "--csv", table, *extra], check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
             res[mode] = errors(table)
         rates = rotation_rates(data)
         n = len(rates)
-        per_set.append((name, n, statistics.median(rates.values()), res))
+        per_set.append((f"{name}, seed {seed}", n, statistics.median(rates.values()), res))
         if name.startswith("walk-turn"):
             for i, rate in rates.items():
                 for b in BINS:
@@ -110,7 +116,7 @@ def main():
                             if i in res[mode]:
                                 by_bin[b][mode].append(res[mode][i])
     print(f"Machine: {platform.machine()}, {os.cpu_count()} cores, {platform.platform()}; "
-          f"replay with {args.threads} threads; simulator seed {args.seed}.\n")
+          f"replay with {args.threads} threads; simulator seeds {args.seeds}.\n")
     print("| renders | frames | rotation rate median °/s | time model: localized | median mm | p90 mm "
           "| frame as one pose: localized | median mm | p90 mm |")
     print("|---|---|---|---|---|---|---|---|---|")
@@ -119,7 +125,7 @@ def main():
         mo, po = stats(list(res["one"].values()))
         print(f"| {name} | {n} | {rate:.0f} | {100 * len(res['line']) / n:.1f}% | {ml:.1f} | {pl:.1f} "
               f"| {100 * len(res['one']) / n:.1f}% | {mo:.1f} | {po:.1f} |")
-    print("\nwalk-turn renders (all turn rates) by the frame's rotation rate:\n")
+    print("\nwalk-turn renders (all turn rates and seeds) by the frame's rotation rate:\n")
     print("| rotation rate °/s | frames | time model: localized | median mm | p90 mm "
           "| frame as one pose: localized | median mm | p90 mm |")
     print("|---|---|---|---|---|---|---|---|")

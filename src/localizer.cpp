@@ -7,6 +7,7 @@
 #include <vlcloc/solvers/up2p.hpp>
 
 #include "clock.hpp"
+#include "localizer_motion.hpp"
 
 #include <Eigen/Eigenvalues>
 
@@ -155,30 +156,14 @@ double mean_readout_time_s(const Camera& camera, const std::vector<UsedLamp>& la
   return n > 0.0 ? tau / n : 0.0;
 }
 
-// The refinement with the time model and, when the motion is not still, as one pose
-// too: the lower cost wins. Both fit the same points with the same six parameters, so
-// the cost difference is the log-likelihood ratio of the two motion models: the
-// sensor's and the track's motion against none. A camera that really moves fits the
-// time model by pixels better (lamps at lines 10 ms apart are seen ~1 cm apart at
-// 1 m/s); a frame held at one pose (or a wrong motion) fits one pose better. Fills r
-// when accepted; r.readout_motion and r.readout_time_s say which model was used.
+// The refinement with the time model (or as one pose without a motion). Fills r when
+// accepted, with its cost (the frame's one-pose solution is compared by it,
+// localize_lamps) and, when the refinement fitted the velocity, r.readout_motion's.
 bool refine_timed(const Camera& camera, const std::vector<LampObservation>& obs, const Pose& start,
                   const std::optional<AttitudeMeasurement>& att, const ReadoutMotion* motion,
                   const RefinementOptions& ropt, LocalizationResult& r) {
-  const AttitudeMeasurement* a = att ? &*att : nullptr;
-  RefinementResult ref = refine_pose(camera, obs, start, a, motion, ropt);
-  bool one_pose = false;
-  if (motion) {
-    RefinementResult still = refine_pose(camera, obs, start, a, nullptr, ropt);
-    if (still.reason == Reason::kOk && (ref.reason != Reason::kOk || still.final_cost < ref.final_cost)) {
-      char buf[128];
-      std::snprintf(buf, sizeof buf, "; one pose fits better (cost %.4g, time model %.4g)", still.final_cost,
-                    ref.reason == Reason::kOk ? ref.final_cost : std::nan(""));
-      ref = std::move(still);
-      ref.why += buf;
-      one_pose = true;
-    }
-  }
+  const RefinementResult ref = refine_pose(camera, obs, start, att ? &*att : nullptr, motion, ropt);
+  if (ref.reason == Reason::kOk || ref.reason == Reason::kRejected) r.refinement_cost = ref.final_cost;
   if (ref.reason != Reason::kOk) {
     r.why += "; refinement kept the closed form: " + ref.why;
     return false;
@@ -187,13 +172,14 @@ bool refine_timed(const Camera& camera, const std::vector<LampObservation>& obs,
   r.refined = true;
   r.residual_px = ref.rms_px;
   if (ref.has_covariance) r.covariance = ref.covariance;
-  r.why += "; refined";
-  if (one_pose) {
-    r.why += ref.why.substr(ref.why.rfind("; one pose"));
-    r.readout_motion = ReadoutMotion{};
-    r.readout_motion.source = "one pose (fits better than the time model)";
-    r.readout_time_s = 0.0;
+  if (ref.velocity_fitted) {
+    r.readout_motion.velocity_mps = ref.velocity_mps;
+    r.readout_motion.velocity_covariance = ref.velocity_covariance;
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "; velocity fitted: %.2f m/s", ref.velocity_mps.norm());
+    r.readout_motion.source += buf;
   }
+  r.why += "; refined";
   return true;
 }
 
@@ -482,9 +468,10 @@ LocalizationResult localize_lamps(const Camera& camera, const LedMap& map, const
   return localize_lamps(camera, map, decoded, q_enu_cam, nullptr, opt);
 }
 
-LocalizationResult localize_lamps(const Camera& camera, const LedMap& map, const DecodeResult& decoded,
-                                  const std::optional<Eigen::Quaterniond>& q_enu_cam, const ReadoutMotion* motion,
-                                  const LocalizerOptions& opt) {
+namespace {
+LocalizationResult solve_frame(const Camera& camera, const LedMap& map, const DecodeResult& decoded,
+                               const std::optional<Eigen::Quaterniond>& q_enu_cam, const ReadoutMotion* motion,
+                               const LocalizerOptions& opt) {
   const auto t0 = Clock::now();
   LocalizationResult r;
   if (motion && !motion->valid())
@@ -598,6 +585,39 @@ LocalizationResult localize_lamps(const Camera& camera, const LedMap& map, const
   return finish_result(std::move(r), t0, motion);
 }
 
+}  // namespace
+
+// A frame with a motion that is not still is solved with the time model and as one pose;
+// the lower refinement cost (the closed form's where the refinement kept it; without
+// refinement the lower residual) wins. Both fit the same points, so the cost difference
+// is the log-likelihood ratio of "the camera moved as the sensor and the track say"
+// against "the frame is one pose": a moving camera fits the time model by pixels better,
+// a frame held at one pose (or a wrong motion) fits one pose better.
+LocalizationResult localize_lamps(const Camera& camera, const LedMap& map, const DecodeResult& decoded,
+                                  const std::optional<Eigen::Quaterniond>& q_enu_cam, const ReadoutMotion* motion,
+                                  const LocalizerOptions& opt) {
+  LocalizationResult timed = solve_frame(camera, map, decoded, q_enu_cam, motion, opt);
+  if (!motion || !motion->valid() || motion->still() || opt.solver == SolverChoice::kPatent) return timed;
+  LocalizationResult one = solve_frame(camera, map, decoded, q_enu_cam, nullptr, opt);
+  const bool costs = timed.refinement_cost > 0.0 && one.refinement_cost > 0.0;
+  const bool use_one =
+      one.ok() &&
+      (!timed.ok() || (costs ? one.refinement_cost < timed.refinement_cost
+                             : (one.refined == timed.refined ? one.residual_px < timed.residual_px : one.refined)));
+  if (!use_one) {
+    timed.solve_ms += one.solve_ms;
+    return timed;
+  }
+  char buf[128];
+  std::snprintf(buf, sizeof buf, "; one pose fits better (cost %.4g, time model %.4g)", one.refinement_cost,
+                timed.ok() ? timed.refinement_cost : std::nan(""));
+  one.why += buf;
+  one.solve_ms += timed.solve_ms;
+  one.readout_motion = ReadoutMotion{};
+  one.readout_motion.source = "one pose (fits better than the time model)";
+  return one;
+}
+
 Localizer::Localizer(Camera camera, LedMap map, LocalizerOptions options)
     : options_(std::move(options)), decoder_(std::move(camera), std::move(map), options_.decoder) {}
 
@@ -644,13 +664,29 @@ LocalizationResult Localizer::localize(const ImageView& image, std::int64_t time
     if (track) track->frames_since_full_search = 0;
   }
   std::optional<ReadoutMotion> motion;
-  if (options_.per_line_motion)
+  std::vector<LocalizerTrack::LampSighting> sightings;
+  if (options_.per_line_motion) {
+    if (q_enu_cam && sensor_rotation && sensor_rotation->valid() && is_finite(q_enu_cam->coeffs()) &&
+        q_enu_cam->norm() > 0.5)
+      sightings = detail::lamp_sightings(
+          decoder_.camera(), decoder_.map(), decoded,
+          map_from_enu(decoder_.map().map_north_rad) * q_enu_cam->normalized().toRotationMatrix(), *sensor_rotation,
+          timestamp_ns, options_);
     motion = readout_motion_from_track(track ? *track : LocalizerTrack{}, timestamp_ns, sensor_rotation,
-                                       decoder_.camera(), options_);
+                                       decoder_.camera(), options_, sightings);
+  }
   LocalizationResult r =
       localize_lamps(decoder_.camera(), decoder_.map(), decoded, q_enu_cam, motion ? &*motion : nullptr, options_);
   r.timestamp_ns = timestamp_ns;
-  if (track) track->previous = decoded;
+  if (track) {
+    track->previous = decoded;
+    // This frame's sightings, and the older ones of lamps not seen again (within the gap).
+    for (const auto& p : track->sightings)
+      if (timestamp_ns * 1e-9 - p.time_s <= options_.track_max_gap_s &&
+          std::none_of(sightings.begin(), sightings.end(), [&](const auto& c) { return c.lamp_id == p.lamp_id; }))
+        sightings.push_back(p);
+    track->sightings = std::move(sightings);
+  }
   if (track && r.ok()) {
     track->poses.push_back(localized_record(r));
     if (track->poses.size() > LocalizerTrack::kMaxPoses) track->poses.erase(track->poses.begin());

@@ -1,9 +1,15 @@
 // The Localizer's time model across frames (docs/localizer.md, "Time model"): the
 // camera's motion over a frame's readout from the angle sensor's rotation and the
-// track's last two poses.
+// velocity from the lamps seen one by one in consecutive frames (or the track's poses).
 #include <vlcloc/localizer.hpp>
 
+#include <vlcloc/conic_fit.hpp>
+
+#include "localizer_motion.hpp"
+#include "motion_local.hpp"
+
 #include <Eigen/Cholesky>
+#include <Eigen/LU>
 
 #include <cmath>
 #include <cstdio>
@@ -31,11 +37,95 @@ double mahalanobis2(const Eigen::Vector3d& x, const Eigen::Matrix3d& S) {
   return std::isfinite(m) ? m : 0.0;
 }
 
+// The velocity from lamp sightings: each lamp of this frame against its sighting in the
+// track (the newest, at most max_gap_s before), pooled least squares over the lamps,
+// v = sum ds_l dp_l / sum ds_l^2. Its covariance: the positions' range noise over
+// sum ds^2, plus the acceleration over half the time apart (the difference is the
+// velocity at the midpoint, the frame is ~ds/2 later). False when no lamp pairs up.
+bool velocity_from_sightings(const std::vector<LocalizerTrack::LampSighting>& previous,
+                             const std::vector<LocalizerTrack::LampSighting>& current, double max_gap_s,
+                             double acceleration_sigma, Eigen::Vector3d* v, Eigen::Matrix3d* covariance, int* pairs) {
+  Eigen::Vector3d num = Eigen::Vector3d::Zero();
+  double den = 0.0, noise = 0.0, ds_mean = 0.0;
+  *pairs = 0;
+  for (const auto& c : current) {
+    const LocalizerTrack::LampSighting* best = nullptr;
+    for (const auto& p : previous)
+      if (p.lamp_id == c.lamp_id && p.time_s < c.time_s && c.time_s - p.time_s <= max_gap_s &&
+          (!best || p.time_s > best->time_s))
+        best = &p;
+    if (!best) continue;
+    const double ds = c.time_s - best->time_s;
+    num += ds * (c.camera_position_m - best->camera_position_m);
+    den += ds * ds;
+    noise += ds * ds * (c.sigma_m * c.sigma_m + best->sigma_m * best->sigma_m);
+    ds_mean += ds;
+    ++*pairs;
+  }
+  if (*pairs == 0 || !(den > 0.0)) return false;
+  *v = num / den;
+  ds_mean /= *pairs;
+  const double sa = 0.5 * acceleration_sigma * ds_mean;
+  *covariance = (noise / (den * den) + sa * sa) * Eigen::Matrix3d::Identity();
+  return is_finite(*v) && is_finite(*covariance);
+}
+
 }  // namespace
+
+std::vector<LocalizerTrack::LampSighting> detail::lamp_sightings(
+    const Camera& camera, const LedMap& map, const DecodeResult& decoded, const Eigen::Matrix3d& R_map_cam,
+    const ReadoutMotion& rotation, std::int64_t timestamp_ns, const LocalizerOptions& opt) {
+  std::vector<LocalizerTrack::LampSighting> out;
+  const Eigen::Matrix3d Kinv = camera.K.inverse();
+  std::vector<Eigen::Vector2d> px;
+  for (const DetectedLamp& d : decoded.lamps) {
+    if (d.reason != Reason::kOk || !d.map_index || *d.map_index >= map.lamps.size() || !d.conic_usable || d.on_border ||
+        d.rim_points_px.size() < 16)
+      continue;
+    double tau = 0.0, tau_min = 0.0, tau_max = 0.0;
+    for (std::size_t i = 0; i < d.rim_points_px.size(); ++i) {
+      const double t = readout_time_s(camera, d.rim_points_px[i]);
+      tau += t;
+      tau_min = i == 0 ? t : std::min(tau_min, t);
+      tau_max = i == 0 ? t : std::max(tau_max, t);
+    }
+    tau /= static_cast<double>(d.rim_points_px.size());
+    // Each rim point's ray turned to the lamp's mean time: R(tau)^T R(tau_i) b_i.
+    const detail::LocalRotation local(rotation, 0.5 * (tau_min + tau_max), 0.5 * (tau_max - tau_min));
+    const Eigen::Matrix3d R_lamp = local.at(tau);
+    px.clear();
+    for (const auto& p : d.rim_points_px) {
+      const auto u = undistort_pixel(camera, p);
+      if (!u) continue;
+      const Eigen::Vector3d b = R_lamp.transpose() * (local.at(readout_time_s(camera, p)) * (Kinv * u->homogeneous()));
+      if (b.z() > 0.0) px.push_back((camera.K * b).hnormalized());
+    }
+    const auto conic = fit_conic_direct(px);
+    if (!conic) continue;
+    const auto e = ellipse_from_conic(*conic);
+    if (!e) continue;
+    const Lamp& lamp = map.lamps[*d.map_index];
+    AttitudeMeasurement att;
+    att.R_map_cam = R_map_cam * R_lamp;
+    att.gravity_sigma_rad = opt.gravity_sigma_rad;
+    att.yaw_sigma_rad = opt.yaw_sigma_rad;
+    att.has_yaw = true;
+    const LampObservation obs{*conic, lamp.position, lamp.radius, {}};
+    const ExactSolution s = solve_one_led_compass(camera.K, obs, att, opt.exact);
+    if (!s.ok() || !is_finite(s.map_from_cam.t)) continue;
+    // The range from the conic's size: sigma_rim / (a sqrt(M / 2)) relative (as closed_form_covariance).
+    const double depth = std::abs(lamp.position.z() - s.map_from_cam.t.z());
+    const double sigma =
+        depth * (opt.refinement.rim_sigma_px / e->semi_major) / std::sqrt(0.5 * static_cast<double>(px.size()));
+    out.push_back({lamp.id, static_cast<double>(timestamp_ns) * 1e-9 + tau, s.map_from_cam.t, sigma});
+  }
+  return out;
+}
 
 ReadoutMotion readout_motion_from_track(const LocalizerTrack& track, std::int64_t t_ns,
                                         const std::optional<ReadoutMotion>& sensor_rotation, const Camera& camera,
-                                        const LocalizerOptions& opt) {
+                                        const LocalizerOptions& opt,
+                                        const std::vector<LocalizerTrack::LampSighting>& sightings) {
   ReadoutMotion m;
   std::string rotation_source = "no rotation over the readout";
   if (sensor_rotation && sensor_rotation->valid()) {
@@ -65,7 +155,8 @@ ReadoutMotion readout_motion_from_track(const LocalizerTrack& track, std::int64_
   const bool usable = n - first >= 2 && s_var > 0.0 && s_of(n - 1) > s_of(n - 2);
   const double sigma_new = opt.new_track_velocity_sigma_mps;
   m.velocity_covariance = sigma_new * sigma_new * Eigen::Matrix3d::Identity();
-  std::string velocity_source = "new track: velocity 0";
+  std::string velocity_source = "new track: velocity fitted (prior 0)";
+  m.fit_velocity = true;
   if (usable) {
     // The least-squares line through the tail's positions (two poses: their difference
     // over their time apart): the velocity at their mean time, applied at this frame's
@@ -88,6 +179,7 @@ ReadoutMotion readout_motion_from_track(const LocalizerTrack& track, std::int64_
     // difference is far better than they say (a 1 m/s walk looked insignificant). A
     // wrong velocity is caught by the fit instead (refine_timed in src/localizer.cpp).
     char buf[96];
+    m.fit_velocity = false;
     if (is_finite(v)) {
       m.velocity_mps = v;
       std::snprintf(buf, sizeof buf, "velocity %.2f m/s from the track's last %zu poses", v.norm(), n - first);
@@ -109,6 +201,23 @@ ReadoutMotion readout_motion_from_track(const LocalizerTrack& track, std::int64_
         rotation_source = buf;
       }
     }
+  }
+  // The lamps seen one by one in this frame and the previous: preferred to the poses'
+  // line (docs/localizer.md, "Time model": a pose's position depends on the velocity
+  // assumed in its fit, ~2.5x the readout time per m/s, which a line through poses
+  // feeds back; a lamp's own position does not).
+  Eigen::Vector3d v_lamps;
+  Eigen::Matrix3d C_lamps;
+  int pairs = 0;
+  if (velocity_from_sightings(track.sightings, sightings, opt.track_max_gap_s, opt.acceleration_sigma_mps2, &v_lamps,
+                              &C_lamps, &pairs)) {
+    m.velocity_mps = v_lamps;
+    m.velocity_covariance = C_lamps;
+    m.fit_velocity = false;
+    char buf[96];
+    std::snprintf(buf, sizeof buf, "velocity %.2f m/s from %d lamp%s seen in the previous frame", v_lamps.norm(), pairs,
+                  pairs == 1 ? "" : "s");
+    velocity_source = buf;
   }
   if (!is_finite(m.velocity_covariance)) m.velocity_covariance = sigma_new * sigma_new * Eigen::Matrix3d::Identity();
   m.source = rotation_source + "; " + velocity_source;

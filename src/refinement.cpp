@@ -53,12 +53,17 @@ namespace {
 
 // ---- The objective and its Gauss-Newton normal equations (dense backend) --------
 
+// Parameters x = (dt, dtheta, dv): the pose update and, when the velocity is fitted
+// (VelocityPrior::fit), the velocity's; otherwise the last three are held at zero.
+using Vec9 = Eigen::Matrix<double, 9, 1>;
+using Mat9 = Eigen::Matrix<double, 9, 9>;
+
 struct Evaluation {
   double cost = 0.0;       // 0.5 * (sum rho(e) + priors^2)
   double sum_sq_px = 0.0;  // sum of squared point distances, raw pixels (no robust loss)
   double max_abs_e = 0.0;  // largest whitened point distance
-  Mat6 H = Mat6::Zero();   // sum w J^T J (IRLS weights), priors included
-  Vec6 g = Vec6::Zero();   // sum w J^T e
+  Mat9 H = Mat9::Zero();   // sum w J^T J (IRLS weights), priors included
+  Vec9 g = Vec9::Zero();   // sum w J^T e
 };
 
 // Per-lamp rows sqrt(w) de/dq and sqrt(w) e, so that Hq = B^T B is one small GEMM
@@ -74,31 +79,88 @@ struct Workspace {
   }
 };
 
+// A fitted velocity's share of one lamp's normal equations. Point i's conic is
+// q + tau_i q1 + tau_i^2 q2 with q1 = (dq/dt) v, so de_i/dv = de_i/dq (tau_i dq/dt +
+// tau_i^2 dq2/dv) exactly: the gradient uses that (sum tau_i w b_i e_i and sum tau_i^2
+// w b_i e_i, gt and gtt), the normal matrix takes the lamp's mean tau for every point
+// (the lamp's lines span ~3 ms of its ~5-30 ms: the neglected spread only slows the
+// steps, the optimum is the gradient's).
+void add_velocity_terms(const LampData& lamp, const Eigen::Matrix3d& R, const Eigen::Vector3d& v, const Mat6& Jq,
+                        const Mat6& Jm, const Mat6& Hq, const Vec6& gt, const Vec6& gtt, Evaluation* ev) {
+  const Eigen::Matrix<double, 6, 3> J2 = conic_motion_velocity_jacobian(R, v);
+  const double tau = lamp.mean_tau_s;
+  const Eigen::Matrix<double, 6, 3> Jv = tau * Jq.leftCols<3>() + (tau * tau) * J2;
+  const Eigen::Matrix<double, 6, 3> HJv = Hq * Jv;
+  const Eigen::Matrix<double, 6, 3> C = Jm.transpose() * HJv;
+  ev->H.block<6, 3>(0, 6) += C;
+  ev->H.block<3, 6>(6, 0) += C.transpose();
+  ev->H.block<3, 3>(6, 6).noalias() += Jv.transpose() * HJv;
+  ev->g.tail<3>().noalias() += Jq.leftCols<3>().transpose() * gt + J2.transpose() * gtt;
+}
+
+// A moving lamp's pose derivatives of its motion terms: d q(tau) / dx = Jq + tau J1 +
+// tau^2 J2 with J1, J2 those of q1 = entries(R^T W1 R) and q2 = entries(R^T W2 R). W1's
+// derivative in t is W2's in v (W is quadratic in t + v tau: conic_motion_velocity_
+// jacobian); W2 does not depend on t. Rotation columns as in conic_and_jacobian.
+// The gradient takes them exactly (sum tau w b e and sum tau^2 w b e), the normal matrix
+// at the lamp's mean tau: with Jq alone the weakest direction of a two-lamp fit (where
+// a ~1% change of Jq is ~30%) converged linearly, 2-3x the iterations.
+void motion_jacobians(const LampData& lamp, const Eigen::Vector3d& t, const Eigen::Matrix3d& R,
+                      const Eigen::Vector3d& v, Mat6* J1, Mat6* J2) {
+  const double a = lamp.center.z() - t.z();
+  const double dx = t.x() - lamp.center.x();
+  const double dy = t.y() - lamp.center.y();
+  Eigen::Matrix3d W1, W2;
+  W1 << -2.0 * a * v.z(), 0.0, a * v.x() - v.z() * dx, 0.0, -2.0 * a * v.z(), a * v.y() - v.z() * dy,
+      a * v.x() - v.z() * dx, a * v.y() - v.z() * dy, 2.0 * (dx * v.x() + dy * v.y());
+  W2 << v.z() * v.z(), 0.0, -v.z() * v.x(), 0.0, v.z() * v.z(), -v.z() * v.y(), -v.z() * v.x(), -v.z() * v.y(),
+      v.x() * v.x() + v.y() * v.y();
+  J1->leftCols<3>() = conic_motion_velocity_jacobian(R, v);
+  J2->leftCols<3>().setZero();
+  const Eigen::Matrix3d Rt = R.transpose();
+  for (int j = 0; j < 3; ++j) {
+    const Eigen::Matrix3d S = skew(Eigen::Vector3d::Unit(j)) * R;
+    const Eigen::Matrix3d M1 = Rt * W1 * S, M2 = Rt * W2 * S;
+    J1->col(3 + j) = entries(M1 + M1.transpose());
+    J2->col(3 + j) = entries(M2 + M2.transpose());
+  }
+}
+
 // huber_k: threshold on the whitened distance (infinity: plain least squares).
 // With normal == false only the cost terms are computed (ws may then be null).
-bool evaluate(const std::vector<LampData>& lamps, const Priors& priors, double inv_sigma, double huber_k,
-              const Eigen::Vector3d& t, const Eigen::Matrix3d& R, bool normal, Evaluation* out,
-              Workspace* ws) {
+// v: the velocity (used when vel.fit; otherwise each lamp's own).
+bool evaluate(const std::vector<LampData>& lamps, const Priors& priors, const VelocityPrior& vel, double inv_sigma,
+              double huber_k, const Eigen::Vector3d& t, const Eigen::Matrix3d& R, const Eigen::Vector3d& v, bool normal,
+              Evaluation* out, Workspace* ws) {
   Evaluation& ev = *out;
   ev.cost = ev.sum_sq_px = ev.max_abs_e = 0.0;
   ev.H.setZero();
   ev.g.setZero();
   double rho_sum = 0.0;
   for (const LampData& lamp : lamps) {
+    const Eigen::Vector3d& lv = vel.fit ? v : lamp.velocity;
     if (lamp.centre) {
       Eigen::Vector2d r;
       Eigen::Matrix<double, 2, 6> J;
       double d = 0.0;
-      if (!centre_residual(lamp, t, R, &r, normal ? &J : nullptr, &d)) return false;
+      if (!centre_residual(lamp, t, R, lv, &r, normal ? &J : nullptr, &d)) return false;
       rho_sum += r.squaredNorm();
       ev.sum_sq_px += d * d;
-      if (normal) ev.H.noalias() += J.transpose() * J, ev.g.noalias() += J.transpose() * r;
+      if (normal) {
+        Eigen::Matrix<double, 2, 9> J9 = Eigen::Matrix<double, 2, 9>::Zero();
+        J9.leftCols<6>() = J;
+        if (vel.fit) J9.rightCols<3>() = lamp.centre->tau_s * J.leftCols<3>();  // d px/d v = tau d px/d t
+        ev.H.noalias() += J9.transpose() * J9;
+        ev.g.noalias() += J9.transpose() * r;
+      }
       continue;
     }
     Vec6 q, q1, q2;
     Mat6 Jq;
     conic_and_jacobian(lamp, t, R, &q, normal ? &Jq : nullptr);
-    if (lamp.moving) conic_motion_terms(lamp, t, R, &q1, &q2);
+    if (lamp.moving) conic_motion_terms(lamp, t, R, lv, &q1, &q2);
+    const bool velocity_terms = normal && lamp.moving;
+    Vec6 gt = Vec6::Zero(), gtt = Vec6::Zero();
     const Eigen::Index n = static_cast<Eigen::Index>(lamp.points.size());
     Row6 de_dq;
     for (Eigen::Index i = 0; i < n; ++i) {
@@ -113,13 +175,28 @@ bool evaluate(const std::vector<LampData>& lamps, const Priors& priors, double i
         const double sw = w == 1.0 ? 1.0 : std::sqrt(w);
         ws->B.row(i) = sw * de_dq;
         ws->r[i] = sw * e;
+        if (velocity_terms) {
+          const double we_tau = w * e * pt.tau_s;
+          gt.noalias() += we_tau * de_dq.transpose();
+          gtt.noalias() += (we_tau * pt.tau_s) * de_dq.transpose();
+        }
       }
     }
     if (normal) {
       const Mat6 Hq = ws->B.topRows(n).transpose() * ws->B.topRows(n);
       const Vec6 gq = ws->B.topRows(n).transpose() * ws->r.head(n);
-      ev.H.noalias() += Jq.transpose() * Hq * Jq;
-      ev.g.noalias() += Jq.transpose() * gq;
+      if (velocity_terms) {
+        Mat6 J1, J2;
+        motion_jacobians(lamp, t, R, lv, &J1, &J2);
+        const double tau = lamp.mean_tau_s;
+        const Mat6 Jm = Jq + tau * J1 + (tau * tau) * J2;
+        ev.H.topLeftCorner<6, 6>().noalias() += Jm.transpose() * Hq * Jm;
+        ev.g.head<6>().noalias() += Jq.transpose() * gq + J1.transpose() * gt + J2.transpose() * gtt;
+        if (vel.fit) add_velocity_terms(lamp, R, lv, Jq, Jm, Hq, gt, gtt, &ev);
+      } else {
+        ev.H.topLeftCorner<6, 6>().noalias() += Jq.transpose() * Hq * Jq;
+        ev.g.head<6>().noalias() += Jq.transpose() * gq;
+      }
     }
   }
   double prior_sq = 0.0;
@@ -128,32 +205,47 @@ bool evaluate(const std::vector<LampData>& lamps, const Priors& priors, double i
     Eigen::Matrix<double, 2, 6> J;
     gravity_residual(priors, R, &r, normal ? &J : nullptr);
     prior_sq += r.squaredNorm();
-    if (normal) ev.H.noalias() += J.transpose() * J, ev.g.noalias() += J.transpose() * r;
+    if (normal)
+      ev.H.topLeftCorner<6, 6>().noalias() += J.transpose() * J, ev.g.head<6>().noalias() += J.transpose() * r;
   }
   if (priors.yaw) {
     double r = 0.0;
     Row6 J;
     yaw_residual(priors, R, &r, normal ? &J : nullptr);
     prior_sq += r * r;
-    if (normal) ev.H.noalias() += J.transpose() * J, ev.g.noalias() += J.transpose() * r;
+    if (normal)
+      ev.H.topLeftCorner<6, 6>().noalias() += J.transpose() * J, ev.g.head<6>().noalias() += J.transpose() * r;
+  }
+  if (vel.fit) {  // 0.5 dv^T Sigma^-1 dv, dv = v - prior
+    const Eigen::Vector3d dv = v - vel.prior_mps;
+    const Eigen::Vector3d Idv = vel.information * dv;
+    prior_sq += dv.dot(Idv);
+    if (normal) ev.H.bottomRightCorner<3, 3>() += vel.information, ev.g.tail<3>() += Idv;
   }
   ev.cost = 0.5 * (rho_sum + prior_sq);
   return std::isfinite(ev.cost) && (!normal || (is_finite(ev.H) && is_finite(ev.g)));
 }
 
+// The state the dense solver moves: the pose and the velocity (when fitted).
+struct State {
+  Eigen::Vector3d t = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d v = Eigen::Vector3d::Zero();
+};
+
 struct LmSettings {
   double huber_k = std::numeric_limits<double>::infinity();
-  std::array<bool, 6> free{{true, true, true, true, true, true}};
+  std::array<bool, 9> free{{true, true, true, true, true, true, false, false, false}};
   int max_iterations = 20;
   double function_tolerance = 1e-6, parameter_tolerance = 1e-7;
 };
 
 // The damped step (H + lambda diag(H)) dx = -g, held parameters zero, and the
 // decrease of the cost it predicts, -(g.dx + 0.5 dx^T H dx). False if not finite.
-bool lm_step(const Evaluation& ev, const std::array<bool, 6>& free, double lambda, Vec6* dx, double* predicted) {
-  Mat6 A = ev.H;
-  Vec6 g = ev.g;
-  for (int i = 0; i < 6; ++i) {
+bool lm_step(const Evaluation& ev, const std::array<bool, 9>& free, double lambda, Vec9* dx, double* predicted) {
+  Mat9 A = ev.H;
+  Vec9 g = ev.g;
+  for (int i = 0; i < 9; ++i) {
     if (free[i]) {
       A(i, i) += lambda * std::clamp(ev.H(i, i), 1e-6, 1e32);
     } else {
@@ -163,7 +255,7 @@ bool lm_step(const Evaluation& ev, const std::array<bool, 6>& free, double lambd
       g[i] = 0.0;
     }
   }
-  const Eigen::LDLT<Mat6> ldlt(A);
+  const Eigen::LDLT<Mat9> ldlt(A);
   *dx = -ldlt.solve(g);
   *predicted = -(g.dot(*dx) + 0.5 * dx->dot(ev.H * *dx));
   return ldlt.info() == Eigen::Success && is_finite(*dx);
@@ -173,38 +265,36 @@ bool lm_step(const Evaluation& ev, const std::array<bool, 6>& free, double lambd
 // J^T J clamped to [1e-6, 1e32], Nielsen's update, min relative decrease 1e-3),
 // re-linearised about every accepted pose. Held parameters get a zero step.
 // Stops when an accepted step, or the Gauss-Newton step predicted at the new pose
-// (a 6x6 solve, no evaluation), lowers the cost by less than function_tolerance
+// (a 9x9 solve, no evaluation), lowers the cost by less than function_tolerance
 // of it: the cheap prediction saves the evaluation of a last, useless candidate.
-// On return *t, *R and *ev hold the best pose and its evaluation (with H, g).
-bool levenberg_marquardt(const std::vector<LampData>& lamps, const Priors& priors, double inv_sigma,
-                         const LmSettings& s, Eigen::Vector3d* t, Eigen::Matrix3d* R, Evaluation* ev,
-                         int* iterations, Workspace* ws) {
-  if (!evaluate(lamps, priors, inv_sigma, s.huber_k, *t, *R, true, ev, ws)) return false;
+// On return *x and *ev hold the best state and its evaluation (with H, g).
+bool levenberg_marquardt(const std::vector<LampData>& lamps, const Priors& priors, const VelocityPrior& vel,
+                         double inv_sigma, const LmSettings& s, State* x, Evaluation* ev, int* iterations,
+                         Workspace* ws) {
+  if (!evaluate(lamps, priors, vel, inv_sigma, s.huber_k, x->t, x->R, x->v, true, ev, ws)) return false;
   double lambda = 1e-4, nu = 2.0;
   Evaluation cand;
   for (int it = 0; it < s.max_iterations; ++it) {
     if (ev->g.lpNorm<Eigen::Infinity>() <= 1e-10) break;  // stationary
-    Vec6 dx;
+    Vec9 dx;
     double predicted = 0.0;
     if (!lm_step(*ev, s.free, lambda, &dx, &predicted)) return false;
-    if (dx.norm() <= s.parameter_tolerance * (t->norm() + s.parameter_tolerance)) break;
+    if (dx.norm() <= s.parameter_tolerance * (x->t.norm() + s.parameter_tolerance)) break;
     ++*iterations;
-    const Eigen::Vector3d t_new = *t + dx.head<3>();
-    const Eigen::Matrix3d R_new = exp_so3(dx.tail<3>()) * *R;
-    const bool ok = evaluate(lamps, priors, inv_sigma, s.huber_k, t_new, R_new, true, &cand, ws);
+    State next{x->t + dx.head<3>(), exp_so3(dx.segment<3>(3)) * x->R, x->v + dx.tail<3>()};
+    const bool ok = evaluate(lamps, priors, vel, inv_sigma, s.huber_k, next.t, next.R, next.v, true, &cand, ws);
     const double actual = ok ? ev->cost - cand.cost : -1.0;
     const double rho = predicted > 0.0 ? actual / predicted : -1.0;
     if (ok && actual > 0.0 && rho > 1e-3) {
       bool converged = actual <= s.function_tolerance * ev->cost;
-      *t = t_new;
-      *R = R_new;
+      *x = next;
       std::swap(*ev, cand);
       lambda *= std::max(1.0 / 3.0, 1.0 - std::pow(2.0 * rho - 1.0, 3));
       lambda = std::max(lambda, 1e-16);
       nu = 2.0;
-      Vec6 next;
+      Vec9 step;
       double next_predicted = 0.0;
-      if (!converged && lm_step(*ev, s.free, 0.0, &next, &next_predicted))
+      if (!converged && lm_step(*ev, s.free, 0.0, &step, &next_predicted))
         converged = next_predicted <= s.function_tolerance * ev->cost;
       if (converged) break;
     } else {
@@ -214,6 +304,30 @@ bool levenberg_marquardt(const std::vector<LampData>& lamps, const Priors& prior
     }
   }
   return true;
+}
+
+// The covariance: the inverse Gauss-Newton matrix of the whitened residuals at the
+// solution (IRLS weights of the robust loss; all 1 without stray points), rotation
+// perturbation on the left of the refined rotation. A fitted velocity: the pose's
+// marginal and the velocity's block of the 9x9 inverse. A given one (r->velocity_covariance):
+// an error dv makes the points look as seen from t + dv tau_i, which the fit absorbs as
+// dt ~ dv * mean(tau) (first order), added to the position.
+void set_covariance(const Mat9& H, bool velocity_fitted, double mean_tau_s, RefinementResult* r) {
+  const int n = velocity_fitted ? 9 : 6;
+  const Eigen::MatrixXd A = H.topLeftCorner(n, n);
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(A);
+  if (es.info() != Eigen::Success) return;
+  const auto& l = es.eigenvalues();
+  if (!(l.minCoeff() > 1e-12 * l.maxCoeff() && l.minCoeff() > 0.0)) return;
+  Eigen::MatrixXd cov = es.eigenvectors() * l.cwiseInverse().asDiagonal() * es.eigenvectors().transpose();
+  cov = 0.5 * (cov + cov.transpose());
+  if (!is_finite(cov)) return;
+  r->covariance = cov.topLeftCorner<6, 6>();
+  if (velocity_fitted)
+    r->velocity_covariance = cov.bottomRightCorner<3, 3>();
+  else
+    r->covariance.topLeftCorner<3, 3>() += square(mean_tau_s) * r->velocity_covariance;
+  r->has_covariance = true;
 }
 
 RefinementResult fail(Reason reason, std::string why, const Pose& start) {
@@ -255,10 +369,12 @@ RefinementResult refine_pose(const Camera& camera, const std::vector<LampObserva
   };
   // The objective is the Huber cost plus the priors. Its value at the start is
   // what the result must not exceed.
+  const VelocityPrior& vel = prep.velocity;
+  const Eigen::Vector3d v0 = vel.fit ? vel.prior_mps : Eigen::Vector3d::Zero();
   Evaluation start_eval;
   Workspace ws;
   ws.reserve(data);
-  if (!evaluate(data, priors, inv_sigma, huber_k, start.t, start.R, false, &start_eval, nullptr)) {
+  if (!evaluate(data, priors, vel, inv_sigma, huber_k, start.t, start.R, v0, false, &start_eval, nullptr)) {
     result.reason = Reason::kRejected;
     result.why = "cost undefined at the start";
     return result;
@@ -278,6 +394,7 @@ RefinementResult refine_pose(const Camera& camera, const std::vector<LampObserva
   };
   Evaluation ev;
   Pose refined;
+  Eigen::Vector3d refined_v = v0;
   double refined_rms = 0.0;
   // The staged solve from `from` and the acceptance test; false (result.reason/why
   // set) when it fails or the refined pose is not acceptable.
@@ -286,9 +403,8 @@ RefinementResult refine_pose(const Camera& camera, const std::vector<LampObserva
     LmSettings lm;
     lm.function_tolerance = options.function_tolerance;
     lm.parameter_tolerance = options.parameter_tolerance;
-    Eigen::Vector3d t = from.t;
-    Eigen::Matrix3d R = from.R;
-      // Stage 1 (with a sensor): the tilt held at the sensor's, position and yaw free.
+    State x{from.t, from.R, v0};
+    // Stage 1 (with a sensor): the tilt held at the sensor's, position and yaw free.
     // One circle's pose is two-fold ambiguous and nearly so for two distant lamps; a
     // 6-DoF fit started a few pixels off falls into the mirrored basin in ~10% of
     // cases, trading a few gravity sigmas for image fit on the way. With gravity
@@ -310,11 +426,11 @@ RefinementResult refine_pose(const Camera& camera, const std::vector<LampObserva
         for (std::size_t i = 0; i < lamp.points.size(); i += stride) c.points.push_back(lamp.points[i]);
         coarse.push_back(std::move(c));
       }
-      R = rot_z(yaw_difference_rad(from.R, attitude->R_map_cam)) * attitude->R_map_cam;
+      x.R = rot_z(yaw_difference_rad(from.R, attitude->R_map_cam)) * attitude->R_map_cam;
       LmSettings held = lm;
-      held.free = {{true, true, true, false, false, true}};
+      held.free = {{true, true, true, false, false, true, false, false, false}};  // velocity held too
       held.max_iterations = 10;
-      if (!levenberg_marquardt(coarse, priors, inv_sigma, held, &t, &R, &ev, &result.iterations, &ws))
+      if (!levenberg_marquardt(coarse, priors, vel, inv_sigma, held, &x, &ev, &result.iterations, &ws))
         return solver_failed("tilt-held alignment failed");
     }
     // Stage 2, plain least squares over all six: a start a few pixels off (the
@@ -322,31 +438,35 @@ RefinementResult refine_pose(const Camera& camera, const std::vector<LampObserva
     // regime, where Gauss-Newton crawls. Stage 3 switches the robust loss on only if
     // some point is still beyond the threshold at the least-squares optimum.
     lm.max_iterations = options.max_iterations;
+    for (int i = 6; i < 9; ++i) lm.free[static_cast<std::size_t>(i)] = vel.fit;
     std::string message;
     const auto stage = [&](double k) {
       if (options.backend == RefinementBackend::kCeres)
-        return ceres_solve(data, priors, inv_sigma, k, options, &t, &R, &result.iterations, &message);
+        return ceres_solve(data, priors, inv_sigma, k, options, &x.t, &x.R, &result.iterations, &message);
       lm.huber_k = k;
       message = "numerical failure";
-      return levenberg_marquardt(data, priors, inv_sigma, lm, &t, &R, &ev, &result.iterations, &ws);
+      return levenberg_marquardt(data, priors, vel, inv_sigma, lm, &x, &ev, &result.iterations, &ws);
     };
     if (!stage(std::numeric_limits<double>::infinity())) return solver_failed(message);
     // The objective (Huber) with its normal equations at the stage-2 pose; the dense
     // backend's last evaluation is that already when no point is beyond k.
     if (options.backend == RefinementBackend::kCeres || ev.max_abs_e > huber_k) {
-      if (!evaluate(data, priors, inv_sigma, huber_k, t, R, true, &ev, &ws)) return solver_failed("conic gradient vanishes");
+      if (!evaluate(data, priors, vel, inv_sigma, huber_k, x.t, x.R, x.v, true, &ev, &ws))
+        return solver_failed("conic gradient vanishes");
     }
     if (ev.max_abs_e > huber_k) {
       if (!stage(huber_k)) return solver_failed(message);
       if (options.backend == RefinementBackend::kCeres &&
-          !evaluate(data, priors, inv_sigma, huber_k, t, R, true, &ev, &ws))
+          !evaluate(data, priors, vel, inv_sigma, huber_k, x.t, x.R, x.v, true, &ev, &ws))
         return solver_failed("conic gradient vanishes");
     }
-    refined.R = R;
-    refined.t = t;
+    refined.R = x.R;
+    refined.t = x.t;
+    refined_v = x.v;
 
     // ---- Acceptance: lower cost, geometry valid, inside the priors, a good fit ----
-    if (!valid_rotation(refined.R) || !is_finite(refined.t)) return solver_failed("pose not finite");
+    if (!valid_rotation(refined.R) || !is_finite(refined.t) || !is_finite(refined_v))
+      return solver_failed("pose not finite");
     if (!(ev.cost <= start_eval.cost)) return reject("cost did not decrease");
     for (const LampData& lamp : data) {
       if (!(refined.to_camera(lamp.center).z() > 0.0)) return reject("refined pose puts a lamp behind the camera");
@@ -383,7 +503,7 @@ RefinementResult refine_pose(const Camera& camera, const std::vector<LampObserva
   bool have_second = false;
   if (const auto closed = options.closed_form_start ? closed_form_start(camera, data, attitude) : std::nullopt) {
     Evaluation closed_eval;
-    if (evaluate(data, priors, inv_sigma, huber_k, closed->t, closed->R, false, &closed_eval, nullptr)) {
+    if (evaluate(data, priors, vel, inv_sigma, huber_k, closed->t, closed->R, v0, false, &closed_eval, nullptr)) {
       have_second = true;
       second = *closed;
       second_rms = rms_of(closed_eval);
@@ -411,24 +531,11 @@ RefinementResult refine_pose(const Camera& camera, const std::vector<LampObserva
   result.final_cost = ev.cost;
   result.rms_px = refined_rms;
 
-  // ---- Covariance: the inverse Gauss-Newton matrix of the whitened residuals at
-  // the solution (IRLS weights of the robust loss; all 1 without stray points),
-  // rotation perturbation on the left of the refined rotation.
-  if (options.estimate_covariance) {
-    const Eigen::SelfAdjointEigenSolver<Mat6> es(ev.H);
-    const auto& l = es.eigenvalues();
-    if (es.info() == Eigen::Success && l.minCoeff() > 1e-12 * l.maxCoeff() && l.minCoeff() > 0.0) {
-      Mat6 cov = es.eigenvectors() * l.cwiseInverse().asDiagonal() * es.eigenvectors().transpose();
-      cov = 0.5 * (cov + cov.transpose());
-      // The velocity's uncertainty: an error dv makes the points look as seen from
-      // t + dv tau_i, which the fit absorbs as dt ~ dv * mean(tau) (first order).
-      if (motion && !motion->still()) cov.topLeftCorner<3, 3>() += square(prep.mean_tau_s) * motion->velocity_covariance;
-      if (is_finite(cov)) {
-        result.covariance = cov;
-        result.has_covariance = true;
-      }
-    }
-  }
+  result.velocity_fitted = vel.fit;
+  result.velocity_mps =
+      vel.fit ? refined_v : (motion && !motion->still() ? motion->velocity_mps : Eigen::Vector3d::Zero());
+  if (motion && !motion->still() && !vel.fit) result.velocity_covariance = motion->velocity_covariance;
+  if (options.estimate_covariance) set_covariance(ev.H, vel.fit, prep.mean_tau_s, &result);
   return result;
 }
 

@@ -51,7 +51,8 @@ class LampRimCost final : public ceres::CostFunction {
     if (!is_finite(q)) return false;
     Vec6 q1 = Vec6::Zero(), q2 = Vec6::Zero();
     if (lamp_->moving)
-      conic_motion_terms(*lamp_, Eigen::Vector3d(x[0], x[1], x[2]), rotation_from(x + 3, *R_ref_), &q1, &q2);
+      conic_motion_terms(*lamp_, Eigen::Vector3d(x[0], x[1], x[2]), rotation_from(x + 3, *R_ref_), lamp_->velocity, &q1,
+                         &q2);
     const int n = num_residuals();
     for (int i = 0; i < n; ++i) {
       double e = 0.0, dist = 0.0;
@@ -79,7 +80,7 @@ struct LampCentreCost {
   template <typename T>
   bool operator()(const T* x, T* r) const {
     T px[2];
-    if (!centre_pixel(x, *R_ref, *lamp, px)) return false;
+    if (!centre_pixel(x, *R_ref, *lamp, lamp->velocity, px)) return false;
     const CentrePoint& c = *lamp->centre;
     r[0] = (px[0] - T(c.measured_px.x())) * T(c.inv_sigma);
     r[1] = (px[1] - T(c.measured_px.y())) * T(c.inv_sigma);

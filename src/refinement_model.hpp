@@ -46,10 +46,10 @@ struct CentrePoint {
   double inv_sigma = 1.0;                                  // 1 / RefinementOptions::center_sigma_px
   Eigen::Matrix3d K = Eigen::Matrix3d::Identity();
   DistortionCoeffs distortion = DistortionCoeffs::Zero();
-  // A moving camera sees the centre from the pose at its line's time tau:
-  // R(tau) = R * R_rel, t(tau) = t + offset_m (velocity * tau). Identity and 0: still.
+  // A moving camera sees the centre from the pose at its line's time tau_s:
+  // R(tau) = R * R_rel, t(tau) = t + velocity * tau. Identity and 0: still.
   Eigen::Matrix3d R_rel = Eigen::Matrix3d::Identity();
-  Eigen::Vector3d offset_m = Eigen::Vector3d::Zero();
+  double tau_s = 0.0;
 };
 
 // A rim point with the readout time of its line (s after the frame's timestamp,
@@ -63,11 +63,20 @@ struct LampData {
   double radius = 0.0;
   std::vector<LinePoint> points;
   std::optional<CentrePoint> centre;  // set: a centre-only lamp (no points)
-  // Moving camera (ReadoutMotion with a velocity): point i is seen from t + velocity *
-  // tau_i, i.e. by the camera at t the lamp looks moved by -velocity * tau_i.
+  // Moving camera (ReadoutMotion with a velocity, or a velocity to fit): point i is seen
+  // from t + v * tau_i, i.e. by the camera at t the lamp looks moved by -v * tau_i.
+  // `velocity` is the motion's (the prior's mean when the velocity is fitted).
   bool moving = false;
   Eigen::Vector3d velocity = Eigen::Vector3d::Zero();
   double mean_tau_s = 0.0;
+};
+
+// The velocity as three more parameters (docs/refinement.md, "Moving camera"): a
+// Gaussian prior N(prior_mps, covariance) from the track; information = covariance^-1.
+struct VelocityPrior {
+  bool fit = false;
+  Eigen::Vector3d prior_mps = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d information = Eigen::Matrix3d::Zero();
 };
 
 // Exp of so(3) (Rodrigues), with the series near zero.
@@ -124,12 +133,11 @@ inline void conic_and_jacobian(const LampData& lamp, const Eigen::Vector3d& t, c
 // Jacobians use q's (the velocity moves the lamp by ~1 cm of ~2 m: the first-order
 // change of the Jacobian is ~0.5%, which slows Gauss-Newton a little, not its optimum
 // on these exact residuals by more than that fraction of the noise).
-inline void conic_motion_terms(const LampData& lamp, const Eigen::Vector3d& t, const Eigen::Matrix3d& R, Vec6* q1,
-                               Vec6* q2) {
+inline void conic_motion_terms(const LampData& lamp, const Eigen::Vector3d& t, const Eigen::Matrix3d& R,
+                               const Eigen::Vector3d& v, Vec6* q1, Vec6* q2) {
   const double a = lamp.center.z() - t.z();
   const double dx = t.x() - lamp.center.x();
   const double dy = t.y() - lamp.center.y();
-  const Eigen::Vector3d& v = lamp.velocity;
   Eigen::Matrix3d W1, W2;
   W1 << -2.0 * a * v.z(), 0.0, a * v.x() - v.z() * dx, 0.0, -2.0 * a * v.z(), a * v.y() - v.z() * dy,
       a * v.x() - v.z() * dx, a * v.y() - v.z() * dy, 2.0 * (dx * v.x() + dy * v.y());
@@ -138,6 +146,21 @@ inline void conic_motion_terms(const LampData& lamp, const Eigen::Vector3d& t, c
   const Eigen::Matrix3d Rt = R.transpose();
   *q1 = entries(Rt * W1 * R);
   *q2 = entries(Rt * W2 * R);
+}
+
+// d q2 / d v (6x3): W2 is quadratic in v. With q1 = (dq/dt) v exactly (W1 is dW/dt
+// applied to v), d q(tau) / d v = tau dq/dt + tau^2 dq2/dv.
+inline Eigen::Matrix<double, 6, 3> conic_motion_velocity_jacobian(const Eigen::Matrix3d& R, const Eigen::Vector3d& v) {
+  Eigen::Matrix<double, 6, 3> J;
+  Eigen::Matrix3d dW;
+  const Eigen::Matrix3d Rt = R.transpose();
+  dW << 0.0, 0.0, -v.z(), 0.0, 0.0, 0.0, -v.z(), 0.0, 2.0 * v.x();
+  J.col(0) = entries(Rt * dW * R);
+  dW << 0.0, 0.0, 0.0, 0.0, 0.0, -v.z(), 0.0, -v.z(), 2.0 * v.y();
+  J.col(1) = entries(Rt * dW * R);
+  dW << 2.0 * v.z(), 0.0, -v.x(), 0.0, 2.0 * v.z(), -v.y(), -v.x(), -v.y(), 0.0;
+  J.col(2) = entries(Rt * dW * R);
+  return J;
 }
 
 // The conic entries for one point: q, or with motion q + tau q1 + tau^2 q2.
@@ -159,11 +182,14 @@ inline Vec6 conic_at_point(const LampData& lamp, const LinePoint& p, const Vec6&
 // one code path for the model.
 // Raw pixel of the lamp's image-ellipse centre at x = (t, dtheta), R = Exp(dtheta) R_ref.
 // False when the lamp is not in front of the camera.
+// With velocity v the camera at the centre's line is at t + v tau_s: the lamp looks moved
+// by -v tau_s (so d px / d v = tau_s d px / d t).
 template <typename T>
-bool centre_pixel(const T* x, const Eigen::Matrix3d& R_ref, const LampData& lamp, T* px) {
+bool centre_pixel(const T* x, const Eigen::Matrix3d& R_ref, const LampData& lamp, const Eigen::Vector3d& velocity,
+                  T* px) {
   const CentrePoint& c = *lamp.centre;
   const Eigen::Matrix<T, 3, 3> R = rotation_from(x + 3, R_ref) * c.R_rel.cast<T>();  // the pose at its line
-  const Eigen::Vector3d p = lamp.center - c.offset_m;
+  const Eigen::Vector3d p = lamp.center - velocity * c.tau_s;
   const Eigen::Matrix<T, 3, 1> v(T(p.x()) - x[0], T(p.y()) - x[1], T(p.z()) - x[2]);
   const Eigen::Matrix<T, 3, 1> X = R.transpose() * v;
   if (!(X.z() > T(0.0))) return false;
@@ -183,8 +209,9 @@ bool centre_pixel(const T* x, const Eigen::Matrix3d& R_ref, const LampData& lamp
 
 // Whitened residual of a centre-only lamp at (t, R) and, if J, its Jacobian with
 // respect to (dt, dtheta) (left perturbation); *distance_px the miss in raw pixels.
-inline bool centre_residual(const LampData& lamp, const Eigen::Vector3d& t, const Eigen::Matrix3d& R, Eigen::Vector2d* r,
-                     Eigen::Matrix<double, 2, 6>* J, double* distance_px) {
+inline bool centre_residual(const LampData& lamp, const Eigen::Vector3d& t, const Eigen::Matrix3d& R,
+                            const Eigen::Vector3d& v, Eigen::Vector2d* r, Eigen::Matrix<double, 2, 6>* J,
+                            double* distance_px) {
   const CentrePoint& c = *lamp.centre;
   if (J) {
     using Jet = ceres::Jet<double, 6>;
@@ -192,7 +219,7 @@ inline bool centre_residual(const LampData& lamp, const Eigen::Vector3d& t, cons
     for (int i = 0; i < 3; ++i) x[i] = Jet(t[i], i);
     for (int i = 3; i < 6; ++i) x[i] = Jet(0.0, i);
     Jet px[2];
-    if (!centre_pixel(x, R, lamp, px)) return false;
+    if (!centre_pixel(x, R, lamp, v, px)) return false;
     for (int k = 0; k < 2; ++k) {
       (*r)[k] = (px[k].a - c.measured_px[k]) * c.inv_sigma;
       J->row(k) = px[k].v.transpose() * c.inv_sigma;
@@ -200,7 +227,7 @@ inline bool centre_residual(const LampData& lamp, const Eigen::Vector3d& t, cons
   } else {
     const double x[6] = {t.x(), t.y(), t.z(), 0.0, 0.0, 0.0};
     double px[2];
-    if (!centre_pixel(x, R, lamp, px)) return false;
+    if (!centre_pixel(x, R, lamp, v, px)) return false;
     *r = (Eigen::Vector2d(px[0], px[1]) - c.measured_px) * c.inv_sigma;
   }
   *distance_px = r->norm() / c.inv_sigma;
@@ -291,6 +318,7 @@ struct Prepared {
   int points_used = 0;
   int centres_used = 0;     // centre-only lamps
   double mean_tau_s = 0.0;  // readout time of the used points and centres, mean (s)
+  VelocityPrior velocity;   // fit: the velocity is estimated too (dense backend)
 };
 
 inline bool valid_rotation(const Eigen::Matrix3d& R) {

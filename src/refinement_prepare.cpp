@@ -1,11 +1,14 @@
 // The refinement's input (src/refinement_model.hpp): validation, undistortion of the
 // rim points, the readout times of a moving camera, the closed-form start, and the
 // residuals at a given pose (refinement_residuals).
+#include "motion_local.hpp"
 #include "refinement_model.hpp"
 
 #include <vlcloc/conic_fit.hpp>
 #include <vlcloc/solvers/exact.hpp>
 #include <vlcloc/solvers/pnp.hpp>
+
+#include <Eigen/Cholesky>
 
 #include <algorithm>
 #include <utility>
@@ -29,7 +32,8 @@ const char* prepare_centre(const Camera& camera, const LampObservation& obs, con
     // straddle it, and the pose is linear in time to first order across them).
     const double tau = readout_time_s(camera, *obs.center_px);
     lamp.centre->R_rel = motion->rotation_at(tau);
-    lamp.centre->offset_m = motion->velocity_mps * tau;
+    lamp.centre->tau_s = tau;
+    lamp.velocity = motion->velocity_mps;
     lamp.mean_tau_s = tau;
   }
   out->mean_tau_s += lamp.mean_tau_s;
@@ -39,16 +43,24 @@ const char* prepare_centre(const Camera& camera, const LampObservation& obs, con
 }
 
 // A moving camera's rim points (prepare, after undistortion): each point's ray turned
-// into the camera at the frame's timestamp, b' = pi(R_rel(tau) (b, 1)) (exact for the
-// rotation), the raw-pixel metric carried through that map, Mt' = Mt J^T with
+// into the camera at the frame's timestamp, b' = pi(R_rel(tau) (b, 1)) (R_rel to first
+// order across the lamp's lines, detail::LocalRotation: two slerps per lamp, not one per
+// point), the raw-pixel metric carried through that map, Mt' = Mt J^T with
 // J = d b' / d b; the lamp marked moving when there is a velocity (conic_motion_terms).
-// Points the turn puts behind the camera are dropped.
-void move_to_frame_time(const ReadoutMotion& motion, LampData* lamp) {
+// Points the turn puts behind the camera are dropped. `fit_velocity`: the lamp is moving
+// whatever the motion's velocity (the fit may move it).
+void move_to_frame_time(const ReadoutMotion& motion, bool fit_velocity, LampData* lamp) {
   std::vector<LinePoint> kept;
   kept.reserve(lamp->points.size());
-  double tau_sum = 0.0;
+  double tau_sum = 0.0, tau_min = 0.0, tau_max = 0.0;
+  for (std::size_t i = 0; i < lamp->points.size(); ++i) {
+    const double tau = lamp->points[i].tau_s;
+    tau_min = i == 0 ? tau : std::min(tau_min, tau);
+    tau_max = i == 0 ? tau : std::max(tau_max, tau);
+  }
+  const detail::LocalRotation rotation(motion, 0.5 * (tau_min + tau_max), 0.5 * (tau_max - tau_min));
   for (LinePoint p : lamp->points) {
-    const Eigen::Matrix3d R_rel = motion.rotation_at(p.tau_s);
+    const Eigen::Matrix3d R_rel = rotation.at(p.tau_s);
     const Eigen::Vector3d b3 = R_rel * p.b.homogeneous();
     if (!(b3.z() > 1e-9)) continue;
     const Eigen::Vector2d b_new = b3.head<2>() / b3.z();
@@ -62,7 +74,7 @@ void move_to_frame_time(const ReadoutMotion& motion, LampData* lamp) {
   }
   lamp->points = std::move(kept);
   lamp->mean_tau_s = lamp->points.empty() ? 0.0 : tau_sum / static_cast<double>(lamp->points.size());
-  lamp->moving = !motion.velocity_mps.isZero(0.0);
+  lamp->moving = fit_velocity || !motion.velocity_mps.isZero(0.0);
   lamp->velocity = motion.velocity_mps;
 }
 
@@ -107,6 +119,18 @@ Reason prepare(const Camera& camera, const std::vector<LampObservation>& lamps, 
     pr.inv_gravity_sigma = 1.0 / attitude->gravity_sigma_rad;
     pr.inv_yaw_sigma = pr.yaw ? 1.0 / attitude->yaw_sigma_rad : 0.0;
   }
+  // The velocity is fitted when the motion asks for it (fit_velocity) with a positive
+  // definite velocity_covariance, the prior's.
+  out->velocity = VelocityPrior{};
+  if (motion && motion->fit_velocity && options.fit_velocity && options.backend == RefinementBackend::kDense) {
+    const Eigen::LLT<Eigen::Matrix3d> llt(motion->velocity_covariance);
+    const Eigen::Matrix3d info = llt.solve(Eigen::Matrix3d::Identity());
+    if (llt.info() == Eigen::Success && motion->velocity_covariance.trace() > 0.0 && is_finite(info)) {
+      out->velocity.fit = true;
+      out->velocity.prior_mps = motion->velocity_mps;
+      out->velocity.information = 0.5 * (info + info.transpose());
+    }
+  }
   out->lamps.clear();
   out->lamps.reserve(lamps.size());
   out->points_used = 0;
@@ -128,7 +152,7 @@ Reason prepare(const Camera& camera, const std::vector<LampObservation>& lamps, 
       // Skipped outside the distortion model's invertible range.
       if (const auto rp = detail::rim_point_from_pixel(camera, px)) lamp.points.push_back({*rp, readout_time_s(camera, px)});
     }
-    if (motion) move_to_frame_time(*motion, &lamp);
+    if (motion) move_to_frame_time(*motion, out->velocity.fit, &lamp);
     if (static_cast<int>(lamp.points.size()) < options.min_rim_points_per_lamp) continue;
     out->points_used += static_cast<int>(lamp.points.size());
     for (const LinePoint& p : lamp.points) out->mean_tau_s += p.tau_s;
@@ -198,7 +222,7 @@ bool refinement_residuals(const Camera& camera, const std::vector<LampObservatio
       Eigen::Vector2d r;
       Eigen::Matrix<double, 2, 6> J;
       double d = 0.0;
-      if (!centre_residual(lamp, pose.t, pose.R, &r, jacobian ? &J : nullptr, &d)) return false;
+      if (!centre_residual(lamp, pose.t, pose.R, lamp.velocity, &r, jacobian ? &J : nullptr, &d)) return false;
       residuals->segment<2>(row) = r;
       if (jacobian) jacobian->middleRows<2>(row) = J;
       row += 2;
@@ -207,7 +231,7 @@ bool refinement_residuals(const Camera& camera, const std::vector<LampObservatio
     Vec6 q, q1, q2;
     Mat6 Jq;
     conic_and_jacobian(lamp, pose.t, pose.R, &q, jacobian ? &Jq : nullptr);
-    if (lamp.moving) conic_motion_terms(lamp, pose.t, pose.R, &q1, &q2);
+    if (lamp.moving) conic_motion_terms(lamp, pose.t, pose.R, lamp.velocity, &q1, &q2);
     for (const LinePoint& p : lamp.points) {
       double e = 0.0, d = 0.0;
       Row6 de_dq;

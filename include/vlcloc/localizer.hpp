@@ -76,20 +76,24 @@ struct LocalizerOptions {
   bool use_border_lamps = false;  // lamps cut by the border only when too few others
   // The time model (docs/localizer.md): each lamp is seen from the pose at its own
   // lines' time; the reported pose is the one at the frame's timestamp. false: the
-  // frame is one pose (every lamp seen at the timestamp). Off by default until it
-  // meets its accuracy target on moving-camera renders (docs/accuracy.md).
-  bool per_line_motion = false;
-  // The velocity within the frame comes from the track's last poses (LocalizerTrack)
-  // when they and this frame are at most track_max_gap_s apart in turn (its covariance:
-  // the poses' over their time spread, plus acceleration_sigma_mps2 times its age, squared).
-  // Without the sensor's rotation the rotation rate comes from the same two poses when
-  // it differs from zero by more than the motion_significance quantile (chi-square,
-  // 3 dof) of its uncertainty. With a motion that is not still the refinement is run
-  // with it and as one pose, and the lower cost wins (docs/localizer.md).
+  // frame is one pose (every lamp seen at the timestamp).
+  bool per_line_motion = true;
+  // The velocity within the frame (docs/localizer.md, "Time model"): with the angle
+  // sensor, from each lamp's camera position in this frame and in the track's previous
+  // frame (LocalizerTrack::sightings, at most track_max_gap_s before), its covariance
+  // from their range precision and acceleration_sigma_mps2 over half their time apart;
+  // otherwise from the track's last poses, when they and this frame are at most
+  // track_max_gap_s apart in turn (its covariance: the poses' over their time spread,
+  // plus acceleration_sigma_mps2 times its age, squared). Without the sensor's rotation
+  // the rotation rate comes from the same two poses when it differs from zero by more
+  // than the motion_significance quantile (chi-square, 3 dof) of its uncertainty. A
+  // frame with a motion that is not still is also solved as one pose, and the lower
+  // refinement cost wins (docs/localizer.md).
   double track_max_gap_s = 0.2;
   double acceleration_sigma_mps2 = 2.0;
   double motion_significance = 1e-3;
-  // A new track's velocity: 0, with this uncertainty in the covariance.
+  // A new track's velocity: 0, with this uncertainty (the refinement's prior: it fits
+  // the velocity then, RefinementOptions::fit_velocity).
   double new_track_velocity_sigma_mps = 1.0;
 };
 
@@ -109,6 +113,9 @@ struct LocalizationResult {
   int lamps_detected = 0;                 // modulated lamps the decoder found
   int lamps_matched = 0;                  // of those, matched to the map
   double residual_px = 0.0;               // RMS conic/rim reprojection residual
+  // The refinement's final cost (RefinementResult::final_cost; the closed form's when
+  // the refinement kept it), 0 without a refinement.
+  double refinement_cost = 0.0;
   double position_sigma_m = 0.0;          // sqrt(trace of the position covariance)
   double decode_ms = 0.0;
   double solve_ms = 0.0;
@@ -157,14 +164,29 @@ struct LocalizerTrack {
   };
   std::vector<Localized> poses;
   static constexpr std::size_t kMaxPoses = 4;
+  // The last frame's lamps as seen one by one (lamp_sightings): the camera's position at
+  // each lamp's mean readout time from its conic alone with the angle sensor's attitude
+  // at that time. Differences of one lamp's positions between frames give the velocity:
+  // they hold neither the velocity assumed for the frame's fit nor (for the same lamp
+  // and a slowly wandering sensor error) the attitude's bias.
+  struct LampSighting {
+    std::string lamp_id;
+    double time_s = 0.0;  // timestamp + the lamp's mean readout time, seconds
+    Eigen::Vector3d camera_position_m = Eigen::Vector3d::Zero();
+    double sigma_m = 0.0;  // its range precision (1 sigma)
+  };
+  std::vector<LampSighting> sightings;
 };
 
 // The camera's motion over the frame at timestamp_ns: the rotation from the angle
 // sensor's (sensor_rotation, e.g. readout_rotation_from_imu) or else the track's
-// rotation rate, the velocity from the track (LocalizerOptions: track_max_gap_s, ...).
+// rotation rate, the velocity from this frame's lamp sightings and the track's
+// (LocalizerTrack::sightings) or else the track's poses (LocalizerOptions:
+// track_max_gap_s, ...).
 ReadoutMotion readout_motion_from_track(const LocalizerTrack& track, std::int64_t timestamp_ns,
                                         const std::optional<ReadoutMotion>& sensor_rotation, const Camera& camera,
-                                        const LocalizerOptions& options);
+                                        const LocalizerOptions& options,
+                                        const std::vector<LocalizerTrack::LampSighting>& sightings = {});
 
 class Localizer {
  public:

@@ -38,6 +38,10 @@ struct ReadoutMotion {
   Eigen::Vector3d angular_velocity_rad_s = Eigen::Vector3d::Zero();  // camera frame
   Eigen::Vector3d velocity_mps = Eigen::Vector3d::Zero();            // optical centre, map frame
   Eigen::Matrix3d velocity_covariance = Eigen::Matrix3d::Zero();     // (m/s)^2
+  // true: velocity_mps and velocity_covariance are a prior (e.g. a new track's 0 and
+  // 1 m/s) and the refinement fits the velocity with the pose (RefinementOptions::
+  // fit_velocity); false: the velocity is measured (e.g. across frames) and held.
+  bool fit_velocity = false;
   std::string source;  // how the rotation and the velocity were obtained (for `why`)
 
   Eigen::Matrix3d rotation_at(double tau_s) const;

@@ -66,6 +66,12 @@ struct RefinementOptions {
   // 1 sigma of a centre-only lamp's measured centre (LampObservation::center_px), per
   // image axis, raw pixels: the decoder's centre of a glare halo is good to ~1 px.
   double center_sigma_px = 1.0;
+  // Moving camera (refine_pose with a ReadoutMotion with fit_velocity and a positive
+  // definite velocity_covariance): the velocity within the frame is estimated with the
+  // pose, three more parameters with the motion's velocity as a Gaussian prior
+  // (velocity_mps, velocity_covariance). false, or the kCeres backend: the velocity is
+  // held at the motion's.
+  bool fit_velocity = true;
 };
 
 struct RefinementResult {
@@ -90,6 +96,12 @@ struct RefinementResult {
   double rms_px = 0.0;
   int rim_points_used = 0;
   int centres_used = 0;       // centre-only lamps (a 2-D point residual each)
+  // The velocity within the frame (map frame, m/s): fitted (velocity_fitted, with its
+  // covariance from the same normal matrix, of which `covariance` is then the pose's
+  // marginal) or the motion's as given (zero without a motion).
+  bool velocity_fitted = false;
+  Eigen::Vector3d velocity_mps = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d velocity_covariance = Eigen::Matrix3d::Zero();
 };
 
 // True when the library was built with the Ceres refinement.
@@ -112,9 +124,12 @@ RefinementResult refine_pose(const Camera& camera, const std::vector<LampObserva
 // (readout_time_s), R(tau) = R * motion.rotation_at(tau) and t(tau) = t +
 // motion.velocity_mps * tau; `start`, the result and the attitude prior are the pose
 // at the frame's timestamp. A centre-only lamp (center_px) is seen from the pose at
-// its centre's line (exact to first order: tests/test_refinement_centres.cpp). The
-// covariance adds the velocity's, mean(tau)^2 * velocity_covariance, to the position.
-// A null or still() motion is refine_pose above.
+// its centre's line (exact to first order: tests/test_refinement_centres.cpp). With
+// motion.fit_velocity (and a positive definite velocity_covariance) the velocity is
+// fitted too, with the motion's as its prior (RefinementOptions::fit_velocity): the result's velocity and the
+// pose covariance marginal over it; with a known velocity the covariance adds
+// mean(tau)^2 * velocity_covariance to the position. A null or still() motion is
+// refine_pose above.
 RefinementResult refine_pose(const Camera& camera, const std::vector<LampObservation>& lamps,
                              const Pose& start, const AttitudeMeasurement* attitude, const ReadoutMotion* motion,
                              const RefinementOptions& options = {});
@@ -130,9 +145,9 @@ RefinementResult refine_pose(const Camera& camera, const std::vector<LampObserva
 bool refinement_residuals(const Camera& camera, const std::vector<LampObservation>& lamps, const Pose& pose,
                           const AttitudeMeasurement* attitude, const RefinementOptions& options,
                           Eigen::VectorXd* residuals, Eigen::Matrix<double, Eigen::Dynamic, 6>* jacobian);
-// With a moving camera's readout motion (the residuals of the refine_pose overload;
-// the Jacobian is the one it uses: the pose derivative at the frame-time lamp
-// positions).
+// With a moving camera's readout motion (the residuals of the refine_pose overload at
+// the motion's velocity, without the velocity prior's rows; the Jacobian is the one it
+// uses for the pose: the pose derivative at the frame-time lamp positions).
 bool refinement_residuals(const Camera& camera, const std::vector<LampObservation>& lamps, const Pose& pose,
                           const AttitudeMeasurement* attitude, const ReadoutMotion* motion,
                           const RefinementOptions& options, Eigen::VectorXd* residuals,

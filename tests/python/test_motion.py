@@ -39,7 +39,8 @@ def test_readout_rotation_from_imu_interpolates_and_never_extrapolates():
 def test_localizer_options_and_refine_pose_motion():
     o = v.LocalizerOptions(per_line_motion=False, track_max_gap_s=0.1)
     assert not o.per_line_motion and o.track_max_gap_s == pytest.approx(0.1)
-    assert not v.LocalizerOptions().per_line_motion
+    assert v.LocalizerOptions().per_line_motion
+    assert v.RefinementOptions().fit_velocity and not v.ReadoutMotion().fit_velocity
     cam = v.Camera(width=640, height=480, K=np.array([[500.0, 0, 319.5], [0, 500.0, 239.5], [0, 0, 1]]),
                    line_time_s=30e-6)
     assert v.readout_time_s(cam, np.array([10.0, 100.0])) == pytest.approx(100 * 30e-6)
@@ -63,3 +64,4 @@ def test_localizer_options_and_refine_pose_motion():
     b = v.refine_pose(cam, lamps, start, motion=v.ReadoutMotion())
     assert a.ok and b.ok
     assert np.array_equal(a.map_from_cam.t, b.map_from_cam.t)
+    assert not b.velocity_fitted and np.array_equal(b.velocity_mps, np.zeros(3))
