@@ -600,9 +600,14 @@ LocalizationResult localize_lamps(const Camera& camera, const LedMap& map, const
   if (!motion || !motion->valid() || motion->still() || opt.solver == SolverChoice::kPatent) return timed;
   LocalizationResult one = solve_frame(camera, map, decoded, q_enu_cam, nullptr, opt);
   const bool costs = timed.refinement_cost > 0.0 && one.refinement_cost > 0.0;
+  // A fitted velocity is three more parameters: Schwarz's criterion charges each
+  // ln(N) / 2 in cost (N the rim points), so that a wrong motion cannot win by them.
+  double n_points = 1.0;
+  for (const auto& d : decoded.lamps) n_points += static_cast<double>(d.rim_points_px.size());
+  const double penalty = motion->fit_velocity ? 1.5 * std::log(n_points) : 0.0;
   const bool use_one =
       one.ok() &&
-      (!timed.ok() || (costs ? one.refinement_cost < timed.refinement_cost
+      (!timed.ok() || (costs ? one.refinement_cost < timed.refinement_cost + penalty
                              : (one.refined == timed.refined ? one.residual_px < timed.residual_px : one.refined)));
   if (!use_one) {
     timed.solve_ms += one.solve_ms;
@@ -626,28 +631,6 @@ LocalizationResult Localizer::localize(const ImageView& image, std::int64_t time
                                        LocalizerTrack* track) const {
   return localize(image, timestamp_ns, q_enu_cam, std::nullopt, track);
 }
-
-namespace {
-// The track's record of a localized frame: the pose at its lamps' mean readout time
-// and its covariance without the velocity's share (else a velocity that starts
-// uncertain would stay insignificant from frame to frame).
-LocalizerTrack::Localized localized_record(const LocalizationResult& r) {
-  Eigen::Matrix<double, 6, 6> cov = r.covariance;
-  Pose at_lamps = r.map_from_cam;
-  const ReadoutMotion* motion = r.readout_motion.still() ? nullptr : &r.readout_motion;
-  if (motion) {
-    // Less the velocity's share; kept positive definite (the refinement's share was
-    // weighted by the points it used, which may differ slightly).
-    Eigen::Matrix3d P = cov.topLeftCorner<3, 3>() - r.readout_time_s * r.readout_time_s * motion->velocity_covariance;
-    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(0.5 * (P + P.transpose()));
-    P = es.eigenvectors() * es.eigenvalues().cwiseMax(1e-8).asDiagonal() * es.eigenvectors().transpose();
-    cov.topLeftCorner<3, 3>() = P;
-    at_lamps.t += motion->velocity_mps * r.readout_time_s;
-    at_lamps.R = at_lamps.R * motion->rotation_at(r.readout_time_s);
-  }
-  return {r.timestamp_ns, motion ? r.readout_time_s : 0.0, at_lamps, cov};
-}
-}  // namespace
 
 LocalizationResult Localizer::localize(const ImageView& image, std::int64_t timestamp_ns,
                                        const std::optional<Eigen::Quaterniond>& q_enu_cam,
@@ -688,7 +671,7 @@ LocalizationResult Localizer::localize(const ImageView& image, std::int64_t time
     track->sightings = std::move(sightings);
   }
   if (track && r.ok()) {
-    track->poses.push_back(localized_record(r));
+    track->poses.push_back(detail::localized_record(r));
     if (track->poses.size() > LocalizerTrack::kMaxPoses) track->poses.erase(track->poses.begin());
   }
   r.decode = std::move(decoded);

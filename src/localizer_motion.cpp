@@ -9,6 +9,7 @@
 #include "motion_local.hpp"
 
 #include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 
 #include <cmath>
@@ -155,8 +156,12 @@ ReadoutMotion readout_motion_from_track(const LocalizerTrack& track, std::int64_
   const bool usable = n - first >= 2 && s_var > 0.0 && s_of(n - 1) > s_of(n - 2);
   const double sigma_new = opt.new_track_velocity_sigma_mps;
   m.velocity_covariance = sigma_new * sigma_new * Eigen::Matrix3d::Identity();
-  std::string velocity_source = "new track: velocity fitted (prior 0)";
-  m.fit_velocity = true;
+  // A new track: the velocity fitted (prior 0) when the rotation is the sensor's rows
+  // interpolated (gyro grade). A rotation fitted to jittery rows is uncertain, and a free
+  // velocity would absorb its error (hard, seed 1: 2 frames held at one pose then chose the
+  // time model, 8 and 29 mm off): then 0, held.
+  m.fit_velocity = !m.rotation.empty();
+  std::string velocity_source = m.fit_velocity ? "new track: velocity fitted (prior 0)" : "new track: velocity 0";
   if (usable) {
     // The least-squares line through the tail's positions (two poses: their difference
     // over their time apart): the velocity at their mean time, applied at this frame's
@@ -222,6 +227,26 @@ ReadoutMotion readout_motion_from_track(const LocalizerTrack& track, std::int64_
   if (!is_finite(m.velocity_covariance)) m.velocity_covariance = sigma_new * sigma_new * Eigen::Matrix3d::Identity();
   m.source = rotation_source + "; " + velocity_source;
   return m;
+}
+
+// The track's record of a localized frame: the pose at its lamps' mean readout time
+// and its covariance without the velocity's share (else a velocity that starts
+// uncertain would stay insignificant from frame to frame).
+LocalizerTrack::Localized detail::localized_record(const LocalizationResult& r) {
+  Eigen::Matrix<double, 6, 6> cov = r.covariance;
+  Pose at_lamps = r.map_from_cam;
+  const ReadoutMotion* motion = r.readout_motion.still() ? nullptr : &r.readout_motion;
+  if (motion) {
+    // Less the velocity's share; kept positive definite (the refinement's share was
+    // weighted by the points it used, which may differ slightly).
+    Eigen::Matrix3d P = cov.topLeftCorner<3, 3>() - r.readout_time_s * r.readout_time_s * motion->velocity_covariance;
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(0.5 * (P + P.transpose()));
+    P = es.eigenvectors() * es.eigenvalues().cwiseMax(1e-8).asDiagonal() * es.eigenvectors().transpose();
+    cov.topLeftCorner<3, 3>() = P;
+    at_lamps.t += motion->velocity_mps * r.readout_time_s;
+    at_lamps.R = at_lamps.R * motion->rotation_at(r.readout_time_s);
+  }
+  return {r.timestamp_ns, motion ? r.readout_time_s : 0.0, at_lamps, cov};
 }
 
 }  // namespace vlcloc

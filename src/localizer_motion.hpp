@@ -1,4 +1,4 @@
-// The Localizer's lamp sightings (internal, not installed; src/localizer_motion.cpp).
+// The Localizer's time model across frames (internal, not installed; src/localizer_motion.cpp).
 #pragma once
 
 #include <vlcloc/localizer.hpp>
@@ -16,5 +16,10 @@ std::vector<LocalizerTrack::LampSighting> lamp_sightings(const Camera& camera, c
                                                          const DecodeResult& decoded, const Eigen::Matrix3d& R_map_cam,
                                                          const ReadoutMotion& rotation, std::int64_t timestamp_ns,
                                                          const LocalizerOptions& options);
+
+// The track's record of a localized frame: the pose at its lamps' mean readout time
+// and its covariance without the velocity's share (else a velocity that starts
+// uncertain would stay insignificant from frame to frame).
+LocalizerTrack::Localized localized_record(const LocalizationResult& r);
 
 }  // namespace vlcloc::detail
