@@ -95,6 +95,10 @@ py::dict summary_dict(const ReplaySummary& s) {
 
 void bind_pipeline(py::module_& m) {
   // ---- Decoder -------------------------------------------------------------------------
+  py::enum_<ToneCurve>(m, "ToneCurve", "How a frame's stored values relate to the light (DecoderOptions.tone_curve).")
+      .value("AUTO", ToneCurve::kAuto, "colour frames UNKNOWN (cameras store colour display-encoded), grey LINEAR")
+      .value("LINEAR", ToneCurve::kLinear, "stored value proportional to the light (raw, machine-vision output)")
+      .value("UNKNOWN", ToneCurve::kUnknown, "some monotone curve of the light (a gamma, an S-curve, tone mapping)");
   auto dopt = py::class_<DecoderOptions>(m, "DecoderOptions",
                                          "Options of the stripe decoder (docs/decoding.md); defaults are the library's.");
   def_kwargs_init<DecoderOptions>(dopt);
@@ -116,13 +120,16 @@ void bind_pipeline(py::module_& m) {
       .def_readwrite("stripe_blur_sigma_px", &DecoderOptions::stripe_blur_sigma_px)
       .def_readwrite("stripe_blur_prior_px", &DecoderOptions::stripe_blur_prior_px)
       .def_readwrite("stripe_blur_from_rim", &DecoderOptions::stripe_blur_from_rim)
+      .def_readwrite("tone_curve", &DecoderOptions::tone_curve,
+                     "Under an unknown tone curve the duty tolerance of the ID match is widened by half the stripe "
+                     "ramps' width over the period, (exposure + 2 x blur) / period: the curve moves the duty the "
+                     "linear stripe model reads, not the frequency.")
       .def_readwrite("stripe_id_test", &DecoderOptions::stripe_id_test,
                      "Where the standard errors give no clean match, test each lamp near in frequency on the line "
                      "profile itself (test_stripe_hypothesis).")
       .def_readwrite("max_rim_blur_px", &DecoderOptions::max_rim_blur_px,
                      "A blob with a map lamp's stripes but a rim blur above this is a reflection (1920 px frame).")
-      .def_readwrite("blur_ratio", &DecoderOptions::blur_ratio,
-                     "... or above this times the frame's median rim blur.")
+      .def_readwrite("blur_ratio", &DecoderOptions::blur_ratio, "... or above this times the frame's median rim blur.")
       .def_readwrite("min_brightness_ratio", &DecoderOptions::min_brightness_ratio,
                      "A blob dimmer than this x the median on-level of the frame's other identified lamps is a "
                      "reflection (0 disables the test).");

@@ -34,6 +34,7 @@ using decoder_detail::Pipeline;
 using decoder_detail::reject_blurred;
 using decoder_detail::reject_dim;
 using decoder_detail::resolve_duplicates;
+using decoder_detail::response_unknown;
 using decoder_detail::to_grey;
 using detail::Clock;
 using detail::ms_since;
@@ -70,8 +71,9 @@ DecodeResult StripeDecoder::decode(const ImageView& image) const {
     return res;
   }
   std::vector<double> brightness;
-  measure_region(grey, cv::Rect(0, 0, grey.cols, grey.rows), Pipeline{camera_, map_, options_, full_scale_of(image)},
-                 res, brightness, std::nullopt);
+  measure_region(grey, cv::Rect(0, 0, grey.cols, grey.rows),
+                 Pipeline{camera_, map_, options_, full_scale_of(image), response_unknown(options_, image)}, res,
+                 brightness, std::nullopt);
   reject_blurred(res, options_);
   reject_dim(res, options_);
   resolve_duplicates(res, brightness);
@@ -93,7 +95,7 @@ DecodeResult StripeDecoder::track(const ImageView& image, const DecodeResult& pr
   res.width = image.width;
   res.height = image.height;
   std::vector<double> brightness;
-  const Pipeline pl{camera_, map_, options_, full_scale_of(image)};
+  const Pipeline pl{camera_, map_, options_, full_scale_of(image), response_unknown(options_, image)};
   std::vector<std::size_t> wanted;
   for (const auto& l : previous.lamps) {
     if (!l.map_index) continue;

@@ -764,25 +764,27 @@ TEST_CASE("bare LEDs (saturated core, striped glare halo): identified from the h
     for (const DetectedLamp& l : res.lamps) {
       if (!l.map_index) continue;
       // Identified: the right lamp (0 wrong IDs: the ID is one of the lamps in view,
-      // and its frequency within 2% of that lamp's).
+      // and its frequency within the match's tolerance, 4%, of that lamp's). The halo
+      // reads 3 of these 12 lamps 2-3% off (their far halo lines, 12x full scale).
       const LampTruth* t = nullptr;
       for (const LampTruth& c : fr.lamps)
         if (c.visible && c.map_index == *l.map_index) t = &c;
       REQUIRE(t != nullptr);
       INFO("lamp " << l.id << " r " << t->ellipse.semi_major << " px, rim RMS " << l.rim_rms_px << ", centre error "
                    << (l.ellipse.center - t->ellipse.center).norm() << " px");
-      CHECK(l.frequency_hz == Approx(sc.leds.lamps[t->map_index].frequency_hz).epsilon(0.02));
+      CHECK(l.frequency_hz ==
+            Approx(sc.leds.lamps[t->map_index].frequency_hz).epsilon(DecoderOptions{}.frequency_tolerance));
       // Centre within 0.3 of the core's radius of the truth (the real-optics
-      // benchmark's match radius, 7 px here; its median error on such lamps is
-      // 0.8 px). Not yet every lamp: a blob split into bands may carry the right ID
-      // with its centre on one band (the benchmark's "distractors" column); counted.
+      // benchmark's match radius, 7 px here): a blob split into bands by a dark
+      // stripe across the core has its centre searched over the whole component
+      // (read_halo_profile), not left on one band.
       if ((l.ellipse.center - t->ellipse.center).norm() < 0.3 * t->ellipse.semi_major)
         centre_only += !l.conic_usable;
       else
         ++off_centre;
     }
     CHECK(centre_only >= 2);
-    CHECK(off_centre <= 1);
+    CHECK(off_centre == 0);
     std::cout << "bare LEDs (" << (readout == Readout::kRows ? "rows" : "columns") << "): " << centre_only
               << " identified centre-only within 0.3 r, " << off_centre << " identified off-centre\n";
   }

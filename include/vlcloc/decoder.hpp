@@ -26,6 +26,13 @@
 
 namespace vlcloc {
 
+// How a frame's stored values relate to the light (DecoderOptions::tone_curve).
+enum class ToneCurve {
+  kAuto,     // colour frames kUnknown (cameras store colour display-encoded), grey frames kLinear
+  kLinear,   // stored value proportional to the light (raw, machine-vision output)
+  kUnknown,  // some monotone curve of the light (a gamma, an S-curve, a phone's tone mapping)
+};
+
 struct DecoderOptions {
   // Blobs smaller than a disk of this radius are ignored.
   double min_radius_px = 4.0;
@@ -106,6 +113,13 @@ struct DecoderOptions {
   // Use the blur measured on the rim edges instead (for pipelines that blur the
   // whole frame after the readout much more than the optics do).
   bool stripe_blur_from_rim = false;
+  // The stripe model is linear in the light. A monotone tone curve keeps where the
+  // stripes repeat (the frequency), but moves the level at which the model reads
+  // the ramps between on and off lines: the duty comes out off by up to the ramps'
+  // width over the period, (exposure + 2 x stripe blur) / period (a gamma: larger).
+  // Where the curve is unknown, ID matching widens the duty tolerance by half that
+  // width (in quadrature), so the frequency carries the ID where the ramps are wide.
+  ToneCurve tone_curve = ToneCurve::kAuto;
 };
 
 struct DetectedLamp {

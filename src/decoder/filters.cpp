@@ -31,8 +31,11 @@ void reject_blurred(DecodeResult& res, const DecoderOptions& o) {
   const double med = median_of(blur);
   for (auto& l : res.lamps) {
     if (!l.map_index || !l.conic_usable) continue;
+    // The ratio to the frame's lamps compares like with like, on any sensor; its
+    // floor guards against the noise of small blurs, which is a rim fit's, in pixels
+    // whatever the sensor's size (so it does not scale with px_scale).
     const bool too_blurred = l.blur_sigma_px > o.max_rim_blur_px * px_scale ||
-                             (blur.size() >= 2 && l.blur_sigma_px > std::max(kMinRelativeBlurPx * px_scale, o.blur_ratio * med));
+                             (blur.size() >= 2 && l.blur_sigma_px > std::max(kMinRelativeBlurPx, o.blur_ratio * med));
     if (too_blurred) {
       std::ostringstream why;
       why.precision(3);

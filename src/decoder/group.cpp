@@ -141,7 +141,7 @@ void measure_region(const cv::Mat& grey, const cv::Rect& region, const Pipeline&
     // Matched here, so that a blob whose stripes match no lamp of the map (a lamp
     // and a window merged into one ellipse-like blob) is split too (measure_pieces).
     if (m.ok && (halo_read || !no_conic)) {
-      match(m, pl.cam, pl.map, pl.o);
+      match(m, pl.cam, pl.map, pl.o, pl.tone_curve_unknown);
     } else if (m.ok) {
       m.lamp.reason = Reason::kOutlier;
       m.lamp.note = "not an ellipse (rim RMS " + std::to_string(m.lamp.rim_rms_px) + " px) and no stripes over a halo";

@@ -21,8 +21,8 @@ namespace {
 
 // Distance of the lamp's (frequency, duty) to each map lamp: dist with the
 // covariance of both, dist_f by the frequency alone.
-void distances(const DetectedLamp& L, const LedMap& map, const DecoderOptions& o, std::vector<double>& dist,
-               std::vector<double>& dist_f) {
+void distances(const DetectedLamp& L, const LedMap& map, const DecoderOptions& o, double duty_tol,
+               std::vector<double>& dist, std::vector<double>& dist_f) {
   const double sf = is_finite(L.frequency_sigma_hz) ? L.frequency_sigma_hz : 0.0;
   const double sd = is_finite(L.duty_sigma) ? L.duty_sigma : 0.0;
   const double rho =
@@ -33,7 +33,7 @@ void distances(const DetectedLamp& L, const LedMap& map, const DecoderOptions& o
     const Lamp& ml = map.lamps[i];
     const double vf = L.frequency_hz - ml.frequency_hz, vd = L.duty_cycle - ml.duty_cycle;
     const double tf = o.frequency_tolerance * ml.frequency_hz;
-    const double a = tf * tf + sf * sf, c = o.duty_tolerance * o.duty_tolerance + sd * sd, b = rho * sf * sd;
+    const double a = tf * tf + sf * sf, c = duty_tol * duty_tol + sd * sd, b = rho * sf * sd;
     const double det = a * c - b * b;
     dist[i] = std::sqrt(std::max(0.0, (c * vf * vf - 2.0 * b * vf * vd + a * vd * vd) / det));
     dist_f[i] = std::abs(vf) / std::sqrt(a);
@@ -64,7 +64,7 @@ TwoBest two_best(const std::vector<double>& dist) {
 // exact distance of each lamp near in frequency; returns how many were tested.
 // When a test finds a deeper free minimum, the lamp's features are re-read from
 // it and every lamp is tested again from there (once).
-std::size_t stripe_id_test(Measured& m, const Camera& cam, const LedMap& map, const DecoderOptions& o,
+std::size_t stripe_id_test(Measured& m, const Camera& cam, const LedMap& map, const DecoderOptions& o, double duty_tol,
                            std::vector<double>& dist, std::vector<double>& dist_f) {
   DetectedLamp& L = m.lamp;
   std::size_t tested = 0;
@@ -86,7 +86,7 @@ std::size_t stripe_id_test(Measured& m, const Camera& cam, const LedMap& map, co
       }
       code.period_tolerance_lines = o.frequency_tolerance * code.period_lines;
       code.duty = ml.duty_cycle;
-      code.duty_tolerance = o.duty_tolerance;
+      code.duty_tolerance = duty_tol;
       const StripeHypothesis h = test_stripe_hypothesis(m.profile, m.profile_first_line, m.exposure_lines, m.clip,
                                                         m.ambient, m.blur_centre_lines, m.blur_prior_lines, m.fit, code);
       if (!h.ok) continue;
@@ -102,7 +102,7 @@ std::size_t stripe_id_test(Measured& m, const Camera& cam, const LedMap& map, co
     }
     if (refit) {
       if (L.frequency_hz <= 0.0) break;
-      distances(L, map, o, dist, dist_f);
+      distances(L, map, o, duty_tol, dist, dist_f);
       continue;
     }
     for (const auto& [i, d] : exact) dist[i] = d;
@@ -112,9 +112,28 @@ std::size_t stripe_id_test(Measured& m, const Camera& cam, const LedMap& map, co
   return tested;
 }
 
+// The duty tolerance of the match. Under an unknown monotone tone curve T the
+// stored profile is T(linear profile): the period and the plateaus stay where they
+// are, but the stripe model (linear in the light) reads the duty where the ramps
+// between on and off lines cross its mid level, and T moves that crossing anywhere
+// within the ramps. A box exposure of E lines and a Gaussian blur of sigma lines
+// make ramps ~E + 2 sigma wide, so the duty is off by up to (E + 2 sigma) / P (a
+// gamma of 2.2 crosses at ~0.22 of the linear swing: +0.56 E / P); half of that
+// width is added to the map's tolerance in quadrature. A linear response adds nothing.
+double duty_tolerance_for(const Measured& m, const DecoderOptions& o, bool tone_curve_unknown) {
+  if (!tone_curve_unknown || !m.fit.ok || !(m.fit.period_lines > 0.0)) return o.duty_tolerance;
+  const double ramp = std::max(0.0, m.fit.exposure_lines) + 2.0 * std::max(0.0, m.fit.blur_sigma_lines);
+  const double allow = std::min(0.5, 0.5 * ramp / m.fit.period_lines);
+  return std::hypot(o.duty_tolerance, allow);
+}
+
 }  // namespace
 
-void match(Measured& m, const Camera& cam, const LedMap& map, const DecoderOptions& o) {
+bool response_unknown(const DecoderOptions& o, const ImageView& image) {
+  return o.tone_curve == ToneCurve::kUnknown || (o.tone_curve == ToneCurve::kAuto && image.channels >= 3);
+}
+
+void match(Measured& m, const Camera& cam, const LedMap& map, const DecoderOptions& o, bool tone_curve_unknown) {
   DetectedLamp& L = m.lamp;
   L.map_index.reset();
   L.id.clear();
@@ -127,11 +146,12 @@ void match(Measured& m, const Camera& cam, const LedMap& map, const DecoderOptio
     L.note = why.str();
     return;
   }
+  const double duty_tol = duty_tolerance_for(m, o, tone_curve_unknown);
   std::vector<double> dist, dist_f;
-  distances(L, map, o, dist, dist_f);
+  distances(L, map, o, duty_tol, dist, dist_f);
   TwoBest t = two_best(dist);
   const bool clean = t.d1 <= 1.0 && !(t.d2 - t.d1 < o.ambiguity_margin);
-  const std::size_t tested = o.stripe_id_test && !clean ? stripe_id_test(m, cam, map, o, dist, dist_f) : 0;
+  const std::size_t tested = o.stripe_id_test && !clean ? stripe_id_test(m, cam, map, o, duty_tol, dist, dist_f) : 0;
   if (tested > 0) t = two_best(dist);
   const std::size_t best = t.best;
   const double d1 = t.d1, d2 = t.d2;

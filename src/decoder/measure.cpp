@@ -95,7 +95,9 @@ Measured measure(const cv::Mat& grey, const Search& s, const Candidate& c, const
     const Eigen::Vector2d shift(p.pos0 - wide.pos0, p.line0 - wide.line0);
     const Eigen::Vector2d rim_centre = ellipse_from_conic(*rf.conic)->center + shift;
     halo_centre = rim_centre;
-    prof = read_halo_profile(wide, halo_centre, kHaloReach * half, lv.ambient, full_scale);
+    // The lamp's centre lies inside its search component: the start of the centre
+    // search covers the component's half size either side of the rim fit's.
+    prof = read_halo_profile(wide, halo_centre, kHaloReach * half, lv.ambient, full_scale, half);
     halo_centre -= rim_centre;  // the move from the rim fit's centre
     extent.ymin = prof.first - 0.5;
     extent.ymax = prof.first + static_cast<double>(prof.values.size()) - 0.5;

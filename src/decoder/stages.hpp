@@ -86,14 +86,17 @@ constexpr double kMinRelativeBlurPx = 1.5;
 // Tracking: lamps found through two overlapping boxes closer than this are one.
 constexpr double kSameLampPx = 1.0;
 // Halo profile (a lamp whose rim is no conic: a bare LED's saturated core in its
-// glare halo): a line joins the profile when the halo's envelope on it reaches this
-// fraction of the envelope's brightest unclipped level (the benchmark's "lit line"
-// is a lift of 0.1 of full scale; below ~0.1 the line's stripe level rests on a few
-// grey levels and the noise of m = sum g v / sum g^2 grows as 1 / envelope).
+// glare halo): a line joins the profile when the halo's envelope on it, with the
+// line fully on, lifts a pixel by this fraction of full scale (the benchmark's "lit
+// line"; below ~0.1 the line's stripe level rests on a few grey levels and the noise
+// of m = sum g v / sum g^2 grows as 1 / envelope). Against the full scale, not the
+// envelope's peak: a saturated core's envelope peaks far above full scale.
 constexpr double kHaloLineFraction = 0.1;
 // Rounds of the alternating fit (envelope <-> line levels): the rank-1 model
 // I = m(line) g(radius) converges in 2-3 from a flat start; one more as margin.
 constexpr int kHaloRounds = 4;
+// ... and in each trial centre of the start search (halo_start in stripes.cpp).
+constexpr int kHaloStartRounds = 2;
 // The halo is read within this many times the search component's half size around
 // the lamp's centre: the component is the part above the search threshold (~0.2 of
 // full scale for a saturated lamp), the halo's lit lines (a lift >= 0.1 of full
@@ -105,6 +108,12 @@ constexpr double kHaloReach = 2.0;
 // least this many pixels on bright lines: a bin next to the clipped core may hold
 // only a few pixels of dim lines, whose level v / m is noise.
 constexpr int kHaloMinBinPixels = 8;
+// The lines' on-level is this quantile of their levels m (a lamp's duty is 0.2-0.8
+// in practice: the top 15% of lines are on), over the lines within this fraction of
+// the halo disk's radius from its centre (chords >= 0.7 of its diameter; the lines
+// near its edge see only the envelope's tail, and their level is noise).
+constexpr double kHaloOnQuantile = 0.85;
+constexpr double kHaloInnerLines = 0.7;
 // The halo centre search starts with steps of this many pixels: the rim fit's centre
 // is off by up to ~half a stripe period along the readout axis (its points lie on the
 // bright lines); halving steps and repeated moves reach several times that.
@@ -226,9 +235,10 @@ LineProfile read_line_profile(const LinePatch& p, const Eigen::Matrix3d& C, cons
 // over the unclipped pixels within `radius` of it); values[i] = ambient + m(i) * the
 // envelope's brightest unclipped level, over the lines the halo lights
 // (kHaloLineFraction).
-// centre: in, the rim fit's; out, the envelope's (the one that explains the pixels best).
+// centre: in, the rim fit's; out, the envelope's (the one that explains the pixels best),
+// searched first over +-range_px along the readout axis.
 LineProfile read_halo_profile(const LinePatch& p, Eigen::Vector2d& centre, double radius, double ambient,
-                              double full_scale);
+                              double full_scale, double range_px = 0.0);
 
 // The stripe features of a lamp from its stripe fit; line_first, line_last: the
 // lamp's extent along the readout axis (absolute lines).
@@ -269,7 +279,9 @@ Measured measure(const cv::Mat& grey, const Search& s, const Candidate& c, const
 
 // ---- ID match -------------------------------------------------------------------
 
-void match(Measured& m, const Camera& cam, const LedMap& map, const DecoderOptions& o);
+// tone_curve_unknown: the frame's response is an unknown monotone curve
+// (DecoderOptions::tone_curve), so the duty tolerance is widened by the ramps' width.
+void match(Measured& m, const Camera& cam, const LedMap& map, const DecoderOptions& o, bool tone_curve_unknown = false);
 
 // ---- Candidates -> lamps --------------------------------------------------------
 
@@ -278,7 +290,10 @@ struct Pipeline {
   const LedMap& map;
   const DecoderOptions& o;
   double full_scale;
+  bool tone_curve_unknown = false;  // DecoderOptions::tone_curve resolved for this frame
 };
+// DecoderOptions::tone_curve for this frame (kAuto: unknown for colour input).
+bool response_unknown(const DecoderOptions& o, const ImageView& image);
 
 // Searches `region`, measures and matches its candidates, appends the lamps to
 // res.lamps (their brightness to `brightness`) and the rest to res.rejected.

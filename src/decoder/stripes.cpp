@@ -146,11 +146,11 @@ double halo_envelope(const std::vector<HaloPx>& px, const Eigen::Vector2d& c, co
   return explained;
 }
 
-// Alternating least squares of v = m(line) g(bin) from the current m (kHaloRounds).
+// Alternating least squares of v = m(line) g(bin) from the current m (`rounds`).
 void halo_als(const std::vector<HaloPx>& px, const Eigen::Vector2d& c, int lines, int bins, std::vector<double>& m,
-              std::vector<double>& g, std::vector<char>& line_has) {
+              std::vector<double>& g, std::vector<char>& line_has, int rounds = kHaloRounds) {
   std::vector<double> num, den;
-  for (int round = 0; round < kHaloRounds; ++round) {
+  for (int round = 0; round < rounds; ++round) {
     halo_envelope(px, c, m, bins, g);
     num.assign(lines, 0.0);
     den.assign(lines, 0.0);
@@ -193,10 +193,36 @@ Eigen::Vector2d halo_centre(const std::vector<HaloPx>& px, Eigen::Vector2d c, co
   return c;
 }
 
+// The start of the centre search along the readout axis. The rim fit's centre can
+// be off there by a good part of the core (its points lie on the bright lines only,
+// and a dark band across the core leaves two caps that fit no ellipse); the descent
+// of halo_centre from there, with line levels fitted around the wrong centre, may
+// stop short. So the line coordinate is first searched on a grid of twice
+// kHaloCentreStepPx over +-`range` (the descent refines from kHaloCentreStepPx), each
+// with line levels and envelope fitted afresh (kHaloStartRounds of halo_als: the
+// comparison needs the model's shape, not its last digit), keeping the one whose
+// rank-1 model explains the pixels best.
+Eigen::Vector2d halo_start(const std::vector<HaloPx>& px, Eigen::Vector2d c, int lines, int bins, double range) {
+  std::vector<double> m, g;
+  std::vector<char> line_has;
+  double best = -1.0;
+  const Eigen::Vector2d c0 = c;
+  const double step = 2.0 * kHaloCentreStepPx;
+  const int k_max = static_cast<int>(range / step);
+  for (int k = -k_max; k <= k_max; ++k) {
+    const Eigen::Vector2d ck = c0 + Eigen::Vector2d(0.0, k * step);
+    m.assign(lines, 1.0);
+    halo_als(px, ck, lines, bins, m, g, line_has, kHaloStartRounds);
+    const double e = halo_envelope(px, ck, m, bins, g);
+    if (e > best) best = e, c = ck;
+  }
+  return c;
+}
+
 }  // namespace
 
 LineProfile read_halo_profile(const LinePatch& p, Eigen::Vector2d& centre, double radius, double ambient,
-                              double full_scale) {
+                              double full_scale, double range_px) {
   LineProfile out;
   out.unclipped = true;
   // The unclipped pixels within `radius` of the centre.
@@ -215,22 +241,34 @@ LineProfile read_halo_profile(const LinePatch& p, Eigen::Vector2d& centre, doubl
   }
   if (px.empty()) return out;
   // Bins out to the radius plus the centre's largest move.
-  const int bins = static_cast<int>(2.0 * (radius + 2.0 * kHaloCentreStepPx)) + 2;
+  const int bins = static_cast<int>(2.0 * (radius + range_px + 2.0 * kHaloCentreStepPx)) + 2;
   std::vector<double> m(p.lines, 1.0), g;
   std::vector<char> line_has;
-  halo_als(px, centre, p.lines, bins, m, g, line_has);
   {
-    // The centre search on every kHaloCentreSubsample-th pixel (its cost is its ~25
-    // passes over the pixels; the ALS runs on all of them).
+    // The centre searches on every kHaloCentreSubsample-th pixel (their cost is
+    // their passes over the pixels; the ALS runs on all of them).
     std::vector<HaloPx> sub;
     sub.reserve(px.size() / kHaloCentreSubsample + 1);
     for (std::size_t k = 0; k < px.size(); k += kHaloCentreSubsample) sub.push_back(px[k]);
+    if (range_px > 0.0) centre = halo_start(sub, centre, p.lines, bins, range_px);
+    halo_als(px, centre, p.lines, bins, m, g, line_has);
     centre = halo_centre(sub, centre, m, bins);
   }
   halo_als(px, centre, p.lines, bins, m, g, line_has);
   // Scale: g's brightest well-sampled bin is 1 (kHaloMinBinPixels on lines at least
-  // half on), m in grey levels there.
-  const double mmax = *std::max_element(m.begin(), m.end());
+  // half on), m in grey levels there. "On" is relative to mmax, the lines' on-level:
+  // the kHaloOnQuantile-th of m over the lines within kHaloInnerLines of the radius
+  // from the centre. Not the largest m: a line near the disk's edge sees only the
+  // envelope's tail, and its level sum g v / sum g^2 rests on a few faint pixels
+  // (noise, the ambient's error).
+  std::vector<double> inner;
+  for (int i = 0; i < p.lines; ++i)
+    if (line_has[i] && std::abs(i - centre.y()) <= kHaloInnerLines * radius) inner.push_back(m[i]);
+  if (inner.empty()) return out;
+  const std::size_t qk = static_cast<std::size_t>(kHaloOnQuantile * static_cast<double>(inner.size() - 1));
+  std::nth_element(inner.begin(), inner.begin() + qk, inner.end());
+  const double mmax = inner[qk];
+  if (!(mmax > 0.0)) return out;
   std::vector<int> count(bins, 0);
   for (const HaloPx& q : px)
     if (m[q.line] >= 0.5 * mmax) ++count[std::min(bins - 1, halo_bin(q, centre))];
@@ -238,13 +276,14 @@ LineProfile read_halo_profile(const LinePatch& p, Eigen::Vector2d& centre, doubl
   for (int k = 0; k < bins; ++k)
     if (count[k] >= kHaloMinBinPixels) gmax = std::max(gmax, g[k]);
   if (!(gmax > 0.0)) return out;
-  // The lines the halo lights: the envelope's brightest pixel on the line.
+  // The lines the halo lights: the envelope's brightest pixel on the line, in grey
+  // levels above ambient with the line fully on (mmax g), against the full scale.
   std::vector<double> line_peak(p.lines, 0.0);
   for (const HaloPx& q : px)
-    line_peak[q.line] = std::max(line_peak[q.line], g[std::min(bins - 1, halo_bin(q, centre))] / gmax);
+    line_peak[q.line] = std::max(line_peak[q.line], mmax * g[std::min(bins - 1, halo_bin(q, centre))]);
   int first = -1, last = -1;
   for (int i = 0; i < p.lines; ++i)
-    if (line_has[i] && line_peak[i] >= kHaloLineFraction) {
+    if (line_has[i] && line_peak[i] >= kHaloLineFraction * full_scale) {
       if (first < 0) first = i;
       last = i;
     }

@@ -141,6 +141,8 @@ def test_stripe_code_and_decoder_option():
     assert "StripeCode(period_lines=8" in repr(code) and "duty_tolerance=0.08" in repr(code)
     with pytest.raises(AttributeError):
         vlcloc.StripeCode(period=8.0)
+    assert vlcloc.DecoderOptions().tone_curve == vlcloc.ToneCurve.AUTO
+    assert vlcloc.DecoderOptions(tone_curve=vlcloc.ToneCurve.LINEAR).tone_curve == vlcloc.ToneCurve.LINEAR
     assert vlcloc.DecoderOptions().stripe_id_test is True
     opts = vlcloc.DecoderOptions(stripe_id_test=False)
     assert opts.stripe_id_test is False

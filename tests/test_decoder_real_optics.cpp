@@ -1,0 +1,125 @@
+// The decoder on real-optics renders (issue 15; docs/decoding.md "Real optics"),
+// scored against the renderer's truth as benchmarks/real_optics_accuracy scores it:
+// lamps of core radius >= 12 px, wholly in the frame, with >= 2 stripe periods over
+// the lines they light and stripes the exposure does not erase.
+//   - camera output (colour JPEG, tone curve v^(1/2.2), vignetting): the tone curve
+//     biases the duty the linear stripe model reads; the duty tolerance widened by
+//     the ramps' width (DecoderOptions::tone_curve) lets the frequency carry the ID;
+//   - bare LEDs (a saturated core in a striped glare halo): a dark band across the
+//     core leaves caps that fit no ellipse and a rim centre far off along the readout
+//     axis; the halo's own centre and stripes identify the lamp, once, at its core.
+#include <vlcloc/decoder.hpp>
+#include <vlcloc/simulator.hpp>
+
+#include <support/jpeg.hpp>
+#include <support/real_optics_scenes.hpp>
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <random>
+
+using namespace vlcloc;
+using namespace vlcloc::testing;
+
+namespace {
+
+struct Score {
+  int scored = 0, identified = 0, wrong = 0, off_centre = 0, distractors = 0;
+};
+
+// Scores one decode against the truth (the benchmark's rules, whole lamps only).
+void score(const RenderedFrame& fr, const Camera& cam, const RenderOptions& ro, const DecodeResult& res, Score& s) {
+  std::vector<bool> used(res.lamps.size(), false);
+  for (const LampTruth& t : fr.lamps) {
+    if (!t.visible || t.on_border || t.ellipse.semi_major < 12.0 || lit_periods(t) < 2.0) continue;
+    const double x = kPi * ro.exposure_s / cam.line_time_s / t.stripe_period_lines;
+    if (std::abs(std::sin(x) / x) < 0.2) continue;  // stripes erased by the exposure
+    ++s.scored;
+    const double tol = std::max(3.0, 0.3 * t.ellipse.semi_major);
+    for (std::size_t j = 0; j < res.lamps.size(); ++j) {
+      const DetectedLamp& L = res.lamps[j];
+      if (!L.map_index || (L.ellipse.center - t.ellipse.center).norm() > 2.0 * t.ellipse.semi_major) continue;
+      used[j] = true;
+      if (*L.map_index != t.map_index) {
+        ++s.wrong;
+      } else if ((L.ellipse.center - t.ellipse.center).norm() <= tol) {
+        ++s.identified;
+      } else {
+        ++s.off_centre;
+      }
+    }
+  }
+  // Identified detections near no lamp of their ID (a reflection, one band of a lamp).
+  for (std::size_t j = 0; j < res.lamps.size(); ++j) {
+    if (used[j] || !res.lamps[j].map_index) continue;
+    bool near = false;
+    for (const LampTruth& t : fr.lamps)
+      near = near || (t.visible && t.map_index == *res.lamps[j].map_index &&
+                      (res.lamps[j].ellipse.center - t.ellipse.center).norm() < 2.0 * t.ellipse.semi_major);
+    s.distractors += !near;
+  }
+}
+
+}  // namespace
+
+TEST_CASE("camera output (colour JPEG, tone curve): lamps identified by the frequency where the duty is biased",
+          "[decoder][real_optics]") {
+  // Class 4 scenes of the phone and the module, rows and columns, as the benchmark
+  // draws them (its own seed stream, not its frames). The tone curve moves the duty
+  // the stripe model reads by up to the ramps' width over the period (measured:
+  // +0.08-0.13 at duties 0.3-0.7); kAuto takes colour frames as display-encoded.
+  std::mt19937_64 rng(20261218);
+  Score with_curve, linear;
+  for (int k = 0; k < 4; ++k) {
+    OpticsSceneOptions o;
+    o.cls = OpticsClass::kCameraOutput;
+    o.readout = k % 2 == 0 ? Readout::kRows : Readout::kColumns;
+    o.phone = k / 2 == 0;
+    o.crop = 0.5;
+    const OpticsScene os = make_optics_scene(rng, o);
+    const DecoderScene& sc = os.scene;
+    const RenderedFrame fr = render_frame(sc.camera, sc.map, sc.map_from_cam, 0.0, sc.render, rng());
+    const Image im = jpeg_round_trip(fr.image, os.jpeg_quality);
+    REQUIRE(im.channels == 3);
+    score(fr, sc.camera, sc.render, StripeDecoder(sc.camera, sc.map).decode(im.view()), with_curve);
+    DecoderOptions lin;
+    lin.tone_curve = ToneCurve::kLinear;
+    score(fr, sc.camera, sc.render, StripeDecoder(sc.camera, sc.map, lin).decode(im.view()), linear);
+  }
+  INFO(with_curve.identified << " of " << with_curve.scored << " identified (tone curve unknown), " << linear.identified
+                             << " (taken as linear)");
+  CHECK(with_curve.scored >= 12);
+  CHECK(with_curve.identified == with_curve.scored);
+  CHECK(with_curve.wrong == 0);
+  CHECK(with_curve.off_centre == 0);
+  CHECK(with_curve.distractors == 0);
+  // The same frames read as linear lose lamps to "matches no lamp" (the biased duty).
+  CHECK(linear.identified < with_curve.identified);
+  CHECK(linear.wrong == 0);
+}
+
+TEST_CASE("bare LEDs split into bands by their stripes: one lamp each, centred on the core", "[decoder][real_optics]") {
+  // Class 2 scenes (33 MP phone, 14-31 px saturated cores, 46-80-line periods: a dark
+  // band often crosses the core), rows and columns. Each lamp is identified once,
+  // within 0.3 core radii of its centre: no band of it carries the ID elsewhere.
+  std::mt19937_64 rng(20261219);
+  Score s;
+  for (int k = 0; k < 4; ++k) {
+    OpticsSceneOptions o;
+    o.cls = OpticsClass::kBareLed;
+    o.readout = k % 2 == 0 ? Readout::kRows : Readout::kColumns;
+    o.crop = 0.5;
+    const OpticsScene os = make_optics_scene(rng, o);
+    const DecoderScene& sc = os.scene;
+    const RenderedFrame fr = render_frame(sc.camera, sc.map, sc.map_from_cam, 0.0, sc.render, rng());
+    const DecodeResult res = StripeDecoder(sc.camera, sc.map).decode(fr.image.view());
+    score(fr, sc.camera, sc.render, res, s);
+  }
+  INFO(s.identified << " of " << s.scored << " identified at their core, " << s.off_centre << " off-centre");
+  CHECK(s.scored >= 12);
+  CHECK(s.identified >= 0.9 * s.scored);
+  CHECK(s.wrong == 0);
+  CHECK(s.off_centre == 0);
+  CHECK(s.distractors == 0);
+}
