@@ -7,7 +7,7 @@ import numpy
 import numpy.typing
 import typing
 from . import _timing
-__all__: list[str] = ['AndroidOrientation', 'AttitudeMeasurement', 'AttitudeNoise', 'AttitudeSample', 'CalibrationFormat', 'Camera', 'CameraFile', 'CameraResponse', 'CentrePose', 'CentreSolution', 'CodeCheckOptions', 'CodeCheckResult', 'CodePairCheck', 'CrlbResult', 'Dataset', 'DatasetError', 'DecodeResult', 'DecoderOptions', 'DetectedLamp', 'DeviceMounting', 'Distractor', 'Ellipse', 'ErrorStats', 'ExactOptions', 'ExactSolution', 'FrameEncoding', 'FrameOutcome', 'FrameRecord', 'GlarePsf', 'GroundTruthSample', 'ImageConic', 'Lamp', 'LampCentreObservation', 'LampCode', 'LampObservation', 'LampRadiance', 'LampRelative', 'LampSurvey', 'LampSurveyStatus', 'LampTruth', 'LedMap', 'LineTimeEstimate', 'LocalizationMethod', 'LocalizationResult', 'Localizer', 'LocalizerOptions', 'LocalizerTrack', 'MeasuredCode', 'P3pOptions', 'PI', 'PatentAngles', 'PatentLampObservation', 'PatentOptions', 'PatentProblem', 'PatentRollConvention', 'PatentSolution', 'PatentZPairing', 'PnpOptions', 'Pose', 'Readout', 'ReadoutMotion', 'ReadoutRotationOptions', 'Reason', 'RefinementBackend', 'RefinementOptions', 'RefinementResult', 'RejectedBlob', 'RenderOptions', 'RenderedFrame', 'ReplayOptions', 'ReplayResult', 'ReplaySummary', 'SimulationScene', 'SimulationSummary', 'SolverChoice', 'StripeCode', 'StripeDecoder', 'StripeFit', 'StripeHypothesis', 'SurveyOptions', 'SurveyResult', 'Trajectory', 'Up2pOptions', 'VideoCodec', 'VideoReader', 'VideoWriter', 'android_orientation', 'attitude_from_patent_angles', 'bearing_enu', 'built_with_ceres', 'centre_reprojection_residual_px', 'check_codes', 'code_distance', 'conic_from_ellipse', 'conic_reprojection_residual_px', 'convert_dataset', 'deg_to_rad', 'disk_image_conic', 'distort_normalized', 'draw_decode_overlay', 'ellipse_from_conic', 'enu_from_android', 'enu_from_map', 'error_stats', 'estimate_line_time_s', 'fit_conic_direct', 'fit_stripe_profile', 'glare_halo_profile', 'glare_halo_radius_px', 'groundtruth_at', 'interpolate_attitude', 'lamp_image_center_px', 'lamp_radiance', 'load_camera', 'load_camera_file', 'load_led_map', 'load_simulation_scene', 'localize_lamps', 'locate_lamp_gravity', 'map_from_enu', 'normalize_conic', 'normalized_to_pixel', 'parse_solver_choice', 'parse_video_frame_name', 'patent_angles_from_attitude', 'pixel_to_normalized', 'polar', 'pole', 'pose_crlb', 'pwm_on_fraction', 'rad_to_deg', 'read_dataset', 'read_image', 'readout_duration_s', 'readout_rotation_from_imu', 'readout_time_s', 'refine_pose', 'refinement_available', 'render_frame', 'replay_dataset', 'rot_x', 'rot_y', 'rot_z', 'sampson_distance', 'sampson_distances', 'save_camera', 'save_led_map', 'scene_frame_count', 'simulate_dataset', 'simulation_preset', 'simulation_preset_description', 'simulation_preset_names', 'solve_multi_led_gravity', 'solve_one_led_compass', 'solve_p3p_centres', 'solve_pnp_lamps', 'solve_two_led_exact', 'solve_two_led_patent', 'solve_up2p_centres', 'summary_text', 'survey', 'survey_available', 'test_stripe_hypothesis', 'trajectory_pose', 'tum_line', 'up_in_camera', 'vanishing_line', 'version', 'video_frame_name', 'vignetting_factor', 'wrap_2pi', 'wrap_pi', 'write_dataset_index', 'write_error_plot', 'write_frame_table_csv', 'write_image', 'write_png', 'write_report_json', 'write_tum_trajectory']
+__all__: list[str] = ['AndroidOrientation', 'AttitudeMeasurement', 'AttitudeNoise', 'AttitudeSample', 'CalibrationFormat', 'Camera', 'CameraFile', 'CameraResponse', 'CentrePose', 'CentreSolution', 'CodeCheckOptions', 'CodeCheckResult', 'CodePairCheck', 'CrlbResult', 'Dataset', 'DatasetError', 'DecodeResult', 'DecoderOptions', 'DetectedLamp', 'DeviceMounting', 'Distractor', 'Ellipse', 'ErrorStats', 'ExactOptions', 'ExactSolution', 'FrameEncoding', 'FrameOutcome', 'FrameRecord', 'GlarePsf', 'GroundTruthSample', 'ImageConic', 'Lamp', 'LampCentreObservation', 'LampCode', 'LampObservation', 'LampRadiance', 'LampRelative', 'LampSurvey', 'LampSurveyStatus', 'LampTruth', 'LedMap', 'LineTimeEstimate', 'LocalizationMethod', 'LocalizationResult', 'Localizer', 'LocalizerOptions', 'LocalizerTrack', 'MeasuredCode', 'P3pOptions', 'PI', 'PatentAngles', 'PatentLampObservation', 'PatentOptions', 'PatentProblem', 'PatentRollConvention', 'PatentSolution', 'PatentZPairing', 'PnpOptions', 'Pose', 'Readout', 'ReadoutMotion', 'ReadoutRotationOptions', 'Reason', 'RefinementBackend', 'RefinementOptions', 'RefinementResult', 'RejectedBlob', 'RenderOptions', 'RenderedFrame', 'ReplayOptions', 'ReplayResult', 'ReplaySummary', 'SimulationScene', 'SimulationSummary', 'SolverChoice', 'StripeCode', 'StripeDecoder', 'StripeFit', 'StripeHypothesis', 'SurveyOptions', 'SurveyResult', 'ToneCurve', 'Trajectory', 'Up2pOptions', 'VideoCodec', 'VideoReader', 'VideoWriter', 'android_orientation', 'attitude_from_patent_angles', 'bearing_enu', 'built_with_ceres', 'centre_reprojection_residual_px', 'check_codes', 'code_distance', 'conic_from_ellipse', 'conic_reprojection_residual_px', 'convert_dataset', 'deg_to_rad', 'disk_image_conic', 'distort_normalized', 'draw_decode_overlay', 'ellipse_from_conic', 'enu_from_android', 'enu_from_map', 'error_stats', 'estimate_line_time_s', 'fit_conic_direct', 'fit_stripe_profile', 'glare_halo_profile', 'glare_halo_radius_px', 'groundtruth_at', 'interpolate_attitude', 'lamp_image_center_px', 'lamp_radiance', 'load_camera', 'load_camera_file', 'load_led_map', 'load_simulation_scene', 'localize_lamps', 'locate_lamp_gravity', 'map_from_enu', 'normalize_conic', 'normalized_to_pixel', 'parse_solver_choice', 'parse_video_frame_name', 'patent_angles_from_attitude', 'pixel_to_normalized', 'polar', 'pole', 'pose_crlb', 'pwm_on_fraction', 'rad_to_deg', 'read_dataset', 'read_image', 'readout_duration_s', 'readout_rotation_from_imu', 'readout_time_s', 'refine_pose', 'refinement_available', 'render_frame', 'replay_dataset', 'rot_x', 'rot_y', 'rot_z', 'sampson_distance', 'sampson_distances', 'save_camera', 'save_led_map', 'scene_frame_count', 'simulate_dataset', 'simulation_preset', 'simulation_preset_description', 'simulation_preset_names', 'solve_multi_led_gravity', 'solve_one_led_compass', 'solve_p3p_centres', 'solve_pnp_lamps', 'solve_two_led_exact', 'solve_two_led_patent', 'solve_up2p_centres', 'summary_text', 'survey', 'survey_available', 'test_stripe_hypothesis', 'trajectory_pose', 'tum_line', 'up_in_camera', 'vanishing_line', 'version', 'video_frame_name', 'vignetting_factor', 'wrap_2pi', 'wrap_pi', 'write_dataset_index', 'write_error_plot', 'write_frame_table_csv', 'write_image', 'write_png', 'write_report_json', 'write_tum_trajectory']
 class AndroidOrientation:
     """
     Android SensorManager.getOrientation angles of the device (radians).
@@ -777,6 +777,14 @@ class DecoderOptions:
         """
     @stripe_id_test.setter
     def stripe_id_test(self, arg0: bool) -> None:
+        ...
+    @property
+    def tone_curve(self) -> ToneCurve:
+        """
+        Under an unknown tone curve the duty tolerance of the ID match is widened by half the stripe ramps' width over the period, (exposure + 2 x blur) / period: the curve moves the duty the linear stripe model reads, not the frequency.
+        """
+    @tone_curve.setter
+    def tone_curve(self, arg0: ToneCurve) -> None:
         ...
 class DetectedLamp:
     """
@@ -3664,6 +3672,56 @@ class SurveyResult:
         ...
     @property
     def why(self) -> str:
+        ...
+class ToneCurve:
+    """
+    How a frame's stored values relate to the light (DecoderOptions.tone_curve).
+    
+    Members:
+    
+      AUTO : colour frames UNKNOWN (cameras store colour display-encoded), grey LINEAR
+    
+      LINEAR : stored value proportional to the light (raw, machine-vision output)
+    
+      UNKNOWN : some monotone curve of the light (a gamma, an S-curve, tone mapping)
+    """
+    AUTO: typing.ClassVar[ToneCurve]  # value = <ToneCurve.AUTO: 0>
+    LINEAR: typing.ClassVar[ToneCurve]  # value = <ToneCurve.LINEAR: 1>
+    UNKNOWN: typing.ClassVar[ToneCurve]  # value = <ToneCurve.UNKNOWN: 2>
+    __members__: typing.ClassVar[dict[str, ToneCurve]]  # value = {'AUTO': <ToneCurve.AUTO: 0>, 'LINEAR': <ToneCurve.LINEAR: 1>, 'UNKNOWN': <ToneCurve.UNKNOWN: 2>}
+    @typing.overload
+    def __eq__(self, other: ToneCurve) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: ToneCurve) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
         ...
 class Trajectory:
     """
