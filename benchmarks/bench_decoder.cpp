@@ -106,9 +106,13 @@ PhoneFixture make_phone(int cls) {
   throw std::runtime_error("bench_decoder: no phone scene with 5 lamps in view");
 }
 
+// Arg 0: the class (2 bare LEDs grey, 4 diffuser lamps colour JPEG); Arg 1: 1 with
+// DecoderOptions::coarse_search (coarse to fine), 0 the default search.
 void BM_DecodePhone33MP(benchmark::State& state) {
   const PhoneFixture f = make_phone(static_cast<int>(state.range(0)));
-  const StripeDecoder dec(f.os.scene.camera, f.os.scene.map);
+  DecoderOptions o;
+  o.coarse_search = state.range(1) != 0;
+  const StripeDecoder dec(f.os.scene.camera, f.os.scene.map, o);
   std::size_t identified = 0;
   for (auto _ : state) {
     const DecodeResult r = dec.decode(f.image.view());
@@ -119,7 +123,7 @@ void BM_DecodePhone33MP(benchmark::State& state) {
   state.counters["lamps_in_view"] = f.lamps;
   state.counters["identified"] = static_cast<double>(identified);
 }
-BENCHMARK(BM_DecodePhone33MP)->Arg(2)->Arg(4)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_DecodePhone33MP)->Args({2, 0})->Args({2, 1})->Args({4, 0})->Args({4, 1})->Unit(benchmark::kMillisecond);
 
 // The reference the issue states its targets against: a bare OpenCV pass
 // (threshold + close along the readout axis + findContours + fitEllipse), no

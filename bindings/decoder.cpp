@@ -18,6 +18,10 @@ namespace vlcloc::python {
 
 void bind_decoder(py::module_& m) {
   // ---- Decoder -------------------------------------------------------------------------
+  py::enum_<ToneCurve>(m, "ToneCurve", "How a frame's stored values relate to the light (DecoderOptions.tone_curve).")
+      .value("AUTO", ToneCurve::kAuto, "colour frames UNKNOWN (cameras store colour display-encoded), grey LINEAR")
+      .value("LINEAR", ToneCurve::kLinear, "stored value proportional to the light (raw, machine-vision output)")
+      .value("UNKNOWN", ToneCurve::kUnknown, "some monotone curve of the light (a gamma, an S-curve, tone mapping)");
   auto dopt = py::class_<DecoderOptions>(
       m, "DecoderOptions", "Options of the stripe decoder (docs/decoding.md); defaults are the library's.");
   def_kwargs_init<DecoderOptions>(dopt);
@@ -39,6 +43,13 @@ void bind_decoder(py::module_& m) {
       .def_readwrite("stripe_blur_sigma_px", &DecoderOptions::stripe_blur_sigma_px)
       .def_readwrite("stripe_blur_prior_px", &DecoderOptions::stripe_blur_prior_px)
       .def_readwrite("stripe_blur_from_rim", &DecoderOptions::stripe_blur_from_rim)
+      .def_readwrite("coarse_search", &DecoderOptions::coarse_search,
+                     "Search frames far above max_search_pixels (33 MP) coarse to fine: faster; off by default (a box "
+                     "can hold one band of a bare LED's halo, read as another lamp).")
+      .def_readwrite("tone_curve", &DecoderOptions::tone_curve,
+                     "Under an unknown tone curve the duty tolerance of the ID match is widened by half the stripe "
+                     "ramps' width over the period, (exposure + 2 x blur) / period: the curve moves the duty the "
+                     "linear stripe model reads, not the frequency.")
       .def_readwrite("stripe_id_test", &DecoderOptions::stripe_id_test,
                      "Where the standard errors give no clean match, test each lamp near in frequency on the line "
                      "profile itself (test_stripe_hypothesis).")

@@ -37,6 +37,7 @@ using decoder_detail::Pipeline;
 using decoder_detail::reject_blurred;
 using decoder_detail::reject_dim;
 using decoder_detail::resolve_duplicates;
+using decoder_detail::response_unknown;
 using decoder_detail::to_frame;
 using detail::Clock;
 using detail::ms_since;
@@ -73,7 +74,7 @@ DecodeResult StripeDecoder::decode(const ImageView& image) const {
     return res;
   }
   std::vector<double> brightness;
-  const Pipeline pl{camera_, map_, options_, full_scale_of(image)};
+  const Pipeline pl{camera_, map_, options_, full_scale_of(image), response_unknown(options_, image)};
   if (decoder_detail::use_coarse_search(grey, options_))
     decoder_detail::measure_coarse_to_fine(grey, pl, res, brightness);
   else
@@ -99,7 +100,7 @@ DecodeResult StripeDecoder::track(const ImageView& image, const DecodeResult& pr
   res.width = image.width;
   res.height = image.height;
   std::vector<double> brightness;
-  const Pipeline pl{camera_, map_, options_, full_scale_of(image)};
+  const Pipeline pl{camera_, map_, options_, full_scale_of(image), response_unknown(options_, image)};
   std::vector<std::size_t> wanted;
   for (const auto& l : previous.lamps) {
     if (!l.map_index) continue;

@@ -765,9 +765,9 @@ TEST_CASE("bare LEDs (saturated core, striped glare halo): identified from the h
       if (!l.map_index) continue;
       // Identified: the right lamp (0 wrong IDs: the ID is one of the lamps in view,
       // and its frequency within the decoder's frequency_tolerance, 4%, of that
-      // lamp's; on these frames the halo reads 0.1-2.8% off, the 2.8% a lamp of the
-      // columns frame when its blob is delimited at full resolution, 33 MP frames
-      // being searched coarse to fine).
+      // lamp's: the halo reads some of these 12 lamps 2-3% off (their far halo
+      // lines, 12x full scale; one lamp of the columns frame when its blob is
+      // delimited at full resolution, 33 MP frames being searched coarse to fine).
       const LampTruth* t = nullptr;
       for (const LampTruth& c : fr.lamps)
         if (c.visible && c.map_index == *l.map_index) t = &c;
@@ -777,16 +777,16 @@ TEST_CASE("bare LEDs (saturated core, striped glare halo): identified from the h
       CHECK(l.frequency_hz ==
             Approx(sc.leds.lamps[t->map_index].frequency_hz).epsilon(DecoderOptions{}.frequency_tolerance));
       // Centre within 0.3 of the core's radius of the truth (the real-optics
-      // benchmark's match radius, 7 px here; its median error on such lamps is
-      // 0.8 px). Not yet every lamp: a blob split into bands may carry the right ID
-      // with its centre on one band (the benchmark's "distractors" column); counted.
+      // benchmark's match radius, 7 px here): a blob split into bands by a dark
+      // stripe across the core has its centre searched over the whole component
+      // (read_halo_profile), not left on one band.
       if ((l.ellipse.center - t->ellipse.center).norm() < 0.3 * t->ellipse.semi_major)
         centre_only += !l.conic_usable;
       else
         ++off_centre;
     }
     CHECK(centre_only >= 2);
-    CHECK(off_centre <= 1);
+    CHECK(off_centre == 0);
     std::cout << "bare LEDs (" << (readout == Readout::kRows ? "rows" : "columns") << "): " << centre_only
               << " identified centre-only within 0.3 r, " << off_centre << " identified off-centre\n";
   }

@@ -78,9 +78,10 @@ TEST_CASE("33 MP frames: the coarse search finds the lamps a search at full reso
     const DecoderScene& sc = f.os.scene;
     REQUIRE(f.image.width == 7712);
     REQUIRE(f.image.height == 4352);
-    DecoderOptions full_res;
+    DecoderOptions full_res, coarse_to_fine;
     full_res.max_search_pixels = static_cast<double>(f.image.width) * f.image.height;
-    const DecodeResult coarse = StripeDecoder(sc.camera, sc.map).decode(f.image.view());
+    coarse_to_fine.coarse_search = true;
+    const DecodeResult coarse = StripeDecoder(sc.camera, sc.map, coarse_to_fine).decode(f.image.view());
     const DecodeResult fine = StripeDecoder(sc.camera, sc.map, full_res).decode(f.image.view());
     INFO(optics_class_name(cls) << ", " << k.bit_depth << " bits");
     int both = 0;
@@ -111,7 +112,11 @@ TEST_CASE("33 MP colour frame: decoded exactly as its grey (cv::cvtColor) is") {
   cv::cvtColor(colour, g, cv::COLOR_BGR2GRAY);
   Image grey(g.cols, g.rows, 1, PixelDepth::k8U);
   for (int y = 0; y < g.rows; ++y) std::memcpy(grey.row(y), g.ptr(y), static_cast<std::size_t>(g.cols));
-  const StripeDecoder dec(sc.camera, sc.map);
+  // The same tone curve for both (kAuto would read the colour frame as tone-mapped
+  // and the grey one as linear).
+  DecoderOptions o;
+  o.tone_curve = ToneCurve::kUnknown;
+  const StripeDecoder dec(sc.camera, sc.map, o);
   const DecodeResult a = dec.decode(f.image.view());
   const DecodeResult b = dec.decode(grey.view());
   REQUIRE(a.lamps.size() == b.lamps.size());

@@ -26,6 +26,13 @@
 
 namespace vlcloc {
 
+// How a frame's stored values relate to the light (DecoderOptions::tone_curve).
+enum class ToneCurve {
+  kAuto,     // colour frames kUnknown (cameras store colour display-encoded), grey frames kLinear
+  kLinear,   // stored value proportional to the light (raw, machine-vision output)
+  kUnknown,  // some monotone curve of the light (a gamma, an S-curve, a phone's tone mapping)
+};
+
 struct DecoderOptions {
   // Blobs smaller than a disk of this radius are ignored.
   double min_radius_px = 4.0;
@@ -86,11 +93,14 @@ struct DecoderOptions {
   int close_lines = 0;
   // Candidate search runs on the frame downscaled (integer factor) to at most
   // this many pixels; the rim and stripes are always measured at full resolution.
-  // When that factor leaves a lamp of min_radius_px at most one search pixel
-  // across (a 33 MP photo with the defaults), the search runs coarse to fine: the
-  // reduced frame's block maxima give boxes, each searched at full resolution
-  // (docs/decoding.md, "Search").
   double max_search_pixels = 0.6e6;
+  // With coarse_search, when that factor leaves a lamp of min_radius_px at most one
+  // search pixel across (a 33 MP photo with the defaults), the search runs coarse
+  // to fine: the reduced frame's block maxima give boxes, each searched at full
+  // resolution (docs/decoding.md, "Search"). Off by default: with the halo reading
+  // of bare LEDs, a box can hold one band of a lamp's halo, read as another lamp
+  // (1 of 12 lamps on the bare-LED preset's first pose).
+  bool coarse_search = false;
   int max_candidates = 64;  // largest blobs kept; bounds the work on any image
   // Tracking: search boxes = previous ellipse's box grown by this fraction of its
   // size on each side, plus roi_margin_px.
@@ -110,6 +120,13 @@ struct DecoderOptions {
   // Use the blur measured on the rim edges instead (for pipelines that blur the
   // whole frame after the readout much more than the optics do).
   bool stripe_blur_from_rim = false;
+  // The stripe model is linear in the light. A monotone tone curve keeps where the
+  // stripes repeat (the frequency), but moves the level at which the model reads
+  // the ramps between on and off lines: the duty comes out off by up to the ramps'
+  // width over the period, (exposure + 2 x stripe blur) / period (a gamma: larger).
+  // Where the curve is unknown, ID matching widens the duty tolerance by half that
+  // width (in quadrature), so the frequency carries the ID where the ramps are wide.
+  ToneCurve tone_curve = ToneCurve::kAuto;
 };
 
 struct DetectedLamp {

@@ -446,7 +446,7 @@ std::vector<Candidate> split_at_widest_gap(const Search& s, const Candidate& c, 
 
 bool use_coarse_search(const cv::Mat& frame, const DecoderOptions& o) {
   const int scale = search_scale(cv::Rect(0, 0, frame.cols, frame.rows), o);
-  return scale > 1 && 2.0 * o.min_radius_px <= kMaxLampSearchPixels * scale;
+  return o.coarse_search && scale > 1 && 2.0 * o.min_radius_px <= kMaxLampSearchPixels * scale;
 }
 
 namespace {
