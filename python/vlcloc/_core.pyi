@@ -6,8 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-from . import _timing
-__all__: list[str] = ['AndroidOrientation', 'AttitudeMeasurement', 'AttitudeNoise', 'AttitudeSample', 'CalibrationFormat', 'Camera', 'CameraFile', 'CameraResponse', 'CentrePose', 'CentreSolution', 'CodeCheckOptions', 'CodeCheckResult', 'CodePairCheck', 'CrlbResult', 'Dataset', 'DatasetError', 'DecodeResult', 'DecoderOptions', 'DetectedLamp', 'DeviceMounting', 'Distractor', 'Ellipse', 'ErrorStats', 'ExactOptions', 'ExactSolution', 'FrameEncoding', 'FrameOutcome', 'FrameRecord', 'GlarePsf', 'GroundTruthSample', 'ImageConic', 'Lamp', 'LampCentreObservation', 'LampCode', 'LampObservation', 'LampRadiance', 'LampRelative', 'LampSurvey', 'LampSurveyStatus', 'LampTruth', 'LedMap', 'LineTimeEstimate', 'LocalizationMethod', 'LocalizationResult', 'Localizer', 'LocalizerOptions', 'LocalizerTrack', 'MeasuredCode', 'P3pOptions', 'PI', 'PatentAngles', 'PatentLampObservation', 'PatentOptions', 'PatentProblem', 'PatentRollConvention', 'PatentSolution', 'PatentZPairing', 'PnpOptions', 'Pose', 'Readout', 'ReadoutMotion', 'ReadoutRotationOptions', 'Reason', 'RefinementBackend', 'RefinementOptions', 'RefinementResult', 'RejectedBlob', 'RenderOptions', 'RenderedFrame', 'ReplayOptions', 'ReplayResult', 'ReplaySummary', 'SimulationScene', 'SimulationSummary', 'SolverChoice', 'StripeCode', 'StripeDecoder', 'StripeFit', 'StripeHypothesis', 'SurveyOptions', 'SurveyResult', 'ToneCurve', 'Trajectory', 'Up2pOptions', 'VideoCodec', 'VideoReader', 'VideoWriter', 'android_orientation', 'attitude_from_patent_angles', 'bearing_enu', 'built_with_ceres', 'centre_reprojection_residual_px', 'check_codes', 'code_distance', 'conic_from_ellipse', 'conic_reprojection_residual_px', 'convert_dataset', 'deg_to_rad', 'disk_image_conic', 'distort_normalized', 'draw_decode_overlay', 'ellipse_from_conic', 'enu_from_android', 'enu_from_map', 'error_stats', 'estimate_line_time_s', 'fit_conic_direct', 'fit_stripe_profile', 'glare_halo_profile', 'glare_halo_radius_px', 'groundtruth_at', 'interpolate_attitude', 'lamp_image_center_px', 'lamp_radiance', 'load_camera', 'load_camera_file', 'load_led_map', 'load_simulation_scene', 'localize_lamps', 'locate_lamp_gravity', 'map_from_enu', 'normalize_conic', 'normalized_to_pixel', 'parse_solver_choice', 'parse_video_frame_name', 'patent_angles_from_attitude', 'pixel_to_normalized', 'polar', 'pole', 'pose_crlb', 'pwm_on_fraction', 'rad_to_deg', 'read_dataset', 'read_image', 'readout_duration_s', 'readout_rotation_from_imu', 'readout_time_s', 'refine_pose', 'refinement_available', 'render_frame', 'replay_dataset', 'rot_x', 'rot_y', 'rot_z', 'sampson_distance', 'sampson_distances', 'save_camera', 'save_led_map', 'scene_frame_count', 'simulate_dataset', 'simulation_preset', 'simulation_preset_description', 'simulation_preset_names', 'solve_multi_led_gravity', 'solve_one_led_compass', 'solve_p3p_centres', 'solve_pnp_lamps', 'solve_two_led_exact', 'solve_two_led_patent', 'solve_up2p_centres', 'summary_text', 'survey', 'survey_available', 'test_stripe_hypothesis', 'trajectory_pose', 'tum_line', 'up_in_camera', 'vanishing_line', 'version', 'video_frame_name', 'vignetting_factor', 'wrap_2pi', 'wrap_pi', 'write_dataset_index', 'write_error_plot', 'write_frame_table_csv', 'write_image', 'write_png', 'write_report_json', 'write_tum_trajectory']
+__all__: list[str] = ['AndroidOrientation', 'AttitudeMeasurement', 'AttitudeNoise', 'AttitudeSample', 'CalibrationFormat', 'Camera', 'CameraFile', 'CameraResponse', 'CentrePose', 'CentreSolution', 'CodeCheckOptions', 'CodeCheckResult', 'CodePairCheck', 'CrlbResult', 'Dataset', 'DatasetError', 'DecodeResult', 'DecoderOptions', 'DetectedLamp', 'DeviceMounting', 'Distractor', 'Ellipse', 'ErrorStats', 'ExactOptions', 'ExactSolution', 'FrameEncoding', 'FrameOutcome', 'FrameRecord', 'GlarePsf', 'GroundTruthSample', 'ImageConic', 'Lamp', 'LampCentreObservation', 'LampCode', 'LampObservation', 'LampRadiance', 'LampRelative', 'LampSighting', 'LampSurvey', 'LampSurveyStatus', 'LampTruth', 'LedMap', 'LineTimeEstimate', 'LocalizationMethod', 'LocalizationResult', 'Localizer', 'LocalizerOptions', 'LocalizerTrack', 'MeasuredCode', 'P3pOptions', 'PI', 'PatentAngles', 'PatentLampObservation', 'PatentOptions', 'PatentProblem', 'PatentRollConvention', 'PatentSolution', 'PatentZPairing', 'PnpOptions', 'Pose', 'Readout', 'ReadoutMotion', 'ReadoutRotationOptions', 'Reason', 'RefinementBackend', 'RefinementOptions', 'RefinementResult', 'RejectedBlob', 'RenderOptions', 'RenderedFrame', 'ReplayOptions', 'ReplayResult', 'ReplaySummary', 'SimulationScene', 'SimulationSummary', 'SolverChoice', 'StripeCode', 'StripeDecoder', 'StripeFit', 'StripeHypothesis', 'SurveyOptions', 'SurveyResult', 'ToneCurve', 'Trajectory', 'Up2pOptions', 'VideoCodec', 'VideoReader', 'VideoWriter', 'android_orientation', 'attitude_from_patent_angles', 'bearing_enu', 'built_with_ceres', 'centre_reprojection_residual_px', 'check_codes', 'code_distance', 'conic_from_ellipse', 'conic_reprojection_residual_px', 'convert_dataset', 'deg_to_rad', 'disk_image_conic', 'distort_normalized', 'draw_decode_overlay', 'ellipse_from_conic', 'enu_from_android', 'enu_from_map', 'error_stats', 'estimate_line_time_s', 'fit_conic_direct', 'fit_stripe_profile', 'glare_halo_profile', 'glare_halo_radius_px', 'groundtruth_at', 'interpolate_attitude', 'lamp_image_center_px', 'lamp_radiance', 'load_camera', 'load_camera_file', 'load_led_map', 'load_simulation_scene', 'localize_lamps', 'locate_lamp_gravity', 'map_from_enu', 'normalize_conic', 'normalized_to_pixel', 'parse_solver_choice', 'parse_video_frame_name', 'patent_angles_from_attitude', 'pixel_to_normalized', 'polar', 'pole', 'pose_crlb', 'pwm_on_fraction', 'rad_to_deg', 'read_dataset', 'read_image', 'readout_duration_s', 'readout_rotation_from_imu', 'readout_time_s', 'refine_pose', 'refinement_available', 'render_frame', 'replay_dataset', 'rot_x', 'rot_y', 'rot_z', 'sampson_distance', 'sampson_distances', 'save_camera', 'save_led_map', 'scene_frame_count', 'simulate_dataset', 'simulation_preset', 'simulation_preset_description', 'simulation_preset_names', 'solve_multi_led_gravity', 'solve_one_led_compass', 'solve_p3p_centres', 'solve_pnp_lamps', 'solve_two_led_exact', 'solve_two_led_patent', 'solve_up2p_centres', 'summary_text', 'survey', 'survey_available', 'test_stripe_hypothesis', 'trajectory_pose', 'tum_line', 'up_in_camera', 'vanishing_line', 'version', 'video_frame_name', 'vignetting_factor', 'wrap_2pi', 'wrap_pi', 'write_dataset_index', 'write_error_plot', 'write_frame_table_csv', 'write_image', 'write_png', 'write_report_json', 'write_tum_trajectory']
 class AndroidOrientation:
     """
     Android SensorManager.getOrientation angles of the device (radians).
@@ -663,6 +662,14 @@ class DecoderOptions:
         ...
     @close_lines.setter
     def close_lines(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def coarse_search(self) -> bool:
+        """
+        Search frames far above max_search_pixels (33 MP) coarse to fine: faster; off by default (a box can hold one band of a bare LED's halo, read as another lamp).
+        """
+    @coarse_search.setter
+    def coarse_search(self, arg0: bool) -> None:
         ...
     @property
     def duty_tolerance(self) -> float:
@@ -1640,6 +1647,26 @@ class LampRelative:
     @property
     def weight(self) -> float:
         ...
+class LampSighting:
+    """
+    A lamp seen alone: the camera position at its mean readout time.
+    """
+    @property
+    def camera_position_m(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    @property
+    def lamp_id(self) -> str:
+        ...
+    @property
+    def sigma_m(self) -> float:
+        """
+        Its range precision, 1 sigma.
+        """
+    @property
+    def time_s(self) -> float:
+        """
+        Timestamp + the lamp's mean readout time, s.
+        """
 class LampSurvey:
     """
     One lamp of the survey report.
@@ -2037,6 +2064,11 @@ class LocalizationResult:
     def refined(self) -> bool:
         ...
     @property
+    def refinement_cost(self) -> float:
+        """
+        The refinement's final cost (the closed form's where it was kept), 0 without refinement.
+        """
+    @property
     def residual_px(self) -> float:
         ...
     @property
@@ -2160,6 +2192,11 @@ class LocalizerTrack:
     def previous(self) -> vlcloc._core.DecodeResult | None:
         """
         The previous frame's DecodeResult, or None.
+        """
+    @property
+    def sightings(self) -> list[LampSighting]:
+        """
+        The last frame's lamps seen one by one (the velocity across frames).
         """
 class MeasuredCode:
     """
@@ -2654,6 +2691,14 @@ class ReadoutMotion:
     def angular_velocity_rad_s(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
         ...
     @property
+    def fit_velocity(self) -> bool:
+        """
+        True: velocity_mps and velocity_covariance are a prior and refine_pose fits the velocity; false: the velocity is measured and held.
+        """
+    @fit_velocity.setter
+    def fit_velocity(self, arg0: bool) -> None:
+        ...
+    @property
     def rotation(self) -> list[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 1]"]]:
         """
         R_cam(0)_cam(tau) at rotation_tau_s, each [w, x, y, z] (slerped between, held beyond).
@@ -2870,6 +2915,14 @@ class RefinementOptions:
     def center_sigma_px(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
+    def fit_velocity(self) -> bool:
+        """
+        With a motion whose fit_velocity is set: the velocity is fitted with the pose (dense backend).
+        """
+    @fit_velocity.setter
+    def fit_velocity(self, arg0: bool) -> None:
+        ...
+    @property
     def function_tolerance(self) -> float:
         """
         Stop when a step lowers the cost by less than this fraction of it.
@@ -2966,6 +3019,19 @@ class RefinementResult:
     @property
     def rms_px(self) -> float:
         ...
+    @property
+    def velocity_covariance(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 3]"]:
+        """
+        3x3, (m/s)^2.
+        """
+    @property
+    def velocity_fitted(self) -> bool:
+        ...
+    @property
+    def velocity_mps(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        The velocity within the frame, map frame: fitted, or the motion's.
+        """
     @property
     def why(self) -> str:
         ...
