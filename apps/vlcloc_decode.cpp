@@ -150,8 +150,8 @@ int main(int argc, char** argv) {
           << num(e.center.y(), 8) << "], \"semi_axes_px\": [" << num(e.semi_major, 7) << ", " << num(e.semi_minor, 7)
           << "], \"angle_deg\": " << num(rad_to_deg(e.angle_rad), 7) << ", \"frequency_hz\": " << num(l.frequency_hz, 7)
           << ", \"duty_cycle\": " << num(l.duty_cycle, 4) << ", \"stripes\": " << l.stripes
-          << ", \"on_border\": " << (l.on_border ? "true" : "false") << ", \"reason\": "
-          << json_string(std::string(to_string(l.reason))) << ", \"note\": " << json_string(l.note)
+          << ", \"on_border\": " << (l.on_border ? "true" : "false")
+          << ", \"reason\": " << json_string(std::string(to_string(l.reason))) << ", \"why\": " << json_string(l.why)
           << ", \"period_lines\": " << num(l.period_lines) << ", \"area_px\": " << num(l.area_px)
           << ", \"rim_points\": " << l.rim_points_px.size() << ", \"rim_rms_px\": " << num(l.rim_rms_px, 4) << "}";
       }
@@ -160,14 +160,14 @@ int main(int argc, char** argv) {
     } else {
       std::printf("%s: %dx%d, %zu lamp(s), %zu rejected blob(s), %.2f ms\n", image_path.c_str(), r.width, r.height,
                   r.lamps.size(), r.rejected.size(), r.decode_ms);
-      std::printf("%-10s %5s %21s %17s %7s %10s %5s %7s %6s  %s\n", "id", "conf", "centre px", "axes px", "angle", "freq Hz",
-                  "duty", "stripes", "border", "note");
+      std::printf("%-10s %5s %21s %17s %7s %10s %5s %7s %6s  %s\n", "id", "conf", "centre px", "axes px", "angle",
+                  "freq Hz", "duty", "stripes", "border", "why");
       for (const DetectedLamp& l : r.lamps) {
         const Ellipse& e = l.ellipse;
         std::printf("%-10s %5.2f (%9.3f, %9.3f) (%7.3f, %7.3f) %7.2f %10.1f %5.2f %7d %6s  %s\n",
                     l.id.empty() ? "unknown" : l.id.c_str(), l.confidence, e.center.x(), e.center.y(), e.semi_major,
                     e.semi_minor, rad_to_deg(e.angle_rad), l.frequency_hz, l.duty_cycle, l.stripes,
-                    l.on_border ? "yes" : "no", l.note.c_str());
+                    l.on_border ? "yes" : "no", l.why.c_str());
       }
       for (const RejectedBlob& b : r.rejected)
         std::printf("rejected   at (%.0f, %.0f), %.0fx%.0f px: %s\n", b.center_px.x(), b.center_px.y(), b.size_px.x(),

@@ -52,17 +52,17 @@ int main(int argc, char** argv) {
     std::printf("lamp %d: ellipse centre (%.2f, %.2f) px, semi-axes %.2f x %.2f px\n", k + 1, e->center.x(),
                 e->center.y(), e->semi_major, e->semi_minor);
   }
-  std::printf("angle sensor: tilt %.2f deg, 0.0IMUTH %.2f deg, -10.0 %.2f deg\n", rad_to_deg(problem.angles.tilt_rad),
+  std::printf("angle sensor: tilt %.2f deg, AZIMUTH %.2f deg, ROLL %.2f deg\n", rad_to_deg(problem.angles.tilt_rad),
               rad_to_deg(problem.angles.azimuth_rad), rad_to_deg(problem.angles.roll_rad));
   const PatentSolution s = solve_two_led_patent(problem);
   if (!s.ok()) {
-    std::printf("patent solver failed: %s (%s)\n", std::string(to_string(s.reason)).c_str(), s.why);
+    std::printf("patent solver failed: %s (%s)\n", std::string(to_string(s.reason)).c_str(), s.why.c_str());
     return 1;
   }
   std::printf("Z candidates: %.4f %.4f %.4f %.4f m -> Z = %.4f m (pair %d,%d)\n", s.z_candidates[0],
               s.z_candidates[1], s.z_candidates[2], s.z_candidates[3], s.Z, s.chosen_pair[0] + 1,
               s.chosen_pair[1] + 1);
-  std::printf("%s\n", s.why);
+  std::printf("%s\n", s.why.c_str());
   std::printf("recovered position: %8.4f %8.4f %8.4f m\n", s.position.x(), s.position.y(), s.position.z());
   std::printf("true position:      %8.4f %8.4f %8.4f m\n", truth.t.x(), truth.t.y(), truth.t.z());
   std::printf("error: %.1f mm\n", 1000.0 * (s.position - truth.t).norm());

@@ -6,7 +6,7 @@
 // Per trial: a random 2-lamp scene (tests/support/scenes.hpp), 200 rim points per
 // lamp projected through the camera (vlcloc::project) plus isotropic Gaussian
 // noise of 0.3 px per axis, an angle sensor with 0.3 deg gravity error per tilt
-// axis and 3 deg compass error. The exact solver (solve_two_led_exact) runs on
+// axis and 3 deg compass error. The exact solver (solve_two_lamp_exact) runs on
 // conics fitted to the rim points (fit_conic_direct) with the noisy gravity; the
 // refinement starts from its pose. The bound is pose_crlb for the same model.
 //
@@ -95,7 +95,7 @@ int main(int argc, char** argv) {
       const auto att = testing::noisy_attitude(s.map_from_cam.R, gravity_sigma, yaw_sigma, rng);
       ++b.trials;
       if (!fitted) continue;
-      const auto ex = solve_two_led_exact(s.camera.K, obs[0], obs[1], att);
+      const auto ex = solve_two_lamp_exact(s.camera.K, {obs[0], obs[1]}, att);
       if (!ex.ok()) continue;
       ++b.exact_ok;
       const auto t0 = std::chrono::steady_clock::now();

@@ -102,7 +102,7 @@ std::vector<Case> make_cases(int lamps, int points, bool moving = false) {
           o.conic = *C;
         o.lamp_position -= v * tau;
       }
-    const auto ex = solve_multi_led_gravity(c.camera.K, closed.data(), closed.size(), c.att);
+    const auto ex = solve_multi_lamp_gravity(c.camera.K, closed, c.att);
     if (!ex.ok()) continue;
     c.start = ex.map_from_cam;
     cases.push_back(c);

@@ -75,7 +75,7 @@ void BM_TwoLedExact(benchmark::State& state) {
   std::size_t i = 0;
   for (auto _ : state) {
     const Case& c = cs[i++ % kScenes];
-    benchmark::DoNotOptimize(solve_two_led_exact(c.K, c.obs[0], c.obs[1], c.att, opt));
+    benchmark::DoNotOptimize(solve_two_lamp_exact(c.K, {c.obs.data(), 2}, c.att, opt));
   }
 }
 BENCHMARK(BM_TwoLedExact)->ArgName("residual")->Arg(1)->Arg(0);
@@ -93,11 +93,11 @@ BENCHMARK(BM_LocateLampGravity);
 void BM_ConicResidualTwoLamps(benchmark::State& state) {
   const auto& cs = cases(2);
   std::vector<Pose> poses;
-  for (const auto& c : cs) poses.push_back(solve_two_led_exact(c.K, c.obs[0], c.obs[1], c.att).map_from_cam);
+  for (const auto& c : cs) poses.push_back(solve_two_lamp_exact(c.K, {c.obs.data(), 2}, c.att).map_from_cam);
   std::size_t i = 0;
   for (auto _ : state) {
     const std::size_t k = i++ % kScenes;
-    benchmark::DoNotOptimize(conic_reprojection_residual_px(cs[k].K, poses[k], cs[k].obs.data(), 2));
+    benchmark::DoNotOptimize(conic_reprojection_residual_px(cs[k].K, poses[k], cs[k].obs));
   }
 }
 BENCHMARK(BM_ConicResidualTwoLamps);
@@ -107,7 +107,7 @@ void BM_OneLedCompass(benchmark::State& state) {
   std::size_t i = 0;
   for (auto _ : state) {
     const Case& c = cs[i++ % kScenes];
-    benchmark::DoNotOptimize(solve_one_led_compass(c.K, c.obs[0], c.att));
+    benchmark::DoNotOptimize(solve_one_lamp_compass(c.K, {c.obs.data(), 1}, c.att));
   }
 }
 BENCHMARK(BM_OneLedCompass);
@@ -117,7 +117,7 @@ void BM_MultiLedGravity4(benchmark::State& state) {
   std::size_t i = 0;
   for (auto _ : state) {
     const Case& c = cs[i++ % kScenes];
-    benchmark::DoNotOptimize(solve_multi_led_gravity(c.K, c.obs.data(), c.obs.size(), c.att));
+    benchmark::DoNotOptimize(solve_multi_lamp_gravity(c.K, c.obs, c.att));
   }
 }
 BENCHMARK(BM_MultiLedGravity4);
@@ -128,7 +128,7 @@ void BM_MultiLedGravity5WrongId(benchmark::State& state) {
   std::size_t i = 0;
   for (auto _ : state) {
     const Case& c = cs[i++ % kScenes];
-    benchmark::DoNotOptimize(solve_multi_led_gravity(c.K, c.obs.data(), c.obs.size(), c.att));
+    benchmark::DoNotOptimize(solve_multi_lamp_gravity(c.K, c.obs, c.att));
   }
 }
 BENCHMARK(BM_MultiLedGravity5WrongId);
@@ -138,7 +138,7 @@ void BM_PnpLamps4(benchmark::State& state) {
   std::size_t i = 0;
   for (auto _ : state) {
     const Case& c = cs[i++ % kScenes];
-    benchmark::DoNotOptimize(solve_pnp_lamps(c.K, c.obs.data(), c.obs.size()));
+    benchmark::DoNotOptimize(solve_pnp_lamps(c.K, c.obs));
   }
 }
 BENCHMARK(BM_PnpLamps4);

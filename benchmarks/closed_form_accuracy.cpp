@@ -112,18 +112,18 @@ int main(int argc, char** argv) {
           patent_reason = ps.reason;
           if (ps.ok()) patent_err = (ps.position - tc).norm();
         }
-        ex = solve_two_led_exact(s.camera.K, obs[0], obs[1], att);
-        const auto one = solve_one_led_compass(s.camera.K, obs[0], att);
+        ex = solve_two_lamp_exact(s.camera.K, {obs[0], obs[1]}, att);
+        const auto one = solve_one_lamp_compass(s.camera.K, {obs[0]}, att);
         one_reason = one.reason;
         if (one.ok()) one_err = (one.map_from_cam.t - tc).norm();
         // Lamp centres as PoseLib gets them: poles of the noisy vanishing line.
         c0 = locate_lamp_gravity(s.camera.K, obs[0].conic, att.R_map_cam, s.lamp_radius).center_px;
         c1 = locate_lamp_gravity(s.camera.K, obs[1].conic, att.R_map_cam, s.lamp_radius).center_px;
       } else {
-        const auto m = solve_multi_led_gravity(s.camera.K, obs.data(), obs.size(), att);
+        const auto m = solve_multi_lamp_gravity(s.camera.K, obs, att);
         multi_reason = m.reason;
         if (m.ok()) multi_err = (m.map_from_cam.t - tc).norm();
-        const auto q = solve_pnp_lamps(s.camera.K, obs.data(), obs.size());
+        const auto q = solve_pnp_lamps(s.camera.K, obs);
         pnp_reason = q.reason;
         if (q.ok()) pnp_err = (q.map_from_cam.t - tc).norm();
       }

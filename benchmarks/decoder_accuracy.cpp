@@ -80,10 +80,12 @@ void dump_frame(const char* prefix, int frame, const Image& image, const DecodeR
   cv::imwrite(base + ".png", m);
   if (std::FILE* f = std::fopen((base + ".txt").c_str(), "w")) {
     for (const DetectedLamp& l : res.lamps)
-      std::fprintf(f, "lamp (%.2f, %.2f) axes %.2f x %.2f angle %.3f id '%s' f=%.1f d=%.3f P=%.2f mod=%.2f blur=%.2f rms=%.2f: %s\n",
+      std::fprintf(f,
+                   "lamp (%.2f, %.2f) axes %.2f x %.2f angle %.3f id '%s' f=%.1f d=%.3f P=%.2f mod=%.2f blur=%.2f "
+                   "rms=%.2f: %s\n",
                    l.ellipse.center.x(), l.ellipse.center.y(), l.ellipse.semi_major, l.ellipse.semi_minor,
                    l.ellipse.angle_rad, l.id.c_str(), l.frequency_hz, l.duty_cycle, l.period_lines, l.modulation,
-                   l.blur_sigma_px, l.rim_rms_px, l.note.c_str());
+                   l.blur_sigma_px, l.rim_rms_px, l.why.c_str());
     for (const RejectedBlob& b : res.rejected)
       std::fprintf(f, "rejected (%.1f, %.1f) box %.0f x %.0f: %s\n", b.center_px.x(), b.center_px.y(), b.size_px.x(),
                    b.size_px.y(), b.why.c_str());
@@ -150,13 +152,14 @@ void score(const RenderedFrame& fr, const Image& image, const DecoderScene& sc, 
     }
     if (std::getenv("DECODER_DEBUG") && (!L.map_index || *L.map_index != t.map_index))
       std::fprintf(stderr,
-                   "%s r=%.1f pv=%.2f true f=%.1f d=%.2f P=%.2f isp=%.2f optics=%.2f bright=%.2f%s | got f=%.1f d=%.3f P=%.2f blur=%.2f isp=%.2f "
+                   "%s r=%.1f pv=%.2f true f=%.1f d=%.2f P=%.2f isp=%.2f optics=%.2f bright=%.2f%s | got f=%.1f d=%.3f "
+                   "P=%.2f blur=%.2f isp=%.2f "
                    "mod=%.2f E=%.2f on=%.0f | frame %d | %s\n",
                    ro == 0 ? "rows" : "cols", rad, pv, t.frequency_hz, t.duty_cycle, t.stripe_period_lines,
                    sc.render.isp_blur_sigma_px, sc.render.blur_sigma_px, sc.render.lamp_brightness,
                    image.bytes.size() == fr.image.bytes.size() && image.bytes == fr.image.bytes ? "" : " jpeg",
                    L.frequency_hz, L.duty_cycle, L.period_lines, L.blur_sigma_px, L.stripe_blur_lines, L.modulation,
-                   sc.camera.exposure_s / sc.camera.line_time_s, L.on_level, s.frames, L.note.c_str());
+                   sc.camera.exposure_s / sc.camera.line_time_s, L.on_level, s.frames, L.why.c_str());
     if (!L.map_index)
       ++c.unknown;
     else if (*L.map_index == t.map_index)
@@ -172,7 +175,7 @@ void score(const RenderedFrame& fr, const Image& image, const DecoderScene& sc, 
     const double ratio = res.lamps[j].on_level / percentile(others, 0.5);
     if (used[j])
       s.lamp_level_ratio.push_back(ratio);
-    else if (res.lamps[j].note.rfind("dim for", 0) == 0)
+    else if (res.lamps[j].why.rfind("dim for", 0) == 0)
       s.dim_level_ratio.push_back(ratio);
   }
   // Identified detections that are no visible lamp (a distractor read as a lamp).

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Cost of calling vlcloc from Python versus the same call in C++, measured side by side.
 
-1. solve_two_led_exact on an exact two-lamp scene: Python calls (batches of N in a Python loop)
+1. solve_two_lamp_exact on an exact two-lamp scene: Python calls (batches of N in a Python loop)
    vs a C++ loop over the same inputs (vlcloc._core._timing, steady_clock, a compiler barrier per
    call so nothing is hoisted). Reported: medians of the per-call time over the batches, and the
    difference (the binding's overhead: argument conversion, result object, the loop itself).
@@ -44,22 +44,23 @@ def exact_scene():
 def bench_exact(rounds, calls):
     K, a, b, att, pose = exact_scene()
     opt = vlcloc.ExactOptions()
-    s = vlcloc.solve_two_led_exact(K, a, b, att, opt)
+    s = vlcloc.solve_two_lamp_exact(K, [a, b], att, opt)
     assert s.ok and np.linalg.norm(s.map_from_cam.t - pose.t) < 1e-6
-    f = vlcloc.solve_two_led_exact
+    f = vlcloc.solve_two_lamp_exact
+    ab = [a, b]
     py_ns, cpp_ns = [], []
     for _ in range(rounds):
         t0 = time.perf_counter_ns()
         for _ in range(calls):
-            f(K, a, b, att, opt)
+            f(K, ab, att, opt)
         py_ns.append((time.perf_counter_ns() - t0) / calls)
-        cpp_ns.extend(_core._timing.two_led_exact_ns(K, a, b, att, opt, 1, calls))
+        cpp_ns.extend(_core._timing.two_lamp_exact_ns(K, a, b, att, opt, 1, calls))
     # The same with the options left to their default (one argument fewer to convert).
     py_default = []
     for _ in range(rounds):
         t0 = time.perf_counter_ns()
         for _ in range(calls):
-            f(K, a, b, att)
+            f(K, ab, att)
         py_default.append((time.perf_counter_ns() - t0) / calls)
     return statistics.median(py_ns), statistics.median(cpp_ns), statistics.median(py_default)
 

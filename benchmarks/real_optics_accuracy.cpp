@@ -121,7 +121,7 @@ void score(const RenderedFrame& fr, const Camera& cam, const RenderOptions& ro, 
     if (L.frequency_hz > 0.0) s.freq_err.push_back(std::abs(L.frequency_hz / t.frequency_hz - 1.0));
     if (!L.map_index) {
       ++s.unknown;
-      ++s.reasons["unknown: " + reason_key(L.note)];
+      ++s.reasons["unknown: " + reason_key(L.why)];
     } else if (*L.map_index == t.map_index) {
       ++s.identified;
       s.cut_identified += t.on_border;
@@ -131,7 +131,7 @@ void score(const RenderedFrame& fr, const Camera& cam, const RenderOptions& ro, 
     if (debug && (!L.map_index || *L.map_index != t.map_index))
       std::fprintf(stderr, "%s frame %d r=%.1f lit periods %.2f true f=%.1f d=%.2f | got f=%.1f d=%.3f: %s\n",
                    L.map_index ? "WRONG" : "UNKNOWN", frame, rad, pv, t.frequency_hz, t.duty_cycle, L.frequency_hz,
-                   L.duty_cycle, L.note.c_str());
+                   L.duty_cycle, L.why.c_str());
   }
   for (std::size_t j = 0; j < res.lamps.size(); ++j) {
     if (used[j] || !res.lamps[j].map_index) continue;

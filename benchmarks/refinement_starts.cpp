@@ -3,7 +3,7 @@
 // Per trial: a random 2-lamp scene 1-3 m below the lamps, tilt 0-35 deg
 // (tests/support/scenes.hpp), 200 rim points per lamp with 0.3 px noise, an angle
 // sensor with 0.3 deg gravity error per tilt axis and 3 deg compass error. The start
-// is the exact closed form (solve_two_led_exact on fitted conics) or the truth
+// is the exact closed form (solve_two_lamp_exact on fitted conics) or the truth
 // perturbed by a random rotation of A deg and a random shift of D m. The reference
 // is the refinement started at the truth: a result whose cost exceeds the
 // reference's by more than 1 (the cost is 0.5 chi^2) ended in another minimum.
@@ -58,7 +58,7 @@ int main(int argc, char** argv) {
       if (!fitted) continue;
       Pose start;
       if (row.rot_deg < 0) {
-        const auto ex = solve_two_led_exact(s.camera.K, obs[0], obs[1], att);
+        const auto ex = solve_two_lamp_exact(s.camera.K, {obs[0], obs[1]}, att);
         if (!ex.ok()) continue;
         start = ex.map_from_cam;
       } else {

@@ -15,7 +15,9 @@ namespace vlcloc::python {
 void bind_crlb(py::module_& m) {
   // ---- CRLB -------------------------------------------------------------------------------
   py::class_<CrlbResult>(m, "CrlbResult", "Cramer-Rao bound on the pose.")
-      .def_readonly("valid", &CrlbResult::valid)
+      .def_readonly("reason", &CrlbResult::reason)
+      .def_readonly("why", &CrlbResult::why)
+      .def_property_readonly("ok", &CrlbResult::ok)
       .def_readonly("fisher_information", &CrlbResult::fisher_information)
       .def_readonly("covariance_bound", &CrlbResult::covariance_bound)
       .def_readonly("position_sigma_bound_m", &CrlbResult::position_sigma_bound_m)
@@ -23,8 +25,7 @@ void bind_crlb(py::module_& m) {
       .def_readonly("rotation_rmse_bound_rad", &CrlbResult::rotation_rmse_bound_rad)
       .def("__repr__", [](const CrlbResult& c) {
         std::ostringstream os;
-        os << "CrlbResult(valid=" << (c.valid ? "True" : "False")
-           << ", position_rmse_bound_m=" << c.position_rmse_bound_m
+        os << "CrlbResult(ok=" << (c.ok() ? "True" : "False") << ", position_rmse_bound_m=" << c.position_rmse_bound_m
            << ", rotation_rmse_bound_rad=" << c.rotation_rmse_bound_rad << ")";
         return os.str();
       });

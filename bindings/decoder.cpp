@@ -65,7 +65,8 @@ void bind_decoder(py::module_& m) {
       .def_readonly("id", &DetectedLamp::id, "Matched lamp id ('' when unknown).")
       .def_readonly("confidence", &DetectedLamp::confidence, "[0, 1]; 0 when not matched.")
       .def_readonly("reason", &DetectedLamp::reason, "OK, UNKNOWN_LAMP, AMBIGUOUS or OUTLIER.")
-      .def_readonly("note", &DetectedLamp::note, "Why, in words.")
+      .def_readonly("why", &DetectedLamp::why, "The reason in words (empty when ok).")
+      .def_property_readonly("ok", &DetectedLamp::ok, "reason == Reason.OK")
       .def_readonly("ellipse", &DetectedLamp::ellipse, "Ellipse in raw pixels.")
       .def_property_readonly(
           "rim_points_px", [](const DetectedLamp& l) { return points_to_numpy(l.rim_points_px); },
@@ -120,6 +121,9 @@ void bind_decoder(py::module_& m) {
       .def_property_readonly(
           "rejected", [](py::object self) { return ref_list(self.cast<const DecodeResult&>().rejected, self); },
           "The blobs rejected (list of RejectedBlob).")
+      .def_readonly("reason", &DecodeResult::reason, "OK (a lamp identified), UNKNOWN_LAMP, NO_LAMP or INVALID_INPUT.")
+      .def_readonly("why", &DecodeResult::why, "The outcome in words.")
+      .def_property_readonly("ok", &DecodeResult::ok, "reason == Reason.OK")
       .def_readonly("width", &DecodeResult::width)
       .def_readonly("height", &DecodeResult::height)
       .def_readonly("decode_ms", &DecodeResult::decode_ms)
@@ -175,6 +179,8 @@ void bind_decoder(py::module_& m) {
 
   py::class_<LineTimeEstimate>(m, "LineTimeEstimate", "Rolling-shutter line time measured on a photo of a lamp.")
       .def_readonly("reason", &LineTimeEstimate::reason)
+      .def_readonly("why", &LineTimeEstimate::why, "What the line time was read on, or why it was not.")
+      .def_property_readonly("ok", &LineTimeEstimate::ok, "reason == Reason.OK")
       .def_readonly("line_time_s", &LineTimeEstimate::line_time_s)
       .def_readonly("period_lines", &LineTimeEstimate::period_lines)
       .def_readonly("periods_in_view", &LineTimeEstimate::periods_in_view)

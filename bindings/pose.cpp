@@ -16,8 +16,9 @@ namespace vlcloc::python {
 void bind_pose(py::module_& m) {
   // ---- Pose ------------------------------------------------------------------------
   py::class_<Pose>(m, "Pose",
-                   "Camera pose, camera-to-map: a camera-frame point X_c is at R @ X_c + t in the map frame; "
-                   "t is the optical centre. quaternion() is numpy [w, x, y, z].")
+                   "A rigid transform a_from_b; as a camera pose, camera-to-map: a camera-frame point X_c is at "
+                   "R @ X_c + t in the map frame, t is the optical centre. a_from_b @ b_from_c = a_from_c. "
+                   "quaternion() is numpy [w, x, y, z].")
       .def(py::init([](const Eigen::Matrix3d& R, const Eigen::Vector3d& t) {
              return Pose{R, t};
            }),
@@ -37,6 +38,10 @@ void bind_pose(py::module_& m) {
           "q_map_cam as numpy [w, x, y, z] (unit).")
       .def("to_camera", &Pose::to_camera, py::arg("X_map"), "Map point -> camera frame: R^T (X - t).")
       .def("to_map", &Pose::to_map, py::arg("X_cam"), "Camera point -> map frame: R X + t.")
+      .def("inverse", &Pose::inverse, "The inverse transform: cam_from_map of a map_from_cam.")
+      .def(
+          "__matmul__", [](const Pose& a_from_b, const Pose& b_from_c) { return a_from_b * b_from_c; },
+          py::is_operator(), "Composition: a_from_b @ b_from_c = a_from_c.")
       .def("__repr__", [](const Pose& p) {
         return "Pose(t=" + fmt_vec(p.t) + ", q_wxyz=" + fmt_vec(quat_to_wxyz(p.quaternion())) + ")";
       });

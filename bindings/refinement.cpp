@@ -43,6 +43,7 @@ void bind_refinement(py::module_& m) {
   py::class_<RefinementResult>(m, "RefinementResult", "Result of refine_pose.")
       .def_readonly("reason", &RefinementResult::reason)
       .def_readonly("why", &RefinementResult::why)
+      .def_property_readonly("ok", &RefinementResult::ok, "reason == Reason.OK")
       .def_readonly("map_from_cam", &RefinementResult::map_from_cam)
       .def_readonly("covariance", &RefinementResult::covariance,
                     "6x6 over (x, y, z, rot x, rot y, rot z), map frame, rotation on the left.")

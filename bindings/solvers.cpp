@@ -117,7 +117,7 @@ void bind_solvers(py::module_& m) {
         if (s.ok())
           os << ", t=" << fmt_vec(s.map_from_cam.t) << ", yaw_rad=" << s.yaw_rad << ", residual_px=" << s.residual_px
              << ", lamps_used=" << s.lamps_used;
-        if (*s.why) os << ", why='" << s.why << "'";
+        if (!s.why.empty()) os << ", why='" << s.why << "'";
         os << ")";
         return os.str();
       });
@@ -137,19 +137,31 @@ void bind_solvers(py::module_& m) {
       py::arg("K"), py::arg("conic"), py::arg("R_grav_cam"), py::arg("radius"),
       "Locates one lamp from its conic given the camera's tilt (R_grav_cam).");
 
-  m.def("solve_two_led_exact", &solve_two_led_exact, py::arg("K"), py::arg("a"), py::arg("b"), py::arg("attitude"),
-        py::arg("options") = ExactOptions{},
-        "Exact pose from two lamps + gravity (yaw from the lamps, no mirror ambiguity).");
   m.def(
-      "solve_multi_led_gravity",
+      "solve_two_lamp_exact",
       [](const Eigen::Matrix3d& K, const py::sequence& obs, const AttitudeMeasurement& att, const ExactOptions& o) {
         const auto v = observations_from(obs);
-        return solve_multi_led_gravity(K, v.data(), v.size(), att, o);
+        return solve_two_lamp_exact(K, v, att, o);
+      },
+      py::arg("K"), py::arg("observations"), py::arg("attitude"), py::arg("options") = ExactOptions{},
+      "Exact pose from two lamps + gravity (yaw from the lamps, no mirror ambiguity); INVALID_INPUT unless "
+      "exactly two observations are given.");
+  m.def(
+      "solve_multi_lamp_gravity",
+      [](const Eigen::Matrix3d& K, const py::sequence& obs, const AttitudeMeasurement& att, const ExactOptions& o) {
+        const auto v = observations_from(obs);
+        return solve_multi_lamp_gravity(K, v, att, o);
       },
       py::arg("K"), py::arg("observations"), py::arg("attitude"), py::arg("options") = ExactOptions{},
       "Exact pose from N lamps + gravity with outlier rejection (n = 1 falls back to the compass).");
-  m.def("solve_one_led_compass", &solve_one_led_compass, py::arg("K"), py::arg("observation"), py::arg("attitude"),
-        py::arg("options") = ExactOptions{}, "Pose from one lamp + gravity + the compass yaw.");
+  m.def(
+      "solve_one_lamp_compass",
+      [](const Eigen::Matrix3d& K, const py::sequence& obs, const AttitudeMeasurement& att, const ExactOptions& o) {
+        const auto v = observations_from(obs);
+        return solve_one_lamp_compass(K, v, att, o);
+      },
+      py::arg("K"), py::arg("observations"), py::arg("attitude"), py::arg("options") = ExactOptions{},
+      "Pose from one lamp + gravity + the compass yaw (a list of one observation).");
 
   auto pnpo = py::class_<PnpOptions>(m, "PnpOptions", "Options of solve_pnp_lamps.");
   def_kwargs_init<PnpOptions>(pnpo);
@@ -161,7 +173,7 @@ void bind_solvers(py::module_& m) {
       "solve_pnp_lamps",
       [](const Eigen::Matrix3d& K, const py::sequence& obs, const PnpOptions& o) {
         const auto v = observations_from(obs);
-        return solve_pnp_lamps(K, v.data(), v.size(), o);
+        return solve_pnp_lamps(K, v, o);
       },
       py::arg("K"), py::arg("observations"), py::arg("options") = PnpOptions{},
       "6-DoF pose from >= 2 lamps' conics without an angle sensor.");
@@ -206,7 +218,7 @@ void bind_solvers(py::module_& m) {
         std::ostringstream os;
         os << "CentreSolution(" << reason_name(s.reason) << ", poses=" << s.count;
         if (s.count > 0) os << ", t=" << fmt_vec(s.best().map_from_cam.t) << ", residual_px=" << s.best().residual_px;
-        if (*s.why) os << ", why='" << s.why << "'";
+        if (!s.why.empty()) os << ", why='" << s.why << "'";
         os << ")";
         return os.str();
       });
@@ -226,14 +238,19 @@ void bind_solvers(py::module_& m) {
       "solve_p3p_centres",
       [](const Eigen::Matrix3d& K, const py::sequence& obs, const P3pOptions& o) {
         const auto v = centres_from(obs);
-        return solve_p3p_centres(K, v.data(), v.size(), o);
+        return solve_p3p_centres(K, v, o);
       },
       py::arg("K"), py::arg("observations"), py::arg("options") = P3pOptions{},
       "6-DoF pose from >= 3 lamp centres, no attitude: every pose with its error (AMBIGUOUS: three centres "
       "fit several).");
-  m.def("solve_up2p_centres", &solve_up2p_centres, py::arg("K"), py::arg("a"), py::arg("b"), py::arg("attitude"),
-        py::arg("options") = Up2pOptions{},
-        "Pose from two lamp centres + gravity (upright two-point); the compass picks between two solutions.");
+  m.def(
+      "solve_up2p_centres",
+      [](const Eigen::Matrix3d& K, const py::sequence& obs, const AttitudeMeasurement& att, const Up2pOptions& o) {
+        const auto v = centres_from(obs);
+        return solve_up2p_centres(K, v, att, o);
+      },
+      py::arg("K"), py::arg("observations"), py::arg("attitude"), py::arg("options") = Up2pOptions{},
+      "Pose from two lamp centres + gravity (upright two-point); the compass picks between two solutions.");
   m.def("lamp_image_center_px", &lamp_image_center_px, py::arg("K"), py::arg("map_from_cam"), py::arg("lamp_position"),
         py::arg("radius"),
         "Centre of a horizontal disk's image ellipse (ideal px); the centre's own image for radius 0; None when "
@@ -242,7 +259,7 @@ void bind_solvers(py::module_& m) {
       "centre_reprojection_residual_px",
       [](const Eigen::Matrix3d& K, const Pose& p, const py::sequence& obs) {
         const auto v = centres_from(obs);
-        return centre_reprojection_residual_px(K, p, v.data(), v.size());
+        return centre_reprojection_residual_px(K, p, v);
       },
       py::arg("K"), py::arg("map_from_cam"), py::arg("observations"),
       "RMS miss (ideal px) of the predicted centres (the model of lamp_image_center_px); inf if none can be "

@@ -43,7 +43,7 @@ void bind_survey(py::module_& m) {
   py::class_<LampSurvey>(m, "LampSurvey", "One lamp of the survey report.")
       .def_readonly("id", &LampSurvey::id)
       .def_readonly("status", &LampSurvey::status)
-      .def_readonly("note", &LampSurvey::note, "Why, in words.")
+      .def_readonly("why", &LampSurvey::why, "The status in words.")
       .def_readonly("prior", &LampSurvey::prior, "The lamp as in the prior map.")
       .def_readonly("surveyed", &LampSurvey::surveyed, "The lamp as written to the surveyed map.")
       .def_readonly("frames", &LampSurvey::frames, "Indices of the frames it was identified in.")

@@ -26,17 +26,18 @@ inline void clobber() noexcept {
 void bind_timing(py::module_& m) {
   auto t = m.def_submodule("_timing", "C++ timing loops for benchmarks/python_overhead.py (not API).");
   t.def(
-      "two_led_exact_ns",
+      "two_lamp_exact_ns",
       [](const Eigen::Matrix3d& K, const LampObservation& a, const LampObservation& b, const AttitudeMeasurement& att,
          const ExactOptions& opt, int batches, int calls_per_batch) {
         std::vector<double> per_call_ns;
         volatile double sink = 0.0;
         py::gil_scoped_release release;
+        const std::array<LampObservation, 2> two{a, b};
         for (int k = 0; k < batches; ++k) {
           const auto t0 = Clock::now();
           for (int i = 0; i < calls_per_batch; ++i) {
             clobber();
-            const ExactSolution s = solve_two_led_exact(K, a, b, att, opt);
+            const ExactSolution s = solve_two_lamp_exact(K, two, att, opt);
             sink = sink + s.map_from_cam.t.x();
           }
           per_call_ns.push_back(std::chrono::duration<double, std::nano>(Clock::now() - t0).count() /
@@ -46,7 +47,7 @@ void bind_timing(py::module_& m) {
         return per_call_ns;
       },
       py::arg("K"), py::arg("a"), py::arg("b"), py::arg("attitude"), py::arg("options"), py::arg("batches"),
-      py::arg("calls_per_batch"), "Per-call ns of solve_two_led_exact, one value per batch.");
+      py::arg("calls_per_batch"), "Per-call ns of solve_two_lamp_exact, one value per batch.");
   t.def(
       "decode_ms",
       [](const StripeDecoder& d, const py::object& image, int repeats) {

@@ -63,6 +63,21 @@ StripeDecoder::StripeDecoder(Camera camera, LedMap map, DecoderOptions options)
     if (!(std::abs(v) <= 1e9)) throw std::invalid_argument("StripeDecoder: DecoderOptions out of range");
 }
 
+namespace {
+
+// DecodeResult::reason and why from its lamps and rejected blobs.
+DecodeResult& summarize(DecodeResult& res) {
+  std::size_t identified = 0;
+  for (const DetectedLamp& l : res.lamps) identified += l.ok() ? 1 : 0;
+  res.reason = identified > 0 ? Reason::kOk : res.lamps.empty() ? Reason::kNoLamp : Reason::kUnknownLamp;
+  res.why = std::to_string(res.lamps.size()) + (res.lamps.size() == 1 ? " lamp, " : " lamps, ") +
+            std::to_string(identified) + " identified; " + std::to_string(res.rejected.size()) +
+            (res.rejected.size() == 1 ? " blob rejected" : " blobs rejected");
+  return res;
+}
+
+}  // namespace
+
 DecodeResult StripeDecoder::decode(const ImageView& image) const {
   const auto t0 = Clock::now();
   DecodeResult res;
@@ -71,6 +86,8 @@ DecodeResult StripeDecoder::decode(const ImageView& image) const {
   cv::Mat grey;  // the frame, grey or colour (converted where it is read)
   if (!to_frame(image, grey)) {
     res.decode_ms = ms_since(t0);
+    res.reason = Reason::kInvalidInput;
+    res.why = "an empty image or a pixel format the decoder does not read (8/16-bit grey, BGR, BGRA)";
     return res;
   }
   std::vector<double> brightness;
@@ -83,7 +100,7 @@ DecodeResult StripeDecoder::decode(const ImageView& image) const {
   reject_dim(res, options_);
   resolve_duplicates(res, brightness);
   res.decode_ms = ms_since(t0);
-  return res;
+  return summarize(res);
 }
 
 DecodeResult StripeDecoder::track(const ImageView& image, const DecodeResult& previous) const {
@@ -122,7 +139,7 @@ DecodeResult StripeDecoder::track(const ImageView& image, const DecodeResult& pr
   }
   res.used_tracking = true;
   res.decode_ms = ms_since(t0);
-  return res;
+  return summarize(res);
 }
 
 }  // namespace vlcloc

@@ -32,10 +32,14 @@ std::string_view to_string(SolverChoice s) noexcept {
 std::string_view to_string(LocalizationMethod m) noexcept {
   switch (m) {
     case LocalizationMethod::kNone: return "none";
-    case LocalizationMethod::kPatentTwoLed: return "patent-2led";
-    case LocalizationMethod::kTwoLedGravity: return "exact-2led-gravity";
-    case LocalizationMethod::kMultiLedGravity: return "exact-multi-led-gravity";
-    case LocalizationMethod::kOneLedCompass: return "exact-1led-compass";
+    case LocalizationMethod::kPatent:
+      return "patent-2led";
+    case LocalizationMethod::kTwoLampGravity:
+      return "exact-2led-gravity";
+    case LocalizationMethod::kMultiLampGravity:
+      return "exact-multi-led-gravity";
+    case LocalizationMethod::kOneLampCompass:
+      return "exact-1led-compass";
     case LocalizationMethod::kPnpNoAttitude: return "pnp-no-attitude";
     case LocalizationMethod::kMixedConicsCentres: return "mixed-conics-centres";
     case LocalizationMethod::kPnpCentres: return "pnp-centres";
@@ -200,15 +204,15 @@ void solve_exact_path(const Camera& camera, const std::vector<UsedLamp>& lamps,
   for (const auto& l : lamps) obs.push_back(motion ? at_frame_time(camera, l, *motion) : l.obs);
   ExactSolution s;
   if (att && lamps.size() >= 2) {
-    s = solve_multi_led_gravity(K, obs.data(), obs.size(), *att, opt.exact);
-    r.method = lamps.size() == 2 ? LocalizationMethod::kTwoLedGravity : LocalizationMethod::kMultiLedGravity;
+    s = solve_multi_lamp_gravity(K, obs, *att, opt.exact);
+    r.method = lamps.size() == 2 ? LocalizationMethod::kTwoLampGravity : LocalizationMethod::kMultiLampGravity;
   } else if (att) {
-    s = solve_one_led_compass(K, obs[0], *att, opt.exact);
-    r.method = LocalizationMethod::kOneLedCompass;
+    s = solve_one_lamp_compass(K, obs, *att, opt.exact);
+    r.method = LocalizationMethod::kOneLampCompass;
   } else {
     PnpOptions po;
     po.exact = opt.exact;
-    s = solve_pnp_lamps(K, obs.data(), obs.size(), po);
+    s = solve_pnp_lamps(K, obs, po);
     r.method = LocalizationMethod::kPnpNoAttitude;
   }
   if (!s.ok()) return fail_into(r, s.reason, std::string(to_string(r.method)) + ": " + s.why);
@@ -226,9 +230,9 @@ void solve_exact_path(const Camera& camera, const std::vector<UsedLamp>& lamps,
   r.residual_px = s.residual_px;
   const double sigma_g = att ? opt.gravity_sigma_rad : std::max(s.residual_px / camera.fx(), 1e-4);
   r.covariance = closed_form_covariance(used, r.map_from_cam, sigma_g, opt.yaw_sigma_rad, opt.refinement.rim_sigma_px,
-                                        camera.fx(), r.method == LocalizationMethod::kOneLedCompass);
+                                        camera.fx(), r.method == LocalizationMethod::kOneLampCompass);
   add_velocity_covariance(motion, mean_readout_time_s(camera, used), r);
-  r.why = std::string(to_string(r.method)) + (s.why && *s.why ? std::string(": ") + s.why : std::string());
+  r.why = std::string(to_string(r.method)) + (s.why.empty() ? std::string() : ": " + s.why);
   if (opt.solver == SolverChoice::kRefined && refinement_available()) {
     // The start is the closed form of these lamps already: the refinement need not
     // compute its own (RefinementOptions::closed_form_start).
@@ -368,7 +372,7 @@ void solve_centre_path(const Camera& camera, const std::vector<UsedLamp>& conics
     r.method = LocalizationMethod::kPnpCentres;
     P3pOptions po;
     po.outlier_threshold_px = opt.exact.outlier_threshold_px;
-    s = solve_p3p_centres(K, obs.data(), obs.size(), po);
+    s = solve_p3p_centres(K, obs, po);
     // Three bearings may fit several poses: the angle sensor decides (the smallest tilt
     // difference), otherwise the frame is ambiguous.
     if (s.reason == Reason::kAmbiguous && att) {
@@ -384,7 +388,7 @@ void solve_centre_path(const Camera& camera, const std::vector<UsedLamp>& conics
     r.method = LocalizationMethod::kUp2pCentres;
     Up2pOptions uo;
     uo.max_compass_disagreement_rad = opt.exact.max_compass_disagreement_rad;
-    s = solve_up2p_centres(K, obs[0], obs[1], *att, uo);
+    s = solve_up2p_centres(K, obs, *att, uo);
   } else {
     r.method = LocalizationMethod::kNone;
     return fail_into(r, att ? Reason::kNotEnoughLamps : Reason::kNoAttitude,
@@ -414,7 +418,7 @@ void solve_centre_path(const Camera& camera, const std::vector<UsedLamp>& conics
   std::vector<Eigen::Vector2d> centre_px;
   for (const auto& c : used_centres) centre_px.push_back(c.raw_px);
   add_velocity_covariance(motion, mean_readout_time_s(camera, used_conics, centre_px), r);
-  r.why = std::string(to_string(r.method)) + (s.why && *s.why ? std::string(": ") + s.why : std::string());
+  r.why = std::string(to_string(r.method)) + (s.why.empty() ? std::string() : ": " + s.why);
   refine_with_centres(camera, used_conics, used_centres, att, motion, opt, r);
   r.reason = Reason::kOk;
 }
@@ -451,7 +455,7 @@ void solve_with_centres(const Camera& camera, const std::vector<UsedLamp>& inner
 namespace {
 // The checks and figures every successful path ends with.
 LocalizationResult finish_result(LocalizationResult r, Clock::time_point t0, const ReadoutMotion* motion) {
-  if (motion && !r.readout_motion.still() && r.method != LocalizationMethod::kPatentTwoLed)
+  if (motion && !r.readout_motion.still() && r.method != LocalizationMethod::kPatent)
     r.why += "; readout motion: " + r.readout_motion.source;
   if (!is_finite(r.map_from_cam.t) || !is_finite(r.map_from_cam.R) || !is_finite(r.covariance))
     return fail(std::move(r), Reason::kDegenerateGeometry, "non-finite pose");
@@ -543,28 +547,17 @@ LocalizationResult solve_frame(const Camera& camera, const LedMap& map, const De
     std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
       return lamps[a].ellipse_undistorted.semi_major > lamps[b].ellipse_undistorted.semi_major;
     });
-    PatentProblem p;
-    p.focal_px = 0.5 * (camera.fx() + camera.fy());
-    p.principal_point = camera.principal_point();
-    p.map_north_rad = map.map_north_rad;
-    p.angles = patent_angles_from_attitude(q_enu_cam->normalized().toRotationMatrix());
-    double radius = 0.0;
-    for (int k = 0; k < 2; ++k) {
-      const UsedLamp& l = lamps[order[k]];
-      p.lamps[k] = {l.ellipse_undistorted.center, l.ellipse_undistorted.semi_major, l.obs.lamp_position};
-      radius += 0.5 * l.obs.lamp_radius;
-      r.lamp_ids.push_back(l.id);
-    }
-    p.lamp_radius = radius;
-    const PatentSolution s = solve_two_led_patent(p, opt.patent);
+    const std::array<LampObservation, 2> pair{lamps[order[0]].obs, lamps[order[1]].obs};
+    for (int k = 0; k < 2; ++k) r.lamp_ids.push_back(lamps[order[k]].id);
+    const PatentSolution s = solve_two_led_patent(K, pair, *att, map.map_north_rad, opt.patent);
     if (!s.ok()) return fail(std::move(r), s.reason, std::string("patent solver: ") + s.why);
     r.map_from_cam.R = att->R_map_cam;  // the patent gives a position; the attitude is the sensor's
     r.map_from_cam.t = s.position;
-    r.method = LocalizationMethod::kPatentTwoLed;
+    r.method = LocalizationMethod::kPatent;
     const std::vector<UsedLamp> two = {lamps[order[0]], lamps[order[1]]};
-    r.residual_px = conic_reprojection_residual_px(K, r.map_from_cam, obs.data(), obs.size());
+    r.residual_px = conic_reprojection_residual_px(K, r.map_from_cam, obs);
     r.covariance = closed_form_covariance(two, r.map_from_cam, opt.gravity_sigma_rad, opt.yaw_sigma_rad,
-                                          opt.refinement.rim_sigma_px, p.focal_px, true);
+                                          opt.refinement.rim_sigma_px, 0.5 * (camera.fx() + camera.fy()), true);
     r.why = std::string("patent: ") + s.why;
   } else {
     LocalizationResult attempt = r;

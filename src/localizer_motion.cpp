@@ -112,7 +112,7 @@ std::vector<LocalizerTrack::LampSighting> detail::lamp_sightings(
     att.yaw_sigma_rad = opt.yaw_sigma_rad;
     att.has_yaw = true;
     const LampObservation obs{*conic, lamp.position, lamp.radius, {}};
-    const ExactSolution s = solve_one_led_compass(camera.K, obs, att, opt.exact);
+    const ExactSolution s = solve_one_lamp_compass(camera.K, Span<const LampObservation>(&obs, 1), att, opt.exact);
     if (!s.ok() || !is_finite(s.map_from_cam.t)) continue;
     // The range from the conic's size: sigma_rim / (a sqrt(M / 2)) relative (as closed_form_covariance).
     const double depth = std::abs(lamp.position.z() - s.map_from_cam.t.z());

@@ -187,9 +187,12 @@ std::optional<Pose> closed_form_start(const Camera& camera, const std::vector<La
     obs.push_back(std::move(o));
   }
   ExactSolution s;
-  if (attitude && obs.size() == 1) s = solve_one_led_compass(K, obs.front(), *attitude);
-  else if (attitude && obs.size() >= 2) s = solve_multi_led_gravity(K, obs.data(), obs.size(), *attitude);
-  else if (!attitude && obs.size() >= 2) s = solve_pnp_lamps(K, obs.data(), obs.size());
+  if (attitude && obs.size() == 1)
+    s = solve_one_lamp_compass(K, obs, *attitude);
+  else if (attitude && obs.size() >= 2)
+    s = solve_multi_lamp_gravity(K, obs, *attitude);
+  else if (!attitude && obs.size() >= 2)
+    s = solve_pnp_lamps(K, obs);
   else return std::nullopt;
   if (!s.ok() || !valid_rotation(s.map_from_cam.R) || !is_finite(s.map_from_cam.t)) return std::nullopt;
   return s.map_from_cam;

@@ -305,15 +305,15 @@ bool classify_lamps(SurveyRun& run) {
       run.anchor[j] = n > 0;
       anchors_seen += n > 0 ? 1 : 0;
       ls.status = LampSurveyStatus::kAnchor;
-      ls.note =
+      ls.why =
           n > 0 ? "anchor (surveyed: true): held at the prior position" : "anchor (surveyed: true), not seen fully";
     } else if (ls.frames.empty()) {
       ls.status = LampSurveyStatus::kUnseen;
-      ls.note = "never identified: left as in the prior map";
+      ls.why = "never identified: left as in the prior map";
     } else if (n < run.opt.min_frames) {
       ls.status = LampSurveyStatus::kTooFewFrames;
-      ls.note = "seen fully in " + std::to_string(n) + " frame(s) with a pose (< " +
-                std::to_string(run.opt.min_frames) + "): left as in the prior map";
+      ls.why = "seen fully in " + std::to_string(n) + " frame(s) with a pose (< " + std::to_string(run.opt.min_frames) +
+               "): left as in the prior map";
     } else {
       run.unknown[j] = true;
     }
@@ -363,7 +363,7 @@ void judge_lamp(SurveyRun& run, std::size_t j, bool has_fit, const ceres::Covari
   const Eigen::Vector3d c = run.centre(j);
   const auto fail = [&](const std::string& why) {
     ls.status = LampSurveyStatus::kFailed;
-    ls.note = why;
+    ls.why = why;
   };
   if (!has_fit || ls.frames_used == 0)
     return fail("every frame that sees it fully was left out of the fit: left as in the prior map");
@@ -381,7 +381,7 @@ void judge_lamp(SurveyRun& run, std::size_t j, bool has_fit, const ceres::Covari
   ls.surveyed.radius = l[3];
   ls.surveyed.surveyed = true;
   ls.shift_m = (c - ls.prior.position).norm();
-  ls.note = "surveyed from " + std::to_string(ls.frames_used) + " frames";
+  ls.why = "surveyed from " + std::to_string(ls.frames_used) + " frames";
   Eigen::Matrix4d C;
   if (cov && cov->GetCovarianceBlock(l.data(), l.data(), C.data()) && is_finite(C)) {
     ls.position_covariance = C.topLeftCorner<3, 3>();

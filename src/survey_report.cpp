@@ -49,8 +49,9 @@ std::string survey_report_json(const SurveyResult& r, const Dataset& ds) {
      << ",\n  \"time_s\": {\"decode\": " << r.decode_s << ", \"fit\": " << r.fit_s << "},\n  \"lamps\": [";
   for (std::size_t j = 0; j < r.lamps.size(); ++j) {
     const LampSurvey& l = r.lamps[j];
-    os << (j ? "," : "") << "\n    {\"id\": " << json_string(l.id) << ", \"status\": " << json_string(to_string(l.status))
-       << ", \"note\": " << json_string(l.note) << ",\n     \"frames_seen\": " << l.frames.size() << ", \"frames\": [";
+    os << (j ? "," : "") << "\n    {\"id\": " << json_string(l.id)
+       << ", \"status\": " << json_string(to_string(l.status)) << ", \"why\": " << json_string(l.why)
+       << ",\n     \"frames_seen\": " << l.frames.size() << ", \"frames\": [";
     for (std::size_t k = 0; k < l.frames.size(); ++k) os << (k ? ", " : "") << l.frames[k];
     os << "], \"frames_used\": " << l.frames_used << ", \"rim_points_used\": " << l.rim_points_used
        << ", \"rim_rms_px\": " << l.rim_rms_px << ",\n     \"prior_position\": " << vec3(l.prior.position)

@@ -18,7 +18,7 @@ SurveyResult survey_dataset(const Dataset& dataset, const SurveyOptions& /*optio
     s.id = l.id;
     s.prior = s.surveyed = l;
     s.status = LampSurveyStatus::kFailed;
-    s.note = "not surveyed (built without Ceres)";
+    s.why = "not surveyed (built without Ceres)";
     r.lamps.push_back(std::move(s));
   }
   return r;

@@ -27,7 +27,7 @@ endfunction()
 
 # Geometry and closed-form solvers (the Eigen-only layer).
 vlcloc_add_test(test_geometry
-  SOURCES test_camera.cpp test_conic.cpp test_conic_fit.cpp test_attitude.cpp
+  SOURCES test_camera.cpp test_pose.cpp test_conic.cpp test_conic_fit.cpp test_attitude.cpp
           test_solver_patent.cpp test_solver_exact.cpp test_solver_pnp.cpp
           test_solver_p3p.cpp test_solver_up2p.cpp
   LIBS ${OpenCV_LIBS})

@@ -598,8 +598,8 @@ TEST_CASE("a reflection carrying a lamp's code, the lamp itself out of view, is 
   CHECK(b->map_index == std::optional<std::size_t>(src));
   CHECK_FALSE(a->map_index.has_value());
   CHECK(a->reason == Reason::kOutlier);
-  INFO(a->note);
-  CHECK(a->note.find("reflection") != std::string::npos);
+  INFO(a->why);
+  CHECK(a->why.find("reflection") != std::string::npos);
   // The lamps in view are all still identified, none wrongly.
   const Scored sc = score(fr, after);
   REQUIRE(sc.lamps >= 4);
@@ -730,9 +730,9 @@ TEST_CASE("a saturated lamp's rim blur is read on its unclipped lines: not rejec
       for (const DetectedLamp& l : r.lamps) {
         if ((l.ellipse.center - t.ellipse.center).norm() > 3.0) continue;
         ++lamps;
-        INFO("seed " << seed << ", " << t.id << ": rim blur " << l.blur_sigma_px << " px, " << l.note);
+        INFO("seed " << seed << ", " << t.id << ": rim blur " << l.blur_sigma_px << " px, " << l.why);
         CHECK(l.blur_sigma_px < 2.0);
-        CHECK(l.note.find("blurred outline") == std::string::npos);
+        CHECK(l.why.find("blurred outline") == std::string::npos);
         // (identified when >= 2 periods are in view along the readout axis, as in the bench)
         const Ellipse& e = t.ellipse;
         const double extent = 2.0 * std::hypot(e.semi_major * std::sin(e.angle_rad), e.semi_minor * std::cos(e.angle_rad));

@@ -66,10 +66,10 @@ TEST_CASE("localizer: two lamps + gravity on a rendered frame", "[localizer]") {
     CHECK(r.position_sigma_m > 0.0);
     const double err = (r.map_from_cam.t - s.truth.t).norm();
     if (solver == SolverChoice::kPatent) {
-      CHECK(r.method == LocalizationMethod::kPatentTwoLed);
+      CHECK(r.method == LocalizationMethod::kPatent);
       CHECK(err < 1.0);  // decimetres on exact data too (docs/patent-solver.md)
     } else {
-      CHECK(r.method == LocalizationMethod::kTwoLedGravity);
+      CHECK(r.method == LocalizationMethod::kTwoLampGravity);
       // Exact attitude, noise-free render: what is left is the decoder's
       // sub-pixel rim error (<= 0.1 px centre), millimetres at 2 m.
       CHECK(err < 0.005);

@@ -166,7 +166,7 @@ TEST_CASE("localizer, centres: the path follows what is in view", "[localizer][c
   SECTION("all conics usable: today's path and answer") {
     const auto r = localize_lamps(f.camera, f.map, decoded(f, {true, true, true, true, true}), f.q_enu_cam, o);
     REQUIRE(r.ok());
-    CHECK(r.method == LocalizationMethod::kMultiLedGravity);
+    CHECK(r.method == LocalizationMethod::kMultiLampGravity);
     CHECK(r.centre_lamps_used == 0);
   }
 }

@@ -416,7 +416,7 @@ TEST_CASE("crlb: matches the refinement's Monte Carlo scatter on one scene", "[c
   AttitudeMeasurement prior;  // 0.3 deg gravity, 3 deg compass
   const int points = 120;
   const auto bound = pose_crlb(s.camera, s.lamp_positions, s.lamp_radius, s.map_from_cam, points, 0.3, &prior);
-  REQUIRE(bound.valid);
+  REQUIRE(bound.ok());
   double se = 0.0;
   int m = 0;
   for (int i = 0; i < 400; ++i) {
@@ -452,12 +452,12 @@ TEST_CASE("crlb: distortion-aware and monotone in the noise", "[crlb]") {
   const auto b = pose_crlb(s.camera, s.lamp_positions, s.lamp_radius, s.map_from_cam, 100, 0.6, &prior);
   const auto c = pose_crlb(s.camera, s.lamp_positions, s.lamp_radius, s.map_from_cam, 400, 0.3, &prior);
   const auto d = pose_crlb(s.camera, s.lamp_positions, s.lamp_radius, s.map_from_cam, 100, 0.3, nullptr);
-  REQUIRE((a.valid && b.valid && c.valid && d.valid));
+  REQUIRE((a.ok() && b.ok() && c.ok() && d.ok()));
   CHECK(b.position_rmse_bound_m > a.position_rmse_bound_m);
   CHECK(c.position_rmse_bound_m < a.position_rmse_bound_m);
   CHECK(d.position_rmse_bound_m > a.position_rmse_bound_m);  // the sensor only adds information
   CHECK((a.covariance_bound - a.covariance_bound.transpose()).norm() < 1e-12 * a.covariance_bound.norm());
-  CHECK_FALSE(pose_crlb(s.camera, s.lamp_positions, -1.0, s.map_from_cam, 100, 0.3, &prior).valid);
+  CHECK_FALSE(pose_crlb(s.camera, s.lamp_positions, -1.0, s.map_from_cam, 100, 0.3, &prior).ok());
 }
 
 #ifdef VLCLOC_HAVE_CERES

@@ -63,13 +63,14 @@ void check_exact(const ExactSolution& s) {
   // residual_px is +Inf when no rim point of the lamps used projects (documented
   // in conic_reprojection_residual_px); never NaN.
   CHECK_FALSE(std::isnan(s.residual_px));
-  CHECK(s.why != nullptr);
+  if (!s.ok()) CHECK_FALSE(s.why.empty());  // a failure says why
 }
 
 void check_patent(const PatentSolution& s) {
   INFO("reason: " << to_string(s.reason) << " (" << s.why << ")");
   CHECK(is_finite(s.position));
   CHECK(is_finite(s.Z));
+  if (!s.ok()) CHECK_FALSE(s.why.empty());
 }
 
 void check_refined(const RefinementResult& r) {
@@ -108,19 +109,19 @@ void check_decode(const DecodeResult& r) {
 void check_all_solvers(const Eigen::Matrix3d& K, const std::vector<LampObservation>& obs,
                        const AttitudeMeasurement& att) {
   if (!obs.empty()) {
-    INFO("solve_one_led_compass");
-    check_exact(solve_one_led_compass(K, obs[0], att));
+    INFO("solve_one_lamp_compass");
+    check_exact(solve_one_lamp_compass(K, {obs[0]}, att));
   }
   if (obs.size() >= 2) {
-    INFO("solve_two_led_exact");
-    check_exact(solve_two_led_exact(K, obs[0], obs[1], att));
+    INFO("solve_two_lamp_exact");
+    check_exact(solve_two_lamp_exact(K, {obs[0], obs[1]}, att));
   }
   {
-    INFO("solve_multi_led_gravity");
-    check_exact(solve_multi_led_gravity(K, obs.data(), obs.size(), att));
+    INFO("solve_multi_lamp_gravity");
+    check_exact(solve_multi_lamp_gravity(K, obs, att));
   }
   INFO("solve_pnp_lamps");
-  check_exact(solve_pnp_lamps(K, obs.data(), obs.size()));
+  check_exact(solve_pnp_lamps(K, obs));
 }
 
 // Sets one scalar of a scene's inputs to v; index enumerates them.
@@ -306,7 +307,7 @@ TEST_CASE("solvers: NaN/Inf/zero/negative in every input give a reason and finit
         AttitudeMeasurement att = attitude_of(s);
         p.apply(K, obs, att, v);
         check_all_solvers(K, obs, att);
-        const ExactSolution m = solve_multi_led_gravity(K, obs.data(), obs.size(), att);
+        const ExactSolution m = solve_multi_lamp_gravity(K, obs, att);
         (m.ok() ? solved : rejected) += 1;
         if (!is_finite(v)) {
           // A non-finite K, attitude or conic of lamp 0 must not give a pose
@@ -378,12 +379,12 @@ TEST_CASE("refinement: NaN/Inf in observations, start, attitude and options give
   }
 }
 
-TEST_CASE("crlb: bad camera, pose or sigmas give valid = false and no NaN") {
+TEST_CASE("crlb: bad camera, pose or sigmas give a reason and no NaN") {
   std::mt19937_64 rng(5);
   const Scene s = random_scene(rng);
   const AttitudeMeasurement att = attitude_of(s);
   const CrlbResult good = pose_crlb(s.camera, s.lamp_positions, s.lamp_radius, s.map_from_cam, 16, 0.3, &att);
-  REQUIRE(good.valid);
+  REQUIRE(good.ok());
   for (double v : {kNaN, kInf, 0.0, -1.0}) {
     INFO("value " << v);
     Camera cam = s.camera;
@@ -404,6 +405,7 @@ TEST_CASE("crlb: bad camera, pose or sigmas give valid = false and no NaN") {
       CHECK(is_finite(r.position_rmse_bound_m));
       CHECK(is_finite(r.rotation_rmse_bound_rad));
       CHECK(is_finite(r.position_sigma_bound_m));
+      if (!r.ok()) CHECK_FALSE(r.why.empty());
     }
   }
 }
@@ -453,12 +455,12 @@ TEST_CASE("camera directly under a lamp, and lamps in line with the camera") {
     const AttitudeMeasurement att = attitude_of(s);
     for (std::size_t n : {1, 2, 3}) {
       INFO(n << " lamps, yaw " << yaw);
-      const ExactSolution r = solve_multi_led_gravity(cam.K, obs.data(), n, att);
+      const ExactSolution r = solve_multi_lamp_gravity(cam.K, {obs.data(), n}, att);
       check_exact(r);
       REQUIRE(r.ok());  // exact data: the exact solvers have no problem here
       CHECK((r.map_from_cam.t - pose.t).norm() < 1e-6);
     }
-    check_exact(solve_pnp_lamps(cam.K, obs.data(), obs.size()));  // collinear lamps: PnP is degenerate
+    check_exact(solve_pnp_lamps(cam.K, obs));  // collinear lamps: PnP is degenerate
     // The patent: the two circles touch (camera on the line of centres).
     PatentProblem pp = patent_problem_of(s, 0.0);
     pp.angles = patent_angles_from_attitude(pose.R);
@@ -498,7 +500,7 @@ TEST_CASE("tilt near and beyond 90 degrees: a reason or a finite pose") {
       const AttitudeMeasurement att = attitude_of(s);
       INFO("tilt " << tilt_deg);
       check_all_solvers(cam.K, obs, att);
-      const ExactSolution r = solve_multi_led_gravity(cam.K, obs.data(), obs.size(), att);
+      const ExactSolution r = solve_multi_lamp_gravity(cam.K, obs, att);
       ++total;
       if (r.ok()) ++ok;
       const PatentAngles a = patent_angles_from_attitude(s.map_from_cam.R);
@@ -525,12 +527,12 @@ TEST_CASE("two lamps at one position, and one lamp observed twice") {
     SECTION("same map position, different conics") {
       obs[1].lamp_position = obs[0].lamp_position;
       check_all_solvers(s.camera.K, obs, att);
-      CHECK(solve_two_led_exact(s.camera.K, obs[0], obs[1], att).reason != Reason::kOk);
+      CHECK(solve_two_lamp_exact(s.camera.K, {obs[0], obs[1]}, att).reason != Reason::kOk);
     }
     SECTION("the same observation twice") {
       obs[1] = obs[0];
       check_all_solvers(s.camera.K, obs, att);
-      CHECK(solve_two_led_exact(s.camera.K, obs[0], obs[1], att).reason == Reason::kDegenerateGeometry);
+      CHECK(solve_two_lamp_exact(s.camera.K, {obs[0], obs[1]}, att).reason == Reason::kDegenerateGeometry);
       check_refined(refine_pose(s.camera, {obs[0], obs[0]}, s.map_from_cam, nullptr));
     }
     PatentProblem pp = patent_problem_of(s, 0.0);

@@ -6,6 +6,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <array>
 #include <limits>
 #include <random>
 #include <vector>
@@ -46,7 +47,7 @@ TEST_CASE("locate_lamp_gravity: lamp centre and relative position are exact", "[
   }
 }
 
-TEST_CASE("solve_two_led_exact: exact on 10,000 noise-free poses (any, pitch-only, roll-only, level)",
+TEST_CASE("solve_two_lamp_exact: exact on 10,000 noise-free poses (any, pitch-only, roll-only, level)",
           "[exact][property]") {
   std::mt19937 rng(302);
   std::uniform_real_distribution<double> U(-1.0, 1.0);
@@ -72,7 +73,7 @@ TEST_CASE("solve_two_led_exact: exact on 10,000 noise-free poses (any, pitch-onl
       AttitudeMeasurement att;
       // The compass is off by up to 30 degrees: the solver must not need it.
       att.R_map_cam = rot_z(deg_to_rad(30.0) * U(rng)) * s.map_from_cam.R;
-      const auto sol = solve_two_led_exact(s.camera.K, obs[0], obs[1], att);
+      const auto sol = solve_two_lamp_exact(s.camera.K, {obs[0], obs[1]}, att);
       INFO(sol.why);
       REQUIRE(sol.ok());
       max_pos = std::max(max_pos, (sol.map_from_cam.t - s.map_from_cam.t).norm());
@@ -104,7 +105,7 @@ TEST_CASE("solve_two_led_exact: exact on 10,000 noise-free poses (any, pitch-onl
   CHECK(max_res < 1e-6);
 }
 
-TEST_CASE("solve_one_led_compass: exact with an exact compass", "[exact][property]") {
+TEST_CASE("solve_one_lamp_compass: exact with an exact compass", "[exact][property]") {
   std::mt19937 rng(303);
   testing::SceneOptions o;
   o.max_tilt_rad = deg_to_rad(45.0);
@@ -114,12 +115,12 @@ TEST_CASE("solve_one_led_compass: exact with an exact compass", "[exact][propert
     const auto s = testing::random_scene(rng, o);
     const auto obs = testing::exact_observations(s);
     AttitudeMeasurement att{s.map_from_cam.R};
-    const auto sol = solve_one_led_compass(s.camera.K, obs[0], att);
+    const auto sol = solve_one_lamp_compass(s.camera.K, {obs[0]}, att);
     REQUIRE(sol.ok());
     max_pos = std::max(max_pos, (sol.map_from_cam.t - s.map_from_cam.t).norm());
     CHECK(testing::rotation_error_rad(sol.map_from_cam.R, s.map_from_cam.R) < 1e-12);
     // Via the N-lamp entry point as well.
-    const auto sol_n = solve_multi_led_gravity(s.camera.K, obs.data(), 1, att);
+    const auto sol_n = solve_multi_lamp_gravity(s.camera.K, {obs.data(), 1}, att);
     REQUIRE(sol_n.ok());
     CHECK((sol_n.map_from_cam.t - sol.map_from_cam.t).norm() < 1e-12);
   }
@@ -129,10 +130,10 @@ TEST_CASE("solve_one_led_compass: exact with an exact compass", "[exact][propert
   const auto s = testing::random_scene(rng2, o);
   AttitudeMeasurement no_yaw{s.map_from_cam.R};
   no_yaw.has_yaw = false;
-  CHECK(solve_one_led_compass(s.camera.K, testing::exact_observations(s)[0], no_yaw).reason == Reason::kNoAttitude);
+  CHECK(solve_one_lamp_compass(s.camera.K, {testing::exact_observations(s)[0]}, no_yaw).reason == Reason::kNoAttitude);
 }
 
-TEST_CASE("solve_multi_led_gravity: exact for N lamps", "[exact][property]") {
+TEST_CASE("solve_multi_lamp_gravity: exact for N lamps", "[exact][property]") {
   std::mt19937 rng(304);
   std::uniform_real_distribution<double> U(-1.0, 1.0);
   testing::SceneOptions o;
@@ -146,7 +147,7 @@ TEST_CASE("solve_multi_led_gravity: exact for N lamps", "[exact][property]") {
     const auto s = testing::random_scene(rng, o);
     const auto obs = testing::exact_observations(s);
     AttitudeMeasurement att{rot_z(deg_to_rad(20.0) * U(rng)) * s.map_from_cam.R};
-    const auto sol = solve_multi_led_gravity(s.camera.K, obs.data(), obs.size(), att);
+    const auto sol = solve_multi_lamp_gravity(s.camera.K, obs, att);
     INFO(sol.why);
     REQUIRE(sol.ok());
     CHECK(sol.lamps_used == o.lamps);
@@ -157,7 +158,7 @@ TEST_CASE("solve_multi_led_gravity: exact for N lamps", "[exact][property]") {
   CHECK(max_rot < 1e-8);
 }
 
-TEST_CASE("solve_multi_led_gravity: one wrong ID among N >= 3 does not move the answer", "[exact][outlier]") {
+TEST_CASE("solve_multi_lamp_gravity: one wrong ID among N >= 3 does not move the answer", "[exact][outlier]") {
   std::mt19937 rng(305);
   std::uniform_real_distribution<double> U(0.0, 1.0);
   std::normal_distribution<double> N(0.0, 0.3);
@@ -188,12 +189,12 @@ TEST_CASE("solve_multi_led_gravity: one wrong ID among N >= 3 does not move the 
     std::vector<LampObservation> without;
     for (std::size_t k = 0; k < obs.size(); ++k)
       if (k != bad) without.push_back(obs[k]);
-    const auto ref = solve_multi_led_gravity(s.camera.K, without.data(), without.size(), att);
+    const auto ref = solve_multi_lamp_gravity(s.camera.K, without, att);
     REQUIRE(ref.ok());
     // Wrong ID: the lamp is matched to a map lamp 0.5-2 m away from the true one.
     const double ang = 2.0 * kPi * U(rng), d = 0.5 + 1.5 * U(rng);
     obs[bad].lamp_position += Eigen::Vector3d(d * std::cos(ang), d * std::sin(ang), 0.0);
-    const auto sol = solve_multi_led_gravity(s.camera.K, obs.data(), obs.size(), att);
+    const auto sol = solve_multi_lamp_gravity(s.camera.K, obs, att);
     INFO(sol.why);
     REQUIRE(sol.ok());
     CHECK(((sol.inlier_mask >> bad) & 1u) == 0u);
@@ -207,7 +208,7 @@ TEST_CASE("solve_multi_led_gravity: one wrong ID among N >= 3 does not move the 
   CHECK(max_shift_noisy < 1e-12);
 }
 
-TEST_CASE("solve_two_led_exact: swapped IDs are flagged", "[exact][outlier]") {
+TEST_CASE("solve_two_lamp_exact: swapped IDs are flagged", "[exact][outlier]") {
   std::mt19937 rng(306);
   testing::SceneOptions o;
   o.max_tilt_rad = deg_to_rad(45.0);
@@ -216,7 +217,7 @@ TEST_CASE("solve_two_led_exact: swapped IDs are flagged", "[exact][outlier]") {
     const auto s = testing::random_scene(rng, o);
     auto obs = testing::exact_observations(s);
     obs[1].lamp_position += Eigen::Vector3d(0.8, 0.3, 0.0);  // lamp 1 matched to the wrong map lamp
-    const auto sol = solve_two_led_exact(s.camera.K, obs[0], obs[1], AttitudeMeasurement{s.map_from_cam.R});
+    const auto sol = solve_two_lamp_exact(s.camera.K, {obs[0], obs[1]}, AttitudeMeasurement{s.map_from_cam.R});
     check_finite(sol);
     flagged += sol.reason == Reason::kOutlier;
     ++total;
@@ -225,7 +226,7 @@ TEST_CASE("solve_two_led_exact: swapped IDs are flagged", "[exact][outlier]") {
   CHECK(flagged > 0.95 * total);
 }
 
-TEST_CASE("solve_two_led_exact: compass sanity check", "[exact]") {
+TEST_CASE("solve_two_lamp_exact: compass sanity check", "[exact]") {
   std::mt19937 rng(307);
   const auto s = testing::random_scene(rng);
   const auto obs = testing::exact_observations(s);
@@ -233,8 +234,8 @@ TEST_CASE("solve_two_led_exact: compass sanity check", "[exact]") {
   opt.max_compass_disagreement_rad = deg_to_rad(20.0);
   AttitudeMeasurement good{rot_z(deg_to_rad(10.0)) * s.map_from_cam.R};
   AttitudeMeasurement bad{rot_z(deg_to_rad(40.0)) * s.map_from_cam.R};
-  const auto a = solve_two_led_exact(s.camera.K, obs[0], obs[1], good, opt);
-  const auto b = solve_two_led_exact(s.camera.K, obs[0], obs[1], bad, opt);
+  const auto a = solve_two_lamp_exact(s.camera.K, {obs[0], obs[1]}, good, opt);
+  const auto b = solve_two_lamp_exact(s.camera.K, {obs[0], obs[1]}, bad, opt);
   CHECK(a.ok());
   CHECK(std::abs(a.compass_disagreement_rad + deg_to_rad(10.0)) < 1e-9);
   CHECK(b.reason == Reason::kOutlier);
@@ -245,16 +246,42 @@ TEST_CASE("conic_reprojection_residual_px: zero at the truth, grows with the err
   std::mt19937 rng(308);
   const auto s = testing::random_scene(rng);
   const auto obs = testing::exact_observations(s);
-  CHECK(conic_reprojection_residual_px(s.camera.K, s.map_from_cam, obs.data(), obs.size()) < 1e-7);
+  CHECK(conic_reprojection_residual_px(s.camera.K, s.map_from_cam, obs) < 1e-7);
   Pose moved = s.map_from_cam;
   moved.t.x() += 0.01;
-  const double r = conic_reprojection_residual_px(s.camera.K, moved, obs.data(), obs.size());
+  const double r = conic_reprojection_residual_px(s.camera.K, moved, obs);
   // 1 cm sideways at 1-3 m and f = 1400 px moves the rim by 4.7-14 px.
   CHECK(r > 3.0);
   CHECK(r < 20.0);
   Pose behind = s.map_from_cam;
   behind.t.z() = 10.0;  // above the lamps: they are behind the camera
   CHECK(std::isinf(conic_reprojection_residual_px(s.camera.K, behind, obs[0])));
+}
+
+TEST_CASE("solvers take any contiguous lamps: vector, array, pointer and count, braced list", "[exact][span]") {
+  std::mt19937 rng(77);
+  for (int trial = 0; trial < 50; ++trial) {
+    const auto s = testing::random_scene(rng);
+    const auto obs = testing::exact_observations(s);
+    REQUIRE(obs.size() >= 2);
+    const AttitudeMeasurement att{s.map_from_cam.R};
+    const std::array<LampObservation, 2> two{obs[0], obs[1]};
+    const LampObservation raw[2] = {obs[0], obs[1]};
+    const ExactSolution from_list = solve_two_lamp_exact(s.camera.K, {obs[0], obs[1]}, att);
+    REQUIRE(from_list.ok());
+    for (const ExactSolution& other :
+         {solve_two_lamp_exact(s.camera.K, two, att), solve_two_lamp_exact(s.camera.K, raw, att),
+          solve_two_lamp_exact(s.camera.K, {obs.data(), 2}, att),
+          solve_two_lamp_exact(s.camera.K, std::vector<LampObservation>(obs.begin(), obs.begin() + 2), att)}) {
+      CHECK(other.reason == from_list.reason);
+      CHECK(other.map_from_cam.t == from_list.map_from_cam.t);
+      CHECK(other.map_from_cam.R == from_list.map_from_cam.R);
+    }
+    // The wrong number of lamps is a reason, not a read past the end.
+    CHECK(solve_two_lamp_exact(s.camera.K, {obs.data(), 1}, att).reason == Reason::kInvalidInput);
+    CHECK(solve_one_lamp_compass(s.camera.K, two, att).reason == Reason::kInvalidInput);
+    CHECK_FALSE(solve_one_lamp_compass(s.camera.K, two, att).why.empty());
+  }
 }
 
 TEST_CASE("exact solvers: bad input gives a Reason, never NaN", "[exact][bad_input]") {
@@ -264,10 +291,10 @@ TEST_CASE("exact solvers: bad input gives a Reason, never NaN", "[exact][bad_inp
   const auto obs = testing::exact_observations(s);
   const AttitudeMeasurement att{s.map_from_cam.R};
   const auto two = [&](LampObservation a, LampObservation b, AttitudeMeasurement at = {}) {
-    const auto sol = solve_two_led_exact(K, a, b, at);
+    const auto sol = solve_two_lamp_exact(K, {a, b}, at);
     check_finite(sol);
     const std::vector<LampObservation> v{a, b, obs[1]};
-    const auto multi = solve_multi_led_gravity(K, v.data(), 2, at);
+    const auto multi = solve_multi_lamp_gravity(K, {v.data(), 2}, at);
     check_finite(multi);  // may be ok: the good lamp + compass
     return sol.reason;
   };
@@ -325,20 +352,20 @@ TEST_CASE("exact solvers: bad input gives a Reason, never NaN", "[exact][bad_inp
     CHECK(two(obs[0], obs[1], scaled) == Reason::kInvalidInput);
     Eigen::Matrix3d Kbad = K;
     Kbad(0, 0) = 0.0;
-    const auto sol = solve_two_led_exact(Kbad, obs[0], obs[1], att);
+    const auto sol = solve_two_lamp_exact(Kbad, {obs[0], obs[1]}, att);
     check_finite(sol);
     CHECK(sol.reason == Reason::kInvalidInput);
-    CHECK(solve_one_led_compass(Kbad, obs[0], att).reason == Reason::kInvalidInput);
+    CHECK(solve_one_lamp_compass(Kbad, {obs[0]}, att).reason == Reason::kInvalidInput);
   }
   SECTION("no lamps") {
-    CHECK(solve_multi_led_gravity(K, obs.data(), 0, att).reason == Reason::kNotEnoughLamps);
-    CHECK(solve_multi_led_gravity(K, nullptr, 3, att).reason == Reason::kNotEnoughLamps);
+    CHECK(solve_multi_lamp_gravity(K, {obs.data(), 0}, att).reason == Reason::kNotEnoughLamps);
+    CHECK(solve_multi_lamp_gravity(K, {nullptr, 3}, att).reason == Reason::kNotEnoughLamps);
   }
   SECTION("a located lamp among bad ones still gives a pose with the compass") {
     auto a = obs[0];
     a.lamp_radius = kNaN;
     const std::vector<LampObservation> v{a, obs[1]};
-    const auto sol = solve_multi_led_gravity(K, v.data(), v.size(), att);
+    const auto sol = solve_multi_lamp_gravity(K, v, att);
     CHECK(sol.ok());
     CHECK(sol.inlier_mask == 2u);
     CHECK((sol.map_from_cam.t - s.map_from_cam.t).norm() < 1e-8);

@@ -157,7 +157,7 @@ TEST_CASE("solve_p3p_centres: exact for n = 3..8 point sources, all poses physic
     const bool coplanar = i % 2 == 0;
     const auto s = random_centre_scene(rng, n, coplanar);
     const auto obs = point_observations(s);
-    const auto sol = solve_p3p_centres(s.camera.K, obs.data(), obs.size());
+    const auto sol = solve_p3p_centres(s.camera.K, obs);
     INFO("n " << n << " coplanar " << coplanar << " " << sol.why);
     REQUIRE((sol.ok() || (n == 3 && sol.reason == Reason::kAmbiguous)));
     REQUIRE(sol.count >= 1);
@@ -208,13 +208,13 @@ TEST_CASE("solve_p3p_centres: disk lamps measured at their ellipse centres (bias
       obs.push_back({s.ellipses[k].center, s.lamp_positions[k], s.lamp_radius});
       as_points.push_back({c, s.lamp_positions[k], 0.0});
     }
-    const auto sol = solve_p3p_centres(s.camera.K, obs.data(), obs.size());
+    const auto sol = solve_p3p_centres(s.camera.K, obs);
     INFO(sol.why);
     REQUIRE(sol.ok());
     worst_t = std::max(worst_t, (sol.best().map_from_cam.t - s.map_from_cam.t).norm());
     worst_R = std::max(worst_R, testing::rotation_error_rad(sol.best().map_from_cam.R, s.map_from_cam.R));
     // Treating the ellipse centres as the centres' images errs by the bias.
-    const auto naive = solve_p3p_centres(s.camera.K, as_points.data(), as_points.size());
+    const auto naive = solve_p3p_centres(s.camera.K, as_points);
     REQUIRE(naive.ok());
     worst_uncorrected = std::max(worst_uncorrected, (naive.best().map_from_cam.t - s.map_from_cam.t).norm());
   }
@@ -236,12 +236,12 @@ TEST_CASE("solve_p3p_centres: noise gives errors of the noise's size, a wrong ID
     // A wrong ID: the last lamp claims to be 1.2 m away.
     auto bad = obs;
     bad.back().lamp_position += Eigen::Vector3d(1.2, 0.0, 0.0);
-    const auto sol = solve_p3p_centres(s.camera.K, obs.data(), obs.size());
+    const auto sol = solve_p3p_centres(s.camera.K, obs);
     REQUIRE(sol.ok());
     CHECK(std::isfinite(sol.best().residual_px));
     err.push_back((sol.best().map_from_cam.t - s.map_from_cam.t).norm());
     res.push_back(sol.best().residual_px);
-    const auto sb = solve_p3p_centres(s.camera.K, bad.data(), bad.size());
+    const auto sb = solve_p3p_centres(s.camera.K, bad);
     REQUIRE(sb.ok());
     outliers_dropped += !((sb.inlier_mask >> (n - 1)) & 1u) && sb.lamps_used == n - 1;
   }
@@ -266,14 +266,14 @@ TEST_CASE("solve_p3p_centres: degenerate input gives a reason, never a NaN", "[p
       const Eigen::Vector3d X(0.3 * k, 0.1 * k, 3.0);
       obs.push_back({proj(X), X, 0.0});
     }
-    const auto s = solve_p3p_centres(K, obs.data(), obs.size());
+    const auto s = solve_p3p_centres(K, obs);
     CHECK(s.reason == Reason::kDegenerateGeometry);
     CHECK(std::string(s.why).size() > 0);
   }
   SECTION("coincident centres") {
     const Eigen::Vector3d X(0.3, 0.1, 3.0);
     std::vector<LampCentreObservation> obs{{proj(X), X, 0.0}, {proj(X), X, 0.0}, {proj(X), X, 0.0}};
-    CHECK(solve_p3p_centres(K, obs.data(), obs.size()).reason == Reason::kDegenerateGeometry);
+    CHECK(solve_p3p_centres(K, obs).reason == Reason::kDegenerateGeometry);
   }
   SECTION("a camera above the lamps (they face down): no physical pose") {
     Pose above;
@@ -283,23 +283,23 @@ TEST_CASE("solve_p3p_centres: degenerate input gives a reason, never a NaN", "[p
     for (const auto& X : {Eigen::Vector3d(0.5, 0.2, 3.0), Eigen::Vector3d(-0.4, 0.3, 3.0), Eigen::Vector3d(0.1, -0.6, 3.0),
                           Eigen::Vector3d(0.6, -0.5, 3.0)})
       obs.push_back({lamp_image_center_px(K, above, X, 0.0).value(), X, 0.0});
-    const auto s = solve_p3p_centres(K, obs.data(), obs.size());
+    const auto s = solve_p3p_centres(K, obs);
     CHECK(s.reason == Reason::kDegenerateGeometry);
   }
   SECTION("NaN, too few, bad K") {
     const Eigen::Vector3d X(0.3, 0.1, 3.0);
     std::vector<LampCentreObservation> obs{{proj(X), X, 0.0}, {proj(X), X + Eigen::Vector3d(1, 0, 0), 0.0},
                                            {proj(X), X + Eigen::Vector3d(0, 1, 0), 0.0}};
-    CHECK(solve_p3p_centres(K, obs.data(), 2).reason == Reason::kNotEnoughLamps);
-    CHECK(solve_p3p_centres(K, nullptr, 3).reason == Reason::kNotEnoughLamps);
+    CHECK(solve_p3p_centres(K, {obs.data(), 2}).reason == Reason::kNotEnoughLamps);
+    CHECK(solve_p3p_centres(K, {nullptr, 3}).reason == Reason::kNotEnoughLamps);
     obs[1].center_px.x() = std::numeric_limits<double>::quiet_NaN();
-    CHECK(solve_p3p_centres(K, obs.data(), 3).reason == Reason::kInvalidInput);
+    CHECK(solve_p3p_centres(K, {obs.data(), 3}).reason == Reason::kInvalidInput);
     obs[1].center_px.x() = 10.0;
     obs[1].lamp_radius = -1.0;
-    CHECK(solve_p3p_centres(K, obs.data(), 3).reason == Reason::kInvalidInput);
+    CHECK(solve_p3p_centres(K, {obs.data(), 3}).reason == Reason::kInvalidInput);
     obs[1].lamp_radius = 0.0;
     Eigen::Matrix3d Kb = K;
     Kb(0, 0) = 0.0;
-    CHECK(solve_p3p_centres(Kb, obs.data(), 3).reason == Reason::kInvalidInput);
+    CHECK(solve_p3p_centres(Kb, {obs.data(), 3}).reason == Reason::kInvalidInput);
   }
 }

@@ -48,7 +48,7 @@ TEST_CASE("solve_pnp_lamps: exact without attitude", "[pnp][property]") {
     else o.tilt_kind = testing::SceneOptions::TiltKind::kAny;
     const auto s = testing::random_scene(rng, o);
     const auto obs = testing::exact_observations(s);
-    const auto sol = solve_pnp_lamps(s.camera.K, obs.data(), obs.size());
+    const auto sol = solve_pnp_lamps(s.camera.K, obs);
     INFO(sol.why);
     REQUIRE(sol.ok());
     CHECK(sol.lamps_used == o.lamps);
@@ -73,7 +73,7 @@ TEST_CASE("solve_pnp_lamps: a wrong ID among N >= 3 lamps does not move the answ
     const std::size_t bad = static_cast<std::size_t>(U(rng) * obs.size()) % obs.size();
     const double ang = 2.0 * kPi * U(rng), d = 0.5 + 1.5 * U(rng);
     obs[bad].lamp_position += Eigen::Vector3d(d * std::cos(ang), d * std::sin(ang), 0.0);
-    const auto sol = solve_pnp_lamps(s.camera.K, obs.data(), obs.size());
+    const auto sol = solve_pnp_lamps(s.camera.K, obs);
     INFO(sol.why);
     REQUIRE(sol.ok());
     CHECK(((sol.inlier_mask >> bad) & 1u) == 0u);
@@ -98,8 +98,8 @@ TEST_CASE("solve_pnp_lamps: refinement on the centres beats the conic normal und
     }
     PnpOptions closed;
     closed.refine = false;
-    const auto a = solve_pnp_lamps(s.camera.K, obs.data(), obs.size(), closed);
-    const auto b = solve_pnp_lamps(s.camera.K, obs.data(), obs.size());
+    const auto a = solve_pnp_lamps(s.camera.K, obs, closed);
+    const auto b = solve_pnp_lamps(s.camera.K, obs);
     if (!a.ok() || !b.ok()) continue;
     rot_closed.push_back(testing::rotation_error_rad(a.map_from_cam.R, s.map_from_cam.R));
     rot_refined.push_back(testing::rotation_error_rad(b.map_from_cam.R, s.map_from_cam.R));
@@ -122,14 +122,14 @@ TEST_CASE("solve_pnp_lamps: bad input gives a Reason, never NaN", "[pnp][bad_inp
   auto obs = testing::exact_observations(s);
   const Eigen::Matrix3d K = s.camera.K;
   const auto check = [&](const std::vector<LampObservation>& v, std::size_t n) {
-    const auto sol = solve_pnp_lamps(K, v.data(), n);
+    const auto sol = solve_pnp_lamps(K, {v.data(), n});
     CHECK(is_finite(sol.map_from_cam.R));
     CHECK(is_finite(sol.map_from_cam.t));
     CHECK(!std::isnan(sol.residual_px));
     return sol.reason;
   };
   CHECK(check(obs, 1) == Reason::kNotEnoughLamps);
-  CHECK(solve_pnp_lamps(K, nullptr, 3).reason == Reason::kNotEnoughLamps);
+  CHECK(solve_pnp_lamps(K, {nullptr, 3}).reason == Reason::kNotEnoughLamps);
   auto v = obs;
   v[0].conic.C(0, 0) = std::numeric_limits<double>::quiet_NaN();
   v[1].conic.C = Eigen::Vector3d(1.0, -1.0, -100.0).asDiagonal();
@@ -143,5 +143,5 @@ TEST_CASE("solve_pnp_lamps: bad input gives a Reason, never NaN", "[pnp][bad_inp
   CHECK(check(v, 3) == Reason::kInvalidInput);
   Eigen::Matrix3d Kbad = K;
   Kbad(1, 1) = -1.0;
-  CHECK(solve_pnp_lamps(Kbad, obs.data(), 3).reason == Reason::kInvalidInput);
+  CHECK(solve_pnp_lamps(Kbad, {obs.data(), 3}).reason == Reason::kInvalidInput);
 }

@@ -38,7 +38,7 @@ TEST_CASE("solve_up2p_centres: exact for point sources, any compass error", "[up
       obs[k] = {*px, s.lamp_positions[k], 0.0};
     }
     const double yaw_error = U(rng);
-    const auto sol = solve_up2p_centres(s.camera.K, obs[0], obs[1], attitude_of(s.map_from_cam, yaw_error));
+    const auto sol = solve_up2p_centres(s.camera.K, {obs[0], obs[1]}, attitude_of(s.map_from_cam, yaw_error));
     INFO(sol.why);
     REQUIRE(sol.ok());
     CHECK(sol.count == 1);  // one ceiling: the mirror solution is above it
@@ -63,12 +63,12 @@ TEST_CASE("solve_up2p_centres: disk lamps at their ellipse centres, bias correct
     const LampCentreObservation a{s.ellipses[0].center, s.lamp_positions[0], s.lamp_radius};
     const LampCentreObservation b{s.ellipses[1].center, s.lamp_positions[1], s.lamp_radius};
     const auto att = attitude_of(s.map_from_cam, 0.1);
-    const auto sol = solve_up2p_centres(s.camera.K, a, b, att);
+    const auto sol = solve_up2p_centres(s.camera.K, {a, b}, att);
     REQUIRE(sol.ok());
     worst_t = std::max(worst_t, (sol.best().map_from_cam.t - s.map_from_cam.t).norm());
     LampCentreObservation a0 = a, b0 = b;
     a0.lamp_radius = b0.lamp_radius = 0.0;
-    const auto naive = solve_up2p_centres(s.camera.K, a0, b0, att);
+    const auto naive = solve_up2p_centres(s.camera.K, {a0, b0}, att);
     REQUIRE(naive.ok());
     worst_naive = std::max(worst_naive, (naive.best().map_from_cam.t - s.map_from_cam.t).norm());
   }
@@ -97,7 +97,7 @@ TEST_CASE("solve_up2p_centres: lamps at two heights, both solutions, the compass
     if (!ok) continue;
     ++runs;
     const double compass_error = deg_to_rad(5.0) * (2.0 * U(rng) - 1.0);
-    const auto sol = solve_up2p_centres(cam.K, obs[0], obs[1], attitude_of(truth, compass_error));
+    const auto sol = solve_up2p_centres(cam.K, {obs[0], obs[1]}, attitude_of(truth, compass_error));
     REQUIRE(sol.ok());
     two += sol.count == 2;
     bool found = false;
@@ -105,7 +105,7 @@ TEST_CASE("solve_up2p_centres: lamps at two heights, both solutions, the compass
     truth_found += found;
     truth_first += (sol.best().map_from_cam.t - truth.t).norm() < 1e-8;
     // Without a compass, two solutions are kAmbiguous with both poses filled.
-    const auto blind = solve_up2p_centres(cam.K, obs[0], obs[1], attitude_of(truth, compass_error, false));
+    const auto blind = solve_up2p_centres(cam.K, {obs[0], obs[1]}, attitude_of(truth, compass_error, false));
     CHECK(blind.count == sol.count);
     CHECK((blind.count == 2 ? blind.reason == Reason::kAmbiguous : blind.ok()));
   }
@@ -128,7 +128,7 @@ TEST_CASE("solve_up2p_centres: noisy centres and a noisy gravity", "[up2p][noise
     const Eigen::Vector3d tilt_error(deg_to_rad(0.3) * N(rng), deg_to_rad(0.3) * N(rng), 0.0);
     AttitudeMeasurement att = attitude_of(s.map_from_cam, deg_to_rad(3.0) * N(rng));
     att.R_map_cam = Eigen::AngleAxisd(tilt_error.norm(), tilt_error.normalized()).toRotationMatrix() * att.R_map_cam;
-    const auto sol = solve_up2p_centres(s.camera.K, obs[0], obs[1], att);
+    const auto sol = solve_up2p_centres(s.camera.K, {obs[0], obs[1]}, att);
     REQUIRE(sol.ok());
     REQUIRE(std::isfinite(sol.best().map_from_cam.t.norm()));
     err.push_back((sol.best().map_from_cam.t - s.map_from_cam.t).norm());
@@ -147,29 +147,29 @@ TEST_CASE("solve_up2p_centres: degenerate input gives a reason, never a NaN", "[
     return LampCentreObservation{lamp_image_center_px(cam.K, truth, X, 0.0).value(), X, 0.0};
   };
   const auto a = at({0.3, 0.1, 3.0}), b = at({-0.5, 0.4, 3.0});
-  CHECK(solve_up2p_centres(cam.K, a, b, att).ok());
+  CHECK(solve_up2p_centres(cam.K, {a, b}, att).ok());
   // One lamp twice / two lamps on one vertical.
-  CHECK(solve_up2p_centres(cam.K, a, a, att).reason == Reason::kDegenerateGeometry);
+  CHECK(solve_up2p_centres(cam.K, {a, a}, att).reason == Reason::kDegenerateGeometry);
   LampCentreObservation c = b;
   c.lamp_position = a.lamp_position + Eigen::Vector3d(0, 0, 0.5);
-  CHECK(solve_up2p_centres(cam.K, a, c, att).reason == Reason::kDegenerateGeometry);
+  CHECK(solve_up2p_centres(cam.K, {a, c}, att).reason == Reason::kDegenerateGeometry);
   // Two distinct lamps whose centres coincide in the image.
   c = b;
   c.center_px = a.center_px;
-  CHECK(solve_up2p_centres(cam.K, a, c, att).reason == Reason::kDegenerateGeometry);
+  CHECK(solve_up2p_centres(cam.K, {a, c}, att).reason == Reason::kDegenerateGeometry);
   // Lamps below the camera (gravity says the rays point down).
   AttitudeMeasurement flipped = att;
   flipped.R_map_cam = rot_x(kPi) * att.R_map_cam;
-  const auto f = solve_up2p_centres(cam.K, a, b, flipped);
+  const auto f = solve_up2p_centres(cam.K, {a, b}, flipped);
   CHECK(f.reason == Reason::kDegenerateGeometry);
   // Bad attitude, NaN, bad K.
   AttitudeMeasurement bad = att;
   bad.R_map_cam(0, 0) = std::numeric_limits<double>::quiet_NaN();
-  CHECK(solve_up2p_centres(cam.K, a, b, bad).reason == Reason::kInvalidInput);
+  CHECK(solve_up2p_centres(cam.K, {a, b}, bad).reason == Reason::kInvalidInput);
   c = b;
   c.center_px.y() = std::numeric_limits<double>::infinity();
-  CHECK(solve_up2p_centres(cam.K, a, c, att).reason == Reason::kInvalidInput);
+  CHECK(solve_up2p_centres(cam.K, {a, c}, att).reason == Reason::kInvalidInput);
   Eigen::Matrix3d Kb = cam.K;
   Kb(2, 2) = 0.0;
-  CHECK(solve_up2p_centres(Kb, a, b, att).reason == Reason::kInvalidInput);
+  CHECK(solve_up2p_centres(Kb, {a, b}, att).reason == Reason::kInvalidInput);
 }

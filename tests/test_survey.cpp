@@ -204,7 +204,7 @@ TEST_CASE("survey: a lamp never seen is left as it was, and said so", "[survey]"
   CHECK(l.frames.empty());
   CHECK(r.map.lamps.back().position == far.position);
   CHECK(r.map.lamps.back().radius == far.radius);
-  CHECK(l.note.find("never") != std::string::npos);
+  CHECK(l.why.find("never") != std::string::npos);
 }
 
 TEST_CASE("survey without ground truth: two anchors and the angle sensor", "[survey]") {

@@ -4,8 +4,13 @@
 
 #include <Eigen/Core>
 
+#include <array>
 #include <cmath>
+#include <cstddef>
+#include <initializer_list>
 #include <string_view>
+#include <type_traits>
+#include <vector>
 
 namespace vlcloc {
 
@@ -53,6 +58,46 @@ bool is_finite(const Eigen::MatrixBase<Derived>& m) noexcept {
   // allFinite() is false for any NaN or Inf entry.
   return m.allFinite();
 }
+
+// A read-only view of contiguous values: the subset of C++20's std::span<const T> that
+// the solvers need, so that a vector, an array, a pointer and a count or a braced list
+// all pass without a copy of the container. Span<const T> only (the solvers read).
+template <typename T>
+class Span {
+  static_assert(std::is_const_v<T>, "vlcloc::Span is read-only: write Span<const T>");
+  using value_type = std::remove_const_t<T>;
+
+ public:
+  constexpr Span() noexcept = default;
+  constexpr Span(T* data, std::size_t size) noexcept : data_(data), size_(data == nullptr ? 0 : size) {}
+  Span(const std::vector<value_type>& v) noexcept
+      : data_(v.data()), size_(v.size()) {}  // NOLINT: implicit, as std::span
+  template <std::size_t N>
+  constexpr Span(const std::array<value_type, N>& a) noexcept : data_(a.data()), size_(N) {}  // NOLINT
+  template <std::size_t N>
+  constexpr Span(T (&a)[N]) noexcept : data_(a), size_(N) {}  // NOLINT
+  // The list's values live until the end of the full expression: enough for a call
+  // (GCC warns that the Span does not extend their life, which is meant).
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Winit-list-lifetime"
+#endif
+  constexpr Span(std::initializer_list<value_type> l) noexcept : data_(l.begin()), size_(l.size()) {}  // NOLINT
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
+
+  constexpr T* data() const noexcept { return data_; }
+  constexpr std::size_t size() const noexcept { return size_; }
+  constexpr bool empty() const noexcept { return size_ == 0; }
+  constexpr T& operator[](std::size_t i) const noexcept { return data_[i]; }
+  constexpr T* begin() const noexcept { return data_; }
+  constexpr T* end() const noexcept { return data_ + size_; }
+
+ private:
+  T* data_ = nullptr;
+  std::size_t size_ = 0;
+};
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr double deg_to_rad(double deg) noexcept { return deg * kPi / 180.0; }

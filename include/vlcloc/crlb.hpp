@@ -15,6 +15,7 @@
 
 #include <vlcloc/attitude.hpp>
 #include <vlcloc/camera.hpp>
+#include <vlcloc/common.hpp>
 #include <vlcloc/pose.hpp>
 
 #include <Eigen/Core>
@@ -22,17 +23,20 @@
 #include <Eigen/Geometry>
 
 #include <cmath>
+#include <string>
 #include <vector>
 
 namespace vlcloc {
 
 struct CrlbResult {
-  bool valid = false;  // false: a rim point does not project, or the information is singular
+  Reason reason = Reason::kInvalidInput;  // kDegenerateGeometry: a rim point does not project, or the
+  std::string why;                        // information is singular (the lamps and sensor leave the pose free)
   Eigen::Matrix<double, 6, 6> fisher_information = Eigen::Matrix<double, 6, 6>::Zero();
   Eigen::Matrix<double, 6, 6> covariance_bound = Eigen::Matrix<double, 6, 6>::Zero();
   Eigen::Vector3d position_sigma_bound_m = Eigen::Vector3d::Zero();  // per map axis
   double position_rmse_bound_m = 0.0;  // sqrt(trace of the position block)
   double rotation_rmse_bound_rad = 0.0;
+  bool ok() const noexcept { return reason == Reason::kOk; }
 };
 
 // Bound for `rim_points_per_lamp` points at equal rim angles 2 pi k / n on each
@@ -43,9 +47,19 @@ inline CrlbResult pose_crlb(const Camera& camera, const std::vector<Eigen::Vecto
                             double lamp_radius, const Pose& truth, int rim_points_per_lamp,
                             double rim_sigma_px, const AttitudeMeasurement* prior) {
   CrlbResult out;
+  const auto fail = [&out](Reason r, const char* why) {
+    out.reason = r;
+    out.why = why;
+    return out;
+  };
   if (!(rim_sigma_px > 0.0) || !(lamp_radius > 0.0) || rim_points_per_lamp < 1 || !is_finite(truth.R) ||
       !is_finite(truth.t))
-    return out;
+    return fail(Reason::kInvalidInput, "rim sigma, lamp radius and point count must be > 0, the pose finite");
+  if (!is_finite(camera.K)) return fail(Reason::kInvalidInput, "camera matrix not finite");
+  for (const Eigen::Vector3d& c : lamp_positions)
+    if (!is_finite(c)) return fail(Reason::kInvalidInput, "a lamp position is not finite");
+  if (prior && (std::isnan(prior->gravity_sigma_rad) || std::isnan(prior->yaw_sigma_rad)))
+    return fail(Reason::kInvalidInput, "the prior's sigmas are NaN");
   const Eigen::Matrix2d K2 = camera.K.topLeftCorner<2, 2>();
   const Eigen::Matrix3d Rt = truth.R.transpose();
   Eigen::Matrix<double, 6, 6> I = Eigen::Matrix<double, 6, 6>::Zero();
@@ -56,7 +70,7 @@ inline CrlbResult pose_crlb(const Camera& camera, const std::vector<Eigen::Vecto
       const Eigen::Vector3d X = c + lamp_radius * Eigen::Vector3d(std::cos(th), std::sin(th), 0.0);
       const Eigen::Vector3d v = X - truth.t;
       const Eigen::Vector3d Xc = Rt * v;
-      if (!(Xc.z() > 0.0)) return out;
+      if (!(Xc.z() > 0.0)) return fail(Reason::kDegenerateGeometry, "a rim point is behind the camera");
       const Eigen::Vector2d xn = Xc.head<2>() / Xc.z();
       Eigen::Matrix<double, 2, 3> dxn;
       dxn << 1.0 / Xc.z(), 0.0, -xn.x() / Xc.z(), 0.0, 1.0 / Xc.z(), -xn.y() / Xc.z();
@@ -70,7 +84,7 @@ inline CrlbResult pose_crlb(const Camera& camera, const std::vector<Eigen::Vecto
       // The rim's tangent in the image; the normal is its perpendicular.
       const Eigen::Vector3d dX_dth = lamp_radius * Eigen::Vector3d(-std::sin(th), std::cos(th), 0.0);
       const Eigen::Vector2d tangent = dp_dXc * (Rt * dX_dth);
-      if (!(tangent.norm() > 0.0)) return out;
+      if (!(tangent.norm() > 0.0)) return fail(Reason::kDegenerateGeometry, "a rim is seen edge-on");
       const Eigen::Vector2d n = Eigen::Vector2d(-tangent.y(), tangent.x()).normalized();
       const Eigen::Matrix<double, 1, 6> row = n.transpose() * J;
       I.noalias() += w * row.transpose() * row;
@@ -84,15 +98,16 @@ inline CrlbResult pose_crlb(const Camera& camera, const std::vector<Eigen::Vecto
     if (prior->has_yaw && prior->yaw_sigma_rad > 0.0) I(5, 5) += 1.0 / (prior->yaw_sigma_rad * prior->yaw_sigma_rad);
   }
   out.fisher_information = I;
-  if (!is_finite(I)) return out;
+  if (!is_finite(I)) return fail(Reason::kDegenerateGeometry, "the information is not finite");
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> es(I);
   const Eigen::Matrix<double, 6, 1> l = es.eigenvalues();
-  if (es.info() != Eigen::Success || !(l.minCoeff() > 1e-12 * l.maxCoeff())) return out;
+  if (es.info() != Eigen::Success || !(l.minCoeff() > 1e-12 * l.maxCoeff()))
+    return fail(Reason::kDegenerateGeometry, "the information is singular: these lamps and sensor leave the pose free");
   out.covariance_bound = es.eigenvectors() * l.cwiseInverse().asDiagonal() * es.eigenvectors().transpose();
   out.position_sigma_bound_m = out.covariance_bound.diagonal().head<3>().cwiseSqrt();
   out.position_rmse_bound_m = std::sqrt(out.covariance_bound.topLeftCorner<3, 3>().trace());
   out.rotation_rmse_bound_rad = std::sqrt(out.covariance_bound.bottomRightCorner<3, 3>().trace());
-  out.valid = true;
+  out.reason = Reason::kOk;
   return out;
 }
 

@@ -134,7 +134,7 @@ struct DetectedLamp {
   std::string id;                        // empty if unknown
   double confidence = 0.0;               // [0, 1]; 0 when not matched
   Reason reason = Reason::kUnknownLamp;  // kOk, kUnknownLamp, kAmbiguous, kOutlier
-  std::string note;                      // why, in words ("matches no lamp: 1234 Hz, duty 0.41")
+  std::string why;                       // in words ("matches no lamp: 1234 Hz, duty 0.41"); empty when ok()
 
   Ellipse ellipse;                            // raw image pixels
   std::vector<Eigen::Vector2d> rim_points_px; // sub-pixel rim points (inliers), raw pixels
@@ -168,6 +168,8 @@ struct DetectedLamp {
   double stripe_blur_lines = 0.0;  // blur across lines fitted to the stripes (post-readout)
   double exposure_lines = 0.0;     // exposure smoothing of the stripes used by the fit, lines
   bool on_border = false;     // the lamp touches the image border (ellipse less reliable)
+
+  bool ok() const noexcept { return reason == Reason::kOk; }
 };
 
 // A bright blob that was looked at and not reported as a lamp (for overlays).
@@ -184,6 +186,12 @@ struct DecodeResult {
   int height = 0;
   double decode_ms = 0.0;
   bool used_tracking = false;  // track() found every previous lamp in its search box
+  // The frame's outcome: kOk (a lamp identified), kUnknownLamp (lamps, none identified),
+  // kNoLamp (no lamp-like blob) or kInvalidInput (a pixel format the decoder does not read).
+  Reason reason = Reason::kNoLamp;
+  std::string why;  // in words, e.g. "3 lamps, 2 identified, 1 unknown; 4 blobs rejected"
+
+  bool ok() const noexcept { return reason == Reason::kOk; }
 };
 
 class StripeDecoder {
@@ -224,6 +232,9 @@ struct LineTimeEstimate {
   // No lamp with enough periods in view, but bands across the whole frame (a lamp
   // lighting the sensor through a diffuser): the period was read on every line's mean.
   bool flat_field = false;
+  std::string why;  // in words: what was measured on, or why nothing was
+
+  bool ok() const noexcept { return reason == Reason::kOk; }
 };
 
 LineTimeEstimate estimate_line_time_s(const ImageView& image, double lamp_frequency_hz,

@@ -5,8 +5,8 @@
 //   decode (StripeDecoder, tracking between frames)
 //     -> lamps matched to the map, conics in ideal pixels
 //     -> method by what is in view:
-//          2+ lamps + gravity      solve_multi_led_gravity (exact, no mirror ambiguity)
-//          1 lamp + compass        solve_one_led_compass
+//          2+ lamps + gravity      solve_multi_lamp_gravity (exact, no mirror ambiguity)
+//          1 lamp + compass        solve_one_lamp_compass
 //          2+ lamps, no attitude   solve_pnp_lamps
 //        lamps without a usable conic (DetectedLamp::conic_usable false) count as
 //        bearings to their centres:
@@ -45,11 +45,11 @@ enum class SolverChoice {
 
 enum class LocalizationMethod {
   kNone,
-  kPatentTwoLed,
-  kTwoLedGravity,    // 2 lamps + gravity
-  kMultiLedGravity,  // 3+ lamps + gravity
-  kOneLedCompass,    // 1 lamp + gravity + compass yaw
-  kPnpNoAttitude,    // 2+ lamps, no angle sensor
+  kPatent,
+  kTwoLampGravity,    // 2 lamps + gravity
+  kMultiLampGravity,  // 3+ lamps + gravity
+  kOneLampCompass,    // 1 lamp + gravity + compass yaw
+  kPnpNoAttitude,     // 2+ lamps, no angle sensor
   // Frames with centre-only lamps (DetectedLamp::conic_usable false):
   kMixedConicsCentres,  // 2+ usable conics: their closed form, refined with the centres too
   kPnpCentres,          // fewer conics, 3+ lamps as bearings to their centres (PnP), then refined

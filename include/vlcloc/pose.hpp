@@ -1,5 +1,6 @@
-// A camera pose, camera-to-map as in the dataset contract: a point X_c in the
-// camera frame is at R * X_c + t in the map frame; t is the optical centre.
+// A rigid transform a_from_b: a point X_b in frame b is at R * X_b + t in frame a.
+// vlcloc's poses are camera-to-map, map_from_cam, as in the dataset contract: R is
+// R_map_cam and t the optical centre in the map frame.
 #pragma once
 
 #include <Eigen/Core>
@@ -19,6 +20,13 @@ struct Pose {
   Eigen::Vector3d to_camera(const Eigen::Vector3d& X_map) const { return R.transpose() * (X_map - t); }
   // Camera point -> map frame.
   Eigen::Vector3d to_map(const Eigen::Vector3d& X_cam) const { return R * X_cam + t; }
+
+  // a_from_b * X_b = X_a.
+  Eigen::Vector3d operator*(const Eigen::Vector3d& X_b) const { return R * X_b + t; }
+  // a_from_b * b_from_c = a_from_c.
+  Pose operator*(const Pose& b_from_c) const { return Pose{R * b_from_c.R, R * b_from_c.t + t}; }
+  // b_from_a.
+  Pose inverse() const { return Pose{R.transpose(), -(R.transpose() * t)}; }
 };
 
 // The cross-product matrix: skew(w) * x = w x x.

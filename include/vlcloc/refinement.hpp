@@ -102,6 +102,8 @@ struct RefinementResult {
   bool velocity_fitted = false;
   Eigen::Vector3d velocity_mps = Eigen::Vector3d::Zero();
   Eigen::Matrix3d velocity_covariance = Eigen::Matrix3d::Zero();
+
+  bool ok() const noexcept { return reason == Reason::kOk; }
 };
 
 // True when the library was built with the Ceres refinement.

@@ -87,7 +87,7 @@ struct MeasuredCode {
 struct LampSurvey {
   std::string id;
   LampSurveyStatus status = LampSurveyStatus::kUnseen;
-  std::string note;                    // why, in words
+  std::string why;                     // in words ("surveyed from 12 frames", "never identified: ...")
   Lamp prior;                          // as in the prior map
   Lamp surveyed;                       // as written to the output map
   std::vector<std::size_t> frames;     // frame indices it was identified in

@@ -8,9 +8,9 @@
 namespace vlcloc::decoder_detail {
 namespace {
 
-void demote(DetectedLamp& L, Reason why, const std::string& note) {
-  L.reason = why;
-  L.note = note;
+void demote(DetectedLamp& L, Reason reason, const std::string& why) {
+  L.reason = reason;
+  L.why = why;
   L.map_index.reset();
   L.id.clear();
   L.confidence = 0.0;
@@ -86,7 +86,7 @@ void resolve_duplicates(DecodeResult& res, const std::vector<double>& brightness
         why.precision(5);
         why << "same ID as the brighter lamp at (" << res.lamps[j].ellipse.center.x() << ", "
             << res.lamps[j].ellipse.center.y() << "): a reflection?";
-        L.note = why.str();
+        L.why = why.str();
         L.reason = Reason::kAmbiguous;
         L.map_index.reset();
         L.id.clear();

@@ -144,7 +144,7 @@ void measure_region(const cv::Mat& grey, const cv::Rect& region, const Pipeline&
       match(m, pl.cam, pl.map, pl.o, pl.tone_curve_unknown);
     } else if (m.ok) {
       m.lamp.reason = Reason::kOutlier;
-      m.lamp.note = "not an ellipse (rim RMS " + std::to_string(m.lamp.rim_rms_px) + " px) and no stripes over a halo";
+      m.lamp.why = "not an ellipse (rim RMS " + std::to_string(m.lamp.rim_rms_px) + " px) and no stripes over a halo";
     }
     return m;
   };

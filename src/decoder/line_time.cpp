@@ -46,11 +46,13 @@ LineTimeEstimate estimate_line_time_s(const ImageView& image, double lamp_freque
   LineTimeEstimate out;
   if (!(lamp_frequency_hz > 0.0) || !is_finite(lamp_frequency_hz) || !(exposure_s >= 0.0) || !is_finite(exposure_s)) {
     out.reason = Reason::kInvalidInput;
+    out.why = "the lamp frequency must be > 0 and the exposure >= 0, both finite";
     return out;
   }
   cv::Mat grey;
   if (!to_grey(image, grey)) {
     out.reason = Reason::kInvalidInput;
+    out.why = "an empty image or a pixel format the decoder does not read";
     return out;
   }
   // Without a line time, the exposure cannot be put in lines: first pass fits the
@@ -79,6 +81,8 @@ LineTimeEstimate estimate_line_time_s(const ImageView& image, double lamp_freque
     auto fit = fit_flat_field(grey, readout, -1.0, full_scale, options);
     if (!fit) {
       out.reason = Reason::kNoLamp;
+      out.why = best ? "the modulated blobs show too few stripe periods, and the frame has no bands across it"
+                     : "no modulated blob, and the frame has no bands across it";
       return out;
     }
     out.line_time_s = 1.0 / (lamp_frequency_hz * fit->period_lines);
@@ -90,6 +94,7 @@ LineTimeEstimate estimate_line_time_s(const ImageView& image, double lamp_freque
     out.periods_in_view = (readout == Readout::kRows ? grey.rows : grey.cols) / fit->period_lines;
     out.line_time_s = 1.0 / (lamp_frequency_hz * fit->period_lines);
     out.reason = Reason::kOk;
+    out.why = "bands across the whole frame (flat field), read on every line's mean";
     return out;
   }
   out.period_lines = best->period_lines;
@@ -110,6 +115,8 @@ LineTimeEstimate estimate_line_time_s(const ImageView& image, double lamp_freque
       }
   }
   out.reason = Reason::kOk;
+  out.why =
+      "the stripes of the blob with the most periods in view (" + std::to_string(out.lamps_used) + " modulated blobs)";
   return out;
 }
 

@@ -143,7 +143,7 @@ void match(Measured& m, const Camera& cam, const LedMap& map, const DecoderOptio
   if (L.frequency_hz <= 0.0) {
     L.reason = Reason::kUnknownLamp;
     why << "frequency not measured (" << L.periods_in_view << " periods in view)";
-    L.note = why.str();
+    L.why = why.str();
     return;
   }
   const double duty_tol = duty_tolerance_for(m, o, tone_curve_unknown);
@@ -158,7 +158,7 @@ void match(Measured& m, const Camera& cam, const LedMap& map, const DecoderOptio
   if (L.frequency_hz <= 0.0) {
     L.reason = Reason::kUnknownLamp;
     why << "frequency not measured (" << L.periods_in_view << " periods in view)";
-    L.note = why.str();
+    L.why = why.str();
     return;
   }
   if (!(d1 <= 1.0)) {
@@ -166,7 +166,7 @@ void match(Measured& m, const Camera& cam, const LedMap& map, const DecoderOptio
     why << "matches no lamp: " << L.frequency_hz << " Hz (+-" << L.frequency_sigma_hz << "), duty "
         << L.duty_cycle << " (+-" << L.duty_sigma << ")";
     if (tested > 0) why << "; nearest by the stripes: " << map.lamps[best].id << " at " << d1;
-    L.note = why.str();
+    L.why = why.str();
     return;
   }
   // Confidence: closeness to the best lamp times separation from the second.
@@ -177,20 +177,20 @@ void match(Measured& m, const Camera& cam, const LedMap& map, const DecoderOptio
     L.reason = Reason::kAmbiguous;
     why << "ambiguous: " << L.frequency_hz << " Hz, duty " << L.duty_cycle << " fits "
         << map.lamps[best].id << " and another lamp";
-    L.note = why.str();
+    L.why = why.str();
     return;
   }
   if (conf < o.min_confidence) {
     L.reason = Reason::kUnknownLamp;
     why << "low confidence " << conf << " for " << map.lamps[best].id;
-    L.note = why.str();
+    L.why = why.str();
     return;
   }
   L.map_index = best;
   L.id = map.lamps[best].id;
   L.confidence = conf;
   L.reason = Reason::kOk;
-  L.note.clear();
+  L.why.clear();
 }
 
 }  // namespace vlcloc::decoder_detail

@@ -31,7 +31,7 @@ int main() {
   if (!c1 || !c2) return 1;
   AttitudeMeasurement att;
   att.R_map_cam = truth.R;
-  const ExactSolution s = solve_two_led_exact(K, {*c1, l1, r, {}}, {*c2, l2, r, {}}, att);
+  const ExactSolution s = solve_two_lamp_exact(K, {{*c1, l1, r, {}}, {*c2, l2, r, {}}}, att);
   if (!s.ok()) return 2;
   const double err = (s.map_from_cam.t - truth.t).norm();
   std::printf("geometry-only consumer: position error %.3g m\n", err);

@@ -76,6 +76,16 @@ def test_pose_quaternion_is_wxyz():
     assert "Pose(t=[1, 2, 3]" in repr(p)
     with pytest.raises(ValueError):
         vlcloc.Pose.from_quaternion([0, 0, 0, 0], [0, 0, 0])
+    # A rigid transform: composition (@) and inverse against 4x4 matrices.
+    other = vlcloc.Pose.from_quaternion([0.9, 0.1, -0.3, 0.2], [-1.0, 0.5, 2.0])
+
+    def h(pose):
+        T = np.eye(4)
+        T[:3, :3], T[:3, 3] = pose.R, pose.t
+        return T
+
+    np.testing.assert_allclose(h(p @ other), h(p) @ h(other), atol=1e-12)
+    np.testing.assert_allclose(h(p.inverse()), np.linalg.inv(h(p)), atol=1e-12)
 
 
 def test_ellipse_conic_round_trip():

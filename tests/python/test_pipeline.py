@@ -155,7 +155,7 @@ def test_localizer_on_rendered_frame(scene, pose, frame):
     q = q_enu_cam_of(scene.leds, pose)
     r = loc.localize(frame.image, timestamp_ns=123, q_enu_cam=q)
     assert r.ok, r.why
-    assert r.timestamp_ns == 123 and r.method == vlcloc.LocalizationMethod.TWO_LED_GRAVITY
+    assert r.timestamp_ns == 123 and r.method == vlcloc.LocalizationMethod.TWO_LAMP_GRAVITY
     assert np.linalg.norm(r.position - pose.t) < 0.05
     assert sorted(r.lamp_ids) == ["L01", "L02"] and r.covariance.shape == (6, 6)
     assert r.quaternion.shape == (4,) and "LocalizationResult(Reason.OK" in repr(r)

@@ -33,11 +33,11 @@ def random_poses(n, seed):
                           rng.uniform(-np.pi, np.pi), rng.uniform(-0.15, 0.15), rng.uniform(-0.15, 0.15))
 
 
-def test_two_led_exact_recovers_the_pose():
+def test_two_lamp_exact_recovers_the_pose():
     for pose in random_poses(100, 10):
         a, b = observe(pose, LAMPS[:2])
         att = vlcloc.AttitudeMeasurement(R_map_cam=pose.R)
-        s = vlcloc.solve_two_led_exact(K, a, b, att)
+        s = vlcloc.solve_two_lamp_exact(K, [a, b], att)
         assert s.ok and s.reason == vlcloc.Reason.OK and s
         np.testing.assert_allclose(s.map_from_cam.t, pose.t, atol=1e-7)
         np.testing.assert_allclose(s.map_from_cam.R, pose.R, atol=1e-9)
@@ -49,21 +49,21 @@ def test_two_led_exact_recovers_the_pose():
 def test_failures_are_values_not_exceptions():
     pose = next(random_poses(1, 11))
     a, b = observe(pose, LAMPS[:2])
-    same = vlcloc.solve_two_led_exact(K, a, a, vlcloc.AttitudeMeasurement(R_map_cam=pose.R))
+    same = vlcloc.solve_two_lamp_exact(K, [a, a], vlcloc.AttitudeMeasurement(R_map_cam=pose.R))
     assert not same.ok and same.reason == vlcloc.Reason.DEGENERATE_GEOMETRY
     assert same.why == "the two lamps coincide"
-    bad_att = vlcloc.solve_two_led_exact(K, a, b, vlcloc.AttitudeMeasurement(R_map_cam=2 * np.eye(3)))
+    bad_att = vlcloc.solve_two_lamp_exact(K, [a, b], vlcloc.AttitudeMeasurement(R_map_cam=2 * np.eye(3)))
     assert bad_att.reason == vlcloc.Reason.INVALID_INPUT and "rotation" in bad_att.why
     assert vlcloc.solve_pnp_lamps(K, [a]).reason == vlcloc.Reason.NOT_ENOUGH_LAMPS
-    assert vlcloc.solve_multi_led_gravity(K, [], vlcloc.AttitudeMeasurement()).reason == vlcloc.Reason.NOT_ENOUGH_LAMPS
+    assert vlcloc.solve_multi_lamp_gravity(K, [], vlcloc.AttitudeMeasurement()).reason == vlcloc.Reason.NOT_ENOUGH_LAMPS
     assert vlcloc.Reason.NOT_ENOUGH_LAMPS.text == "not enough lamps"
 
 
-def test_multi_led_gravity_rejects_a_wrong_lamp():
+def test_multi_lamp_gravity_rejects_a_wrong_lamp():
     pose = next(random_poses(1, 12))
     obs = observe(pose)
     obs[3].lamp_position = obs[3].lamp_position + np.array([0.5, 0.0, 0.0])  # misidentified lamp
-    s = vlcloc.solve_multi_led_gravity(K, obs, vlcloc.AttitudeMeasurement(R_map_cam=pose.R))
+    s = vlcloc.solve_multi_lamp_gravity(K, obs, vlcloc.AttitudeMeasurement(R_map_cam=pose.R))
     assert s.ok and s.lamps_used == 3 and s.inlier_mask == 0b0111
     np.testing.assert_allclose(s.map_from_cam.t, pose.t, atol=1e-6)
 
@@ -71,7 +71,7 @@ def test_multi_led_gravity_rejects_a_wrong_lamp():
 def test_one_led_compass_and_pnp():
     for pose in random_poses(20, 13):
         obs = observe(pose)
-        one = vlcloc.solve_one_led_compass(K, obs[0], vlcloc.AttitudeMeasurement(R_map_cam=pose.R))
+        one = vlcloc.solve_one_lamp_compass(K, obs[:1], vlcloc.AttitudeMeasurement(R_map_cam=pose.R))
         assert one.ok
         np.testing.assert_allclose(one.map_from_cam.t, pose.t, atol=1e-6)
         pnp = vlcloc.solve_pnp_lamps(K, obs, vlcloc.PnpOptions(gn_iterations=15))
@@ -127,7 +127,7 @@ def test_refinement_from_a_perturbed_start():
     assert r.final_cost <= r.initial_cost and r.has_covariance
     assert r.covariance.shape == (6, 6)
     bound = vlcloc.pose_crlb(CAM, LAMPS[:3], RADIUS, pose, 32, 0.3, att)
-    assert bound.valid and bound.position_rmse_bound_m > 0
+    assert bound.ok and bound.position_rmse_bound_m > 0
 
 
 @pytest.mark.skipif(not vlcloc.refinement_available(), reason="built without Ceres")
@@ -187,11 +187,11 @@ def test_up2p_centres_with_gravity_and_a_wrong_compass():
     for pose in random_poses(50, 21):
         a, b = centres_of(pose, LAMPS[:2])
         att = vlcloc.AttitudeMeasurement(R_map_cam=vlcloc.rot_z(0.2) @ pose.R)
-        s = vlcloc.solve_up2p_centres(K, a, b, att)
+        s = vlcloc.solve_up2p_centres(K, [a, b], att)
         assert s.ok and len(s.poses) == 1
         np.testing.assert_allclose(s.best.map_from_cam.t, pose.t, atol=1e-8)
         assert s.best.compass_disagreement_rad == pytest.approx(-0.2, abs=1e-9)
-    same = vlcloc.solve_up2p_centres(K, a, a, att, vlcloc.Up2pOptions(bias_rounds=2))
+    same = vlcloc.solve_up2p_centres(K, [a, a], att, vlcloc.Up2pOptions(bias_rounds=2))
     assert same.reason == vlcloc.Reason.DEGENERATE_GEOMETRY and same.why
 
 

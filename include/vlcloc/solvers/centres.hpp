@@ -33,6 +33,7 @@
 #include <cstdint>
 #include <limits>
 #include <optional>
+#include <string>
 
 namespace vlcloc {
 
@@ -57,7 +58,7 @@ struct CentrePose {
 // Every pose the data allow, best first: poses[0] is the answer when ok().
 struct CentreSolution {
   Reason reason = Reason::kInvalidInput;
-  const char* why = "";
+  std::string why;  // one sentence on the failure or the decision; empty when ok() and nothing was left out
   std::array<CentrePose, kMaxCentrePoses> poses{};
   int count = 0;                  // poses filled (also for kAmbiguous: the candidates)
   std::uint64_t inlier_mask = 0;  // bit i set: observation i was used (by poses[0])
@@ -153,13 +154,13 @@ inline double centre_reprojection_miss_px(const Eigen::Matrix3d& K, const Pose& 
 
 // RMS of the misses over the lamps whose bit is set in `mask`; +infinity if none.
 inline double centre_reprojection_residual_px(const Eigen::Matrix3d& K, const Pose& map_from_cam,
-                                              const LampCentreObservation* obs, std::size_t n,
+                                              Span<const LampCentreObservation> lamps,
                                               std::uint64_t mask = ~std::uint64_t{0}) noexcept {
   double sum = 0.0;
   int used = 0;
-  for (std::size_t i = 0; i < n && i < kMaxCentreLamps; ++i) {
+  for (std::size_t i = 0; i < lamps.size() && i < kMaxCentreLamps; ++i) {
     if (!((mask >> i) & 1u)) continue;
-    const double m = centre_reprojection_miss_px(K, map_from_cam, obs[i]);
+    const double m = centre_reprojection_miss_px(K, map_from_cam, lamps[i]);
     sum += m * m;
     ++used;
   }

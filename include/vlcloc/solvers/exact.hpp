@@ -34,6 +34,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <limits>
+#include <string>
 
 namespace vlcloc {
 
@@ -194,13 +195,13 @@ inline double conic_reprojection_residual_px(const Eigen::Matrix3d& K, const Pos
 
 // RMS over the lamps whose bit is set in `mask` (all by default).
 inline double conic_reprojection_residual_px(const Eigen::Matrix3d& K, const Pose& map_from_cam,
-                                             const LampObservation* obs, std::size_t n,
+                                             Span<const LampObservation> lamps,
                                              std::uint64_t mask = ~std::uint64_t{0}) noexcept {
   double sum = 0.0;
   int used = 0;
-  for (std::size_t i = 0; i < n && i < kMaxExactLamps; ++i) {
+  for (std::size_t i = 0; i < lamps.size() && i < kMaxExactLamps; ++i) {
     if (!((mask >> i) & 1u)) continue;
-    const double r = conic_reprojection_residual_px(K, map_from_cam, obs[i]);
+    const double r = conic_reprojection_residual_px(K, map_from_cam, lamps[i]);
     sum += r * r;
     ++used;
   }
@@ -224,7 +225,7 @@ struct ExactOptions {
 
 struct ExactSolution {
   Reason reason = Reason::kInvalidInput;
-  const char* why = "";
+  std::string why;  // one sentence on the failure or the check that flagged it; empty when ok()
   // Camera-to-map pose. Filled also for kOutlier (the rejected estimate), zero otherwise.
   Pose map_from_cam;
   double residual_px = 0.0;   // RMS conic reprojection over the lamps used (conic_reprojection_residual_px)
@@ -337,11 +338,11 @@ inline ExactSolution finish(const Eigen::Matrix3d& K, const LampObservation* obs
   s.compass_disagreement_rad = att.has_yaw ? fit.psi : 0.0;
   s.inlier_mask = mask;
   for (std::size_t i = 0; i < n; ++i) s.lamps_used += static_cast<int>((mask >> i) & 1u);
-  if (opt.compute_residual) s.residual_px = conic_reprojection_residual_px(K, s.map_from_cam, obs, n, mask);
+  if (opt.compute_residual)
+    s.residual_px = conic_reprojection_residual_px(K, s.map_from_cam, Span<const LampObservation>(obs, n), mask);
   if (!is_finite(s.map_from_cam.R) || !is_finite(s.map_from_cam.t) || !is_finite(s.yaw_rad))
     return exact_fail(Reason::kDegenerateGeometry, "non-finite pose");
   s.reason = Reason::kOk;
-  s.why = "";
   if (opt.max_compass_disagreement_rad > 0.0 && att.has_yaw &&
       std::abs(s.compass_disagreement_rad) > opt.max_compass_disagreement_rad) {
     s.reason = Reason::kOutlier;
@@ -356,8 +357,10 @@ inline bool check_attitude(const AttitudeMeasurement& att) noexcept { return det
 
 // One lamp + the compass: the whole attitude comes from the sensor and the
 // position is lamp - R p. Exact when the sensor is; the patent cannot do this.
-inline ExactSolution solve_one_led_compass(const Eigen::Matrix3d& K, const LampObservation& obs,
-                                           const AttitudeMeasurement& att, const ExactOptions& opt = {}) noexcept {
+inline ExactSolution solve_one_lamp_compass(const Eigen::Matrix3d& K, Span<const LampObservation> lamps,
+                                            const AttitudeMeasurement& att, const ExactOptions& opt = {}) noexcept {
+  if (lamps.size() != 1) return detail::exact_fail(Reason::kInvalidInput, "the one-lamp solver takes one lamp");
+  const LampObservation& obs = lamps[0];
   if (!detail::check_attitude(att)) return detail::exact_fail(Reason::kInvalidInput, "attitude is not a rotation");
   if (!att.has_yaw) return detail::exact_fail(Reason::kNoAttitude, "one lamp needs the compass yaw");
   if (!is_finite(obs.lamp_position)) return detail::exact_fail(Reason::kInvalidInput, "lamp position not finite");
@@ -372,10 +375,11 @@ inline ExactSolution solve_one_led_compass(const Eigen::Matrix3d& K, const LampO
 
 // Two lamps + gravity: exact closed form, compass not needed. The pose is
 // returned with Reason::kOutlier when a lamp misses the fit by more than
-// opt.outlier_threshold_px (inconsistent IDs or conics). No allocation.
-inline ExactSolution solve_two_led_exact(const Eigen::Matrix3d& K, const LampObservation& a,
-                                         const LampObservation& b, const AttitudeMeasurement& att,
-                                         const ExactOptions& opt = {}) noexcept {
+// opt.outlier_threshold_px (inconsistent IDs or conics). No allocation when it succeeds.
+inline ExactSolution solve_two_lamp_exact(const Eigen::Matrix3d& K, Span<const LampObservation> lamps,
+                                          const AttitudeMeasurement& att, const ExactOptions& opt = {}) noexcept {
+  if (lamps.size() != 2) return detail::exact_fail(Reason::kInvalidInput, "the two-lamp solver takes two lamps");
+  const LampObservation &a = lamps[0], &b = lamps[1];
   if (!detail::check_attitude(att)) return detail::exact_fail(Reason::kInvalidInput, "attitude is not a rotation");
   if (!is_finite(a.lamp_position) || !is_finite(b.lamp_position))
     return detail::exact_fail(Reason::kInvalidInput, "lamp position not finite");
@@ -411,7 +415,7 @@ inline ExactSolution solve_two_led_exact(const Eigen::Matrix3d& K, const LampObs
   fit.t = Eigen::Vector3d(qm.x() - (fit.cos_psi * pm.x() - fit.sin_psi * pm.y()),
                           qm.y() - (fit.sin_psi * pm.x() + fit.cos_psi * pm.y()), tz);
   ExactOptions o = opt;
-  o.compute_residual = false;  // the observations are not contiguous: done below
+  o.compute_residual = false;  // over both lamps: done below
   ExactSolution s = detail::finish(K, &a, 1, att.R_map_cam, fit, 1u, att, o);
   if (s.reason != Reason::kOk && s.reason != Reason::kOutlier) return s;
   s.inlier_mask = 3u;
@@ -437,12 +441,14 @@ inline ExactSolution solve_two_led_exact(const Eigen::Matrix3d& K, const LampObs
 // dropped (every pair of lamps is a hypothesis; the one with most inliers, then
 // the smallest truncated miss, wins and is refitted on its inliers). Lamps whose
 // conic cannot be located are left out. n = 1 falls back to the compass.
-inline ExactSolution solve_multi_led_gravity(const Eigen::Matrix3d& K, const LampObservation* obs, std::size_t n,
-                                             const AttitudeMeasurement& att, const ExactOptions& opt = {}) noexcept {
+inline ExactSolution solve_multi_lamp_gravity(const Eigen::Matrix3d& K, Span<const LampObservation> lamps,
+                                              const AttitudeMeasurement& att, const ExactOptions& opt = {}) noexcept {
+  const LampObservation* obs = lamps.data();
+  const std::size_t n = lamps.size();
   if (!detail::check_attitude(att)) return detail::exact_fail(Reason::kInvalidInput, "attitude is not a rotation");
-  if (obs == nullptr || n == 0) return detail::exact_fail(Reason::kNotEnoughLamps, "no lamps");
+  if (n == 0) return detail::exact_fail(Reason::kNotEnoughLamps, "no lamps");
   if (n > kMaxExactLamps) return detail::exact_fail(Reason::kInvalidInput, "more than 64 lamps");
-  if (n == 1) return solve_one_led_compass(K, obs[0], att, opt);
+  if (n == 1) return solve_one_lamp_compass(K, lamps, att, opt);
   if (!detail::valid_K(K)) return detail::exact_fail(Reason::kInvalidInput, "bad camera matrix");
   const Eigen::Matrix3d P = K * att.R_map_cam.transpose();
   std::array<LampRelative, kMaxExactLamps> rel;
@@ -466,7 +472,7 @@ inline ExactSolution solve_multi_led_gravity(const Eigen::Matrix3d& K, const Lam
   if (n_valid == 1) {
     for (std::size_t i = 0; i < n; ++i)
       if ((valid >> i) & 1u) {
-        ExactSolution s = solve_one_led_compass(K, obs[i], att, opt);
+        ExactSolution s = solve_one_lamp_compass(K, Span<const LampObservation>(obs + i, 1), att, opt);
         s.inlier_mask = std::uint64_t{1} << i;
         return s;
       }

@@ -335,10 +335,12 @@ inline void add_centre_pose(CentreSolution& s, std::array<std::uint64_t, kMaxCen
 // Camera pose from n >= 3 lamp centres, no attitude. All poses consistent with the
 // data come back, best (smallest residual) first; with three centres they fit
 // exactly, so more than one means the data cannot decide: reason is then kAmbiguous
-// (poses filled), and an attitude or a fourth lamp decides. Pure, no allocation.
-inline CentreSolution solve_p3p_centres(const Eigen::Matrix3d& K, const LampCentreObservation* obs, std::size_t n,
+// (poses filled), and an attitude or a fourth lamp decides. Pure; only `why` allocates.
+inline CentreSolution solve_p3p_centres(const Eigen::Matrix3d& K, Span<const LampCentreObservation> lamps,
                                         const P3pOptions& opt = {}) noexcept {
-  if (obs == nullptr || n < 3) return detail::centre_fail(Reason::kNotEnoughLamps, "PnP on centres needs 3 or more lamps");
+  const LampCentreObservation* obs = lamps.data();
+  const std::size_t n = lamps.size();
+  if (n < 3) return detail::centre_fail(Reason::kNotEnoughLamps, "PnP on centres needs 3 or more lamps");
   if (n > kMaxCentreLamps) return detail::centre_fail(Reason::kInvalidInput, "more than 64 lamps");
   if (!detail::valid_centre_K(K)) return detail::centre_fail(Reason::kInvalidInput, "bad camera matrix");
   for (std::size_t i = 0; i < n; ++i)
@@ -417,7 +419,7 @@ inline CentreSolution solve_p3p_centres(const Eigen::Matrix3d& K, const LampCent
     if (!is_finite(pose.R) || !is_finite(pose.t) || !detail::lamps_above_and_in_front(pose, obs, n, mask)) continue;
     CentrePose cp;
     cp.map_from_cam = pose;
-    cp.residual_px = centre_reprojection_residual_px(K, pose, obs, n, mask);
+    cp.residual_px = centre_reprojection_residual_px(K, pose, lamps, mask);
     if (!is_finite(cp.residual_px)) continue;
     detail::add_centre_pose(s, masks, cp, mask);
   }

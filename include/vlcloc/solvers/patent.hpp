@@ -4,17 +4,20 @@
 // It is approximate by construction: it treats each ellipse's semi-major axis as
 // the image of an unforeshortened lamp diameter and the ellipse centre as the image
 // of the lamp centre, and it chooses between two mirror solutions with a heuristic
-// on ROLL. solve_two_led_exact (solvers/exact.hpp) is the exact replacement; this
+// on ROLL. solve_two_lamp_exact (solvers/exact.hpp) is the exact replacement; this
 // one is kept faithful so that every gain is measured against it.
 #pragma once
 
 #include <vlcloc/attitude.hpp>
 #include <vlcloc/common.hpp>
+#include <vlcloc/conic.hpp>
+#include <vlcloc/observation.hpp>
 
 #include <Eigen/Core>
 
 #include <array>
 #include <cmath>
+#include <string>
 
 namespace vlcloc {
 
@@ -63,7 +66,7 @@ struct PatentOptions {
 
 struct PatentSolution {
   Reason reason = Reason::kInvalidInput;
-  const char* why = "";  // one sentence on the decision or the failure
+  std::string why;  // one sentence on the decision or the failure
 
   Eigen::Vector3d position = Eigen::Vector3d::Zero();  // camera optical centre, map frame
 
@@ -197,6 +200,36 @@ inline PatentSolution solve_two_led_patent(const PatentProblem& p, const PatentO
   if (!is_finite(s.position)) return fail(Reason::kDegenerateGeometry, "non-finite position");
   s.reason = Reason::kOk;
   return s;
+}
+
+// The patent's solver with the exact solvers' arguments: two lamps' undistorted conics,
+// the sensor's attitude and the map's north (the patent's angles are the sensor's, read
+// against east-north-up). What S1 hands the patent is built here: each conic's ellipse
+// centre and semi-major axis, one lamp radius (the two lamps' mean) and t, AZIMUTH, ROLL.
+inline PatentSolution solve_two_led_patent(const Eigen::Matrix3d& K, Span<const LampObservation> lamps,
+                                           const AttitudeMeasurement& att, double map_north_rad,
+                                           const PatentOptions& opt = {}) noexcept {
+  PatentSolution s;
+  if (lamps.size() != 2 || !is_finite(K) || !is_finite(att.R_map_cam) || !is_finite(map_north_rad)) {
+    s.why = lamps.size() != 2 ? "the patent takes two lamps" : "camera, attitude or map north not finite";
+    return s;
+  }
+  PatentProblem p;
+  p.focal_px = 0.5 * (K(0, 0) + K(1, 1));
+  p.principal_point = Eigen::Vector2d(K(0, 2), K(1, 2));
+  p.map_north_rad = map_north_rad;
+  p.angles = patent_angles_from_attitude(enu_from_map(map_north_rad) * att.R_map_cam);
+  for (int k = 0; k < 2; ++k) {
+    const std::optional<Ellipse> e = ellipse_from_conic(lamps[k].conic);
+    if (!e) {
+      s.reason = Reason::kDegenerateGeometry;
+      s.why = "a lamp's conic is not an ellipse";
+      return s;
+    }
+    p.lamps[k] = {e->center, e->semi_major, lamps[k].lamp_position};
+    p.lamp_radius += 0.5 * lamps[k].lamp_radius;
+  }
+  return solve_two_led_patent(p, opt);
 }
 
 }  // namespace vlcloc

@@ -5,7 +5,7 @@
 //    Safaee-Rad et al., IEEE T-RA 1992; Kanatani, "Geometric Computation for
 //    Machine Vision", ch. 8). All lamps share the ceiling, so the candidate on
 //    which the lamps agree is the ceiling's normal = "up" in the camera frame.
-// 2. With that normal as gravity, solve_multi_led_gravity (solvers/exact.hpp)
+// 2. With that normal as gravity, solve_multi_lamp_gravity (solvers/exact.hpp)
 //    gives yaw and position in closed form and drops a misidentified lamp.
 //    With two lamps this is the answer: two centres give four equations for six
 //    unknowns, so the tilt can only come from the conics' shapes (the rim-point
@@ -141,9 +141,11 @@ inline void refine_centres(const Eigen::Vector3d* L, const Eigen::Vector2d* m, s
 
 // 6-DoF pose of the camera from n >= 3 lamps' conics, no attitude. The returned
 // yaw_rad is the solved one; compass_disagreement_rad is meaningless (no compass).
-inline ExactSolution solve_pnp_lamps(const Eigen::Matrix3d& K, const LampObservation* obs, std::size_t n,
+inline ExactSolution solve_pnp_lamps(const Eigen::Matrix3d& K, Span<const LampObservation> lamps,
                                      const PnpOptions& opt = {}) noexcept {
-  if (obs == nullptr || n < 2) return detail::exact_fail(Reason::kNotEnoughLamps, "PnP needs 2 or more lamps");
+  const LampObservation* obs = lamps.data();
+  const std::size_t n = lamps.size();
+  if (n < 2) return detail::exact_fail(Reason::kNotEnoughLamps, "PnP needs 2 or more lamps");
   if (n > kMaxExactLamps) return detail::exact_fail(Reason::kInvalidInput, "more than 64 lamps");
   if (!detail::valid_K(K)) return detail::exact_fail(Reason::kInvalidInput, "bad camera matrix");
   // Step 1: the ceiling normal the lamps agree on.
@@ -184,7 +186,7 @@ inline ExactSolution solve_pnp_lamps(const Eigen::Matrix3d& K, const LampObserva
   att.has_yaw = false;
   ExactOptions eo = opt.exact;
   eo.max_compass_disagreement_rad = 0.0;
-  ExactSolution s = solve_multi_led_gravity(K, obs, n, att, eo);
+  ExactSolution s = solve_multi_lamp_gravity(K, lamps, att, eo);
   if (!s.ok()) return s;
   if (s.lamps_used < 3 || !opt.refine) {
     s.compass_disagreement_rad = 0.0;
@@ -214,7 +216,7 @@ inline ExactSolution solve_pnp_lamps(const Eigen::Matrix3d& K, const LampObserva
   s.yaw_rad = yaw_of(pose.R);
   s.compass_disagreement_rad = 0.0;
   if (opt.exact.compute_residual)
-    s.residual_px = conic_reprojection_residual_px(K, s.map_from_cam, obs, n, s.inlier_mask);
+    s.residual_px = conic_reprojection_residual_px(K, s.map_from_cam, lamps, s.inlier_mask);
   return s;
 }
 

@@ -112,10 +112,11 @@ inline Pose upright_pose(const UprightPose& u, const Eigen::Matrix3d& R_sensor) 
 
 // Two lamp centres + gravity. All solutions come back (at most two), best first:
 // with a compass (att.has_yaw) the one needing the smaller yaw correction; without,
-// two physical solutions are kAmbiguous (poses filled). Pure, no allocation.
-inline CentreSolution solve_up2p_centres(const Eigen::Matrix3d& K, const LampCentreObservation& a,
-                                         const LampCentreObservation& b, const AttitudeMeasurement& att,
-                                         const Up2pOptions& opt = {}) noexcept {
+// two physical solutions are kAmbiguous (poses filled). Pure; no allocation when it succeeds.
+inline CentreSolution solve_up2p_centres(const Eigen::Matrix3d& K, Span<const LampCentreObservation> lamps,
+                                         const AttitudeMeasurement& att, const Up2pOptions& opt = {}) noexcept {
+  if (lamps.size() != 2) return detail::centre_fail(Reason::kInvalidInput, "up2p takes two lamp centres");
+  const LampCentreObservation &a = lamps[0], &b = lamps[1];
   if (!detail::is_rotation(att.R_map_cam)) return detail::centre_fail(Reason::kInvalidInput, "attitude is not a rotation");
   if (!detail::valid_centre_K(K)) return detail::centre_fail(Reason::kInvalidInput, "bad camera matrix");
   if (!detail::valid_centre_obs(a) || !detail::valid_centre_obs(b))
