@@ -88,8 +88,19 @@ void bind_solvers(py::module_& m) {
         return "PatentSolution(OK, position=" + fmt_vec(s.position) + ", why='" + s.why + "')";
       });
 
-  m.def("solve_two_led_patent", &solve_two_led_patent, py::arg("problem"), py::arg("options") = PatentOptions{},
+  m.def("solve_two_led_patent", py::overload_cast<const PatentProblem&, const PatentOptions&>(&solve_two_led_patent),
+        py::arg("problem"), py::arg("options") = PatentOptions{},
         "The closed-form two-LED + angle-sensor solver of patent CN111812585B as its text states it.");
+  m.def(
+      "solve_two_led_patent",
+      [](const Eigen::Matrix3d& K, const py::sequence& obs, const AttitudeMeasurement& att, double map_north_rad,
+         const PatentOptions& o) {
+        const auto v = observations_from(obs);
+        return solve_two_led_patent(K, v, att, map_north_rad, o);
+      },
+      py::arg("K"), py::arg("observations"), py::arg("attitude"), py::arg("map_north_rad") = 0.0,
+      py::arg("options") = PatentOptions{},
+      "The patent's solver on two lamps' conics and the sensor's attitude (it builds the PatentProblem).");
 
   // ---- Exact -------------------------------------------------------------------------
   auto eopt = py::class_<ExactOptions>(m, "ExactOptions", "Options of the exact closed-form solvers.");
