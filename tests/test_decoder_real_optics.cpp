@@ -123,3 +123,57 @@ TEST_CASE("bare LEDs split into bands by their stripes: one lamp each, centred o
   CHECK(s.off_centre == 0);
   CHECK(s.distractors == 0);
 }
+
+TEST_CASE("reflector rings and uneven emitters: the outline's blur is read at its own height",
+          "[decoder][real_optics]") {
+  // Class 3 scenes (8 MP module, 30-90 px lamps with a bright centre, a reflector ring
+  // and 2-5x brightness across the face), rows and columns, with the benchmark's
+  // reflection of the middle lamp (a uniform disk, 3 px blur of its own). Against the
+  // line's plateau (the bright centre's level) the rim read 4-6 px of blur and real
+  // lamps were rejected as "blurred outline"; the step fitted at the edge's own height
+  // reads the rendered blur: on the reflection's uniform edge to 0.3 px of
+  // hypot(3 px, optics, ISP); on a lamp's 0.4-0.6 px above hypot(optics, ISP) (its
+  // ring and its diffuser's fall-off rise within the fitted window), 1.5-2.3 px in all
+  // against the reflection's 3.2-3.4 px, which the blur filter still rejects.
+  std::mt19937_64 rng(20261220);
+  Score s;
+  int reflections = 0, measured = 0;
+  for (int k = 0; k < 4; ++k) {
+    OpticsSceneOptions o;
+    o.cls = OpticsClass::kReflector;
+    o.readout = k % 2 == 0 ? Readout::kRows : Readout::kColumns;
+    o.crop = 0.6;
+    const OpticsScene os = make_optics_scene(rng, o);
+    const DecoderScene& sc = os.scene;
+    const RenderedFrame fr = render_frame(sc.camera, sc.map, sc.map_from_cam, 0.0, sc.render, rng());
+    const DecodeResult res = StripeDecoder(sc.camera, sc.map).decode(fr.image.view());
+    score(fr, sc.camera, sc.render, res, s);
+    // The outline's blur: the optics blur and the ISP's, which both soften the rim
+    // (and for the reflection its own 3 px).
+    const double truth = std::hypot(sc.render.blur_sigma_px, sc.render.isp_blur_sigma_px);
+    double reflection_blur_px = 0.0;
+    for (const Distractor& d : sc.render.distractors)
+      if (d.kind == Distractor::Kind::kReflection) reflection_blur_px = std::hypot(d.blur_sigma_px, truth);
+    REQUIRE(reflection_blur_px > 0.0);
+    for (const DetectedLamp& L : res.lamps) {
+      INFO("frame " << k << ": " << L.note << ", rim blur " << L.blur_sigma_px << " px, rendered " << truth
+                    << " (reflection " << reflection_blur_px << ")");
+      if (L.note.find("blurred outline") != std::string::npos) {
+        ++reflections;
+        CHECK(std::abs(L.blur_sigma_px - reflection_blur_px) < 0.3);
+      }
+      if (!L.map_index || L.on_border || !L.conic_usable) continue;
+      ++measured;
+      CHECK(L.blur_sigma_px > truth - 0.3);
+      CHECK(L.blur_sigma_px < truth + 0.8);
+    }
+  }
+  INFO(s.identified << " of " << s.scored << " identified; " << reflections << " reflections rejected as blurred; "
+                    << measured << " rim blurs measured");
+  CHECK(s.scored >= 12);
+  CHECK(s.identified == s.scored);
+  CHECK(s.wrong == 0);
+  CHECK(s.distractors == 0);
+  CHECK(reflections >= 3);
+  CHECK(measured >= 12);
+}

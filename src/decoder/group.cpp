@@ -118,7 +118,7 @@ void measure_region(const cv::Mat& grey, const cv::Rect& region, const Pipeline&
     Measured m = measure(grey, s, c, pl.cam, pl.o, pl.full_scale, nullptr, hint ? &*hint : nullptr);
     if (m.ok && m.saturated) {
       // Second pass: rim points of the clipped lines at the model's half level.
-      Measured m2 = measure(grey, s, c, pl.cam, pl.o, pl.full_scale, &m.fit, &m.fit, m.lamp.blur_sigma_px);
+      Measured m2 = measure(grey, s, c, pl.cam, pl.o, pl.full_scale, &m.fit, &m.fit, &m.blur);
       if (m2.ok) m = std::move(m2);
     }
     // A rim that is no conic (a bare LED's glare), or a clipped blob whose stripes
@@ -131,7 +131,7 @@ void measure_region(const cv::Mat& grey, const cv::Rect& region, const Pipeline&
     const bool no_conic = m.lamp.rim_rms_px > pl.o.max_rim_rms_px;
     bool halo_read = false;
     if (no_conic || (m.clipped && (!m.ok || !(m.lamp.frequency_hz > 0.0)))) {
-      Measured mh = measure(grey, s, c, pl.cam, pl.o, pl.full_scale, nullptr, hint ? &*hint : nullptr, 0.0, true);
+      Measured mh = measure(grey, s, c, pl.cam, pl.o, pl.full_scale, nullptr, hint ? &*hint : nullptr, nullptr, true);
       if (mh.ok && (mh.lamp.frequency_hz > 0.0 || !m.ok)) {
         m = std::move(mh);
         m.lamp.conic_usable = false;

@@ -42,9 +42,9 @@ bool place_in_image(DetectedLamp& L, const LinePatch& p, const RimFit& rf, bool 
 
 }  // namespace
 
-Measured measure(const cv::Mat& grey, const Search& s, const Candidate& c, const Camera& cam,
-                 const DecoderOptions& o, double full_scale, const StripeFit* saturated,
-                 const StripeFit* hint, double saturated_blur, bool halo) {
+Measured measure(const cv::Mat& grey, const Search& s, const Candidate& c, const Camera& cam, const DecoderOptions& o,
+                 double full_scale, const StripeFit* saturated, const StripeFit* hint, const RimBlur* saturated_blur,
+                 bool halo) {
   Measured out;
   const bool columns = cam.readout == Readout::kColumns;
   // Margins around the component: the search's quantisation (scale) plus the blur.
@@ -73,7 +73,9 @@ Measured measure(const cv::Mat& grey, const Search& s, const Candidate& c, const
   }
   const Eigen::Matrix3d& C = rf.conic->C;
   // The second pass over a saturated lamp keeps the first pass's blur (rim_blur).
-  const double blur_sigma = saturated ? saturated_blur : rim_blur(pts, *rf.conic);
+  const RimBlur blur =
+      saturated && saturated_blur ? *saturated_blur : rim_blur(p, pts, *rf.conic, lv.ambient, kClip * full_scale);
+  out.blur = blur;
   LineExtent extent = line_extent(C);
   if (!extent.ok) {
     out.why = "no ellipse fits the rim";
@@ -88,7 +90,7 @@ Measured measure(const cv::Mat& grey, const Search& s, const Candidate& c, const
   LinePatch wide;                                        // the halo's patch (kHaloReach)
   Eigen::Vector2d halo_centre = Eigen::Vector2d::Zero();  // halo: the envelope's centre - the rim fit's
   if (!halo) {
-    prof = read_line_profile(p, C, extent, blur_sigma);
+    prof = read_line_profile(p, C, extent, blur.line_px);
   } else {
     const double half = 0.5 * std::max(c.box.width, c.box.height);
     wide = cut_patch(grey, s, c, columns, static_cast<int>(std::ceil((kHaloReach - 1.0) * half)) + margin);
@@ -113,7 +115,7 @@ Measured measure(const cv::Mat& grey, const Search& s, const Candidate& c, const
     out.lamp.ellipse.center += p.columns ? Eigen::Vector2d(halo_centre.y(), halo_centre.x()) : halo_centre;
   }
   out.brightness = lv.amax;
-  read_stripes(out, std::move(prof), halo ? wide : p, extent, lv.ambient, blur_sigma, full_scale, cam, o, hint);
+  read_stripes(out, std::move(prof), halo ? wide : p, extent, lv.ambient, blur, full_scale, cam, o, hint);
   return out;
 }
 

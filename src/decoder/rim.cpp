@@ -69,6 +69,76 @@ double ambient_level(const LinePatch& p, bool eight_bit, int margin) {
   return *std::min_element(p.v.begin(), p.v.end());
 }
 
+// The blurred step ambient + E Phi(dir (x - x0) / s) fitted by damped Gauss-Newton
+// to line[k], k in [k0, k1], samples at or above `clip` left out (their level is
+// not measured). E, x0, s: start in, fit out. false when the fit fails.
+bool fit_blurred_step(const float* line, int k0, int k1, int dir, double ambient, double clip, double& E, double& x0,
+                      double& s) {
+  int used = 0;
+  for (int k = k0; k <= k1; ++k) used += line[k] < clip;
+  if (used < kEdgeFitMinSamples) return false;
+  for (int it = 0; it < kEdgeFitIterations; ++it) {
+    Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d g = Eigen::Vector3d::Zero();
+    for (int k = k0; k <= k1; ++k) {
+      if (!(line[k] < clip)) continue;
+      const double u = dir * (k - x0) / s;
+      const double Phi = 0.5 * std::erfc(-u * kSqrtHalf);
+      const double phi = std::exp(-0.5 * u * u) * kInvSqrt2Pi;
+      const Eigen::Vector3d J(Phi, -E * phi * dir / s, -E * phi * u / s);
+      A += J * J.transpose();
+      g += J * (line[k] - ambient - E * Phi);
+    }
+    A.diagonal() *= 1.0 + 1e-3;  // Levenberg's damping: a step the data do not pin stays small
+    const Eigen::Vector3d d = A.ldlt().solve(g);
+    if (!d.allFinite()) return false;
+    E += d.x();
+    x0 += std::clamp(d.y(), -2.0, 2.0);
+    s = std::clamp(s + std::clamp(d.z(), -0.5 * s, s), 0.2, 2.0 * kMaxRimBlurPx);
+    if (std::abs(d.y()) < 1e-3 && std::abs(d.z()) < 1e-3) break;
+  }
+  return E > 0.0;
+}
+
+// The outline's own edge width at one rim crossing (RimEdge): the blurred step fitted
+// where the edge is, from its foot at the ambient to kEdgeFitReachSigmas past its
+// steepest point, with its own height E. The line's plateau is no measure of that
+// height when the emitter is uneven: a bright centre or a diffuser's fall-off puts
+// the plateau up to 2x above the level just inside the rim, the half-plateau
+// crossing then lies near the top of the edge, and amplitude / slope there read
+// 4-6 px for an optics blur of 1-1.7 px. -1 when no step fits.
+double outline_edge_sigma(const LinePatch& p, const RimEdge& e, double ambient, double clip) {
+  const float* line = &p.v[static_cast<std::size_t>(e.line) * p.len];
+  const int dir = e.dir;
+  // Outwards from the crossing to the foot (within kEdgeFootFraction of the half
+  // level above ambient), then two samples of the baseline.
+  const double foot = ambient + kEdgeFootFraction * (e.half_level - ambient);
+  int k_out = e.outside;
+  for (int n = 0; n < 4 * kMaxRimBlurPx && k_out - dir != e.limit - dir && line[k_out] >= foot; ++n) k_out -= dir;
+  for (int n = 0; n < 2 && k_out != e.limit; ++n) k_out -= dir;
+  // The steepest step between the foot and 3 px inside the crossing: the start.
+  double best = 0.0, v = 0.0;
+  int kb = e.outside;
+  for (int k = k_out; dir * (e.outside + 3 * dir - k) >= 0 && dir * (e.inner_limit - (k + dir)) >= 0; k += dir) {
+    const double d = line[k + dir] - line[k];
+    if (d > best) {
+      best = d;
+      v = 0.5 * (line[k + dir] + line[k]);
+      kb = k;
+    }
+  }
+  if (!(best > 0.0) || !(v > ambient)) return -1.0;
+  double E = 2.0 * (v - ambient), x0 = kb + 0.5 * dir, s = std::max(0.5, E * kInvSqrt2Pi / best);
+  // Two rounds: the inner end of the window follows the fitted width.
+  for (int round = 0; round < 2; ++round) {
+    int k_in = static_cast<int>(std::lround(x0 + dir * std::max(3.0, kEdgeFitReachSigmas * s)));
+    if (dir * (k_in - e.inner_limit) > 0) k_in = e.inner_limit;
+    if (!fit_blurred_step(line, std::min(k_out, k_in), std::max(k_out, k_in), dir, ambient, clip, E, x0, s))
+      return -1.0;
+  }
+  return s;
+}
+
 }  // namespace
 
 PatchLevels patch_levels(const LinePatch& p, bool eight_bit, int margin, int ext) {
@@ -97,6 +167,7 @@ RimPoints find_rim_points(const LinePatch& p, const PatchLevels& lv, int ext, do
   rim.reserve(2 * p.lines);
   out.sigma.reserve(2 * p.lines);
   out.clipped.reserve(2 * p.lines);
+  out.edges.reserve(2 * p.lines);
   for (int i = 0; i < p.lines; ++i) {
     if (p.lo[i] < 0 || lmax[i] - ambient < kRimLineFraction * lv.amax) continue;
     const int a = std::max(0, p.lo[i] - ext), b = std::min(p.len - 1, p.hi[i] + ext);
@@ -140,6 +211,7 @@ RimPoints find_rim_points(const LinePatch& p, const PatchLevels& lv, int ext, do
       rim.emplace_back(j + (h - f0) / (f1 - f0), i);
       out.sigma.push_back((plateau - ambient) / ((f1 - f0) * std::sqrt(2.0 * kPi)));
       out.clipped.push_back(clipped);
+      out.edges.push_back({i, j, a, (jf + jl) / 2, +1, h});
     } else if (a == 0 && p.at_start) {
       out.cut_by_edge = true;
     }
@@ -150,6 +222,7 @@ RimPoints find_rim_points(const LinePatch& p, const PatchLevels& lv, int ext, do
       rim.emplace_back(j - (h - f0) / (f1 - f0), i);
       out.sigma.push_back((plateau - ambient) / ((f1 - f0) * std::sqrt(2.0 * kPi)));
       out.clipped.push_back(clipped);
+      out.edges.push_back({i, j, b, (jf + jl) / 2, -1, h});
     } else if (b == p.len - 1 && p.at_end) {
       out.cut_by_edge = true;
     }
@@ -198,38 +271,57 @@ RimFit fit_rim(const std::vector<Eigen::Vector2d>& rim) {
 }
 
 // Blur sigma from the rim edges where the rim is nearly normal to the line (the
-// edge seen along the line is widened by 1 / cos of that angle); the pixel
-// aperture's share (~0.4 px for a sharp edge) is removed in quadrature.
-// The edge width is amplitude / slope: on a clipped line the amplitude is not
-// measured. Its own plateau (the clip) gives a lower bound (by 0.5-1x for a lamp
-// 1-3x over full scale); the stripe model's level that the second pass puts the
-// rim at is no measurement either: the fit's amplitude rests on the one or two
-// unclipped lines of each stripe edge and comes out up to ~1.8x too high, which
-// read as a blur of 2.5-6 px (a real lamp rejected as a reflection). So the blur
-// is read on the unclipped lines when there are enough of them (4 points), else
-// on all lines with their own plateau (the lower bound); the second pass keeps
-// the first pass's value (measure()).
-double rim_blur(const RimPoints& pts, const ImageConic& conic) {
+// edge seen along the line is widened by 1 / cos of that angle), two ways:
+// - line_px: amplitude / slope at the half-plateau crossing, with the pixel
+//   aperture's share (~0.4 px for a sharp edge) removed in quadrature. The edge
+//   width is amplitude / slope: on a clipped line the amplitude is not measured.
+//   Its own plateau (the clip) gives a lower bound (by 0.5-1x for a lamp 1-3x over
+//   full scale); the stripe model's level that the second pass puts the rim at is
+//   no measurement either: the fit's amplitude rests on the one or two unclipped
+//   lines of each stripe edge and comes out up to ~1.8x too high, which read as a
+//   blur of 2.5-6 px (a real lamp rejected as a reflection). So the blur is read
+//   on the unclipped lines when there are enough of them (4 points), else on all
+//   lines with their own plateau (the lower bound); the second pass keeps the first
+//   pass's value (measure()).
+// - outline_px: the blurred step fitted at each edge with its own height
+//   (outline_edge_sigma), on the same edges, at most kEdgeFitMaxEdges of them, the
+//   pixel's box (1/12 px^2) removed in quadrature.
+RimBlur rim_blur(const LinePatch& p, const RimPoints& pts, const ImageConic& conic, double ambient, double clip) {
   const std::vector<Eigen::Vector2d>& rim = pts.rim;
   const Eigen::Matrix3d& C = conic.C;
-  double blur_sigma = 0.0;
-  std::vector<double> sig, sig_unclipped;
+  std::vector<std::size_t> used, used_unclipped;
+  std::vector<double> cos_used(rim.size(), 0.0);
   for (std::size_t k = 0; k < rim.size(); ++k) {
     if (std::abs(sampson_distance(conic, rim[k])) > 1.0) continue;
     const Eigen::Vector3d g = C * Eigen::Vector3d(rim[k].x(), rim[k].y(), 1.0);
     const double cth = std::abs(g.x()) / std::max(1e-12, g.head<2>().norm());
     if (cth > kRimBlurMinCos) {
-      sig.push_back(pts.sigma[k] * cth);
-      if (!pts.clipped[k]) sig_unclipped.push_back(pts.sigma[k] * cth);
+      cos_used[k] = cth;
+      used.push_back(k);
+      if (!pts.clipped[k]) used_unclipped.push_back(k);
     }
   }
-  if (sig_unclipped.size() >= 4) sig.swap(sig_unclipped);
-  if (sig.size() >= 4) {
-    const double se = median_of(sig);
-    blur_sigma = std::sqrt(std::max(0.0, se * se - kPixelApertureVarPx2));
-    blur_sigma = std::min(blur_sigma, kMaxRimBlurPx);
+  if (used_unclipped.size() >= 4) used.swap(used_unclipped);
+  RimBlur out;
+  if (used.size() < 4) return out;
+  std::vector<double> sig;
+  sig.reserve(used.size());
+  for (const std::size_t k : used) sig.push_back(pts.sigma[k] * cos_used[k]);
+  const double se = median_of(sig);
+  out.line_px = std::min(std::sqrt(std::max(0.0, se * se - kPixelApertureVarPx2)), kMaxRimBlurPx);
+  sig.clear();
+  const std::size_t stride = (used.size() + kEdgeFitMaxEdges - 1) / kEdgeFitMaxEdges;
+  for (std::size_t n = 0; n < used.size(); n += stride) {
+    const double sk = outline_edge_sigma(p, pts.edges[used[n]], ambient, clip);
+    if (sk > 0.0) sig.push_back(sk * cos_used[used[n]]);
   }
-  return blur_sigma;
+  if (sig.size() < 4) {
+    out.outline_px = out.line_px;
+    return out;
+  }
+  const double so = median_of(sig);
+  out.outline_px = std::min(std::sqrt(std::max(0.0, so * so - kPixelBoxVarPx2)), kMaxRimBlurPx);
+  return out;
 }
 
 }  // namespace vlcloc::decoder_detail

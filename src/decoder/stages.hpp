@@ -67,6 +67,23 @@ constexpr double kRimOutlierFloorPx = 0.3;
 constexpr double kRimBlurMinCos = 0.8;
 constexpr double kPixelApertureVarPx2 = 0.16;
 constexpr double kMaxRimBlurPx = 6.0;
+// The outline's own edge width (outline_edge_sigma): a blurred step fitted from the
+// edge's foot (the first sample within this fraction of the half level above
+// ambient, plus two baseline samples) to this many fitted sigmas past its middle (a
+// step is at 99.4% of its height there; farther in lies the lamp's own radiance
+// profile: a reflector ring, a diffuser's fall-off, a bright centre). At most this
+// many edges per lamp are fitted (the median of 64 is within ~0.1 sigma of the
+// median of all), each with at least this many unclipped samples, in at most this
+// many Gauss-Newton steps (3 parameters from the steepest step's start: 3-5 steps).
+constexpr double kEdgeFootFraction = 0.1;
+constexpr double kEdgeFitReachSigmas = 2.5;
+constexpr std::size_t kEdgeFitMaxEdges = 64;
+constexpr int kEdgeFitMinSamples = 5;
+constexpr int kEdgeFitIterations = 10;
+// A pixel integrates the image over its box: variance 1/12 px^2 of a fitted step.
+constexpr double kPixelBoxVarPx2 = 1.0 / 12.0;
+constexpr double kSqrtHalf = 0.70710678118654752440;
+constexpr double kInvSqrt2Pi = 0.39894228040143267794;
 // Line profile: lines this far from the caps (the vertical blur of the outline).
 constexpr double kProfileCapLines = 2.0;
 // Fewer profile lines than this: too few to read stripes.
@@ -226,11 +243,19 @@ struct PatchLevels {
 };
 PatchLevels patch_levels(const LinePatch& p, bool eight_bit, int margin, int ext);
 
+// One rim crossing on its line: `outside` the last position below the half level
+// (the edge rises from it by dir = +1 towards +pos, or -1), `limit` the span's end
+// on that side, `inner_limit` the line's middle between its two crossings.
+struct RimEdge {
+  int line = 0, outside = 0, limit = 0, inner_limit = 0, dir = 1;
+  double half_level = 0.0;
+};
 // Sub-pixel rim points (pos, line) in patch coordinates.
 struct RimPoints {
   std::vector<Eigen::Vector2d> rim;
   std::vector<double> sigma;   // edge width: amplitude / (slope sqrt(2 pi)), along the line
   std::vector<char> clipped;   // the point's line is clipped (its plateau is not measured)
+  std::vector<RimEdge> edges;  // where each point's edge lies on its line
   bool cut_by_edge = false;    // the lamp reaches the image border
 };
 // saturated: the stripe model of a first pass over a saturated lamp (its level
@@ -245,8 +270,15 @@ struct RimFit {
   double rms = 0.0;
 };
 RimFit fit_rim(const std::vector<Eigen::Vector2d>& rim);
-// The optics blur sigma (px) from the rim edges nearly normal to the line.
-double rim_blur(const RimPoints& pts, const ImageConic& conic);
+// The optics blur sigma (px) from the rim edges nearly normal to the line:
+// outline_px fitted at each edge with its own height (the outline's blur: the blur
+// filter's, DetectedLamp::blur_sigma_px), line_px against the line's plateau (>=
+// outline_px where the emitter is brighter inside than at its rim: the line
+// profile keeps pixels 2 line_px inside the rim, read_line_profile).
+struct RimBlur {
+  double outline_px = 0.0, line_px = 0.0;
+};
+RimBlur rim_blur(const LinePatch& p, const RimPoints& pts, const ImageConic& conic, double ambient, double clip);
 
 // ---- Stripes --------------------------------------------------------------------
 
@@ -294,6 +326,7 @@ struct Measured {
   std::string why;  // when !ok: why this blob is not a lamp
   DetectedLamp lamp;
   double brightness = 0.0;  // plateau above ambient (for duplicate resolution)
+  RimBlur blur;             // the rim blur (the second pass over a saturated lamp: the first pass's)
   // The line profile the stripes were fitted to and how (for the ID test against
   // each map lamp's code, test_stripe_hypothesis).
   std::vector<double> profile;
@@ -305,16 +338,16 @@ struct Measured {
 // The stripe fit of a measured lamp's line profile: fills out's stripe fields and
 // the lamp's stripe features; out.ok when the stripes are periodic, else out.why.
 void read_stripes(Measured& out, LineProfile&& lp, const LinePatch& p, const LineExtent& e, double ambient,
-                  double blur_sigma, double full_scale, const Camera& cam, const DecoderOptions& o,
+                  const RimBlur& blur, double full_scale, const Camera& cam, const DecoderOptions& o,
                   const StripeFit* hint);
 
 // saturated: the stripe model of a first pass over a saturated lamp, and
 // saturated_blur the rim blur that pass measured. hint: a known stripe fit to start from.
 // halo: the stripes are read on the halo profile (read_halo_profile), not inside the
 // rim (for a lamp whose rim is no conic).
-Measured measure(const cv::Mat& grey, const Search& s, const Candidate& c, const Camera& cam,
-                 const DecoderOptions& o, double full_scale, const StripeFit* saturated = nullptr,
-                 const StripeFit* hint = nullptr, double saturated_blur = 0.0, bool halo = false);
+Measured measure(const cv::Mat& grey, const Search& s, const Candidate& c, const Camera& cam, const DecoderOptions& o,
+                 double full_scale, const StripeFit* saturated = nullptr, const StripeFit* hint = nullptr,
+                 const RimBlur* saturated_blur = nullptr, bool halo = false);
 
 // ---- ID match -------------------------------------------------------------------
 

@@ -335,8 +335,9 @@ void set_stripe_features(DetectedLamp& L, const StripeFit& fit, double ambient, 
 }
 
 void read_stripes(Measured& out, LineProfile&& lp, const LinePatch& p, const LineExtent& e, double ambient,
-                  double blur_sigma, double full_scale, const Camera& cam, const DecoderOptions& o,
+                  const RimBlur& blur, double full_scale, const Camera& cam, const DecoderOptions& o,
                   const StripeFit* hint) {
+  const double blur_sigma = blur.outline_px;
   DetectedLamp& L = out.lamp;
   std::vector<double>& prof = lp.values;
   const int first = lp.first;
