@@ -133,6 +133,7 @@ double outline_edge_sigma(const LinePatch& p, const RimEdge& e, double ambient, 
   for (int round = 0; round < 2; ++round) {
     int k_in = static_cast<int>(std::lround(x0 + dir * std::max(3.0, kEdgeFitReachSigmas * s)));
     if (dir * (k_in - e.inner_limit) > 0) k_in = e.inner_limit;
+    if (dir * (k_in - k_out) < kEdgeFitMinSamples - 1) return -1.0;  // (x0 wandered outwards: no edge here)
     if (!fit_blurred_step(line, std::min(k_out, k_in), std::max(k_out, k_in), dir, ambient, clip, E, x0, s))
       return -1.0;
   }
