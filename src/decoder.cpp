@@ -32,6 +32,7 @@
 namespace vlcloc {
 
 using decoder_detail::full_scale_of;
+using decoder_detail::LampLight;
 using decoder_detail::measure_region;
 using decoder_detail::Pipeline;
 using decoder_detail::reject_blurred;
@@ -73,14 +74,14 @@ DecodeResult StripeDecoder::decode(const ImageView& image) const {
     res.decode_ms = ms_since(t0);
     return res;
   }
-  std::vector<double> brightness;
+  std::vector<LampLight> brightness;
   const Pipeline pl{camera_, map_, options_, full_scale_of(image), response_unknown(options_, image)};
   if (decoder_detail::use_coarse_search(grey, options_))
     decoder_detail::measure_coarse_to_fine(grey, pl, res, brightness);
   else
     measure_region(grey, cv::Rect(0, 0, grey.cols, grey.rows), pl, res, brightness, std::nullopt);
   reject_blurred(res, options_);
-  reject_dim(res, options_);
+  reject_dim(res, options_, brightness);
   resolve_duplicates(res, brightness);
   res.decode_ms = ms_since(t0);
   return res;
@@ -99,7 +100,7 @@ DecodeResult StripeDecoder::track(const ImageView& image, const DecodeResult& pr
   DecodeResult res;
   res.width = image.width;
   res.height = image.height;
-  std::vector<double> brightness;
+  std::vector<LampLight> brightness;
   const Pipeline pl{camera_, map_, options_, full_scale_of(image), response_unknown(options_, image)};
   std::vector<std::size_t> wanted;
   for (const auto& l : previous.lamps) {
@@ -108,12 +109,12 @@ DecodeResult StripeDecoder::track(const ImageView& image, const DecodeResult& pr
     const std::optional<cv::Rect> r = decoder_detail::track_box(l, options_, grey.cols, grey.rows);
     if (!r) continue;
     DecodeResult part;
-    std::vector<double> b;
+    std::vector<LampLight> b;
     measure_region(grey, *r, pl, part, b, *r, &l);
     decoder_detail::merge_tracked(res, brightness, part, b);
   }
   reject_blurred(res, options_);
-  reject_dim(res, options_);
+  reject_dim(res, options_, brightness);
   resolve_duplicates(res, brightness);
   if (!decoder_detail::all_found(res, wanted)) {
     DecodeResult r = decode(image);  // lost one: search the whole frame

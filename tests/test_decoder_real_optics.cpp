@@ -177,3 +177,46 @@ TEST_CASE("reflector rings and uneven emitters: the outline's blur is read at it
   CHECK(reflections >= 3);
   CHECK(measured >= 12);
 }
+
+TEST_CASE("saturated lamps of one map are not read as dim: their on-level above the clip is an extrapolation",
+          "[decoder][real_optics]") {
+  // Class 2 (33 MP phone, every lamp of a frame at one radiance, 5-20x full scale):
+  // the cores whose rim is a conic keep their stripe fit inside the rim, clipped,
+  // whose on-level (offset + amplitude) the plateaus leave loose: two such lamps'
+  // on-levels can differ by more than 2x, and the one read lower was dropped as a
+  // reflection. No reflection is rendered: a detection at a lamp's core (within 0.3
+  // core radii) is never dim (a band of a halo away from its core may be). The
+  // benchmark's frame where this happened (real_optics_accuracy seed 1, class 2,
+  // frame 4: two of its lamps), replayed from its seed stream, and 8 frames of the
+  // test's own stream.
+  const auto count = [](std::mt19937_64& rng, int frames, int keep_from, int& at_core, int& dim) {
+    for (int k = 0; k < frames; ++k) {
+      OpticsSceneOptions o;
+      o.cls = OpticsClass::kBareLed;
+      o.readout = k % 2 == 0 ? Readout::kRows : Readout::kColumns;
+      o.phone = (k / 2) % 2 == 0;
+      const OpticsScene os = make_optics_scene(rng, o);
+      const DecoderScene& sc = os.scene;
+      const std::uint64_t render_seed = rng();
+      if (k < keep_from) continue;
+      const RenderedFrame fr = render_frame(sc.camera, sc.map, sc.map_from_cam, 0.0, sc.render, render_seed);
+      for (const DetectedLamp& L : StripeDecoder(sc.camera, sc.map).decode(fr.image.view()).lamps) {
+        bool core = false;
+        for (const LampTruth& t : fr.lamps)
+          core = core || (t.visible && t.ellipse.semi_major >= 12.0 &&
+                          (L.ellipse.center - t.ellipse.center).norm() <= std::max(3.0, 0.3 * t.ellipse.semi_major));
+        if (!core) continue;
+        ++at_core;
+        dim += L.note.rfind("dim for a lamp", 0) == 0;
+      }
+    }
+  };
+  int at_core = 0, dim = 0;
+  std::mt19937_64 bench(1 * 1000003ull + static_cast<unsigned>(OpticsClass::kBareLed));
+  count(bench, 5, 4, at_core, dim);
+  std::mt19937_64 own(20261220);
+  count(own, 8, 0, at_core, dim);
+  INFO(at_core << " detections at a lamp's core, " << dim << " rejected as dim");
+  CHECK(at_core >= 40);
+  CHECK(dim == 0);
+}

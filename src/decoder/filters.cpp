@@ -3,6 +3,7 @@
 // brighter.
 #include "stages.hpp"
 
+#include <algorithm>
 #include <sstream>
 
 namespace vlcloc::decoder_detail {
@@ -48,20 +49,30 @@ void reject_blurred(DecodeResult& res, const DecoderOptions& o) {
 // Dim for a lamp of this map: a reflection (see DecoderOptions::min_brightness_ratio).
 // Compared with the median of the other identified lamps, so one reflection among
 // two or more lamps, or next to one lamp, is caught whichever lamp it carries.
-void reject_dim(DecodeResult& res, const DecoderOptions& o) {
+void reject_dim(DecodeResult& res, const DecoderOptions& o, const std::vector<LampLight>& light) {
   if (!(o.min_brightness_ratio > 0.0)) return;
   // A lamp whose rim is no conic (a saturated core in its halo) has no measured
   // on-level to compare (its stripes are read on the halo): it is neither tested
   // nor a reference (a reflection of it is caught as a duplicate ID).
   const auto comparable = [](const DetectedLamp& L) { return L.map_index && L.conic_usable; };
+  // The level the image shows: a saturated lamp's on-level is the stripe model's
+  // extrapolation above the clip, which the clipped plateaus leave loose (lamps of
+  // one radiance at 5-20x full scale read on-levels over 2x apart: docs/decoding.md,
+  // step 6), so it is known only to reach its plateau. Capped there, a saturated lamp
+  // is never dimmer than a lamp the sensor measured, and a reflection is still
+  // compared with the level its lamp is known to have.
+  const auto level = [&](std::size_t i) {
+    const double on = res.lamps[i].on_level;
+    return i < light.size() && light[i].saturated ? std::min(on, light[i].brightness) : on;
+  };
   std::vector<bool> dim(res.lamps.size(), false);
   for (std::size_t i = 0; i < res.lamps.size(); ++i) {
     if (!comparable(res.lamps[i])) continue;
     std::vector<double> others;
     for (std::size_t j = 0; j < res.lamps.size(); ++j)
-      if (j != i && comparable(res.lamps[j])) others.push_back(res.lamps[j].on_level);
+      if (j != i && comparable(res.lamps[j])) others.push_back(level(j));
     if (others.empty()) continue;
-    dim[i] = res.lamps[i].on_level < o.min_brightness_ratio * median_of(others);
+    dim[i] = level(i) < o.min_brightness_ratio * median_of(others);
   }
   for (std::size_t i = 0; i < res.lamps.size(); ++i) {
     if (!dim[i]) continue;
@@ -75,12 +86,13 @@ void reject_dim(DecodeResult& res, const DecoderOptions& o) {
 
 // Two blobs with the same ID: keep the brighter (a reflection is dimmer), report
 // the other as ambiguous.
-void resolve_duplicates(DecodeResult& res, const std::vector<double>& brightness) {
+void resolve_duplicates(DecodeResult& res, const std::vector<LampLight>& brightness) {
   for (std::size_t i = 0; i < res.lamps.size(); ++i) {
     if (!res.lamps[i].map_index) continue;
     for (std::size_t j = 0; j < res.lamps.size(); ++j) {
       if (i == j || !res.lamps[j].map_index || *res.lamps[j].map_index != *res.lamps[i].map_index) continue;
-      if (brightness[j] > brightness[i] || (brightness[j] == brightness[i] && j < i)) {
+      if (brightness[j].brightness > brightness[i].brightness ||
+          (brightness[j].brightness == brightness[i].brightness && j < i)) {
         DetectedLamp& L = res.lamps[i];
         std::ostringstream why;
         why.precision(5);

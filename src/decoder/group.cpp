@@ -108,7 +108,7 @@ std::optional<StripeFit> track_hint(const DetectedLamp* previous) {
 }  // namespace
 
 void measure_region(const cv::Mat& grey, const cv::Rect& region, const Pipeline& pl, DecodeResult& res,
-                    std::vector<double>& brightness, const std::optional<cv::Rect>& must_be_inside,
+                    std::vector<LampLight>& brightness, const std::optional<cv::Rect>& must_be_inside,
                     const DetectedLamp* previous, const SearchLevel* level) {
   const std::optional<StripeFit> hint = track_hint(previous);
   const int close = close_lines_for(pl.cam, pl.map, pl.o, pl.cam.readout == Readout::kRows ? grey.rows : grey.cols);
@@ -172,7 +172,7 @@ void measure_region(const cv::Mat& grey, const cv::Rect& region, const Pipeline&
       // is no conic, conic_usable false, gives them its centre only).
       m.lamp.conic_undistorted = undistorted_conic(m.lamp, pl.cam);
       res.lamps.push_back(std::move(m.lamp));
-      brightness.push_back(m.brightness);
+      brightness.push_back({m.brightness, m.saturated});
     }
   }
 }

@@ -65,7 +65,7 @@ LineTimeEstimate estimate_line_time_s(const ImageView& image, double lamp_freque
   o.exposure_s = 0.0;
   const LedMap empty;
   DecodeResult res;
-  std::vector<double> brightness;
+  std::vector<decoder_detail::LampLight> brightness;
   measure_region(grey, cv::Rect(0, 0, grey.cols, grey.rows), Pipeline{cam, empty, o, full_scale_of(image)}, res,
                  brightness, std::nullopt);
   const DetectedLamp* best = nullptr;
@@ -99,7 +99,7 @@ LineTimeEstimate estimate_line_time_s(const ImageView& image, double lamp_freque
     cam.line_time_s = out.line_time_s;
     cam.exposure_s = exposure_s;
     DecodeResult r2;
-    std::vector<double> b2;
+    std::vector<decoder_detail::LampLight> b2;
     measure_region(grey, cv::Rect(0, 0, grey.cols, grey.rows), Pipeline{cam, empty, o, full_scale_of(image)}, r2, b2,
                    std::nullopt);
     for (const auto& l : r2.lamps)

@@ -367,24 +367,30 @@ struct Pipeline {
 // DecoderOptions::tone_curve for this frame (kAuto: unknown for colour input).
 bool response_unknown(const DecoderOptions& o, const ImageView& image);
 
+// What the frame filters read of a lamp's light beside its DetectedLamp.
+struct LampLight {
+  double brightness = 0.0;  // plateau above ambient (Measured::brightness)
+  bool saturated = false;   // its stripes were fitted clipped (Measured::saturated)
+};
+
 // Searches `region`, measures and matches its candidates, appends the lamps to
-// res.lamps (their brightness to `brightness`) and the rest to res.rejected.
+// res.lamps (their light to `brightness`) and the rest to res.rejected.
 // must_be_inside: a tracking box (lamps touching its edge are dropped); previous:
 // the lamp tracked (its stripe fit is the start).
 // level: the frame's search levels (coarse_boxes), for a box of the coarse search.
 void measure_region(const cv::Mat& grey, const cv::Rect& region, const Pipeline& pl, DecodeResult& res,
-                    std::vector<double>& brightness, const std::optional<cv::Rect>& must_be_inside,
+                    std::vector<LampLight>& brightness, const std::optional<cv::Rect>& must_be_inside,
                     const DetectedLamp* previous = nullptr, const SearchLevel* level = nullptr);
 // The whole frame searched coarse to fine (use_coarse_search): each box of
 // coarse_boxes searched at full resolution and measured (measure_region).
 void measure_coarse_to_fine(const cv::Mat& frame, const Pipeline& pl, DecodeResult& res,
-                            std::vector<double>& brightness);
+                            std::vector<LampLight>& brightness);
 
 // ---- Frame filters --------------------------------------------------------------
 
 void reject_blurred(DecodeResult& res, const DecoderOptions& o);
-void reject_dim(DecodeResult& res, const DecoderOptions& o);
-void resolve_duplicates(DecodeResult& res, const std::vector<double>& brightness);
+void reject_dim(DecodeResult& res, const DecoderOptions& o, const std::vector<LampLight>& light);
+void resolve_duplicates(DecodeResult& res, const std::vector<LampLight>& brightness);
 
 // ---- Tracking -------------------------------------------------------------------
 
@@ -392,8 +398,8 @@ void resolve_duplicates(DecodeResult& res, const std::vector<double>& brightness
 // the frame; nullopt when there is none (an absurd ellipse, or too small).
 std::optional<cv::Rect> track_box(const DetectedLamp& previous, const DecoderOptions& o, int cols, int rows);
 // Appends part's lamps to res unless already found through another box.
-void merge_tracked(DecodeResult& res, std::vector<double>& brightness, DecodeResult& part,
-                   const std::vector<double>& part_brightness);
+void merge_tracked(DecodeResult& res, std::vector<LampLight>& brightness, DecodeResult& part,
+                   const std::vector<LampLight>& part_brightness);
 // Every lamp of `wanted` (map indices) identified in res.
 bool all_found(const DecodeResult& res, const std::vector<std::size_t>& wanted);
 

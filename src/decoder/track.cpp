@@ -24,8 +24,8 @@ std::optional<cv::Rect> track_box(const DetectedLamp& previous, const DecoderOpt
   return r;
 }
 
-void merge_tracked(DecodeResult& res, std::vector<double>& brightness, DecodeResult& part,
-                   const std::vector<double>& part_brightness) {
+void merge_tracked(DecodeResult& res, std::vector<LampLight>& brightness, DecodeResult& part,
+                   const std::vector<LampLight>& part_brightness) {
   for (std::size_t k = 0; k < part.lamps.size(); ++k) {
     // Boxes can overlap: skip a lamp already found through another box.
     bool dup = false;
@@ -38,12 +38,12 @@ void merge_tracked(DecodeResult& res, std::vector<double>& brightness, DecodeRes
 }
 
 void measure_coarse_to_fine(const cv::Mat& frame, const Pipeline& pl, DecodeResult& res,
-                            std::vector<double>& brightness) {
+                            std::vector<LampLight>& brightness) {
   const int close = close_lines_for(pl.cam, pl.map, pl.o, pl.cam.readout == Readout::kRows ? frame.rows : frame.cols);
   SearchLevel level;
   for (const cv::Rect& box : coarse_boxes(frame, pl.cam.readout, close, pl.o, level)) {
     DecodeResult part;
-    std::vector<double> b;
+    std::vector<LampLight> b;
     measure_region(frame, box, pl, part, b, std::nullopt, nullptr, &level);
     // (The boxes do not overlap: every blob is in one; what is one lamp seen twice,
     // as in a search of the whole frame, resolve_duplicates decides.)
