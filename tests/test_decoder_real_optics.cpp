@@ -123,3 +123,100 @@ TEST_CASE("bare LEDs split into bands by their stripes: one lamp each, centred o
   CHECK(s.off_centre == 0);
   CHECK(s.distractors == 0);
 }
+
+TEST_CASE("reflector rings and uneven emitters: the outline's blur is read at its own height",
+          "[decoder][real_optics]") {
+  // Class 3 scenes (8 MP module, 30-90 px lamps with a bright centre, a reflector ring
+  // and 2-5x brightness across the face), rows and columns, with the benchmark's
+  // reflection of the middle lamp (a uniform disk, 3 px blur of its own). Against the
+  // line's plateau (the bright centre's level) the rim read 4-6 px of blur and real
+  // lamps were rejected as "blurred outline"; the step fitted at the edge's own height
+  // reads the rendered blur: on the reflection's uniform edge to 0.3 px of
+  // hypot(3 px, optics, ISP); on a lamp's 0.4-0.6 px above hypot(optics, ISP) (its
+  // ring and its diffuser's fall-off rise within the fitted window), 1.5-2.3 px in all
+  // against the reflection's 3.2-3.4 px, which the blur filter still rejects.
+  std::mt19937_64 rng(20261220);
+  Score s;
+  int reflections = 0, measured = 0;
+  for (int k = 0; k < 4; ++k) {
+    OpticsSceneOptions o;
+    o.cls = OpticsClass::kReflector;
+    o.readout = k % 2 == 0 ? Readout::kRows : Readout::kColumns;
+    o.crop = 0.6;
+    const OpticsScene os = make_optics_scene(rng, o);
+    const DecoderScene& sc = os.scene;
+    const RenderedFrame fr = render_frame(sc.camera, sc.map, sc.map_from_cam, 0.0, sc.render, rng());
+    const DecodeResult res = StripeDecoder(sc.camera, sc.map).decode(fr.image.view());
+    score(fr, sc.camera, sc.render, res, s);
+    // The outline's blur: the optics blur and the ISP's, which both soften the rim
+    // (and for the reflection its own 3 px).
+    const double truth = std::hypot(sc.render.blur_sigma_px, sc.render.isp_blur_sigma_px);
+    double reflection_blur_px = 0.0;
+    for (const Distractor& d : sc.render.distractors)
+      if (d.kind == Distractor::Kind::kReflection) reflection_blur_px = std::hypot(d.blur_sigma_px, truth);
+    REQUIRE(reflection_blur_px > 0.0);
+    for (const DetectedLamp& L : res.lamps) {
+      INFO("frame " << k << ": " << L.note << ", rim blur " << L.blur_sigma_px << " px, rendered " << truth
+                    << " (reflection " << reflection_blur_px << ")");
+      if (L.note.find("blurred outline") != std::string::npos) {
+        ++reflections;
+        CHECK(std::abs(L.blur_sigma_px - reflection_blur_px) < 0.3);
+      }
+      if (!L.map_index || L.on_border || !L.conic_usable) continue;
+      ++measured;
+      CHECK(L.blur_sigma_px > truth - 0.3);
+      CHECK(L.blur_sigma_px < truth + 0.8);
+    }
+  }
+  INFO(s.identified << " of " << s.scored << " identified; " << reflections << " reflections rejected as blurred; "
+                    << measured << " rim blurs measured");
+  CHECK(s.scored >= 12);
+  CHECK(s.identified == s.scored);
+  CHECK(s.wrong == 0);
+  CHECK(s.distractors == 0);
+  CHECK(reflections >= 3);
+  CHECK(measured >= 12);
+}
+
+TEST_CASE("saturated lamps of one map are not read as dim: their on-level above the clip is an extrapolation",
+          "[decoder][real_optics]") {
+  // Class 2 (33 MP phone, every lamp of a frame at one radiance, 5-20x full scale):
+  // the cores whose rim is a conic keep their stripe fit inside the rim, clipped,
+  // whose on-level (offset + amplitude) the plateaus leave loose: two such lamps'
+  // on-levels can differ by more than 2x, and the one read lower was dropped as a
+  // reflection. No reflection is rendered: a detection at a lamp's core (within 0.3
+  // core radii) is never dim (a band of a halo away from its core may be). The
+  // benchmark's frame where this happened (real_optics_accuracy seed 1, class 2,
+  // frame 4: two of its lamps), replayed from its seed stream, and 8 frames of the
+  // test's own stream.
+  const auto count = [](std::mt19937_64& rng, int frames, int keep_from, int& at_core, int& dim) {
+    for (int k = 0; k < frames; ++k) {
+      OpticsSceneOptions o;
+      o.cls = OpticsClass::kBareLed;
+      o.readout = k % 2 == 0 ? Readout::kRows : Readout::kColumns;
+      o.phone = (k / 2) % 2 == 0;
+      const OpticsScene os = make_optics_scene(rng, o);
+      const DecoderScene& sc = os.scene;
+      const std::uint64_t render_seed = rng();
+      if (k < keep_from) continue;
+      const RenderedFrame fr = render_frame(sc.camera, sc.map, sc.map_from_cam, 0.0, sc.render, render_seed);
+      for (const DetectedLamp& L : StripeDecoder(sc.camera, sc.map).decode(fr.image.view()).lamps) {
+        bool core = false;
+        for (const LampTruth& t : fr.lamps)
+          core = core || (t.visible && t.ellipse.semi_major >= 12.0 &&
+                          (L.ellipse.center - t.ellipse.center).norm() <= std::max(3.0, 0.3 * t.ellipse.semi_major));
+        if (!core) continue;
+        ++at_core;
+        dim += L.note.rfind("dim for a lamp", 0) == 0;
+      }
+    }
+  };
+  int at_core = 0, dim = 0;
+  std::mt19937_64 bench(1 * 1000003ull + static_cast<unsigned>(OpticsClass::kBareLed));
+  count(bench, 5, 4, at_core, dim);
+  std::mt19937_64 own(20261220);
+  count(own, 8, 0, at_core, dim);
+  INFO(at_core << " detections at a lamp's core, " << dim << " rejected as dim");
+  CHECK(at_core >= 40);
+  CHECK(dim == 0);
+}
