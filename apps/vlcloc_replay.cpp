@@ -34,6 +34,9 @@ void usage(std::FILE* out) {
                "  --per-line-motion      the time model: each lamp seen from the pose at its lines'\n"
                "                    time (docs/localizer.md; the default)\n"
                "  --frame-as-one-pose    every lamp seen at the frame's timestamp\n"
+               "  --warm-up N       warm each block's track on the previous block's last N frames\n"
+               "                    (default 2; 0: each block of 15 frames starts a new track)\n"
+               "  --no-yaw-offset   do not carry the compass's yaw offset along the track\n"
                "  --quiet           no progress bar\n"
                "  -h, --help        this text\n"
                "Exit status: 0 on success, 1 for a broken dataset (the message names file, line, field),\n"
@@ -97,6 +100,17 @@ int main(int argc, char** argv) {
         return 2;
       }
       opt.threads = static_cast<int>(n);
+    } else if (a == "--warm-up") {
+      const std::string v = args.value();
+      char* end = nullptr;
+      const long n = std::strtol(v.c_str(), &end, 10);
+      if (!end || *end || n < 0 || n > 1000) {
+        std::fprintf(stderr, "vlcloc_replay: --warm-up takes a whole number of frames from 0 to 1000\n");
+        return 2;
+      }
+      opt.warm_up_frames = static_cast<int>(n);
+    } else if (a == "--no-yaw-offset") {
+      opt.localizer.carry_yaw_offset = false;
     } else if (a == "--gravity-sigma-deg" || a == "--yaw-sigma-deg") {
       // The sensor's stated accuracy weights its priors in the refinement and
       // bounds how far a refined attitude may move from it.

@@ -249,4 +249,78 @@ LocalizerTrack::Localized detail::localized_record(const LocalizationResult& r) 
   return {r.timestamp_ns, motion ? r.readout_time_s : 0.0, at_lamps, cov};
 }
 
+namespace {
+// The track's offset predicted to t_ns: its variance grown by the drift's random walk.
+std::optional<LocalizerTrack::YawOffset> predicted_offset(const LocalizerTrack& track, std::int64_t t_ns,
+                                                          const LocalizerOptions& opt) {
+  if (!track.yaw_offset || t_ns <= track.yaw_offset->timestamp_ns) return std::nullopt;
+  LocalizerTrack::YawOffset o = *track.yaw_offset;
+  const double q = opt.yaw_offset_drift_rad_per_sqrt_s;
+  o.variance_rad2 += q * q * (t_ns - o.timestamp_ns) * 1e-9;
+  o.timestamp_ns = t_ns;
+  if (!(o.variance_rad2 < opt.yaw_sigma_rad * opt.yaw_sigma_rad) || !std::isfinite(o.offset_rad)) return std::nullopt;
+  return o;
+}
+}  // namespace
+
+detail::CompassCorrection detail::compass_correction(const LocalizerTrack* track, std::int64_t t_ns,
+                                                     const std::optional<Eigen::Quaterniond>& q, bool gyro_grade,
+                                                     const LocalizerOptions& opt) {
+  CompassCorrection c{q, opt.yaw_sigma_rad, false, 0.0};
+  if (!track || !opt.carry_yaw_offset || !gyro_grade || !q || !is_finite(q->coeffs()) || !(q->norm() > 0.5)) return c;
+  const auto o = predicted_offset(*track, t_ns, opt);
+  if (!o) return c;
+  // Map and ENU differ by a turn about the vertical, so the offset turns either.
+  c.q_enu_cam = Eigen::Quaterniond(Eigen::AngleAxisd(o->offset_rad, Eigen::Vector3d::UnitZ())) * q->normalized();
+  c.yaw_sigma_rad = std::sqrt(o->variance_rad2);
+  c.applied = true;
+  c.offset_rad = o->offset_rad;
+  return c;
+}
+
+void detail::update_yaw_offset(LocalizerTrack& track, const LocalizationResult& r,
+                               const std::optional<Eigen::Quaterniond>& q, const CompassCorrection& used,
+                               bool gyro_grade, double map_north_rad, const LocalizerOptions& opt) {
+  if (!opt.carry_yaw_offset || !gyro_grade || !q || !used.q_enu_cam) {
+    track.yaw_offset.reset();
+    return;
+  }
+  const auto predicted = predicted_offset(track, r.timestamp_ns, opt);
+  if (!predicted) track.yaw_offset.reset();
+  const bool measures =
+      r.ok() && (r.method == LocalizationMethod::kTwoLedGravity || r.method == LocalizationMethod::kMultiLedGravity);
+  if (!measures) return;
+  const Eigen::Matrix3d R_enu_map = enu_from_map(map_north_rad);
+  const Eigen::Matrix3d R_sensor = R_enu_map.transpose() * q->normalized().toRotationMatrix();
+  const Eigen::Matrix3d R_prior = R_enu_map.transpose() * used.q_enu_cam->normalized().toRotationMatrix();
+  // The lamps' own yaw: the refinement's yaw prior (sigma_p) taken out of its normal
+  // matrix, I_l = Cov^-1 - e_rz e_rz^T / sigma_p^2, and out of its estimate,
+  // x_l = x + I_l^-1 e_rz (yaw - yaw_prior) / sigma_p^2 (a Gaussian posterior's
+  // factors). A closed form's yaw is its lamps' alone.
+  double yaw = yaw_difference_rad(r.map_from_cam.R, R_sensor);
+  double variance = r.covariance(5, 5);
+  if (r.refined && opt.refinement.use_yaw_prior) {
+    const double w = 1.0 / (used.yaw_sigma_rad * used.yaw_sigma_rad);
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> es(r.covariance);
+    const auto& l = es.eigenvalues();
+    if (es.info() != Eigen::Success || !(l.minCoeff() > 1e-12 * l.maxCoeff()) || !(l.minCoeff() > 0.0)) return;
+    Eigen::Matrix<double, 6, 6> I = es.eigenvectors() * l.cwiseInverse().asDiagonal() * es.eigenvectors().transpose();
+    I(5, 5) -= w;
+    const Eigen::LDLT<Eigen::Matrix<double, 6, 6>> ldlt(0.5 * (I + I.transpose()));
+    if (ldlt.info() != Eigen::Success || !ldlt.isPositive()) return;
+    const Eigen::Matrix<double, 6, 1> cov_rz = ldlt.solve(Eigen::Matrix<double, 6, 1>::Unit(5));
+    variance = cov_rz(5);
+    yaw += variance * w * yaw_difference_rad(r.map_from_cam.R, R_prior);
+  }
+  if (!(variance > 0.0) || !std::isfinite(variance) || !std::isfinite(yaw)) return;
+  // Kalman update of the prediction (without one: the compass's error, N(0, sigma^2)).
+  LocalizerTrack::YawOffset o =
+      predicted ? *predicted : LocalizerTrack::YawOffset{r.timestamp_ns, 0.0, opt.yaw_sigma_rad * opt.yaw_sigma_rad};
+  const double gain = o.variance_rad2 / (o.variance_rad2 + variance);
+  o.offset_rad += gain * std::remainder(yaw - o.offset_rad, 2.0 * kPi);
+  o.variance_rad2 *= 1.0 - gain;
+  o.timestamp_ns = r.timestamp_ns;
+  track.yaw_offset = o;
+}
+
 }  // namespace vlcloc

@@ -4,6 +4,7 @@
 #include <vlcloc/localizer.hpp>
 
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 namespace vlcloc::detail {
@@ -21,5 +22,27 @@ std::vector<LocalizerTrack::LampSighting> lamp_sightings(const Camera& camera, c
 // and its covariance without the velocity's share (else a velocity that starts
 // uncertain would stay insignificant from frame to frame).
 LocalizerTrack::Localized localized_record(const LocalizationResult& r);
+
+// The angle sensor's attitude with the track's compass offset (LocalizerOptions::
+// carry_yaw_offset) and the yaw sigma that goes with it: the offset predicted to
+// timestamp_ns when the track has one, the sensor's rotation is gyro grade and the
+// offset is better than yaw_sigma_rad; else the sensor's own (applied false).
+struct CompassCorrection {
+  std::optional<Eigen::Quaterniond> q_enu_cam;
+  double yaw_sigma_rad = 0.0;
+  bool applied = false;
+  double offset_rad = 0.0;
+};
+CompassCorrection compass_correction(const LocalizerTrack* track, std::int64_t timestamp_ns,
+                                     const std::optional<Eigen::Quaterniond>& q_enu_cam, bool gyro_grade,
+                                     const LocalizerOptions& options);
+
+// The track's compass offset after a frame: a frame solved from two or more lamps with
+// gravity measures it (its yaw without the yaw prior it was solved with, `used`, minus
+// the sensor's), a Kalman update of the prediction; without a gyro-grade rotation
+// (gyro_grade false) or a sensor attitude the offset is dropped.
+void update_yaw_offset(LocalizerTrack& track, const LocalizationResult& r,
+                       const std::optional<Eigen::Quaterniond>& q_enu_cam, const CompassCorrection& used,
+                       bool gyro_grade, double map_north_rad, const LocalizerOptions& options);
 
 }  // namespace vlcloc::detail

@@ -34,18 +34,20 @@ namespace fs = std::filesystem;
 using detail::Clock;
 using detail::ms_since;
 
-
 // The frames of the videos that frames.csv names (NAME#INDEX rows), decoded on
 // one thread, each video once and front to back, and handed to the workers by
-// row. At most `capacity` decoded frames wait for their worker. Rows of a video
+// row (twice for the rows that also warm the next block's track: `takes`). At most
+// `capacity` decoded frames wait for their workers. Rows of a video
 // out of order, past its end, or of a video that cannot be opened come back as
 // an error naming frames.csv's line and field; the other rows are unaffected.
 class VideoFeed {
  public:
-  VideoFeed(const Dataset& ds, std::size_t capacity) : ds_(ds), capacity_(std::max<std::size_t>(capacity, 1)) {
+  VideoFeed(const Dataset& ds, std::size_t capacity, std::vector<int> takes)
+      : ds_(ds), capacity_(std::max<std::size_t>(capacity, 1)), takes_(std::move(takes)) {
     const std::size_t n = ds.frames.size();
     names_.resize(n);
     slots_.resize(n);
+    takes_.resize(n, 1);
     bool any = false;
     for (std::size_t i = 0; i < n; ++i) {
       names_[i] = parse_video_frame_name(ds.frames[i].filename);
@@ -72,14 +74,17 @@ class VideoFeed {
     changed_.wait(lock, [&] { return slots_[i].state != Slot::kPending; });
     Slot& s = slots_[i];
     const bool ok = s.state == Slot::kReady;
+    const bool last = ++s.taken >= takes_[i];
     if (ok) {
-      img = std::move(s.image);
-      --buffered_;
+      img = last ? std::move(s.image) : s.image;
+      if (last) --buffered_;
     } else {
-      error = std::move(s.error);
+      error = last ? std::move(s.error) : s.error;
     }
-    s = Slot{};
-    s.state = Slot::kTaken;
+    if (last) {
+      s = Slot{};
+      s.state = Slot::kTaken;
+    }
     lock.unlock();
     changed_.notify_all();
     return ok;
@@ -88,6 +93,7 @@ class VideoFeed {
  private:
   struct Slot {
     enum State { kPending, kReady, kFailed, kTaken } state = kPending;
+    int taken = 0;
     Image image;
     std::string error;
   };
@@ -144,6 +150,7 @@ class VideoFeed {
 
   const Dataset& ds_;
   const std::size_t capacity_;
+  std::vector<int> takes_;
   std::vector<std::optional<VideoFrameName>> names_;
   std::vector<Slot> slots_;
   std::size_t buffered_ = 0;
@@ -240,20 +247,32 @@ ReplayResult replay_dataset(const Dataset& ds, const ReplayOptions& opt) {
   threads = static_cast<int>(std::min<std::size_t>(threads, std::max<std::size_t>(n, 1)));
   std::atomic<std::size_t> done{0};
   std::mutex progress_mutex;
-  // Blocks of consecutive frames, handed out in order; each block is one
-  // tracking run. A block is at most one full-search period long, so that a
-  // video's frames (decoded in order by VideoFeed) reach every worker early and
-  // the track restarts where the localizer would search the whole frame anyway.
-  const std::size_t per_thread = (n + threads - 1) / std::max(threads, 1);
-  const std::size_t block =
-      std::max<std::size_t>(1, std::min<std::size_t>(per_thread, static_cast<std::size_t>(std::max(1, opt.localizer.full_search_every))));
+  // Blocks of full_search_every consecutive frames, handed out in order; each block is
+  // one tracking run, its track warmed on the previous block's last warm_up_frames
+  // (their results dropped) so that its first frame has the velocity and compass offset
+  // a stream would have, and searching the whole frame as a stream would there. Each
+  // frame's result depends on its block and warm-up only, not on the thread count.
+  const std::size_t block = static_cast<std::size_t>(std::max(1, opt.localizer.full_search_every));
+  const std::size_t warm = std::min<std::size_t>(static_cast<std::size_t>(std::max(0, opt.warm_up_frames)), block);
   const std::size_t blocks = (n + block - 1) / block;
-  VideoFeed videos(ds, static_cast<std::size_t>(threads) * block + static_cast<std::size_t>(threads));
+  threads =
+      static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(threads), std::max<std::size_t>(blocks, 1)));
+  std::vector<int> takes(n, 1);  // a video frame that warms the next block is taken twice
+  for (std::size_t b = 1; b < blocks; ++b)
+    for (std::size_t i = b * block - warm; i < b * block; ++i) takes[i] = 2;
+  VideoFeed videos(ds, static_cast<std::size_t>(threads) * (block + warm) + static_cast<std::size_t>(threads) + warm,
+                   std::move(takes));
   std::atomic<std::size_t> next_block{0};
   const auto work = [&] {
     for (std::size_t b = next_block++; b < blocks; b = next_block++) {
       LocalizerTrack track;
-      for (std::size_t i = b * block, end = std::min(n, i + block); i < end; ++i) {
+      const std::size_t start = b * block;
+      if (start > 0) {
+        FrameOutcome dropped;
+        for (std::size_t i = start - warm; i < start; ++i) process_frame(ds, loc, opt, i, videos, track, dropped);
+        track.previous.reset();
+      }
+      for (std::size_t i = start, end = std::min(n, start + block); i < end; ++i) {
         process_frame(ds, loc, opt, i, videos, track, r.frames[i]);
         const std::size_t d = ++done;
         if (opt.progress) {

@@ -95,6 +95,16 @@ struct LocalizerOptions {
   // A new track's velocity: 0, with this uncertainty (the refinement's prior: it fits
   // the velocity then, RefinementOptions::fit_velocity).
   double new_track_velocity_sigma_mps = 1.0;
+  // The compass's yaw offset carried along the track (docs/localizer.md, "Compass
+  // offset"): a frame whose lamps fix the yaw (two or more lamps with gravity) measures
+  // the angle sensor's yaw error, and the track's next frames take the sensor's yaw
+  // corrected by it, its uncertainty grown by yaw_offset_drift_rad_per_sqrt_s times the
+  // square root of its age, while the sensor's rotation over the readout is gyro grade
+  // (its rows interpolated: a smooth error), until it is no better than yaw_sigma_rad.
+  // A fused compass error of 3 deg wandering over ~5 s changes by ~sqrt(2 sigma^2 / 5 s)
+  // = 1.9 deg per sqrt(s).
+  bool carry_yaw_offset = true;
+  double yaw_offset_drift_rad_per_sqrt_s = deg_to_rad(2.0);
 };
 
 struct LocalizationResult {
@@ -176,6 +186,15 @@ struct LocalizerTrack {
     double sigma_m = 0.0;  // its range precision (1 sigma)
   };
   std::vector<LampSighting> sightings;
+  // The compass's yaw offset (LocalizerOptions::carry_yaw_offset): the yaw measured
+  // from the lamps minus the angle sensor's, a Kalman estimate over the track's frames
+  // (a random walk from N(0, yaw_sigma_rad^2)) as of timestamp_ns.
+  struct YawOffset {
+    std::int64_t timestamp_ns = 0;
+    double offset_rad = 0.0;
+    double variance_rad2 = 0.0;
+  };
+  std::optional<YawOffset> yaw_offset;
 };
 
 // The camera's motion over the frame at timestamp_ns: the rotation from the angle

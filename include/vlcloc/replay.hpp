@@ -16,12 +16,16 @@ namespace vlcloc {
 
 struct ReplayOptions {
   LocalizerOptions localizer;
-  int threads = 0;  // 0: all cores. Frames go to the threads in blocks of consecutive
-                    // frames (at most localizer.full_search_every long, at most
-                    // frames/threads), and tracking works inside each block. Stills
-                    // are read by the worker (grey, read_image kGrey); the frames of
-                    // videos (NAME#INDEX rows) by one thread that decodes each video
+  int threads = 0;  // 0: all cores. Frames go to the threads in blocks of
+                    // localizer.full_search_every consecutive frames, and tracking works
+                    // inside each block (the results do not depend on the thread count).
+                    // Stills are read by the worker (grey, read_image kGrey); the frames
+                    // of videos (NAME#INDEX rows) by one thread that decodes each video
                     // once, in order, a few blocks ahead of the workers.
+  // Each block's track is first run on the previous block's last warm_up_frames (their
+  // results dropped): the block's first frame then has the track's velocity and compass
+  // offset (LocalizerTrack) as a stream's would. 0: each block starts a new track.
+  int warm_up_frames = 2;
   bool keep_decodes = false;  // keep each frame's DecodeResult (overlays); costs memory
   // Called from worker threads (serialised) after each frame: (frames done, total).
   std::function<void(std::size_t, std::size_t)> progress;

@@ -1,0 +1,183 @@
+// The Localizer's track across frames: the compass's yaw offset carried from a frame
+// whose lamps fix the yaw to the next frames (LocalizerOptions::carry_yaw_offset), and
+// the replay's blocks warmed on the previous block's frames (ReplayOptions::warm_up_frames).
+#include <vlcloc/localizer.hpp>
+#include <vlcloc/replay.hpp>
+#include <vlcloc/simulator.hpp>
+
+#include <support/scenes.hpp>
+
+#include <catch2/catch.hpp>
+
+#include <filesystem>
+#include <random>
+
+using namespace vlcloc;
+namespace fs = std::filesystem;
+
+namespace {
+
+// Lamps A and B 1.2 m apart and C 4 m from A, 3 m up; map north 30 deg.
+LedMap track_test_map() {
+  LedMap map;
+  map.map_north_rad = deg_to_rad(30.0);
+  map.lamps = {{"A", {0.0, 0.0, 3.0}, 0.1, 1000.0, 0.5},
+               {"B", {1.2, 0.0, 3.0}, 0.1, 1600.0, 0.3},
+               {"C", {4.0, 0.0, 3.0}, 0.1, 2200.0, 0.4}};
+  return map;
+}
+
+struct TrackFrame {
+  Pose truth;
+  Image image;
+};
+
+TrackFrame render_track_frame(const Camera& camera, const LedMap& map, const Pose& truth, std::uint64_t seed) {
+  return {truth, render_frame(camera, map, truth, 0.0, RenderOptions{}, seed).image};
+}
+
+// The angle sensor's reading: the true attitude with its compass off by bias_rad.
+Eigen::Quaterniond biased_attitude(const LedMap& map, const Pose& truth, double bias_rad) {
+  return Eigen::Quaterniond(rot_z(bias_rad) * enu_from_map(map.map_north_rad) * truth.R);
+}
+
+// A gyro-grade rotation over the readout (interpolated rows) of a camera held still.
+ReadoutMotion gyro_still_rotation(const Camera& camera) {
+  ReadoutMotion m;
+  m.rotation_tau_s = {0.0, readout_duration_s(camera)};
+  m.rotation = {Eigen::Quaterniond::Identity(), Eigen::Quaterniond::Identity()};
+  m.source = "test: gyro rows, no rotation";
+  return m;
+}
+
+}  // namespace
+
+TEST_CASE("localizer track: a one-lamp frame after a two-lamp frame takes the carried yaw", "[localizer][track]") {
+  const Camera camera = testing::test_camera();
+  const LedMap map = track_test_map();
+  const TrackFrame two = render_track_frame(
+      camera, map, {testing::upward_camera_rotation(0.3, deg_to_rad(8.0), 1.0), {0.55, -0.1, 1.0}}, 1);
+  const TrackFrame one =
+      render_track_frame(camera, map, {testing::upward_camera_rotation(0.5, deg_to_rad(6.0), 2.0), {3.5, 0.3, 1.0}}, 2);
+  const double bias = deg_to_rad(4.0);  // the compass's error, the same in both frames
+  const std::int64_t t0 = 1'000'000'000, t1 = t0 + 33'333'333;
+  const ReadoutMotion gyro = gyro_still_rotation(camera);
+  LocalizerOptions o;
+  o.use_tracking = false;
+  const Localizer loc(camera, map, o);
+  const auto run = [&](const Localizer& l, LocalizerTrack* track, const std::optional<ReadoutMotion>& sensor,
+                       std::int64_t t_one) {
+    const auto a = l.localize(two.image.view(), t0, biased_attitude(map, two.truth, bias), sensor, track);
+    INFO(a.why);
+    REQUIRE(a.ok());
+    REQUIRE(a.lamp_ids.size() == 2);
+    return l.localize(one.image.view(), t_one, biased_attitude(map, one.truth, bias), sensor, track);
+  };
+  LocalizerTrack track;
+  const auto b = run(loc, &track, gyro, t1);
+  INFO(b.why);
+  REQUIRE(b.ok());
+  REQUIRE(b.method == LocalizationMethod::kOneLedCompass);
+  const double yaw_error = std::abs(yaw_difference_rad(b.map_from_cam.R, one.truth.R));
+  CHECK(b.why.find("compass yaw offset") != std::string::npos);
+  CHECK(yaw_error < deg_to_rad(0.3));
+  // The offset the track holds: the bias, measured by the two lamps' yaw.
+  REQUIRE(track.yaw_offset);
+  CHECK(std::abs(track.yaw_offset->offset_rad + bias) < deg_to_rad(0.3));
+  // The covariance says the offset's precision, not the compass's.
+  CHECK(std::sqrt(b.covariance(5, 5)) < 0.5 * o.yaw_sigma_rad);
+
+  // Without the carry, without a track, without a gyro-grade rotation or long after
+  // (the offset's uncertainty grown past the compass's): the compass's yaw, 4 deg off.
+  LocalizerOptions no_carry = o;
+  no_carry.carry_yaw_offset = false;
+  const Localizer loc_no_carry(camera, map, no_carry);
+  LocalizerTrack t2, t3, t4;
+  const double long_after_s = 1.1 * std::pow(o.yaw_sigma_rad / o.yaw_offset_drift_rad_per_sqrt_s, 2.0);
+  for (const auto& c : {run(loc_no_carry, &t2, gyro, t1), run(loc, nullptr, gyro, t1), run(loc, &t3, std::nullopt, t1),
+                        run(loc, &t4, gyro, t0 + static_cast<std::int64_t>(long_after_s * 1e9))}) {
+    INFO(c.why);
+    REQUIRE(c.ok());
+    CHECK(c.why.find("compass yaw offset") == std::string::npos);
+    CHECK(std::abs(std::abs(yaw_difference_rad(c.map_from_cam.R, one.truth.R)) - bias) < deg_to_rad(0.3));
+  }
+  CHECK_FALSE(t3.yaw_offset);  // no gyro-grade rotation: nothing carried
+}
+
+TEST_CASE("localizer track: the measured offset is the lamps' yaw without the compass prior", "[localizer][track]") {
+  // Over random poses under two lamps and random compass errors: the offset the track
+  // takes from a refined two-lamp frame (its yaw prior taken out of the fit's normal
+  // matrix) against an independent fit of the same frame without a yaw prior.
+  if (!refinement_available()) return;
+  const Camera camera = testing::test_camera();
+  const LedMap map = track_test_map();
+  const ReadoutMotion gyro = gyro_still_rotation(camera);
+  LocalizerOptions o;
+  o.use_tracking = false;
+  LocalizerOptions no_prior = o;
+  no_prior.refinement.use_yaw_prior = false;
+  const Localizer loc(camera, map, o), loc_no_prior(camera, map, no_prior);
+  std::mt19937_64 rng(19);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  int checked = 0;
+  for (int k = 0; k < 12; ++k) {
+    const Pose truth{testing::upward_camera_rotation(kPi * U(rng), deg_to_rad(6.0 + 4.0 * U(rng)), kPi * U(rng)),
+                     {0.6 + 0.3 * U(rng), 0.2 * U(rng), 1.0 + 0.3 * U(rng)}};
+    const TrackFrame f = render_track_frame(camera, map, truth, 100 + k);
+    const double bias = deg_to_rad(5.0) * U(rng);
+    const auto q = biased_attitude(map, truth, bias);
+    LocalizerTrack track;
+    const auto a = loc.localize(f.image.view(), 1'000'000'000, q, gyro, &track);
+    const auto b = loc_no_prior.localize(f.image.view(), 1'000'000'000, q, gyro, nullptr);
+    INFO("pose " << k << ": " << a.why << " | " << b.why);
+    if (!a.ok() || !b.ok() || a.lamp_ids.size() != 2 || !a.refined || !b.refined) continue;
+    REQUIRE(track.yaw_offset);
+    // The first measurement's Kalman gain from the compass's N(0, sigma^2).
+    const Eigen::Matrix3d R_sensor = map_from_enu(map.map_north_rad) * q.toRotationMatrix();
+    const double v = b.covariance(5, 5);
+    const double s2 = o.yaw_sigma_rad * o.yaw_sigma_rad;
+    const double expected = s2 / (s2 + v) * yaw_difference_rad(b.map_from_cam.R, R_sensor);
+    INFO("offset " << rad_to_deg(track.yaw_offset->offset_rad) << " deg, expected " << rad_to_deg(expected)
+                   << " deg, true " << rad_to_deg(-bias) << " deg");
+    // Exact for a Gaussian posterior; the fit is nonlinear (measured: < 1e-5 deg apart).
+    CHECK(std::abs(track.yaw_offset->offset_rad - expected) < deg_to_rad(1e-3));
+    CHECK(std::abs(track.yaw_offset->variance_rad2 - s2 * v / (s2 + v)) < 0.2 * v);
+    CHECK(std::isfinite(track.yaw_offset->offset_rad));
+    ++checked;
+  }
+  CHECK(checked >= 9);
+}
+
+TEST_CASE("replay: blocks warmed on the previous block's frames, the same with 1 and 2 threads", "[replay][track]") {
+  const fs::path dir = fs::temp_directory_path() / "vlcloc_test_localizer_track_walk";
+  fs::remove_all(dir);
+  simulate_dataset(simulation_preset("walk-turn"), dir.string(), 5, 20);
+  const Dataset ds = read_dataset(dir.string());
+  ReplayOptions o;
+  o.localizer.full_search_every = 10;
+  o.threads = 1;
+  const ReplayResult r1 = replay_dataset(ds, o);
+  o.threads = 2;
+  const ReplayResult r2 = replay_dataset(ds, o);
+  o.warm_up_frames = 0;
+  const ReplayResult cold = replay_dataset(ds, o);
+  REQUIRE(r1.frames.size() == 20);
+  for (std::size_t i = 0; i < r1.frames.size(); ++i) {
+    const auto &a = r1.frames[i].result, &b = r2.frames[i].result;
+    CHECK(a.ok() == b.ok());
+    if (a.ok() && b.ok()) {
+      CHECK(a.map_from_cam.t == b.map_from_cam.t);
+      CHECK(a.map_from_cam.R == b.map_from_cam.R);
+    }
+  }
+  // The second block's first frame: with the warm-up its velocity comes from the track
+  // (the lamps seen in the frame before); without, it is a new track's.
+  const auto& warm = r1.frames[10].result;
+  const auto& fresh = cold.frames[10].result;
+  INFO(warm.why << " | " << fresh.why);
+  REQUIRE(warm.ok());
+  REQUIRE(fresh.ok());
+  CHECK(warm.why.find("new track") == std::string::npos);
+  CHECK(fresh.why.find("new track") != std::string::npos);
+  CHECK_FALSE(warm.decode.used_tracking);  // a full search, as a stream's would be there
+}
