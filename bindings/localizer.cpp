@@ -65,7 +65,11 @@ void bind_localizer(py::module_& m) {
       .def_readwrite("acceleration_sigma_mps2", &LocalizerOptions::acceleration_sigma_mps2)
       .def_readwrite("motion_significance", &LocalizerOptions::motion_significance,
                      "Chi-square (3 dof) tail probability for using the track's rotation rate (without the sensor).")
-      .def_readwrite("new_track_velocity_sigma_mps", &LocalizerOptions::new_track_velocity_sigma_mps);
+      .def_readwrite("new_track_velocity_sigma_mps", &LocalizerOptions::new_track_velocity_sigma_mps)
+      .def_readwrite("carry_yaw_offset", &LocalizerOptions::carry_yaw_offset,
+                     "Carry the compass's yaw offset, measured by frames with 2+ lamps, along the track.")
+      .def_readwrite("yaw_offset_drift_rad_per_sqrt_s", &LocalizerOptions::yaw_offset_drift_rad_per_sqrt_s,
+                     "The carried offset's uncertainty grows by this times sqrt(its age in s).");
 
   py::class_<LocalizationResult>(m, "LocalizationResult",
                                  "One frame's pose, or why there is none (reason, why). Never raises per frame.")
@@ -117,12 +121,20 @@ void bind_localizer(py::module_& m) {
       .def_readonly("camera_position_m", &LocalizerTrack::LampSighting::camera_position_m)
       .def_readonly("sigma_m", &LocalizerTrack::LampSighting::sigma_m, "Its range precision, 1 sigma.");
 
+  py::class_<LocalizerTrack::YawOffset>(m, "YawOffset",
+                                        "The compass's yaw offset: the lamps' yaw minus the angle sensor's.")
+      .def_readonly("timestamp_ns", &LocalizerTrack::YawOffset::timestamp_ns)
+      .def_readonly("offset_rad", &LocalizerTrack::YawOffset::offset_rad)
+      .def_readonly("variance_rad2", &LocalizerTrack::YawOffset::variance_rad2);
+
   py::class_<LocalizerTrack>(m, "LocalizerTrack",
                              "Tracking state of one camera stream (owned by the caller; one per stream).")
       .def(py::init<>())
       .def_readonly("previous", &LocalizerTrack::previous, "The previous frame's DecodeResult, or None.")
       .def_readonly("sightings", &LocalizerTrack::sightings,
                     "The last frame's lamps seen one by one (the velocity across frames).")
+      .def_readonly("yaw_offset", &LocalizerTrack::yaw_offset,
+                    "The compass's yaw offset carried along the track (YawOffset), or None.")
       .def_readwrite("frames_since_full_search", &LocalizerTrack::frames_since_full_search)
       .def(
           "reset", [](LocalizerTrack& t) { t = LocalizerTrack{}; }, "Forgets the previous frame.");

@@ -55,20 +55,23 @@ py::dict summary_dict(const ReplaySummary& s) {
 void bind_replay(py::module_& m) {
   // ---- Replay -------------------------------------------------------------------------------
   py::class_<ReplayOptions>(m, "ReplayOptions", "Options of replay_dataset.")
-      .def(py::init([](const LocalizerOptions& lo, int threads, bool keep, const py::object& progress) {
+      .def(py::init([](const LocalizerOptions& lo, int threads, bool keep, const py::object& progress, int warm_up) {
              ReplayOptions o;
              o.localizer = lo;
              o.threads = threads;
              o.keep_decodes = keep;
              o.progress = threadsafe_callback<std::size_t, std::size_t>(progress);
+             o.warm_up_frames = warm_up;
              return o;
            }),
            py::arg("localizer") = LocalizerOptions{}, py::arg("threads") = 0, py::arg("keep_decodes") = false,
-           py::arg("progress") = py::none(),
+           py::arg("progress") = py::none(), py::arg("warm_up_frames") = ReplayOptions{}.warm_up_frames,
            "threads: 0 = all cores; progress(done, total) is called (serialised) from worker threads.")
       .def_readwrite("localizer", &ReplayOptions::localizer)
       .def_readwrite("threads", &ReplayOptions::threads)
       .def_readwrite("keep_decodes", &ReplayOptions::keep_decodes)
+      .def_readwrite("warm_up_frames", &ReplayOptions::warm_up_frames,
+                     "Each block's track first runs on the previous block's last N frames (results dropped).")
       .def_property(
           "progress", [](const ReplayOptions& o) { return static_cast<bool>(o.progress); },
           [](ReplayOptions& o, const py::object& f) { o.progress = threadsafe_callback<std::size_t, std::size_t>(f); },

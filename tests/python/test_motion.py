@@ -40,6 +40,12 @@ def test_localizer_options_and_refine_pose_motion():
     o = v.LocalizerOptions(per_line_motion=False, track_max_gap_s=0.1)
     assert not o.per_line_motion and o.track_max_gap_s == pytest.approx(0.1)
     assert v.LocalizerOptions().per_line_motion
+    assert v.LocalizerOptions().carry_yaw_offset
+    assert v.LocalizerOptions(carry_yaw_offset=False).carry_yaw_offset is False
+    assert v.LocalizerOptions().yaw_offset_drift_rad_per_sqrt_s == pytest.approx(math.radians(2.0))
+    assert v.LocalizerTrack().yaw_offset is None
+    assert v.ReplayOptions().warm_up_frames == 2
+    assert v.ReplayOptions(warm_up_frames=0).warm_up_frames == 0
     assert v.RefinementOptions().fit_velocity and not v.ReadoutMotion().fit_velocity
     cam = v.Camera(width=640, height=480, K=np.array([[500.0, 0, 319.5], [0, 500.0, 239.5], [0, 0, 1]]),
                    line_time_s=30e-6)
