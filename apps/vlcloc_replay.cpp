@@ -34,8 +34,10 @@ void usage(std::FILE* out) {
                "  --per-line-motion      the time model: each lamp seen from the pose at its lines'\n"
                "                    time (docs/localizer.md; the default)\n"
                "  --frame-as-one-pose    every lamp seen at the frame's timestamp\n"
+               "  --block N         frames one worker replays with one track (default 60; 0: all,\n"
+               "                    on one thread)\n"
                "  --warm-up N       warm each block's track on the previous block's last N frames\n"
-               "                    (default 2; 0: each block of 15 frames starts a new track)\n"
+               "                    (default 4; 0: each block starts a new track)\n"
                "  --no-yaw-offset   do not carry the compass's yaw offset along the track\n"
                "  --quiet           no progress bar\n"
                "  -h, --help        this text\n"
@@ -100,15 +102,15 @@ int main(int argc, char** argv) {
         return 2;
       }
       opt.threads = static_cast<int>(n);
-    } else if (a == "--warm-up") {
+    } else if (a == "--warm-up" || a == "--block") {
       const std::string v = args.value();
       char* end = nullptr;
       const long n = std::strtol(v.c_str(), &end, 10);
-      if (!end || *end || n < 0 || n > 1000) {
-        std::fprintf(stderr, "vlcloc_replay: --warm-up takes a whole number of frames from 0 to 1000\n");
+      if (!end || *end || n < 0 || n > 1000000) {
+        std::fprintf(stderr, "vlcloc_replay: %s takes a whole number of frames from 0 to 1000000\n", a.c_str());
         return 2;
       }
-      opt.warm_up_frames = static_cast<int>(n);
+      (a == "--block" ? opt.block_frames : opt.warm_up_frames) = static_cast<int>(n);
     } else if (a == "--no-yaw-offset") {
       opt.localizer.carry_yaw_offset = false;
     } else if (a == "--gravity-sigma-deg" || a == "--yaw-sigma-deg") {

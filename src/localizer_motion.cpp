@@ -316,8 +316,16 @@ void detail::update_yaw_offset(LocalizerTrack& track, const LocalizationResult& 
   // Kalman update of the prediction (without one: the compass's error, N(0, sigma^2)).
   LocalizerTrack::YawOffset o =
       predicted ? *predicted : LocalizerTrack::YawOffset{r.timestamp_ns, 0.0, opt.yaw_sigma_rad * opt.yaw_sigma_rad};
+  // Innovation gate: a frame whose lamps' yaw disagrees with the prediction beyond the
+  // chi-square (1 dof) 1e-3 quantile of their summed variance is an outlier (a wrong
+  // fit: walk-turn, seed 3, frame 121, two lamps, 6 deg off, moved the offset by 3 deg
+  // for the next 22 one-lamp frames) and leaves the offset as predicted; a true change
+  // passes once the prediction's variance has grown (its drift) to cover it.
+  constexpr double kGateChi2 = 10.828;
+  const double innovation = std::remainder(yaw - o.offset_rad, 2.0 * kPi);
+  if (innovation * innovation > kGateChi2 * (o.variance_rad2 + variance)) return;
   const double gain = o.variance_rad2 / (o.variance_rad2 + variance);
-  o.offset_rad += gain * std::remainder(yaw - o.offset_rad, 2.0 * kPi);
+  o.offset_rad += gain * innovation;
   o.variance_rad2 *= 1.0 - gain;
   o.timestamp_ns = r.timestamp_ns;
   track.yaw_offset = o;

@@ -247,12 +247,14 @@ ReplayResult replay_dataset(const Dataset& ds, const ReplayOptions& opt) {
   threads = static_cast<int>(std::min<std::size_t>(threads, std::max<std::size_t>(n, 1)));
   std::atomic<std::size_t> done{0};
   std::mutex progress_mutex;
-  // Blocks of full_search_every consecutive frames, handed out in order; each block is
-  // one tracking run, its track warmed on the previous block's last warm_up_frames
-  // (their results dropped) so that its first frame has the velocity and compass offset
-  // a stream would have, and searching the whole frame as a stream would there. Each
-  // frame's result depends on its block and warm-up only, not on the thread count.
-  const std::size_t block = static_cast<std::size_t>(std::max(1, opt.localizer.full_search_every));
+  // Blocks of block_frames consecutive frames, handed out in order; each block is one
+  // tracking run, its track warmed on the previous block's last warm_up_frames (their
+  // results dropped) so that its first frame has the velocity and compass offset a
+  // stream would have; it searches the whole frame there and every full_search_every
+  // frames after. Each frame's result depends on its block and warm-up only, not on the
+  // thread count.
+  const std::size_t block =
+      opt.block_frames > 0 ? static_cast<std::size_t>(opt.block_frames) : std::max<std::size_t>(n, 1);
   const std::size_t warm = std::min<std::size_t>(static_cast<std::size_t>(std::max(0, opt.warm_up_frames)), block);
   const std::size_t blocks = (n + block - 1) / block;
   threads =

@@ -1,6 +1,6 @@
 // The Localizer's track across frames: the compass's yaw offset carried from a frame
 // whose lamps fix the yaw to the next frames (LocalizerOptions::carry_yaw_offset), and
-// the replay's blocks warmed on the previous block's frames (ReplayOptions::warm_up_frames).
+// its innovation gate, and the replay's blocks (ReplayOptions::block_frames, warm_up_frames).
 #include <vlcloc/localizer.hpp>
 #include <vlcloc/replay.hpp>
 #include <vlcloc/simulator.hpp>
@@ -148,13 +148,51 @@ TEST_CASE("localizer track: the measured offset is the lamps' yaw without the co
   CHECK(checked >= 9);
 }
 
+TEST_CASE("localizer track: a two-lamp yaw far off the carried offset leaves it as predicted", "[localizer][track]") {
+  // The innovation gate: the track holds an offset, and a two-lamp frame measures the
+  // compass's true error; 8 deg from the held offset (an outlier at its 0.3 deg) the
+  // offset stays, 0.2 deg from it the Kalman update takes it.
+  const Camera camera = testing::test_camera();
+  const LedMap map = track_test_map();
+  const TrackFrame two = render_track_frame(
+      camera, map, {testing::upward_camera_rotation(0.3, deg_to_rad(8.0), 1.0), {0.55, -0.1, 1.0}}, 1);
+  const double bias = deg_to_rad(4.0);  // the measured offset is -bias
+  const std::int64_t t0 = 1'000'000'000, t1 = t0 + 33'333'333;
+  LocalizerOptions o;
+  o.use_tracking = false;
+  const Localizer loc(camera, map, o);
+  const auto q = biased_attitude(map, two.truth, bias);
+  for (const double held_deg : {+4.0, -3.8}) {
+    LocalizerTrack track;
+    const double held = deg_to_rad(held_deg), variance = std::pow(deg_to_rad(0.3), 2.0);
+    track.yaw_offset = LocalizerTrack::YawOffset{t0, held, variance};
+    const auto r = loc.localize(two.image.view(), t1, q, gyro_still_rotation(camera), &track);
+    INFO("held " << held_deg << " deg: " << r.why);
+    REQUIRE(r.ok());
+    REQUIRE(r.lamp_ids.size() == 2);
+    REQUIRE(track.yaw_offset);
+    if (held_deg > 0) {  // rejected: untouched
+      CHECK(track.yaw_offset->offset_rad == held);
+      CHECK(track.yaw_offset->timestamp_ns == t0);
+    } else {  // taken: moved towards -bias, its variance below the prediction's
+      CHECK(track.yaw_offset->timestamp_ns == t1);
+      CHECK(track.yaw_offset->offset_rad < held);
+      CHECK(track.yaw_offset->offset_rad > -bias - deg_to_rad(0.3));
+      CHECK(track.yaw_offset->variance_rad2 < variance);
+    }
+  }
+}
+
 TEST_CASE("replay: blocks warmed on the previous block's frames, the same with 1 and 2 threads", "[replay][track]") {
   const fs::path dir = fs::temp_directory_path() / "vlcloc_test_localizer_track_walk";
   fs::remove_all(dir);
   simulate_dataset(simulation_preset("walk-turn"), dir.string(), 5, 20);
   const Dataset ds = read_dataset(dir.string());
   ReplayOptions o;
-  o.localizer.full_search_every = 10;
+  o.localizer.full_search_every = 5;
+  o.block_frames = 10;
+  o.warm_up_frames = 2;
+  o.keep_decodes = true;  // to see which frames were full searches
   o.threads = 1;
   const ReplayResult r1 = replay_dataset(ds, o);
   o.threads = 2;
@@ -162,6 +200,8 @@ TEST_CASE("replay: blocks warmed on the previous block's frames, the same with 1
   o.warm_up_frames = 0;
   const ReplayResult cold = replay_dataset(ds, o);
   REQUIRE(r1.frames.size() == 20);
+  CHECK(r1.summary.threads == 1);
+  CHECK(r2.summary.threads == 2);
   for (std::size_t i = 0; i < r1.frames.size(); ++i) {
     const auto &a = r1.frames[i].result, &b = r2.frames[i].result;
     CHECK(a.ok() == b.ok());
@@ -169,6 +209,12 @@ TEST_CASE("replay: blocks warmed on the previous block's frames, the same with 1
       CHECK(a.map_from_cam.t == b.map_from_cam.t);
       CHECK(a.map_from_cam.R == b.map_from_cam.R);
     }
+  }
+  // Inside a block: a full search at its first frame and every full_search_every frames
+  // (in between the decoder tracks, or searches the frame when it lost a lamp).
+  for (std::size_t i = 0; i < r1.frames.size(); i += 5) {
+    INFO("frame " << i);
+    CHECK_FALSE(r1.frames[i].result.decode.used_tracking);
   }
   // The second block's first frame: with the warm-up its velocity comes from the track
   // (the lamps seen in the frame before); without, it is a new track's.
@@ -180,4 +226,36 @@ TEST_CASE("replay: blocks warmed on the previous block's frames, the same with 1
   CHECK(warm.why.find("new track") == std::string::npos);
   CHECK(fresh.why.find("new track") != std::string::npos);
   CHECK_FALSE(warm.decode.used_tracking);  // a full search, as a stream's would be there
+}
+
+TEST_CASE("replay: block_frames 0 replays the dataset as one track", "[replay][track]") {
+  const fs::path dir = fs::temp_directory_path() / "vlcloc_test_localizer_track_stream";
+  fs::remove_all(dir);
+  simulate_dataset(simulation_preset("walk-turn"), dir.string(), 6, 12);
+  const Dataset ds = read_dataset(dir.string());
+  ReplayOptions o;
+  o.threads = 2;
+  o.block_frames = 0;
+  const ReplayResult whole = replay_dataset(ds, o);
+  o.block_frames = 12;  // one block of all 12 frames
+  const ReplayResult one_block = replay_dataset(ds, o);
+  o.block_frames = 6;
+  const ReplayResult two_blocks = replay_dataset(ds, o);
+  REQUIRE(whole.frames.size() == 12);
+  CHECK(whole.summary.threads == 1);  // one block: one worker
+  CHECK(two_blocks.summary.threads == 2);
+  std::size_t with_history = 0;
+  for (std::size_t i = 0; i < whole.frames.size(); ++i) {
+    const auto &a = whole.frames[i].result, &b = one_block.frames[i].result;
+    CHECK(a.ok() == b.ok());
+    if (a.ok() && b.ok()) CHECK(a.map_from_cam.t == b.map_from_cam.t);
+    // Two localized frames before: the track's velocity, never a new track's.
+    if (i >= 2 && whole.frames[i - 1].result.ok() && whole.frames[i - 2].result.ok()) {
+      ++with_history;
+      INFO("frame " << i << ": " << a.why);
+      CHECK(a.why.find("new track") == std::string::npos);
+    }
+  }
+  CHECK(with_history >= 6);
+  CHECK(two_blocks.frames[6].result.timestamp_ns == ds.frames[6].timestamp_ns);
 }

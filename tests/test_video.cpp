@@ -314,7 +314,7 @@ TEST_CASE("replay: many video rows with few threads keep memory bounded and fini
     ReplayOptions o;
     o.threads = threads;
     o.localizer.solver = SolverChoice::kExact;
-    o.localizer.full_search_every = 2;  // blocks of 2 frames
+    o.block_frames = 2;  // blocks of 2 frames, each warmed on the 2 before it (video rows taken twice)
     const ReplayResult r = replay_dataset(read_dataset(mkv.string()), o);
     CHECK(r.summary.localized == 6);
   }

@@ -16,16 +16,22 @@ namespace vlcloc {
 
 struct ReplayOptions {
   LocalizerOptions localizer;
-  int threads = 0;  // 0: all cores. Frames go to the threads in blocks of
-                    // localizer.full_search_every consecutive frames, and tracking works
-                    // inside each block (the results do not depend on the thread count).
-                    // Stills are read by the worker (grey, read_image kGrey); the frames
-                    // of videos (NAME#INDEX rows) by one thread that decodes each video
-                    // once, in order, a few blocks ahead of the workers.
+  int threads = 0;  // 0: all cores. Frames go to the threads in blocks of block_frames
+                    // consecutive frames, one track each (the results do not depend on
+                    // the thread count). Stills are read by the worker (grey, read_image
+                    // kGrey); the frames of videos (NAME#INDEX rows) by one thread that
+                    // decodes each video once, in order, up to threads x (block_frames +
+                    // warm_up_frames) frames ahead of the workers (a 1080p grey frame: 2 MB).
+  // The frames one worker replays with one track (LocalizerTrack: tracking, velocity,
+  // compass offset); full searches at its first frame and every
+  // localizer.full_search_every frames after. Longer blocks restart the track less often
+  // and leave fewer blocks to share among the threads (docs/localizer.md, "Replay").
+  // 0: the whole dataset is one block (one thread, a stream's track).
+  int block_frames = 60;
   // Each block's track is first run on the previous block's last warm_up_frames (their
   // results dropped): the block's first frame then has the track's velocity and compass
   // offset (LocalizerTrack) as a stream's would. 0: each block starts a new track.
-  int warm_up_frames = 2;
+  int warm_up_frames = 4;
   bool keep_decodes = false;  // keep each frame's DecodeResult (overlays); costs memory
   // Called from worker threads (serialised) after each frame: (frames done, total).
   std::function<void(std::size_t, std::size_t)> progress;
