@@ -20,7 +20,7 @@ struct ReplayOptions {
                     // consecutive frames, one track each (the results do not depend on
                     // the thread count). Stills are read by the worker (grey, read_image
                     // kGrey); the frames of videos (NAME#INDEX rows) by one thread that
-                    // decodes each video once, in order, up to threads x (block_frames +
+                    // decodes each video once, in order, about threads x (block_frames +
                     // warm_up_frames) frames ahead of the workers (a 1080p grey frame: 2 MB).
   // The frames one worker replays with one track (LocalizerTrack: tracking, velocity,
   // compass offset); full searches at its first frame and every
