@@ -55,21 +55,27 @@ py::dict summary_dict(const ReplaySummary& s) {
 void bind_replay(py::module_& m) {
   // ---- Replay -------------------------------------------------------------------------------
   py::class_<ReplayOptions>(m, "ReplayOptions", "Options of replay_dataset.")
-      .def(py::init([](const LocalizerOptions& lo, int threads, bool keep, const py::object& progress, int warm_up) {
+      .def(py::init([](const LocalizerOptions& lo, int threads, bool keep, const py::object& progress, int warm_up,
+                       int block) {
              ReplayOptions o;
              o.localizer = lo;
              o.threads = threads;
              o.keep_decodes = keep;
              o.progress = threadsafe_callback<std::size_t, std::size_t>(progress);
              o.warm_up_frames = warm_up;
+             o.block_frames = block;
              return o;
            }),
            py::arg("localizer") = LocalizerOptions{}, py::arg("threads") = 0, py::arg("keep_decodes") = false,
            py::arg("progress") = py::none(), py::arg("warm_up_frames") = ReplayOptions{}.warm_up_frames,
+           py::arg("block_frames") = ReplayOptions{}.block_frames,
            "threads: 0 = all cores; progress(done, total) is called (serialised) from worker threads.")
       .def_readwrite("localizer", &ReplayOptions::localizer)
       .def_readwrite("threads", &ReplayOptions::threads)
       .def_readwrite("keep_decodes", &ReplayOptions::keep_decodes)
+      .def_readwrite("block_frames", &ReplayOptions::block_frames,
+                     "Frames one worker replays with one track (full searches every "
+                     "localizer.full_search_every frames inside it); 0: the whole dataset, one thread.")
       .def_readwrite("warm_up_frames", &ReplayOptions::warm_up_frames,
                      "Each block's track first runs on the previous block's last N frames (results dropped).")
       .def_property(

@@ -3211,10 +3211,18 @@ class ReplayOptions:
     """
     keep_decodes: bool
     localizer: LocalizerOptions
-    def __init__(self, localizer: LocalizerOptions = ..., threads: typing.SupportsInt | typing.SupportsIndex = 0, keep_decodes: bool = False, progress: typing.Any = None, warm_up_frames: typing.SupportsInt | typing.SupportsIndex = 2) -> None:
+    def __init__(self, localizer: LocalizerOptions = ..., threads: typing.SupportsInt | typing.SupportsIndex = 0, keep_decodes: bool = False, progress: typing.Any = None, warm_up_frames: typing.SupportsInt | typing.SupportsIndex = 4, block_frames: typing.SupportsInt | typing.SupportsIndex = 60) -> None:
         """
         threads: 0 = all cores; progress(done, total) is called (serialised) from worker threads.
         """
+    @property
+    def block_frames(self) -> int:
+        """
+        Frames one worker replays with one track (full searches every localizer.full_search_every frames inside it); 0: the whole dataset, one thread.
+        """
+    @block_frames.setter
+    def block_frames(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
     @property
     def progress(self) -> bool:
         """

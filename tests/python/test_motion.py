@@ -44,7 +44,9 @@ def test_localizer_options_and_refine_pose_motion():
     assert v.LocalizerOptions(carry_yaw_offset=False).carry_yaw_offset is False
     assert v.LocalizerOptions().yaw_offset_drift_rad_per_sqrt_s == pytest.approx(math.radians(2.0))
     assert v.LocalizerTrack().yaw_offset is None
-    assert v.ReplayOptions().warm_up_frames == 2
+    assert v.ReplayOptions().warm_up_frames == 4
+    assert v.ReplayOptions().block_frames == 60
+    assert v.ReplayOptions(block_frames=0).block_frames == 0
     assert v.ReplayOptions(warm_up_frames=0).warm_up_frames == 0
     assert v.RefinementOptions().fit_velocity and not v.ReadoutMotion().fit_velocity
     cam = v.Camera(width=640, height=480, K=np.array([[500.0, 0, 319.5], [0, 500.0, 239.5], [0, 0, 1]]),
