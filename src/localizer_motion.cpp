@@ -288,7 +288,7 @@ void detail::update_yaw_offset(LocalizerTrack& track, const LocalizationResult& 
   const auto predicted = predicted_offset(track, r.timestamp_ns, opt);
   if (!predicted) track.yaw_offset.reset();
   const bool measures =
-      r.ok() && (r.method == LocalizationMethod::kTwoLedGravity || r.method == LocalizationMethod::kMultiLedGravity);
+      r.ok() && (r.method == LocalizationMethod::kTwoLampGravity || r.method == LocalizationMethod::kMultiLampGravity);
   if (!measures) return;
   const Eigen::Matrix3d R_enu_map = enu_from_map(map_north_rad);
   const Eigen::Matrix3d R_sensor = R_enu_map.transpose() * q->normalized().toRotationMatrix();

@@ -156,9 +156,9 @@ TEST_CASE("reflector rings and uneven emitters: the outline's blur is read at it
       if (d.kind == Distractor::Kind::kReflection) reflection_blur_px = std::hypot(d.blur_sigma_px, truth);
     REQUIRE(reflection_blur_px > 0.0);
     for (const DetectedLamp& L : res.lamps) {
-      INFO("frame " << k << ": " << L.note << ", rim blur " << L.blur_sigma_px << " px, rendered " << truth
+      INFO("frame " << k << ": " << L.why << ", rim blur " << L.blur_sigma_px << " px, rendered " << truth
                     << " (reflection " << reflection_blur_px << ")");
-      if (L.note.find("blurred outline") != std::string::npos) {
+      if (L.why.find("blurred outline") != std::string::npos) {
         ++reflections;
         CHECK(std::abs(L.blur_sigma_px - reflection_blur_px) < 0.3);
       }
@@ -207,7 +207,7 @@ TEST_CASE("saturated lamps of one map are not read as dim: their on-level above 
                           (L.ellipse.center - t.ellipse.center).norm() <= std::max(3.0, 0.3 * t.ellipse.semi_major));
         if (!core) continue;
         ++at_core;
-        dim += L.note.rfind("dim for a lamp", 0) == 0;
+        dim += L.why.rfind("dim for a lamp", 0) == 0;
       }
     }
   };

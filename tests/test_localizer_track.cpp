@@ -77,7 +77,7 @@ TEST_CASE("localizer track: a one-lamp frame after a two-lamp frame takes the ca
   const auto b = run(loc, &track, gyro, t1);
   INFO(b.why);
   REQUIRE(b.ok());
-  REQUIRE(b.method == LocalizationMethod::kOneLedCompass);
+  REQUIRE(b.method == LocalizationMethod::kOneLampCompass);
   const double yaw_error = std::abs(yaw_difference_rad(b.map_from_cam.R, one.truth.R));
   CHECK(b.why.find("compass yaw offset") != std::string::npos);
   CHECK(yaw_error < deg_to_rad(0.3));
