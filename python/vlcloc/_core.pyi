@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['AndroidOrientation', 'AttitudeMeasurement', 'AttitudeNoise', 'AttitudeSample', 'CalibrationFormat', 'Camera', 'CameraFile', 'CameraResponse', 'CentrePose', 'CentreSolution', 'CodeCheckOptions', 'CodeCheckResult', 'CodePairCheck', 'CrlbResult', 'Dataset', 'DatasetError', 'DecodeResult', 'DecoderOptions', 'DetectedLamp', 'DeviceMounting', 'Distractor', 'Ellipse', 'ErrorStats', 'ExactOptions', 'ExactSolution', 'FrameEncoding', 'FrameOutcome', 'FrameRecord', 'GlarePsf', 'GroundTruthSample', 'ImageConic', 'Lamp', 'LampCentreObservation', 'LampCode', 'LampObservation', 'LampRadiance', 'LampRelative', 'LampSighting', 'LampSurvey', 'LampSurveyStatus', 'LampTruth', 'LedMap', 'LineTimeEstimate', 'LocalizationMethod', 'LocalizationResult', 'Localizer', 'LocalizerOptions', 'LocalizerTrack', 'MeasuredCode', 'P3pOptions', 'PI', 'PatentAngles', 'PatentLampObservation', 'PatentOptions', 'PatentProblem', 'PatentRollConvention', 'PatentSolution', 'PatentZPairing', 'PnpOptions', 'Pose', 'Readout', 'ReadoutMotion', 'ReadoutRotationOptions', 'Reason', 'RefinementBackend', 'RefinementOptions', 'RefinementResult', 'RejectedBlob', 'RenderOptions', 'RenderedFrame', 'ReplayOptions', 'ReplayResult', 'ReplaySummary', 'SimulationScene', 'SimulationSummary', 'SolverChoice', 'StripeCode', 'StripeDecoder', 'StripeFit', 'StripeHypothesis', 'SurveyOptions', 'SurveyResult', 'ToneCurve', 'Trajectory', 'Up2pOptions', 'VideoCodec', 'VideoReader', 'VideoWriter', 'YawOffset', 'android_orientation', 'attitude_from_patent_angles', 'bearing_enu', 'built_with_ceres', 'centre_reprojection_residual_px', 'check_codes', 'code_distance', 'conic_from_ellipse', 'conic_reprojection_residual_px', 'convert_dataset', 'deg_to_rad', 'disk_image_conic', 'distort_normalized', 'draw_decode_overlay', 'ellipse_from_conic', 'enu_from_android', 'enu_from_map', 'error_stats', 'estimate_line_time_s', 'fit_conic_direct', 'fit_stripe_profile', 'glare_halo_profile', 'glare_halo_radius_px', 'groundtruth_at', 'interpolate_attitude', 'lamp_image_center_px', 'lamp_radiance', 'load_camera', 'load_camera_file', 'load_led_map', 'load_simulation_scene', 'localize_lamps', 'locate_lamp_gravity', 'map_from_enu', 'normalize_conic', 'normalized_to_pixel', 'parse_solver_choice', 'parse_video_frame_name', 'patent_angles_from_attitude', 'pixel_to_normalized', 'polar', 'pole', 'pose_crlb', 'pwm_on_fraction', 'rad_to_deg', 'read_dataset', 'read_image', 'readout_duration_s', 'readout_rotation_from_imu', 'readout_time_s', 'refine_pose', 'refinement_available', 'render_frame', 'replay_dataset', 'rot_x', 'rot_y', 'rot_z', 'sampson_distance', 'sampson_distances', 'save_camera', 'save_led_map', 'scene_frame_count', 'simulate_dataset', 'simulation_preset', 'simulation_preset_description', 'simulation_preset_names', 'solve_multi_led_gravity', 'solve_one_led_compass', 'solve_p3p_centres', 'solve_pnp_lamps', 'solve_two_led_exact', 'solve_two_led_patent', 'solve_up2p_centres', 'summary_text', 'survey', 'survey_available', 'test_stripe_hypothesis', 'trajectory_pose', 'tum_line', 'up_in_camera', 'vanishing_line', 'version', 'video_frame_name', 'vignetting_factor', 'wrap_2pi', 'wrap_pi', 'write_dataset_index', 'write_error_plot', 'write_frame_table_csv', 'write_image', 'write_png', 'write_report_json', 'write_tum_trajectory']
+__all__: list[str] = ['AndroidOrientation', 'AttitudeMeasurement', 'AttitudeNoise', 'AttitudeSample', 'CalibrationFormat', 'Camera', 'CameraFile', 'CameraResponse', 'CentrePose', 'CentreSolution', 'CodeCheckOptions', 'CodeCheckResult', 'CodePairCheck', 'CrlbResult', 'Dataset', 'DatasetError', 'DecodeResult', 'DecoderOptions', 'DetectedLamp', 'DeviceMounting', 'Distractor', 'Ellipse', 'ErrorStats', 'ExactOptions', 'ExactSolution', 'FrameEncoding', 'FrameOutcome', 'FrameRecord', 'GlarePsf', 'GroundTruthSample', 'ImageConic', 'Lamp', 'LampCentreObservation', 'LampCode', 'LampObservation', 'LampRadiance', 'LampRelative', 'LampSighting', 'LampSurvey', 'LampSurveyStatus', 'LampTruth', 'LedMap', 'LineTimeEstimate', 'LocalizationMethod', 'LocalizationResult', 'Localizer', 'LocalizerOptions', 'LocalizerTrack', 'MeasuredCode', 'P3pOptions', 'PI', 'PatentAngles', 'PatentLampObservation', 'PatentOptions', 'PatentProblem', 'PatentRollConvention', 'PatentSolution', 'PatentZPairing', 'PnpOptions', 'Pose', 'Readout', 'ReadoutMotion', 'ReadoutRotationOptions', 'Reason', 'RefinementBackend', 'RefinementOptions', 'RefinementResult', 'RejectedBlob', 'RenderOptions', 'RenderedFrame', 'ReplayOptions', 'ReplayResult', 'ReplaySummary', 'SimulationScene', 'SimulationSummary', 'SolverChoice', 'StripeCode', 'StripeDecoder', 'StripeFit', 'StripeHypothesis', 'SurveyOptions', 'SurveyResult', 'ToneCurve', 'Trajectory', 'Up2pOptions', 'VideoCodec', 'VideoReader', 'VideoWriter', 'YawOffset', 'android_orientation', 'attitude_from_patent_angles', 'bearing_enu', 'built_with_ceres', 'centre_reprojection_residual_px', 'check_codes', 'code_distance', 'conic_from_ellipse', 'conic_reprojection_residual_px', 'convert_dataset', 'deg_to_rad', 'disk_image_conic', 'distort_normalized', 'draw_decode_overlay', 'ellipse_from_conic', 'enu_from_android', 'enu_from_map', 'error_stats', 'estimate_line_time_s', 'fit_conic_direct', 'fit_stripe_profile', 'glare_halo_profile', 'glare_halo_radius_px', 'groundtruth_at', 'interpolate_attitude', 'lamp_image_center_px', 'lamp_radiance', 'load_camera', 'load_camera_file', 'load_led_map', 'load_simulation_scene', 'localize_lamps', 'locate_lamp_gravity', 'map_from_enu', 'normalize_conic', 'normalized_to_pixel', 'parse_solver_choice', 'parse_video_frame_name', 'patent_angles_from_attitude', 'pixel_to_normalized', 'polar', 'pole', 'pose_crlb', 'pwm_on_fraction', 'rad_to_deg', 'read_dataset', 'read_image', 'readout_duration_s', 'readout_rotation_from_imu', 'readout_time_s', 'refine_pose', 'refinement_available', 'render_frame', 'replay_dataset', 'rot_x', 'rot_y', 'rot_z', 'sampson_distance', 'sampson_distances', 'save_camera', 'save_led_map', 'scene_frame_count', 'simulate_dataset', 'simulation_preset', 'simulation_preset_description', 'simulation_preset_names', 'solve_multi_lamp_gravity', 'solve_one_lamp_compass', 'solve_p3p_centres', 'solve_pnp_lamps', 'solve_two_lamp_exact', 'solve_two_led_patent', 'solve_up2p_centres', 'summary_text', 'survey', 'survey_available', 'test_stripe_hypothesis', 'trajectory_pose', 'tum_line', 'up_in_camera', 'vanishing_line', 'version', 'video_frame_name', 'vignetting_factor', 'wrap_2pi', 'wrap_pi', 'write_dataset_index', 'write_error_plot', 'write_frame_table_csv', 'write_image', 'write_png', 'write_report_json', 'write_tum_trajectory']
 class AndroidOrientation:
     """
     Android SensorManager.getOrientation angles of the device (radians).
@@ -522,16 +522,22 @@ class CrlbResult:
     def fisher_information(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 6]"]:
         ...
     @property
+    def ok(self) -> bool:
+        ...
+    @property
     def position_rmse_bound_m(self) -> float:
         ...
     @property
     def position_sigma_bound_m(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
         ...
     @property
+    def reason(self) -> Reason:
+        ...
+    @property
     def rotation_rmse_bound_rad(self) -> float:
         ...
     @property
-    def valid(self) -> bool:
+    def why(self) -> str:
         ...
 class Dataset:
     """
@@ -624,6 +630,16 @@ class DecodeResult:
         Ids of the lamps matched to the map (reason OK).
         """
     @property
+    def ok(self) -> bool:
+        """
+        reason == Reason.OK
+        """
+    @property
+    def reason(self) -> Reason:
+        """
+        OK (a lamp identified), UNKNOWN_LAMP, NO_LAMP or INVALID_INPUT.
+        """
+    @property
     def rejected(self) -> list:
         """
         The blobs rejected (list of RejectedBlob).
@@ -631,6 +647,11 @@ class DecodeResult:
     @property
     def used_tracking(self) -> bool:
         ...
+    @property
+    def why(self) -> str:
+        """
+        The outcome in words.
+        """
     @property
     def width(self) -> int:
         ...
@@ -863,9 +884,9 @@ class DetectedLamp:
     def modulation(self) -> float:
         ...
     @property
-    def note(self) -> str:
+    def ok(self) -> bool:
         """
-        Why, in words.
+        reason == Reason.OK
         """
     @property
     def on_border(self) -> bool:
@@ -905,6 +926,11 @@ class DetectedLamp:
     @property
     def stripes(self) -> int:
         ...
+    @property
+    def why(self) -> str:
+        """
+        The reason in words (empty when ok).
+        """
 class DeviceMounting:
     """
     How the camera sits in the device: R_dev_cam.
@@ -1693,11 +1719,6 @@ class LampSurvey:
     def id(self) -> str:
         ...
     @property
-    def note(self) -> str:
-        """
-        Why, in words.
-        """
-    @property
     def position_covariance(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 3]"]:
         """
         3x3, m^2, from the fit.
@@ -1733,6 +1754,11 @@ class LampSurvey:
     def surveyed(self) -> Lamp:
         """
         The lamp as written to the surveyed map.
+        """
+    @property
+    def why(self) -> str:
+        """
+        The status in words.
         """
 class LampSurveyStatus:
     """
@@ -1914,6 +1940,11 @@ class LineTimeEstimate:
     def line_time_s(self) -> float:
         ...
     @property
+    def ok(self) -> bool:
+        """
+        reason == Reason.OK
+        """
+    @property
     def period_lines(self) -> float:
         ...
     @property
@@ -1922,6 +1953,11 @@ class LineTimeEstimate:
     @property
     def reason(self) -> Reason:
         ...
+    @property
+    def why(self) -> str:
+        """
+        What the line time was read on, or why it was not.
+        """
 class LocalizationMethod:
     """
     The method that produced a pose.
@@ -1930,13 +1966,13 @@ class LocalizationMethod:
     
       NONE
     
-      PATENT_TWO_LED
+      PATENT
     
-      TWO_LED_GRAVITY
+      TWO_LAMP_GRAVITY
     
-      MULTI_LED_GRAVITY
+      MULTI_LAMP_GRAVITY
     
-      ONE_LED_COMPASS
+      ONE_LAMP_COMPASS
     
       PNP_NO_ATTITUDE
     
@@ -1947,15 +1983,15 @@ class LocalizationMethod:
       UP2P_CENTRES
     """
     MIXED_CONICS_CENTRES: typing.ClassVar[LocalizationMethod]  # value = <LocalizationMethod.MIXED_CONICS_CENTRES: 6>
-    MULTI_LED_GRAVITY: typing.ClassVar[LocalizationMethod]  # value = <LocalizationMethod.MULTI_LED_GRAVITY: 3>
+    MULTI_LAMP_GRAVITY: typing.ClassVar[LocalizationMethod]  # value = <LocalizationMethod.MULTI_LAMP_GRAVITY: 3>
     NONE: typing.ClassVar[LocalizationMethod]  # value = <LocalizationMethod.NONE: 0>
-    ONE_LED_COMPASS: typing.ClassVar[LocalizationMethod]  # value = <LocalizationMethod.ONE_LED_COMPASS: 4>
-    PATENT_TWO_LED: typing.ClassVar[LocalizationMethod]  # value = <LocalizationMethod.PATENT_TWO_LED: 1>
+    ONE_LAMP_COMPASS: typing.ClassVar[LocalizationMethod]  # value = <LocalizationMethod.ONE_LAMP_COMPASS: 4>
+    PATENT: typing.ClassVar[LocalizationMethod]  # value = <LocalizationMethod.PATENT: 1>
     PNP_CENTRES: typing.ClassVar[LocalizationMethod]  # value = <LocalizationMethod.PNP_CENTRES: 7>
     PNP_NO_ATTITUDE: typing.ClassVar[LocalizationMethod]  # value = <LocalizationMethod.PNP_NO_ATTITUDE: 5>
-    TWO_LED_GRAVITY: typing.ClassVar[LocalizationMethod]  # value = <LocalizationMethod.TWO_LED_GRAVITY: 2>
+    TWO_LAMP_GRAVITY: typing.ClassVar[LocalizationMethod]  # value = <LocalizationMethod.TWO_LAMP_GRAVITY: 2>
     UP2P_CENTRES: typing.ClassVar[LocalizationMethod]  # value = <LocalizationMethod.UP2P_CENTRES: 8>
-    __members__: typing.ClassVar[dict[str, LocalizationMethod]]  # value = {'NONE': <LocalizationMethod.NONE: 0>, 'PATENT_TWO_LED': <LocalizationMethod.PATENT_TWO_LED: 1>, 'TWO_LED_GRAVITY': <LocalizationMethod.TWO_LED_GRAVITY: 2>, 'MULTI_LED_GRAVITY': <LocalizationMethod.MULTI_LED_GRAVITY: 3>, 'ONE_LED_COMPASS': <LocalizationMethod.ONE_LED_COMPASS: 4>, 'PNP_NO_ATTITUDE': <LocalizationMethod.PNP_NO_ATTITUDE: 5>, 'MIXED_CONICS_CENTRES': <LocalizationMethod.MIXED_CONICS_CENTRES: 6>, 'PNP_CENTRES': <LocalizationMethod.PNP_CENTRES: 7>, 'UP2P_CENTRES': <LocalizationMethod.UP2P_CENTRES: 8>}
+    __members__: typing.ClassVar[dict[str, LocalizationMethod]]  # value = {'NONE': <LocalizationMethod.NONE: 0>, 'PATENT': <LocalizationMethod.PATENT: 1>, 'TWO_LAMP_GRAVITY': <LocalizationMethod.TWO_LAMP_GRAVITY: 2>, 'MULTI_LAMP_GRAVITY': <LocalizationMethod.MULTI_LAMP_GRAVITY: 3>, 'ONE_LAMP_COMPASS': <LocalizationMethod.ONE_LAMP_COMPASS: 4>, 'PNP_NO_ATTITUDE': <LocalizationMethod.PNP_NO_ATTITUDE: 5>, 'MIXED_CONICS_CENTRES': <LocalizationMethod.MIXED_CONICS_CENTRES: 6>, 'PNP_CENTRES': <LocalizationMethod.PNP_CENTRES: 7>, 'UP2P_CENTRES': <LocalizationMethod.UP2P_CENTRES: 8>}
     @typing.overload
     def __eq__(self, other: LocalizationMethod) -> bool:
         ...
@@ -2593,7 +2629,7 @@ class PnpOptions:
         ...
 class Pose:
     """
-    Camera pose, camera-to-map: a camera-frame point X_c is at R @ X_c + t in the map frame; t is the optical centre. quaternion() is numpy [w, x, y, z].
+    A rigid transform a_from_b; as a camera pose, camera-to-map: a camera-frame point X_c is at R @ X_c + t in the map frame, t is the optical centre. a_from_b @ b_from_c = a_from_c. quaternion() is numpy [w, x, y, z].
     """
     @staticmethod
     def from_quaternion(q_wxyz: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[4, 1]"], t: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> Pose:
@@ -2604,8 +2640,16 @@ class Pose:
         """
         R: 3x3 rotation R_map_cam; t: optical centre in the map frame, metres.
         """
+    def __matmul__(self, arg0: Pose) -> Pose:
+        """
+        Composition: a_from_b @ b_from_c = a_from_c.
+        """
     def __repr__(self) -> str:
         ...
+    def inverse(self) -> Pose:
+        """
+        The inverse transform: cam_from_map of a map_from_cam.
+        """
     def quaternion(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 1]"]:
         """
         q_map_cam as numpy [w, x, y, z] (unit).
@@ -4322,13 +4366,13 @@ def simulation_preset_names() -> list[str]:
     """
     Names of the built-in scenes.
     """
-def solve_multi_led_gravity(K: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 3]"], observations: collections.abc.Sequence, attitude: AttitudeMeasurement, options: ExactOptions = ...) -> ExactSolution:
+def solve_multi_lamp_gravity(K: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 3]"], observations: collections.abc.Sequence, attitude: AttitudeMeasurement, options: ExactOptions = ...) -> ExactSolution:
     """
     Exact pose from N lamps + gravity with outlier rejection (n = 1 falls back to the compass).
     """
-def solve_one_led_compass(K: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 3]"], observation: LampObservation, attitude: AttitudeMeasurement, options: ExactOptions = ...) -> ExactSolution:
+def solve_one_lamp_compass(K: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 3]"], observations: collections.abc.Sequence, attitude: AttitudeMeasurement, options: ExactOptions = ...) -> ExactSolution:
     """
-    Pose from one lamp + gravity + the compass yaw.
+    Pose from one lamp + gravity + the compass yaw (a list of one observation).
     """
 def solve_p3p_centres(K: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 3]"], observations: collections.abc.Sequence, options: P3pOptions = ...) -> CentreSolution:
     """
@@ -4338,15 +4382,21 @@ def solve_pnp_lamps(K: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "
     """
     6-DoF pose from >= 2 lamps' conics without an angle sensor.
     """
-def solve_two_led_exact(K: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 3]"], a: LampObservation, b: LampObservation, attitude: AttitudeMeasurement, options: ExactOptions = ...) -> ExactSolution:
+def solve_two_lamp_exact(K: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 3]"], observations: collections.abc.Sequence, attitude: AttitudeMeasurement, options: ExactOptions = ...) -> ExactSolution:
     """
-    Exact pose from two lamps + gravity (yaw from the lamps, no mirror ambiguity).
+    Exact pose from two lamps + gravity (yaw from the lamps, no mirror ambiguity); INVALID_INPUT unless exactly two observations are given.
     """
+@typing.overload
 def solve_two_led_patent(problem: PatentProblem, options: PatentOptions = ...) -> PatentSolution:
     """
     The closed-form two-LED + angle-sensor solver of patent CN111812585B as its text states it.
     """
-def solve_up2p_centres(K: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 3]"], a: LampCentreObservation, b: LampCentreObservation, attitude: AttitudeMeasurement, options: Up2pOptions = ...) -> CentreSolution:
+@typing.overload
+def solve_two_led_patent(K: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 3]"], observations: collections.abc.Sequence, attitude: AttitudeMeasurement, map_north_rad: typing.SupportsFloat | typing.SupportsIndex = 0.0, options: PatentOptions = ...) -> PatentSolution:
+    """
+    The patent's solver on two lamps' conics and the sensor's attitude (it builds the PatentProblem).
+    """
+def solve_up2p_centres(K: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 3]"], observations: collections.abc.Sequence, attitude: AttitudeMeasurement, options: Up2pOptions = ...) -> CentreSolution:
     """
     Pose from two lamp centres + gravity (upright two-point); the compass picks between two solutions.
     """
