@@ -107,14 +107,8 @@ void add_velocity_terms(const LampData& lamp, const Eigen::Matrix3d& R, const Ei
 // a ~1% change of Jq is ~30%) converged linearly, 2-3x the iterations.
 void motion_jacobians(const LampData& lamp, const Eigen::Vector3d& t, const Eigen::Matrix3d& R,
                       const Eigen::Vector3d& v, Mat6* J1, Mat6* J2) {
-  const double a = lamp.center.z() - t.z();
-  const double dx = t.x() - lamp.center.x();
-  const double dy = t.y() - lamp.center.y();
   Eigen::Matrix3d W1, W2;
-  W1 << -2.0 * a * v.z(), 0.0, a * v.x() - v.z() * dx, 0.0, -2.0 * a * v.z(), a * v.y() - v.z() * dy,
-      a * v.x() - v.z() * dx, a * v.y() - v.z() * dy, 2.0 * (dx * v.x() + dy * v.y());
-  W2 << v.z() * v.z(), 0.0, -v.z() * v.x(), 0.0, v.z() * v.z(), -v.z() * v.y(), -v.z() * v.x(), -v.z() * v.y(),
-      v.x() * v.x() + v.y() * v.y();
+  conic_motion_w(lamp, t, v, &W1, &W2);
   J1->leftCols<3>() = conic_motion_velocity_jacobian(R, v);
   J2->leftCols<3>().setZero();
   const Eigen::Matrix3d Rt = R.transpose();

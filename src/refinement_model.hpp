@@ -127,14 +127,9 @@ inline void conic_and_jacobian(const LampData& lamp, const Eigen::Vector3d& t, c
   }
 }
 
-// A moving camera's conic at readout time tau (docs/refinement.md, "Moving camera"):
-// with d(tau) = d + v tau and a(tau) = a - v_z tau, W(tau) = W + tau W1 + tau^2 W2
-// exactly, so q(tau) = q + tau q1 + tau^2 q2 with q_k the entries of R^T W_k R. The
-// Jacobians use q's (the velocity moves the lamp by ~1 cm of ~2 m: the first-order
-// change of the Jacobian is ~0.5%, which slows Gauss-Newton a little, not its optimum
-// on these exact residuals by more than that fraction of the noise).
-inline void conic_motion_terms(const LampData& lamp, const Eigen::Vector3d& t, const Eigen::Matrix3d& R,
-                               const Eigen::Vector3d& v, Vec6* q1, Vec6* q2) {
+// W(tau) = W + tau W1 + tau^2 W2 of a lamp seen from a camera at t + v tau (below).
+inline void conic_motion_w(const LampData& lamp, const Eigen::Vector3d& t, const Eigen::Vector3d& v,
+                           Eigen::Matrix3d* W1_out, Eigen::Matrix3d* W2_out) {
   const double a = lamp.center.z() - t.z();
   const double dx = t.x() - lamp.center.x();
   const double dy = t.y() - lamp.center.y();
@@ -143,6 +138,20 @@ inline void conic_motion_terms(const LampData& lamp, const Eigen::Vector3d& t, c
       a * v.x() - v.z() * dx, a * v.y() - v.z() * dy, 2.0 * (dx * v.x() + dy * v.y());
   W2 << v.z() * v.z(), 0.0, -v.z() * v.x(), 0.0, v.z() * v.z(), -v.z() * v.y(), -v.z() * v.x(), -v.z() * v.y(),
       v.x() * v.x() + v.y() * v.y();
+  *W1_out = W1;
+  *W2_out = W2;
+}
+
+// A moving camera's conic at readout time tau (docs/refinement.md, "Moving camera"):
+// with d(tau) = d + v tau and a(tau) = a - v_z tau, W(tau) = W + tau W1 + tau^2 W2
+// exactly, so q(tau) = q + tau q1 + tau^2 q2 with q_k the entries of R^T W_k R. The
+// Jacobians use q's (the velocity moves the lamp by ~1 cm of ~2 m: the first-order
+// change of the Jacobian is ~0.5%, which slows Gauss-Newton a little, not its optimum
+// on these exact residuals by more than that fraction of the noise).
+inline void conic_motion_terms(const LampData& lamp, const Eigen::Vector3d& t, const Eigen::Matrix3d& R,
+                               const Eigen::Vector3d& v, Vec6* q1, Vec6* q2) {
+  Eigen::Matrix3d W1, W2;
+  conic_motion_w(lamp, t, v, &W1, &W2);
   const Eigen::Matrix3d Rt = R.transpose();
   *q1 = entries(Rt * W1 * R);
   *q2 = entries(Rt * W2 * R);
