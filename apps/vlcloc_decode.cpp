@@ -146,11 +146,11 @@ int main(int argc, char** argv) {
         const DetectedLamp& l = r.lamps[i];
         const Ellipse& e = l.ellipse;
         o << (i ? ", " : "") << "{\"id\": " << (l.id.empty() ? "null" : json_string(l.id))
-          << ", \"confidence\": " << num(l.confidence, 4) << ", \"center_px\": [" << num(e.center.x(), 8) << ", "
-          << num(e.center.y(), 8) << "], \"semi_axes_px\": [" << num(e.semi_major, 7) << ", " << num(e.semi_minor, 7)
-          << "], \"angle_deg\": " << num(rad_to_deg(e.angle_rad), 7) << ", \"frequency_hz\": " << num(l.frequency_hz, 7)
-          << ", \"duty_cycle\": " << num(l.duty_cycle, 4) << ", \"stripes\": " << l.stripes
-          << ", \"on_border\": " << (l.on_border ? "true" : "false")
+          << ", \"confidence\": " << num(l.confidence, 4) << ", \"center_px\": [" << num(e.center_px.x(), 8) << ", "
+          << num(e.center_px.y(), 8) << "], \"semi_axes_px\": [" << num(e.semi_major_px, 7) << ", "
+          << num(e.semi_minor_px, 7) << "], \"angle_deg\": " << num(rad_to_deg(e.angle_rad), 7)
+          << ", \"frequency_hz\": " << num(l.frequency_hz, 7) << ", \"duty_cycle\": " << num(l.duty_cycle, 4)
+          << ", \"stripes\": " << l.stripes << ", \"on_border\": " << (l.on_border ? "true" : "false")
           << ", \"reason\": " << json_string(std::string(to_string(l.reason))) << ", \"why\": " << json_string(l.why)
           << ", \"period_lines\": " << num(l.period_lines) << ", \"area_px\": " << num(l.area_px)
           << ", \"rim_points\": " << l.rim_points_px.size() << ", \"rim_rms_px\": " << num(l.rim_rms_px, 4) << "}";
@@ -165,8 +165,8 @@ int main(int argc, char** argv) {
       for (const DetectedLamp& l : r.lamps) {
         const Ellipse& e = l.ellipse;
         std::printf("%-10s %5.2f (%9.3f, %9.3f) (%7.3f, %7.3f) %7.2f %10.1f %5.2f %7d %6s  %s\n",
-                    l.id.empty() ? "unknown" : l.id.c_str(), l.confidence, e.center.x(), e.center.y(), e.semi_major,
-                    e.semi_minor, rad_to_deg(e.angle_rad), l.frequency_hz, l.duty_cycle, l.stripes,
+                    l.id.empty() ? "unknown" : l.id.c_str(), l.confidence, e.center_px.x(), e.center_px.y(),
+                    e.semi_major_px, e.semi_minor_px, rad_to_deg(e.angle_rad), l.frequency_hz, l.duty_cycle, l.stripes,
                     l.on_border ? "yes" : "no", l.why.c_str());
       }
       for (const RejectedBlob& b : r.rejected)

@@ -37,7 +37,7 @@ int main(int argc, char** argv) {
   PatentProblem problem;
   problem.focal_px = K(0, 0);
   problem.principal_point = {K(0, 2), K(1, 2)};
-  problem.lamp_radius = radius;
+  problem.lamp_radius_m = radius;
   problem.map_north_rad = map_north;
   problem.angles = patent_angles_from_attitude(R_enu_cam);
   const Eigen::Vector3d lamps[2] = {lamp1, lamp2};
@@ -48,9 +48,9 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "lamp %d is not visible in the built-in scene\n", k + 1);
       return 1;
     }
-    problem.lamps[k] = {e->center, e->semi_major, lamps[k]};
-    std::printf("lamp %d: ellipse centre (%.2f, %.2f) px, semi-axes %.2f x %.2f px\n", k + 1, e->center.x(),
-                e->center.y(), e->semi_major, e->semi_minor);
+    problem.lamps[k] = {e->center_px, e->semi_major_px, lamps[k]};
+    std::printf("lamp %d: ellipse centre (%.2f, %.2f) px, semi-axes %.2f x %.2f px\n", k + 1, e->center_px.x(),
+                e->center_px.y(), e->semi_major_px, e->semi_minor_px);
   }
   std::printf("angle sensor: tilt %.2f deg, AZIMUTH %.2f deg, ROLL %.2f deg\n", rad_to_deg(problem.angles.tilt_rad),
               rad_to_deg(problem.angles.azimuth_rad), rad_to_deg(problem.angles.roll_rad));
@@ -63,8 +63,8 @@ int main(int argc, char** argv) {
               s.z_candidates[1], s.z_candidates[2], s.z_candidates[3], s.Z, s.chosen_pair[0] + 1,
               s.chosen_pair[1] + 1);
   std::printf("%s\n", s.why.c_str());
-  std::printf("recovered position: %8.4f %8.4f %8.4f m\n", s.position.x(), s.position.y(), s.position.z());
+  std::printf("recovered position: %8.4f %8.4f %8.4f m\n", s.position_m.x(), s.position_m.y(), s.position_m.z());
   std::printf("true position:      %8.4f %8.4f %8.4f m\n", truth.t.x(), truth.t.y(), truth.t.z());
-  std::printf("error: %.1f mm\n", 1000.0 * (s.position - truth.t).norm());
+  std::printf("error: %.1f mm\n", 1000.0 * (s.position_m - truth.t).norm());
   return 0;
 }

@@ -32,13 +32,13 @@ struct Bin {
     }
     ++ok;
     const Eigen::Vector3d& t = s.map_from_cam.t;
-    err.push_back((sol.position - t).norm());
-    z_err.push_back(std::abs(sol.position.z() - t.z()));
+    err.push_back((sol.position_m - t).norm());
+    z_err.push_back(std::abs(sol.position_m.z() - t.z()));
     const double e0 = (sol.intersections[0] - t.head<2>()).norm(), e1 = (sol.intersections[1] - t.head<2>()).norm();
     const int best = e0 < e1 ? 0 : 1;
     if (sol.picked == best) ++side_right;
     err_right_side.push_back(Eigen::Vector3d(sol.intersections[best].x() - t.x(), sol.intersections[best].y() - t.y(),
-                                             sol.position.z() - t.z())
+                                             sol.position_m.z() - t.z())
                                  .norm());
   }
   void row(const std::string& label) const {

@@ -171,10 +171,10 @@ void BM_OpenCvBaselineBoxes(benchmark::State& state) {
   std::vector<cv::Rect> boxes;
   for (const DetectedLamp& l : prev.lamps) {
     if (!l.map_index || static_cast<int>(boxes.size()) >= state.range(0)) continue;
-    const double a = l.ellipse.semi_major, g = 1.0 + 2.0 * o.roi_growth;
+    const double a = l.ellipse.semi_major_px, g = 1.0 + 2.0 * o.roi_growth;
     const int side = static_cast<int>(2.0 * a * g + 2.0 * o.roi_margin_px);
-    const cv::Rect r(static_cast<int>(l.ellipse.center.x() - 0.5 * side), static_cast<int>(l.ellipse.center.y() - 0.5 * side),
-                     side, side);
+    const cv::Rect r(static_cast<int>(l.ellipse.center_px.x() - 0.5 * side),
+                     static_cast<int>(l.ellipse.center_px.y() - 0.5 * side), side, side);
     boxes.push_back(r & cv::Rect(0, 0, grey.cols, grey.rows));
   }
   std::size_t n = 0;

@@ -80,8 +80,8 @@ std::vector<Case> make_cases(int lamps, int points, bool moving = false) {
     bool ok = true;
     for (const auto& L : s.lamp_positions) {
       LampObservation o;
-      o.lamp_position = L;
-      o.lamp_radius = s.lamp_radius;
+      o.lamp_position_m = L;
+      o.lamp_radius_m = s.lamp_radius;
       o.rim_points_px = moving ? moving_rim_pixels(s.camera, s.map_from_cam, w, v, L, s.lamp_radius, points, 0.3, rng)
                                : testing::noisy_rim_pixels(s.camera, s.map_from_cam, L, s.lamp_radius, points, 0.3, rng);
       const auto conic = fit_conic_direct(o.rim_points_px);
@@ -100,7 +100,7 @@ std::vector<Case> make_cases(int lamps, int points, bool moving = false) {
         tau /= static_cast<double>(std::max<std::size_t>(1, o.rim_points_px.size()));
         if (const auto C = normalize_conic(conic_at_frame_time(c.camera.K, o.conic.C, c.motion.rotation_at(tau))))
           o.conic = *C;
-        o.lamp_position -= v * tau;
+        o.lamp_position_m -= v * tau;
       }
     const auto ex = solve_multi_lamp_gravity(c.camera.K, closed, c.att);
     if (!ex.ok()) continue;

@@ -46,14 +46,15 @@ std::vector<Case> make_cases(int lamps, bool wrong_id = false) {
     Case c;
     c.K = s.camera.K;
     for (int k = 0; k < lamps; ++k) c.obs.push_back({s.conics[k], s.lamp_positions[k], s.lamp_radius, {}});
-    if (wrong_id) c.obs[0].lamp_position += Eigen::Vector3d(1.0, 0.4, 0.0);
+    if (wrong_id) c.obs[0].lamp_position_m += Eigen::Vector3d(1.0, 0.4, 0.0);
     c.att.R_map_cam = rot_z(deg_to_rad(3.0)) * s.map_from_cam.R;
     c.patent.focal_px = s.camera.fx();
     c.patent.principal_point = s.camera.principal_point();
-    c.patent.lamp_radius = s.lamp_radius;
+    c.patent.lamp_radius_m = s.lamp_radius;
     c.patent.angles = patent_angles_from_attitude(enu_from_map(0.0) * c.att.R_map_cam);
     if (lamps >= 2)
-      for (int k = 0; k < 2; ++k) c.patent.lamps[k] = {s.ellipses[k].center, s.ellipses[k].semi_major, s.lamp_positions[k]};
+      for (int k = 0; k < 2; ++k)
+        c.patent.lamps[k] = {s.ellipses[k].center_px, s.ellipses[k].semi_major_px, s.lamp_positions[k]};
     c.rim = testing::sampled_rim_pixels(s.camera, s.map_from_cam, s.lamp_positions[0], s.lamp_radius, 64);
     cases.push_back(std::move(c));
   }
@@ -85,7 +86,7 @@ void BM_LocateLampGravity(benchmark::State& state) {
   std::size_t i = 0;
   for (auto _ : state) {
     const Case& c = cs[i++ % kScenes];
-    benchmark::DoNotOptimize(locate_lamp_gravity(c.K, c.obs[0].conic, c.att.R_map_cam, c.obs[0].lamp_radius));
+    benchmark::DoNotOptimize(locate_lamp_gravity(c.K, c.obs[0].conic, c.att.R_map_cam, c.obs[0].lamp_radius_m));
   }
 }
 BENCHMARK(BM_LocateLampGravity);
@@ -164,8 +165,8 @@ void BM_TwoLedPatentFromConics(benchmark::State& state) {
     for (int k = 0; k < 2; ++k) {
       const auto e = ellipse_from_conic(c.obs[k].conic);
       if (e) {
-        p.lamps[k].ellipse_center_px = e->center;
-        p.lamps[k].semi_major_px = e->semi_major;
+        p.lamps[k].ellipse_center_px = e->center_px;
+        p.lamps[k].semi_major_px = e->semi_major_px;
       }
     }
     benchmark::DoNotOptimize(solve_two_led_patent(p));

@@ -98,19 +98,20 @@ int main(int argc, char** argv) {
         PatentProblem p;
         p.focal_px = s.camera.fx();
         p.principal_point = s.camera.principal_point();
-        p.lamp_radius = s.lamp_radius;
+        p.lamp_radius_m = s.lamp_radius;
         p.map_north_rad = map_north;
         p.angles = patent_angles_from_attitude(enu_from_map(map_north) * att.R_map_cam);
         bool ell_ok = true;
         for (int k = 0; k < 2; ++k) {
           const auto e = ellipse_from_conic(obs[k].conic);
           if (!e) ell_ok = false;
-          else p.lamps[k] = {e->center, e->semi_major, s.lamp_positions[k]};
+          else
+            p.lamps[k] = {e->center_px, e->semi_major_px, s.lamp_positions[k]};
         }
         if (ell_ok) {
           const auto ps = solve_two_led_patent(p, PatentOptions{});
           patent_reason = ps.reason;
-          if (ps.ok()) patent_err = (ps.position - tc).norm();
+          if (ps.ok()) patent_err = (ps.position_m - tc).norm();
         }
         ex = solve_two_lamp_exact(s.camera.K, {obs[0], obs[1]}, att);
         const auto one = solve_one_lamp_compass(s.camera.K, {obs[0]}, att);

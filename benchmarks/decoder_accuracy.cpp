@@ -83,7 +83,7 @@ void dump_frame(const char* prefix, int frame, const Image& image, const DecodeR
       std::fprintf(f,
                    "lamp (%.2f, %.2f) axes %.2f x %.2f angle %.3f id '%s' f=%.1f d=%.3f P=%.2f mod=%.2f blur=%.2f "
                    "rms=%.2f: %s\n",
-                   l.ellipse.center.x(), l.ellipse.center.y(), l.ellipse.semi_major, l.ellipse.semi_minor,
+                   l.ellipse.center_px.x(), l.ellipse.center_px.y(), l.ellipse.semi_major_px, l.ellipse.semi_minor_px,
                    l.ellipse.angle_rad, l.id.c_str(), l.frequency_hz, l.duty_cycle, l.period_lines, l.modulation,
                    l.blur_sigma_px, l.rim_rms_px, l.why.c_str());
     for (const RejectedBlob& b : res.rejected)
@@ -99,11 +99,11 @@ void score(const RenderedFrame& fr, const Image& image, const DecoderScene& sc, 
   std::vector<bool> used(res.lamps.size(), false);
   for (const LampTruth& t : fr.lamps) {
     if (!t.visible || t.on_border) continue;
-    const double rad = t.ellipse.semi_major;
+    const double rad = t.ellipse.semi_major_px;
     const Ellipse& e = t.ellipse;
     const double ca = std::cos(e.angle_rad), sa = std::sin(e.angle_rad);
-    const double ext = ro == 0 ? 2.0 * std::hypot(e.semi_major * sa, e.semi_minor * ca)
-                               : 2.0 * std::hypot(e.semi_major * ca, e.semi_minor * sa);
+    const double ext = ro == 0 ? 2.0 * std::hypot(e.semi_major_px * sa, e.semi_minor_px * ca)
+                               : 2.0 * std::hypot(e.semi_major_px * ca, e.semi_minor_px * sa);
     const double pv = ext / t.stripe_period_lines;
     if (pv < 2.0) continue;  // not identifiable by construction: not scored
     // An exposure close to a whole number of stripe periods erases the stripes
@@ -118,7 +118,7 @@ void score(const RenderedFrame& fr, const Image& image, const DecoderScene& sc, 
     int best = -1;
     double bd = 1e9;
     for (std::size_t j = 0; j < res.lamps.size(); ++j) {
-      const double d = (res.lamps[j].ellipse.center - t.ellipse.center).norm();
+      const double d = (res.lamps[j].ellipse.center_px - t.ellipse.center_px).norm();
       if (d < bd) {
         bd = d;
         best = static_cast<int>(j);
@@ -131,11 +131,13 @@ void score(const RenderedFrame& fr, const Image& image, const DecoderScene& sc, 
         std::string why = "no blob";
         double wd = 1e9;
         for (const auto& rj : res.rejected)
-          if ((rj.center_px - t.ellipse.center).norm() < wd) wd = (rj.center_px - t.ellipse.center).norm(), why = rj.why;
-        std::fprintf(stderr, "MISSED %s r=%.1f pv=%.2f P=%.2f E=%.2f at (%.1f, %.1f): nearest rejected blob %.1f px away: %s"
+          if ((rj.center_px - t.ellipse.center_px).norm() < wd)
+            wd = (rj.center_px - t.ellipse.center_px).norm(), why = rj.why;
+        std::fprintf(stderr,
+                     "MISSED %s r=%.1f pv=%.2f P=%.2f E=%.2f at (%.1f, %.1f): nearest rejected blob %.1f px away: %s"
                      " | frame %d, nearest lamp %.1f px away; true d=%.2f, isp %.2f, optics %.2f, brightness %.2f%s\n",
                      ro == 0 ? "rows" : "cols", rad, pv, t.stripe_period_lines,
-                     sc.camera.exposure_s / sc.camera.line_time_s, t.ellipse.center.x(), t.ellipse.center.y(), wd,
+                     sc.camera.exposure_s / sc.camera.line_time_s, t.ellipse.center_px.x(), t.ellipse.center_px.y(), wd,
                      why.c_str(), s.frames, bd, t.duty_cycle, sc.render.isp_blur_sigma_px, sc.render.blur_sigma_px,
                      sc.render.lamp_brightness,
                      image.bytes.size() == fr.image.bytes.size() && image.bytes == fr.image.bytes ? "" : ", jpeg");
@@ -183,14 +185,15 @@ void score(const RenderedFrame& fr, const Image& image, const DecoderScene& sc, 
     if (used[j] || !res.lamps[j].map_index) continue;
     bool near_lamp = false;
     for (const LampTruth& t : fr.lamps)
-      near_lamp = near_lamp || (t.visible && t.map_index == *res.lamps[j].map_index &&
-                                (res.lamps[j].ellipse.center - t.ellipse.center).norm() <
-                                    (t.on_border ? t.ellipse.semi_major : std::max(3.0, 0.3 * t.ellipse.semi_major)));
+      near_lamp =
+          near_lamp || (t.visible && t.map_index == *res.lamps[j].map_index &&
+                        (res.lamps[j].ellipse.center_px - t.ellipse.center_px).norm() <
+                            (t.on_border ? t.ellipse.semi_major_px : std::max(3.0, 0.3 * t.ellipse.semi_major_px)));
     if (!near_lamp) {
       ++s.wrong_distractor;
       if (std::getenv("DECODER_DEBUG"))
         std::fprintf(stderr, "identified %s at (%.1f, %.1f) is no lamp: blur %.2f, %.1f Hz, rim rms %.2f\n",
-                     res.lamps[j].id.c_str(), res.lamps[j].ellipse.center.x(), res.lamps[j].ellipse.center.y(),
+                     res.lamps[j].id.c_str(), res.lamps[j].ellipse.center_px.x(), res.lamps[j].ellipse.center_px.y(),
                      res.lamps[j].blur_sigma_px, res.lamps[j].frequency_hz, res.lamps[j].rim_rms_px);
       if (const char* dir = std::getenv("DECODER_DUMP")) {
         const std::string path = std::string(dir) + "/distractor_" + std::to_string(s.frames) + ".png";

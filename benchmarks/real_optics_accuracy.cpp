@@ -6,7 +6,7 @@
 //   build/<dir>/benchmarks/real_optics_accuracy [frames_per_class=30] [seed=1] [classes=12345]
 //   build/<dir>/benchmarks/real_optics_accuracy --figure OUT.png   (docs/figures/real_optics.png)
 //
-// A lamp is scored when its core's image radius (LampTruth::ellipse.semi_major) is
+// A lamp is scored when its core's image radius (LampTruth::ellipse.semi_major_px) is
 // >= 12 px, its projected centre is inside the frame and its stripes show >= 2
 // periods over the lines it lights in the frame (LampTruth lit lines: a lift of the
 // stored value by >= 0.1 of full scale, halo included). Lamps cut by the border
@@ -69,7 +69,7 @@ void score(const RenderedFrame& fr, const Camera& cam, const RenderOptions& ro, 
   std::vector<bool> used(res.lamps.size(), false);
   for (const LampTruth& t : fr.lamps) {
     if (!t.visible) continue;
-    const double rad = t.ellipse.semi_major;
+    const double rad = t.ellipse.semi_major_px;
     if (rad < 12.0) continue;
     if (!(t.center_px.x() >= -0.5 && t.center_px.y() >= -0.5 && t.center_px.x() <= cam.width - 0.5 &&
           t.center_px.y() <= cam.height - 0.5))
@@ -90,13 +90,13 @@ void score(const RenderedFrame& fr, const Camera& cam, const RenderOptions& ro, 
     s.lit_periods_v.push_back(pv);
     const Ellipse& e = t.ellipse;
     const double ca = std::cos(e.angle_rad), sa = std::sin(e.angle_rad);
-    const double ext = rows ? 2.0 * std::hypot(e.semi_major * sa, e.semi_minor * ca)
-                            : 2.0 * std::hypot(e.semi_major * ca, e.semi_minor * sa);
+    const double ext = rows ? 2.0 * std::hypot(e.semi_major_px * sa, e.semi_minor_px * ca)
+                            : 2.0 * std::hypot(e.semi_major_px * ca, e.semi_minor_px * sa);
     s.core_periods_v.push_back(ext / t.stripe_period_lines);
     int best = -1;
     double bd = 1e300;
     for (std::size_t j = 0; j < res.lamps.size(); ++j) {
-      const double d = (res.lamps[j].ellipse.center - t.ellipse.center).norm();
+      const double d = (res.lamps[j].ellipse.center_px - t.ellipse.center_px).norm();
       if (d < bd) bd = d, best = static_cast<int>(j);
     }
     const double tol = std::max(3.0, (t.on_border ? 0.5 : 0.3) * rad);
@@ -105,13 +105,13 @@ void score(const RenderedFrame& fr, const Camera& cam, const RenderOptions& ro, 
       std::string why = "no blob";
       double wd = 0.5 * (t.lit_last_line - t.lit_first_line + 1);
       for (const auto& rj : res.rejected) {
-        const double d = (rj.center_px - t.ellipse.center).norm();
+        const double d = (rj.center_px - t.ellipse.center_px).norm();
         if (d < wd) wd = d, why = rj.why;
       }
       ++s.reasons["missed: " + reason_key(why)];
       if (debug)
         std::fprintf(stderr, "MISSED frame %d r=%.1f lit periods %.2f P=%.1f at (%.1f, %.1f)%s: %s\n", frame, rad, pv,
-                     t.stripe_period_lines, t.ellipse.center.x(), t.ellipse.center.y(), t.on_border ? " cut" : "",
+                     t.stripe_period_lines, t.ellipse.center_px.x(), t.ellipse.center_px.y(), t.on_border ? " cut" : "",
                      why.c_str());
       continue;
     }
@@ -137,14 +137,15 @@ void score(const RenderedFrame& fr, const Camera& cam, const RenderOptions& ro, 
     if (used[j] || !res.lamps[j].map_index) continue;
     bool near_lamp = false;
     for (const LampTruth& t : fr.lamps)
-      near_lamp = near_lamp || (t.visible && t.map_index == *res.lamps[j].map_index &&
-                                (res.lamps[j].ellipse.center - t.ellipse.center).norm() <
-                                    std::max(3.0, t.on_border ? t.ellipse.semi_major : 0.3 * t.ellipse.semi_major));
+      near_lamp =
+          near_lamp || (t.visible && t.map_index == *res.lamps[j].map_index &&
+                        (res.lamps[j].ellipse.center_px - t.ellipse.center_px).norm() <
+                            std::max(3.0, t.on_border ? t.ellipse.semi_major_px : 0.3 * t.ellipse.semi_major_px));
     if (!near_lamp) {
       ++s.distractors;
       if (debug)
         std::fprintf(stderr, "DISTRACTOR frame %d: %s at (%.1f, %.1f)\n", frame, res.lamps[j].id.c_str(),
-                     res.lamps[j].ellipse.center.x(), res.lamps[j].ellipse.center.y());
+                     res.lamps[j].ellipse.center_px.x(), res.lamps[j].ellipse.center_px.y());
     }
   }
 }
@@ -169,21 +170,23 @@ int write_figure(const std::string& path) {
       const Image im = os.jpeg_quality > 0 ? jpeg_round_trip(fr.image, os.jpeg_quality) : fr.image;
       const LampTruth* best = nullptr;
       for (const LampTruth& t : fr.lamps)
-        if (t.visible && !t.on_border && lit_periods(t) >= 2.5 && (!best || t.ellipse.semi_major > best->ellipse.semi_major))
+        if (t.visible && !t.on_border && lit_periods(t) >= 2.5 &&
+            (!best || t.ellipse.semi_major_px > best->ellipse.semi_major_px))
           best = &t;
       if (!best) continue;
-      const double half = std::max(0.6 * (best->lit_last_line - best->lit_first_line + 1), 1.3 * best->ellipse.semi_major);
-      const int x0 = std::max(0, static_cast<int>(best->ellipse.center.x() - half));
-      const int y0 = std::max(0, static_cast<int>(best->ellipse.center.y() - half));
-      const int x1 = std::min(im.width, static_cast<int>(best->ellipse.center.x() + half));
-      const int y1 = std::min(im.height, static_cast<int>(best->ellipse.center.y() + half));
+      const double half =
+          std::max(0.6 * (best->lit_last_line - best->lit_first_line + 1), 1.3 * best->ellipse.semi_major_px);
+      const int x0 = std::max(0, static_cast<int>(best->ellipse.center_px.x() - half));
+      const int y0 = std::max(0, static_cast<int>(best->ellipse.center_px.y() - half));
+      const int x1 = std::min(im.width, static_cast<int>(best->ellipse.center_px.x() + half));
+      const int y1 = std::min(im.height, static_cast<int>(best->ellipse.center_px.y() + half));
       const cv::Mat m(im.height, im.width, CV_8UC(im.channels), const_cast<std::uint8_t*>(im.bytes.data()));
       cv::Mat crop = m(cv::Rect(x0, y0, x1 - x0, y1 - y0)).clone(), panel;
       if (crop.channels() == 1) cv::cvtColor(crop, crop, cv::COLOR_GRAY2BGR);
       cv::resize(crop, panel, cv::Size(360, 360), 0, 0, crop.cols > 360 ? cv::INTER_AREA : cv::INTER_LINEAR);
       char label[96];
-      std::snprintf(label, sizeof label, "%s: r %.0f px, P %.0f lines", optics_class_name(cls), best->ellipse.semi_major,
-                    best->stripe_period_lines);
+      std::snprintf(label, sizeof label, "%s: r %.0f px, P %.0f lines", optics_class_name(cls),
+                    best->ellipse.semi_major_px, best->stripe_period_lines);
       cv::rectangle(panel, cv::Rect(0, 0, 360, 22), cv::Scalar(0, 0, 0), cv::FILLED);
       cv::putText(panel, label, cv::Point(6, 16), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
       panels.push_back(panel);

@@ -21,17 +21,17 @@ void bind_conic(py::module_& m) {
       .def(py::init([](const Eigen::Vector2d& center, double semi_major, double semi_minor, double angle_rad) {
              return Ellipse{center, semi_major, semi_minor, angle_rad};
            }),
-           py::arg("center") = Eigen::Vector2d(Eigen::Vector2d::Zero()), py::arg("semi_major") = 0.0,
-           py::arg("semi_minor") = 0.0, py::arg("angle_rad") = 0.0)
-      .def_readwrite("center", &Ellipse::center, "Centre, pixels.")
-      .def_readwrite("semi_major", &Ellipse::semi_major, "Semi-major axis a, pixels.")
-      .def_readwrite("semi_minor", &Ellipse::semi_minor, "Semi-minor axis b, pixels.")
+           py::arg("center_px") = Eigen::Vector2d(Eigen::Vector2d::Zero()), py::arg("semi_major_px") = 0.0,
+           py::arg("semi_minor_px") = 0.0, py::arg("angle_rad") = 0.0)
+      .def_readwrite("center_px", &Ellipse::center_px, "Centre, pixels.")
+      .def_readwrite("semi_major_px", &Ellipse::semi_major_px, "Semi-major axis a, pixels.")
+      .def_readwrite("semi_minor_px", &Ellipse::semi_minor_px, "Semi-minor axis b, pixels.")
       .def_readwrite("angle_rad", &Ellipse::angle_rad, "Major-axis angle, radians.")
       .def("point_at", &Ellipse::point_at, py::arg("theta"), "The point at parameter angle theta (radians).")
       .def("__repr__", [](const Ellipse& e) {
         std::ostringstream os;
-        os << "Ellipse(center=" << fmt_vec(e.center) << ", semi_major=" << e.semi_major
-           << ", semi_minor=" << e.semi_minor << ", angle_rad=" << e.angle_rad << ")";
+        os << "Ellipse(center=" << fmt_vec(e.center_px) << ", semi_major=" << e.semi_major_px
+           << ", semi_minor=" << e.semi_minor_px << ", angle_rad=" << e.angle_rad << ")";
         return os.str();
       });
 
@@ -48,7 +48,7 @@ void bind_conic(py::module_& m) {
         std::ostringstream os;
         os << "ImageConic(";
         if (e)
-          os << "ellipse: center=" << fmt_vec(e->center) << ", a=" << e->semi_major << ", b=" << e->semi_minor
+          os << "ellipse: center=" << fmt_vec(e->center_px) << ", a=" << e->semi_major_px << ", b=" << e->semi_minor_px
              << ", angle_rad=" << e->angle_rad;
         else
           os << "not an ellipse";
@@ -61,8 +61,8 @@ void bind_conic(py::module_& m) {
   m.def("conic_from_ellipse", &conic_from_ellipse, py::arg("ellipse"), "Ellipse -> normalised conic.");
   m.def("ellipse_from_conic", &ellipse_from_conic, py::arg("conic"),
         "Conic -> Ellipse, or None when the conic is not a real ellipse.");
-  m.def("disk_image_conic", &disk_image_conic, py::arg("K"), py::arg("map_from_cam"), py::arg("disk_center"),
-        py::arg("radius"),
+  m.def("disk_image_conic", &disk_image_conic, py::arg("K"), py::arg("map_from_cam"), py::arg("disk_center_m"),
+        py::arg("radius_m"),
         "Exact image conic of a horizontal disk seen by an ideal pinhole camera K at pose map_from_cam; None "
         "when the camera lies in the disk's plane.");
   m.def("pole", &pole, py::arg("conic"), py::arg("line"),

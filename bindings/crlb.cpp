@@ -36,7 +36,7 @@ void bind_crlb(py::module_& m) {
         const auto pos = numpy_to_points3(lamp_positions);
         return pose_crlb(cam, pos, lamp_radius, truth, rim_points_per_lamp, rim_sigma_px, prior ? &*prior : nullptr);
       },
-      py::arg("camera"), py::arg("lamp_positions"), py::arg("lamp_radius"), py::arg("truth"),
+      py::arg("camera"), py::arg("lamp_positions"), py::arg("lamp_radius_m"), py::arg("truth"),
       py::arg("rim_points_per_lamp"), py::arg("rim_sigma_px"), py::arg("prior") = py::none(),
       "Cramer-Rao bound for rim points at equal angles on each lamp (lamp_positions N x 3).");
 }

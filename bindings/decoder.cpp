@@ -100,7 +100,7 @@ void bind_decoder(py::module_& m) {
       .def("__repr__", [](const DetectedLamp& l) {
         std::ostringstream os;
         os << "DetectedLamp(id='" << l.id << "', " << reason_name(l.reason) << ", confidence=" << l.confidence
-           << ", center=" << fmt_vec(l.ellipse.center) << ", a=" << l.ellipse.semi_major
+           << ", center=" << fmt_vec(l.ellipse.center_px) << ", a=" << l.ellipse.semi_major_px
            << ", frequency_hz=" << l.frequency_hz << ", duty_cycle=" << l.duty_cycle << ")";
         return os.str();
       });

@@ -16,13 +16,14 @@ namespace vlcloc::python {
 void bind_led_map(py::module_& m) {
   // ---- LED map ---------------------------------------------------------------------
   py::class_<Lamp>(m, "Lamp", "A ceiling lamp: a horizontal disk facing down, PWM-modulated.")
-      .def(py::init([](std::string id, const Eigen::Vector3d& position, double radius, double f, double duty,
-                       bool surveyed) { return Lamp{std::move(id), position, radius, f, duty, surveyed}; }),
-           py::arg("id") = "", py::arg("position") = Eigen::Vector3d(Eigen::Vector3d::Zero()), py::arg("radius") = 0.0,
-           py::arg("frequency_hz") = 0.0, py::arg("duty_cycle") = 0.5, py::arg("surveyed") = true)
+      .def(py::init([](std::string id, const Eigen::Vector3d& position_m, double radius_m, double f, double duty,
+                       bool surveyed) { return Lamp{std::move(id), position_m, radius_m, f, duty, surveyed}; }),
+           py::arg("id") = "", py::arg("position_m") = Eigen::Vector3d(Eigen::Vector3d::Zero()),
+           py::arg("radius_m") = 0.0, py::arg("frequency_hz") = 0.0, py::arg("duty_cycle") = 0.5,
+           py::arg("surveyed") = true)
       .def_readwrite("id", &Lamp::id)
-      .def_readwrite("position", &Lamp::position, "Centre of the emitting disk, map frame, metres.")
-      .def_readwrite("radius", &Lamp::radius, "Disk radius, metres.")
+      .def_readwrite("position_m", &Lamp::position_m, "Centre of the emitting disk, map frame, metres.")
+      .def_readwrite("radius_m", &Lamp::radius_m, "Disk radius, metres.")
       .def_readwrite("frequency_hz", &Lamp::frequency_hz, "PWM frequency.")
       .def_readwrite("duty_cycle", &Lamp::duty_cycle, "Fraction of each period the lamp is on.")
       .def_readwrite("surveyed", &Lamp::surveyed,
@@ -32,7 +33,7 @@ void bind_led_map(py::module_& m) {
           "validate", [](const Lamp& l) { return validate(l); }, "What is wrong with the lamp, or None.")
       .def("__repr__", [](const Lamp& l) {
         std::ostringstream os;
-        os << "Lamp(id='" << l.id << "', position=" << fmt_vec(l.position) << ", radius=" << l.radius
+        os << "Lamp(id='" << l.id << "', position=" << fmt_vec(l.position_m) << ", radius=" << l.radius_m
            << ", frequency_hz=" << l.frequency_hz << ", duty_cycle=" << l.duty_cycle << ")";
         return os.str();
       });

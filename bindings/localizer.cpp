@@ -78,7 +78,7 @@ void bind_localizer(py::module_& m) {
       .def_readonly("timestamp_ns", &LocalizationResult::timestamp_ns)
       .def_readonly("map_from_cam", &LocalizationResult::map_from_cam, "Camera-to-map pose (valid when ok).")
       .def_property_readonly(
-          "position", [](const LocalizationResult& r) -> Eigen::Vector3d { return r.map_from_cam.t; },
+          "position_m", [](const LocalizationResult& r) -> Eigen::Vector3d { return r.map_from_cam.t; },
           "Optical centre in the map frame (map_from_cam.t).")
       .def_property_readonly(
           "quaternion", [](const LocalizationResult& r) { return quat_to_wxyz(r.map_from_cam.quaternion()); },

@@ -21,17 +21,17 @@ void bind_observation(py::module_& m) {
       .def(py::init([](const ImageConic& conic, const Eigen::Vector3d& pos, double radius, const py::object& rim) {
              LampObservation o;
              o.conic = conic;
-             o.lamp_position = pos;
-             o.lamp_radius = radius;
+             o.lamp_position_m = pos;
+             o.lamp_radius_m = radius;
              if (!rim.is_none()) o.rim_points_px = numpy_to_points(rim);
              return o;
            }),
-           py::arg("conic") = ImageConic{}, py::arg("lamp_position") = Eigen::Vector3d(Eigen::Vector3d::Zero()),
-           py::arg("lamp_radius") = 0.0, py::arg("rim_points_px") = py::none(),
+           py::arg("conic") = ImageConic{}, py::arg("lamp_position_m") = Eigen::Vector3d(Eigen::Vector3d::Zero()),
+           py::arg("lamp_radius_m") = 0.0, py::arg("rim_points_px") = py::none(),
            "rim_points_px: N x 2 raw (distorted) pixels, optional (the refinement uses them).")
       .def_readwrite("conic", &LampObservation::conic, "Conic in undistorted pixels (ideal camera K).")
-      .def_readwrite("lamp_position", &LampObservation::lamp_position, "Lamp centre, map frame.")
-      .def_readwrite("lamp_radius", &LampObservation::lamp_radius, "Lamp radius, metres.")
+      .def_readwrite("lamp_position_m", &LampObservation::lamp_position_m, "Lamp centre, map frame.")
+      .def_readwrite("lamp_radius_m", &LampObservation::lamp_radius_m, "Lamp radius, metres.")
       .def_property(
           "rim_points_px", [](const LampObservation& o) { return points_to_numpy(o.rim_points_px); },
           [](LampObservation& o, const py::object& p) { o.rim_points_px = numpy_to_points(p); },
@@ -41,7 +41,7 @@ void bind_observation(py::module_& m) {
                      "instead of rim points); None for a lamp with a conic.")
       .def("__repr__", [](const LampObservation& o) {
         std::ostringstream os;
-        os << "LampObservation(lamp_position=" << fmt_vec(o.lamp_position) << ", lamp_radius=" << o.lamp_radius
+        os << "LampObservation(lamp_position=" << fmt_vec(o.lamp_position_m) << ", lamp_radius=" << o.lamp_radius_m
            << ", rim_points=" << o.rim_points_px.size() << ")";
         return os.str();
       });

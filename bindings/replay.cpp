@@ -163,7 +163,7 @@ void bind_replay(py::module_& m) {
           },
           "int64 [N].")
       .def_property_readonly(
-          "positions",
+          "positions_m",
           [](const ReplayResult& r) {
             std::vector<Eigen::Vector3d> p;
             for (const auto& f : r.frames)

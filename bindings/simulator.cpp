@@ -25,7 +25,7 @@ void bind_simulator(py::module_& m) {
       .value("REFLECTION", Distractor::Kind::kReflection);
   def_kwargs_init<Distractor>(dis);
   dis.def_readwrite("kind", &Distractor::kind)
-      .def_readwrite("position", &Distractor::position)
+      .def_readwrite("position_m", &Distractor::position_m)
       .def_readwrite("radius_m", &Distractor::radius_m)
       .def_readwrite("size_m", &Distractor::size_m)
       .def_readwrite("yaw_rad", &Distractor::yaw_rad)
@@ -122,7 +122,7 @@ void bind_simulator(py::module_& m) {
       .def("__repr__", [](const LampTruth& t) {
         std::ostringstream os;
         os << "LampTruth(id='" << t.id << "', visible=" << (t.visible ? "True" : "False")
-           << ", center_px=" << fmt_vec(t.center_px) << ", a=" << t.ellipse.semi_major << ")";
+           << ", center_px=" << fmt_vec(t.center_px) << ", a=" << t.ellipse.semi_major_px << ")";
         return os.str();
       });
 

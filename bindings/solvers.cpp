@@ -39,20 +39,20 @@ void bind_solvers(py::module_& m) {
              return PatentLampObservation{c, a, p};
            }),
            py::arg("ellipse_center_px") = Eigen::Vector2d(Eigen::Vector2d::Zero()), py::arg("semi_major_px") = 0.0,
-           py::arg("lamp_position") = Eigen::Vector3d(Eigen::Vector3d::Zero()))
+           py::arg("lamp_position_m") = Eigen::Vector3d(Eigen::Vector3d::Zero()))
       .def_readwrite("ellipse_center_px", &PatentLampObservation::ellipse_center_px, "Ellipse centre (undistorted px).")
       .def_readwrite("semi_major_px", &PatentLampObservation::semi_major_px, "Semi-major axis a, pixels.")
-      .def_readwrite("lamp_position", &PatentLampObservation::lamp_position, "Lamp (x, y, z) in the map.");
+      .def_readwrite("lamp_position_m", &PatentLampObservation::lamp_position_m, "Lamp (x, y, z) in the map.");
 
   py::class_<PatentProblem>(m, "PatentProblem", "Inputs of the patent's two-LED solver.")
       .def(py::init([](const std::array<PatentLampObservation, 2>& lamps, double r, double f, const Eigen::Vector2d& pp,
                        const PatentAngles& angles,
                        double north) { return PatentProblem{lamps, r, f, pp, angles, north}; }),
-           py::arg("lamps"), py::arg("lamp_radius"), py::arg("focal_px"),
+           py::arg("lamps"), py::arg("lamp_radius_m"), py::arg("focal_px"),
            py::arg("principal_point") = Eigen::Vector2d(Eigen::Vector2d::Zero()), py::arg("angles") = PatentAngles{},
            py::arg("map_north_rad") = 0.0, "lamps: a pair of PatentLampObservation.")
       .def_readwrite("lamps", &PatentProblem::lamps, "The two lamps (a copy; assign a pair to replace).")
-      .def_readwrite("lamp_radius", &PatentProblem::lamp_radius, "r, metres.")
+      .def_readwrite("lamp_radius_m", &PatentProblem::lamp_radius_m, "r, metres.")
       .def_readwrite("focal_px", &PatentProblem::focal_px, "f, pixels.")
       .def_readwrite("principal_point", &PatentProblem::principal_point, "The patent's image centre.")
       .def_readwrite("angles", &PatentProblem::angles, "tilt, AZIMUTH, ROLL.")
@@ -69,7 +69,7 @@ void bind_solvers(py::module_& m) {
       .def_readonly("reason", &PatentSolution::reason)
       .def_property_readonly(
           "why", [](const PatentSolution& s) { return std::string(s.why); }, "The decision or the failure, in words.")
-      .def_readonly("position", &PatentSolution::position, "Camera optical centre, map frame.")
+      .def_readonly("position_m", &PatentSolution::position_m, "Camera optical centre, map frame.")
       .def_readonly("h", &PatentSolution::h, "h11, h12, h21, h22 (pixels).")
       .def_readonly("z_candidates", &PatentSolution::z_candidates, "Z1..Z4 (metres below the lamp plane).")
       .def_readonly("chosen_pair", &PatentSolution::chosen_pair)
@@ -85,7 +85,7 @@ void bind_solvers(py::module_& m) {
       .def("__bool__", &PatentSolution::ok)
       .def("__repr__", [](const PatentSolution& s) {
         if (!s.ok()) return "PatentSolution(" + reason_name(s.reason) + ", why='" + s.why + "')";
-        return "PatentSolution(OK, position=" + fmt_vec(s.position) + ", why='" + s.why + "')";
+        return "PatentSolution(OK, position=" + fmt_vec(s.position_m) + ", why='" + s.why + "')";
       });
 
   m.def("solve_two_led_patent", py::overload_cast<const PatentProblem&, const PatentOptions&>(&solve_two_led_patent),
@@ -142,10 +142,10 @@ void bind_solvers(py::module_& m) {
       .def_property_readonly("ok", &LampRelative::ok);
   m.def(
       "locate_lamp_gravity",
-      [](const Eigen::Matrix3d& K, const ImageConic& c, const Eigen::Matrix3d& R_grav_cam, double radius) {
-        return locate_lamp_gravity(K, c, R_grav_cam, radius);
+      [](const Eigen::Matrix3d& K, const ImageConic& c, const Eigen::Matrix3d& R_grav_cam, double radius_m) {
+        return locate_lamp_gravity(K, c, R_grav_cam, radius_m);
       },
-      py::arg("K"), py::arg("conic"), py::arg("R_grav_cam"), py::arg("radius"),
+      py::arg("K"), py::arg("conic"), py::arg("R_grav_cam"), py::arg("radius_m"),
       "Locates one lamp from its conic given the camera's tilt (R_grav_cam).");
 
   m.def(
@@ -196,16 +196,16 @@ void bind_solvers(py::module_& m) {
              return LampCentreObservation{c, p, r};
            }),
            py::arg("center_px") = Eigen::Vector2d(Eigen::Vector2d::Zero()),
-           py::arg("lamp_position") = Eigen::Vector3d(Eigen::Vector3d::Zero()), py::arg("lamp_radius") = 0.0,
+           py::arg("lamp_position_m") = Eigen::Vector3d(Eigen::Vector3d::Zero()), py::arg("lamp_radius_m") = 0.0,
            "lamp_radius > 0: center_px is the centre of the disk's image ellipse (corrected by the solvers); "
            "0: a point source.")
       .def_readwrite("center_px", &LampCentreObservation::center_px, "Measured centre, ideal (undistorted) pixels.")
-      .def_readwrite("lamp_position", &LampCentreObservation::lamp_position, "Centre of the disk, map frame.")
-      .def_readwrite("lamp_radius", &LampCentreObservation::lamp_radius, "Metres; 0 for a point source.")
+      .def_readwrite("lamp_position_m", &LampCentreObservation::lamp_position_m, "Centre of the disk, map frame.")
+      .def_readwrite("lamp_radius_m", &LampCentreObservation::lamp_radius_m, "Metres; 0 for a point source.")
       .def("__repr__", [](const LampCentreObservation& o) {
         std::ostringstream os;
         os << "LampCentreObservation(center_px=" << fmt_vec(o.center_px)
-           << ", lamp_position=" << fmt_vec(o.lamp_position) << ", lamp_radius=" << o.lamp_radius << ")";
+           << ", lamp_position=" << fmt_vec(o.lamp_position_m) << ", lamp_radius=" << o.lamp_radius_m << ")";
         return os.str();
       });
   py::class_<CentrePose>(m, "CentrePose", "One pose a centre solver found.")
@@ -262,8 +262,8 @@ void bind_solvers(py::module_& m) {
       },
       py::arg("K"), py::arg("observations"), py::arg("attitude"), py::arg("options") = Up2pOptions{},
       "Pose from two lamp centres + gravity (upright two-point); the compass picks between two solutions.");
-  m.def("lamp_image_center_px", &lamp_image_center_px, py::arg("K"), py::arg("map_from_cam"), py::arg("lamp_position"),
-        py::arg("radius"),
+  m.def("lamp_image_center_px", &lamp_image_center_px, py::arg("K"), py::arg("map_from_cam"),
+        py::arg("lamp_position_m"), py::arg("radius_m"),
         "Centre of a horizontal disk's image ellipse (ideal px); the centre's own image for radius 0; None when "
         "the disk is not wholly in front of the camera.");
   m.def(

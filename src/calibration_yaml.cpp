@@ -311,10 +311,10 @@ LedMap load_led_map(const std::string& path) {
     const std::vector<double> xyz = f.numbers(pos, p + ".position");
     if (xyz.size() != 3)
       f.fail(pos, p + ".position", "expected [x, y, z], found " + std::to_string(xyz.size()) + " numbers");
-    l.position = Eigen::Vector3d(xyz[0], xyz[1], xyz[2]);
+    l.position_m = Eigen::Vector3d(xyz[0], xyz[1], xyz[2]);
     const YAML::Node r = f.require(e, "radius", p + ".radius");
-    l.radius = f.finite_number(r, p + ".radius");
-    if (!(l.radius > 0.0)) f.fail(r, p + ".radius", "must be > 0, found " + r.Scalar());
+    l.radius_m = f.finite_number(r, p + ".radius");
+    if (!(l.radius_m > 0.0)) f.fail(r, p + ".radius", "must be > 0, found " + r.Scalar());
     const YAML::Node fr = f.require(e, "frequency_hz", p + ".frequency_hz");
     l.frequency_hz = f.finite_number(fr, p + ".frequency_hz");
     if (!(l.frequency_hz > 0.0)) f.fail(fr, p + ".frequency_hz", "must be > 0, found " + fr.Scalar());
@@ -347,10 +347,10 @@ void save_led_map(const LedMap& map, const std::string& path) {
   os << "map_north_deg: " << num(degrees_for_exact_radians(map.map_north_rad)) << "\n";
   os << "leds:\n";
   for (const Lamp& l : map.lamps) {
-    os << "  - { id: " << quoted(l.id) << ", position: [ " << num(l.position.x()) << ", " << num(l.position.y()) << ", "
-       << num(l.position.z()) << " ], radius: " << num(l.radius) << ", frequency_hz: " << num(l.frequency_hz)
-       << ", duty_cycle: " << num(l.duty_cycle) << (l.surveyed ? "" : ", surveyed: false")
-       << " }\n";  // the key's default is true
+    os << "  - { id: " << quoted(l.id) << ", position: [ " << num(l.position_m.x()) << ", " << num(l.position_m.y())
+       << ", " << num(l.position_m.z()) << " ], radius: " << num(l.radius_m)
+       << ", frequency_hz: " << num(l.frequency_hz) << ", duty_cycle: " << num(l.duty_cycle)
+       << (l.surveyed ? "" : ", surveyed: false") << " }\n";  // the key's default is true
   }
   detail::write_text_file(path, os.str(), "leds");
 }

@@ -54,17 +54,18 @@ Image draw_decode_overlay(const ImageView& image, const DecodeResult& result) {
       cv::circle(bgr, cv::Point(fx(q.x()), fx(q.y())), static_cast<int>(0.8 * unit * (1 << kShift)),
                  cv::Scalar(255, 255, 0), -1, cv::LINE_AA, kShift);
     const Ellipse& e = l.ellipse;
-    cv::ellipse(bgr, cv::Point(fx(e.center.x()), fx(e.center.y())),
-                cv::Size(fx(e.semi_major - 0.5), fx(e.semi_minor - 0.5)), e.angle_rad * 180.0 / kPi, 0, 360, colour,
-                thick, cv::LINE_AA, kShift);
-    cv::drawMarker(bgr, cv::Point(static_cast<int>(e.center.x()), static_cast<int>(e.center.y())), colour,
+    cv::ellipse(bgr, cv::Point(fx(e.center_px.x()), fx(e.center_px.y())),
+                cv::Size(fx(e.semi_major_px - 0.5), fx(e.semi_minor_px - 0.5)), e.angle_rad * 180.0 / kPi, 0, 360,
+                colour, thick, cv::LINE_AA, kShift);
+    cv::drawMarker(bgr, cv::Point(static_cast<int>(e.center_px.x()), static_cast<int>(e.center_px.y())), colour,
                    cv::MARKER_CROSS, static_cast<int>(8 * unit), thick);
     char buf[160];
     const std::string name = l.id.empty() ? std::string(to_string(l.reason)) : l.id;
     std::snprintf(buf, sizeof buf, "%s %.2f%s", name.c_str(), l.confidence, l.on_border ? " [border]" : "");
     char buf2[160];
     std::snprintf(buf2, sizeof buf2, "%.0f Hz d=%.2f n=%d", l.frequency_hz, l.duty_cycle, l.stripes);
-    const cv::Point org(static_cast<int>(e.center.x() + e.semi_major + 4 * unit), static_cast<int>(e.center.y()));
+    const cv::Point org(static_cast<int>(e.center_px.x() + e.semi_major_px + 4 * unit),
+                        static_cast<int>(e.center_px.y()));
     cv::putText(bgr, buf, org, cv::FONT_HERSHEY_SIMPLEX, font, colour, thick, cv::LINE_AA);
     cv::putText(bgr, buf2, org + cv::Point(0, static_cast<int>(18 * unit)), cv::FONT_HERSHEY_SIMPLEX, 0.8 * font,
                 colour, thick, cv::LINE_AA);

@@ -76,9 +76,9 @@ Eigen::Matrix<double, 6, 6> closed_form_covariance(const std::vector<UsedLamp>& 
                                                    double focal_px, bool yaw_from_compass) {
   double depth = 0.0, a = 0.0, points = 0.0, offset = 0.0;
   for (const auto& l : lamps) {
-    depth += std::abs(l.obs.lamp_position.z() - pose.t.z());
-    offset += (l.obs.lamp_position - pose.t).head<2>().norm();
-    a += l.ellipse_undistorted.semi_major;
+    depth += std::abs(l.obs.lamp_position_m.z() - pose.t.z());
+    offset += (l.obs.lamp_position_m - pose.t).head<2>().norm();
+    a += l.ellipse_undistorted.semi_major_px;
     points += static_cast<double>(std::max<std::size_t>(l.obs.rim_points_px.size(), 16));
   }
   const double n = static_cast<double>(lamps.size());
@@ -89,7 +89,7 @@ Eigen::Matrix<double, 6, 6> closed_form_covariance(const std::vector<UsedLamp>& 
   double baseline = 0.0;
   for (std::size_t i = 0; i < lamps.size(); ++i)
     for (std::size_t j = i + 1; j < lamps.size(); ++j)
-      baseline = std::max(baseline, (lamps[i].obs.lamp_position - lamps[j].obs.lamp_position).head<2>().norm());
+      baseline = std::max(baseline, (lamps[i].obs.lamp_position_m - lamps[j].obs.lamp_position_m).head<2>().norm());
   const double sigma_angle_px = rim_sigma_px / (focal_px * std::sqrt(points / 2.0));  // per-lamp direction, rad
   const double sigma_h = std::hypot(depth * sigma_g, depth * sigma_angle_px);
   const double sigma_z = depth * (rim_sigma_px / a) / std::sqrt(points / 2.0);
@@ -126,8 +126,8 @@ void fail_into(LocalizationResult& r, Reason reason, std::string why) { r = fail
 // Mean readout time of a lamp's rim points (its conic's centre line without them).
 double lamp_readout_time_s(const Camera& camera, const UsedLamp& l) {
   if (l.obs.rim_points_px.empty()) {
-    const auto c = project(camera, camera.K.inverse() * l.ellipse_undistorted.center.homogeneous());
-    return c ? readout_time_s(camera, *c) : readout_time_s(camera, l.ellipse_undistorted.center);
+    const auto c = project(camera, camera.K.inverse() * l.ellipse_undistorted.center_px.homogeneous());
+    return c ? readout_time_s(camera, *c) : readout_time_s(camera, l.ellipse_undistorted.center_px);
   }
   double tau = 0.0;
   for (const auto& p : l.obs.rim_points_px) tau += readout_time_s(camera, p);
@@ -142,7 +142,7 @@ LampObservation at_frame_time(const Camera& camera, const UsedLamp& l, const Rea
   LampObservation o = l.obs;
   const double tau = lamp_readout_time_s(camera, l);
   if (const auto C = normalize_conic(conic_at_frame_time(camera.K, l.obs.conic.C, motion.rotation_at(tau)))) o.conic = *C;
-  o.lamp_position = l.obs.lamp_position - motion.velocity_mps * tau;
+  o.lamp_position_m = l.obs.lamp_position_m - motion.velocity_mps * tau;
   return o;
 }
 
@@ -254,9 +254,9 @@ struct CentreLamp {
 };
 
 std::optional<CentreLamp> centre_lamp_of(const Camera& camera, const DetectedLamp& d, const Lamp& lamp) {
-  const auto ideal = undistort_pixel(camera, d.ellipse.center);
+  const auto ideal = undistort_pixel(camera, d.ellipse.center_px);
   if (!ideal) return std::nullopt;
-  return CentreLamp{{*ideal, lamp.position, lamp.radius}, d.ellipse.center, lamp.id};
+  return CentreLamp{{*ideal, lamp.position_m, lamp.radius_m}, d.ellipse.center_px, lamp.id};
 }
 
 // What the centre solvers see of a bearing on a moving camera: the ideal pixel turned
@@ -267,15 +267,15 @@ LampCentreObservation centre_at_frame_time(const Camera& camera, const LampCentr
   LampCentreObservation m = o;
   const Eigen::Vector3d x = camera.K * (motion.rotation_at(tau) * (camera.K.inverse() * o.center_px.homogeneous()));
   if (x.z() > 0.0 && is_finite(x)) m.center_px = x.hnormalized();
-  m.lamp_position = o.lamp_position - motion.velocity_mps * tau;
+  m.lamp_position_m = o.lamp_position_m - motion.velocity_mps * tau;
   return m;
 }
 
 // The refinement's observation of a centre-only lamp.
 LampObservation centre_observation(const CentreLamp& c) {
   LampObservation o;
-  o.lamp_position = c.obs.lamp_position;
-  o.lamp_radius = c.obs.lamp_radius;
+  o.lamp_position_m = c.obs.lamp_position_m;
+  o.lamp_radius_m = c.obs.lamp_radius_m;
   o.center_px = c.raw_px;
   return o;
 }
@@ -293,7 +293,7 @@ std::optional<Eigen::Matrix<double, 6, 6>> centre_covariance(const Camera& camer
   const Eigen::Matrix3d Rt = pose.R.transpose();
   const Eigen::Matrix2d K2 = camera.K.topLeftCorner<2, 2>();
   for (std::size_t i = 0; i < obs.size(); ++i) {
-    const Eigen::Vector3d v = obs[i].lamp_position - pose.t;
+    const Eigen::Vector3d v = obs[i].lamp_position_m - pose.t;
     const Eigen::Vector3d X = Rt * v;
     if (!(X.z() > 0.0)) return std::nullopt;
     Eigen::Matrix<double, 2, 3> dxn;
@@ -351,7 +351,7 @@ void solve_centre_path(const Camera& camera, const std::vector<UsedLamp>& conics
   std::vector<std::string> ids;
   std::vector<double> tau;  // readout time of each bearing
   for (const auto& l : conics) {
-    obs.push_back({l.ellipse_undistorted.center, l.obs.lamp_position, l.obs.lamp_radius});
+    obs.push_back({l.ellipse_undistorted.center_px, l.obs.lamp_position_m, l.obs.lamp_radius_m});
     tau.push_back(lamp_readout_time_s(camera, l));
     // An ellipse fitted to N rim points places its centre to sigma_rim / sqrt(N / 2).
     const double n = static_cast<double>(std::max<std::size_t>(l.obs.rim_points_px.size(), 16));
@@ -499,7 +499,7 @@ LocalizationResult solve_frame(const Camera& camera, const LedMap& map, const De
     const auto e = ellipse_from_conic(*d.conic_undistorted);
     if (!e) continue;
     const Lamp& lamp = map.lamps[*d.map_index];
-    UsedLamp u{{*d.conic_undistorted, lamp.position, lamp.radius, d.rim_points_px}, lamp.id, *e};
+    UsedLamp u{{*d.conic_undistorted, lamp.position_m, lamp.radius_m, d.rim_points_px}, lamp.id, *e};
     (d.on_border ? border : inner).push_back(std::move(u));
   }
   if (r.lamps_detected == 0) return fail(std::move(r), Reason::kNoLamp, "no modulated lamp in view");
@@ -545,14 +545,14 @@ LocalizationResult solve_frame(const Camera& camera, const LedMap& map, const De
     std::vector<std::size_t> order(lamps.size());
     for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
     std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
-      return lamps[a].ellipse_undistorted.semi_major > lamps[b].ellipse_undistorted.semi_major;
+      return lamps[a].ellipse_undistorted.semi_major_px > lamps[b].ellipse_undistorted.semi_major_px;
     });
     const std::array<LampObservation, 2> pair{lamps[order[0]].obs, lamps[order[1]].obs};
     for (int k = 0; k < 2; ++k) r.lamp_ids.push_back(lamps[order[k]].id);
     const PatentSolution s = solve_two_led_patent(K, pair, *att, map.map_north_rad, opt.patent);
     if (!s.ok()) return fail(std::move(r), s.reason, std::string("patent solver: ") + s.why);
     r.map_from_cam.R = att->R_map_cam;  // the patent gives a position; the attitude is the sensor's
-    r.map_from_cam.t = s.position;
+    r.map_from_cam.t = s.position_m;
     r.method = LocalizationMethod::kPatent;
     const std::vector<UsedLamp> two = {lamps[order[0]], lamps[order[1]]};
     r.residual_px = conic_reprojection_residual_px(K, r.map_from_cam, obs);

@@ -111,13 +111,13 @@ std::vector<LocalizerTrack::LampSighting> detail::lamp_sightings(
     att.gravity_sigma_rad = opt.gravity_sigma_rad;
     att.yaw_sigma_rad = opt.yaw_sigma_rad;
     att.has_yaw = true;
-    const LampObservation obs{*conic, lamp.position, lamp.radius, {}};
+    const LampObservation obs{*conic, lamp.position_m, lamp.radius_m, {}};
     const ExactSolution s = solve_one_lamp_compass(camera.K, Span<const LampObservation>(&obs, 1), att, opt.exact);
     if (!s.ok() || !is_finite(s.map_from_cam.t)) continue;
     // The range from the conic's size: sigma_rim / (a sqrt(M / 2)) relative (as closed_form_covariance).
-    const double depth = std::abs(lamp.position.z() - s.map_from_cam.t.z());
+    const double depth = std::abs(lamp.position_m.z() - s.map_from_cam.t.z());
     const double sigma =
-        depth * (opt.refinement.rim_sigma_px / e->semi_major) / std::sqrt(0.5 * static_cast<double>(px.size()));
+        depth * (opt.refinement.rim_sigma_px / e->semi_major_px) / std::sqrt(0.5 * static_cast<double>(px.size()));
     out.push_back({lamp.id, static_cast<double>(timestamp_ns) * 1e-9 + tau, s.map_from_cam.t, sigma});
   }
   return out;

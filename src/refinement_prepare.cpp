@@ -20,12 +20,12 @@ namespace {
 // A centre-only lamp (LampObservation::center_px) into `out`; the problem in words, or null.
 const char* prepare_centre(const Camera& camera, const LampObservation& obs, const ReadoutMotion* motion,
                            const RefinementOptions& options, Prepared* out) {
-  if (!is_finite(obs.lamp_position) || !(obs.lamp_radius >= 0.0) || !is_finite(obs.lamp_radius))
+  if (!is_finite(obs.lamp_position_m) || !(obs.lamp_radius_m >= 0.0) || !is_finite(obs.lamp_radius_m))
     return "lamp position/radius not finite or radius < 0";
   if (!is_finite(*obs.center_px)) return "lamp centre is NaN/Inf";
   LampData lamp;
-  lamp.center = obs.lamp_position;
-  lamp.radius = obs.lamp_radius;
+  lamp.center = obs.lamp_position_m;
+  lamp.radius = obs.lamp_radius_m;
   lamp.centre = CentrePoint{*obs.center_px, 1.0 / options.center_sigma_px, camera.K, camera.distortion};
   if (motion) {
     // Seen from the pose at its line's time (the centre's line: the disk's lines
@@ -141,11 +141,11 @@ Reason prepare(const Camera& camera, const std::vector<LampObservation>& lamps, 
       if (const char* w = prepare_centre(camera, obs, motion, options, out)) return *why = w, Reason::kInvalidInput;
       continue;
     }
-    if (!is_finite(obs.lamp_position) || !(obs.lamp_radius > 0.0) || !is_finite(obs.lamp_radius))
+    if (!is_finite(obs.lamp_position_m) || !(obs.lamp_radius_m > 0.0) || !is_finite(obs.lamp_radius_m))
       return *why = "lamp position/radius not finite or radius <= 0", Reason::kInvalidInput;
     LampData lamp;
-    lamp.center = obs.lamp_position;
-    lamp.radius = obs.lamp_radius;
+    lamp.center = obs.lamp_position_m;
+    lamp.radius = obs.lamp_radius_m;
     lamp.points.reserve(obs.rim_points_px.size());
     for (const Eigen::Vector2d& px : obs.rim_points_px) {
       if (!is_finite(px)) return *why = "rim point is NaN/Inf", Reason::kInvalidInput;
@@ -182,8 +182,8 @@ std::optional<Pose> closed_form_start(const Camera& camera, const std::vector<La
     o.conic = *conic;
     // A moving camera's points are turned to the frame time already; its motion
     // moves the lamp by -velocity * tau (at the lamp's mean time, for the conic).
-    o.lamp_position = lamp.moving ? Eigen::Vector3d(lamp.center - lamp.velocity * lamp.mean_tau_s) : lamp.center;
-    o.lamp_radius = lamp.radius;
+    o.lamp_position_m = lamp.moving ? Eigen::Vector3d(lamp.center - lamp.velocity * lamp.mean_tau_s) : lamp.center;
+    o.lamp_radius_m = lamp.radius;
     obs.push_back(std::move(o));
   }
   ExactSolution s;

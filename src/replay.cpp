@@ -486,7 +486,7 @@ void write_error_plot(const std::string& path, const ReplayResult& r, const Data
   const auto grow = [&](const Eigen::Vector3d& p) {
     xmin = std::min(xmin, p.x()), xmax = std::max(xmax, p.x()), ymin = std::min(ymin, p.y()), ymax = std::max(ymax, p.y());
   };
-  for (const auto& l : ds.leds.lamps) grow(l.position);
+  for (const auto& l : ds.leds.lamps) grow(l.position_m);
   for (const auto& g : ds.groundtruth) grow(g.map_from_cam.t);
   for (const auto& f : r.frames)
     if (f.result.ok()) grow(f.result.map_from_cam.t);
@@ -498,8 +498,8 @@ void write_error_plot(const std::string& path, const ReplayResult& r, const Data
                      R.y + R.height / 2 - static_cast<int>((p.y() - 0.5 * (ymin + ymax)) * scale));
   };
   for (const auto& l : ds.leds.lamps) {
-    cv::circle(img, to_R(l.position), 6, green, 2, cv::LINE_AA);
-    text(l.id, to_R(l.position) + cv::Point(8, -6), 0.35, green);
+    cv::circle(img, to_R(l.position_m), 6, green, 2, cv::LINE_AA);
+    text(l.id, to_R(l.position_m) + cv::Point(8, -6), 0.35, green);
   }
   for (std::size_t k = 1; k < ds.groundtruth.size(); ++k)
     cv::line(img, to_R(ds.groundtruth[k - 1].map_from_cam.t), to_R(ds.groundtruth[k].map_from_cam.t), grey, 2, cv::LINE_AA);

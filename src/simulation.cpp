@@ -85,7 +85,7 @@ int write_truth_rows(std::FILE* truth, std::int64_t timestamp_ns, int i, const s
                  ",%d,%s,%zu,%d,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.4f,%.6f,%.6f,%.6f,%.6f,"
                  "%.12g,%.12g,%.12g,%.12g,%.12g,%.12g\n",
                  timestamp_ns, i, l.id.c_str(), l.map_index, l.on_border ? 1 : 0, l.center_px.x(), l.center_px.y(),
-                 l.ellipse.center.x(), l.ellipse.center.y(), l.ellipse.semi_major, l.ellipse.semi_minor,
+                 l.ellipse.center_px.x(), l.ellipse.center_px.y(), l.ellipse.semi_major_px, l.ellipse.semi_minor_px,
                  rad_to_deg(l.ellipse.angle_rad), l.stripe_period_lines, l.phase, l.frequency_hz, l.duty_cycle, C(0, 0),
                  C(0, 1), C(0, 2), C(1, 1), C(1, 2), C(2, 2));
   }

@@ -46,8 +46,8 @@ LedMap lamp_grid(int rows, int cols, double spacing, double z, double radius, do
       char id[16];
       std::snprintf(id, sizeof id, "L%02d", k + 1);
       l.id = id;
-      l.position = Eigen::Vector3d((c - 0.5 * (cols - 1)) * spacing, (r - 0.5 * (rows - 1)) * spacing, z);
-      l.radius = radius;
+      l.position_m = Eigen::Vector3d((c - 0.5 * (cols - 1)) * spacing, (r - 0.5 * (rows - 1)) * spacing, z);
+      l.radius_m = radius;
       l.frequency_hz = f_min * std::pow(ratio, (k * pf) % n);
       l.duty_cycle = n > 1 ? 0.25 + 0.5 * ((k * pd) % n) / (n - 1.0) : 0.5;
       m.lamps.push_back(l);
@@ -132,8 +132,8 @@ LedMap lamp_rows(double spacing, double z, double radius, const std::vector<std:
     Lamp l;
     l.id = std::string(k + 1 < 10 ? "R0" : "R") + std::to_string(k + 1);
     const double c = static_cast<double>(k % 3) - 1.0, r = static_cast<double>(k / 3) - 0.5;
-    l.position = Eigen::Vector3d(c * spacing, r * spacing, z);
-    l.radius = radius;
+    l.position_m = Eigen::Vector3d(c * spacing, r * spacing, z);
+    l.radius_m = radius;
     l.frequency_hz = codes[k].first;
     l.duty_cycle = codes[k].second;
     m.lamps.push_back(l);

@@ -62,8 +62,8 @@ Lamp parse_lamp(const YamlFile& y, const YAML::Node& n, const std::string& p) {
   if (!n["id"]) y.fail(n, p + "id", "missing");
   l.id = y.scalar(n["id"], p + "id");
   if (!n["position"]) y.fail(n, p + "position", "missing");
-  l.position = y.vector<3>(n["position"], p + "position");
-  l.radius = y.required_finite(n, "radius", p);
+  l.position_m = y.vector<3>(n["position"], p + "position");
+  l.radius_m = y.required_finite(n, "radius", p);
   l.frequency_hz = y.required_finite(n, "frequency_hz", p);
   l.duty_cycle = y.required_finite(n, "duty_cycle", p);
   if (const auto e = validate(l)) y.fail(n, p.substr(0, p.size() - 1), *e);
@@ -82,7 +82,7 @@ Distractor parse_distractor(const YamlFile& y, const YAML::Node& n, const std::s
   else
     y.fail(n, p + "kind", "must be window, unmodulated_lamp or reflection, found '" + kind + "'");
   if (!n["position"]) y.fail(n, p + "position", "missing");
-  d.position = y.vector<3>(n["position"], p + "position");
+  d.position_m = y.vector<3>(n["position"], p + "position");
   d.radius_m = y.finite_or(n, "radius_m", p, d.radius_m);
   if (n["size_m"]) d.size_m = y.vector<2>(n["size_m"], p + "size_m");
   d.yaw_rad = deg_to_rad(y.finite_or(n, "yaw_deg", p, 0.0));

@@ -127,8 +127,8 @@ void check_render_inputs(const Camera& cam, const LedMap& leds, const Pose& map_
   for (std::size_t i = 0; i < leds.lamps.size(); ++i) {
     const Lamp& l = leds.lamps[i];
     const std::string where = "leds[" + std::to_string(i) + "]: ";
-    check(is_finite(l.position), where + "position is not finite");
-    check(is_finite(l.radius) && l.radius > 0.0, where + "radius must be > 0");
+    check(is_finite(l.position_m), where + "position is not finite");
+    check(is_finite(l.radius_m) && l.radius_m > 0.0, where + "radius must be > 0");
     check(is_finite(l.frequency_hz) && l.frequency_hz > 0.0, where + "frequency_hz must be > 0");
     check(is_finite(l.duty_cycle) && l.duty_cycle >= 0.0 && l.duty_cycle <= 1.0,
           where + "duty_cycle must be in [0, 1]");
@@ -136,7 +136,7 @@ void check_render_inputs(const Camera& cam, const LedMap& leds, const Pose& map_
   for (std::size_t i = 0; i < o.distractors.size(); ++i) {
     const Distractor& d = o.distractors[i];
     const std::string where = "distractors[" + std::to_string(i) + "]: ";
-    check(is_finite(d.position) && is_finite(d.size_m) && is_finite(d.yaw_rad), where + "not finite");
+    check(is_finite(d.position_m) && is_finite(d.size_m) && is_finite(d.yaw_rad), where + "not finite");
     check(is_finite(d.brightness) && d.brightness >= 0.0, where + "brightness must be >= 0");
     check(is_finite(d.blur_sigma_px) && d.blur_sigma_px >= 0.0 && d.blur_sigma_px <= 50.0,
           where + "blur_sigma_px must be in [0, 50]");
@@ -263,7 +263,7 @@ void finish_disk_geometry(const FrameRaster& f, DiskGeometry& g, const std::vect
   g.box = clip_box(bounds.umin, bounds.vmin, bounds.umax, bounds.vmax, margin, f.cam);
   g.visible = bounds.reaches_image(f.cam) && !g.box.empty();
   g.on_border = g.visible && !bounds.inside_image(f.cam);
-  g.small = !e || e->semi_minor < 3.0;
+  g.small = !e || e->semi_minor_px < 3.0;
 }
 
 DiskGeometry still_disk_geometry(const FrameRaster& f, const Eigen::Vector3d& centre, double radius, double sigma) {
@@ -434,7 +434,7 @@ std::vector<LampTruth> render_lamps(FrameRaster& f, double& motion_blur_px) {
     // A global shutter (line_time_s = 0) shows no stripes: period 0 by convention.
     t.stripe_period_lines = f.cam.line_time_s > 0.0 ? 1.0 / (L.frequency_hz * f.cam.line_time_s) : 0.0;
     t.phase = f.phase[i];
-    const DiskGeometry g = disk_geometry(f, L.position, L.radius, f.o.blur_sigma_px);
+    const DiskGeometry g = disk_geometry(f, L.position_m, L.radius_m, f.o.blur_sigma_px);
     t.in_front = g.in_front;
     t.visible = g.visible;
     t.on_border = g.on_border;
@@ -443,8 +443,8 @@ std::vector<LampTruth> render_lamps(FrameRaster& f, double& motion_blur_px) {
     t.center_px = g.center_px;
     t.radiance_angle_rad = radiance_angle(f.o.phase_seed, i);
     if (g.visible && f.o.lamp_brightness > 0.0)
-      render_disk(f, g, f.o.lamp_brightness, i, f.o.blur_sigma_px, &t, lamp_from_pixel(f, L.position, L.radius));
-    if (f.motion && g.visible) motion_blur_px = std::max(motion_blur_px, line_motion_blur_px(f, L.position));
+      render_disk(f, g, f.o.lamp_brightness, i, f.o.blur_sigma_px, &t, lamp_from_pixel(f, L.position_m, L.radius_m));
+    if (f.motion && g.visible) motion_blur_px = std::max(motion_blur_px, line_motion_blur_px(f, L.position_m));
   }
   return truths;
 }
@@ -453,14 +453,14 @@ std::vector<LampTruth> render_lamps(FrameRaster& f, double& motion_blur_px) {
 // H = K [R_cw ex, R_cw ey, R_cw (p - t)]. A moving camera sees it from the pose at
 // its centre's line (a distractor: its shear does not matter).
 void render_window(FrameRaster& f, const Distractor& d, double sigma) {
-  const auto window_pose = f.pose_seeing(d.position);
+  const auto window_pose = f.pose_seeing(d.position_m);
   if (!window_pose) return;
   const Eigen::Vector3d ex(std::cos(d.yaw_rad), std::sin(d.yaw_rad), 0.0), ey(-ex.y(), ex.x(), 0.0);
   const Eigen::Matrix3d R_cw = window_pose->R.transpose();
   Eigen::Matrix3d Hm;
   Hm.col(0) = f.cam.K * R_cw * ex;
   Hm.col(1) = f.cam.K * R_cw * ey;
-  Hm.col(2) = f.cam.K * R_cw * (d.position - window_pose->t);
+  Hm.col(2) = f.cam.K * R_cw * (d.position_m - window_pose->t);
   Eigen::FullPivLU<Eigen::Matrix3d> lu(Hm);
   if (!lu.isInvertible()) return;
   const Eigen::Matrix3d Hinv = lu.inverse();
@@ -472,7 +472,7 @@ void render_window(FrameRaster& f, const Distractor& d, double sigma) {
     const double s = -1.0 + 2.0 * (k % kEdge) / kEdge;
     const double a = side == 0 ? s * hx : side == 1 ? hx : side == 2 ? -s * hx : -hx;
     const double b = side == 0 ? -hy : side == 1 ? s * hy : side == 2 ? hy : -s * hy;
-    const Eigen::Vector3d Xc = window_pose->to_camera(d.position + a * ex + b * ey);
+    const Eigen::Vector3d Xc = window_pose->to_camera(d.position_m + a * ex + b * ey);
     if (!(Xc.z() > 1e-6) || (Xc.head<2>() / Xc.z()).squaredNorm() > f.r2_valid) return;
     const auto px = project(f.cam, Xc);
     if (!px) return;
@@ -503,7 +503,7 @@ void render_distractors(FrameRaster& f) {
       render_window(f, d, sigma);
       continue;
     }
-    const DiskGeometry g = disk_geometry(f, d.position, d.radius_m, sigma);
+    const DiskGeometry g = disk_geometry(f, d.position_m, d.radius_m, sigma);
     if (!g.visible || !(d.brightness > 0.0)) continue;
     std::optional<std::size_t> lamp;
     if (d.kind == Distractor::Kind::kReflection) lamp = d.source_lamp;

@@ -43,7 +43,7 @@ Read render_and_read(const Camera& cam, const Lamp& lamp, const Lamp& other, dou
                      const CodeCheckOptions& o, int k) {
   const double f = 0.5 * (cam.fx() + cam.fy());
   Lamp l = lamp;
-  l.position = Eigen::Vector3d(0.0, 0.0, f * lamp.radius / radius_px);  // camera at the origin, looking up
+  l.position_m = Eigen::Vector3d(0.0, 0.0, f * lamp.radius_m / radius_px);  // camera at the origin, looking up
   LedMap render_map;
   render_map.lamps = {l};
   RenderOptions ro = o.render;
@@ -52,15 +52,15 @@ Read render_and_read(const Camera& cam, const Lamp& lamp, const Lamp& other, dou
   const RenderedFrame fr = render_frame(cam, render_map, Pose{}, t, ro, o.seed * 104729u + static_cast<std::uint64_t>(k));
   LedMap decode_map;
   Lamp b = other;
-  b.position = Eigen::Vector3d(0.3, 0.0, l.position.z());
+  b.position_m = Eigen::Vector3d(0.3, 0.0, l.position_m.z());
   decode_map.lamps = {l, b};
   const StripeDecoder dec(cam, decode_map, o.decoder);
   const DecodeResult r = dec.decode(fr.image.view());
   const Eigen::Vector2d centre = cam.principal_point();
   const DetectedLamp* best = nullptr;
   for (const DetectedLamp& d : r.lamps)
-    if (!best || (d.ellipse.center - centre).norm() < (best->ellipse.center - centre).norm()) best = &d;
-  if (!best || (best->ellipse.center - centre).norm() > std::max(3.0, 0.3 * radius_px)) return Read::kNone;
+    if (!best || (d.ellipse.center_px - centre).norm() < (best->ellipse.center_px - centre).norm()) best = &d;
+  if (!best || (best->ellipse.center_px - centre).norm() > std::max(3.0, 0.3 * radius_px)) return Read::kNone;
   if (best->reason == Reason::kAmbiguous) return Read::kAmbiguous;
   if (best->reason != Reason::kOk || !best->map_index) return Read::kNone;
   return *best->map_index == 0 ? Read::kRight : Read::kOther;

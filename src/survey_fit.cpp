@@ -176,10 +176,10 @@ void add_priors(SurveyRun& run, ceres::Problem& problem) {
       continue;
     }
     const Lamp& l = run.prior.lamps[j];
-    problem.AddResidualBlock(
-        new ceres::AutoDiffCostFunction<LampPriorCost, 4, 4>(new LampPriorCost{
-            l.position, l.radius, 1.0 / run.opt.prior_position_sigma_m, 1.0 / (run.opt.prior_radius_sigma * l.radius)}),
-        nullptr, run.lamp_x[j].data());
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<LampPriorCost, 4, 4>(
+                                 new LampPriorCost{l.position_m, l.radius_m, 1.0 / run.opt.prior_position_sigma_m,
+                                                   1.0 / (run.opt.prior_radius_sigma * l.radius_m)}),
+                             nullptr, run.lamp_x[j].data());
     problem.SetParameterLowerBound(run.lamp_x[j].data(), 3, 1e-4);  // a radius stays positive
   }
   for (std::size_t i = 0; i < run.ds.frames.size(); ++i) {
@@ -327,7 +327,7 @@ bool classify_lamps(SurveyRun& run) {
   run.lamp_x.resize(run.nl);
   for (std::size_t j = 0; j < run.nl; ++j) {
     const Lamp& l = run.prior.lamps[j];
-    run.lamp_x[j] = {l.position.x(), l.position.y(), l.position.z(), l.radius};
+    run.lamp_x[j] = {l.position_m.x(), l.position_m.y(), l.position_m.z(), l.radius_m};
   }
   return std::any_of(run.unknown.begin(), run.unknown.end(), [](bool b) { return b; });
 }
@@ -377,10 +377,10 @@ void judge_lamp(SurveyRun& run, std::size_t j, bool has_fit, const ceres::Covari
     return fail(buf);
   }
   ls.status = LampSurveyStatus::kSurveyed;
-  ls.surveyed.position = c;
-  ls.surveyed.radius = l[3];
+  ls.surveyed.position_m = c;
+  ls.surveyed.radius_m = l[3];
   ls.surveyed.surveyed = true;
-  ls.shift_m = (c - ls.prior.position).norm();
+  ls.shift_m = (c - ls.prior.position_m).norm();
   ls.why = "surveyed from " + std::to_string(ls.frames_used) + " frames";
   Eigen::Matrix4d C;
   if (cov && cov->GetCovarianceBlock(l.data(), l.data(), C.data()) && is_finite(C)) {

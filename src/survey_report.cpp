@@ -54,9 +54,9 @@ std::string survey_report_json(const SurveyResult& r, const Dataset& ds) {
        << ",\n     \"frames_seen\": " << l.frames.size() << ", \"frames\": [";
     for (std::size_t k = 0; k < l.frames.size(); ++k) os << (k ? ", " : "") << l.frames[k];
     os << "], \"frames_used\": " << l.frames_used << ", \"rim_points_used\": " << l.rim_points_used
-       << ", \"rim_rms_px\": " << l.rim_rms_px << ",\n     \"prior_position\": " << vec3(l.prior.position)
-       << ", \"prior_radius\": " << l.prior.radius << ",\n     \"position\": " << vec3(l.surveyed.position)
-       << ", \"radius\": " << l.surveyed.radius << ", \"shift_m\": " << l.shift_m;
+       << ", \"rim_rms_px\": " << l.rim_rms_px << ",\n     \"prior_position\": " << vec3(l.prior.position_m)
+       << ", \"prior_radius\": " << l.prior.radius_m << ",\n     \"position\": " << vec3(l.surveyed.position_m)
+       << ", \"radius\": " << l.surveyed.radius_m << ", \"shift_m\": " << l.shift_m;
     if (l.has_covariance)
       os << ",\n     \"position_sigma_m\": " << vec3(l.position_sigma_m()) << ", \"radius_sigma_m\": " << l.radius_sigma_m;
     else
@@ -86,7 +86,7 @@ std::string survey_summary_text(const SurveyResult& r) {
     const double sig = l.has_covariance ? 1e3 * std::sqrt(std::max(0.0, l.position_covariance.trace())) : 0.0;
     std::snprintf(buf, sizeof buf, "%-8s %-15s %6zu %5d %9.1f %9.2f %9.2f %8.2f %8.3f %9.1f %7.3f\n", l.id.c_str(),
                   std::string(to_string(l.status)).c_str(), l.frames.size(), l.frames_used, 1e3 * l.shift_m, sig,
-                  1e3 * l.surveyed.radius, 1e3 * l.radius_sigma_m, l.rim_rms_px, l.code.frequency_mean_hz,
+                  1e3 * l.surveyed.radius_m, 1e3 * l.radius_sigma_m, l.rim_rms_px, l.code.frequency_mean_hz,
                   l.code.duty_mean);
     os << buf;
   }
@@ -100,7 +100,7 @@ void write_survey_plot(const std::string& path, const SurveyResult& r) {
   const auto grow = [&](const Eigen::Vector3d& p) {
     x0 = std::min(x0, p.x()), x1 = std::max(x1, p.x()), y0 = std::min(y0, p.y()), y1 = std::max(y1, p.y());
   };
-  for (const LampSurvey& l : r.lamps) grow(l.prior.position), grow(l.surveyed.position);
+  for (const LampSurvey& l : r.lamps) grow(l.prior.position_m), grow(l.surveyed.position_m);
   for (const auto& p : r.poses)
     if (p) grow(p->t);
   if (!(x1 >= x0)) x0 = y0 = -1.0, x1 = y1 = 1.0;
@@ -127,10 +127,10 @@ void write_survey_plot(const std::string& path, const SurveyResult& r) {
     prev = q;
   }
   for (const LampSurvey& l : r.lamps) {
-    const cv::Point2d a = to_px(l.prior.position.x(), l.prior.position.y());
-    const Eigen::Vector3d shift = l.surveyed.position - l.prior.position;
-    const cv::Point2d b = to_px(l.prior.position.x() + 10.0 * shift.x(), l.prior.position.y() + 10.0 * shift.y());
-    cv::circle(img, ipt(a), std::max(3, static_cast<int>(l.prior.radius * s)), grey, 1, cv::LINE_AA);
+    const cv::Point2d a = to_px(l.prior.position_m.x(), l.prior.position_m.y());
+    const Eigen::Vector3d shift = l.surveyed.position_m - l.prior.position_m;
+    const cv::Point2d b = to_px(l.prior.position_m.x() + 10.0 * shift.x(), l.prior.position_m.y() + 10.0 * shift.y());
+    cv::circle(img, ipt(a), std::max(3, static_cast<int>(l.prior.radius_m * s)), grey, 1, cv::LINE_AA);
     const bool moved = l.status == LampSurveyStatus::kSurveyed;
     const cv::Scalar c = moved ? green : (l.status == LampSurveyStatus::kAnchor ? blue : red);
     if (moved) cv::line(img, ipt(a), ipt(b), c, 1, cv::LINE_AA);

@@ -32,7 +32,7 @@ namespace {
 bool triangulate(const Camera& cam, const std::vector<const Sighting*>& ss, const std::vector<Pose>& poses,
                  const Lamp& prior, double prior_sigma_m, Eigen::Vector3d* c, double* r) {
   Eigen::Matrix3d A = Eigen::Matrix3d::Identity() / (prior_sigma_m * prior_sigma_m);
-  Eigen::Vector3d b = A * prior.position;
+  Eigen::Vector3d b = A * prior.position_m;
   const Eigen::Matrix3d Kinv = cam.K.inverse();
   const double focal = 0.5 * (cam.fx() + cam.fy());
   constexpr double kCentreSigmaPx = 0.5;
@@ -45,7 +45,7 @@ bool triangulate(const Camera& cam, const std::vector<const Sighting*>& ss, cons
     Eigen::Vector3d d = P.R * (Kinv * px->homogeneous());
     if (!(d.z() > 0.0)) continue;  // the lamp is above the camera
     d.normalize();
-    const double D = std::max(0.1, (prior.position - P.t).norm());
+    const double D = std::max(0.1, (prior.position_m - P.t).norm());
     const double w = 1.0 / ((D * kCentreSigmaPx / focal) * (D * kCentreSigmaPx / focal));
     const Eigen::Matrix3d M = w * (Eigen::Matrix3d::Identity() - d * d.transpose());
     A += M;

@@ -14,15 +14,15 @@ TEST_CASE("ellipse -> conic -> ellipse round trip", "[conic]") {
   std::uniform_real_distribution<double> U(0.0, 1.0);
   for (int i = 0; i < 2000; ++i) {
     Ellipse e;
-    e.center = {2000 * U(rng) - 500, 1500 * U(rng) - 300};
-    e.semi_minor = 2.0 + 100.0 * U(rng);
-    e.semi_major = e.semi_minor * (1.0 + 2.0 * U(rng)) + 1e-3;
+    e.center_px = {2000 * U(rng) - 500, 1500 * U(rng) - 300};
+    e.semi_minor_px = 2.0 + 100.0 * U(rng);
+    e.semi_major_px = e.semi_minor_px * (1.0 + 2.0 * U(rng)) + 1e-3;
     e.angle_rad = kPi * U(rng) * 0.999;
     const auto back = ellipse_from_conic(conic_from_ellipse(e));
     REQUIRE(back);
-    CHECK((back->center - e.center).norm() < 1e-7);
-    CHECK(back->semi_major == Approx(e.semi_major).epsilon(1e-9));
-    CHECK(back->semi_minor == Approx(e.semi_minor).epsilon(1e-9));
+    CHECK((back->center_px - e.center_px).norm() < 1e-7);
+    CHECK(back->semi_major_px == Approx(e.semi_major_px).epsilon(1e-9));
+    CHECK(back->semi_minor_px == Approx(e.semi_minor_px).epsilon(1e-9));
     CHECK(std::abs(wrap_pi(2.0 * (back->angle_rad - e.angle_rad))) < 1e-7);
     // Points generated from the parameters lie on the conic.
     for (int k = 0; k < 8; ++k)
@@ -61,7 +61,7 @@ TEST_CASE("the pole of the ceiling's vanishing line is the image of the disk cen
       const auto p = pole(s.conics[k], l);
       REQUIRE(p);
       worst_pole = std::max(worst_pole, (*p - truth).norm());
-      offsets.push_back((s.ellipses[k].center - truth).norm());
+      offsets.push_back((s.ellipses[k].center_px - truth).norm());
     }
   }
   median_centre_offset = testing::percentile(offsets, 0.5);

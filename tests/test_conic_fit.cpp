@@ -35,7 +35,7 @@ TEST_CASE("fit_conic_direct: noisy points stay close", "[conic_fit]") {
     REQUIRE(fit);
     const auto e = ellipse_from_conic(*fit);
     REQUIRE(e);
-    centre_err.push_back((e->center - s.ellipses[0].center).norm());
+    centre_err.push_back((e->center_px - s.ellipses[0].center_px).norm());
   }
   CHECK(testing::percentile(centre_err, 0.5) < 0.2);
 }

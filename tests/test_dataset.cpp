@@ -104,8 +104,8 @@ Dataset random_dataset(std::mt19937& rng) {
   for (int i = 0; i < 6; ++i) {
     Lamp l;
     l.id = "L" + std::to_string(i) + (i == 3 ? " \"quoted\\\"" : "");
-    l.position = Eigen::Vector3d(3.0 * u(rng), 3.0 * u(rng), 3.0 + 0.1 * u(rng));
-    l.radius = 0.075 + 0.01 * u(rng);
+    l.position_m = Eigen::Vector3d(3.0 * u(rng), 3.0 * u(rng), 3.0 + 0.1 * u(rng));
+    l.radius_m = 0.075 + 0.01 * u(rng);
     l.frequency_hz = 1000.0 + 500.0 * u(rng);
     l.duty_cycle = 0.5 + 0.3 * u(rng);
     ds.leds.lamps.push_back(l);
@@ -152,8 +152,8 @@ TEST_CASE("write_dataset_index then read_dataset gives the same dataset, bit for
     REQUIRE(b.leds.lamps.size() == a.leds.lamps.size());
     for (std::size_t i = 0; i < a.leds.lamps.size(); ++i) {
       CHECK(b.leds.lamps[i].id == a.leds.lamps[i].id);
-      CHECK(b.leds.lamps[i].position == a.leds.lamps[i].position);
-      CHECK(b.leds.lamps[i].radius == a.leds.lamps[i].radius);
+      CHECK(b.leds.lamps[i].position_m == a.leds.lamps[i].position_m);
+      CHECK(b.leds.lamps[i].radius_m == a.leds.lamps[i].radius_m);
       CHECK(b.leds.lamps[i].frequency_hz == a.leds.lamps[i].frequency_hz);
       CHECK(b.leds.lamps[i].duty_cycle == a.leds.lamps[i].duty_cycle);
     }
@@ -298,7 +298,7 @@ TEST_CASE("files do not depend on the application's locale") {
   for (const char* f : {"camera.yaml", "leds.yaml", "frames.csv", "imu.csv", "groundtruth.csv"})
     CHECK(read_file(plain.path / f) == read_file(german.path / f));
   CHECK(b.camera.K == a.camera.K);
-  CHECK(b.leds.lamps[0].radius == a.leds.lamps[0].radius);
+  CHECK(b.leds.lamps[0].radius_m == a.leds.lamps[0].radius_m);
   CHECK(tum.str().find(',') == std::string::npos);
   CHECK(tum.str().rfind("1.500000000 ", 0) == 0);
 }
@@ -321,8 +321,8 @@ TEST_CASE("the contract's example dataset reads") {
   REQUIRE(ds.leds.lamps.size() == 2);
   CHECK(ds.leds.lamps[0].id == "L01");
   CHECK(ds.leds.lamps[1].id == "L02");
-  CHECK(ds.leds.lamps[1].position == Eigen::Vector3d(1.2, 0.0, 3.0));
-  CHECK(ds.leds.lamps[1].radius == 0.075);
+  CHECK(ds.leds.lamps[1].position_m == Eigen::Vector3d(1.2, 0.0, 3.0));
+  CHECK(ds.leds.lamps[1].radius_m == 0.075);
   CHECK(ds.leds.lamps[1].frequency_hz == 1600.0);
   CHECK(ds.leds.lamps[1].duty_cycle == 0.3);
   REQUIRE(ds.frames.size() == 3);
@@ -371,7 +371,7 @@ TEST_CASE("leds.yaml with and without %YAML:1.0, and with a standard %YAML 1.2 d
   const LedMap m = load_led_map((dir.path / "leds.yaml").string());
   REQUIRE(m.lamps.size() == with.lamps.size());
   CHECK(m.map_north_rad == with.map_north_rad);
-  CHECK(m.lamps[1].position == with.lamps[1].position);
+  CHECK(m.lamps[1].position_m == with.lamps[1].position_m);
 }
 
 TEST_CASE("camera files: distortion with 0, 4, 5 and 8 coefficients") {

@@ -30,7 +30,7 @@ Scored score(const RenderedFrame& fr, const DecodeResult& r) {
     if (!t.visible || t.on_border) continue;
     ++s.lamps;
     for (const DetectedLamp& l : r.lamps) {
-      const double d = (l.ellipse.center - t.ellipse.center).norm();
+      const double d = (l.ellipse.center_px - t.ellipse.center_px).norm();
       if (d > 3.0) continue;
       s.centre_err.push_back(d);
       if (l.map_index && *l.map_index == t.map_index) ++s.correct;
@@ -43,13 +43,14 @@ Scored score(const RenderedFrame& fr, const DecodeResult& r) {
     bool near = false;
     // (a lamp cut by the border is fitted on part of its rim: its centre may be off by more)
     for (const LampTruth& t : fr.lamps)
-      near = near || (t.visible && t.map_index == *l.map_index &&
-                      (l.ellipse.center - t.ellipse.center).norm() < (t.on_border ? t.ellipse.semi_major : 3.0));
+      near =
+          near || (t.visible && t.map_index == *l.map_index &&
+                   (l.ellipse.center_px - t.ellipse.center_px).norm() < (t.on_border ? t.ellipse.semi_major_px : 3.0));
     if (!near) {
       ++s.wrong;
-      std::cerr << ("identified " + l.id) << " at (" << l.ellipse.center.x() << ", " << l.ellipse.center.y()
-                                  << ") is no lamp: blur " << l.blur_sigma_px << " px, axes " << l.ellipse.semi_major
-                                  << " x " << l.ellipse.semi_minor << ", " << l.frequency_hz << " Hz\n";
+      std::cerr << ("identified " + l.id) << " at (" << l.ellipse.center_px.x() << ", " << l.ellipse.center_px.y()
+                << ") is no lamp: blur " << l.blur_sigma_px << " px, axes " << l.ellipse.semi_major_px << " x "
+                << l.ellipse.semi_minor_px << ", " << l.frequency_hz << " Hz\n";
     }
   }
   return s;
@@ -113,7 +114,7 @@ TEST_CASE("stripe features match the truth: frequency, duty, phase") {
   for (const LampTruth& t : fr.lamps) {
     if (!t.visible || t.on_border) continue;
     for (const DetectedLamp& l : r.lamps) {
-      if ((l.ellipse.center - t.ellipse.center).norm() > 2.0) continue;
+      if ((l.ellipse.center_px - t.ellipse.center_px).norm() > 2.0) continue;
       ++checked;
       CHECK(l.frequency_hz == Approx(t.frequency_hz).epsilon(0.01));
       CHECK(l.period_lines == Approx(t.stripe_period_lines).epsilon(0.01));
@@ -320,15 +321,15 @@ TEST_CASE("lamps cut by the image border are flagged") {
   for (const auto& l : fr.lamps)
     if (l.visible && !l.on_border) t = &l;
   REQUIRE(t != nullptr);
-  const int x0 = static_cast<int>(std::lround(t->ellipse.center.x()));
+  const int x0 = static_cast<int>(std::lround(t->ellipse.center_px.x()));
   ImageView v = fr.image.view();
   v.data = fr.image.bytes.data() + x0;
   v.width = fr.image.width - x0;
   const DecodeResult r = StripeDecoder(s.camera, s.map).decode(v);
   bool found = false;
   for (const DetectedLamp& l : r.lamps)
-    if (std::abs(l.ellipse.center.y() - t->ellipse.center.y()) < 0.5 * t->ellipse.semi_minor &&
-        l.ellipse.center.x() < t->ellipse.semi_major) {
+    if (std::abs(l.ellipse.center_px.y() - t->ellipse.center_px.y()) < 0.5 * t->ellipse.semi_minor_px &&
+        l.ellipse.center_px.x() < t->ellipse.semi_major_px) {
       found = true;
       CHECK(l.on_border);
     }
@@ -338,8 +339,9 @@ TEST_CASE("lamps cut by the image border are flagged") {
   for (const DetectedLamp& l : full.lamps)
     if (l.map_index) {
       const Ellipse& e = l.ellipse;
-      if (e.center.x() > e.semi_major + 5 && e.center.y() > e.semi_major + 5 &&
-          e.center.x() < s.camera.width - e.semi_major - 5 && e.center.y() < s.camera.height - e.semi_major - 5)
+      if (e.center_px.x() > e.semi_major_px + 5 && e.center_px.y() > e.semi_major_px + 5 &&
+          e.center_px.x() < s.camera.width - e.semi_major_px - 5 &&
+          e.center_px.y() < s.camera.height - e.semi_major_px - 5)
         CHECK_FALSE(l.on_border);
     }
 }
@@ -410,7 +412,7 @@ TEST_CASE("tracking reports the same lamps and IDs as a full decode of the same 
         if (b.map_index == a.map_index) m = &b;
       REQUIRE(m != nullptr);
       ++compared;
-      CHECK((a.ellipse.center - m->ellipse.center).norm() < 0.3);
+      CHECK((a.ellipse.center_px - m->ellipse.center_px).norm() < 0.3);
       CHECK(a.frequency_hz == Approx(m->frequency_hz).epsilon(0.003));
       CHECK(a.duty_cycle == Approx(m->duty_cycle).margin(0.01));
     }
@@ -576,14 +578,14 @@ TEST_CASE("a reflection carrying a lamp's code, the lamp itself out of view, is 
   // The reflected lamp is moved far out of view for the render only; the decoder
   // keeps the map (it reads codes, not positions).
   LedMap rendered = s.map;
-  rendered.lamps[src].position.x() += 100.0;
+  rendered.lamps[src].position_m.x() += 100.0;
   const RenderedFrame fr = render_frame(s.camera, rendered, s.map_from_cam, 0.0, s.render, 9);
   REQUIRE_FALSE(fr.lamps[src].visible);
-  const auto centre = project(s.camera, s.map_from_cam.to_camera(rf->position));
+  const auto centre = project(s.camera, s.map_from_cam.to_camera(rf->position_m));
   REQUIRE(centre.has_value());
   const auto near_reflection = [&](const DecodeResult& r) -> const DetectedLamp* {
     for (const DetectedLamp& l : r.lamps)
-      if ((l.ellipse.center - *centre).norm() < 6.0) return &l;
+      if ((l.ellipse.center_px - *centre).norm() < 6.0) return &l;
     return nullptr;
   };
   DecoderOptions no_test;
@@ -658,14 +660,14 @@ TEST_CASE("a window between two lamps along the readout axis, nearer than the wi
       // Camera turned so that the grid is about square to the image (tilted 8 deg).
       s.map_from_cam.R = upward_camera_rotation(0.1 * static_cast<double>(seed - 32), deg_to_rad(8.0), 0.7 * seed);
       // The neighbouring lamps most nearly along the readout axis in the image.
-      const double spacing = (s.map.lamps[1].position - s.map.lamps[0].position).norm();
+      const double spacing = (s.map.lamps[1].position_m - s.map.lamps[0].position_m).norm();
       std::size_t li = 0, lj = 0;
       double best = 0.0;
       for (std::size_t i = 0; i < s.map.lamps.size(); ++i)
         for (std::size_t j = i + 1; j < s.map.lamps.size(); ++j) {
-          if ((s.map.lamps[i].position - s.map.lamps[j].position).norm() > 1.1 * spacing) continue;
-          const auto pi = project(s.camera, s.map_from_cam.to_camera(s.map.lamps[i].position));
-          const auto pj = project(s.camera, s.map_from_cam.to_camera(s.map.lamps[j].position));
+          if ((s.map.lamps[i].position_m - s.map.lamps[j].position_m).norm() > 1.1 * spacing) continue;
+          const auto pi = project(s.camera, s.map_from_cam.to_camera(s.map.lamps[i].position_m));
+          const auto pj = project(s.camera, s.map_from_cam.to_camera(s.map.lamps[j].position_m));
           if (!pi || !pj) continue;
           const Eigen::Vector2d d = *pj - *pi;
           const double along = std::abs(ro == Readout::kRows ? d.y() : d.x()) / d.norm();
@@ -677,8 +679,8 @@ TEST_CASE("a window between two lamps along the readout axis, nearer than the wi
       for (Distractor& d : s.render.distractors)
         if (d.kind == Distractor::Kind::kWindow) w = &d;
       REQUIRE(w != nullptr);
-      w->position = 0.5 * (s.map.lamps[li].position + s.map.lamps[lj].position);
-      w->size_m = Eigen::Vector2d::Constant(2.4 * s.map.lamps[0].radius);
+      w->position_m = 0.5 * (s.map.lamps[li].position_m + s.map.lamps[lj].position_m);
+      w->size_m = Eigen::Vector2d::Constant(2.4 * s.map.lamps[0].radius_m);
       w->yaw_rad = 0.0;
       const RenderedFrame fr = render_frame(s.camera, s.map, s.map_from_cam, 0.0, s.render, seed);
       const DecodeResult r = StripeDecoder(s.camera, s.map).decode(fr.image.view());
@@ -688,14 +690,15 @@ TEST_CASE("a window between two lamps along the readout axis, nearer than the wi
         REQUIRE_FALSE(t.on_border);
         // Found: the nearest detection within the accuracy bench's max(3 px, 0.3 r).
         const DetectedLamp* found = nullptr;
-        double nearest = std::max(3.0, 0.3 * t.ellipse.semi_major);
+        double nearest = std::max(3.0, 0.3 * t.ellipse.semi_major_px);
         for (const DetectedLamp& l : r.lamps)
-          if ((l.ellipse.center - t.ellipse.center).norm() < nearest) {
-            nearest = (l.ellipse.center - t.ellipse.center).norm();
+          if ((l.ellipse.center_px - t.ellipse.center_px).norm() < nearest) {
+            nearest = (l.ellipse.center_px - t.ellipse.center_px).norm();
             found = &l;
           }
-        INFO((ro == Readout::kRows ? "rows" : "columns") << ", seed " << seed << ", lamp " << t.id << " at ("
-                                                          << t.ellipse.center.x() << ", " << t.ellipse.center.y() << ")");
+        INFO((ro == Readout::kRows ? "rows" : "columns")
+             << ", seed " << seed << ", lamp " << t.id << " at (" << t.ellipse.center_px.x() << ", "
+             << t.ellipse.center_px.y() << ")");
         REQUIRE(found != nullptr);
         CHECK(found->map_index == std::optional<std::size_t>(k));
       }
@@ -728,14 +731,15 @@ TEST_CASE("a saturated lamp's rim blur is read on its unclipped lines: not rejec
     for (const LampTruth& t : fr.lamps) {
       if (!t.visible || t.on_border) continue;
       for (const DetectedLamp& l : r.lamps) {
-        if ((l.ellipse.center - t.ellipse.center).norm() > 3.0) continue;
+        if ((l.ellipse.center_px - t.ellipse.center_px).norm() > 3.0) continue;
         ++lamps;
         INFO("seed " << seed << ", " << t.id << ": rim blur " << l.blur_sigma_px << " px, " << l.why);
         CHECK(l.blur_sigma_px < 2.0);
         CHECK(l.why.find("blurred outline") == std::string::npos);
         // (identified when >= 2 periods are in view along the readout axis, as in the bench)
         const Ellipse& e = t.ellipse;
-        const double extent = 2.0 * std::hypot(e.semi_major * std::sin(e.angle_rad), e.semi_minor * std::cos(e.angle_rad));
+        const double extent =
+            2.0 * std::hypot(e.semi_major_px * std::sin(e.angle_rad), e.semi_minor_px * std::cos(e.angle_rad));
         if (extent < 2.0 * t.stripe_period_lines) continue;
         ++scored;
         correct += l.map_index == std::optional<std::size_t>(t.map_index);
@@ -772,15 +776,15 @@ TEST_CASE("bare LEDs (saturated core, striped glare halo): identified from the h
       for (const LampTruth& c : fr.lamps)
         if (c.visible && c.map_index == *l.map_index) t = &c;
       REQUIRE(t != nullptr);
-      INFO("lamp " << l.id << " r " << t->ellipse.semi_major << " px, rim RMS " << l.rim_rms_px << ", centre error "
-                   << (l.ellipse.center - t->ellipse.center).norm() << " px");
+      INFO("lamp " << l.id << " r " << t->ellipse.semi_major_px << " px, rim RMS " << l.rim_rms_px << ", centre error "
+                   << (l.ellipse.center_px - t->ellipse.center_px).norm() << " px");
       CHECK(l.frequency_hz ==
             Approx(sc.leds.lamps[t->map_index].frequency_hz).epsilon(DecoderOptions{}.frequency_tolerance));
       // Centre within 0.3 of the core's radius of the truth (the real-optics
       // benchmark's match radius, 7 px here): a blob split into bands by a dark
       // stripe across the core has its centre searched over the whole component
       // (read_halo_profile), not left on one band.
-      if ((l.ellipse.center - t->ellipse.center).norm() < 0.3 * t->ellipse.semi_major)
+      if ((l.ellipse.center_px - t->ellipse.center_px).norm() < 0.3 * t->ellipse.semi_major_px)
         centre_only += !l.conic_usable;
       else
         ++off_centre;

@@ -92,7 +92,7 @@ TEST_CASE("33 MP frames: the coarse search finds the lamps a search at full reso
       CHECK((a != nullptr) == (b != nullptr));
       if (!a || !b) continue;
       ++both;
-      CHECK((a->ellipse.center - b->ellipse.center).norm() < 0.5);
+      CHECK((a->ellipse.center_px - b->ellipse.center_px).norm() < 0.5);
     }
     CHECK(both >= 3);
     std::cout << "33 MP, " << optics_class_name(cls) << ", " << k.bit_depth << " bits: " << both
@@ -124,7 +124,7 @@ TEST_CASE("33 MP colour frame: decoded exactly as its grey (cv::cvtColor) is") {
   int identified = 0;
   for (std::size_t k = 0; k < a.lamps.size(); ++k) {
     CHECK(a.lamps[k].map_index == b.lamps[k].map_index);
-    CHECK(a.lamps[k].ellipse.center == b.lamps[k].ellipse.center);
+    CHECK(a.lamps[k].ellipse.center_px == b.lamps[k].ellipse.center_px);
     CHECK(a.lamps[k].frequency_hz == b.lamps[k].frequency_hz);
     CHECK(a.lamps[k].duty_cycle == b.lamps[k].duty_cycle);
     identified += a.lamps[k].map_index.has_value();

@@ -32,18 +32,18 @@ struct Score {
 void score(const RenderedFrame& fr, const Camera& cam, const RenderOptions& ro, const DecodeResult& res, Score& s) {
   std::vector<bool> used(res.lamps.size(), false);
   for (const LampTruth& t : fr.lamps) {
-    if (!t.visible || t.on_border || t.ellipse.semi_major < 12.0 || lit_periods(t) < 2.0) continue;
+    if (!t.visible || t.on_border || t.ellipse.semi_major_px < 12.0 || lit_periods(t) < 2.0) continue;
     const double x = kPi * ro.exposure_s / cam.line_time_s / t.stripe_period_lines;
     if (std::abs(std::sin(x) / x) < 0.2) continue;  // stripes erased by the exposure
     ++s.scored;
-    const double tol = std::max(3.0, 0.3 * t.ellipse.semi_major);
+    const double tol = std::max(3.0, 0.3 * t.ellipse.semi_major_px);
     for (std::size_t j = 0; j < res.lamps.size(); ++j) {
       const DetectedLamp& L = res.lamps[j];
-      if (!L.map_index || (L.ellipse.center - t.ellipse.center).norm() > 2.0 * t.ellipse.semi_major) continue;
+      if (!L.map_index || (L.ellipse.center_px - t.ellipse.center_px).norm() > 2.0 * t.ellipse.semi_major_px) continue;
       used[j] = true;
       if (*L.map_index != t.map_index) {
         ++s.wrong;
-      } else if ((L.ellipse.center - t.ellipse.center).norm() <= tol) {
+      } else if ((L.ellipse.center_px - t.ellipse.center_px).norm() <= tol) {
         ++s.identified;
       } else {
         ++s.off_centre;
@@ -56,7 +56,7 @@ void score(const RenderedFrame& fr, const Camera& cam, const RenderOptions& ro, 
     bool near = false;
     for (const LampTruth& t : fr.lamps)
       near = near || (t.visible && t.map_index == *res.lamps[j].map_index &&
-                      (res.lamps[j].ellipse.center - t.ellipse.center).norm() < 2.0 * t.ellipse.semi_major);
+                      (res.lamps[j].ellipse.center_px - t.ellipse.center_px).norm() < 2.0 * t.ellipse.semi_major_px);
     s.distractors += !near;
   }
 }
@@ -203,8 +203,9 @@ TEST_CASE("saturated lamps of one map are not read as dim: their on-level above 
       for (const DetectedLamp& L : StripeDecoder(sc.camera, sc.map).decode(fr.image.view()).lamps) {
         bool core = false;
         for (const LampTruth& t : fr.lamps)
-          core = core || (t.visible && t.ellipse.semi_major >= 12.0 &&
-                          (L.ellipse.center - t.ellipse.center).norm() <= std::max(3.0, 0.3 * t.ellipse.semi_major));
+          core = core ||
+                 (t.visible && t.ellipse.semi_major_px >= 12.0 &&
+                  (L.ellipse.center_px - t.ellipse.center_px).norm() <= std::max(3.0, 0.3 * t.ellipse.semi_major_px));
         if (!core) continue;
         ++at_core;
         dim += L.why.rfind("dim for a lamp", 0) == 0;

@@ -50,10 +50,10 @@ const LampTruth* pick_lamp(const RenderedFrame& fr, const Camera& cam, double ma
   const LampTruth* best = nullptr;
   for (const LampTruth& t : fr.lamps) {
     if (!t.visible || t.on_border || lit_periods(t) < 2.0) continue;
-    const double m = margin_radii * t.ellipse.semi_major;
-    const Eigen::Vector2d c = t.ellipse.center;
+    const double m = margin_radii * t.ellipse.semi_major_px;
+    const Eigen::Vector2d c = t.ellipse.center_px;
     if (c.x() < m || c.y() < m || c.x() > cam.width - m || c.y() > cam.height - m) continue;
-    if (!best || t.ellipse.semi_major > best->ellipse.semi_major) best = &t;
+    if (!best || t.ellipse.semi_major_px > best->ellipse.semi_major_px) best = &t;
   }
   return best;
 }
@@ -122,8 +122,8 @@ TEST_CASE("class 2: the core is where it is projected, the halo carries the stri
     const LampTruth* t = pick_lamp(lit, s.camera, 3.0);
     if (!t) continue;
     const bool rows = s.camera.readout == Readout::kRows;
-    const double r = t->ellipse.semi_major;
-    const Eigen::Vector2d c = t->ellipse.center;
+    const double r = t->ellipse.semi_major_px;
+    const Eigen::Vector2d c = t->ellipse.center_px;
     // Core: the centroid of the saturated pixels of the always-on render.
     Eigen::Vector2d sum = Eigen::Vector2d::Zero();
     int n = 0;
@@ -136,7 +136,7 @@ TEST_CASE("class 2: the core is where it is projected, the halo carries the stri
     CHECK((t->center_px - c).norm() < 1.0);
     // No crisp rim: the light lit region reaches well beyond the core (halo 2-4 radii).
     const int lit_lines = t->lit_last_line - t->lit_first_line + 1;
-    CHECK(lit_lines > 3.0 * t->ellipse.semi_minor);
+    CHECK(lit_lines > 3.0 * t->ellipse.semi_minor_px);
     // The halo annulus 1.4-2.6 r: its brightness when always on is well above the
     // ambient, and each line's share of it follows the PWM: the profile's strongest
     // period is the lamp's.
@@ -185,8 +185,8 @@ TEST_CASE("class 1: dark runs of the designed length", "[lamp_optics]") {
     const LampTruth* t = pick_lamp(fr, s.camera, 1.2);
     if (!t) continue;
     const bool rows = s.camera.readout == Readout::kRows;
-    const Eigen::Vector2d c = t->ellipse.center;
-    const double half = 0.8 * t->ellipse.semi_minor;
+    const Eigen::Vector2d c = t->ellipse.center_px;
+    const double half = 0.8 * t->ellipse.semi_minor_px;
     const double on = s.render.lamp_brightness;
     // Along the readout through the centre: runs of lines below 10% of the on level.
     std::vector<bool> dark;
@@ -227,14 +227,14 @@ TEST_CASE("class 3: brightness inside a reflector lamp varies 2-5x", "[lamp_opti
     s.render.isp_blur_sigma_px = 0.0;
     const RenderedFrame fr = render_clean(s, true);
     const LampTruth* t = pick_lamp(fr, s.camera, 1.2);
-    if (!t || t->ellipse.semi_minor < 40.0) continue;
+    if (!t || t->ellipse.semi_minor_px < 40.0) continue;
     const Ellipse& e = t->ellipse;
     const double ca = std::cos(e.angle_rad), sa = std::sin(e.angle_rad);
     double lo = 1e9, hi = 0.0;
-    for (int y = static_cast<int>(e.center.y() - e.semi_major); y <= e.center.y() + e.semi_major; ++y)
-      for (int x = static_cast<int>(e.center.x() - e.semi_major); x <= e.center.x() + e.semi_major; ++x) {
-        const double dx = x - e.center.x(), dy = y - e.center.y();
-        const double u = (ca * dx + sa * dy) / e.semi_major, v = (-sa * dx + ca * dy) / e.semi_minor;
+    for (int y = static_cast<int>(e.center_px.y() - e.semi_major_px); y <= e.center_px.y() + e.semi_major_px; ++y)
+      for (int x = static_cast<int>(e.center_px.x() - e.semi_major_px); x <= e.center_px.x() + e.semi_major_px; ++x) {
+        const double dx = x - e.center_px.x(), dy = y - e.center_px.y();
+        const double u = (ca * dx + sa * dy) / e.semi_major_px, v = (-sa * dx + ca * dy) / e.semi_minor_px;
         if (u * u + v * v > 0.85 * 0.85) continue;  // away from the rim's blur
         const double l = px(fr.image, x, y) - s.render.ambient;
         lo = std::min(lo, l), hi = std::max(hi, l);

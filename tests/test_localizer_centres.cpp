@@ -49,15 +49,15 @@ DecodeResult decoded(const Frame& f, const std::vector<bool>& usable, double cen
     l.id = L.id;
     l.reason = Reason::kOk;
     l.confidence = 1.0;
-    const auto C = disk_image_conic(f.camera.K, f.truth, L.position, L.radius);
+    const auto C = disk_image_conic(f.camera.K, f.truth, L.position_m, L.radius_m);
     REQUIRE(C);
     l.ellipse = ellipse_from_conic(*C).value();
     l.conic_usable = usable[i];
     if (usable[i]) {
       l.conic_undistorted = *C;
-      l.rim_points_px = testing::sampled_rim_pixels(f.camera, f.truth, L.position, L.radius, 120);
+      l.rim_points_px = testing::sampled_rim_pixels(f.camera, f.truth, L.position_m, L.radius_m, 120);
     } else {
-      l.ellipse.center += centre_noise_px * Eigen::Vector2d(N(rng), N(rng));
+      l.ellipse.center_px += centre_noise_px * Eigen::Vector2d(N(rng), N(rng));
       l.rim_rms_px = 2.5;  // a glare halo: no crisp rim
     }
     d.lamps.push_back(l);

@@ -23,8 +23,8 @@ std::vector<LampObservation> observations(const testing::Scene& s, int points, d
   std::vector<LampObservation> obs;
   for (const auto& L : s.lamp_positions) {
     LampObservation o;
-    o.lamp_position = L;
-    o.lamp_radius = s.lamp_radius;
+    o.lamp_position_m = L;
+    o.lamp_radius_m = s.lamp_radius;
     o.rim_points_px = testing::noisy_rim_pixels(s.camera, s.map_from_cam, L, s.lamp_radius, points, sigma_px, rng);
     obs.push_back(o);
   }
@@ -323,10 +323,10 @@ TEST_CASE("refinement: invalid input gives a reason and no NaN", "[refinement]")
   }
   {
     auto bad = obs;
-    bad[0].lamp_radius = nan;
+    bad[0].lamp_radius_m = nan;
     expect_invalid(refine_pose(s.camera, bad, s.map_from_cam, &att));
     bad = obs;
-    bad[0].lamp_position.z() = nan;
+    bad[0].lamp_position_m.z() = nan;
     expect_invalid(refine_pose(s.camera, bad, s.map_from_cam, &att));
   }
   {
@@ -423,8 +423,8 @@ TEST_CASE("crlb: matches the refinement's Monte Carlo scatter on one scene", "[c
     std::vector<LampObservation> obs;
     for (const auto& L : s.lamp_positions) {
       LampObservation o;
-      o.lamp_position = L;
-      o.lamp_radius = s.lamp_radius;
+      o.lamp_position_m = L;
+      o.lamp_radius_m = s.lamp_radius;
       o.rim_points_px = testing::noisy_rim_pixels(s.camera, s.map_from_cam, L, s.lamp_radius, points, 0.3, rng);
       obs.push_back(o);
     }
@@ -529,8 +529,8 @@ std::vector<LampObservation> moving_observations(const testing::Scene& s, const 
   std::vector<LampObservation> obs;
   for (const auto& L : s.lamp_positions) {
     LampObservation o;
-    o.lamp_position = L;
-    o.lamp_radius = s.lamp_radius;
+    o.lamp_position_m = L;
+    o.lamp_radius_m = s.lamp_radius;
     for (int k = 0; k < points; ++k) {
       const double th = 2.0 * kPi * k / points;
       const Eigen::Vector3d X = L + s.lamp_radius * Eigen::Vector3d(std::cos(th), std::sin(th), 0.0);

@@ -44,13 +44,13 @@ std::vector<LampObservation> mixed(const testing::Scene& s, int conics, double r
   std::vector<LampObservation> obs;
   for (std::size_t k = 0; k < s.lamp_positions.size(); ++k) {
     LampObservation o;
-    o.lamp_position = s.lamp_positions[k];
-    o.lamp_radius = s.lamp_radius;
+    o.lamp_position_m = s.lamp_positions[k];
+    o.lamp_radius_m = s.lamp_radius;
     if (static_cast<int>(k) < conics) {
-      o.rim_points_px = testing::noisy_rim_pixels(s.camera, s.map_from_cam, o.lamp_position, o.lamp_radius, 100,
-                                                  rim_sigma, rng);
+      o.rim_points_px =
+          testing::noisy_rim_pixels(s.camera, s.map_from_cam, o.lamp_position_m, o.lamp_radius_m, 100, rim_sigma, rng);
     } else {
-      o.center_px = raw_centroid(s.camera, s.map_from_cam, o.lamp_position, o.lamp_radius) +
+      o.center_px = raw_centroid(s.camera, s.map_from_cam, o.lamp_position_m, o.lamp_radius_m) +
                     centre_sigma * Eigen::Vector2d(N(rng), N(rng));
     }
     obs.push_back(o);
@@ -282,13 +282,14 @@ std::vector<LampObservation> moving_mixed(const testing::Scene& s, const Moving&
   std::vector<LampObservation> obs;
   for (std::size_t k = 0; k < s.lamp_positions.size(); ++k) {
     LampObservation o;
-    o.lamp_position = s.lamp_positions[k];
-    o.lamp_radius = s.lamp_radius;
+    o.lamp_position_m = s.lamp_positions[k];
+    o.lamp_radius_m = s.lamp_radius;
     const int n = static_cast<int>(k) < conics ? 150 : 2000;
     std::vector<Eigen::Vector2d> rim;
     for (int i = 0; i < n; ++i) {
       const double th = 2.0 * kPi * i / n;
-      if (const auto px = mv.seen(s.camera, o.lamp_position + o.lamp_radius * Eigen::Vector3d(std::cos(th), std::sin(th), 0.0)))
+      if (const auto px =
+              mv.seen(s.camera, o.lamp_position_m + o.lamp_radius_m * Eigen::Vector3d(std::cos(th), std::sin(th), 0.0)))
         rim.push_back(*px);
     }
     if (static_cast<int>(rim.size()) != n) return {};

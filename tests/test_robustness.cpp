@@ -38,8 +38,8 @@ std::vector<LampObservation> observations_of(const Scene& s, int rim_points = 24
   for (std::size_t i = 0; i < s.lamp_positions.size(); ++i) {
     LampObservation o;
     o.conic = s.conics[i];
-    o.lamp_position = s.lamp_positions[i];
-    o.lamp_radius = s.lamp_radius;
+    o.lamp_position_m = s.lamp_positions[i];
+    o.lamp_radius_m = s.lamp_radius;
     o.rim_points_px = sampled_rim_pixels(s.camera, s.map_from_cam, s.lamp_positions[i], s.lamp_radius, rim_points);
     obs.push_back(o);
   }
@@ -68,7 +68,7 @@ void check_exact(const ExactSolution& s) {
 
 void check_patent(const PatentSolution& s) {
   INFO("reason: " << to_string(s.reason) << " (" << s.why << ")");
-  CHECK(is_finite(s.position));
+  CHECK(is_finite(s.position_m));
   CHECK(is_finite(s.Z));
   if (!s.ok()) CHECK_FALSE(s.why.empty());
 }
@@ -93,9 +93,9 @@ void check_localization(const LocalizationResult& r) {
 
 void check_decode(const DecodeResult& r) {
   for (const DetectedLamp& l : r.lamps) {
-    CHECK(is_finite(l.ellipse.center));
-    CHECK(is_finite(l.ellipse.semi_major));
-    CHECK(is_finite(l.ellipse.semi_minor));
+    CHECK(is_finite(l.ellipse.center_px));
+    CHECK(is_finite(l.ellipse.semi_major_px));
+    CHECK(is_finite(l.ellipse.semi_minor_px));
     for (const auto& p : l.rim_points_px) CHECK(is_finite(p));
     if (l.conic_undistorted) CHECK(is_finite(l.conic_undistorted->C));
     for (double v : {l.confidence, l.rim_rms_px, l.frequency_hz, l.duty_cycle, l.period_lines, l.phase,
@@ -141,9 +141,10 @@ std::vector<Poison> poisons() {
       p.push_back({"conic(" + std::to_string(r) + "," + std::to_string(c) + ")",
                    [r, c](auto&, std::vector<LampObservation>& o, auto&, double v) { o[0].conic.C(r, c) = v; }});
   for (int k = 0; k < 3; ++k)
-    p.push_back({"lamp_position[" + std::to_string(k) + "]",
-                 [k](auto&, std::vector<LampObservation>& o, auto&, double v) { o[1 % o.size()].lamp_position[k] = v; }});
-  p.push_back({"lamp_radius", [](auto&, std::vector<LampObservation>& o, auto&, double v) { o[0].lamp_radius = v; }});
+    p.push_back(
+        {"lamp_position[" + std::to_string(k) + "]",
+         [k](auto&, std::vector<LampObservation>& o, auto&, double v) { o[1 % o.size()].lamp_position_m[k] = v; }});
+  p.push_back({"lamp_radius", [](auto&, std::vector<LampObservation>& o, auto&, double v) { o[0].lamp_radius_m = v; }});
   p.push_back({"rim point", [](auto&, std::vector<LampObservation>& o, auto&, double v) { o[0].rim_points_px[3].x() = v; }});
   for (int r = 0; r < 3; ++r)
     for (int c = 0; c < 3; ++c)
@@ -227,12 +228,12 @@ TEST_CASE("camera: NaN/Inf/zero/negative intrinsics are rejected by validate, pr
 TEST_CASE("conics: zero, negative, NaN ellipses and matrices give nullopt or finite values") {
   for (double v : {0.0, -3.0, kNaN, kInf}) {
     Ellipse e;
-    e.center = {100.0, 50.0};
-    e.semi_major = 20.0;
-    e.semi_minor = v;
+    e.center_px = {100.0, 50.0};
+    e.semi_major_px = 20.0;
+    e.semi_minor_px = v;
     const ImageConic c = conic_from_ellipse(e);
     CHECK(is_finite(c.C));
-    if (const auto back = ellipse_from_conic(c)) CHECK((is_finite(back->center) && is_finite(back->semi_major)));
+    if (const auto back = ellipse_from_conic(c)) CHECK((is_finite(back->center_px) && is_finite(back->semi_major_px)));
   }
   for (double v : kBad) {
     Eigen::Matrix3d M = Eigen::Matrix3d::Identity();
@@ -315,10 +316,10 @@ TEST_CASE("solvers: NaN/Inf/zero/negative in every input give a reason and finit
           if (p.what[0] == 'K' || p.what[0] == 'R') CHECK_FALSE(m.ok());
         }
         PatentProblem pp = patent_problem_of(s, 0.0);
-        if (p.what == "lamp_radius") pp.lamp_radius = v;
+        if (p.what == "lamp_radius") pp.lamp_radius_m = v;
         if (p.what == "K(0,0)") pp.focal_px = v;
         if (p.what == "K(0,2)") pp.principal_point.x() = v;
-        if (p.what == "lamp_position[2]") pp.lamps[1].lamp_position.z() = v;
+        if (p.what == "lamp_position[2]") pp.lamps[1].lamp_position_m.z() = v;
         if (p.what == "conic(0,0)") pp.lamps[0].semi_major_px = v;
         if (p.what == "conic(0,2)") pp.lamps[0].ellipse_center_px.x() = v;
         if (p.what == "R_map_cam(0,0)") pp.angles.tilt_rad = v;
@@ -525,7 +526,7 @@ TEST_CASE("two lamps at one position, and one lamp observed twice") {
     auto obs = observations_of(s);
     const AttitudeMeasurement att = attitude_of(s);
     SECTION("same map position, different conics") {
-      obs[1].lamp_position = obs[0].lamp_position;
+      obs[1].lamp_position_m = obs[0].lamp_position_m;
       check_all_solvers(s.camera.K, obs, att);
       CHECK(solve_two_lamp_exact(s.camera.K, {obs[0], obs[1]}, att).reason != Reason::kOk);
     }
@@ -560,7 +561,7 @@ TEST_CASE("LED maps: duplicate ids, zero/negative radius, NaN fields are refused
   refused(m, "duplicate id A");
   for (double v : {0.0, -0.1, kNaN, kInf}) {
     m = good;
-    m.lamps[0].radius = v;
+    m.lamps[0].radius_m = v;
     refused(m, "radius");
     m = good;
     m.lamps[1].frequency_hz = v;
@@ -571,7 +572,7 @@ TEST_CASE("LED maps: duplicate ids, zero/negative radius, NaN fields are refused
   }
   for (double v : kBad) {
     m = good;
-    m.lamps[0].position.y() = v;
+    m.lamps[0].position_m.y() = v;
     refused(m, "position");
     m = good;
     m.map_north_rad = v;
@@ -655,12 +656,12 @@ TEST_CASE("decoder: weird images (empty, 1 px, lines, bad strides, saturated, ch
   for (const double v : {kNaN, kInf, 1e300, -1e12}) {
     DecodeResult prev;
     prev.lamps.resize(3);
-    prev.lamps[0].ellipse.center = {v, 10.0};
-    prev.lamps[0].ellipse.semi_major = prev.lamps[0].ellipse.semi_minor = 5.0;
-    prev.lamps[1].ellipse.center = {50.0, 50.0};
-    prev.lamps[1].ellipse.semi_major = v;
-    prev.lamps[1].ellipse.semi_minor = 3.0;
-    prev.lamps[2].ellipse.center = {100.0, 100.0};
+    prev.lamps[0].ellipse.center_px = {v, 10.0};
+    prev.lamps[0].ellipse.semi_major_px = prev.lamps[0].ellipse.semi_minor_px = 5.0;
+    prev.lamps[1].ellipse.center_px = {50.0, 50.0};
+    prev.lamps[1].ellipse.semi_major_px = v;
+    prev.lamps[1].ellipse.semi_minor_px = 3.0;
+    prev.lamps[2].ellipse.center_px = {100.0, 100.0};
     prev.lamps[2].ellipse.angle_rad = v;
     check_decode(dec.track(img.view(), prev));
   }
@@ -672,7 +673,7 @@ TEST_CASE("decoder: a lamp cut by the image border is flagged, never a NaN") {
   // Move the camera so that lamp A's centre images on the left, right, top and bottom
   // border (pixel = c + f (L - t) / depth, depth 2 m, f = 300 px), and a corner.
   int flagged = 0;
-  const Eigen::Vector2d A = sc.map.lamps[0].position.head<2>();
+  const Eigen::Vector2d A = sc.map.lamps[0].position_m.head<2>();
   const double reach_x = 160.0 * 2.0 / 300.0, reach_y = 120.0 * 2.0 / 300.0;
   for (const Eigen::Vector2d& t : {Eigen::Vector2d(A.x() + reach_x, A.y()), Eigen::Vector2d(A.x() - reach_x, A.y()),
                                   Eigen::Vector2d(A.x(), A.y() + reach_y), Eigen::Vector2d(A.x(), A.y() - reach_y),

@@ -110,16 +110,16 @@ TEST_CASE("duty-1 blobs have the moments of the exact ellipse", "[simulator]") {
     const cv::Mat img = to_float(fr.image);
     for (std::size_t i = 0; i < scene.ellipses.size(); ++i) {
       const Ellipse& e = scene.ellipses[i];  // ellipse_from_conic(disk_image_conic) from the test scene
-      if (e.semi_minor < 15.0) continue;
-      const int m = static_cast<int>(e.semi_major) + 4;
-      cv::Rect roi(static_cast<int>(e.center.x()) - m, static_cast<int>(e.center.y()) - m, 2 * m + 1, 2 * m + 1);
+      if (e.semi_minor_px < 15.0) continue;
+      const int m = static_cast<int>(e.semi_major_px) + 4;
+      cv::Rect roi(static_cast<int>(e.center_px.x()) - m, static_cast<int>(e.center_px.y()) - m, 2 * m + 1, 2 * m + 1);
       roi &= cv::Rect(0, 0, img.cols, img.rows);
       bool overlaps = false;
       for (std::size_t j = 0; j < scene.ellipses.size(); ++j) {
         if (j == i) continue;
         const auto& o = scene.ellipses[j];
-        const int mo = static_cast<int>(o.semi_major) + 4;
-        const cv::Rect r2(static_cast<int>(o.center.x()) - mo, static_cast<int>(o.center.y()) - mo, 2 * mo + 1,
+        const int mo = static_cast<int>(o.semi_major_px) + 4;
+        const cv::Rect r2(static_cast<int>(o.center_px.x()) - mo, static_cast<int>(o.center_px.y()) - mo, 2 * mo + 1,
                           2 * mo + 1);
         if ((roi & r2).area() > 0) overlaps = true;
       }
@@ -131,14 +131,14 @@ TEST_CASE("duty-1 blobs have the moments of the exact ellipse", "[simulator]") {
       // A uniform filled ellipse has covariance R diag(a^2, b^2) R^T / 4.
       Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(S);
       const double b = 2.0 * std::sqrt(es.eigenvalues()(0)), a = 2.0 * std::sqrt(es.eigenvalues()(1));
-      const double dc = (c - e.center).norm();
-      const double da = std::max(std::abs(a / e.semi_major - 1.0), std::abs(b / e.semi_minor - 1.0));
+      const double dc = (c - e.center_px).norm();
+      const double da = std::max(std::abs(a / e.semi_major_px - 1.0), std::abs(b / e.semi_minor_px - 1.0));
       worst_centre = std::max(worst_centre, dc);
       worst_axis = std::max(worst_axis, da);
       CHECK(dc < 0.3);
       CHECK(da < 0.005);
       // The area is pi a b as well.
-      CHECK(mo.m00 == Approx(kPi * e.semi_major * e.semi_minor).epsilon(0.005));
+      CHECK(mo.m00 == Approx(kPi * e.semi_major_px * e.semi_minor_px).epsilon(0.005));
       ++checked;
     }
   }
@@ -295,7 +295,7 @@ TEST_CASE("distorted rendering agrees with cv::projectPoints", "[simulator]") {
     for (std::size_t i = 0; i < map.lamps.size(); ++i) {
       const auto& truth = fr.lamps[i];
       if (!truth.visible || truth.on_border) continue;
-      const Eigen::Vector3d& P = map.lamps[i].position;
+      const Eigen::Vector3d& P = map.lamps[i].position_m;
       std::vector<cv::Point3d> obj{{P.x(), P.y(), P.z()}};
       for (int k = 0; k < 180; ++k) {
         const double th = 2 * kPi * k / 180;
@@ -308,7 +308,7 @@ TEST_CASE("distorted rendering agrees with cv::projectPoints", "[simulator]") {
       bool overlaps = false;
       for (std::size_t j = 0; j < map.lamps.size(); ++j)
         if (j != i && (fr.lamps[j].center_px - truth.center_px).norm() <
-                          truth.ellipse.semi_major + fr.lamps[j].ellipse.semi_major + 6.0)
+                          truth.ellipse.semi_major_px + fr.lamps[j].ellipse.semi_major_px + 6.0)
           overlaps = true;
       if (overlaps) continue;
       // The rendered rim: where the anti-aliased image crosses half level along the
@@ -341,10 +341,10 @@ TEST_CASE("distorted rendering agrees with cv::projectPoints", "[simulator]") {
       for (std::size_t k = 1; k < img_pts.size(); ++k)
         rim.emplace_back(static_cast<float>(img_pts[k].x), static_cast<float>(img_pts[k].y));
       const cv::RotatedRect rr = cv::fitEllipseDirect(rim);
-      worst_fit = std::max(worst_fit, std::hypot(truth.ellipse.center.x() - rr.center.x,
-                                                 truth.ellipse.center.y() - rr.center.y));
-      CHECK(2.0 * truth.ellipse.semi_major == Approx(std::max(rr.size.width, rr.size.height)).epsilon(0.002));
-      CHECK(2.0 * truth.ellipse.semi_minor == Approx(std::min(rr.size.width, rr.size.height)).epsilon(0.002));
+      worst_fit = std::max(
+          worst_fit, std::hypot(truth.ellipse.center_px.x() - rr.center.x, truth.ellipse.center_px.y() - rr.center.y));
+      CHECK(2.0 * truth.ellipse.semi_major_px == Approx(std::max(rr.size.width, rr.size.height)).epsilon(0.002));
+      CHECK(2.0 * truth.ellipse.semi_minor_px == Approx(std::min(rr.size.width, rr.size.height)).epsilon(0.002));
     }
   }
   INFO("centre " << worst_centre << " px; rim edge error worst " << worst_level << " px, mean "
@@ -384,7 +384,7 @@ TEST_CASE("rendering is deterministic by seed; noise has the requested sigma", "
     for (int x = 0; x < scene.camera.width; ++x) {
       bool near = false;
       for (const auto& e : scene.ellipses)
-        if ((Eigen::Vector2d(x, y) - e.center).norm() < e.semi_major + 10) near = true;
+        if ((Eigen::Vector2d(x, y) - e.center_px).norm() < e.semi_major_px + 10) near = true;
       if (near) continue;
       const double v = pixel(a.image, x, y);
       sum += v, sum2 += v * v, ++n;
@@ -464,7 +464,7 @@ TEST_CASE("truth flags: behind the camera, out of view, cut by the border", "[si
   CHECK(fr.lamps[2].on_border);
   CHECK(fr.lamps[3].visible);
   CHECK_FALSE(fr.lamps[3].on_border);
-  CHECK(fr.lamps[3].ellipse.semi_major == Approx(70.0));
+  CHECK(fr.lamps[3].ellipse.semi_major_px == Approx(70.0));
   CHECK(fr.lamps[3].center_px.x() == Approx(cam.cx()));
 }
 
@@ -539,8 +539,8 @@ TEST_CASE("simulated datasets read back identically", "[simulator][dataset]") {
   CHECK(ds.leds.map_north_rad == Approx(scene.leds.map_north_rad).margin(1e-15));
   for (std::size_t i = 0; i < ds.leds.lamps.size(); ++i) {
     CHECK(ds.leds.lamps[i].id == scene.leds.lamps[i].id);
-    CHECK(ds.leds.lamps[i].position == scene.leds.lamps[i].position);
-    CHECK(ds.leds.lamps[i].radius == scene.leds.lamps[i].radius);
+    CHECK(ds.leds.lamps[i].position_m == scene.leds.lamps[i].position_m);
+    CHECK(ds.leds.lamps[i].radius_m == scene.leds.lamps[i].radius_m);
     CHECK(ds.leds.lamps[i].frequency_hz == scene.leds.lamps[i].frequency_hz);
     CHECK(ds.leds.lamps[i].duty_cycle == scene.leds.lamps[i].duty_cycle);
   }
@@ -660,7 +660,7 @@ TEST_CASE("presets: distinct separable lamps, lamps in view, tilt within bounds"
     for (int i = 0; i < n; i += (n > 40 ? 3 : 1)) {
       const Pose p = trajectory_pose(s.trajectory, s.frame_rate_hz, i / s.frame_rate_hz);
       CHECK(std::acos(std::clamp(p.R(2, 2), -1.0, 1.0)) <= deg_to_rad(30.0) + 1e-9);
-      const double below = s.leds.lamps[0].position.z() - p.t.z();
+      const double below = s.leds.lamps[0].position_m.z() - p.t.z();
       CHECK(below >= 0.95);
       CHECK(below <= 2.75);
       RenderOptions o = s.render;
@@ -674,7 +674,8 @@ TEST_CASE("presets: distinct separable lamps, lamps in view, tilt within bounds"
         visible += l.visible;
         whole += l.visible && !l.on_border;
         border += l.on_border;
-        if (l.visible && !l.on_border) min_r = std::min(min_r, l.ellipse.semi_minor), max_r = std::max(max_r, l.ellipse.semi_major);
+        if (l.visible && !l.on_border)
+          min_r = std::min(min_r, l.ellipse.semi_minor_px), max_r = std::max(max_r, l.ellipse.semi_major_px);
       }
       INFO("frame " << i << " at " << p.t.transpose());
       CHECK(visible >= 1);
@@ -842,7 +843,8 @@ TEST_CASE("moving camera: each line's edges are the rim projected from that line
     REQUIRE(fr.lamps[0].visible);
     CHECK(fr.motion_blur_px > 0.0);
     const Ellipse& e = fr.lamps[0].ellipse;
-    for (int y = static_cast<int>(e.center.y() - 0.8 * e.semi_minor); y <= static_cast<int>(e.center.y() + 0.8 * e.semi_minor); ++y) {
+    for (int y = static_cast<int>(e.center_px.y() - 0.8 * e.semi_minor_px);
+         y <= static_cast<int>(e.center_px.y() + 0.8 * e.semi_minor_px); ++y) {
       double area = 0.0, moment = 0.0, area_still = 0.0, moment_still = 0.0;
       bool ok = true;
       for (int k = 0; k < 16 && ok; ++k) {

@@ -85,12 +85,14 @@ TEST_CASE("solve_two_lamp_exact: exact on 10,000 noise-free poses (any, pitch-on
       PatentProblem p;
       p.focal_px = s.camera.fx();
       p.principal_point = s.camera.principal_point();
-      p.lamp_radius = s.lamp_radius;
+      p.lamp_radius_m = s.lamp_radius;
       p.angles = patent_angles_from_attitude(enu_from_map(0.0) * s.map_from_cam.R);
-      for (int k = 0; k < 2; ++k) p.lamps[k] = {s.ellipses[k].center, s.ellipses[k].semi_major, s.lamp_positions[k]};
+      for (int k = 0; k < 2; ++k)
+        p.lamps[k] = {s.ellipses[k].center_px, s.ellipses[k].semi_major_px, s.lamp_positions[k]};
       const auto ps = solve_two_led_patent(p);
       if (!ps.ok()) ++patent_failed;
-      else patent_err.push_back((ps.position - s.map_from_cam.t).norm());
+      else
+        patent_err.push_back((ps.position_m - s.map_from_cam.t).norm());
       ++total;
     }
   }
@@ -193,7 +195,7 @@ TEST_CASE("solve_multi_lamp_gravity: one wrong ID among N >= 3 does not move the
     REQUIRE(ref.ok());
     // Wrong ID: the lamp is matched to a map lamp 0.5-2 m away from the true one.
     const double ang = 2.0 * kPi * U(rng), d = 0.5 + 1.5 * U(rng);
-    obs[bad].lamp_position += Eigen::Vector3d(d * std::cos(ang), d * std::sin(ang), 0.0);
+    obs[bad].lamp_position_m += Eigen::Vector3d(d * std::cos(ang), d * std::sin(ang), 0.0);
     const auto sol = solve_multi_lamp_gravity(s.camera.K, obs, att);
     INFO(sol.why);
     REQUIRE(sol.ok());
@@ -216,7 +218,7 @@ TEST_CASE("solve_two_lamp_exact: swapped IDs are flagged", "[exact][outlier]") {
   for (int i = 0; i < 500; ++i) {
     const auto s = testing::random_scene(rng, o);
     auto obs = testing::exact_observations(s);
-    obs[1].lamp_position += Eigen::Vector3d(0.8, 0.3, 0.0);  // lamp 1 matched to the wrong map lamp
+    obs[1].lamp_position_m += Eigen::Vector3d(0.8, 0.3, 0.0);  // lamp 1 matched to the wrong map lamp
     const auto sol = solve_two_lamp_exact(s.camera.K, {obs[0], obs[1]}, AttitudeMeasurement{s.map_from_cam.R});
     check_finite(sol);
     flagged += sol.reason == Reason::kOutlier;
@@ -305,14 +307,14 @@ TEST_CASE("exact solvers: bad input gives a Reason, never NaN", "[exact][bad_inp
   }
   SECTION("NaN lamp position") {
     auto a = obs[0];
-    a.lamp_position.x() = kNaN;
+    a.lamp_position_m.x() = kNaN;
     CHECK(two(a, obs[1], att) == Reason::kInvalidInput);
   }
   SECTION("zero and negative radius") {
     auto a = obs[0];
-    a.lamp_radius = 0.0;
+    a.lamp_radius_m = 0.0;
     CHECK(two(a, obs[1], att) == Reason::kInvalidInput);
-    a.lamp_radius = -0.1;
+    a.lamp_radius_m = -0.1;
     CHECK(two(a, obs[1], att) == Reason::kInvalidInput);
   }
   SECTION("conic is not an ellipse") {
@@ -327,7 +329,7 @@ TEST_CASE("exact solvers: bad input gives a Reason, never NaN", "[exact][bad_inp
   SECTION("lamps coincident") {
     CHECK(two(obs[0], obs[0], att) == Reason::kDegenerateGeometry);
     auto b = obs[1];
-    b.lamp_position = obs[0].lamp_position;
+    b.lamp_position_m = obs[0].lamp_position_m;
     CHECK(two(obs[0], b, att) == Reason::kDegenerateGeometry);
   }
   SECTION("camera in the lamp plane") {
@@ -363,7 +365,7 @@ TEST_CASE("exact solvers: bad input gives a Reason, never NaN", "[exact][bad_inp
   }
   SECTION("a located lamp among bad ones still gives a pose with the compass") {
     auto a = obs[0];
-    a.lamp_radius = kNaN;
+    a.lamp_radius_m = kNaN;
     const std::vector<LampObservation> v{a, obs[1]};
     const auto sol = solve_multi_lamp_gravity(K, v, att);
     CHECK(sol.ok());

@@ -124,7 +124,7 @@ TEST_CASE("p3p_minimal: exact on random non-coplanar triples (cv::projectPoints)
     std::array<Eigen::Vector3d, 3> y, X;
     for (int k = 0; k < 3; ++k) {
       y[k] = (Ki * obs[k].center_px.homogeneous()).normalized();
-      X[k] = obs[k].lamp_position;
+      X[k] = obs[k].lamp_position_m;
     }
     std::array<Pose, 4> poses;
     const int n = detail::p3p_minimal(y.data(), X.data(), poses);
@@ -205,7 +205,7 @@ TEST_CASE("solve_p3p_centres: disk lamps measured at their ellipse centres (bias
     for (std::size_t k = 0; k < s.lamp_positions.size(); ++k) {
       // The ellipse's centre, as an ellipse fit or a blob centroid measures it.
       const Eigen::Vector2d c = rim_centroid(s.camera, s.map_from_cam, s.lamp_positions[k], s.lamp_radius, 4000);
-      obs.push_back({s.ellipses[k].center, s.lamp_positions[k], s.lamp_radius});
+      obs.push_back({s.ellipses[k].center_px, s.lamp_positions[k], s.lamp_radius});
       as_points.push_back({c, s.lamp_positions[k], 0.0});
     }
     const auto sol = solve_p3p_centres(s.camera.K, obs);
@@ -235,7 +235,7 @@ TEST_CASE("solve_p3p_centres: noise gives errors of the noise's size, a wrong ID
     for (auto& o : obs) o.center_px += Eigen::Vector2d(N(rng), N(rng));
     // A wrong ID: the last lamp claims to be 1.2 m away.
     auto bad = obs;
-    bad.back().lamp_position += Eigen::Vector3d(1.2, 0.0, 0.0);
+    bad.back().lamp_position_m += Eigen::Vector3d(1.2, 0.0, 0.0);
     const auto sol = solve_p3p_centres(s.camera.K, obs);
     REQUIRE(sol.ok());
     CHECK(std::isfinite(sol.best().residual_px));
@@ -295,9 +295,9 @@ TEST_CASE("solve_p3p_centres: degenerate input gives a reason, never a NaN", "[p
     obs[1].center_px.x() = std::numeric_limits<double>::quiet_NaN();
     CHECK(solve_p3p_centres(K, {obs.data(), 3}).reason == Reason::kInvalidInput);
     obs[1].center_px.x() = 10.0;
-    obs[1].lamp_radius = -1.0;
+    obs[1].lamp_radius_m = -1.0;
     CHECK(solve_p3p_centres(K, {obs.data(), 3}).reason == Reason::kInvalidInput);
-    obs[1].lamp_radius = 0.0;
+    obs[1].lamp_radius_m = 0.0;
     Eigen::Matrix3d Kb = K;
     Kb(0, 0) = 0.0;
     CHECK(solve_p3p_centres(Kb, {obs.data(), 3}).reason == Reason::kInvalidInput);

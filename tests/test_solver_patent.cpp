@@ -48,7 +48,7 @@ TEST_CASE("patent solver: exact for a level camera (one intersection is the came
     // horizontal distance sqrt(range^2 - Z^2) then amplifies a height error by Z / rho
     // (rho: the horizontal distance of the lamp), and the circles meeting at a shallow
     // angle amplify it again: the method's own conditioning, not an approximation.
-    CHECK(std::abs(sol.position.z() - s.map_from_cam.t.z()) < 1e-7);
+    CHECK(std::abs(sol.position_m.z() - s.map_from_cam.t.z()) < 1e-7);
     double amplification = 1.0;
     for (int k = 0; k < 2; ++k)
       amplification = std::max(amplification, sol.Z / std::max(sol.circle_radius[k], 1e-3));
@@ -69,7 +69,7 @@ TEST_CASE("patent solver: pitch-only tilt leaves the side undecided", "[patent]"
     const auto sol = solve_two_led_patent(p);
     if (sol.reason == Reason::kAmbiguous) ++ambiguous;
     CHECK((sol.reason == Reason::kAmbiguous || sol.reason == Reason::kNoIntersection));
-    CHECK(is_finite(sol.position));
+    CHECK(is_finite(sol.position_m));
   }
   CHECK(ambiguous > n / 2);
 }
@@ -132,22 +132,22 @@ TEST_CASE("patent solver: bad input is a reason, never a NaN", "[patent]") {
   const double nan = std::nan(""), inf = INFINITY;
   std::vector<PatentProblem> bad(9, good);
   bad[0].focal_px = 0.0;
-  bad[1].lamp_radius = -0.1;
+  bad[1].lamp_radius_m = -0.1;
   bad[2].lamps[0].semi_major_px = nan;
   bad[3].lamps[1].ellipse_center_px.x() = inf;
   bad[4].angles.tilt_rad = nan;
-  bad[5].lamps[1].lamp_position = bad[5].lamps[0].lamp_position;  // lamps coincide
+  bad[5].lamps[1].lamp_position_m = bad[5].lamps[0].lamp_position_m;  // lamps coincide
   bad[6].angles.tilt_rad = deg_to_rad(95.0);
   bad[7].lamps[0].semi_major_px = 1e-6;  // an absurdly small ellipse: ranges shorter than Z
   bad[8].map_north_rad = nan;
   for (const auto& p : bad) {
     const auto sol = solve_two_led_patent(p);
     CHECK_FALSE(sol.ok());
-    CHECK(is_finite(sol.position));
+    CHECK(is_finite(sol.position_m));
     CHECK(std::string(sol.why).size() > 0);
   }
   PatentOptions snap;
   snap.snap_when_circles_miss = true;
   const auto sol = solve_two_led_patent(bad[7], snap);
-  CHECK(is_finite(sol.position));
+  CHECK(is_finite(sol.position_m));
 }

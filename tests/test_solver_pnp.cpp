@@ -72,7 +72,7 @@ TEST_CASE("solve_pnp_lamps: a wrong ID among N >= 3 lamps does not move the answ
     auto obs = testing::exact_observations(s);
     const std::size_t bad = static_cast<std::size_t>(U(rng) * obs.size()) % obs.size();
     const double ang = 2.0 * kPi * U(rng), d = 0.5 + 1.5 * U(rng);
-    obs[bad].lamp_position += Eigen::Vector3d(d * std::cos(ang), d * std::sin(ang), 0.0);
+    obs[bad].lamp_position_m += Eigen::Vector3d(d * std::cos(ang), d * std::sin(ang), 0.0);
     const auto sol = solve_pnp_lamps(s.camera.K, obs);
     INFO(sol.why);
     REQUIRE(sol.ok());
@@ -135,11 +135,11 @@ TEST_CASE("solve_pnp_lamps: bad input gives a Reason, never NaN", "[pnp][bad_inp
   v[1].conic.C = Eigen::Vector3d(1.0, -1.0, -100.0).asDiagonal();
   CHECK(check(v, 3) != Reason::kOk);
   v = obs;
-  v[2].lamp_position = v[1].lamp_position;
-  v[0].lamp_position = v[1].lamp_position;
+  v[2].lamp_position_m = v[1].lamp_position_m;
+  v[0].lamp_position_m = v[1].lamp_position_m;
   CHECK(check(v, 3) != Reason::kOk);
   v = obs;
-  for (auto& x : v) x.lamp_radius = 0.0;
+  for (auto& x : v) x.lamp_radius_m = 0.0;
   CHECK(check(v, 3) == Reason::kInvalidInput);
   Eigen::Matrix3d Kbad = K;
   Kbad(1, 1) = -1.0;

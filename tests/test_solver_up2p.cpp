@@ -60,14 +60,14 @@ TEST_CASE("solve_up2p_centres: disk lamps at their ellipse centres, bias correct
   double worst_t = 0.0, worst_naive = 0.0;
   for (int i = 0; i < 2000; ++i) {
     const auto s = testing::random_scene(rng, o);
-    const LampCentreObservation a{s.ellipses[0].center, s.lamp_positions[0], s.lamp_radius};
-    const LampCentreObservation b{s.ellipses[1].center, s.lamp_positions[1], s.lamp_radius};
+    const LampCentreObservation a{s.ellipses[0].center_px, s.lamp_positions[0], s.lamp_radius};
+    const LampCentreObservation b{s.ellipses[1].center_px, s.lamp_positions[1], s.lamp_radius};
     const auto att = attitude_of(s.map_from_cam, 0.1);
     const auto sol = solve_up2p_centres(s.camera.K, {a, b}, att);
     REQUIRE(sol.ok());
     worst_t = std::max(worst_t, (sol.best().map_from_cam.t - s.map_from_cam.t).norm());
     LampCentreObservation a0 = a, b0 = b;
-    a0.lamp_radius = b0.lamp_radius = 0.0;
+    a0.lamp_radius_m = b0.lamp_radius_m = 0.0;
     const auto naive = solve_up2p_centres(s.camera.K, {a0, b0}, att);
     REQUIRE(naive.ok());
     worst_naive = std::max(worst_naive, (naive.best().map_from_cam.t - s.map_from_cam.t).norm());
@@ -124,7 +124,7 @@ TEST_CASE("solve_up2p_centres: noisy centres and a noisy gravity", "[up2p][noise
     const auto s = testing::random_scene(rng, o);
     std::array<LampCentreObservation, 2> obs;
     for (int k = 0; k < 2; ++k)
-      obs[k] = {s.ellipses[k].center + 0.5 * Eigen::Vector2d(N(rng), N(rng)), s.lamp_positions[k], s.lamp_radius};
+      obs[k] = {s.ellipses[k].center_px + 0.5 * Eigen::Vector2d(N(rng), N(rng)), s.lamp_positions[k], s.lamp_radius};
     const Eigen::Vector3d tilt_error(deg_to_rad(0.3) * N(rng), deg_to_rad(0.3) * N(rng), 0.0);
     AttitudeMeasurement att = attitude_of(s.map_from_cam, deg_to_rad(3.0) * N(rng));
     att.R_map_cam = Eigen::AngleAxisd(tilt_error.norm(), tilt_error.normalized()).toRotationMatrix() * att.R_map_cam;
@@ -151,7 +151,7 @@ TEST_CASE("solve_up2p_centres: degenerate input gives a reason, never a NaN", "[
   // One lamp twice / two lamps on one vertical.
   CHECK(solve_up2p_centres(cam.K, {a, a}, att).reason == Reason::kDegenerateGeometry);
   LampCentreObservation c = b;
-  c.lamp_position = a.lamp_position + Eigen::Vector3d(0, 0, 0.5);
+  c.lamp_position_m = a.lamp_position_m + Eigen::Vector3d(0, 0, 0.5);
   CHECK(solve_up2p_centres(cam.K, {a, c}, att).reason == Reason::kDegenerateGeometry);
   // Two distinct lamps whose centres coincide in the image.
   c = b;

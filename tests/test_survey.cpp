@@ -45,8 +45,8 @@ SimulationScene small_walk() {
   for (int k = 0; k < 6; ++k) {
     Lamp l;
     l.id = "L" + std::to_string(k + 1);
-    l.position = Eigen::Vector3d(-0.8 + 0.8 * (k % 3), -0.4 + 0.8 * (k / 3), 2.6);
-    l.radius = 0.06;
+    l.position_m = Eigen::Vector3d(-0.8 + 0.8 * (k % 3), -0.4 + 0.8 * (k / 3), 2.6);
+    l.radius_m = 0.06;
     l.frequency_hz = f[k];
     l.duty_cycle = d[k];
     s.leds.lamps.push_back(l);
@@ -74,8 +74,8 @@ LedMap perturbed(const LedMap& truth, std::uint64_t seed) {
   LedMap m = truth;
   for (Lamp& l : m.lamps) {
     const Eigen::Vector3d dir = Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized();
-    l.position += dir * 0.1 * (0.5 + 0.5 * u(rng));
-    l.radius *= 1.0 + 0.15 * u(rng);
+    l.position_m += dir * 0.1 * (0.5 + 0.5 * u(rng));
+    l.radius_m *= 1.0 + 0.15 * u(rng);
   }
   return m;
 }
@@ -151,17 +151,17 @@ TEST_CASE("survey with ground-truth poses recovers the lamps", "[survey]") {
     const LampSurvey& l = r.lamps[j];
     if (l.status != LampSurveyStatus::kSurveyed) continue;
     ++surveyed;
-    const double e = (l.surveyed.position - f.truth.lamps[j].position).norm();
+    const double e = (l.surveyed.position_m - f.truth.lamps[j].position_m).norm();
     err.push_back(e);
-    INFO(l.id << " error " << e << " m, radius " << l.surveyed.radius);
+    INFO(l.id << " error " << e << " m, radius " << l.surveyed.radius_m);
     CHECK(e < 0.010);
-    CHECK(std::abs(l.surveyed.radius / f.truth.lamps[j].radius - 1.0) < 0.02);
+    CHECK(std::abs(l.surveyed.radius_m / f.truth.lamps[j].radius_m - 1.0) < 0.02);
     REQUIRE(l.has_covariance);
     // The stated 1 sigma is of the order of the error (not 100x off either way).
     const double sigma = std::sqrt(l.position_covariance.trace());
     CHECK(sigma > 1e-5);
     CHECK(sigma < 0.01);
-    CHECK(r.map.lamps[j].position == l.surveyed.position);
+    CHECK(r.map.lamps[j].position_m == l.surveyed.position_m);
     CHECK(l.code.detections > 0);
     CHECK(std::abs(l.code.frequency_mean_hz / f.truth.lamps[j].frequency_hz - 1.0) < 0.02);
   }
@@ -194,7 +194,7 @@ TEST_CASE("survey: a lamp never seen is left as it was, and said so", "[survey]"
   ds.leds = perturbed(f.truth, 6);
   Lamp far = ds.leds.lamps[0];
   far.id = "FAR";
-  far.position = Eigen::Vector3d(30.0, 30.0, 2.6);
+  far.position_m = Eigen::Vector3d(30.0, 30.0, 2.6);
   far.frequency_hz = 4100.0;
   ds.leds.lamps.push_back(far);
   const SurveyResult r = survey_dataset(ds, {});
@@ -202,8 +202,8 @@ TEST_CASE("survey: a lamp never seen is left as it was, and said so", "[survey]"
   const LampSurvey& l = r.lamps.back();
   CHECK(l.status == LampSurveyStatus::kUnseen);
   CHECK(l.frames.empty());
-  CHECK(r.map.lamps.back().position == far.position);
-  CHECK(r.map.lamps.back().radius == far.radius);
+  CHECK(r.map.lamps.back().position_m == far.position_m);
+  CHECK(r.map.lamps.back().radius_m == far.radius_m);
   CHECK(l.why.find("never") != std::string::npos);
 }
 
@@ -219,8 +219,8 @@ TEST_CASE("survey without ground truth: two anchors and the angle sensor", "[sur
   for (Lamp& l : ds.leds.lamps) l.surveyed = false;
   // Anchors: two lamps at their true place.
   for (const std::size_t a : {std::size_t{1}, std::size_t{4}}) {
-    ds.leds.lamps[a].position = f.truth.lamps[a].position;
-    ds.leds.lamps[a].radius = f.truth.lamps[a].radius;
+    ds.leds.lamps[a].position_m = f.truth.lamps[a].position_m;
+    ds.leds.lamps[a].radius_m = f.truth.lamps[a].radius_m;
     ds.leds.lamps[a].surveyed = true;
   }
   const SurveyResult r = survey_dataset(ds, {});
@@ -229,8 +229,8 @@ TEST_CASE("survey without ground truth: two anchors and the angle sensor", "[sur
   std::vector<double> err, prior_err;
   for (std::size_t j = 0; j < r.lamps.size(); ++j) {
     if (r.lamps[j].status != LampSurveyStatus::kSurveyed) continue;
-    err.push_back((r.lamps[j].surveyed.position - f.truth.lamps[j].position).norm());
-    prior_err.push_back((ds.leds.lamps[j].position - f.truth.lamps[j].position).norm());
+    err.push_back((r.lamps[j].surveyed.position_m - f.truth.lamps[j].position_m).norm());
+    prior_err.push_back((ds.leds.lamps[j].position_m - f.truth.lamps[j].position_m).norm());
   }
   REQUIRE(err.size() >= 3);
   std::sort(err.begin(), err.end());
@@ -239,7 +239,7 @@ TEST_CASE("survey without ground truth: two anchors and the angle sensor", "[sur
   INFO(survey_summary_text(r));
   CHECK(err[err.size() / 2] < 0.010);
   CHECK(r.lamps[1].status == LampSurveyStatus::kAnchor);
-  CHECK(r.map.lamps[1].position == ds.leds.lamps[1].position);
+  CHECK(r.map.lamps[1].position_m == ds.leds.lamps[1].position_m);
   // The fitted poses are close to the truth (frames that see only weakly determined
   // lamps move with them, hence the median).
   std::vector<double> pose_err;
@@ -265,7 +265,7 @@ TEST_CASE("survey without ground truth: two anchors and the angle sensor", "[sur
     std::vector<double> e;
     for (std::size_t j = 0; j < rs.lamps.size(); ++j)
       if (rs.lamps[j].status == LampSurveyStatus::kSurveyed)
-        e.push_back((rs.lamps[j].surveyed.position - f.truth.lamps[j].position).norm());
+        e.push_back((rs.lamps[j].surveyed.position_m - f.truth.lamps[j].position_m).norm());
     INFO("prior seed " << seed << ": " << survey_summary_text(rs));
     REQUIRE(e.size() >= 3);
     std::sort(e.begin(), e.end());
@@ -294,7 +294,7 @@ Reads render_decode(const Camera& cam, const Lamp& a, const Lamp& b, double radi
   Reads out;
   for (int k = 0; k < n; ++k) {
     Lamp l = a;
-    l.position = Eigen::Vector3d(0.05 * k / n, -0.03 * k / n, cam.fx() * a.radius / radius_px);
+    l.position_m = Eigen::Vector3d(0.05 * k / n, -0.03 * k / n, cam.fx() * a.radius_m / radius_px);
     LedMap rm;
     rm.lamps = {l};
     RenderOptions ro = code_check_render_defaults();
@@ -302,7 +302,7 @@ Reads render_decode(const Camera& cam, const Lamp& a, const Lamp& b, double radi
     const RenderedFrame fr = render_frame(cam, rm, Pose{}, 0.0371 * k, ro, 77 + static_cast<std::uint64_t>(k));
     LedMap dm;
     Lamp other = b;
-    other.position = Eigen::Vector3d(1.0, 0.0, l.position.z());
+    other.position_m = Eigen::Vector3d(1.0, 0.0, l.position_m.z());
     dm.lamps = {l, other};
     const DecodeResult d = StripeDecoder(cam, dm).decode(fr.image.view());
     for (const DetectedLamp& x : d.lamps) {

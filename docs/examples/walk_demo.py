@@ -51,7 +51,7 @@ def main():
         r = localizer.localize(frame.image, timestamp_ns=int(round((scene.start_time_s + t) * 1e9)), q_enu_cam=q,
                                track=track)
         truth.append(pose.t)
-        est.append(r.position if r.ok else np.zeros(3))
+        est.append(r.position_m if r.ok else np.zeros(3))
         ok.append(r.ok)
         reasons.append(r.reason)
         times.append(t)
@@ -72,10 +72,10 @@ def main():
     import matplotlib.pyplot as plt
 
     fig, (ax, ax2) = plt.subplots(1, 2, figsize=(13, 5.5), gridspec_kw={"width_ratios": [1.3, 1]})
-    lamps = np.array([l.position for l in leds.lamps])
+    lamps = np.array([l.position_m for l in leds.lamps])
     ax.scatter(lamps[:, 0], lamps[:, 1], marker="*", s=160, c="gold", edgecolors="k", label="lamps", zorder=3)
     for l in leds.lamps:
-        ax.annotate(l.id, l.position[:2], textcoords="offset points", xytext=(6, 6), fontsize=8)
+        ax.annotate(l.id, l.position_m[:2], textcoords="offset points", xytext=(6, 6), fontsize=8)
     ax.plot(truth[:, 0], truth[:, 1], "k-", lw=2, label="truth")
     ax.plot(est[ok, 0], est[ok, 1], "o", ms=3.5, c="tab:red", label=f"vlcloc ({args.solver})")
     ax.plot(truth[~ok, 0], truth[~ok, 1], "x", c="tab:gray", label="not localized")

@@ -22,15 +22,15 @@ namespace vlcloc {
 // Ellipse in pixels: centre, semi-axes a >= b > 0, angle of the major axis from
 // the image x axis towards +y (clockwise on screen, since y points down), radians.
 struct Ellipse {
-  Eigen::Vector2d center = Eigen::Vector2d::Zero();
-  double semi_major = 0.0;
-  double semi_minor = 0.0;
+  Eigen::Vector2d center_px = Eigen::Vector2d::Zero();
+  double semi_major_px = 0.0;
+  double semi_minor_px = 0.0;
   double angle_rad = 0.0;
 
   Eigen::Vector2d point_at(double theta) const noexcept {
     const double c = std::cos(angle_rad), s = std::sin(angle_rad);
-    const double u = semi_major * std::cos(theta), v = semi_minor * std::sin(theta);
-    return center + Eigen::Vector2d(c * u - s * v, s * u + c * v);
+    const double u = semi_major_px * std::cos(theta), v = semi_minor_px * std::sin(theta);
+    return center_px + Eigen::Vector2d(c * u - s * v, s * u + c * v);
   }
 };
 
@@ -60,16 +60,16 @@ inline ImageConic conic_from_ellipse(const Ellipse& e) noexcept {
   const double c = std::cos(e.angle_rad), s = std::sin(e.angle_rad);
   Eigen::Matrix2d R;
   R << c, -s, s, c;
-  const Eigen::Matrix2d A = R *
-                            Eigen::Vector2d(1.0 / (e.semi_major * e.semi_major),
-                                            1.0 / (e.semi_minor * e.semi_minor))
-                                .asDiagonal() *
-                            R.transpose();
+  const Eigen::Matrix2d A =
+      R *
+      Eigen::Vector2d(1.0 / (e.semi_major_px * e.semi_major_px), 1.0 / (e.semi_minor_px * e.semi_minor_px))
+          .asDiagonal() *
+      R.transpose();
   Eigen::Matrix3d C;
   C.topLeftCorner<2, 2>() = A;
-  C.topRightCorner<2, 1>() = -A * e.center;
-  C.bottomLeftCorner<1, 2>() = (-A * e.center).transpose();
-  C(2, 2) = e.center.dot(A * e.center) - 1.0;
+  C.topRightCorner<2, 1>() = -A * e.center_px;
+  C.bottomLeftCorner<1, 2>() = (-A * e.center_px).transpose();
+  C(2, 2) = e.center_px.dot(A * e.center_px) - 1.0;
   const auto n = normalize_conic(C);
   return n ? *n : ImageConic{};
 }
@@ -93,9 +93,9 @@ inline std::optional<Ellipse> ellipse_from_conic(const ImageConic& conic) noexce
   const Eigen::Vector2d l = es.eigenvalues();  // ascending
   if (!(l(0) > 0.0) || !(l(1) > 0.0) || !is_finite(l)) return std::nullopt;
   Ellipse e;
-  e.center = center;
-  e.semi_major = 1.0 / std::sqrt(l(0));
-  e.semi_minor = 1.0 / std::sqrt(l(1));
+  e.center_px = center;
+  e.semi_major_px = 1.0 / std::sqrt(l(0));
+  e.semi_minor_px = 1.0 / std::sqrt(l(1));
   const Eigen::Vector2d major = es.eigenvectors().col(0);
   e.angle_rad = std::atan2(major.y(), major.x());
   if (e.angle_rad < 0.0) e.angle_rad += kPi;  // [0, pi): an axis, not a direction
@@ -103,26 +103,24 @@ inline std::optional<Ellipse> ellipse_from_conic(const ImageConic& conic) noexce
   return e;
 }
 
-// Exact image of a horizontal disk (normal along map z) of centre `disk_center`
-// and `radius`, seen by an ideal pinhole camera K at pose map_from_cam:
+// Exact image of a horizontal disk (normal along map z) of centre `disk_center_m`
+// and `radius_m`, seen by an ideal pinhole camera K at pose map_from_cam:
 //   C = H^-T diag(1, 1, -r^2) H^-1,  H = K R_cw [e1 e2 (p - c)],
 // because the rim p + (u, v, 0), u^2 + v^2 = r^2, maps to pixels H (u, v, 1)^T.
 // nullopt when the camera lies in the disk's plane (H singular).
 inline std::optional<ImageConic> disk_image_conic(const Eigen::Matrix3d& K, const Pose& map_from_cam,
-                                                  const Eigen::Vector3d& disk_center,
-                                                  double radius) noexcept {
-  if (!(radius > 0.0) || !is_finite(radius) || !is_finite(disk_center)) return std::nullopt;
+                                                  const Eigen::Vector3d& disk_center_m, double radius_m) noexcept {
+  if (!(radius_m > 0.0) || !is_finite(radius_m) || !is_finite(disk_center_m)) return std::nullopt;
   const Eigen::Matrix3d R_cw = map_from_cam.R.transpose();
   Eigen::Matrix3d B;
   B.col(0) = R_cw.col(0);
   B.col(1) = R_cw.col(1);
-  B.col(2) = R_cw * (disk_center - map_from_cam.t);
+  B.col(2) = R_cw * (disk_center_m - map_from_cam.t);
   const Eigen::Matrix3d H = K * B;
   Eigen::FullPivLU<Eigen::Matrix3d> lu(H);
   if (!lu.isInvertible()) return std::nullopt;
   const Eigen::Matrix3d Hinv = lu.inverse();
-  const Eigen::Matrix3d C =
-      Hinv.transpose() * Eigen::Vector3d(1.0, 1.0, -radius * radius).asDiagonal() * Hinv;
+  const Eigen::Matrix3d C = Hinv.transpose() * Eigen::Vector3d(1.0, 1.0, -radius_m * radius_m).asDiagonal() * Hinv;
   return normalize_conic(C);
 }
 

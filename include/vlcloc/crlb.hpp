@@ -40,19 +40,19 @@ struct CrlbResult {
 };
 
 // Bound for `rim_points_per_lamp` points at equal rim angles 2 pi k / n on each
-// lamp (every lamp of radius `lamp_radius`). `prior` may be null (no sensor);
+// lamp (every lamp of radius `lamp_radius_m`). `prior` may be null (no sensor);
 // its R_map_cam is not used (the information is evaluated at the truth), only
 // its sigmas and has_yaw.
 inline CrlbResult pose_crlb(const Camera& camera, const std::vector<Eigen::Vector3d>& lamp_positions,
-                            double lamp_radius, const Pose& truth, int rim_points_per_lamp,
-                            double rim_sigma_px, const AttitudeMeasurement* prior) {
+                            double lamp_radius_m, const Pose& truth, int rim_points_per_lamp, double rim_sigma_px,
+                            const AttitudeMeasurement* prior) {
   CrlbResult out;
   const auto fail = [&out](Reason r, const char* why) {
     out.reason = r;
     out.why = why;
     return out;
   };
-  if (!(rim_sigma_px > 0.0) || !(lamp_radius > 0.0) || rim_points_per_lamp < 1 || !is_finite(truth.R) ||
+  if (!(rim_sigma_px > 0.0) || !(lamp_radius_m > 0.0) || rim_points_per_lamp < 1 || !is_finite(truth.R) ||
       !is_finite(truth.t))
     return fail(Reason::kInvalidInput, "rim sigma, lamp radius and point count must be > 0, the pose finite");
   if (!is_finite(camera.K)) return fail(Reason::kInvalidInput, "camera matrix not finite");
@@ -67,7 +67,7 @@ inline CrlbResult pose_crlb(const Camera& camera, const std::vector<Eigen::Vecto
   for (const Eigen::Vector3d& c : lamp_positions) {
     for (int k = 0; k < rim_points_per_lamp; ++k) {
       const double th = 2.0 * kPi * k / rim_points_per_lamp;
-      const Eigen::Vector3d X = c + lamp_radius * Eigen::Vector3d(std::cos(th), std::sin(th), 0.0);
+      const Eigen::Vector3d X = c + lamp_radius_m * Eigen::Vector3d(std::cos(th), std::sin(th), 0.0);
       const Eigen::Vector3d v = X - truth.t;
       const Eigen::Vector3d Xc = Rt * v;
       if (!(Xc.z() > 0.0)) return fail(Reason::kDegenerateGeometry, "a rim point is behind the camera");
@@ -82,7 +82,7 @@ inline CrlbResult pose_crlb(const Camera& camera, const std::vector<Eigen::Vecto
       dXc.rightCols<3>() = Rt * vx;
       const Eigen::Matrix<double, 2, 6> J = dp_dXc * dXc;
       // The rim's tangent in the image; the normal is its perpendicular.
-      const Eigen::Vector3d dX_dth = lamp_radius * Eigen::Vector3d(-std::sin(th), std::cos(th), 0.0);
+      const Eigen::Vector3d dX_dth = lamp_radius_m * Eigen::Vector3d(-std::sin(th), std::cos(th), 0.0);
       const Eigen::Vector2d tangent = dp_dXc * (Rt * dX_dth);
       if (!(tangent.norm() > 0.0)) return fail(Reason::kDegenerateGeometry, "a rim is seen edge-on");
       const Eigen::Vector2d n = Eigen::Vector2d(-tangent.y(), tangent.x()).normalized();

@@ -144,7 +144,7 @@ struct DetectedLamp {
   double rim_rms_px = 0.0;                    // RMS distance of the rim points to the ellipse
   // The ellipse is a conic the solvers can use (a crisp rim: rim_rms_px <= DecoderOptions::max_rim_rms_px,
   // and the lamp's stripes not read beyond it). A lamp without one (a bare LED's glare halo)
-  // keeps its id, centre (ellipse.center: the halo envelope's centre) and stripe features
+  // keeps its id, centre (ellipse.center_px: the halo envelope's centre) and stripe features
   // (read over the halo), and the localizer uses it as a bearing to its centre.
   bool conic_usable = true;
 

@@ -13,8 +13,8 @@ namespace vlcloc {
 
 struct Lamp {
   std::string id;
-  Eigen::Vector3d position = Eigen::Vector3d::Zero();  // centre of the emitting disk, map frame
-  double radius = 0.0;                                  // metres; the disk is horizontal, facing down
+  Eigen::Vector3d position_m = Eigen::Vector3d::Zero();  // centre of the emitting disk, map frame
+  double radius_m = 0.0;                                 // metres; the disk is horizontal, facing down
   double frequency_hz = 0.0;                            // PWM frequency
   double duty_cycle = 0.5;                              // fraction of each period the lamp is on
   // leds.yaml `surveyed` (default true): the position is measured and trusted;
@@ -42,8 +42,8 @@ struct LedMap {
 // What is wrong with one lamp, or nullopt.
 inline std::optional<std::string> validate(const Lamp& l) {
   if (l.id.empty()) return std::string("id is empty");
-  if (!is_finite(l.position)) return "lamp " + l.id + ": position is not finite";
-  if (!is_finite(l.radius) || !(l.radius > 0.0)) return "lamp " + l.id + ": radius must be > 0";
+  if (!is_finite(l.position_m)) return "lamp " + l.id + ": position is not finite";
+  if (!is_finite(l.radius_m) || !(l.radius_m > 0.0)) return "lamp " + l.id + ": radius must be > 0";
   if (!is_finite(l.frequency_hz) || !(l.frequency_hz > 0.0))
     return "lamp " + l.id + ": frequency_hz must be > 0";
   if (!is_finite(l.duty_cycle) || !(l.duty_cycle > 0.0) || !(l.duty_cycle < 1.0))

@@ -16,8 +16,8 @@ namespace vlcloc {
 
 struct LampObservation {
   ImageConic conic;                                      // undistorted pixels (ideal camera K)
-  Eigen::Vector3d lamp_position = Eigen::Vector3d::Zero();  // map frame
-  double lamp_radius = 0.0;                              // metres
+  Eigen::Vector3d lamp_position_m = Eigen::Vector3d::Zero();  // map frame
+  double lamp_radius_m = 0.0;                                 // metres
   std::vector<Eigen::Vector2d> rim_points_px;            // raw image pixels (with distortion); may be empty
   // Set for a centre-only lamp: the measured centre of its image, raw pixels (the
   // centre of the disk's image ellipse, solvers/centres.hpp; conic and rim points unused).

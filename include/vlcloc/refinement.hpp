@@ -110,7 +110,7 @@ struct RefinementResult {
 bool refinement_available() noexcept;
 
 // Refines `start` (e.g. the exact closed-form solution) using every lamp's
-// rim_points_px, lamp_position and lamp_radius (the conic field is not used); a
+// rim_points_px, lamp_position_m and lamp_radius_m (the conic field is not used); a
 // lamp with center_px set contributes its centre instead: the residual is the
 // reprojected centre of the disk's image ellipse (solvers/centres.hpp) minus the
 // measured centre, over center_sigma_px, in raw pixels.

@@ -58,7 +58,7 @@ struct Distractor {
                        // fixture or ceiling panel reflecting a lamp), dimmer and blurred
   };
   Kind kind = Kind::kUnmodulatedLamp;
-  Eigen::Vector3d position = Eigen::Vector3d::Zero();  // centre, map frame
+  Eigen::Vector3d position_m = Eigen::Vector3d::Zero();  // centre, map frame
   double radius_m = 0.05;                               // disks
   Eigen::Vector2d size_m = Eigen::Vector2d(0.6, 0.9);   // window: extent along its own x, y
   double yaw_rad = 0.0;                                 // window: turn about map z

@@ -96,8 +96,8 @@ void resolve_duplicates(DecodeResult& res, const std::vector<LampLight>& brightn
         DetectedLamp& L = res.lamps[i];
         std::ostringstream why;
         why.precision(5);
-        why << "same ID as the brighter lamp at (" << res.lamps[j].ellipse.center.x() << ", "
-            << res.lamps[j].ellipse.center.y() << "): a reflection?";
+        why << "same ID as the brighter lamp at (" << res.lamps[j].ellipse.center_px.x() << ", "
+            << res.lamps[j].ellipse.center_px.y() << "): a reflection?";
         L.why = why.str();
         L.reason = Reason::kAmbiguous;
         L.map_index.reset();

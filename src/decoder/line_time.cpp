@@ -108,8 +108,9 @@ LineTimeEstimate estimate_line_time_s(const ImageView& image, double lamp_freque
     measure_region(grey, cv::Rect(0, 0, grey.cols, grey.rows), Pipeline{cam, empty, o, full_scale_of(image)}, r2, b2,
                    std::nullopt);
     for (const auto& l : r2.lamps)
-      if (l.period_lines > 0.0 && std::abs(l.ellipse.center.x() - best->ellipse.center.x()) < kSameLampLineTimePx &&
-          std::abs(l.ellipse.center.y() - best->ellipse.center.y()) < kSameLampLineTimePx) {
+      if (l.period_lines > 0.0 &&
+          std::abs(l.ellipse.center_px.x() - best->ellipse.center_px.x()) < kSameLampLineTimePx &&
+          std::abs(l.ellipse.center_px.y() - best->ellipse.center_px.y()) < kSameLampLineTimePx) {
         out.period_lines = l.period_lines;
         out.line_time_s = 1.0 / (lamp_frequency_hz * l.period_lines);
       }

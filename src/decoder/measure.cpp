@@ -29,14 +29,14 @@ bool place_in_image(DetectedLamp& L, const LinePatch& p, const RimFit& rf, bool 
   L.rim_points_px.reserve(rf.inliers.size());
   for (const auto& q : rf.inliers) L.rim_points_px.push_back(p.to_image(q.x(), q.y()));
   L.rim_rms_px = rf.rms;
-  L.area_px = kPi * L.ellipse.semi_major * L.ellipse.semi_minor;
+  L.area_px = kPi * L.ellipse.semi_major_px * L.ellipse.semi_minor_px;
   const double W = cols, H = rows;
   const Ellipse& e = L.ellipse;
   const double ca = std::cos(e.angle_rad), sa = std::sin(e.angle_rad);
-  const double hx = std::sqrt(std::pow(e.semi_major * ca, 2) + std::pow(e.semi_minor * sa, 2));
-  const double hy = std::sqrt(std::pow(e.semi_major * sa, 2) + std::pow(e.semi_minor * ca, 2));
-  L.on_border = cut_by_edge || e.center.x() - hx < -0.5 || e.center.y() - hy < -0.5 ||
-                e.center.x() + hx > W - 0.5 || e.center.y() + hy > H - 0.5;
+  const double hx = std::sqrt(std::pow(e.semi_major_px * ca, 2) + std::pow(e.semi_minor_px * sa, 2));
+  const double hy = std::sqrt(std::pow(e.semi_major_px * sa, 2) + std::pow(e.semi_minor_px * ca, 2));
+  L.on_border = cut_by_edge || e.center_px.x() - hx < -0.5 || e.center_px.y() - hy < -0.5 ||
+                e.center_px.x() + hx > W - 0.5 || e.center_px.y() + hy > H - 0.5;
   return true;
 }
 
@@ -95,7 +95,7 @@ Measured measure(const cv::Mat& grey, const Search& s, const Candidate& c, const
     const double half = 0.5 * std::max(c.box.width, c.box.height);
     wide = cut_patch(grey, s, c, columns, static_cast<int>(std::ceil((kHaloReach - 1.0) * half)) + margin);
     const Eigen::Vector2d shift(p.pos0 - wide.pos0, p.line0 - wide.line0);
-    const Eigen::Vector2d rim_centre = ellipse_from_conic(*rf.conic)->center + shift;
+    const Eigen::Vector2d rim_centre = ellipse_from_conic(*rf.conic)->center_px + shift;
     halo_centre = rim_centre;
     // The lamp's centre lies inside its search component: the start of the centre
     // search covers the component's half size either side of the rim fit's.
@@ -112,7 +112,7 @@ Measured measure(const cv::Mat& grey, const Search& s, const Candidate& c, const
   if (halo) {
     // The lamp's centre is the envelope's (patch offsets are the same in image pixels,
     // with the axes swapped for column readout).
-    out.lamp.ellipse.center += p.columns ? Eigen::Vector2d(halo_centre.y(), halo_centre.x()) : halo_centre;
+    out.lamp.ellipse.center_px += p.columns ? Eigen::Vector2d(halo_centre.y(), halo_centre.x()) : halo_centre;
   }
   out.brightness = lv.amax;
   read_stripes(out, std::move(prof), halo ? wide : p, extent, lv.ambient, blur, full_scale, cam, o, hint);

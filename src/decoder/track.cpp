@@ -10,14 +10,14 @@ namespace vlcloc::decoder_detail {
 std::optional<cv::Rect> track_box(const DetectedLamp& previous, const DecoderOptions& o, int cols, int rows) {
   const Ellipse& e = previous.ellipse;
   const double ca = std::cos(e.angle_rad), sa = std::sin(e.angle_rad);
-  const double hx = std::hypot(e.semi_major * ca, e.semi_minor * sa);
-  const double hy = std::hypot(e.semi_major * sa, e.semi_minor * ca);
+  const double hx = std::hypot(e.semi_major_px * ca, e.semi_minor_px * sa);
+  const double hy = std::hypot(e.semi_major_px * sa, e.semi_minor_px * ca);
   const double gx = hx * (1.0 + o.roi_growth) + o.roi_margin_px;
   const double gy = hy * (1.0 + o.roi_growth) + o.roi_margin_px;
   // `previous` comes from the caller: a NaN or absurd ellipse has no box (and its
   // int cast would be undefined behaviour).
-  if (!(std::abs(e.center.x()) + gx < 1e9) || !(std::abs(e.center.y()) + gy < 1e9)) return std::nullopt;
-  cv::Rect r(static_cast<int>(std::floor(e.center.x() - gx)), static_cast<int>(std::floor(e.center.y() - gy)),
+  if (!(std::abs(e.center_px.x()) + gx < 1e9) || !(std::abs(e.center_px.y()) + gy < 1e9)) return std::nullopt;
+  cv::Rect r(static_cast<int>(std::floor(e.center_px.x() - gx)), static_cast<int>(std::floor(e.center_px.y() - gy)),
              static_cast<int>(std::ceil(2.0 * gx)) + 1, static_cast<int>(std::ceil(2.0 * gy)) + 1);
   r &= cv::Rect(0, 0, cols, rows);
   if (r.width < 3 || r.height < 3) return std::nullopt;
@@ -29,7 +29,8 @@ void merge_tracked(DecodeResult& res, std::vector<LampLight>& brightness, Decode
   for (std::size_t k = 0; k < part.lamps.size(); ++k) {
     // Boxes can overlap: skip a lamp already found through another box.
     bool dup = false;
-    for (const auto& q : res.lamps) dup = dup || (q.ellipse.center - part.lamps[k].ellipse.center).norm() < kSameLampPx;
+    for (const auto& q : res.lamps)
+      dup = dup || (q.ellipse.center_px - part.lamps[k].ellipse.center_px).norm() < kSameLampPx;
     if (dup) continue;
     res.lamps.push_back(std::move(part.lamps[k]));
     brightness.push_back(part_brightness[k]);

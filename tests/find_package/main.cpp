@@ -13,6 +13,6 @@ int main() {
   const auto c2 = disk_image_conic(K, pose, l2, 0.1);
   if (!c1 || !c2) return 1;
   std::printf("vlcloc %s: conic of lamp 1 has ellipse centre %.3f %.3f\n", version(),
-              ellipse_from_conic(*c1)->center.x(), ellipse_from_conic(*c1)->center.y());
+              ellipse_from_conic(*c1)->center_px.x(), ellipse_from_conic(*c1)->center_px.y());
   return 0;
 }

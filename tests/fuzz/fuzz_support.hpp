@@ -59,7 +59,7 @@ inline void check_map(const LedMap& map) {
 }
 
 inline void check_ellipse(const Ellipse& e) {
-  require(is_finite(e.center) && is_finite(e.semi_major) && is_finite(e.semi_minor) && is_finite(e.angle_rad),
+  require(is_finite(e.center_px) && is_finite(e.semi_major_px) && is_finite(e.semi_minor_px) && is_finite(e.angle_rad),
           "non-finite ellipse");
 }
 

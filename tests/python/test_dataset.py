@@ -96,7 +96,7 @@ def test_replay_returns_numpy_columns(simulated):
     opts = vlcloc.ReplayOptions(threads=2, localizer=vlcloc.LocalizerOptions(solver=vlcloc.SolverChoice.EXACT))
     r = vlcloc.replay_dataset(str(simulated), opts)
     n = len(r)
-    assert n == 4 and r.timestamps_ns.shape == (n,) and r.positions.shape == (n, 3)
+    assert n == 4 and r.timestamps_ns.shape == (n,) and r.positions_m.shape == (n, 3)
     assert r.quaternions.shape == (n, 4) and r.ok.dtype == bool and r.ok.all()
     assert r.has_error.all() and np.all(r.position_errors_m < 0.1)
     assert all(x == vlcloc.Reason.OK for x in r.reasons)
@@ -107,7 +107,7 @@ def test_replay_returns_numpy_columns(simulated):
     assert r.frames[0].result.ok and r.frames[0].position_error_m is not None
     ds = vlcloc.read_dataset(str(simulated))
     r2 = vlcloc.replay_dataset(ds, opts)  # a Dataset works as well as a path
-    np.testing.assert_allclose(r2.positions, r.positions, atol=1e-9)
+    np.testing.assert_allclose(r2.positions_m, r.positions_m, atol=1e-9)
 
 
 def test_stubs_ship_and_cover_the_module():

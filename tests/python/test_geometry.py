@@ -92,17 +92,17 @@ def test_ellipse_conic_round_trip():
     rng = np.random.default_rng(3)
     for _ in range(200):
         a = rng.uniform(5, 200)
-        e = vlcloc.Ellipse(center=rng.uniform(0, 1000, 2), semi_major=a, semi_minor=a * rng.uniform(0.2, 0.99),
+        e = vlcloc.Ellipse(center_px=rng.uniform(0, 1000, 2), semi_major_px=a, semi_minor_px=a * rng.uniform(0.2, 0.99),
                            angle_rad=rng.uniform(0, np.pi))
         c = vlcloc.conic_from_ellipse(e)
         assert abs(np.linalg.norm(c.C) - 1.0) < 1e-12
         for th in np.linspace(0, 2 * np.pi, 7):
             assert abs(vlcloc.sampson_distance(c, e.point_at(th))) < 1e-6
-        assert c.evaluate(e.center) < 0
+        assert c.evaluate(e.center_px) < 0
         back = vlcloc.ellipse_from_conic(c)
-        np.testing.assert_allclose(back.center, e.center, atol=1e-6)
-        assert back.semi_major == pytest.approx(e.semi_major, rel=1e-9)
-        assert back.semi_minor == pytest.approx(e.semi_minor, rel=1e-9)
+        np.testing.assert_allclose(back.center_px, e.center_px, atol=1e-6)
+        assert back.semi_major_px == pytest.approx(e.semi_major_px, rel=1e-9)
+        assert back.semi_minor_px == pytest.approx(e.semi_minor_px, rel=1e-9)
         assert back.angle_rad == pytest.approx(e.angle_rad, abs=1e-7)
     # A hyperbola is not an ellipse: None, not an exception.
     assert vlcloc.ellipse_from_conic(vlcloc.ImageConic(np.diag([1.0, -1.0, -1.0]))) is None
@@ -134,12 +134,12 @@ def test_disk_image_conic_against_projected_rim():
 
 
 def test_fit_conic_direct():
-    e = vlcloc.Ellipse(center=[400.0, 300.0], semi_major=60.0, semi_minor=35.0, angle_rad=0.4)
+    e = vlcloc.Ellipse(center_px=[400.0, 300.0], semi_major_px=60.0, semi_minor_px=35.0, angle_rad=0.4)
     pts = np.array([e.point_at(t) for t in np.linspace(0, 2 * np.pi, 40, endpoint=False)])
     c = vlcloc.fit_conic_direct(pts)
     fit = vlcloc.ellipse_from_conic(c)
-    np.testing.assert_allclose(fit.center, e.center, atol=1e-6)
-    assert fit.semi_major == pytest.approx(60.0, rel=1e-8)
+    np.testing.assert_allclose(fit.center_px, e.center_px, atol=1e-6)
+    assert fit.semi_major_px == pytest.approx(60.0, rel=1e-8)
     assert vlcloc.fit_conic_direct(pts[:4]) is None  # too few points
     with pytest.raises(ValueError):
         vlcloc.fit_conic_direct(np.zeros((5, 3)))
@@ -162,7 +162,7 @@ def test_attitude_conventions():
 
 
 def test_led_map_and_observation():
-    lamps = [vlcloc.Lamp("A", [0, 0, 3], 0.07, 1800, 0.4), vlcloc.Lamp(id="B", position=[1, 0, 3], radius=0.07,
+    lamps = [vlcloc.Lamp("A", [0, 0, 3], 0.07, 1800, 0.4), vlcloc.Lamp(id="B", position_m=[1, 0, 3], radius_m=0.07,
                                                                         frequency_hz=2600, duty_cycle=0.6)]
     m = vlcloc.LedMap(lamps, map_north_rad=0.5)
     assert len(m) == 2 and m.index_of("B") == 1 and m.index_of("C") is None
@@ -170,7 +170,7 @@ def test_led_map_and_observation():
     m.lamps = lamps + [vlcloc.Lamp("A", [2, 0, 3], 0.07, 3000, 0.5)]
     assert "duplicate id A" in m.validate()
     assert "radius" in vlcloc.Lamp("X", [0, 0, 0], -1.0, 100.0, 0.5).validate()
-    o = vlcloc.LampObservation(lamp_position=[1, 2, 3], lamp_radius=0.1, rim_points_px=np.ones((7, 2)))
+    o = vlcloc.LampObservation(lamp_position_m=[1, 2, 3], lamp_radius_m=0.1, rim_points_px=np.ones((7, 2)))
     assert o.rim_points_px.shape == (7, 2)
     o.rim_points_px = np.zeros((0, 2))
     assert o.rim_points_px.shape == (0, 2)

@@ -66,7 +66,7 @@ def test_localizer_options_and_refine_pose_motion():
             X = np.array(c) + 0.1 * np.array([math.cos(th), math.sin(th), 0.0])
             Xc = pose.R.T @ (X - pose.t)
             pts.append(cam.K[:2, :2] @ (Xc[:2] / Xc[2]) + cam.K[:2, 2])
-        lamps.append(v.LampObservation(lamp_position=np.array(c), lamp_radius=0.1, rim_points_px=pts))
+        lamps.append(v.LampObservation(lamp_position_m=np.array(c), lamp_radius_m=0.1, rim_points_px=pts))
     start = v.Pose(R=pose.R, t=np.array([0.005, -0.003, 0.002]))
     a = v.refine_pose(cam, lamps, start)
     b = v.refine_pose(cam, lamps, start, motion=v.ReadoutMotion())

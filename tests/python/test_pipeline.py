@@ -20,7 +20,7 @@ def check_decode(result, frame):
     for lamp in result.lamps:
         if lamp.reason == vlcloc.Reason.OK:
             t = truths[lamp.id]
-            assert np.linalg.norm(lamp.ellipse.center - t.ellipse.center) < 1.0
+            assert np.linalg.norm(lamp.ellipse.center_px - t.ellipse.center_px) < 1.0
             assert lamp.rim_points_px.shape[1] == 2 and len(lamp.rim_points_px) > 20
             assert lamp.conic_undistorted is not None
 
@@ -76,7 +76,7 @@ def test_decode_strided_and_non_contiguous(decoder, frame):
     for r in (r1, r2, r3):
         assert r.matched_ids == ref.matched_ids
         for a, b in zip(r.lamps, ref.lamps):
-            np.testing.assert_allclose(a.ellipse.center, b.ellipse.center, atol=1e-9)
+            np.testing.assert_allclose(a.ellipse.center_px, b.ellipse.center_px, atol=1e-9)
 
 
 def test_decode_bad_images(decoder):
@@ -156,7 +156,7 @@ def test_localizer_on_rendered_frame(scene, pose, frame):
     r = loc.localize(frame.image, timestamp_ns=123, q_enu_cam=q)
     assert r.ok, r.why
     assert r.timestamp_ns == 123 and r.method == vlcloc.LocalizationMethod.TWO_LAMP_GRAVITY
-    assert np.linalg.norm(r.position - pose.t) < 0.05
+    assert np.linalg.norm(r.position_m - pose.t) < 0.05
     assert sorted(r.lamp_ids) == ["L01", "L02"] and r.covariance.shape == (6, 6)
     assert r.quaternion.shape == (4,) and "LocalizationResult(Reason.OK" in repr(r)
     # Tracking state is the caller's.
@@ -190,7 +190,7 @@ def test_localizer_refined(scene, pose, frame):
     loc = vlcloc.Localizer(scene.camera, scene.leds)  # default: REFINED
     r = loc.localize(frame.image, 0, q_enu_cam_of(scene.leds, pose))
     assert r.ok, r.why
-    assert np.linalg.norm(r.position - pose.t) < 0.05
+    assert np.linalg.norm(r.position_m - pose.t) < 0.05
 
 
 def _big_frame(scene, pose):

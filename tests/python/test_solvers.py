@@ -62,7 +62,7 @@ def test_failures_are_values_not_exceptions():
 def test_multi_lamp_gravity_rejects_a_wrong_lamp():
     pose = next(random_poses(1, 12))
     obs = observe(pose)
-    obs[3].lamp_position = obs[3].lamp_position + np.array([0.5, 0.0, 0.0])  # misidentified lamp
+    obs[3].lamp_position_m = obs[3].lamp_position_m + np.array([0.5, 0.0, 0.0])  # misidentified lamp
     s = vlcloc.solve_multi_lamp_gravity(K, obs, vlcloc.AttitudeMeasurement(R_map_cam=pose.R))
     assert s.ok and s.lamps_used == 3 and s.inlier_mask == 0b0111
     np.testing.assert_allclose(s.map_from_cam.t, pose.t, atol=1e-6)
@@ -89,15 +89,15 @@ def test_patent_solver_on_a_level_camera():
     obs = []
     for c in LAMPS[:2]:
         e = vlcloc.ellipse_from_conic(vlcloc.disk_image_conic(K, pose, c, RADIUS))
-        obs.append(vlcloc.PatentLampObservation(e.center, e.semi_major, c))
+        obs.append(vlcloc.PatentLampObservation(e.center_px, e.semi_major_px, c))
     R_enu_cam = vlcloc.enu_from_map(0.0) @ pose.R
     angles = vlcloc.patent_angles_from_attitude(R_enu_cam)
     angles.roll_rad = 0.01  # the side rule needs a sign of ROLL
-    prob = vlcloc.PatentProblem(lamps=(obs[0], obs[1]), lamp_radius=RADIUS, focal_px=1200.0,
+    prob = vlcloc.PatentProblem(lamps=(obs[0], obs[1]), lamp_radius_m=RADIUS, focal_px=1200.0,
                                 principal_point=[640.0, 360.0], angles=angles)
     s = vlcloc.solve_two_led_patent(prob, vlcloc.PatentOptions(snap_when_circles_miss=True))
     assert s.reason in (vlcloc.Reason.OK,)
-    assert abs(s.position[2] - pose.t[2]) < 0.05
+    assert abs(s.position_m[2] - pose.t[2]) < 0.05
     assert len(s.z_candidates) == 4 and s.why
     assert "PatentSolution(" in repr(s)
 
@@ -162,7 +162,7 @@ def test_refinement_unavailable_is_a_value():
 
 def centres_of(pose, lamps=LAMPS, radius=RADIUS):
     """Lamps seen only as points: the centres of their exact image ellipses (the conic's centre)."""
-    return [vlcloc.LampCentreObservation(vlcloc.ellipse_from_conic(vlcloc.disk_image_conic(K, pose, c, radius)).center,
+    return [vlcloc.LampCentreObservation(vlcloc.ellipse_from_conic(vlcloc.disk_image_conic(K, pose, c, radius)).center_px,
                                          c, radius) for c in lamps]
 
 
@@ -202,8 +202,8 @@ def test_lamp_image_center_and_centre_fields():
     np.testing.assert_allclose(c0, px[:2] / px[2], atol=1e-9)
     c1 = vlcloc.lamp_image_center_px(K, pose, LAMPS[0], RADIUS)
     e = vlcloc.ellipse_from_conic(vlcloc.disk_image_conic(K, pose, LAMPS[0], RADIUS))
-    np.testing.assert_allclose(c1, e.center, atol=1e-7)
-    o = vlcloc.LampObservation(lamp_position=LAMPS[0], lamp_radius=RADIUS)
+    np.testing.assert_allclose(c1, e.center_px, atol=1e-7)
+    o = vlcloc.LampObservation(lamp_position_m=LAMPS[0], lamp_radius_m=RADIUS)
     assert o.center_px is None
     o.center_px = c1
     np.testing.assert_allclose(o.center_px, c1)

@@ -18,8 +18,8 @@ def walk(tmp_path_factory):
 def moved(leds, offsets, scale=1.0):
     lamps = leds.lamps
     for lamp, off in zip(lamps, offsets):
-        lamp.position = lamp.position + np.asarray(off)
-        lamp.radius = lamp.radius * scale
+        lamp.position_m = lamp.position_m + np.asarray(off)
+        lamp.radius_m = lamp.radius_m * scale
     return vlcloc.LedMap(lamps, leds.map_north_rad)
 
 
@@ -41,8 +41,8 @@ def test_survey_with_groundtruth_returns_map_and_report(walk):
     assert r.ok, r.why
     assert r.used_groundtruth
     for lamp, t in zip(r.map.lamps, truth.lamps):
-        assert np.linalg.norm(lamp.position - t.position) < 0.01
-        assert abs(lamp.radius / t.radius - 1) < 0.02
+        assert np.linalg.norm(lamp.position_m - t.position_m) < 0.01
+        assert abs(lamp.radius_m / t.radius_m - 1) < 0.02
     ls = r.lamps[0]
     assert ls.status == vlcloc.LampSurveyStatus.SURVEYED
     assert len(ls.frames) >= 3 and ls.has_covariance

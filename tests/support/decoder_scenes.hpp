@@ -23,13 +23,13 @@ inline void add_grid_distractors(RenderOptions& r, const LedMap& map, double spa
   const std::size_t n = map.lamps.size();
   Distractor d;
   d.kind = Distractor::Kind::kUnmodulatedLamp;
-  d.position = map.lamps[0].position + Eigen::Vector3d(0.5 * spacing, 0.0, 0.0);
+  d.position_m = map.lamps[0].position_m + Eigen::Vector3d(0.5 * spacing, 0.0, 0.0);
   d.radius_m = 0.8 * radius_m;
   d.brightness = steady_brightness;
   r.distractors.push_back(d);
   Distractor w;
   w.kind = Distractor::Kind::kWindow;
-  w.position = map.lamps[n - 1].position + Eigen::Vector3d(-0.5 * spacing, 0.0, 0.0);
+  w.position_m = map.lamps[n - 1].position_m + Eigen::Vector3d(-0.5 * spacing, 0.0, 0.0);
   w.size_m = Eigen::Vector2d(1.5 * radius_m, 2.5 * radius_m);
   w.yaw_rad = window_yaw_rad;
   w.brightness = 0.7;
@@ -37,7 +37,7 @@ inline void add_grid_distractors(RenderOptions& r, const LedMap& map, double spa
   Distractor rf;
   rf.kind = Distractor::Kind::kReflection;
   rf.source_lamp = n / 2;
-  rf.position = map.lamps[n / 2].position + Eigen::Vector3d(0.0, 0.5 * spacing, 0.0);
+  rf.position_m = map.lamps[n / 2].position_m + Eigen::Vector3d(0.0, 0.5 * spacing, 0.0);
   rf.radius_m = 1.2 * radius_m;
   rf.brightness = 0.35;
   rf.blur_sigma_px = 3.0;
@@ -116,9 +116,9 @@ DecoderScene make_decoder_scene(Rng& rng, const DecoderSceneOptions& o) {
   for (int i = 0; i < n; ++i) {
     Lamp l;
     l.id = "L" + std::to_string(i + 1);
-    l.position = Eigen::Vector3d(((i % o.grid) - 0.5 * (o.grid - 1)) * spacing,
-                                 ((i / o.grid) - 0.5 * (o.grid - 1)) * spacing, lamp_z);
-    l.radius = radius_m;
+    l.position_m = Eigen::Vector3d(((i % o.grid) - 0.5 * (o.grid - 1)) * spacing,
+                                   ((i / o.grid) - 0.5 * (o.grid - 1)) * spacing, lamp_z);
+    l.radius_m = radius_m;
     l.frequency_hz = codes[i].first;
     l.duty_cycle = codes[i].second;
     s.map.lamps.push_back(l);

@@ -179,8 +179,8 @@ OpticsScene make_optics_scene(Rng& rng, const OpticsSceneOptions& o) {
   for (int i = 0; i < n; ++i) {
     Lamp l;
     l.id = "L" + std::to_string(i + 1);
-    l.position = Eigen::Vector3d(((i % 3) - 1.0) * spacing, ((i / 3) - 1.0) * spacing, lamp_z);
-    l.radius = radius_m;
+    l.position_m = Eigen::Vector3d(((i % 3) - 1.0) * spacing, ((i / 3) - 1.0) * spacing, lamp_z);
+    l.radius_m = radius_m;
     l.frequency_hz = codes[static_cast<std::size_t>(i)].first;
     l.duty_cycle = codes[static_cast<std::size_t>(i)].second;
     s.map.lamps.push_back(l);

@@ -47,8 +47,8 @@ bool noisy_observations(const Camera& cam, const Pose& map_from_cam, const std::
   bool fitted = true;
   for (std::size_t k = 0; k < lamps.size(); ++k) {
     LampObservation& o = (*out)[k];
-    o.lamp_position = lamps[k];
-    o.lamp_radius = radius;
+    o.lamp_position_m = lamps[k];
+    o.lamp_radius_m = radius;
     o.rim_points_px = noisy_rim_pixels(cam, map_from_cam, lamps[k], radius, points, sigma_px, rng);
     const auto c = fit_conic_direct(o.rim_points_px);
     if (!c) fitted = false;

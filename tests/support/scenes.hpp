@@ -142,10 +142,10 @@ inline PatentProblem patent_problem_of(const Scene& s, double map_north_rad) {
   PatentProblem p;
   p.focal_px = s.camera.fx();
   p.principal_point = s.camera.principal_point();
-  p.lamp_radius = s.lamp_radius;
+  p.lamp_radius_m = s.lamp_radius;
   p.map_north_rad = map_north_rad;
   p.angles = patent_angles_from_attitude(enu_from_map(map_north_rad) * s.map_from_cam.R);
-  for (int k = 0; k < 2; ++k) p.lamps[k] = {s.ellipses[k].center, s.ellipses[k].semi_major, s.lamp_positions[k]};
+  for (int k = 0; k < 2; ++k) p.lamps[k] = {s.ellipses[k].center_px, s.ellipses[k].semi_major_px, s.lamp_positions[k]};
   return p;
 }
 

@@ -13,11 +13,11 @@
 // order (r the lamp radius, Z its depth along the optical axis;
 // lamp_image_center_px derives it): 0 for a camera facing the ceiling squarely,
 // pixels for our presets' near lamps (docs/exact-solver.md has the numbers), far
-// above the 0.1 px we care about. So a lamp with lamp_radius > 0 is modelled
+// above the 0.1 px we care about. So a lamp with lamp_radius_m > 0 is modelled
 // exactly (the centre of the disk's exact image ellipse) and the solvers correct
 // the measured point by the modelled offset at the current pose, re-evaluated as
 // the pose improves (it changes slowly with the pose: a few rounds reach rounding);
-// lamp_radius = 0 models a point source (the bearing to the centre itself).
+// lamp_radius_m = 0 models a point source (the bearing to the centre itself).
 #pragma once
 
 #include <vlcloc/common.hpp>
@@ -40,8 +40,8 @@ namespace vlcloc {
 // One lamp seen as a point.
 struct LampCentreObservation {
   Eigen::Vector2d center_px = Eigen::Vector2d::Zero();      // measured centre, ideal (undistorted) pixels
-  Eigen::Vector3d lamp_position = Eigen::Vector3d::Zero();  // centre of the disk, map frame
-  double lamp_radius = 0.0;  // metres; > 0: center_px is the centre of the disk's image ellipse; 0: a point source
+  Eigen::Vector3d lamp_position_m = Eigen::Vector3d::Zero();  // centre of the disk, map frame
+  double lamp_radius_m = 0.0;  // metres; > 0: center_px is the centre of the disk's image ellipse; 0: a point source
 };
 
 // Most lamps one call takes (inlier masks are 64-bit sets) and most poses one returns.
@@ -77,16 +77,17 @@ struct CentreSolution {
 // a_h being the horizontal part of the optical axis R e3 in the map. The offset
 // from the centre's image is thus f (r / Z)^2 |a_h| to first order: f (r/Z)^2 sin(tilt).
 inline std::optional<Eigen::Vector2d> lamp_image_center_px(const Eigen::Matrix3d& K, const Pose& map_from_cam,
-                                                           const Eigen::Vector3d& lamp_position,
-                                                           double radius) noexcept {
+                                                           const Eigen::Vector3d& lamp_position_m,
+                                                           double radius_m) noexcept {
   const Eigen::Matrix3d& R = map_from_cam.R;
-  const Eigen::Vector3d X = R.transpose() * (lamp_position - map_from_cam.t);
-  if (!(X.z() > 0.0) || !is_finite(X) || !is_finite(radius)) return std::nullopt;
+  const Eigen::Vector3d X = R.transpose() * (lamp_position_m - map_from_cam.t);
+  if (!(X.z() > 0.0) || !is_finite(X) || !is_finite(radius_m)) return std::nullopt;
   Eigen::Vector3d ray = X;
-  if (radius > 0.0) {
+  if (radius_m > 0.0) {
     const Eigen::Vector3d a_h(R(0, 2), R(1, 2), 0.0);
-    if (!(X.z() - radius * a_h.norm() > 0.0)) return std::nullopt;  // the rim's nearest point is at or behind the camera
-    ray -= (radius * radius / X.z()) * (R.transpose() * a_h);
+    if (!(X.z() - radius_m * a_h.norm() > 0.0))
+      return std::nullopt;  // the rim's nearest point is at or behind the camera
+    ray -= (radius_m * radius_m / X.z()) * (R.transpose() * a_h);
   }
   if (!(ray.z() > 0.0)) return std::nullopt;
   const Eigen::Vector3d x = K * (ray / ray.z());
@@ -101,7 +102,7 @@ inline bool valid_centre_K(const Eigen::Matrix3d& K) noexcept {
 }
 
 inline bool valid_centre_obs(const LampCentreObservation& o) noexcept {
-  return is_finite(o.center_px) && is_finite(o.lamp_position) && is_finite(o.lamp_radius) && o.lamp_radius >= 0.0;
+  return is_finite(o.center_px) && is_finite(o.lamp_position_m) && is_finite(o.lamp_radius_m) && o.lamp_radius_m >= 0.0;
 }
 
 // The measured centre moved to where the image of the lamp's centre is, by the
@@ -109,9 +110,9 @@ inline bool valid_centre_obs(const LampCentreObservation& o) noexcept {
 // measurement unchanged for a point source or when the model has no answer.
 inline Eigen::Vector2d bias_corrected_px(const Eigen::Matrix3d& K, const Pose& pose,
                                          const LampCentreObservation& o) noexcept {
-  if (!(o.lamp_radius > 0.0)) return o.center_px;
-  const auto e = lamp_image_center_px(K, pose, o.lamp_position, o.lamp_radius);
-  const auto c = lamp_image_center_px(K, pose, o.lamp_position, 0.0);
+  if (!(o.lamp_radius_m > 0.0)) return o.center_px;
+  const auto e = lamp_image_center_px(K, pose, o.lamp_position_m, o.lamp_radius_m);
+  const auto c = lamp_image_center_px(K, pose, o.lamp_position_m, 0.0);
   if (!e || !c) return o.center_px;
   return o.center_px - (*e - *c);
 }
@@ -127,8 +128,8 @@ inline bool lamps_above_and_in_front(const Pose& pose, const LampCentreObservati
                                      std::uint64_t mask) noexcept {
   for (std::size_t i = 0; i < n; ++i) {
     if (!((mask >> i) & 1u)) continue;
-    if (!(pose.to_camera(obs[i].lamp_position).z() > 0.0)) return false;
-    if (!(obs[i].lamp_position.z() > pose.t.z())) return false;
+    if (!(pose.to_camera(obs[i].lamp_position_m).z() > 0.0)) return false;
+    if (!(obs[i].lamp_position_m.z() > pose.t.z())) return false;
   }
   return true;
 }
@@ -146,7 +147,7 @@ inline CentreSolution centre_fail(Reason r, const char* why) noexcept {
 // +infinity when the lamp is not in front of the camera.
 inline double centre_reprojection_miss_px(const Eigen::Matrix3d& K, const Pose& map_from_cam,
                                           const LampCentreObservation& o) noexcept {
-  const auto p = lamp_image_center_px(K, map_from_cam, o.lamp_position, o.lamp_radius);
+  const auto p = lamp_image_center_px(K, map_from_cam, o.lamp_position_m, o.lamp_radius_m);
   if (!p) return std::numeric_limits<double>::infinity();
   const double m = (*p - o.center_px).norm();
   return is_finite(m) ? m : std::numeric_limits<double>::infinity();

@@ -90,11 +90,10 @@ inline bool is_rotation(const Eigen::Matrix3d& R) noexcept {
 
 namespace detail {
 // locate_lamp_gravity with P = K R_grav_cam^T precomputed (shared between lamps).
-inline LampRelative locate_lamp_gravity_P(const Eigen::Matrix3d& K, const Eigen::Matrix3d& P,
-                                          const ImageConic& conic, const Eigen::Matrix3d& R_grav_cam,
-                                          double radius) noexcept {
+inline LampRelative locate_lamp_gravity_P(const Eigen::Matrix3d& K, const Eigen::Matrix3d& P, const ImageConic& conic,
+                                          const Eigen::Matrix3d& R_grav_cam, double radius_m) noexcept {
   LampRelative out;
-  if (!is_finite(conic.C) || !is_finite(radius) || !(radius > 0.0)) return out;  // kInvalidInput
+  if (!is_finite(conic.C) || !is_finite(radius_m) || !(radius_m > 0.0)) return out;  // kInvalidInput
   out.reason = Reason::kDegenerateGeometry;
   // Cone of rays through the rim, in the virtual camera G: a pixel x = K X of a
   // camera ray X = R^T Y, so Y^T (P^T C P) Y = 0 with P = K R^T. Its section by
@@ -114,7 +113,7 @@ inline LampRelative locate_lamp_gravity_P(const Eigen::Matrix3d& K, const Eigen:
   const double s = -(d * cx + e * cy) - g;
   if (!(s > 0.0)) return out;
   const double rho = std::sqrt(s / std::sqrt(detA));
-  const double depth = radius / rho;
+  const double depth = radius_m / rho;
   const Eigen::Vector3d p(depth * cx, depth * cy, depth);
   // The lamp must be in front of the real camera; otherwise this is the cone's
   // other nappe (a lamp below the camera) or the camera lies in the lamp plane.
@@ -128,7 +127,7 @@ inline LampRelative locate_lamp_gravity_P(const Eigen::Matrix3d& K, const Eigen:
   // fit's size error over the ellipse's size (~ f r / range pixels), so
   // sigma_depth ~ depth * range / r; a direction error sigma moves the lamp
   // sideways by range * sigma / cos(off-vertical angle) = range^2 / depth * sigma.
-  out.depth_weight = (radius / (depth * out.range)) * (radius / (depth * out.range));
+  out.depth_weight = (radius_m / (depth * out.range)) * (radius_m / (depth * out.range));
   out.weight = (depth * depth) / (out.range * out.range * out.range * out.range);
   if (!is_finite(out.center_px) || !is_finite(out.weight) || !is_finite(out.depth_weight)) return out;
   out.reason = Reason::kOk;
@@ -140,17 +139,17 @@ inline LampRelative locate_lamp_gravity_P(const Eigen::Matrix3d& K, const Eigen:
 // R_grav_cam maps camera vectors to a frame whose z axis is up (e.g. the angle
 // sensor's R_map_cam, yaw included or not). Pure, no allocation.
 inline LampRelative locate_lamp_gravity(const Eigen::Matrix3d& K, const ImageConic& conic,
-                                        const Eigen::Matrix3d& R_grav_cam, double radius) noexcept {
+                                        const Eigen::Matrix3d& R_grav_cam, double radius_m) noexcept {
   if (!detail::valid_K(K) || !is_finite(R_grav_cam)) return LampRelative{};
-  return detail::locate_lamp_gravity_P(K, K * R_grav_cam.transpose(), conic, R_grav_cam, radius);
+  return detail::locate_lamp_gravity_P(K, K * R_grav_cam.transpose(), conic, R_grav_cam, radius_m);
 }
 
 // Same, with only the up direction in the camera frame (gravity frame with an
 // arbitrary but deterministic yaw, gravity_frame_from_up).
 inline LampRelative locate_lamp_gravity(const Eigen::Matrix3d& K, const ImageConic& conic,
-                                        const Eigen::Vector3d& up_cam, double radius) noexcept {
+                                        const Eigen::Vector3d& up_cam, double radius_m) noexcept {
   if (!is_finite(up_cam) || !(up_cam.norm() > 0.0)) return LampRelative{};
-  return locate_lamp_gravity(K, conic, gravity_frame_from_up(up_cam.normalized()), radius);
+  return locate_lamp_gravity(K, conic, gravity_frame_from_up(up_cam.normalized()), radius_m);
 }
 
 // RMS Sampson distance (pixels) of 8 rim points of a lamp, projected with the
@@ -159,16 +158,16 @@ inline LampRelative locate_lamp_gravity(const Eigen::Matrix3d& K, const ImageCon
 inline double conic_reprojection_residual_px(const Eigen::Matrix3d& K, const Pose& map_from_cam,
                                              const LampObservation& obs) noexcept {
   constexpr double kInf = std::numeric_limits<double>::infinity();
-  if (!is_finite(map_from_cam.R) || !is_finite(map_from_cam.t) || !is_finite(obs.lamp_position) ||
-      !is_finite(obs.conic.C) || !(obs.lamp_radius > 0.0) || !is_finite(obs.lamp_radius))
+  if (!is_finite(map_from_cam.R) || !is_finite(map_from_cam.t) || !is_finite(obs.lamp_position_m) ||
+      !is_finite(obs.conic.C) || !(obs.lamp_radius_m > 0.0) || !is_finite(obs.lamp_radius_m))
     return kInf;
   // Rim X(th) = L + r (cos th, sin th, 0) images at H (cos th, sin th, 1),
   // H = K R^T [r e_x, r e_y, L - t].
   const Eigen::Matrix3d KRt = K * map_from_cam.R.transpose();
   Eigen::Matrix3d H;
-  H.col(0) = obs.lamp_radius * KRt.col(0);
-  H.col(1) = obs.lamp_radius * KRt.col(1);
-  H.col(2) = KRt * (obs.lamp_position - map_from_cam.t);
+  H.col(0) = obs.lamp_radius_m * KRt.col(0);
+  H.col(1) = obs.lamp_radius_m * KRt.col(1);
+  H.col(2) = KRt * (obs.lamp_position_m - map_from_cam.t);
   const Eigen::Matrix3d CH = obs.conic.C * H;
   // Eight rim points at 45 degree steps, in opposite pairs u = (+-c, +-s, 1).
   constexpr double kS = 0.70710678118654752440;  // cos 45 deg
@@ -363,11 +362,11 @@ inline ExactSolution solve_one_lamp_compass(const Eigen::Matrix3d& K, Span<const
   const LampObservation& obs = lamps[0];
   if (!detail::check_attitude(att)) return detail::exact_fail(Reason::kInvalidInput, "attitude is not a rotation");
   if (!att.has_yaw) return detail::exact_fail(Reason::kNoAttitude, "one lamp needs the compass yaw");
-  if (!is_finite(obs.lamp_position)) return detail::exact_fail(Reason::kInvalidInput, "lamp position not finite");
-  const LampRelative rel = locate_lamp_gravity(K, obs.conic, att.R_map_cam, obs.lamp_radius);
+  if (!is_finite(obs.lamp_position_m)) return detail::exact_fail(Reason::kInvalidInput, "lamp position not finite");
+  const LampRelative rel = locate_lamp_gravity(K, obs.conic, att.R_map_cam, obs.lamp_radius_m);
   if (!rel.ok()) return detail::exact_fail(rel.reason, "the lamp's conic cannot be located");
   detail::YawFit fit;  // no yaw correction: the compass's
-  fit.t = obs.lamp_position - rel.p_grav;
+  fit.t = obs.lamp_position_m - rel.p_grav;
   ExactOptions o = opt;
   o.max_compass_disagreement_rad = 0.0;  // the yaw is the compass's
   return detail::finish(K, &obs, 1, att.R_map_cam, fit, 1u, att, o);
@@ -381,15 +380,15 @@ inline ExactSolution solve_two_lamp_exact(const Eigen::Matrix3d& K, Span<const L
   if (lamps.size() != 2) return detail::exact_fail(Reason::kInvalidInput, "the two-lamp solver takes two lamps");
   const LampObservation &a = lamps[0], &b = lamps[1];
   if (!detail::check_attitude(att)) return detail::exact_fail(Reason::kInvalidInput, "attitude is not a rotation");
-  if (!is_finite(a.lamp_position) || !is_finite(b.lamp_position))
+  if (!is_finite(a.lamp_position_m) || !is_finite(b.lamp_position_m))
     return detail::exact_fail(Reason::kInvalidInput, "lamp position not finite");
   if (!detail::valid_K(K)) return detail::exact_fail(Reason::kInvalidInput, "bad camera matrix");
   const Eigen::Matrix3d P = K * att.R_map_cam.transpose();
-  const std::array<LampRelative, 2> rel{detail::locate_lamp_gravity_P(K, P, a.conic, att.R_map_cam, a.lamp_radius),
-                                        detail::locate_lamp_gravity_P(K, P, b.conic, att.R_map_cam, b.lamp_radius)};
+  const std::array<LampRelative, 2> rel{detail::locate_lamp_gravity_P(K, P, a.conic, att.R_map_cam, a.lamp_radius_m),
+                                        detail::locate_lamp_gravity_P(K, P, b.conic, att.R_map_cam, b.lamp_radius_m)};
   for (const auto& r : rel)
     if (!r.ok()) return detail::exact_fail(r.reason, "a lamp's conic cannot be located");
-  const std::array<const Eigen::Vector3d*, 2> L{&a.lamp_position, &b.lamp_position};
+  const std::array<const Eigen::Vector3d*, 2> L{&a.lamp_position_m, &b.lamp_position_m};
   if (!((*L[1] - *L[0]).head<2>().squaredNorm() > 1e-12))
     return detail::exact_fail(Reason::kDegenerateGeometry, "the two lamps coincide");
   // fit_yaw_translation for two lamps, unrolled (same steps, same numbers).
@@ -427,8 +426,8 @@ inline ExactSolution solve_two_lamp_exact(const Eigen::Matrix3d& K, Span<const L
   }
   if (s.reason == Reason::kOk) {
     const double f = K(0, 0);
-    if (detail::lamp_miss_px(rel[0], a.lamp_position, fit, f) > opt.outlier_threshold_px ||
-        detail::lamp_miss_px(rel[1], b.lamp_position, fit, f) > opt.outlier_threshold_px) {
+    if (detail::lamp_miss_px(rel[0], a.lamp_position_m, fit, f) > opt.outlier_threshold_px ||
+        detail::lamp_miss_px(rel[1], b.lamp_position_m, fit, f) > opt.outlier_threshold_px) {
       s.reason = Reason::kOutlier;
       s.why = "the lamps' distance in the map and in the image disagree (wrong ID?)";
     }
@@ -456,11 +455,11 @@ inline ExactSolution solve_multi_lamp_gravity(const Eigen::Matrix3d& K, Span<con
   std::size_t n_valid = 0;
   Reason first_failure = Reason::kOk;
   for (std::size_t i = 0; i < n; ++i) {
-    if (!is_finite(obs[i].lamp_position)) {
+    if (!is_finite(obs[i].lamp_position_m)) {
       if (first_failure == Reason::kOk) first_failure = Reason::kInvalidInput;
       continue;
     }
-    rel[i] = detail::locate_lamp_gravity_P(K, P, obs[i].conic, att.R_map_cam, obs[i].lamp_radius);
+    rel[i] = detail::locate_lamp_gravity_P(K, P, obs[i].conic, att.R_map_cam, obs[i].lamp_radius_m);
     if (rel[i].ok()) {
       valid |= std::uint64_t{1} << i;
       ++n_valid;
@@ -478,14 +477,14 @@ inline ExactSolution solve_multi_lamp_gravity(const Eigen::Matrix3d& K, Span<con
       }
   }
   const double f = K(0, 0);
-  const auto pos = [obs](std::size_t i) -> const Eigen::Vector3d& { return obs[i].lamp_position; };
+  const auto pos = [obs](std::size_t i) -> const Eigen::Vector3d& { return obs[i].lamp_position_m; };
   const auto count_inliers = [&](const detail::YawFit& fit, std::uint64_t& mask, double& cost) {
     mask = 0;
     cost = 0.0;
     int k = 0;
     for (std::size_t i = 0; i < n; ++i) {
       if (!((valid >> i) & 1u)) continue;
-      const double m = detail::lamp_miss_px(rel[i], obs[i].lamp_position, fit, f);
+      const double m = detail::lamp_miss_px(rel[i], obs[i].lamp_position_m, fit, f);
       if (m <= opt.outlier_threshold_px) {
         mask |= std::uint64_t{1} << i;
         ++k;

@@ -250,7 +250,7 @@ inline bool triple_inputs(const Eigen::Matrix3d& K, const Eigen::Matrix3d& K_inv
   for (int k = 0; k < 3; ++k) {
     const LampCentreObservation& o = obs[ids[k]];
     y[k] = bearing_of(K_inv, pose ? bias_corrected_px(K, *pose, o) : o.center_px);
-    X[k] = o.lamp_position;
+    X[k] = o.lamp_position_m;
   }
   // Collinear lamps (in the map, hence in the image) or coincident centres.
   const double area = (X[1] - X[0]).cross(X[2] - X[0]).norm();
@@ -268,7 +268,7 @@ inline void polish_centres(const Eigen::Matrix3d& K, const Eigen::Matrix3d& K_in
   std::array<Eigen::Vector3d, kMaxCentreLamps> L;
   std::array<Eigen::Vector2d, kMaxCentreLamps> m, corrected;
   bool any_radius = false;
-  for (std::size_t i = 0; i < n; ++i) any_radius = any_radius || obs[i].lamp_radius > 0.0;
+  for (std::size_t i = 0; i < n; ++i) any_radius = any_radius || obs[i].lamp_radius_m > 0.0;
   const int rounds = any_radius ? std::max(1, opt.bias_rounds) : 1;
   for (int round = 0; round < rounds; ++round) {
     std::size_t k = 0;
@@ -279,7 +279,7 @@ inline void polish_centres(const Eigen::Matrix3d& K, const Eigen::Matrix3d& K_in
       if (round > 0) moved = std::max(moved, (c - corrected[k]).norm());
       corrected[k] = c;
       const Eigen::Vector3d x = K_inv * c.homogeneous();
-      L[k] = obs[i].lamp_position;
+      L[k] = obs[i].lamp_position_m;
       m[k] = x.head<2>() / x.z();
       ++k;
     }

@@ -25,12 +25,12 @@ namespace vlcloc {
 struct PatentLampObservation {
   Eigen::Vector2d ellipse_center_px = Eigen::Vector2d::Zero();  // absolute pixel (undistorted)
   double semi_major_px = 0.0;                                    // a
-  Eigen::Vector3d lamp_position = Eigen::Vector3d::Zero();       // (x, y, z) in the map
+  Eigen::Vector3d lamp_position_m = Eigen::Vector3d::Zero();     // (x, y, z) in the map
 };
 
 struct PatentProblem {
   std::array<PatentLampObservation, 2> lamps;
-  double lamp_radius = 0.0;                                  // r, metres
+  double lamp_radius_m = 0.0;                                // r, metres
   double focal_px = 0.0;                                     // f
   Eigen::Vector2d principal_point = Eigen::Vector2d::Zero(); // the patent's "image centre"
   PatentAngles angles;                                       // t, AZIMUTH, ROLL
@@ -68,7 +68,7 @@ struct PatentSolution {
   Reason reason = Reason::kInvalidInput;
   std::string why;  // one sentence on the decision or the failure
 
-  Eigen::Vector3d position = Eigen::Vector3d::Zero();  // camera optical centre, map frame
+  Eigen::Vector3d position_m = Eigen::Vector3d::Zero();  // camera optical centre, map frame
 
   // Intermediates, in the patent's names.
   std::array<double, 4> h{};            // h11, h12, h21, h22 (pixels)
@@ -91,10 +91,10 @@ inline PatentSolution solve_two_led_patent(const PatentProblem& p, const PatentO
   const auto fail = [&s](Reason r, const char* why) {
     s.reason = r;
     s.why = why;
-    s.position.setZero();
+    s.position_m.setZero();
     return s;
   };
-  const double f = p.focal_px, r = p.lamp_radius, t = p.angles.tilt_rad;
+  const double f = p.focal_px, r = p.lamp_radius_m, t = p.angles.tilt_rad;
   if (!is_finite(f) || !(f > 0.0)) return fail(Reason::kInvalidInput, "focal length must be > 0");
   if (!is_finite(r) || !(r > 0.0)) return fail(Reason::kInvalidInput, "lamp radius must be > 0");
   if (!is_finite(p.principal_point) || !is_finite(p.map_north_rad) || !is_finite(t) ||
@@ -102,11 +102,11 @@ inline PatentSolution solve_two_led_patent(const PatentProblem& p, const PatentO
     return fail(Reason::kInvalidInput, "an angle or the principal point is not finite");
   if (!(t >= 0.0) || !(t < kPi / 2.0)) return fail(Reason::kInvalidInput, "tilt must be in [0, 90) degrees");
   for (const auto& l : p.lamps) {
-    if (!is_finite(l.ellipse_center_px) || !is_finite(l.lamp_position) || !is_finite(l.semi_major_px))
+    if (!is_finite(l.ellipse_center_px) || !is_finite(l.lamp_position_m) || !is_finite(l.semi_major_px))
       return fail(Reason::kInvalidInput, "a lamp observation is not finite");
     if (!(l.semi_major_px > 0.0)) return fail(Reason::kInvalidInput, "semi-major axis must be > 0");
   }
-  const Eigen::Vector2d v1 = (p.lamps[0].lamp_position - p.lamps[1].lamp_position).head<2>();
+  const Eigen::Vector2d v1 = (p.lamps[0].lamp_position_m - p.lamps[1].lamp_position_m).head<2>();
   if (!(v1.norm() > 1e-9)) return fail(Reason::kDegenerateGeometry, "the two lamps are at one position");
 
   // S2.2: h = (f -+ d tan t) cos t, the height of the image point at distance d from
@@ -147,7 +147,7 @@ inline PatentSolution solve_two_led_patent(const PatentProblem& p, const PatentO
     s.circle_radius[k] = std::sqrt(rho2);
   }
   // S3.2: intersect the two circles.
-  const Eigen::Vector2d c1 = p.lamps[0].lamp_position.head<2>(), c2 = p.lamps[1].lamp_position.head<2>();
+  const Eigen::Vector2d c1 = p.lamps[0].lamp_position_m.head<2>(), c2 = p.lamps[1].lamp_position_m.head<2>();
   const Eigen::Vector2d c21 = c2 - c1;
   const double D = c21.norm(), r1 = s.circle_radius[0], r2 = s.circle_radius[1];
   const Eigen::Vector2d u = c21 / D, n(-u.y(), u.x());
@@ -195,9 +195,9 @@ inline PatentSolution solve_two_led_patent(const PatentProblem& p, const PatentO
     s.picked = left ? s.left_index : 1 - s.left_index;
     s.why = left ? "side rule: camera is left of vector 1" : "side rule: camera is right of vector 1";
   }
-  const double z_plane = 0.5 * (p.lamps[0].lamp_position.z() + p.lamps[1].lamp_position.z());
-  s.position = Eigen::Vector3d(s.intersections[s.picked].x(), s.intersections[s.picked].y(), z_plane - s.Z);
-  if (!is_finite(s.position)) return fail(Reason::kDegenerateGeometry, "non-finite position");
+  const double z_plane = 0.5 * (p.lamps[0].lamp_position_m.z() + p.lamps[1].lamp_position_m.z());
+  s.position_m = Eigen::Vector3d(s.intersections[s.picked].x(), s.intersections[s.picked].y(), z_plane - s.Z);
+  if (!is_finite(s.position_m)) return fail(Reason::kDegenerateGeometry, "non-finite position");
   s.reason = Reason::kOk;
   return s;
 }
@@ -226,8 +226,8 @@ inline PatentSolution solve_two_led_patent(const Eigen::Matrix3d& K, Span<const 
       s.why = "a lamp's conic is not an ellipse";
       return s;
     }
-    p.lamps[k] = {e->center, e->semi_major, lamps[k].lamp_position};
-    p.lamp_radius += 0.5 * lamps[k].lamp_radius;
+    p.lamps[k] = {e->center_px, e->semi_major_px, lamps[k].lamp_position_m};
+    p.lamp_radius_m += 0.5 * lamps[k].lamp_radius_m;
   }
   return solve_two_led_patent(p, opt);
 }

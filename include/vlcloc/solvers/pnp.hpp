@@ -204,7 +204,7 @@ inline ExactSolution solve_pnp_lamps(const Eigen::Matrix3d& K, Span<const LampOb
       // Pole of the vanishing line (normalised coordinates: the line is up_cam).
       const Eigen::Vector3d x = detail::normalized_conic(K, obs[i].conic.C).fullPivLu().solve(up_cam);
       if (!(std::abs(x.z()) > 0.0) || !is_finite(x)) continue;
-      L[k] = obs[i].lamp_position;
+      L[k] = obs[i].lamp_position_m;
       m[k] = x.head<2>() / x.z();
       ++k;
     }

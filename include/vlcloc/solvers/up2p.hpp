@@ -121,7 +121,7 @@ inline CentreSolution solve_up2p_centres(const Eigen::Matrix3d& K, Span<const La
   if (!detail::valid_centre_K(K)) return detail::centre_fail(Reason::kInvalidInput, "bad camera matrix");
   if (!detail::valid_centre_obs(a) || !detail::valid_centre_obs(b))
     return detail::centre_fail(Reason::kInvalidInput, "a centre, lamp position or radius is not finite (or radius < 0)");
-  if (!((a.lamp_position - b.lamp_position).head<2>().squaredNorm() > 1e-12))
+  if (!((a.lamp_position_m - b.lamp_position_m).head<2>().squaredNorm() > 1e-12))
     return detail::centre_fail(Reason::kDegenerateGeometry, "the two lamps are on one vertical (yaw undefined)");
   const Eigen::Matrix3d K_inv = K.inverse();
   const Eigen::Matrix3d& Rs = att.R_map_cam;
@@ -135,9 +135,9 @@ inline CentreSolution solve_up2p_centres(const Eigen::Matrix3d& K, Span<const La
   Eigen::Vector3d v1, v2;
   if (!rays(nullptr, v1, v2)) return detail::centre_fail(Reason::kDegenerateGeometry, "the two centres coincide in the image");
   std::array<detail::UprightPose, 2> sol;
-  const int ns = detail::up2p_minimal(v1, v2, a.lamp_position, b.lamp_position, sol);
+  const int ns = detail::up2p_minimal(v1, v2, a.lamp_position_m, b.lamp_position_m, sol);
   if (ns == 0) return detail::centre_fail(Reason::kDegenerateGeometry, "no pose puts the camera below both lamps");
-  const bool any_radius = a.lamp_radius > 0.0 || b.lamp_radius > 0.0;
+  const bool any_radius = a.lamp_radius_m > 0.0 || b.lamp_radius_m > 0.0;
   CentreSolution s;
   for (int k = 0; k < ns; ++k) {
     detail::UprightPose u = sol[k];
@@ -146,7 +146,7 @@ inline CentreSolution solve_up2p_centres(const Eigen::Matrix3d& K, Span<const La
       const Pose at = detail::upright_pose(u, Rs);
       std::array<detail::UprightPose, 2> next;
       if (!rays(&at, v1, v2)) break;
-      const int nn = detail::up2p_minimal(v1, v2, a.lamp_position, b.lamp_position, next);
+      const int nn = detail::up2p_minimal(v1, v2, a.lamp_position_m, b.lamp_position_m, next);
       if (nn == 0) break;
       int pick = 0;
       if (nn == 2 && (next[1].t - u.t).norm() < (next[0].t - u.t).norm()) pick = 1;
