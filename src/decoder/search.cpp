@@ -123,7 +123,6 @@ void block_means(const cv::Mat& frame, const cv::Rect& r, int scale, int colour_
   cv::Mat row_grey;
   const float inv_area = 1.0f / static_cast<float>(scale * scale);
   for (int by = 0; by < sh; ++by) {
-    std::fill(col.begin(), col.end(), Acc{0});
     for (int k = 0; k < scale; ++k) {
       const int y = r.y + by * scale + k;
       const T* g = nullptr;
@@ -134,9 +133,17 @@ void block_means(const cv::Mat& frame, const cv::Rect& r, int scale, int colour_
         g = frame.ptr<T>(y) + r.x;
       }
       Acc* c = col.data();
-      for (int x = 0; x < n; ++x) c[x] = static_cast<Acc>(c[x] + g[x]);
+      if (k == 0)  // (the block's first row starts the sums: no pass to clear them)
+        for (int x = 0; x < n; ++x) c[x] = g[x];
+      else
+        for (int x = 0; x < n; ++x) c[x] = static_cast<Acc>(c[x] + g[x]);
     }
     T* o = out.ptr<T>(by);
+    if (scale == 2) {  // (the 1080p search: a loop of two sums per pixel runs ~10x slower)
+      const Acc* c = col.data();
+      for (int bx = 0; bx < sw; ++bx) o[bx] = static_cast<T>((std::uint32_t{c[2 * bx]} + c[2 * bx + 1] + 2) >> 2);
+      continue;
+    }
     for (int bx = 0; bx < sw; ++bx) {
       std::uint32_t sum = 0;
       const Acc* c = col.data() + static_cast<std::size_t>(bx) * scale;

@@ -120,21 +120,70 @@ struct HaloPx {
   double v;
 };
 
-// Half-pixel radius bin of (line, pos) around c (pos, line).
-inline int halo_bin(const HaloPx& q, const Eigen::Vector2d& c) noexcept {
-  return static_cast<int>(2.0 * std::hypot(q.pos - c.x(), q.line - c.y()));
+// The halo's pixels in line order, and where each line's pixels lie in px: the
+// sums over a line (or over a radius bin, which a line crosses in runs of
+// neighbouring pixels) are then kept in a register, not stored and reloaded per
+// pixel, in the same order of additions.
+struct HaloPixels {
+  struct Line {
+    int line = 0;
+    std::size_t begin = 0, end = 0;
+  };
+  std::vector<HaloPx> px;
+  std::vector<Line> lines;
+  void push(const HaloPx& q) {
+    if (lines.empty() || lines.back().line != q.line) lines.push_back({q.line, px.size(), px.size()});
+    px.push_back(q);
+    ++lines.back().end;
+  }
+};
+
+// Half-pixel radius bin of (line, pos) around c (pos, line): 2 hypot(dx, dy)
+// truncated. It is read for every pixel of the halo at every trial centre, so
+// from 2 sqrt(dx^2 + dy^2) (an SSE2 instruction, not the libm call), which is
+// within ~1e-13 px of 2 hypot for any radius a frame holds: away from a bin's edge
+// by more than kBinEdge the two truncate to the same bin, and nearer it hypot
+// decides (the same bins as hypot everywhere).
+inline int halo_bin(double dx, double dy, double dy2) noexcept {
+  constexpr double kBinEdge = 1e-9;
+  const double t = 2.0 * std::sqrt(dx * dx + dy2);
+  const int b = static_cast<int>(t);
+  const double f = t - b;
+  if (f > kBinEdge && f < 1.0 - kBinEdge) return b;
+  return static_cast<int>(2.0 * std::hypot(dx, dy));
 }
 
-// The envelope g (per radius bin) that best explains the pixels for line levels m
-// (least squares: g_b = sum m v / sum m^2 over the bin); returns the fit's
-// explained energy sum_b (sum m v)^2 / sum m^2 (the residual is sum v^2 minus it).
-double halo_envelope(const std::vector<HaloPx>& px, const Eigen::Vector2d& c, const std::vector<double>& m,
-                     int bins, std::vector<double>& g) {
+// The bins (halo_bin, at most bins - 1) of every pixel around c.
+void halo_bins(const HaloPixels& h, const Eigen::Vector2d& c, int bins, std::vector<int>& bin) {
+  bin.resize(h.px.size());
+  const double cx = c.x(), cy = c.y();
+  for (const HaloPixels::Line& l : h.lines) {
+    const double dy = l.line - cy, dy2 = dy * dy;
+    for (std::size_t k = l.begin; k < l.end; ++k) bin[k] = std::min(bins - 1, halo_bin(h.px[k].pos - cx, dy, dy2));
+  }
+}
+
+// The envelope g (per radius bin) that best explains the pixels (in their bins
+// `bin`, halo_bins) for line levels m (least squares: g_b = sum m v / sum m^2 over
+// the bin); returns the fit's explained energy sum_b (sum m v)^2 / sum m^2 (the
+// residual is sum v^2 minus it).
+double halo_envelope(const HaloPixels& h, const std::vector<int>& bin, const std::vector<double>& m, int bins,
+                     std::vector<double>& g) {
   std::vector<double> num(bins, 0.0), den(bins, 0.0);
-  for (const HaloPx& q : px) {
-    const int b = std::min(bins - 1, halo_bin(q, c));
-    num[b] += m[q.line] * q.v;
-    den[b] += m[q.line] * m[q.line];
+  for (const HaloPixels::Line& l : h.lines) {
+    const double ml = m[l.line], ml2 = ml * ml;
+    int b = -1;  // the bin whose sums are held in sn, sd
+    double sn = 0.0, sd = 0.0;
+    for (std::size_t k = l.begin; k < l.end; ++k) {
+      if (bin[k] != b) {
+        if (b >= 0) num[b] = sn, den[b] = sd;
+        b = bin[k];
+        sn = num[b], sd = den[b];
+      }
+      sn += ml * h.px[k].v;
+      sd += ml2;
+    }
+    if (b >= 0) num[b] = sn, den[b] = sd;
   }
   g.assign(bins, 0.0);
   double explained = 0.0;
@@ -146,18 +195,24 @@ double halo_envelope(const std::vector<HaloPx>& px, const Eigen::Vector2d& c, co
   return explained;
 }
 
-// Alternating least squares of v = m(line) g(bin) from the current m (`rounds`).
-void halo_als(const std::vector<HaloPx>& px, const Eigen::Vector2d& c, int lines, int bins, std::vector<double>& m,
-              std::vector<double>& g, std::vector<char>& line_has, int rounds = kHaloRounds) {
+// Alternating least squares of v = m(line) g(bin) from the current m (`rounds`)
+// around c; `bin`: out, the pixels' bins around c (halo_bins).
+void halo_als(const HaloPixels& h, const Eigen::Vector2d& c, int lines, int bins, std::vector<double>& m,
+              std::vector<double>& g, std::vector<char>& line_has, std::vector<int>& bin, int rounds = kHaloRounds) {
+  halo_bins(h, c, bins, bin);
   std::vector<double> num, den;
   for (int round = 0; round < rounds; ++round) {
-    halo_envelope(px, c, m, bins, g);
+    halo_envelope(h, bin, m, bins, g);
     num.assign(lines, 0.0);
     den.assign(lines, 0.0);
-    for (const HaloPx& q : px) {
-      const double gq = g[std::min(bins - 1, halo_bin(q, c))];
-      num[q.line] += gq * q.v;
-      den[q.line] += gq * gq;
+    for (const HaloPixels::Line& l : h.lines) {
+      double sn = 0.0, sd = 0.0;
+      for (std::size_t k = l.begin; k < l.end; ++k) {
+        const double gq = g[bin[k]];
+        sn += gq * h.px[k].v;
+        sd += gq * gq;
+      }
+      num[l.line] = sn, den[l.line] = sd;
     }
     line_has.assign(lines, 0);
     for (int i = 0; i < lines; ++i) {
@@ -171,17 +226,29 @@ void halo_als(const std::vector<HaloPx>& px, const Eigen::Vector2d& c, int lines
 // coordinate descent in halving steps from kHaloCentreStepPx down to 1/8 px. The
 // rim fit's centre is biased along the readout axis (its points lie on the bright
 // lines only); the envelope's symmetry does not depend on which lines are bright.
-Eigen::Vector2d halo_centre(const std::vector<HaloPx>& px, Eigen::Vector2d c, const std::vector<double>& m,
-                            int bins) {
+// A trial centre met again (the way back after a move, the other axis's two after
+// a sweep without a move there) takes its value from `seen`: the same pixels,
+// levels and centre give the same value.
+Eigen::Vector2d halo_centre(const HaloPixels& h, Eigen::Vector2d c, const std::vector<double>& m, int bins) {
   std::vector<double> g;
-  double best = halo_envelope(px, c, m, bins, g);
+  std::vector<int> bin;
+  std::vector<std::pair<Eigen::Vector2d, double>> seen;
+  const auto value = [&](const Eigen::Vector2d& x) {
+    for (const auto& [y, e] : seen)
+      if (y.x() == x.x() && y.y() == x.y()) return e;
+    halo_bins(h, x, bins, bin);
+    const double e = halo_envelope(h, bin, m, bins, g);
+    seen.emplace_back(x, e);
+    return e;
+  };
+  double best = value(c);
   for (double step = kHaloCentreStepPx; step >= 0.125; step *= 0.5) {
     bool moved = true;
     while (moved) {
       moved = false;
       for (const Eigen::Vector2d& d : {Eigen::Vector2d(step, 0), Eigen::Vector2d(-step, 0), Eigen::Vector2d(0, step),
                                       Eigen::Vector2d(0, -step)}) {
-        const double e = halo_envelope(px, c + d, m, bins, g);
+        const double e = value(c + d);
         if (e > best) {
           best = e;
           c += d;
@@ -202,9 +269,10 @@ Eigen::Vector2d halo_centre(const std::vector<HaloPx>& px, Eigen::Vector2d c, co
 // with line levels and envelope fitted afresh (kHaloStartRounds of halo_als: the
 // comparison needs the model's shape, not its last digit), keeping the one whose
 // rank-1 model explains the pixels best.
-Eigen::Vector2d halo_start(const std::vector<HaloPx>& px, Eigen::Vector2d c, int lines, int bins, double range) {
+Eigen::Vector2d halo_start(const HaloPixels& h, Eigen::Vector2d c, int lines, int bins, double range) {
   std::vector<double> m, g;
   std::vector<char> line_has;
+  std::vector<int> bin;
   double best = -1.0;
   const Eigen::Vector2d c0 = c;
   const double step = 2.0 * kHaloCentreStepPx;
@@ -212,8 +280,8 @@ Eigen::Vector2d halo_start(const std::vector<HaloPx>& px, Eigen::Vector2d c, int
   for (int k = -k_max; k <= k_max; ++k) {
     const Eigen::Vector2d ck = c0 + Eigen::Vector2d(0.0, k * step);
     m.assign(lines, 1.0);
-    halo_als(px, ck, lines, bins, m, g, line_has, kHaloStartRounds);
-    const double e = halo_envelope(px, ck, m, bins, g);
+    halo_als(h, ck, lines, bins, m, g, line_has, bin, kHaloStartRounds);
+    const double e = halo_envelope(h, bin, m, bins, g);
     if (e > best) best = e, c = ck;
   }
   return c;
@@ -226,7 +294,8 @@ LineProfile read_halo_profile(const LinePatch& p, Eigen::Vector2d& centre, doubl
   LineProfile out;
   out.unclipped = true;
   // The unclipped pixels within `radius` of the centre.
-  std::vector<HaloPx> px;
+  HaloPixels halo;
+  const std::vector<HaloPx>& px = halo.px;
   const float clip = static_cast<float>(kClip * full_scale);
   for (int i = 0; i < p.lines; ++i) {
     const double dy = i - centre.y();
@@ -236,7 +305,7 @@ LineProfile read_halo_profile(const LinePatch& p, Eigen::Vector2d& centre, doubl
     const int b = std::min(p.len - 1, static_cast<int>(std::floor(centre.x() + half)));
     for (int j = a; j <= b; ++j) {
       const float v = p.at(i, j);
-      if (v < clip) px.push_back({i, j, v - ambient});
+      if (v < clip) halo.push({i, j, v - ambient});
     }
   }
   if (px.empty()) return out;
@@ -244,17 +313,18 @@ LineProfile read_halo_profile(const LinePatch& p, Eigen::Vector2d& centre, doubl
   const int bins = static_cast<int>(2.0 * (radius + range_px + 2.0 * kHaloCentreStepPx)) + 2;
   std::vector<double> m(p.lines, 1.0), g;
   std::vector<char> line_has;
+  std::vector<int> bin;  // the pixels' bins around the centre (halo_bins)
   {
     // The centre searches on every kHaloCentreSubsample-th pixel (their cost is
     // their passes over the pixels; the ALS runs on all of them).
-    std::vector<HaloPx> sub;
-    sub.reserve(px.size() / kHaloCentreSubsample + 1);
-    for (std::size_t k = 0; k < px.size(); k += kHaloCentreSubsample) sub.push_back(px[k]);
+    HaloPixels sub;
+    sub.px.reserve(px.size() / kHaloCentreSubsample + 1);
+    for (std::size_t k = 0; k < px.size(); k += kHaloCentreSubsample) sub.push(px[k]);
     if (range_px > 0.0) centre = halo_start(sub, centre, p.lines, bins, range_px);
-    halo_als(px, centre, p.lines, bins, m, g, line_has);
+    halo_als(halo, centre, p.lines, bins, m, g, line_has, bin);
     centre = halo_centre(sub, centre, m, bins);
   }
-  halo_als(px, centre, p.lines, bins, m, g, line_has);
+  halo_als(halo, centre, p.lines, bins, m, g, line_has, bin);
   // Scale: g's brightest well-sampled bin is 1 (kHaloMinBinPixels on lines at least
   // half on), m in grey levels there. "On" is relative to mmax, the lines' on-level:
   // the kHaloOnQuantile-th of m over the lines within kHaloInnerLines of the radius
@@ -270,8 +340,8 @@ LineProfile read_halo_profile(const LinePatch& p, Eigen::Vector2d& centre, doubl
   const double mmax = inner[qk];
   if (!(mmax > 0.0)) return out;
   std::vector<int> count(bins, 0);
-  for (const HaloPx& q : px)
-    if (m[q.line] >= 0.5 * mmax) ++count[std::min(bins - 1, halo_bin(q, centre))];
+  for (std::size_t k = 0; k < px.size(); ++k)
+    if (m[px[k].line] >= 0.5 * mmax) ++count[bin[k]];
   double gmax = 0.0;
   for (int k = 0; k < bins; ++k)
     if (count[k] >= kHaloMinBinPixels) gmax = std::max(gmax, g[k]);
@@ -279,8 +349,7 @@ LineProfile read_halo_profile(const LinePatch& p, Eigen::Vector2d& centre, doubl
   // The lines the halo lights: the envelope's brightest pixel on the line, in grey
   // levels above ambient with the line fully on (mmax g), against the full scale.
   std::vector<double> line_peak(p.lines, 0.0);
-  for (const HaloPx& q : px)
-    line_peak[q.line] = std::max(line_peak[q.line], mmax * g[std::min(bins - 1, halo_bin(q, centre))]);
+  for (std::size_t k = 0; k < px.size(); ++k) line_peak[px[k].line] = std::max(line_peak[px[k].line], mmax * g[bin[k]]);
   int first = -1, last = -1;
   for (int i = 0; i < p.lines; ++i)
     if (line_has[i] && line_peak[i] >= kHaloLineFraction * full_scale) {
