@@ -115,7 +115,9 @@ void measure_region(const cv::Mat& grey, const cv::Rect& region, const Pipeline&
   const Search s = search_region(grey, region, pl.cam.readout, close, pl.o, level);
   const int s_scale_slack = s.scale;
   const auto measure_one = [&](const Candidate& c) {
-    Measured m = measure(grey, s, c, pl.cam, pl.o, pl.full_scale, nullptr, hint ? &*hint : nullptr);
+    // The first pass's rim stage serves the halo pass too (the same inputs).
+    const RimStage first = measure_rim(grey, s, c, pl.cam, pl.full_scale);
+    Measured m = measure_stripes(first, grey, s, c, pl.cam, pl.o, pl.full_scale, hint ? &*hint : nullptr, false);
     if (m.ok && m.saturated) {
       // Second pass: rim points of the clipped lines at the model's half level.
       Measured m2 = measure(grey, s, c, pl.cam, pl.o, pl.full_scale, &m.fit, &m.fit, &m.blur);
@@ -130,8 +132,8 @@ void measure_region(const cv::Mat& grey, const cv::Rect& region, const Pipeline&
     // on the stripes inside that rim (they rest on a shape that is no lamp's outline).
     const bool no_conic = m.lamp.rim_rms_px > pl.o.max_rim_rms_px;
     bool halo_read = false;
-    if (no_conic || (m.clipped && (!m.ok || !(m.lamp.frequency_hz > 0.0)))) {
-      Measured mh = measure(grey, s, c, pl.cam, pl.o, pl.full_scale, nullptr, hint ? &*hint : nullptr, nullptr, true);
+    if (first.ok && (no_conic || (m.clipped && (!m.ok || !(m.lamp.frequency_hz > 0.0))))) {
+      Measured mh = measure_stripes(first, grey, s, c, pl.cam, pl.o, pl.full_scale, hint ? &*hint : nullptr, true);
       if (mh.ok && (mh.lamp.frequency_hz > 0.0 || !m.ok)) {
         m = std::move(mh);
         m.lamp.conic_usable = false;

@@ -42,45 +42,65 @@ bool place_in_image(DetectedLamp& L, const LinePatch& p, const RimFit& rf, bool 
 
 }  // namespace
 
-Measured measure(const cv::Mat& grey, const Search& s, const Candidate& c, const Camera& cam, const DecoderOptions& o,
-                 double full_scale, const StripeFit* saturated, const StripeFit* hint, const RimBlur* saturated_blur,
-                 bool halo) {
-  Measured out;
+RimStage measure_rim(const cv::Mat& grey, const Search& s, const Candidate& c, const Camera& cam, double full_scale,
+                     const StripeFit* saturated, const RimBlur* saturated_blur) {
+  RimStage st;
   const bool columns = cam.readout == Readout::kColumns;
   // Margins around the component: the search's quantisation (scale) plus the blur.
-  const int margin = 2 * s.scale + 4;
-  const LinePatch p = cut_patch(grey, s, c, columns, margin);
+  st.margin = 2 * s.scale + 4;
+  st.p = cut_patch(grey, s, c, columns, st.margin);
+  const LinePatch& p = st.p;
   if (p.lines < 3 || p.len < 3) {
-    out.why = "too small";
-    return out;
+    st.why = "too small";
+    return st;
   }
   const int ext = s.scale + 3;
-  const PatchLevels lv = patch_levels(p, grey.depth() == CV_8U, margin, ext);
+  st.lv = patch_levels(p, grey.depth() == CV_8U, st.margin, ext);
+  const PatchLevels& lv = st.lv;
   if (!(lv.amax > 0.0f)) {
-    out.why = "no contrast";
-    return out;
+    st.why = "no contrast";
+    return st;
   }
-  out.clipped = lv.amax + lv.ambient >= kClip * full_scale;
+  st.clipped = lv.amax + lv.ambient >= kClip * full_scale;
   const RimPoints pts = find_rim_points(p, lv, ext, full_scale, saturated);
   if (pts.rim.size() < kMinRimPoints) {
-    out.why = "too few rim points";
-    return out;
+    st.why = "too few rim points";
+    return st;
   }
-  const RimFit rf = fit_rim(pts.rim);
-  if (!rf.conic || !ellipse_from_conic(*rf.conic)) {
-    out.why = "no ellipse fits the rim";
-    return out;
+  st.cut_by_edge = pts.cut_by_edge;
+  st.rf = fit_rim(pts.rim);
+  if (!st.rf.conic || !ellipse_from_conic(*st.rf.conic)) {
+    st.why = "no ellipse fits the rim";
+    return st;
   }
-  const Eigen::Matrix3d& C = rf.conic->C;
   // The second pass over a saturated lamp keeps the first pass's blur (rim_blur).
-  const RimBlur blur =
-      saturated && saturated_blur ? *saturated_blur : rim_blur(p, pts, *rf.conic, lv.ambient, kClip * full_scale);
-  out.blur = blur;
-  LineExtent extent = line_extent(C);
-  if (!extent.ok) {
-    out.why = "no ellipse fits the rim";
+  st.blur = saturated && saturated_blur ? *saturated_blur
+                                        : rim_blur(p, pts, *st.rf.conic, lv.ambient, kClip * full_scale);
+  st.extent = line_extent(st.rf.conic->C);
+  if (!st.extent.ok) {
+    st.why = "no ellipse fits the rim";
+    return st;
+  }
+  st.ok = true;
+  return st;
+}
+
+Measured measure_stripes(const RimStage& st, const cv::Mat& grey, const Search& s, const Candidate& c,
+                         const Camera& cam, const DecoderOptions& o, double full_scale, const StripeFit* hint,
+                         bool halo) {
+  Measured out;
+  out.clipped = st.clipped;
+  out.blur = st.blur;
+  if (!st.ok) {
+    out.why = st.why;
     return out;
   }
+  const LinePatch& p = st.p;
+  const PatchLevels& lv = st.lv;
+  const RimFit& rf = st.rf;
+  const Eigen::Matrix3d& C = rf.conic->C;
+  const RimBlur& blur = st.blur;
+  LineExtent extent = st.extent;
   // A rim that is no conic (DecoderOptions::max_rim_rms_px: a bare LED's glare, a
   // halo) is reported with its centre only (conic_usable false); `halo`: its stripes
   // are read over every line the lamp's light reaches, normalised by its envelope
@@ -93,7 +113,7 @@ Measured measure(const cv::Mat& grey, const Search& s, const Candidate& c, const
     prof = read_line_profile(p, C, extent, blur.line_px);
   } else {
     const double half = 0.5 * std::max(c.box.width, c.box.height);
-    wide = cut_patch(grey, s, c, columns, static_cast<int>(std::ceil((kHaloReach - 1.0) * half)) + margin);
+    wide = cut_patch(grey, s, c, p.columns, static_cast<int>(std::ceil((kHaloReach - 1.0) * half)) + st.margin);
     const Eigen::Vector2d shift(p.pos0 - wide.pos0, p.line0 - wide.line0);
     const Eigen::Vector2d rim_centre = ellipse_from_conic(*rf.conic)->center + shift;
     halo_centre = rim_centre;
@@ -104,7 +124,7 @@ Measured measure(const cv::Mat& grey, const Search& s, const Candidate& c, const
     extent.ymin = prof.first - 0.5;
     extent.ymax = prof.first + static_cast<double>(prof.values.size()) - 0.5;
   }
-  if (!place_in_image(out.lamp, p, rf, pts.cut_by_edge, grey.cols, grey.rows)) {
+  if (!place_in_image(out.lamp, p, rf, st.cut_by_edge, grey.cols, grey.rows)) {
     out.why = "no ellipse fits the rim";
     return out;
   }
@@ -117,6 +137,13 @@ Measured measure(const cv::Mat& grey, const Search& s, const Candidate& c, const
   out.brightness = lv.amax;
   read_stripes(out, std::move(prof), halo ? wide : p, extent, lv.ambient, blur, full_scale, cam, o, hint);
   return out;
+}
+
+Measured measure(const cv::Mat& grey, const Search& s, const Candidate& c, const Camera& cam, const DecoderOptions& o,
+                 double full_scale, const StripeFit* saturated, const StripeFit* hint, const RimBlur* saturated_blur,
+                 bool halo) {
+  return measure_stripes(measure_rim(grey, s, c, cam, full_scale, saturated, saturated_blur), grey, s, c, cam, o,
+                         full_scale, hint, halo);
 }
 
 }  // namespace vlcloc::decoder_detail

@@ -341,6 +341,28 @@ void read_stripes(Measured& out, LineProfile&& lp, const LinePatch& p, const Lin
                   const RimBlur& blur, double full_scale, const Camera& cam, const DecoderOptions& o,
                   const StripeFit* hint);
 
+// The rim stage of a candidate's measurement: its patch, levels, ellipse fit, rim
+// blur and extent; !ok with `why` when the candidate fails there (then every
+// reading of its stripes fails too, so none is attempted).
+struct RimStage {
+  bool ok = false;
+  std::string why;
+  bool clipped = false;  // some line of the blob reaches the clip
+  int margin = 0;        // the patch's margin around the component
+  LinePatch p;
+  PatchLevels lv;
+  RimFit rf;
+  RimBlur blur;
+  LineExtent extent;
+  bool cut_by_edge = false;
+};
+RimStage measure_rim(const cv::Mat& grey, const Search& s, const Candidate& c, const Camera& cam, double full_scale,
+                     const StripeFit* saturated = nullptr, const RimBlur* saturated_blur = nullptr);
+// The stripes of a candidate from its rim stage (halo, hint: as in measure).
+Measured measure_stripes(const RimStage& st, const cv::Mat& grey, const Search& s, const Candidate& c,
+                         const Camera& cam, const DecoderOptions& o, double full_scale, const StripeFit* hint,
+                         bool halo);
+// measure_stripes(measure_rim(...)).
 // saturated: the stripe model of a first pass over a saturated lamp, and
 // saturated_blur the rim blur that pass measured. hint: a known stripe fit to start from.
 // halo: the stripes are read on the halo profile (read_halo_profile), not inside the

@@ -6,6 +6,10 @@
 
 #include <vlcloc/conic_fit.hpp>
 
+#ifdef __SSE2__
+#include <emmintrin.h>
+#endif
+
 #include <cmath>
 #include <sstream>
 
@@ -123,43 +127,70 @@ struct HaloPx {
 // The halo's pixels in line order, and where each line's pixels lie in px: the
 // sums over a line (or over a radius bin, which a line crosses in runs of
 // neighbouring pixels) are then kept in a register, not stored and reloaded per
-// pixel, in the same order of additions.
+// pixel, in the same order of additions. pos: px's positions as doubles (loaded two
+// at a time by halo_bins).
 struct HaloPixels {
   struct Line {
     int line = 0;
     std::size_t begin = 0, end = 0;
   };
   std::vector<HaloPx> px;
+  std::vector<double> pos;
   std::vector<Line> lines;
   void push(const HaloPx& q) {
     if (lines.empty() || lines.back().line != q.line) lines.push_back({q.line, px.size(), px.size()});
     px.push_back(q);
+    pos.push_back(q.pos);
     ++lines.back().end;
   }
 };
 
 // Half-pixel radius bin of (line, pos) around c (pos, line): 2 hypot(dx, dy)
 // truncated. It is read for every pixel of the halo at every trial centre, so
-// from 2 sqrt(dx^2 + dy^2) (an SSE2 instruction, not the libm call), which is
+// from t = 2 sqrt(dx^2 + dy^2) (an SSE2 instruction, not the libm call), which is
 // within ~1e-13 px of 2 hypot for any radius a frame holds: away from a bin's edge
 // by more than kBinEdge the two truncate to the same bin, and nearer it hypot
 // decides (the same bins as hypot everywhere).
-inline int halo_bin(double dx, double dy, double dy2) noexcept {
-  constexpr double kBinEdge = 1e-9;
-  const double t = 2.0 * std::sqrt(dx * dx + dy2);
-  const int b = static_cast<int>(t);
+constexpr double kBinEdge = 1e-9;
+inline int halo_bin_near_edge(int b, double t, double dx, double dy) noexcept {
   const double f = t - b;
-  if (f > kBinEdge && f < 1.0 - kBinEdge) return b;
-  return static_cast<int>(2.0 * std::hypot(dx, dy));
+  return f > kBinEdge && f < 1.0 - kBinEdge ? b : static_cast<int>(2.0 * std::hypot(dx, dy));
 }
 
 // The bins (halo_bin, at most bins - 1) of every pixel around c.
 void halo_bins(const HaloPixels& h, const Eigen::Vector2d& c, int bins, std::vector<int>& bin) {
   bin.resize(h.px.size());
   const double cx = c.x(), cy = c.y();
+  const double* pos = h.pos.data();
   for (const HaloPixels::Line& l : h.lines) {
     const double dy = l.line - cy, dy2 = dy * dy;
-    for (std::size_t k = l.begin; k < l.end; ++k) bin[k] = std::min(bins - 1, halo_bin(h.px[k].pos - cx, dy, dy2));
+    std::size_t k = l.begin;
+#ifdef __SSE2__
+    // Two pixels at a time: the same IEEE operations as the scalar loop below.
+    const __m128d vcx = _mm_set1_pd(cx), vdy2 = _mm_set1_pd(dy2), two = _mm_set1_pd(2.0);
+    const __m128d lo = _mm_set1_pd(kBinEdge), hi = _mm_set1_pd(1.0 - kBinEdge);
+    for (; k + 2 <= l.end; k += 2) {
+      const __m128d dx = _mm_sub_pd(_mm_loadu_pd(pos + k), vcx);
+      const __m128d t = _mm_mul_pd(two, _mm_sqrt_pd(_mm_add_pd(_mm_mul_pd(dx, dx), vdy2)));
+      const __m128i b = _mm_cvttpd_epi32(t);
+      const __m128d f = _mm_sub_pd(t, _mm_cvtepi32_pd(b));
+      const int inside = _mm_movemask_pd(_mm_and_pd(_mm_cmpgt_pd(f, lo), _mm_cmplt_pd(f, hi)));
+      int b0 = _mm_cvtsi128_si32(b), b1 = _mm_cvtsi128_si32(_mm_srli_si128(b, 4));
+      if (inside != 3) {
+        alignas(16) double tt[2];
+        _mm_store_pd(tt, t);
+        b0 = halo_bin_near_edge(b0, tt[0], pos[k] - cx, dy);
+        b1 = halo_bin_near_edge(b1, tt[1], pos[k + 1] - cx, dy);
+      }
+      bin[k] = std::min(bins - 1, b0);
+      bin[k + 1] = std::min(bins - 1, b1);
+    }
+#endif
+    for (; k < l.end; ++k) {
+      const double dx = pos[k] - cx;
+      const double t = 2.0 * std::sqrt(dx * dx + dy2);
+      bin[k] = std::min(bins - 1, halo_bin_near_edge(static_cast<int>(t), t, dx, dy));
+    }
   }
 }
 
@@ -297,6 +328,12 @@ LineProfile read_halo_profile(const LinePatch& p, Eigen::Vector2d& centre, doubl
   HaloPixels halo;
   const std::vector<HaloPx>& px = halo.px;
   const float clip = static_cast<float>(kClip * full_scale);
+  {
+    const double d = std::min(2.0 * radius + 1.0, static_cast<double>(std::max(p.lines, p.len)));
+    const std::size_t n = static_cast<std::size_t>(std::min(d * d, static_cast<double>(p.v.size())));
+    halo.px.reserve(n);  // (at most the disk's bounding square within the patch)
+    halo.pos.reserve(n);
+  }
   for (int i = 0; i < p.lines; ++i) {
     const double dy = i - centre.y();
     if (std::abs(dy) > radius) continue;
@@ -319,6 +356,7 @@ LineProfile read_halo_profile(const LinePatch& p, Eigen::Vector2d& centre, doubl
     // their passes over the pixels; the ALS runs on all of them).
     HaloPixels sub;
     sub.px.reserve(px.size() / kHaloCentreSubsample + 1);
+    sub.pos.reserve(px.size() / kHaloCentreSubsample + 1);
     for (std::size_t k = 0; k < px.size(); k += kHaloCentreSubsample) sub.push(px[k]);
     if (range_px > 0.0) centre = halo_start(sub, centre, p.lines, bins, range_px);
     halo_als(halo, centre, p.lines, bins, m, g, line_has, bin);
