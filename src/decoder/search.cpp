@@ -115,6 +115,18 @@ inline void add_run(Candidate& c, std::array<int, 4>& e, const Run& r, int index
 // area path for factors other than 2 ran ~3x slower, and a full-frame grey copy of a
 // 33 MP colour photo cost more than the rest of its decode (page faults included).
 // Acc: the column sums' type (uint16 holds 8-bit sums of up to 257 rows).
+// One row of blocks from the column sums: each block's S sums added (S known at
+// compile time: unrolled; integer sums, so in any order the same), scaled by
+// inv_area and rounded as cv::resize does (saturate_cast, half to even).
+template <int S, typename T, typename Acc>
+void block_row(const Acc* col, int sw, float inv_area, T* o) {
+  for (int bx = 0; bx < sw; ++bx) {
+    std::uint32_t sum = 0;
+    for (int q = 0; q < S; ++q) sum += col[bx * S + q];
+    o[bx] = cv::saturate_cast<T>(static_cast<float>(sum) * inv_area);
+  }
+}
+
 template <typename T, typename Acc>
 void block_means(const cv::Mat& frame, const cv::Rect& r, int scale, int colour_code, cv::Mat& out) {
   const int sw = r.width / scale, sh = r.height / scale, n = sw * scale;
@@ -139,10 +151,20 @@ void block_means(const cv::Mat& frame, const cv::Rect& r, int scale, int colour_
         for (int x = 0; x < n; ++x) c[x] = static_cast<Acc>(c[x] + g[x]);
     }
     T* o = out.ptr<T>(by);
-    if (scale == 2) {  // (the 1080p search: a loop of two sums per pixel runs ~10x slower)
-      const Acc* c = col.data();
-      for (int bx = 0; bx < sw; ++bx) o[bx] = static_cast<T>((std::uint32_t{c[2 * bx]} + c[2 * bx + 1] + 2) >> 2);
-      continue;
+    const Acc* cs = col.data();
+    // (A loop of `scale` sums per block runs up to ~10x slower than one whose trip
+    // count the compiler knows: the factors of 1080p (2) to 33 MP (8) frames.)
+    switch (scale) {
+      case 2:  // (cv::resize's factor-2 path rounds (sum + 2) >> 2, half up)
+        for (int bx = 0; bx < sw; ++bx) o[bx] = static_cast<T>((std::uint32_t{cs[2 * bx]} + cs[2 * bx + 1] + 2) >> 2);
+        continue;
+      case 3: block_row<3>(cs, sw, inv_area, o); continue;
+      case 4: block_row<4>(cs, sw, inv_area, o); continue;
+      case 5: block_row<5>(cs, sw, inv_area, o); continue;
+      case 6: block_row<6>(cs, sw, inv_area, o); continue;
+      case 7: block_row<7>(cs, sw, inv_area, o); continue;
+      case 8: block_row<8>(cs, sw, inv_area, o); continue;
+      default: break;
     }
     for (int bx = 0; bx < sw; ++bx) {
       std::uint32_t sum = 0;
