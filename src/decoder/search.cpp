@@ -135,15 +135,12 @@ void block_means(const cv::Mat& frame, const cv::Rect& r, int scale, int colour_
   cv::Mat row_grey;
   const float inv_area = 1.0f / static_cast<float>(scale * scale);
   for (int by = 0; by < sh; ++by) {
+    // A colour frame: the block's rows converted in one call (per row, the call's own
+    // cost is a good part of converting ~1000 pixels).
+    if (colour_code >= 0) cv::cvtColor(frame(cv::Rect(r.x, r.y + by * scale, n, scale)), row_grey, colour_code);
     for (int k = 0; k < scale; ++k) {
       const int y = r.y + by * scale + k;
-      const T* g = nullptr;
-      if (colour_code >= 0) {
-        cv::cvtColor(frame(cv::Rect(r.x, y, n, 1)), row_grey, colour_code);
-        g = row_grey.ptr<T>(0);
-      } else {
-        g = frame.ptr<T>(y) + r.x;
-      }
+      const T* g = colour_code >= 0 ? row_grey.ptr<T>(k) : frame.ptr<T>(y) + r.x;
       Acc* c = col.data();
       if (k == 0)  // (the block's first row starts the sums: no pass to clear them)
         for (int x = 0; x < n; ++x) c[x] = g[x];
@@ -493,14 +490,10 @@ void block_max_and_samples(const cv::Mat& frame, int scale, int step, cv::Mat& o
   cv::Mat row_grey;
   for (int by = 0; by < sh; ++by) {
     std::fill(col.begin(), col.end(), T{0});
-    for (int y = by * scale; y < std::min(frame.rows, (by + 1) * scale); ++y) {
-      const T* g = nullptr;
-      if (code >= 0) {
-        cv::cvtColor(frame.row(y), row_grey, code);
-        g = row_grey.ptr<T>(0);
-      } else {
-        g = frame.ptr<T>(y);
-      }
+    const int y0 = by * scale, y1 = std::min(frame.rows, (by + 1) * scale);
+    if (code >= 0) cv::cvtColor(frame.rowRange(y0, y1), row_grey, code);  // (the block's rows in one call)
+    for (int y = y0; y < y1; ++y) {
+      const T* g = code >= 0 ? row_grey.ptr<T>(y - y0) : frame.ptr<T>(y);
       T* c = col.data();
       for (int x = 0; x < frame.cols; ++x) c[x] = std::max(c[x], g[x]);
       if (y % step == 0)
