@@ -74,8 +74,8 @@ RimStage measure_rim(const cv::Mat& grey, const Search& s, const Candidate& c, c
     return st;
   }
   // The second pass over a saturated lamp keeps the first pass's blur (rim_blur).
-  st.blur = saturated && saturated_blur ? *saturated_blur
-                                        : rim_blur(p, pts, *st.rf.conic, lv.ambient, kClip * full_scale);
+  st.blur =
+      saturated && saturated_blur ? *saturated_blur : rim_blur(p, pts, *st.rf.conic, lv.ambient, kClip * full_scale);
   st.extent = line_extent(st.rf.conic->C);
   if (!st.extent.ok) {
     st.why = "no ellipse fits the rim";

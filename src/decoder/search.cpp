@@ -155,13 +155,26 @@ void block_means(const cv::Mat& frame, const cv::Rect& r, int scale, int colour_
       case 2:  // (cv::resize's factor-2 path rounds (sum + 2) >> 2, half up)
         for (int bx = 0; bx < sw; ++bx) o[bx] = static_cast<T>((std::uint32_t{cs[2 * bx]} + cs[2 * bx + 1] + 2) >> 2);
         continue;
-      case 3: block_row<3>(cs, sw, inv_area, o); continue;
-      case 4: block_row<4>(cs, sw, inv_area, o); continue;
-      case 5: block_row<5>(cs, sw, inv_area, o); continue;
-      case 6: block_row<6>(cs, sw, inv_area, o); continue;
-      case 7: block_row<7>(cs, sw, inv_area, o); continue;
-      case 8: block_row<8>(cs, sw, inv_area, o); continue;
-      default: break;
+      case 3:
+        block_row<3>(cs, sw, inv_area, o);
+        continue;
+      case 4:
+        block_row<4>(cs, sw, inv_area, o);
+        continue;
+      case 5:
+        block_row<5>(cs, sw, inv_area, o);
+        continue;
+      case 6:
+        block_row<6>(cs, sw, inv_area, o);
+        continue;
+      case 7:
+        block_row<7>(cs, sw, inv_area, o);
+        continue;
+      case 8:
+        block_row<8>(cs, sw, inv_area, o);
+        continue;
+      default:
+        break;
     }
     for (int bx = 0; bx < sw; ++bx) {
       std::uint32_t sum = 0;
