@@ -115,6 +115,18 @@ inline void add_run(Candidate& c, std::array<int, 4>& e, const Run& r, int index
 // area path for factors other than 2 ran ~3x slower, and a full-frame grey copy of a
 // 33 MP colour photo cost more than the rest of its decode (page faults included).
 // Acc: the column sums' type (uint16 holds 8-bit sums of up to 257 rows).
+// One row of blocks from the column sums: each block's S sums added (S known at
+// compile time: unrolled; integer sums, so in any order the same), scaled by
+// inv_area and rounded as cv::resize does (saturate_cast, half to even).
+template <int S, typename T, typename Acc>
+void block_row(const Acc* col, int sw, float inv_area, T* o) {
+  for (int bx = 0; bx < sw; ++bx) {
+    std::uint32_t sum = 0;
+    for (int q = 0; q < S; ++q) sum += col[bx * S + q];
+    o[bx] = cv::saturate_cast<T>(static_cast<float>(sum) * inv_area);
+  }
+}
+
 template <typename T, typename Acc>
 void block_means(const cv::Mat& frame, const cv::Rect& r, int scale, int colour_code, cv::Mat& out) {
   const int sw = r.width / scale, sh = r.height / scale, n = sw * scale;
@@ -123,20 +135,47 @@ void block_means(const cv::Mat& frame, const cv::Rect& r, int scale, int colour_
   cv::Mat row_grey;
   const float inv_area = 1.0f / static_cast<float>(scale * scale);
   for (int by = 0; by < sh; ++by) {
-    std::fill(col.begin(), col.end(), Acc{0});
+    // A colour frame: the block's rows converted in one call (per row, the call's own
+    // cost is a good part of converting ~1000 pixels).
+    if (colour_code >= 0) cv::cvtColor(frame(cv::Rect(r.x, r.y + by * scale, n, scale)), row_grey, colour_code);
     for (int k = 0; k < scale; ++k) {
       const int y = r.y + by * scale + k;
-      const T* g = nullptr;
-      if (colour_code >= 0) {
-        cv::cvtColor(frame(cv::Rect(r.x, y, n, 1)), row_grey, colour_code);
-        g = row_grey.ptr<T>(0);
-      } else {
-        g = frame.ptr<T>(y) + r.x;
-      }
+      const T* g = colour_code >= 0 ? row_grey.ptr<T>(k) : frame.ptr<T>(y) + r.x;
       Acc* c = col.data();
-      for (int x = 0; x < n; ++x) c[x] = static_cast<Acc>(c[x] + g[x]);
+      if (k == 0)  // (the block's first row starts the sums: no pass to clear them)
+        for (int x = 0; x < n; ++x) c[x] = g[x];
+      else
+        for (int x = 0; x < n; ++x) c[x] = static_cast<Acc>(c[x] + g[x]);
     }
     T* o = out.ptr<T>(by);
+    const Acc* cs = col.data();
+    // (A loop of `scale` sums per block runs up to ~10x slower than one whose trip
+    // count the compiler knows: the factors of 1080p (2) to 33 MP (8) frames.)
+    switch (scale) {
+      case 2:  // (cv::resize's factor-2 path rounds (sum + 2) >> 2, half up)
+        for (int bx = 0; bx < sw; ++bx) o[bx] = static_cast<T>((std::uint32_t{cs[2 * bx]} + cs[2 * bx + 1] + 2) >> 2);
+        continue;
+      case 3:
+        block_row<3>(cs, sw, inv_area, o);
+        continue;
+      case 4:
+        block_row<4>(cs, sw, inv_area, o);
+        continue;
+      case 5:
+        block_row<5>(cs, sw, inv_area, o);
+        continue;
+      case 6:
+        block_row<6>(cs, sw, inv_area, o);
+        continue;
+      case 7:
+        block_row<7>(cs, sw, inv_area, o);
+        continue;
+      case 8:
+        block_row<8>(cs, sw, inv_area, o);
+        continue;
+      default:
+        break;
+    }
     for (int bx = 0; bx < sw; ++bx) {
       std::uint32_t sum = 0;
       const Acc* c = col.data() + static_cast<std::size_t>(bx) * scale;
@@ -464,14 +503,10 @@ void block_max_and_samples(const cv::Mat& frame, int scale, int step, cv::Mat& o
   cv::Mat row_grey;
   for (int by = 0; by < sh; ++by) {
     std::fill(col.begin(), col.end(), T{0});
-    for (int y = by * scale; y < std::min(frame.rows, (by + 1) * scale); ++y) {
-      const T* g = nullptr;
-      if (code >= 0) {
-        cv::cvtColor(frame.row(y), row_grey, code);
-        g = row_grey.ptr<T>(0);
-      } else {
-        g = frame.ptr<T>(y);
-      }
+    const int y0 = by * scale, y1 = std::min(frame.rows, (by + 1) * scale);
+    if (code >= 0) cv::cvtColor(frame.rowRange(y0, y1), row_grey, code);  // (the block's rows in one call)
+    for (int y = y0; y < y1; ++y) {
+      const T* g = code >= 0 ? row_grey.ptr<T>(y - y0) : frame.ptr<T>(y);
       T* c = col.data();
       for (int x = 0; x < frame.cols; ++x) c[x] = std::max(c[x], g[x]);
       if (y % step == 0)
