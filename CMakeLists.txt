@@ -13,7 +13,8 @@ option(VLCLOC_BUILD_PYTHON "Build the Python module vlcloc._core" OFF)
 option(VLCLOC_PYTHON_TIMING "Add vlcloc._core._timing, the C++ loops of benchmarks/python_overhead.py" OFF)
 option(VLCLOC_BUILD_FUZZERS "Build libFuzzer targets (needs clang)" OFF)
 option(VLCLOC_WARNINGS_AS_ERRORS "Treat warnings as errors in vlcloc's own targets" OFF)
-set(VLCLOC_WITH_CERES "AUTO" CACHE STRING "Build the Ceres refinement: AUTO (when found), ON, OFF")
+set(VLCLOC_WITH_CERES "AUTO" CACHE STRING
+    "Build the refinement's Ceres backend and the survey's fits: AUTO (when found), ON, OFF")
 set_property(CACHE VLCLOC_WITH_CERES PROPERTY STRINGS AUTO ON OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
@@ -62,7 +63,7 @@ if(NOT VLCLOC_WITH_CERES STREQUAL "OFF")
     set(VLCLOC_HAVE_CERES ON)
   endif()
 endif()
-message(STATUS "vlcloc: Ceres refinement ${VLCLOC_HAVE_CERES}")
+message(STATUS "vlcloc: Ceres (refinement backend, survey) ${VLCLOC_HAVE_CERES}")
 
 # ---- Sanitizers (CMakePresets.json: asan, tsan, fuzz; docs/robustness.md) ----------
 # Applied to every target of this project (the library, tests, apps, fuzzers);

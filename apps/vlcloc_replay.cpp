@@ -27,7 +27,7 @@ void usage(std::FILE* out) {
                "  --report FILE     JSON summary (coverage, error statistics, timing)\n"
                "  --plot FILE       PNG with the position error over time and the top view\n"
                "  --overlay DIR     one PNG per frame with the decoded lamps drawn\n"
-               "  --solver NAME     patent | exact | refined (default: refined when built with Ceres)\n"
+               "  --solver NAME     patent | exact | refined (default: refined)\n"
                "  --threads N       worker threads (default: all cores)\n"
                "  --gravity-sigma-deg S  the angle sensor's tilt error, 1 sigma per axis (default 0.3)\n"
                "  --yaw-sigma-deg S      its compass error, 1 sigma (default 3)\n"
@@ -69,7 +69,7 @@ struct Progress {
 int main(int argc, char** argv) {
   std::string dataset_dir, out, csv, report, plot, overlay;
   ReplayOptions opt;
-  opt.localizer.solver = refinement_available() ? SolverChoice::kRefined : SolverChoice::kExact;
+  opt.localizer.solver = SolverChoice::kRefined;
   bool quiet = false;
   for (cli::ArgReader args("vlcloc_replay", argc, argv); args.next();) {
     const std::string& a = args.arg();
@@ -144,8 +144,6 @@ int main(int argc, char** argv) {
     usage(stderr);
     return 2;
   }
-  if (opt.localizer.solver == SolverChoice::kRefined && !refinement_available())
-    std::fprintf(stderr, "vlcloc_replay: built without Ceres; the refined solver falls back to exact\n");
 
   Dataset ds;
   try {

@@ -28,18 +28,17 @@ target_link_libraries(accuracy_patent PRIVATE vlcloc::vlcloc)
 target_include_directories(accuracy_patent PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 vlcloc_set_warnings(accuracy_patent)
 
-# The Ceres refinement: speed, and accuracy against the closed form and the Cramer-Rao bound.
-if(VLCLOC_HAVE_CERES)
-  vlcloc_add_benchmark(bench_refinement vlcloc::refine)
-  add_executable(accuracy_refinement accuracy_refinement.cpp)
-  target_link_libraries(accuracy_refinement PRIVATE vlcloc::refine)
-  target_include_directories(accuracy_refinement PRIVATE ${PROJECT_SOURCE_DIR}/tests)
-  vlcloc_set_warnings(accuracy_refinement)
-  add_executable(refinement_starts refinement_starts.cpp)
-  target_link_libraries(refinement_starts PRIVATE vlcloc::refine)
-  target_include_directories(refinement_starts PRIVATE ${PROJECT_SOURCE_DIR}/tests)
-  vlcloc_set_warnings(refinement_starts)
-endif()
+# The refinement: speed (both backends; the Ceres cases are skipped in a build without
+# Ceres), and accuracy against the closed form and the Cramer-Rao bound.
+vlcloc_add_benchmark(bench_refinement vlcloc::refine)
+add_executable(accuracy_refinement accuracy_refinement.cpp)
+target_link_libraries(accuracy_refinement PRIVATE vlcloc::refine)
+target_include_directories(accuracy_refinement PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+vlcloc_set_warnings(accuracy_refinement)
+add_executable(refinement_starts refinement_starts.cpp)
+target_link_libraries(refinement_starts PRIVATE vlcloc::refine)
+target_include_directories(refinement_starts PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+vlcloc_set_warnings(refinement_starts)
 
 # Load test (docs/robustness.md): repeated multi-threaded replay, output hashes and RSS.
 add_executable(load_replay load_replay.cpp)

@@ -55,8 +55,8 @@ int main(int argc, char** argv) {
   const std::string csv_path = argc > 2 ? argv[2] : "";
   const unsigned seed = argc > 3 ? static_cast<unsigned>(std::atoi(argv[3])) : 1u;
   const bool use_ceres = argc > 4 && std::string(argv[4]) == "ceres";
-  if (!refinement_available()) {
-    std::fprintf(stderr, "accuracy_refinement: vlcloc was built without Ceres\n");
+  if (use_ceres && !refinement_backend_available(RefinementBackend::kCeres)) {
+    std::fprintf(stderr, "accuracy_refinement: vlcloc was built without Ceres (the dense backend needs none)\n");
     return 2;
   }
   const int points = 200;

@@ -112,6 +112,10 @@ std::vector<Case> make_cases(int lamps, int points, bool moving = false) {
 
 void run(benchmark::State& state, int lamps, int points, bool with_attitude, bool covariance,
          RefinementBackend backend, bool moving = false) {
+  if (!refinement_backend_available(backend)) {
+    state.SkipWithError("vlcloc was built without Ceres");
+    return;
+  }
   const auto cases = make_cases(lamps, points, moving);
   RefinementOptions o;
   o.estimate_covariance = covariance;

@@ -27,10 +27,6 @@ using namespace vlcloc;
 int main(int argc, char** argv) {
   const int trials = argc > 1 ? std::atoi(argv[1]) : 2000;
   const unsigned seed = argc > 2 ? static_cast<unsigned>(std::atoi(argv[2])) : 1u;
-  if (!refinement_available()) {
-    std::fprintf(stderr, "refinement_starts: vlcloc was built without Ceres\n");
-    return 2;
-  }
   struct Row {
     const char* name;
     double rot_deg, shift_m;  // < 0: the exact closed form

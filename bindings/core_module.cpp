@@ -100,7 +100,8 @@ PYBIND11_MODULE(_core, m) {
 
   m.def(
       "version", [] { return std::string(vlcloc::version()); }, "The C++ library's version, 'MAJOR.MINOR.PATCH'.");
-  m.def("built_with_ceres", &vlcloc::built_with_ceres, "Whether the Ceres refinement was built into this module.");
+  m.def("built_with_ceres", &vlcloc::built_with_ceres,
+        "Whether vlcloc was built with Ceres (the refinement's CERES backend, the survey's fits).");
   m.attr("__version__") = std::string(vlcloc::version());
   m.attr("PI") = kPi;
   m.def("deg_to_rad", &deg_to_rad, py::arg("deg"), "Degrees -> radians.");

@@ -16,7 +16,9 @@ void bind_refinement(py::module_& m) {
   // ---- Refinement ----------------------------------------------------------------------
   py::enum_<RefinementBackend>(m, "RefinementBackend", "Which solver minimises the refinement's objective.")
       .value("DENSE", RefinementBackend::kDense, "Hand-written Levenberg-Marquardt, analytic Jacobians (default).")
-      .value("CERES", RefinementBackend::kCeres, "ceres::Solve on the same residuals (reference).");
+      .value("CERES", RefinementBackend::kCeres,
+             "ceres::Solve on the same residuals (reference); only when built with Ceres, else the result is "
+             "UNAVAILABLE.");
   auto ropt = py::class_<RefinementOptions>(m, "RefinementOptions", "Options of refine_pose.");
   def_kwargs_init<RefinementOptions>(ropt);
   ropt.def_readwrite("backend", &RefinementOptions::backend)
@@ -67,7 +69,8 @@ void bind_refinement(py::module_& m) {
         os << ")";
         return os.str();
       });
-  m.def("refinement_available", &refinement_available, "True when built with the Ceres refinement.");
+  m.def("refinement_backend_available", &refinement_backend_available, py::arg("backend"),
+        "Whether refine_pose can use this backend: DENSE always, CERES when vlcloc was built with Ceres.");
   m.def(
       "refine_pose",
       [](const Camera& cam, const py::sequence& lamps, const Pose& start, const std::optional<AttitudeMeasurement>& att,

@@ -63,19 +63,18 @@ if(VLCLOC_HAVE_LIBDEFLATE)
   target_compile_definitions(vlcloc PRIVATE VLCLOC_HAVE_LIBDEFLATE)
 endif()
 
-# vlcloc::refine: the optional Ceres refinement (include/vlcloc/refinement.hpp).
-# Without Ceres the same API lives in vlcloc and reports Reason::kUnavailable, and
-# vlcloc::refine is an interface target, so consumers can always link it.
-target_sources(vlcloc PRIVATE refinement_unavailable.cpp)
+# vlcloc::refine: the pose refinement (include/vlcloc/refinement.hpp), always built.
+# The dense Levenberg-Marquardt (the default backend) needs no Ceres; the Ceres
+# backend (refinement_ceres.cpp) is compiled in when Ceres is found, else
+# RefinementBackend::kCeres answers Reason::kUnavailable.
+add_library(vlcloc_refine STATIC refinement.cpp refinement_prepare.cpp)
+target_link_libraries(vlcloc_refine PUBLIC vlcloc)
 if(VLCLOC_HAVE_CERES)
-  add_library(vlcloc_refine STATIC refinement.cpp refinement_prepare.cpp refinement_ceres.cpp)
-  target_link_libraries(vlcloc_refine PUBLIC vlcloc PRIVATE Ceres::ceres)
-  target_compile_definitions(vlcloc_refine PUBLIC VLCLOC_HAVE_CERES=1)
-  vlcloc_set_warnings(vlcloc_refine)
-else()
-  add_library(vlcloc_refine INTERFACE)
-  target_link_libraries(vlcloc_refine INTERFACE vlcloc)
+  target_sources(vlcloc_refine PRIVATE refinement_ceres.cpp)
+  target_link_libraries(vlcloc_refine PRIVATE Ceres::ceres)
+  target_compile_definitions(vlcloc_refine PRIVATE VLCLOC_HAVE_CERES)
 endif()
+vlcloc_set_warnings(vlcloc_refine)
 add_library(vlcloc::refine ALIAS vlcloc_refine)
 set_target_properties(vlcloc_refine PROPERTIES EXPORT_NAME refine)
 install(TARGETS vlcloc_refine EXPORT vlclocTargets
@@ -83,7 +82,7 @@ install(TARGETS vlcloc_refine EXPORT vlclocTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
-# vlcloc::localizer: decoder + solvers + (optional) refinement joined per frame,
+# vlcloc::localizer: decoder + solvers + refinement joined per frame,
 # and dataset replay. Apps and the Python module link it.
 add_library(vlcloc_localizer STATIC localizer.cpp localizer_motion.cpp replay.cpp)
 add_library(vlcloc::localizer ALIAS vlcloc_localizer)

@@ -1,5 +1,5 @@
 // The per-frame localizer: decoder -> matched lamps -> solver chosen by what is
-// in view -> optional Ceres refinement (docs/localizer.md).
+// in view -> refinement (docs/localizer.md).
 #include <vlcloc/localizer.hpp>
 
 #include <vlcloc/solvers/p3p.hpp>
@@ -233,7 +233,7 @@ void solve_exact_path(const Camera& camera, const std::vector<UsedLamp>& lamps,
                                         camera.fx(), r.method == LocalizationMethod::kOneLampCompass);
   add_velocity_covariance(motion, mean_readout_time_s(camera, used), r);
   r.why = std::string(to_string(r.method)) + (s.why.empty() ? std::string() : ": " + s.why);
-  if (opt.solver == SolverChoice::kRefined && refinement_available()) {
+  if (opt.solver == SolverChoice::kRefined) {
     // The start is the closed form of these lamps already: the refinement need not
     // compute its own (RefinementOptions::closed_form_start).
     RefinementOptions ropt = opt.refinement;
@@ -320,14 +320,13 @@ std::optional<Eigen::Matrix<double, 6, 6>> centre_covariance(const Camera& camer
 }
 
 // The refinement over the conic lamps' rim points and the centre-only lamps'
-// centres from r.map_from_cam (opt.solver kRefined and Ceres built); r keeps its
+// centres from r.map_from_cam (opt.solver kRefined); r keeps its
 // closed form when the refinement is rejected.
 void refine_with_centres(const Camera& camera, const std::vector<UsedLamp>& conics,
                          const std::vector<CentreLamp>& centres, const std::optional<AttitudeMeasurement>& att,
                          const ReadoutMotion* motion, const LocalizerOptions& opt, LocalizationResult& r) {
-  if (opt.solver != SolverChoice::kRefined || !refinement_available()) {
-    r.why += "; not refined (" + std::string(opt.solver != SolverChoice::kRefined ? "solver is not 'refined'"
-                                                                                   : "built without Ceres") + ")";
+  if (opt.solver != SolverChoice::kRefined) {
+    r.why += "; not refined (solver is not 'refined')";
     return;
   }
   std::vector<LampObservation> obs;
@@ -439,7 +438,7 @@ void solve_with_centres(const Camera& camera, const std::vector<UsedLamp>& inner
   std::vector<UsedLamp> used;
   for (const auto& l : conics)
     if (std::find(r.lamp_ids.begin(), r.lamp_ids.end(), l.id) != r.lamp_ids.end()) used.push_back(l);
-  if (opt.solver != SolverChoice::kRefined || !refinement_available()) {
+  if (opt.solver != SolverChoice::kRefined) {
     r.why += "; centre-only lamps unused (no refinement)";
     return;
   }

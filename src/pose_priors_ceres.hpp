@@ -1,27 +1,19 @@
 // The angle sensor's priors on a pose as Ceres cost functors, shared by the pose
-// refinement's Ceres backend (src/refinement.cpp) and the map survey
+// refinement's Ceres backend (src/refinement_ceres.cpp) and the map survey
 // (src/survey_fit.cpp). A pose's parameter block is x = (t, dtheta), 6 numbers:
-// R_map_cam = Exp(dtheta) R_ref, the optical centre t (map frame).
+// R_map_cam = Exp(dtheta) R_ref, the optical centre t (map frame; src/rotation_vector.hpp).
+// (The dense backend's priors are closed form: src/refinement_model.hpp.)
 #pragma once
 
 #include <vlcloc/attitude.hpp>
 
-#include <ceres/rotation.h>
+#include "rotation_vector.hpp"
 
 #include <Eigen/Core>
 
 #include <cmath>
 
 namespace vlcloc::detail {
-
-// R = Exp(dtheta) * R_ref for any scalar type (Jet or double).
-template <typename T>
-Eigen::Matrix<T, 3, 3> rotation_from(const T* dtheta, const Eigen::Matrix3d& R_ref) {
-  T Rd[9];
-  ceres::AngleAxisToRotationMatrix(dtheta, ceres::RowMajorAdapter3x3(Rd));
-  const Eigen::Map<const Eigen::Matrix<T, 3, 3, Eigen::RowMajor>> E(Rd);
-  return E * R_ref.cast<T>();
-}
 
 // Gravity prior: the sensor's "up" (map +z seen in the camera frame), mapped into
 // the map by the estimate, must be vertical; its horizontal components are, to

@@ -1,6 +1,8 @@
 // Pose refinement over the lamps' rim points (docs/refinement.md), two backends
 // minimising the same objective: a hand-written Levenberg-Marquardt on the 6x6
-// normal equations (kDense, default) and Ceres (kCeres, the reference).
+// normal equations (kDense, default; always built, no Ceres: the centre-only lamps'
+// Jacobian comes from Dual, src/dual.hpp) and Ceres (kCeres, the reference; compiled
+// in when Ceres is found, VLCLOC_HAVE_CERES, else it answers Reason::kUnavailable).
 //
 // Parameters: the optical centre t and a rotation vector dtheta applied on the left
 // of a reference rotation: R_map_cam = Exp(dtheta) R_ref (map frame). The dense
@@ -44,7 +46,14 @@
 
 namespace vlcloc {
 
-bool refinement_available() noexcept { return true; }
+bool refinement_backend_available(RefinementBackend backend) noexcept {
+#ifdef VLCLOC_HAVE_CERES
+  constexpr bool kWithCeres = true;
+#else
+  constexpr bool kWithCeres = false;
+#endif
+  return backend == RefinementBackend::kDense || (backend == RefinementBackend::kCeres && kWithCeres);
+}
 
 // The model, the input and the Ceres backend: src/refinement_model.hpp.
 using namespace refinement_detail;
@@ -404,8 +413,10 @@ struct RefineRun {
     for (int i = 6; i < 9; ++i) lm.free[static_cast<std::size_t>(i)] = prep.velocity.fit;
     std::string message;
     const auto stage = [&](double k) {
+#ifdef VLCLOC_HAVE_CERES
       if (options.backend == RefinementBackend::kCeres)
         return ceres_solve(prep.lamps, prep.priors, inv_sigma, k, options, &x->t, &x->R, &result.iterations, &message);
+#endif
       lm.huber_k = k;
       message = "numerical failure";
       return levenberg_marquardt(prep.lamps, prep.priors, prep.velocity, inv_sigma, lm, x, &ev, &result.iterations,
@@ -488,6 +499,11 @@ RefinementResult refine_pose(const Camera& camera, const std::vector<LampObserva
                              const RefinementOptions& options) {
   // ---- Validate (no NaN in, no NaN out) ----------------------------------------
   const Pose safe_start = is_finite(start.R) && is_finite(start.t) ? start : Pose{};
+  if (!refinement_backend_available(options.backend))
+    return fail(Reason::kUnavailable,
+                "the Ceres backend is not built in (vlcloc was built without Ceres: VLCLOC_WITH_CERES=OFF or Ceres "
+                "not found); RefinementBackend::kDense needs no Ceres",
+                safe_start);
   Prepared prep;
   std::string why;
   if (const Reason r = prepare(camera, lamps, start, attitude, motion, options, &prep, &why); r != Reason::kOk)

@@ -1,6 +1,7 @@
 // The refinement's Ceres backend (kCeres, the reference): the same residuals as the
 // dense backend (src/refinement.cpp) as ceres::CostFunctions, one residual block per
 // lamp, the conic's Jacobian from ceres::Jet.
+#include "pose_priors_ceres.hpp"
 #include "refinement_model.hpp"
 
 #include <ceres/ceres.h>

@@ -2,7 +2,8 @@
 // the dense solver and refine_pose; src/refinement_ceres.cpp: the Ceres backend;
 // src/refinement_prepare.cpp: the input, the closed-form start, the residuals):
 // the lamps as prepared for the fit, the rim conic and its Jacobian, the centre-only
-// lamps' point residual, the priors. Internal: not installed.
+// lamps' point residual, the priors. No Ceres header: the dense backend is built
+// without Ceres (tests/test_dual.cpp checks the includes). Internal: not installed.
 #pragma once
 
 #include <vlcloc/attitude.hpp>
@@ -10,10 +11,9 @@
 #include <vlcloc/motion.hpp>
 #include <vlcloc/refinement.hpp>
 
-#include "pose_priors_ceres.hpp"
+#include "dual.hpp"
 #include "rim_residual.hpp"
-
-#include <ceres/jet.h>
+#include "rotation_vector.hpp"
 
 #include <Eigen/Core>
 
@@ -33,11 +33,9 @@ using Row6 = Eigen::Matrix<double, 1, 6>;
 using detail::RimPoint;
 using detail::point_residual;
 using detail::huber_residual;
-// rotation_from, GravityPriorCost, YawPriorCost: src/pose_priors_ceres.hpp (shared
-// with the survey).
+// Exp(dtheta) R_ref for any scalar type: src/rotation_vector.hpp (shared with the survey).
+using detail::Dual;
 using detail::rotation_from;
-using detail::GravityPriorCost;
-using detail::YawPriorCost;
 
 // A centre-only lamp's measurement (LampObservation::center_px) and what its
 // residual needs of the camera.
@@ -187,8 +185,8 @@ inline Vec6 conic_at_point(const LampData& lamp, const LinePoint& p, const Vec6&
 // k1 = -0.12 it moves the fitted pose by up to 2.1 mm (tests/test_refinement_centres.cpp).
 // Residual: (predicted - measured) / center_sigma_px per axis, plain least squares
 // (the solvers drop a wrong ID before). Its Jacobian by forward-mode automatic
-// differentiation (ceres::Jet) of this small function in both backends: exact, and
-// one code path for the model.
+// differentiation of this small function, in both backends (dense: Dual<6> of
+// src/dual.hpp; Ceres: ceres::Jet): exact, and one code path for the model.
 // Raw pixel of the lamp's image-ellipse centre at x = (t, dtheta), R = Exp(dtheta) R_ref.
 // False when the lamp is not in front of the camera.
 // With velocity v the camera at the centre's line is at t + v tau_s: the lamp looks moved
@@ -223,11 +221,10 @@ inline bool centre_residual(const LampData& lamp, const Eigen::Vector3d& t, cons
                             double* distance_px) {
   const CentrePoint& c = *lamp.centre;
   if (J) {
-    using Jet = ceres::Jet<double, 6>;
-    Jet x[6];
-    for (int i = 0; i < 3; ++i) x[i] = Jet(t[i], i);
-    for (int i = 3; i < 6; ++i) x[i] = Jet(0.0, i);
-    Jet px[2];
+    Dual<6> x[6];
+    for (int i = 0; i < 3; ++i) x[i] = Dual<6>(t[i], i);
+    for (int i = 3; i < 6; ++i) x[i] = Dual<6>(0.0, i);
+    Dual<6> px[2];
     if (!centre_pixel(x, R, lamp, v, px)) return false;
     for (int k = 0; k < 2; ++k) {
       (*r)[k] = (px[k].a - c.measured_px[k]) * c.inv_sigma;
@@ -348,7 +345,8 @@ std::optional<Pose> closed_form_start(const Camera& camera, const std::vector<La
                                       const AttitudeMeasurement* attitude);
 
 // One Levenberg-Marquardt solve of all six parameters with Ceres (dense normal
-// Cholesky), from (*t, *R); the result replaces them (src/refinement_ceres.cpp).
+// Cholesky), from (*t, *R); the result replaces them (src/refinement_ceres.cpp, compiled
+// only with Ceres: refine_pose answers kUnavailable for kCeres otherwise).
 bool ceres_solve(const std::vector<LampData>& lamps, const Priors& priors, double inv_sigma, double huber_k,
                  const RefinementOptions& options, Eigen::Vector3d* t, Eigen::Matrix3d* R, int* iterations,
                  std::string* message);

@@ -293,7 +293,6 @@ ReplayResult replay_dataset(const Dataset& ds, const ReplayOptions& opt) {
   s.frames = n;
   s.threads = threads;
   s.solver = std::string(to_string(opt.localizer.solver));
-  if (opt.localizer.solver == SolverChoice::kRefined && !refinement_available()) s.solver += " (unavailable: exact)";
   s.has_groundtruth = ds.has_groundtruth();
   std::vector<double> pos, yaw;
   for (const auto& f : r.frames) {

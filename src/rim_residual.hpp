@@ -40,7 +40,7 @@ inline std::optional<RimPoint> rim_point_from_pixel(const Camera& camera, const 
 }
 
 // The six distinct entries (Q00, Q01, Q02, Q11, Q12, Q22) of the rim conic in
-// normalised camera coordinates, for any scalar type (double or ceres::Jet).
+// normalised camera coordinates, for any scalar type (double, Dual of src/dual.hpp, ceres::Jet).
 template <typename T>
 Eigen::Matrix<T, 6, 1> rim_conic_entries(const Eigen::Matrix<T, 3, 3>& R, const Eigen::Matrix<T, 3, 1>& t,
                                          const Eigen::Matrix<T, 3, 1>& center, const T& radius) {

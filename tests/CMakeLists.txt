@@ -34,7 +34,15 @@ vlcloc_add_test(test_geometry
 vlcloc_add_test(test_dataset SOURCES test_dataset.cpp LIBS ${OpenCV_LIBS})
 vlcloc_add_test(test_simulator SOURCES test_simulator.cpp LIBS ${OpenCV_LIBS})
 vlcloc_add_test(test_lamp_optics SOURCES test_lamp_optics.cpp)
-vlcloc_add_test(test_refinement SOURCES test_refinement.cpp test_refinement_centres.cpp test_motion.cpp LIBS vlcloc::refine)
+vlcloc_add_test(test_refinement SOURCES test_refinement.cpp test_refinement_centres.cpp test_motion.cpp test_dual.cpp
+                LIBS vlcloc::refine)
+# test_dual.cpp tests the refinement's private model headers (src/), and with Ceres
+# compares them with ceres::Jet.
+target_include_directories(test_refinement PRIVATE ${PROJECT_SOURCE_DIR}/src)
+if(VLCLOC_HAVE_CERES)
+  target_link_libraries(test_refinement PRIVATE Ceres::ceres)
+  target_compile_definitions(test_refinement PRIVATE VLCLOC_HAVE_CERES)
+endif()
 vlcloc_add_test(test_decoder SOURCES test_decoder.cpp test_decoder_large.cpp LIBS ${OpenCV_LIBS})
 vlcloc_add_test(test_decoder_real_optics SOURCES test_decoder_real_optics.cpp LIBS ${OpenCV_LIBS})
 vlcloc_add_test(test_localizer SOURCES test_localizer.cpp test_localizer_centres.cpp test_localizer_track.cpp LIBS vlcloc::localizer)

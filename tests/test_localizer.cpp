@@ -75,7 +75,7 @@ TEST_CASE("localizer: two lamps + gravity on a rendered frame", "[localizer]") {
       CHECK(err < 0.005);
       CHECK(Eigen::AngleAxisd(r.map_from_cam.R * s.truth.R.transpose()).angle() < deg_to_rad(0.2));
     }
-    if (solver == SolverChoice::kRefined) CHECK(r.refined == refinement_available());
+    if (solver == SolverChoice::kRefined) CHECK(r.refined);
   }
 }
 
@@ -257,7 +257,7 @@ TEST_CASE("localizer: the time model on a moving camera, one pose on a frame hel
   CHECK((a.readout_motion.velocity_mps - v).norm() < 1e-6);
   CHECK(err_on < 0.005);  // as the still frame above: the decoder's rim error
   CHECK(err_off > 3.0 * err_on);
-  if (refinement_available()) {
+  {
     // The frame held at one pose with the same (now wrong) motion: the fit prefers one
     // pose and gives the per_line_motion = false answer, to the solver's tolerance (its
     // start is the motion-compensated closed form: measured 0.2 um apart).

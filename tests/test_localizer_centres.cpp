@@ -91,7 +91,7 @@ TEST_CASE("localizer, centres: five centre-only lamps, no angle sensor: PnP on t
   REQUIRE(r.ok());
   CHECK(position_error(r, f) < 0.01);
   CHECK(to_string(r.method) == "pnp-centres");
-  CHECK(r.refined == refinement_available());
+  CHECK(r.refined);
 }
 
 TEST_CASE("localizer, centres: the path follows what is in view", "[localizer][centres]") {
@@ -102,13 +102,11 @@ TEST_CASE("localizer, centres: the path follows what is in view", "[localizer][c
     const auto r = localize_lamps(f.camera, f.map, decoded(f, {true, true, false, false, false}, 0.5, 5), f.q_enu_cam, o);
     INFO(r.why);
     REQUIRE(r.ok());
-    if (refinement_available()) {
-      CHECK(r.method == LocalizationMethod::kMixedConicsCentres);
-      CHECK(r.refined);
-      CHECK(r.lamp_ids.size() == 5);
-      CHECK(r.centre_lamps_used == 3);
-      CHECK(position_error(r, f) < 0.005);
-    }
+    CHECK(r.method == LocalizationMethod::kMixedConicsCentres);
+    CHECK(r.refined);
+    CHECK(r.lamp_ids.size() == 5);
+    CHECK(r.centre_lamps_used == 3);
+    CHECK(position_error(r, f) < 0.005);
   }
   SECTION("1 conic + 4 centres, no sensor: all five as bearings (PnP)") {
     const auto r = localize_lamps(f.camera, f.map, decoded(f, {true, false, false, false, false}), std::nullopt, o);
@@ -123,11 +121,9 @@ TEST_CASE("localizer, centres: the path follows what is in view", "[localizer][c
     const auto r = localize_lamps(f.camera, f.map, decoded(f, {true, false, false, false, true}, 0.5, 6), std::nullopt, o);
     INFO(r.why);
     REQUIRE(r.ok());
-    if (refinement_available()) {
-      CHECK(r.method == LocalizationMethod::kMixedConicsCentres);
-      CHECK(r.lamp_ids.size() == 5);
-      CHECK(position_error(r, f) < 0.005);
-    }
+    CHECK(r.method == LocalizationMethod::kMixedConicsCentres);
+    CHECK(r.lamp_ids.size() == 5);
+    CHECK(position_error(r, f) < 0.005);
   }
   SECTION("2 centres + gravity: the upright two-point solve") {
     Frame g = f;

@@ -108,7 +108,6 @@ TEST_CASE("localizer track: the measured offset is the lamps' yaw without the co
   // Over random poses under two lamps and random compass errors: the offset the track
   // takes from a refined two-lamp frame (its yaw prior taken out of the fit's normal
   // matrix) against an independent fit of the same frame without a yaw prior.
-  if (!refinement_available()) return;
   const Camera camera = testing::test_camera();
   const LedMap map = track_test_map();
   const ReadoutMotion gyro = gyro_still_rotation(camera);

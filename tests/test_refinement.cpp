@@ -4,6 +4,7 @@
 // (support/rim_points.hpp), never from the refinement's conic formulas.
 #include <vlcloc/crlb.hpp>
 #include <vlcloc/refinement.hpp>
+#include <vlcloc/version.hpp>
 
 #include <support/rim_points.hpp>
 #include <support/scenes.hpp>
@@ -31,26 +32,29 @@ std::vector<LampObservation> observations(const testing::Scene& s, int points, d
   return obs;
 }
 
-[[maybe_unused]] bool finite_pose(const Pose& p) { return is_finite(p.R) && is_finite(p.t); }
+bool finite_pose(const Pose& p) { return is_finite(p.R) && is_finite(p.t); }
 
 }  // namespace
 
-TEST_CASE("refinement: availability matches the build", "[refinement]") {
-#ifdef VLCLOC_HAVE_CERES
-  CHECK(refinement_available());
-#else
-  CHECK_FALSE(refinement_available());
+TEST_CASE("refinement: the dense backend is always there, Ceres' as the build says", "[refinement]") {
+  CHECK(refinement_backend_available(RefinementBackend::kDense));
+  CHECK(refinement_backend_available(RefinementBackend::kCeres) == built_with_ceres());
   std::mt19937 rng(1);
   const auto s = testing::random_scene(rng);
   const auto obs = observations(s, 50, 0.0, rng);
-  const auto r = refine_pose(s.camera, obs, s.map_from_cam, nullptr);
-  CHECK(r.reason == Reason::kUnavailable);
-  CHECK_FALSE(r.why.empty());
-  CHECK(r.map_from_cam.t == s.map_from_cam.t);
-#endif
+  const Pose start = testing::perturbed(s.map_from_cam, deg_to_rad(0.3), 0.01, rng);
+  RefinementOptions o;
+  o.backend = RefinementBackend::kCeres;
+  const auto r = refine_pose(s.camera, obs, start, nullptr, o);
+  if (built_with_ceres()) {
+    CHECK(r.reason == Reason::kOk);
+  } else {
+    CHECK(r.reason == Reason::kUnavailable);
+    CHECK(r.why.find("without Ceres") != std::string::npos);
+    CHECK(r.map_from_cam.t == start.t);
+    CHECK(r.map_from_cam.R == start.R);
+  }
 }
-
-#ifdef VLCLOC_HAVE_CERES
 
 TEST_CASE("refinement: recovers the truth from a perturbed start on exact points", "[refinement][property]") {
   std::mt19937 rng(401);
@@ -133,6 +137,10 @@ TEST_CASE("refinement: analytic Jacobian matches central differences", "[refinem
 }
 
 TEST_CASE("refinement: dense and Ceres backends reach the same optimum", "[refinement][property]") {
+  if (!refinement_backend_available(RefinementBackend::kCeres)) {
+    WARN("built without Ceres: only the dense backend");
+    return;
+  }
   // Same objective, two implementations: tight tolerances, so both stop at the
   // optimum up to rounding rather than at their own tolerance.
   std::mt19937 rng(410);
@@ -207,7 +215,8 @@ TEST_CASE("refinement: never ends worse than the start", "[refinement][property]
     const double scale = (i % 4) * 0.5;
     const Pose start = i % 4 == 0 ? s.map_from_cam : testing::perturbed(s.map_from_cam, deg_to_rad(2.0 * scale), 0.1 * scale, rng);
     RefinementOptions o;
-    if ((i / 4) % 2) o.backend = RefinementBackend::kCeres;  // both backends, every kind of start
+    // Both backends (where built), every kind of start.
+    if ((i / 4) % 2 && refinement_backend_available(RefinementBackend::kCeres)) o.backend = RefinementBackend::kCeres;
     const auto r = refine_pose(s.camera, obs, start, &att, o);
     INFO(r.why);
     REQUIRE((r.reason == Reason::kOk || r.reason == Reason::kRejected));
@@ -442,8 +451,6 @@ TEST_CASE("crlb: matches the refinement's Monte Carlo scatter on one scene", "[c
   CHECK(rmse / bound.position_rmse_bound_m < 1.12);
 }
 
-#endif  // VLCLOC_HAVE_CERES
-
 TEST_CASE("crlb: distortion-aware and monotone in the noise", "[crlb]") {
   std::mt19937 rng(408);
   const auto s = testing::random_scene(rng);
@@ -460,7 +467,6 @@ TEST_CASE("crlb: distortion-aware and monotone in the noise", "[crlb]") {
   CHECK_FALSE(pose_crlb(s.camera, s.lamp_positions, -1.0, s.map_from_cam, 100, 0.3, &prior).ok());
 }
 
-#ifdef VLCLOC_HAVE_CERES
 TEST_CASE("refinement: the prior bound is a chi-square test of the sensor's stated error", "[refinement]") {
   // The sensor is k sigma off the true tilt, the rims are informative (1-1.5 m):
   // the refinement finds the true tilt, so the attitude test sees ~k sigma. With
@@ -499,7 +505,6 @@ TEST_CASE("refinement: the prior bound is a chi-square test of the sensor's stat
     CHECK(refine_pose(s.camera, observations(s, 50, 0.3, rng), s.map_from_cam, &att, o).reason == Reason::kInvalidInput);
   }
 }
-#endif  // VLCLOC_HAVE_CERES
 
 namespace {
 

@@ -70,7 +70,6 @@ testing::SceneOptions scene_options(int lamps) {
 }  // namespace
 
 TEST_CASE("refinement, centres: the Jacobian matches central differences", "[refinement][centres]") {
-  if (!refinement_available()) return;
   std::mt19937 rng(1701);
   const double h = 1e-7;
   double worst = 0.0;
@@ -110,7 +109,6 @@ TEST_CASE("refinement, centres: the Jacobian matches central differences", "[ref
 }
 
 TEST_CASE("refinement, centres: exact data recovered from a perturbed start, both backends", "[refinement][centres]") {
-  if (!refinement_available()) return;
   std::mt19937 rng(1702);
   double worst_t = 0.0, worst_R = 0.0;
   int runs = 0;
@@ -128,7 +126,8 @@ TEST_CASE("refinement, centres: exact data recovered from a perturbed start, bot
     o.parameter_tolerance = 1e-14;
     o.max_iterations = 50;
     o.closed_form_start = false;
-    o.backend = i % 8 < 4 ? RefinementBackend::kDense : RefinementBackend::kCeres;
+    const bool ceres = i % 8 >= 4 && refinement_backend_available(RefinementBackend::kCeres);
+    o.backend = ceres ? RefinementBackend::kCeres : RefinementBackend::kDense;
     const Pose start = testing::perturbed(s.map_from_cam, deg_to_rad(0.5), 0.01, rng);
     const auto r = refine_pose(s.camera, obs, start, kd[2] ? &att : nullptr, o);
     INFO("kind " << i % 4 << ": " << r.why);
@@ -144,7 +143,6 @@ TEST_CASE("refinement, centres: exact data recovered from a perturbed start, bot
 }
 
 TEST_CASE("refinement, centres: a distorted lens, the centre to first order", "[refinement][centres]") {
-  if (!refinement_available()) return;
   std::mt19937 rng(1703);
   double worst_t = 0.0;
   for (int i = 0; i < 100; ++i) {
@@ -163,7 +161,10 @@ TEST_CASE("refinement, centres: a distorted lens, the centre to first order", "[
 }
 
 TEST_CASE("refinement, centres: dense and Ceres reach the same optimum", "[refinement][centres]") {
-  if (!refinement_available()) return;
+  if (!refinement_backend_available(RefinementBackend::kCeres)) {
+    WARN("built without Ceres: only the dense backend");
+    return;
+  }
   std::mt19937 rng(1704);
   RefinementOptions dense, ref;
   dense.function_tolerance = ref.function_tolerance = 1e-14;
@@ -195,7 +196,6 @@ TEST_CASE("refinement, centres: dense and Ceres reach the same optimum", "[refin
 TEST_CASE("refinement, centres: the covariance is calibrated (Monte Carlo)", "[refinement][centres][property]") {
   // 68% of the errors within 1 reported sigma per axis, on mixed frames (two lamps
   // with rim points, two centre-only lamps with 1 px centres) and on centres alone.
-  if (!refinement_available()) return;
   std::mt19937 rng(1705);
   for (const int conics : {2, 0}) {
     const int n = 800;
@@ -227,7 +227,6 @@ TEST_CASE("refinement, centres: the covariance is calibrated (Monte Carlo)", "[r
 }
 
 TEST_CASE("refinement, centres: too few constraints and bad centres give a reason", "[refinement][centres]") {
-  if (!refinement_available()) return;
   std::mt19937 rng(1706);
   const auto s = testing::random_scene(rng, scene_options(3));
   auto obs = mixed(s, 0, 0.0, 0.0, rng);
@@ -313,8 +312,8 @@ std::vector<LampObservation> moving_mixed(const testing::Scene& s, const Moving&
 
 }  // namespace
 
-TEST_CASE("refinement, centres: a moving camera's centre is seen from its line's pose", "[refinement][centres][motion]") {
-  if (!refinement_available()) return;
+TEST_CASE("refinement, centres: a moving camera's centre is seen from its line's pose",
+          "[refinement][centres][motion]") {
   // 150 deg/s and 1.5 m/s. A rolling shutter shears and stretches the disk's image
   // along the readout. To first order (image motion uniform over the disk) that map
   // is affine about the centre's line and keeps the centroid; what is left is second
@@ -350,7 +349,8 @@ TEST_CASE("refinement, centres: a moving camera's centre is seen from its line's
     o.function_tolerance = 1e-15;
     o.parameter_tolerance = 1e-14;
     o.max_iterations = 50;
-    o.backend = runs % 2 ? RefinementBackend::kCeres : RefinementBackend::kDense;
+    const bool ceres = runs % 2 && refinement_backend_available(RefinementBackend::kCeres);
+    o.backend = ceres ? RefinementBackend::kCeres : RefinementBackend::kDense;
     const Pose start = testing::perturbed(s.map_from_cam, deg_to_rad(0.5), 0.01, rng);
     const auto r = refine_pose(s.camera, obs, start, nullptr, &m, o);
     const auto one = refine_pose(s.camera, obs, start, nullptr, o);

@@ -134,7 +134,7 @@ inline Eigen::Vector3d up_in_camera(const Eigen::Matrix3d& R_map_cam) {
 
 // The heading difference of two camera-to-map rotations: the angle about map z of
 // D = R_a R_b^T, atan2(D10 - D01, D00 + D11) (exact for a pure yaw difference, first
-// order otherwise). Templated for automatic differentiation (ceres::Jet).
+// order otherwise). Templated for automatic differentiation (a dual number, ceres::Jet).
 template <typename T>
 T yaw_difference_rad(const Eigen::Matrix<T, 3, 3>& R_a, const Eigen::Matrix<T, 3, 3>& R_b) {
   using std::atan2;

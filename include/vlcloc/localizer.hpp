@@ -13,8 +13,8 @@
 //          2+ conics + centres     the conics' closed form, then the refinement with both
 //          3+ bearings             solve_p3p_centres (no attitude needed)
 //          2 bearings + gravity    solve_up2p_centres
-//     -> Ceres refinement on the rim points with the angle sensor as a prior
-//        (when built with Ceres and the solver is kRefined)
+//     -> refinement on the rim points with the angle sensor as a prior
+//        (solver kRefined; refinement.hpp, the dense backend by default)
 #pragma once
 
 #include <vlcloc/attitude.hpp>
@@ -40,7 +40,7 @@ namespace vlcloc {
 enum class SolverChoice {
   kPatent,   // the patent's closed form (two lamps + angle sensor); orientation from the sensor
   kExact,    // the exact gravity-aware closed forms
-  kRefined,  // exact, then the Ceres refinement (falls back to kExact without Ceres)
+  kRefined,  // exact, then the refinement (refinement.hpp; LocalizerOptions::refinement picks the backend)
 };
 
 enum class LocalizationMethod {

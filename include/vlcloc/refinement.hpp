@@ -1,6 +1,6 @@
-// Maximum-likelihood pose refinement over the lamps' rim points (the optional
-// Ceres component, target vlcloc::refine), with the angle sensor as a prior and
-// the 6x6 pose covariance. docs/refinement.md states the model.
+// Maximum-likelihood pose refinement over the lamps' rim points (target
+// vlcloc::refine), with the angle sensor as a prior and the 6x6 pose covariance.
+// docs/refinement.md states the model.
 //
 // Model: each rim point is the image of a point on the lamp's circular rim plus
 // isotropic Gaussian pixel noise of rim_sigma_px per axis (raw, distorted pixels).
@@ -12,10 +12,10 @@
 //
 // Two interchangeable backends minimise the same objective: kDense, a hand-written
 // Levenberg-Marquardt on the 6x6 normal equations with analytic Jacobians (the
-// default, ~10x faster), and kCeres, the same problem posed to Ceres (the reference).
-// Built only with Ceres (VLCLOC_HAVE_CERES); without it refine_pose returns
-// Reason::kUnavailable and refinement_available() is false, so callers may call
-// it unconditionally.
+// default, ~2.4x faster: docs/accuracy.md; always built, needs no Ceres), and kCeres, the same problem
+// posed to Ceres (the reference; compiled in only when vlcloc was built with Ceres,
+// otherwise refine_pose with it returns Reason::kUnavailable:
+// refinement_backend_available says which).
 #pragma once
 
 #include <vlcloc/attitude.hpp>
@@ -33,8 +33,8 @@
 namespace vlcloc {
 
 enum class RefinementBackend {
-  kDense,  // hand-written Levenberg-Marquardt, analytic Jacobians, no allocation per iteration
-  kCeres,  // ceres::Solve on the same residuals (reference implementation)
+  kDense,  // hand-written Levenberg-Marquardt, analytic Jacobians, no allocation per iteration; always built
+  kCeres,  // ceres::Solve on the same residuals (reference implementation); only when built with Ceres
 };
 
 struct RefinementOptions {
@@ -76,7 +76,7 @@ struct RefinementOptions {
 
 struct RefinementResult {
   // kOk: refined. kRejected: the start is returned unchanged, `why` says why.
-  // kUnavailable (built without Ceres), kInvalidInput, kNotEnoughLamps,
+  // kUnavailable (the kCeres backend in a build without Ceres), kInvalidInput, kNotEnoughLamps,
   // kNotConverged (numerical failure; the start is returned).
   Reason reason = Reason::kInvalidInput;
   std::string why;
@@ -106,8 +106,9 @@ struct RefinementResult {
   bool ok() const noexcept { return reason == Reason::kOk; }
 };
 
-// True when the library was built with the Ceres refinement.
-bool refinement_available() noexcept;
+// Whether refine_pose can use `backend`: kDense always, kCeres when vlcloc was built
+// with Ceres (then also built_with_ceres(), <vlcloc/version.hpp>).
+bool refinement_backend_available(RefinementBackend backend) noexcept;
 
 // Refines `start` (e.g. the exact closed-form solution) using every lamp's
 // rim_points_px, lamp_position and lamp_radius (the conic field is not used); a

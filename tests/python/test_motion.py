@@ -53,8 +53,6 @@ def test_localizer_options_and_refine_pose_motion():
                    line_time_s=30e-6)
     assert v.readout_time_s(cam, np.array([10.0, 100.0])) == pytest.approx(100 * 30e-6)
     assert v.readout_duration_s(cam) == pytest.approx(479 * 30e-6)
-    if not v.refinement_available():
-        pytest.skip("built without Ceres")
     # Exact rim points of a camera looking up, still: refine_pose with a still motion
     # is the still refinement.
     pose = v.Pose(R=np.eye(3), t=np.array([0.0, 0.0, 0.0]))

@@ -185,7 +185,6 @@ def test_localizer_reasons_are_values(scene, pose, frame):
     assert isinstance(r.why, str) and r.why
 
 
-@pytest.mark.skipif(not vlcloc.refinement_available(), reason="built without Ceres")
 def test_localizer_refined(scene, pose, frame):
     loc = vlcloc.Localizer(scene.camera, scene.leds)  # default: REFINED
     r = loc.localize(frame.image, 0, q_enu_cam_of(scene.leds, pose))

@@ -112,7 +112,6 @@ def test_options_take_keywords():
     assert lo.decoder.min_radius_px == 6.0 and lo.solver == vlcloc.SolverChoice.EXACT
 
 
-@pytest.mark.skipif(not vlcloc.refinement_available(), reason="built without Ceres")
 def test_refinement_from_a_perturbed_start():
     rng = np.random.default_rng(14)
     pose = next(random_poses(1, 14))
@@ -130,7 +129,8 @@ def test_refinement_from_a_perturbed_start():
     assert bound.ok and bound.position_rmse_bound_m > 0
 
 
-@pytest.mark.skipif(not vlcloc.refinement_available(), reason="built without Ceres")
+@pytest.mark.skipif(not vlcloc.refinement_backend_available(vlcloc.RefinementBackend.CERES),
+                    reason="built without Ceres")
 def test_refinement_backends_and_options():
     rng = np.random.default_rng(16)
     pose = next(random_poses(1, 16))
@@ -154,10 +154,13 @@ def test_refinement_backends_and_options():
 
 
 def test_refinement_unavailable_is_a_value():
-    if vlcloc.refinement_available():
+    assert vlcloc.refinement_backend_available(vlcloc.RefinementBackend.DENSE)
+    if vlcloc.refinement_backend_available(vlcloc.RefinementBackend.CERES):
         pytest.skip("built with Ceres")
-    r = vlcloc.refine_pose(CAM, observe(next(random_poses(1, 15)), rim_points=8), vlcloc.Pose())
+    o = vlcloc.RefinementOptions(backend=vlcloc.RefinementBackend.CERES)
+    r = vlcloc.refine_pose(CAM, observe(next(random_poses(1, 15)), rim_points=8), vlcloc.Pose(), None, o)
     assert r.reason == vlcloc.Reason.UNAVAILABLE
+    assert "without Ceres" in r.why
 
 
 def centres_of(pose, lamps=LAMPS, radius=RADIUS):
@@ -213,7 +216,6 @@ def test_lamp_image_center_and_centre_fields():
     assert vlcloc.LocalizationMethod.MIXED_CONICS_CENTRES.text == "mixed-conics-centres"
 
 
-@pytest.mark.skipif(not vlcloc.refinement_available(), reason="built without Ceres")
 def test_refinement_with_centre_only_lamps():
     pose = next(random_poses(1, 23))
     obs = observe(pose, rim_points=80)
