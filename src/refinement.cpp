@@ -76,15 +76,19 @@ struct Evaluation {
 };
 
 // Per-lamp rows sqrt(w) de/dq and sqrt(w) e, so that Hq = B^T B is one small GEMM
-// (3x faster than 200 rank-1 updates). Sized once per refine_pose call.
+// (3x faster than 200 rank-1 updates); a moving lamp's (tau r, tau^2 r), so that its
+// gradient moments sum tau^k w e de/dq = B^T (tau^k r) are one more. Sized once per
+// refine_pose call.
 struct Workspace {
   Eigen::Matrix<double, Eigen::Dynamic, 6> B;
   Eigen::VectorXd r;
+  Eigen::Matrix<double, Eigen::Dynamic, 2> tau_r;
   void reserve(const std::vector<LampData>& lamps) {
     std::size_t n = 0;
     for (const LampData& l : lamps) n = std::max(n, l.points.size());
     B.resize(static_cast<Eigen::Index>(n), 6);
     r.resize(static_cast<Eigen::Index>(n));
+    tau_r.resize(static_cast<Eigen::Index>(n), 2);
   }
 };
 
@@ -163,7 +167,6 @@ bool evaluate(const std::vector<LampData>& lamps, const Priors& priors, const Ve
     conic_and_jacobian(lamp, t, R, &q, normal ? &Jq : nullptr);
     if (lamp.moving) conic_motion_terms(lamp, t, R, lv, &q1, &q2);
     const bool velocity_terms = normal && lamp.moving;
-    Vec6 gt = Vec6::Zero(), gtt = Vec6::Zero();
     const Eigen::Index n = static_cast<Eigen::Index>(lamp.points.size());
     Row6 de_dq;
     for (Eigen::Index i = 0; i < n; ++i) {
@@ -178,17 +181,15 @@ bool evaluate(const std::vector<LampData>& lamps, const Priors& priors, const Ve
         const double sw = w == 1.0 ? 1.0 : std::sqrt(w);
         ws->B.row(i) = sw * de_dq;
         ws->r[i] = sw * e;
-        if (velocity_terms) {
-          const double we_tau = w * e * pt.tau_s;
-          gt.noalias() += we_tau * de_dq.transpose();
-          gtt.noalias() += (we_tau * pt.tau_s) * de_dq.transpose();
-        }
+        if (velocity_terms) ws->tau_r.row(i) << pt.tau_s * ws->r[i], (pt.tau_s * pt.tau_s) * ws->r[i];
       }
     }
     if (normal) {
       const Mat6 Hq = ws->B.topRows(n).transpose() * ws->B.topRows(n);
       const Vec6 gq = ws->B.topRows(n).transpose() * ws->r.head(n);
       if (velocity_terms) {
+        const Eigen::Matrix<double, 6, 2> G = ws->B.topRows(n).transpose() * ws->tau_r.topRows(n);
+        const Vec6 gt = G.col(0), gtt = G.col(1);
         Mat6 J1, J2;
         motion_jacobians(lamp, t, R, lv, &J1, &J2);
         const double tau = lamp.mean_tau_s;
@@ -542,7 +543,8 @@ RefinementResult refine_pose(const Camera& camera, const std::vector<LampObserva
   Pose first = start, second = start;
   double first_rms = result.rms_px, second_rms = result.rms_px;
   bool have_second = false;
-  if (const auto closed = options.closed_form_start ? closed_form_start(camera, prep.lamps, attitude) : std::nullopt) {
+  if (const auto closed =
+          options.closed_form_start ? closed_form_start(camera, prep.lamps, attitude, start) : std::nullopt) {
     Evaluation closed_eval;
     if (evaluate(prep.lamps, prep.priors, vel, run.inv_sigma, run.huber_k, closed->t, closed->R, run.v0, false,
                  &closed_eval, nullptr)) {

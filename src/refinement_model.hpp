@@ -341,8 +341,10 @@ Reason prepare(const Camera& camera, const std::vector<LampObservation>& lamps, 
 // The closed-form pose of the prepared rim points: a conic fitted to each lamp's
 // undistorted points (ideal pixels), then the exact gravity solver (one lamp: with
 // the compass) or, without a sensor, the lamp PnP. nullopt when it has no answer.
+// A moving lamp's points are first moved to the lamp's mean time, at the depths
+// `depths_from` gives (the caller's start).
 std::optional<Pose> closed_form_start(const Camera& camera, const std::vector<LampData>& data,
-                                      const AttitudeMeasurement* attitude);
+                                      const AttitudeMeasurement* attitude, const Pose& depths_from);
 
 // One Levenberg-Marquardt solve of all six parameters with Ceres (dense normal
 // Cholesky), from (*t, *R); the result replaces them (src/refinement_ceres.cpp, compiled

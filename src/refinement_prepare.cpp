@@ -166,26 +166,12 @@ Reason prepare(const Camera& camera, const std::vector<LampObservation>& lamps, 
   return Reason::kOk;
 }
 
-std::optional<Pose> closed_form_start(const Camera& camera, const std::vector<LampData>& data,
-                                      const AttitudeMeasurement* attitude) {
-  const Eigen::Matrix3d& K = camera.K;
-  std::vector<LampObservation> obs;
-  obs.reserve(data.size());
-  std::vector<Eigen::Vector2d> px;
-  for (const LampData& lamp : data) {
-    if (lamp.centre) continue;  // the closed forms take conics
-    px.clear();
-    for (const LinePoint& p : lamp.points) px.push_back((K * p.b.homogeneous()).hnormalized());
-    const auto conic = fit_conic_direct(px);
-    if (!conic) continue;
-    LampObservation o;
-    o.conic = *conic;
-    // A moving camera's points are turned to the frame time already; its motion
-    // moves the lamp by -velocity * tau (at the lamp's mean time, for the conic).
-    o.lamp_position = lamp.moving ? Eigen::Vector3d(lamp.center - lamp.velocity * lamp.mean_tau_s) : lamp.center;
-    o.lamp_radius = lamp.radius;
-    obs.push_back(std::move(o));
-  }
+namespace {
+
+// The closed form of the lamps' conics: the exact gravity solver (one lamp: with the
+// compass) or, without a sensor, the lamp PnP. nullopt when it has no answer.
+std::optional<Pose> closed_form_of(const Eigen::Matrix3d& K, const std::vector<LampObservation>& obs,
+                                   const AttitudeMeasurement* attitude) {
   ExactSolution s;
   if (attitude && obs.size() == 1)
     s = solve_one_lamp_compass(K, obs, *attitude);
@@ -193,9 +179,62 @@ std::optional<Pose> closed_form_start(const Camera& camera, const std::vector<La
     s = solve_multi_lamp_gravity(K, obs, *attitude);
   else if (!attitude && obs.size() >= 2)
     s = solve_pnp_lamps(K, obs);
-  else return std::nullopt;
+  else
+    return std::nullopt;
   if (!s.ok() || !valid_rotation(s.map_from_cam.R) || !is_finite(s.map_from_cam.t)) return std::nullopt;
   return s.map_from_cam;
+}
+
+// A moving lamp's rim point, seen from t + v tau (its line's time), as the camera at
+// t + v tau_m (the lamp's mean time) would see it: the ray (b, 1) meets the lamp's plane
+// at depth s = (c_z - t_z - v_z tau) / (R (b, 1))_z, the rim point is X = s (b, 1) in the
+// camera, and from t + v tau_m it is X + R^T v (tau - tau_m). `at` gives R, t: an
+// estimate is enough (the correction is ~1 px at 1 m/s; a pose 5 cm off at 2 m changes it
+// by ~3%). b unchanged where the geometry does not hold (e.g. a start above the lamps).
+Eigen::Vector2d seen_at_mean_time(const LampData& lamp, const LinePoint& p, const Pose& at) {
+  const Eigen::Vector3d ray = p.b.homogeneous();
+  const double mz = (at.R * ray).z();
+  const double s = (lamp.center.z() - at.t.z() - lamp.velocity.z() * p.tau_s) / mz;
+  const Eigen::Vector3d X = s * ray + at.R.transpose() * lamp.velocity * (p.tau_s - lamp.mean_tau_s);
+  if (!(mz > 0.0) || !(s > 0.0) || !(X.z() > 0.0)) return p.b;
+  return X.head<2>() / X.z();
+}
+
+// The lamps as the closed forms take them: a conic fitted to each lamp's undistorted
+// points (ideal pixels). A moving lamp (its points turned to the frame time already) is
+// moved by -velocity * its mean time and its points are first moved to that time
+// (seen_at_mean_time, depths from `at`): the translation across its own lines (~1 px at
+// 1 m/s, ~3 ms) shears the fitted conic otherwise, and the start then fits the rims at
+// ~0.8 px rms where a still camera's fits them at the noise (0.3 px; bench_refinement's
+// moving cases), which costs the tilt-held stage 1 and iterations.
+std::vector<LampObservation> closed_form_input(const Eigen::Matrix3d& K, const std::vector<LampData>& data,
+                                               const Pose& at) {
+  std::vector<LampObservation> obs;
+  obs.reserve(data.size());
+  std::vector<Eigen::Vector2d> px;
+  for (const LampData& lamp : data) {
+    if (lamp.centre) continue;  // the closed forms take conics
+    px.clear();
+    for (const LinePoint& p : lamp.points) {
+      const Eigen::Vector2d b = lamp.moving ? seen_at_mean_time(lamp, p, at) : p.b;
+      px.push_back((K * b.homogeneous()).hnormalized());
+    }
+    const auto conic = fit_conic_direct(px);
+    if (!conic) continue;
+    LampObservation o;
+    o.conic = *conic;
+    o.lamp_position = lamp.moving ? Eigen::Vector3d(lamp.center - lamp.velocity * lamp.mean_tau_s) : lamp.center;
+    o.lamp_radius = lamp.radius;
+    obs.push_back(std::move(o));
+  }
+  return obs;
+}
+
+}  // namespace
+
+std::optional<Pose> closed_form_start(const Camera& camera, const std::vector<LampData>& data,
+                                      const AttitudeMeasurement* attitude, const Pose& depths_from) {
+  return closed_form_of(camera.K, closed_form_input(camera.K, data, depths_from), attitude);
 }
 
 }  // namespace refinement_detail
