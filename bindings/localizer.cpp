@@ -66,6 +66,9 @@ void bind_localizer(py::module_& m) {
       .def_readwrite("motion_significance", &LocalizerOptions::motion_significance,
                      "Chi-square (3 dof) tail probability for using the track's rotation rate (without the sensor).")
       .def_readwrite("new_track_velocity_sigma_mps", &LocalizerOptions::new_track_velocity_sigma_mps)
+      .def_readwrite("min_lamps_to_fit_velocity", &LocalizerOptions::min_lamps_to_fit_velocity,
+                     "Lamps (with a usable conic) from which a frame fits its velocity, the previous frame's as "
+                     "the prior; 0: always held.")
       .def_readwrite("carry_yaw_offset", &LocalizerOptions::carry_yaw_offset,
                      "Carry the compass's yaw offset, measured by frames with 2+ lamps, along the track.")
       .def_readwrite("yaw_offset_drift_rad_per_sqrt_s", &LocalizerOptions::yaw_offset_drift_rad_per_sqrt_s,

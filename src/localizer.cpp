@@ -593,11 +593,15 @@ LocalizationResult localize_lamps(const Camera& camera, const LedMap& map, const
   if (!motion || !motion->valid() || motion->still() || opt.solver == SolverChoice::kPatent) return timed;
   LocalizationResult one = solve_frame(camera, map, decoded, q_enu_cam, nullptr, opt);
   const bool costs = timed.refinement_cost > 0.0 && one.refinement_cost > 0.0;
-  // A fitted velocity is three more parameters: Schwarz's criterion charges each
-  // ln(N) / 2 in cost (N the rim points), so that a wrong motion cannot win by them.
+  // A velocity fitted from a new track's prior (0, new_track_velocity_sigma_mps) is three
+  // more free parameters: Schwarz's criterion charges each ln(N) / 2 in cost (N the rim
+  // points), so that a wrong motion cannot win by them. A measured prior (the sightings')
+  // is in the cost already, as its own term.
   double n_points = 1.0;
   for (const auto& d : decoded.lamps) n_points += static_cast<double>(d.rim_points_px.size());
-  const double penalty = motion->fit_velocity ? 1.5 * std::log(n_points) : 0.0;
+  const double new_track_var = 3.0 * opt.new_track_velocity_sigma_mps * opt.new_track_velocity_sigma_mps;
+  const bool free_velocity = motion->fit_velocity && motion->velocity_covariance.trace() >= 0.999 * new_track_var;
+  const double penalty = free_velocity ? 1.5 * std::log(n_points) : 0.0;
   const bool use_one =
       one.ok() &&
       (!timed.ok() || (costs ? one.refinement_cost < timed.refinement_cost + penalty

@@ -218,10 +218,11 @@ ReadoutMotion readout_motion_from_track(const LocalizerTrack& track, std::int64_
                               &C_lamps, &pairs)) {
     m.velocity_mps = v_lamps;
     m.velocity_covariance = C_lamps;
-    m.fit_velocity = false;
-    char buf[96];
-    std::snprintf(buf, sizeof buf, "velocity %.2f m/s from %d lamp%s seen in the previous frame", v_lamps.norm(), pairs,
-                  pairs == 1 ? "" : "s");
+    m.fit_velocity = opt.min_lamps_to_fit_velocity > 0 &&
+                     sightings.size() >= static_cast<std::size_t>(opt.min_lamps_to_fit_velocity);
+    char buf[128];
+    std::snprintf(buf, sizeof buf, "velocity %.2f m/s from %d lamp%s seen in the previous frame%s", v_lamps.norm(),
+                  pairs, pairs == 1 ? "" : "s", m.fit_velocity ? " (the prior of the fitted one)" : "");
     velocity_source = buf;
   }
   if (!is_finite(m.velocity_covariance)) m.velocity_covariance = sigma_new * sigma_new * Eigen::Matrix3d::Identity();

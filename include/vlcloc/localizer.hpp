@@ -95,6 +95,12 @@ struct LocalizerOptions {
   // A new track's velocity: 0, with this uncertainty (the refinement's prior: it fits
   // the velocity then, RefinementOptions::fit_velocity).
   double new_track_velocity_sigma_mps = 1.0;
+  // A frame with at least this many lamps that give a sighting (a usable conic, not cut
+  // by the border) fits its velocity, with the sightings' velocity as the prior: their
+  // rim points span the readout and measure it. With fewer lamps that velocity is held
+  // (two lamps leave it weakly observed, and a fitted one takes up the model's errors).
+  // docs/localizer.md, "Time model", has the measurements. 0: always held.
+  int min_lamps_to_fit_velocity = 3;
   // The compass's yaw offset carried along the track (docs/localizer.md, "Compass
   // offset"): a frame whose lamps fix the yaw (two or more lamps with gravity) measures
   // the angle sensor's yaw error, and the track's next frames take the sensor's yaw
