@@ -1025,10 +1025,10 @@ class Distractor:
     def brightness(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
-    def position(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+    def position_m(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
         ...
-    @position.setter
-    def position(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
+    @position_m.setter
+    def position_m(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
         ...
     @property
     def radius_m(self) -> float:
@@ -1058,7 +1058,7 @@ class Ellipse:
     """
     Ellipse in pixels: centre, semi-axes a >= b > 0, angle of the major axis from the image x axis towards +y (radians).
     """
-    def __init__(self, center: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"] = ..., semi_major: typing.SupportsFloat | typing.SupportsIndex = 0.0, semi_minor: typing.SupportsFloat | typing.SupportsIndex = 0.0, angle_rad: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> None:
+    def __init__(self, center_px: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"] = ..., semi_major_px: typing.SupportsFloat | typing.SupportsIndex = 0.0, semi_minor_px: typing.SupportsFloat | typing.SupportsIndex = 0.0, angle_rad: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> None:
         ...
     def __repr__(self) -> str:
         ...
@@ -1075,28 +1075,28 @@ class Ellipse:
     def angle_rad(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
-    def center(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
+    def center_px(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
         """
         Centre, pixels.
         """
-    @center.setter
-    def center(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]) -> None:
+    @center_px.setter
+    def center_px(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]) -> None:
         ...
     @property
-    def semi_major(self) -> float:
+    def semi_major_px(self) -> float:
         """
         Semi-major axis a, pixels.
         """
-    @semi_major.setter
-    def semi_major(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    @semi_major_px.setter
+    def semi_major_px(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
-    def semi_minor(self) -> float:
+    def semi_minor_px(self) -> float:
         """
         Semi-minor axis b, pixels.
         """
-    @semi_minor.setter
-    def semi_minor(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    @semi_minor_px.setter
+    def semi_minor_px(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
 class ErrorStats:
     """
@@ -1425,7 +1425,7 @@ class Lamp:
     A ceiling lamp: a horizontal disk facing down, PWM-modulated.
     """
     id: str
-    def __init__(self, id: str = '', position: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"] = ..., radius: typing.SupportsFloat | typing.SupportsIndex = 0.0, frequency_hz: typing.SupportsFloat | typing.SupportsIndex = 0.0, duty_cycle: typing.SupportsFloat | typing.SupportsIndex = 0.5, surveyed: bool = True) -> None:
+    def __init__(self, id: str = '', position_m: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"] = ..., radius_m: typing.SupportsFloat | typing.SupportsIndex = 0.0, frequency_hz: typing.SupportsFloat | typing.SupportsIndex = 0.0, duty_cycle: typing.SupportsFloat | typing.SupportsIndex = 0.5, surveyed: bool = True) -> None:
         ...
     def __repr__(self) -> str:
         ...
@@ -1450,20 +1450,20 @@ class Lamp:
     def frequency_hz(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
-    def position(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+    def position_m(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
         """
         Centre of the emitting disk, map frame, metres.
         """
-    @position.setter
-    def position(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
+    @position_m.setter
+    def position_m(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
         ...
     @property
-    def radius(self) -> float:
+    def radius_m(self) -> float:
         """
         Disk radius, metres.
         """
-    @radius.setter
-    def radius(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    @radius_m.setter
+    def radius_m(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def surveyed(self) -> bool:
@@ -1477,7 +1477,7 @@ class LampCentreObservation:
     """
     A lamp seen only as a point: its measured centre (ideal pixels), position, radius.
     """
-    def __init__(self, center_px: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"] = ..., lamp_position: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"] = ..., lamp_radius: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> None:
+    def __init__(self, center_px: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"] = ..., lamp_position_m: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"] = ..., lamp_radius_m: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> None:
         """
         lamp_radius > 0: center_px is the centre of the disk's image ellipse (corrected by the solvers); 0: a point source.
         """
@@ -1492,20 +1492,20 @@ class LampCentreObservation:
     def center_px(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]) -> None:
         ...
     @property
-    def lamp_position(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+    def lamp_position_m(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
         """
         Centre of the disk, map frame.
         """
-    @lamp_position.setter
-    def lamp_position(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
+    @lamp_position_m.setter
+    def lamp_position_m(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
         ...
     @property
-    def lamp_radius(self) -> float:
+    def lamp_radius_m(self) -> float:
         """
         Metres; 0 for a point source.
         """
-    @lamp_radius.setter
-    def lamp_radius(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    @lamp_radius_m.setter
+    def lamp_radius_m(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
 class LampCode:
     """
@@ -1533,7 +1533,7 @@ class LampObservation:
     """
     What the solvers take per lamp: its image conic in ideal (undistorted) pixels, the matched lamp's position and radius, optionally the raw rim points.
     """
-    def __init__(self, conic: ImageConic = ..., lamp_position: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"] = ..., lamp_radius: typing.SupportsFloat | typing.SupportsIndex = 0.0, rim_points_px: typing.Any = None) -> None:
+    def __init__(self, conic: ImageConic = ..., lamp_position_m: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"] = ..., lamp_radius_m: typing.SupportsFloat | typing.SupportsIndex = 0.0, rim_points_px: typing.Any = None) -> None:
         """
         rim_points_px: N x 2 raw (distorted) pixels, optional (the refinement uses them).
         """
@@ -1556,20 +1556,20 @@ class LampObservation:
     def conic(self, arg0: ImageConic) -> None:
         ...
     @property
-    def lamp_position(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+    def lamp_position_m(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
         """
         Lamp centre, map frame.
         """
-    @lamp_position.setter
-    def lamp_position(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
+    @lamp_position_m.setter
+    def lamp_position_m(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
         ...
     @property
-    def lamp_radius(self) -> float:
+    def lamp_radius_m(self) -> float:
         """
         Lamp radius, metres.
         """
-    @lamp_radius.setter
-    def lamp_radius(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    @lamp_radius_m.setter
+    def lamp_radius_m(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def rim_points_px(self) -> numpy.typing.NDArray[numpy.float64]:
@@ -2076,7 +2076,7 @@ class LocalizationResult:
     def ok(self) -> bool:
         ...
     @property
-    def position(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+    def position_m(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
         """
         Optical centre in the map frame (map_from_cam.t).
         """
@@ -2179,6 +2179,14 @@ class LocalizerOptions:
         ...
     @gravity_sigma_rad.setter
     def gravity_sigma_rad(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def min_lamps_to_fit_velocity(self) -> int:
+        """
+        Lamps (with a usable conic) from which a frame fits its velocity, the previous frame's as the prior; 0: always held.
+        """
+    @min_lamps_to_fit_velocity.setter
+    def min_lamps_to_fit_velocity(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def motion_significance(self) -> float:
@@ -2346,7 +2354,7 @@ class PatentLampObservation:
     """
     One lamp as the patent's step S1 delivers it.
     """
-    def __init__(self, ellipse_center_px: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"] = ..., semi_major_px: typing.SupportsFloat | typing.SupportsIndex = 0.0, lamp_position: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"] = ...) -> None:
+    def __init__(self, ellipse_center_px: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"] = ..., semi_major_px: typing.SupportsFloat | typing.SupportsIndex = 0.0, lamp_position_m: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"] = ...) -> None:
         ...
     @property
     def ellipse_center_px(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
@@ -2357,12 +2365,12 @@ class PatentLampObservation:
     def ellipse_center_px(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]) -> None:
         ...
     @property
-    def lamp_position(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+    def lamp_position_m(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
         """
         Lamp (x, y, z) in the map.
         """
-    @lamp_position.setter
-    def lamp_position(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
+    @lamp_position_m.setter
+    def lamp_position_m(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
         ...
     @property
     def semi_major_px(self) -> float:
@@ -2394,7 +2402,7 @@ class PatentProblem:
     """
     Inputs of the patent's two-LED solver.
     """
-    def __init__(self, lamps: typing.Annotated[collections.abc.Sequence[PatentLampObservation], "FixedSize(2)"], lamp_radius: typing.SupportsFloat | typing.SupportsIndex, focal_px: typing.SupportsFloat | typing.SupportsIndex, principal_point: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"] = ..., angles: PatentAngles = ..., map_north_rad: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> None:
+    def __init__(self, lamps: typing.Annotated[collections.abc.Sequence[PatentLampObservation], "FixedSize(2)"], lamp_radius_m: typing.SupportsFloat | typing.SupportsIndex, focal_px: typing.SupportsFloat | typing.SupportsIndex, principal_point: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"] = ..., angles: PatentAngles = ..., map_north_rad: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> None:
         """
         lamps: a pair of PatentLampObservation.
         """
@@ -2415,12 +2423,12 @@ class PatentProblem:
     def focal_px(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
-    def lamp_radius(self) -> float:
+    def lamp_radius_m(self) -> float:
         """
         r, metres.
         """
-    @lamp_radius.setter
-    def lamp_radius(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    @lamp_radius_m.setter
+    def lamp_radius_m(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def lamps(self) -> typing.Annotated[list[PatentLampObservation], "FixedSize(2)"]:
@@ -2541,7 +2549,7 @@ class PatentSolution:
     def picked(self) -> int:
         ...
     @property
-    def position(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+    def position_m(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
         """
         Camera optical centre, map frame.
         """
@@ -3318,7 +3326,7 @@ class ReplayResult:
         float [N] position error against the truth, metres (0 where has_error is False).
         """
     @property
-    def positions(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+    def positions_m(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
         """
         N x 3 optical centres (0 where not ok).
         """
@@ -4140,7 +4148,7 @@ def deg_to_rad(deg: typing.SupportsFloat | typing.SupportsIndex) -> float:
     """
     Degrees -> radians.
     """
-def disk_image_conic(K: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 3]"], map_from_cam: Pose, disk_center: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], radius: typing.SupportsFloat | typing.SupportsIndex) -> vlcloc._core.ImageConic | None:
+def disk_image_conic(K: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 3]"], map_from_cam: Pose, disk_center_m: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], radius_m: typing.SupportsFloat | typing.SupportsIndex) -> vlcloc._core.ImageConic | None:
     """
     Exact image conic of a horizontal disk seen by an ideal pinhole camera K at pose map_from_cam; None when the camera lies in the disk's plane.
     """
@@ -4196,7 +4204,7 @@ def interpolate_attitude(samples: collections.abc.Sequence[AttitudeSample], t_ns
     """
     Slerped R_enu_cam [w, x, y, z] at t_ns, or None outside the samples.
     """
-def lamp_image_center_px(K: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 3]"], map_from_cam: Pose, lamp_position: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], radius: typing.SupportsFloat | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"] | None:
+def lamp_image_center_px(K: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 3]"], map_from_cam: Pose, lamp_position_m: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], radius_m: typing.SupportsFloat | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"] | None:
     """
     Centre of a horizontal disk's image ellipse (ideal px); the centre's own image for radius 0; None when the disk is not wholly in front of the camera.
     """
@@ -4224,7 +4232,7 @@ def localize_lamps(camera: Camera, map: LedMap, decoded: DecodeResult, q_enu_cam
     """
     Solves a pose from an already decoded frame. q_enu_cam: the angle sensor's R_enu_cam as [w, x, y, z].
     """
-def locate_lamp_gravity(K: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 3]"], conic: ImageConic, R_grav_cam: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 3]"], radius: typing.SupportsFloat | typing.SupportsIndex) -> LampRelative:
+def locate_lamp_gravity(K: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 3]"], conic: ImageConic, R_grav_cam: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 3]"], radius_m: typing.SupportsFloat | typing.SupportsIndex) -> LampRelative:
     """
     Locates one lamp from its conic given the camera's tilt (R_grav_cam).
     """
@@ -4264,7 +4272,7 @@ def pole(conic: ImageConic, line: typing.Annotated[numpy.typing.ArrayLike, numpy
     """
     Pole (pixel) of a homogeneous line w.r.t. the conic: C^-1 l; None at infinity or for a singular C.
     """
-def pose_crlb(camera: Camera, lamp_positions: typing.Any, lamp_radius: typing.SupportsFloat | typing.SupportsIndex, truth: Pose, rim_points_per_lamp: typing.SupportsInt | typing.SupportsIndex, rim_sigma_px: typing.SupportsFloat | typing.SupportsIndex, prior: vlcloc._core.AttitudeMeasurement | None = None) -> CrlbResult:
+def pose_crlb(camera: Camera, lamp_positions: typing.Any, lamp_radius_m: typing.SupportsFloat | typing.SupportsIndex, truth: Pose, rim_points_per_lamp: typing.SupportsInt | typing.SupportsIndex, rim_sigma_px: typing.SupportsFloat | typing.SupportsIndex, prior: vlcloc._core.AttitudeMeasurement | None = None) -> CrlbResult:
     """
     Cramer-Rao bound for rim points at equal angles on each lamp (lamp_positions N x 3).
     """
