@@ -590,23 +590,12 @@ LocalizationResult localize_lamps(const Camera& camera, const LedMap& map, const
                                   const LocalizerOptions& opt) {
   LocalizationResult timed = solve_frame(camera, map, decoded, q_enu_cam, motion, opt);
   if (!motion || !motion->valid() || motion->still() || opt.solver == SolverChoice::kPatent) return timed;
-  // A velocity fitted from a new track's prior (0, new_track_velocity_sigma_mps) is three
-  // more free parameters; a measured one (the sightings', the track's) is not.
-  const double new_track_sigma = opt.new_track_velocity_sigma_mps;
-  const auto free_velocity = [&](const ReadoutMotion& m) {
-    return m.fit_velocity && m.velocity_covariance.trace() >= 0.999 * 3.0 * new_track_sigma * new_track_sigma;
-  };
-  // A wrong measured velocity (a lamp's sighting misread, a turn the line through the
-  // track's poses missed) moves the lamps apart, and the time model's closed form then
-  // rejects one of them: solve it again as a new track would, the velocity fitted from 0
-  // (with the sensor's rotation, as readout_motion_from_track does).
+  // A wrong measured velocity (a misread sighting, a turn) moves the lamps apart and the
+  // time model's closed form rejects one: solve again as a new track would (velocity
+  // fitted from 0, with the sensor's rotation, as readout_motion_from_track does).
   ReadoutMotion refitted;
-  if (!timed.ok() && !free_velocity(*motion) && !motion->rotation.empty()) {
-    refitted = *motion;
-    refitted.velocity_mps.setZero();
-    refitted.velocity_covariance = new_track_sigma * new_track_sigma * Eigen::Matrix3d::Identity();
-    refitted.fit_velocity = true;
-    refitted.source += "; its velocity failed the time model: fitted from 0";
+  if (!timed.ok() && !detail::velocity_is_free(*motion, opt) && !motion->rotation.empty()) {
+    refitted = detail::with_velocity_refitted(*motion, opt);
     LocalizationResult again = solve_frame(camera, map, decoded, q_enu_cam, &refitted, opt);
     again.solve_ms += timed.solve_ms;
     if (again.ok()) timed = std::move(again), motion = &refitted;
@@ -618,7 +607,7 @@ LocalizationResult localize_lamps(const Camera& camera, const LedMap& map, const
   // its own term.
   double n_points = 1.0;
   for (const auto& d : decoded.lamps) n_points += static_cast<double>(d.rim_points_px.size());
-  const double penalty = free_velocity(*motion) ? 1.5 * std::log(n_points) : 0.0;
+  const double penalty = detail::velocity_is_free(*motion, opt) ? 1.5 * std::log(n_points) : 0.0;
   const bool use_one =
       one.ok() &&
       (!timed.ok() || (costs ? one.refinement_cost < timed.refinement_cost + penalty

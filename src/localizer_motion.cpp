@@ -123,6 +123,20 @@ std::vector<LocalizerTrack::LampSighting> detail::lamp_sightings(
   return out;
 }
 
+bool detail::velocity_is_free(const ReadoutMotion& motion, const LocalizerOptions& opt) {
+  const double s = opt.new_track_velocity_sigma_mps;
+  return motion.fit_velocity && motion.velocity_covariance.trace() >= 0.999 * 3.0 * s * s;
+}
+
+ReadoutMotion detail::with_velocity_refitted(ReadoutMotion m, const LocalizerOptions& opt) {
+  const double s = opt.new_track_velocity_sigma_mps;
+  m.velocity_mps.setZero();
+  m.velocity_covariance = s * s * Eigen::Matrix3d::Identity();
+  m.fit_velocity = true;
+  m.source += "; its velocity failed the time model: fitted from 0";
+  return m;
+}
+
 ReadoutMotion readout_motion_from_track(const LocalizerTrack& track, std::int64_t t_ns,
                                         const std::optional<ReadoutMotion>& sensor_rotation, const Camera& camera,
                                         const LocalizerOptions& opt,

@@ -18,6 +18,14 @@ std::vector<LocalizerTrack::LampSighting> lamp_sightings(const Camera& camera, c
                                                          const ReadoutMotion& rotation, std::int64_t timestamp_ns,
                                                          const LocalizerOptions& options);
 
+// Whether the motion's velocity is a new track's: fitted from the wide prior (0,
+// new_track_velocity_sigma_mps), three free parameters; not a measured one (the
+// sightings', the track's), which is a prior of its own.
+bool velocity_is_free(const ReadoutMotion& motion, const LocalizerOptions& options);
+
+// The motion with its measured velocity dropped: fitted from a new track's prior.
+ReadoutMotion with_velocity_refitted(ReadoutMotion motion, const LocalizerOptions& options);
+
 // The track's record of a localized frame: the pose at its lamps' mean readout time
 // and its covariance without the velocity's share (else a velocity that starts
 // uncertain would stay insignificant from frame to frame).
