@@ -227,11 +227,11 @@ TEST_CASE("dual: the dense backend's sources include no Ceres header", "[dual][r
   // the same in every build).
   const std::string root = VLCLOC_SOURCE_DIR;
   const std::regex include_re(R"(^\s*#\s*include\s*([<"])([^>"]+)[>"])");
-  std::vector<std::string> todo{"src/refinement.cpp", "src/refinement_prepare.cpp"};
+  std::vector<std::string> pending{"src/refinement.cpp", "src/refinement_prepare.cpp"};
   std::set<std::string> seen;
-  while (!todo.empty()) {
-    const std::string file = todo.back();
-    todo.pop_back();
+  while (!pending.empty()) {
+    const std::string file = pending.back();
+    pending.pop_back();
     if (!seen.insert(file).second) continue;
     std::istringstream in(dual_read_file(root + "/" + file));
     const std::string dir = file.substr(0, file.rfind('/') + 1);
@@ -242,9 +242,9 @@ TEST_CASE("dual: the dense backend's sources include no Ceres header", "[dual][r
       INFO(file << ": " << line);
       CHECK(name.rfind("ceres", 0) != 0);
       if (m[1] == "\"")
-        todo.push_back(dir + name);
+        pending.push_back(dir + name);
       else if (name.rfind("vlcloc/", 0) == 0)
-        todo.push_back("include/" + name);
+        pending.push_back("include/" + name);
     }
   }
   CHECK(seen.count("src/refinement_model.hpp") == 1);
