@@ -82,13 +82,18 @@ struct Evaluation {
 struct Workspace {
   Eigen::Matrix<double, Eigen::Dynamic, 6> B;
   Eigen::VectorXd r;
-  Eigen::Matrix<double, Eigen::Dynamic, 2> tau_r;
+  // A moving lamp's rows (sqrt(w) de/dq, r, tau r, tau^2 r): Hq and its three gradient
+  // moments are then one 6x9 GEMM, B^T A, instead of a GEMM, a GEMV and a second GEMM.
+  Eigen::Matrix<double, Eigen::Dynamic, 9> A;
   void reserve(const std::vector<LampData>& lamps) {
-    std::size_t n = 0;
-    for (const LampData& l : lamps) n = std::max(n, l.points.size());
+    std::size_t n = 0, n_moving = 0;
+    for (const LampData& l : lamps) {
+      n = std::max(n, l.points.size());
+      if (l.moving) n_moving = std::max(n_moving, l.points.size());
+    }
     B.resize(static_cast<Eigen::Index>(n), 6);
     r.resize(static_cast<Eigen::Index>(n));
-    tau_r.resize(static_cast<Eigen::Index>(n), 2);
+    A.resize(static_cast<Eigen::Index>(n_moving), 9);
   }
 };
 
@@ -111,26 +116,83 @@ void add_velocity_terms(const LampData& lamp, const Eigen::Matrix3d& R, const Ei
   ev->g.tail<3>().noalias() += Jq.leftCols<3>().transpose() * gt + J2.transpose() * gtt;
 }
 
-// A moving lamp's pose derivatives of its motion terms: d q(tau) / dx = Jq + tau J1 +
-// tau^2 J2 with J1, J2 those of q1 = entries(R^T W1 R) and q2 = entries(R^T W2 R). W1's
-// derivative in t is W2's in v (W is quadratic in t + v tau: conic_motion_velocity_
-// jacobian); W2 does not depend on t. Rotation columns as in conic_and_jacobian.
+// A moving lamp's motion terms at (t, R): q1, q2 (conic_motion_terms) and their pose
+// derivatives J1, J2, so that d q(tau) / dx = Jq + tau J1 + tau^2 J2. W1's derivative in t
+// is W2's in v (W is quadratic in t + v tau: conic_motion_velocity_jacobian); W2 does not
+// depend on t. Rotation columns as in conic_and_jacobian, with R^T W_k formed once.
 // The gradient takes them exactly (sum tau w b e and sum tau^2 w b e), the normal matrix
 // at the lamp's mean tau: with Jq alone the weakest direction of a two-lamp fit (where
 // a ~1% change of Jq is ~30%) converged linearly, 2-3x the iterations.
-void motion_jacobians(const LampData& lamp, const Eigen::Vector3d& t, const Eigen::Matrix3d& R,
-                      const Eigen::Vector3d& v, Mat6* J1, Mat6* J2) {
+struct MotionTerms {
+  Vec6 q1, q2;
+  Mat6 J1, J2;
+};
+
+void motion_terms(const LampData& lamp, const Eigen::Vector3d& t, const Eigen::Matrix3d& R, const Eigen::Vector3d& v,
+                  bool jacobians, MotionTerms* m) {
   Eigen::Matrix3d W1, W2;
   conic_motion_w(lamp, t, v, &W1, &W2);
-  J1->leftCols<3>() = conic_motion_velocity_jacobian(R, v);
-  J2->leftCols<3>().setZero();
-  const Eigen::Matrix3d Rt = R.transpose();
+  const Eigen::Matrix3d P1 = R.transpose() * W1, P2 = R.transpose() * W2;
+  m->q1 = entries(P1 * R);
+  m->q2 = entries(P2 * R);
+  if (!jacobians) return;
+  m->J1.leftCols<3>() = conic_motion_velocity_jacobian(R, v);
+  m->J2.leftCols<3>().setZero();
   for (int j = 0; j < 3; ++j) {
     const Eigen::Matrix3d S = skew(Eigen::Vector3d::Unit(j)) * R;
-    const Eigen::Matrix3d M1 = Rt * W1 * S, M2 = Rt * W2 * S;
-    J1->col(3 + j) = entries(M1 + M1.transpose());
-    J2->col(3 + j) = entries(M2 + M2.transpose());
+    const Eigen::Matrix3d M1 = P1 * S, M2 = P2 * S;
+    m->J1.col(3 + j) = entries(M1 + M1.transpose());
+    m->J2.col(3 + j) = entries(M2 + M2.transpose());
   }
+}
+
+// A moving lamp's share of the objective (evaluate): each point's conic at its own time,
+// q + tau (q1 + tau q2); with normal, its normal equations. False when a point's conic
+// gradient vanishes.
+bool add_moving_lamp(const LampData& lamp, const VelocityPrior& vel, double inv_sigma, double huber_k,
+                     const Eigen::Vector3d& t, const Eigen::Matrix3d& R, const Eigen::Vector3d& v, bool normal,
+                     double* rho_sum, Evaluation* ev, Workspace* ws) {
+  Vec6 q;
+  Mat6 Jq;
+  MotionTerms m;
+  conic_and_jacobian(lamp, t, R, &q, normal ? &Jq : nullptr);
+  motion_terms(lamp, t, R, v, normal, &m);
+  const Eigen::Index n = static_cast<Eigen::Index>(lamp.points.size());
+  Row6 de_dq;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    double e = 0.0, d = 0.0, w = 1.0;
+    const LinePoint& pt = lamp.points[static_cast<std::size_t>(i)];
+    const Vec6 qi = q + pt.tau_s * (m.q1 + pt.tau_s * m.q2);
+    if (!point_residual(pt, qi, inv_sigma, &e, &d, normal ? &de_dq : nullptr)) return false;
+    *rho_sum += huber_rho(e, huber_k, &w);
+    ev->sum_sq_px += d * d;
+    ev->max_abs_e = std::max(ev->max_abs_e, std::abs(e));
+    if (normal) {
+      const double sw = w == 1.0 ? 1.0 : std::sqrt(w), r = sw * e;
+      ws->A.row(i).head<6>() = sw * de_dq;
+      ws->A(i, 6) = r;
+      ws->A(i, 7) = pt.tau_s * r;
+      ws->A(i, 8) = (pt.tau_s * pt.tau_s) * r;
+    }
+  }
+  if (!normal) return true;
+  // Column by column (matrix-vector products, no packing; Hq's upper triangle only):
+  // on 200 points ~2x faster than the GEMM B^T A, which packs both operands.
+  const auto A = ws->A.topRows(n);
+  Mat6 Hq;
+  for (int j = 0; j < 6; ++j) {
+    Hq.col(j).head(j + 1).noalias() = A.leftCols(j + 1).transpose() * A.col(j);
+    Hq.row(j).head(j) = Hq.col(j).head(j).transpose();
+  }
+  Eigen::Matrix<double, 6, 3> G;
+  for (int j = 0; j < 3; ++j) G.col(j).noalias() = A.leftCols<6>().transpose() * A.col(6 + j);
+  const Vec6 gq = G.col(0), gt = G.col(1), gtt = G.col(2);
+  const double tau = lamp.mean_tau_s;
+  const Mat6 Jm = Jq + tau * m.J1 + (tau * tau) * m.J2;
+  ev->H.topLeftCorner<6, 6>().noalias() += Jm.transpose() * Hq * Jm;
+  ev->g.head<6>().noalias() += Jq.transpose() * gq + m.J1.transpose() * gt + m.J2.transpose() * gtt;
+  if (vel.fit) add_velocity_terms(lamp, R, v, Jq, Jm, Hq, gt, gtt, ev);
+  return true;
 }
 
 // huber_k: threshold on the whitened distance (infinity: plain least squares).
@@ -162,17 +224,18 @@ bool evaluate(const std::vector<LampData>& lamps, const Priors& priors, const Ve
       }
       continue;
     }
-    Vec6 q, q1, q2;
+    if (lamp.moving) {
+      if (!add_moving_lamp(lamp, vel, inv_sigma, huber_k, t, R, lv, normal, &rho_sum, &ev, ws)) return false;
+      continue;
+    }
+    Vec6 q;
     Mat6 Jq;
     conic_and_jacobian(lamp, t, R, &q, normal ? &Jq : nullptr);
-    if (lamp.moving) conic_motion_terms(lamp, t, R, lv, &q1, &q2);
-    const bool velocity_terms = normal && lamp.moving;
     const Eigen::Index n = static_cast<Eigen::Index>(lamp.points.size());
     Row6 de_dq;
     for (Eigen::Index i = 0; i < n; ++i) {
       double e = 0.0, d = 0.0, w = 1.0;
-      const LinePoint& pt = lamp.points[static_cast<std::size_t>(i)];
-      if (!point_residual(pt, conic_at_point(lamp, pt, q, q1, q2), inv_sigma, &e, &d, normal ? &de_dq : nullptr))
+      if (!point_residual(lamp.points[static_cast<std::size_t>(i)], q, inv_sigma, &e, &d, normal ? &de_dq : nullptr))
         return false;
       rho_sum += huber_rho(e, huber_k, &w);
       ev.sum_sq_px += d * d;
@@ -181,26 +244,13 @@ bool evaluate(const std::vector<LampData>& lamps, const Priors& priors, const Ve
         const double sw = w == 1.0 ? 1.0 : std::sqrt(w);
         ws->B.row(i) = sw * de_dq;
         ws->r[i] = sw * e;
-        if (velocity_terms) ws->tau_r.row(i) << pt.tau_s * ws->r[i], (pt.tau_s * pt.tau_s) * ws->r[i];
       }
     }
     if (normal) {
       const Mat6 Hq = ws->B.topRows(n).transpose() * ws->B.topRows(n);
       const Vec6 gq = ws->B.topRows(n).transpose() * ws->r.head(n);
-      if (velocity_terms) {
-        const Eigen::Matrix<double, 6, 2> G = ws->B.topRows(n).transpose() * ws->tau_r.topRows(n);
-        const Vec6 gt = G.col(0), gtt = G.col(1);
-        Mat6 J1, J2;
-        motion_jacobians(lamp, t, R, lv, &J1, &J2);
-        const double tau = lamp.mean_tau_s;
-        const Mat6 Jm = Jq + tau * J1 + (tau * tau) * J2;
-        ev.H.topLeftCorner<6, 6>().noalias() += Jm.transpose() * Hq * Jm;
-        ev.g.head<6>().noalias() += Jq.transpose() * gq + J1.transpose() * gt + J2.transpose() * gtt;
-        if (vel.fit) add_velocity_terms(lamp, R, lv, Jq, Jm, Hq, gt, gtt, &ev);
-      } else {
-        ev.H.topLeftCorner<6, 6>().noalias() += Jq.transpose() * Hq * Jq;
-        ev.g.head<6>().noalias() += Jq.transpose() * gq;
-      }
+      ev.H.topLeftCorner<6, 6>().noalias() += Jq.transpose() * Hq * Jq;
+      ev.g.head<6>().noalias() += Jq.transpose() * gq;
     }
   }
   double prior_sq = 0.0;

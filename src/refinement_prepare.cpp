@@ -50,8 +50,6 @@ const char* prepare_centre(const Camera& camera, const LampObservation& obs, con
 // Points the turn puts behind the camera are dropped. `fit_velocity`: the lamp is moving
 // whatever the motion's velocity (the fit may move it).
 void move_to_frame_time(const ReadoutMotion& motion, bool fit_velocity, LampData* lamp) {
-  std::vector<LinePoint> kept;
-  kept.reserve(lamp->points.size());
   double tau_sum = 0.0, tau_min = 0.0, tau_max = 0.0;
   for (std::size_t i = 0; i < lamp->points.size(); ++i) {
     const double tau = lamp->points[i].tau_s;
@@ -59,21 +57,22 @@ void move_to_frame_time(const ReadoutMotion& motion, bool fit_velocity, LampData
     tau_max = i == 0 ? tau : std::max(tau_max, tau);
   }
   const detail::LocalRotation rotation(motion, 0.5 * (tau_min + tau_max), 0.5 * (tau_max - tau_min));
+  std::size_t kept = 0;  // the points kept, compacted in place
   for (LinePoint p : lamp->points) {
     const Eigen::Matrix3d R_rel = rotation.at(p.tau_s);
     const Eigen::Vector3d b3 = R_rel * p.b.homogeneous();
     if (!(b3.z() > 1e-9)) continue;
-    const Eigen::Vector2d b_new = b3.head<2>() / b3.z();
-    Eigen::Matrix<double, 2, 3> dpi;
-    dpi << 1.0, 0.0, -b_new.x(), 0.0, 1.0, -b_new.y();
-    const Eigen::Matrix2d J = (dpi * R_rel.leftCols<2>()) / b3.z();
+    // pi(x) = x.xy / x.z: d pi / dx = (I2, -b') / x.z, so J = (R_rel[0:2, 0:2] - b' R_rel[2, 0:2]) / x.z.
+    const double inv_z = 1.0 / b3.z();
+    const Eigen::Vector2d b_new = b3.head<2>() * inv_z;
+    const Eigen::Matrix2d J = (R_rel.topLeftCorner<2, 2>() - b_new * R_rel.block<1, 2>(2, 0)) * inv_z;
     p.b = b_new;
     p.Mt = p.Mt * J.transpose();
     tau_sum += p.tau_s;
-    kept.push_back(p);
+    lamp->points[kept++] = p;
   }
-  lamp->points = std::move(kept);
-  lamp->mean_tau_s = lamp->points.empty() ? 0.0 : tau_sum / static_cast<double>(lamp->points.size());
+  lamp->points.resize(kept);
+  lamp->mean_tau_s = kept == 0 ? 0.0 : tau_sum / static_cast<double>(kept);
   lamp->moving = fit_velocity || !motion.velocity_mps.isZero(0.0);
   lamp->velocity = motion.velocity_mps;
 }
@@ -185,25 +184,36 @@ std::optional<Pose> closed_form_of(const Eigen::Matrix3d& K, const std::vector<L
   return s.map_from_cam;
 }
 
-// A moving lamp's rim point, seen from t + v tau (its line's time), as the camera at
-// t + v tau_m (the lamp's mean time) would see it: the ray (b, 1) meets the lamp's plane
-// at depth s = (c_z - t_z - v_z tau) / (R (b, 1))_z, the rim point is X = s (b, 1) in the
-// camera, and from t + v tau_m it is X + R^T v (tau - tau_m). `at` gives R, t: an
+// A moving lamp's rim points, seen from t + v tau (their lines' time), as the camera at
+// t + v tau_m (the lamp's mean time) would see them: the ray (b, 1) meets the lamp's plane
+// at depth s = (c_z - t_z - v_z tau) / m_z, m = R (b, 1), the rim point is X = s (b, 1) in
+// the camera, and from t + v tau_m it is X + R^T v (tau - tau_m). `at` gives R, t: an
 // estimate is enough (the correction is ~1 px at 1 m/s; a pose 5 cm off at 2 m changes it
 // by ~3%). b unchanged where the geometry does not hold (e.g. a start above the lamps).
-Eigen::Vector2d seen_at_mean_time(const LampData& lamp, const LinePoint& p, const Pose& at) {
-  const Eigen::Vector3d ray = p.b.homogeneous();
-  const double mz = (at.R * ray).z();
-  const double s = (lamp.center.z() - at.t.z() - lamp.velocity.z() * p.tau_s) / mz;
-  const Eigen::Vector3d X = s * ray + at.R.transpose() * lamp.velocity * (p.tau_s - lamp.mean_tau_s);
-  if (!(mz > 0.0) || !(s > 0.0) || !(X.z() > 0.0)) return p.b;
-  return X.head<2>() / X.z();
-}
+class MeanTimeView {
+ public:
+  MeanTimeView(const LampData& lamp, const Pose& at)
+      : lamp_(lamp), up_(at.R.row(2)), shift_(at.R.transpose() * lamp.velocity), height_(lamp.center.z() - at.t.z()) {}
+  // With X m_z = h (b, 1) + m_z (tau - tau_m) R^T v, h = m_z s: one division.
+  Eigen::Vector2d operator()(const LinePoint& p) const {
+    const double mz = up_.dot(p.b.homogeneous());
+    const double h = height_ - lamp_.velocity.z() * p.tau_s;
+    const Eigen::Vector3d Xm = h * p.b.homogeneous() + (mz * (p.tau_s - lamp_.mean_tau_s)) * shift_;
+    if (!(mz > 0.0) || !(h > 0.0) || !(Xm.z() > 0.0)) return p.b;
+    return Xm.head<2>() / Xm.z();
+  }
+
+ private:
+  const LampData& lamp_;
+  Eigen::RowVector3d up_;
+  Eigen::Vector3d shift_;
+  double height_;
+};
 
 // The lamps as the closed forms take them: a conic fitted to each lamp's undistorted
 // points (ideal pixels). A moving lamp (its points turned to the frame time already) is
 // moved by -velocity * its mean time and its points are first moved to that time
-// (seen_at_mean_time, depths from `at`): the translation across its own lines (~1 px at
+// (MeanTimeView, depths from `at`): the translation across its own lines (~1 px at
 // 1 m/s, ~3 ms) shears the fitted conic otherwise, and the start then fits the rims at
 // ~0.8 px rms where a still camera's fits them at the noise (0.3 px; bench_refinement's
 // moving cases), which costs the tilt-held stage 1 and iterations.
@@ -215,9 +225,12 @@ std::vector<LampObservation> closed_form_input(const Eigen::Matrix3d& K, const s
   for (const LampData& lamp : data) {
     if (lamp.centre) continue;  // the closed forms take conics
     px.clear();
-    for (const LinePoint& p : lamp.points) {
-      const Eigen::Vector2d b = lamp.moving ? seen_at_mean_time(lamp, p, at) : p.b;
-      px.push_back((K * b.homogeneous()).hnormalized());
+    // K's last row is (0, 0, 1) (validate): the ideal pixel is the product's first two rows.
+    if (lamp.moving) {
+      const MeanTimeView seen_at_mean_time(lamp, at);
+      for (const LinePoint& p : lamp.points) px.push_back((K * seen_at_mean_time(p).homogeneous()).head<2>());
+    } else {
+      for (const LinePoint& p : lamp.points) px.push_back((K * p.b.homogeneous()).head<2>());
     }
     const auto conic = fit_conic_direct(px);
     if (!conic) continue;
