@@ -58,7 +58,8 @@ void move_to_frame_time(const ReadoutMotion& motion, bool fit_velocity, LampData
   }
   const detail::LocalRotation rotation(motion, 0.5 * (tau_min + tau_max), 0.5 * (tau_max - tau_min));
   std::size_t kept = 0;  // the points kept, compacted in place
-  for (LinePoint p : lamp->points) {
+  for (std::size_t i = 0; i < lamp->points.size(); ++i) {
+    const LinePoint& p = lamp->points[i];
     const Eigen::Matrix3d R_rel = rotation.at(p.tau_s);
     const Eigen::Vector3d b3 = R_rel * p.b.homogeneous();
     if (!(b3.z() > 1e-9)) continue;
@@ -66,10 +67,13 @@ void move_to_frame_time(const ReadoutMotion& motion, bool fit_velocity, LampData
     const double inv_z = 1.0 / b3.z();
     const Eigen::Vector2d b_new = b3.head<2>() * inv_z;
     const Eigen::Matrix2d J = (R_rel.topLeftCorner<2, 2>() - b_new * R_rel.block<1, 2>(2, 0)) * inv_z;
-    p.b = b_new;
-    p.Mt = p.Mt * J.transpose();
-    tau_sum += p.tau_s;
-    lamp->points[kept++] = p;
+    const Eigen::Matrix2d Mt_new = p.Mt * J.transpose();
+    const double tau = p.tau_s;
+    LinePoint& out = lamp->points[kept++];  // kept <= i: p is read before out is written
+    out.b = b_new;
+    out.Mt = Mt_new;
+    out.tau_s = tau;
+    tau_sum += tau;
   }
   lamp->points.resize(kept);
   lamp->mean_tau_s = kept == 0 ? 0.0 : tau_sum / static_cast<double>(kept);
