@@ -266,7 +266,10 @@ void collect_sightings(SurveyRun& run) {
         freq[j].push_back(d.frequency_hz);
         duty[j].push_back(d.duty_cycle);
       }
-      if (d.on_border || !d.conic_undistorted || static_cast<int>(d.rim_points_px.size()) < opt.min_rim_points)
+      // A lamp read over its halo (conic_usable false) has rim points that are no disk's
+      // outline: the fit would take them as one (11 px rms on hard's saturated lamps).
+      if (d.on_border || !d.conic_usable || !d.conic_undistorted ||
+          static_cast<int>(d.rim_points_px.size()) < opt.min_rim_points)
         continue;
       Sighting s;
       s.frame = i;

@@ -14,6 +14,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -29,6 +30,12 @@ namespace {
 // it, D the distance to the prior position, sigma_px = 0.5 px for the centre's
 // image. The radius: the rim points cast onto the plane z = c_z, their median
 // distance from the centre, median over frames.
+// The image of the lamp's centre in a sighting seen from `pose`: the pole of the
+// horizon line with respect to its conic (ideal pixels).
+std::optional<Eigen::Vector2d> observed_centre_px(const Camera& cam, const Sighting& s, const Pose& pose) {
+  return pole(s.conic, vanishing_line(cam.K, pose.R.transpose() * Eigen::Vector3d::UnitZ()));
+}
+
 bool triangulate(const Camera& cam, const std::vector<const Sighting*>& ss, const std::vector<Pose>& poses,
                  const Lamp& prior, double prior_sigma_m, Eigen::Vector3d* c, double* r) {
   Eigen::Matrix3d A = Eigen::Matrix3d::Identity() / (prior_sigma_m * prior_sigma_m);
@@ -39,8 +46,7 @@ bool triangulate(const Camera& cam, const std::vector<const Sighting*>& ss, cons
   int rays = 0;
   for (std::size_t k = 0; k < ss.size(); ++k) {
     const Pose& P = poses[k];
-    const Eigen::Vector3d n_cam = P.R.transpose() * Eigen::Vector3d::UnitZ();
-    const auto px = pole(ss[k]->conic, vanishing_line(cam.K, n_cam));
+    const auto px = observed_centre_px(cam, *ss[k], P);
     if (!px) continue;
     Eigen::Vector3d d = P.R * (Kinv * px->homogeneous());
     if (!(d.z() > 0.0)) continue;  // the lamp is above the camera
@@ -75,17 +81,58 @@ bool triangulate(const Camera& cam, const std::vector<const Sighting*>& ss, cons
   return std::isfinite(*r) && *r > 0.0;
 }
 
-// Each unknown lamp triangulated from the current poses.
-void triangulate_unknowns(SurveyRun& run) {
+// The worst sighting of a lamp triangulated at c, when its centre lies farther from
+// c's image than the lamp's image radius in that sighting: two lamps' images cannot
+// overlap, so it is another lamp or a reflection read as this one (the decoder's
+// wrong IDs on hard's distractors). -1: none.
+int worst_stray(const Camera& cam, const std::vector<const Sighting*>& ss, const std::vector<Pose>& poses,
+                const Eigen::Vector3d& c) {
+  int worst = -1;
+  double worst_ratio = 1.0;
+  for (std::size_t k = 0; k < ss.size(); ++k) {
+    const auto px = observed_centre_px(cam, *ss[k], poses[k]);
+    const auto e = ellipse_from_conic(ss[k]->conic);
+    const Eigen::Vector3d q = cam.K * (poses[k].R.transpose() * (c - poses[k].t));
+    if (!px || !e || !(q.z() > 1e-9) || !(e->semi_major_px > 0.0)) continue;
+    const double ratio = (q.hnormalized() - *px).norm() / e->semi_major_px;
+    if (ratio > worst_ratio) {
+      worst_ratio = ratio;
+      worst = static_cast<int>(k);
+    }
+  }
+  return worst;
+}
+
+// Each unknown lamp triangulated from the current poses. With drop_strays, the
+// sightings that cannot be the lamp (worst_stray) are left out of the fit one at a
+// time, worst first, each time triangulating again, while min_frames remain.
+void triangulate_unknowns(SurveyRun& run, bool drop_strays) {
+  std::vector<const Sighting*> strays;
   for (std::size_t j = 0; j < run.nl; ++j) {
     if (!run.unknown[j]) continue;
+    std::vector<const Sighting*>& ss = run.by_lamp[j];
     std::vector<Pose> poses;
-    for (const Sighting* s : run.by_lamp[j]) poses.push_back(*run.res.poses[s->frame]);
+    for (const Sighting* s : ss) poses.push_back(*run.res.poses[s->frame]);
     Eigen::Vector3d c;
     double r = 0.0;
-    if (triangulate(run.ds.camera, run.by_lamp[j], poses, run.prior.lamps[j], run.opt.prior_position_sigma_m, &c, &r))
+    while (triangulate(run.ds.camera, ss, poses, run.prior.lamps[j], run.opt.prior_position_sigma_m, &c, &r)) {
       run.lamp_x[j] = {c.x(), c.y(), c.z(), r};
+      if (!drop_strays || static_cast<int>(ss.size()) <= run.opt.min_frames) break;
+      const int k = worst_stray(run.ds.camera, ss, poses, c);
+      if (k < 0) break;
+      strays.push_back(ss[static_cast<std::size_t>(k)]);
+      ss.erase(ss.begin() + k);
+      poses.erase(poses.begin() + k);
+    }
   }
+  if (strays.empty()) return;
+  auto& u = run.used;
+  u.erase(std::remove_if(u.begin(), u.end(),
+                         [&](const Sighting* s) { return std::find(strays.begin(), strays.end(), s) != strays.end(); }),
+          u.end());
+  run.say(std::to_string(strays.size()) +
+          " sightings left out: their centre lies more than the lamp's image radius from where its other sightings "
+          "put it (another lamp or a reflection read as it)");
 }
 
 // The image of a lamp's centre as a function of the pose (6) and the lamp (4), in
@@ -168,7 +215,7 @@ void refine_start_poses(SurveyRun& run, int round) {
       ++refined;
     }
   }
-  triangulate_unknowns(run);
+  triangulate_unknowns(run, round == 2);  // round 2: the poses are on the rims, to a pixel
   run.say("start, round " + std::to_string(round) + ": " + std::to_string(refined) +
           " poses refined on the current map, unknown lamps triangulated again");
 }
@@ -204,10 +251,10 @@ void drop_missed_frames(SurveyRun& run) {
 // without ground truth, those poses (solved on the prior map, centimetres off) are
 // first brought in by the centres' fit, then refined on the rims twice.
 void start_values(SurveyRun& run) {
-  triangulate_unknowns(run);
+  triangulate_unknowns(run, run.use_gt);  // ground-truth poses: the rays meet to a pixel
   if (run.use_gt) return;
   fit_centres(run);
-  triangulate_unknowns(run);
+  triangulate_unknowns(run, false);
   for (int round = 1; round <= 2; ++round) refine_start_poses(run, round);
   drop_missed_frames(run);
 }

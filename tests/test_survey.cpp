@@ -207,6 +207,42 @@ TEST_CASE("survey: a lamp never seen is left as it was, and said so", "[survey]"
   CHECK(l.why.find("never") != std::string::npos);
 }
 
+TEST_CASE("survey: sightings of another lamp read as this one are left out", "[survey]") {
+  if (!survey_available()) {
+    WARN("built without Ceres: survey_dataset is unavailable");
+    return;
+  }
+  // A code used twice (a lamp of another room, or a reflection carrying it): the walk
+  // is rendered with a seventh lamp that blinks as L1, 1.6 m from it, which the map
+  // does not have. The decoder reads it as L1 wherever it is seen.
+  SimulationScene scene = small_walk();
+  Lamp twin = scene.leds.lamps[0];
+  twin.id = "TWIN";
+  twin.position_m = Eigen::Vector3d(0.8, 0.4, 2.6) + Eigen::Vector3d(0.8, 0.0, 0.0);
+  scene.leds.lamps.push_back(twin);
+  const fs::path dir = scratch("twin");
+  simulate_dataset(scene, dir.string(), 11);
+  Dataset ds = read_dataset(dir.string());
+  const LedMap truth = fixture().truth;  // the six lamps, without the twin
+  ds.leds = perturbed(truth, 5);
+  std::vector<std::string> said;
+  SurveyOptions o;
+  o.threads = 2;
+  o.log = [&](const std::string& m) { said.push_back(m); };
+  const SurveyResult r = survey_dataset(ds, o);
+  fs::remove_all(dir);
+  REQUIRE(r.ok());
+  const LampSurvey& l1 = r.lamps[0];
+  REQUIRE(l1.status == LampSurveyStatus::kSurveyed);
+  // The twin was read as L1 in frames where L1 is out of view or beside it.
+  CHECK(l1.frames.size() > static_cast<std::size_t>(l1.frames_used));
+  const double e = (l1.surveyed.position_m - truth.lamps[0].position_m).norm();
+  INFO("L1 error " << e << " m, " << l1.frames.size() << " frames seen, " << l1.frames_used << " used");
+  CHECK(e < 0.010);
+  CHECK(std::any_of(said.begin(), said.end(),
+                    [](const std::string& m) { return m.find("left out") != std::string::npos; }));
+}
+
 TEST_CASE("survey without ground truth: two anchors and the angle sensor", "[survey]") {
   if (!survey_available()) {
     WARN("built without Ceres: survey_dataset is unavailable");
