@@ -555,22 +555,24 @@ TEST_CASE("a 6000x4000 phone JPEG: lamps of 20-50 px with 2-5 periods, distracto
   }
 }
 
-TEST_CASE("a reflection carrying a lamp's code, the lamp itself out of view, is not read as that lamp") {
-  // The misread the accuracy bench found (docs/decoding.md): the reflection carries
-  // the PWM of map lamp L5 while L5 itself is not in the frame, so no duplicate
-  // rule can demote it. Here the reflection is sharp (a glass panel: no extra
-  // blur), so only its brightness tells it from a lamp.
+// A reflection carrying the PWM of a map lamp that is itself out of view, so that no
+// duplicate rule can demote it. It is sharp (a glass panel: no extra blur), so only
+// its brightness tells it from a lamp. lamp_brightness and reflection_brightness are
+// fractions of full scale (> 1: the lamps clip).
+static void check_reflection_read_as_dim(double lamp_brightness, double reflection_brightness) {
   std::mt19937_64 rng(21);
   DecoderSceneOptions o;
   o.radius_px = 30.0;
   o.periods = 3.0;
   o.distortion = false;
   o.blur_sigma_px = 0.8;
+  o.lamp_brightness = lamp_brightness;
   DecoderScene s = make_decoder_scene(rng, o);
   const Distractor* rf = nullptr;
   for (Distractor& d : s.render.distractors)
     if (d.kind == Distractor::Kind::kReflection) {
       d.blur_sigma_px = 0.3;
+      d.brightness = reflection_brightness;
       rf = &d;
     }
   REQUIRE(rf != nullptr);
@@ -596,7 +598,7 @@ TEST_CASE("a reflection carrying a lamp's code, the lamp itself out of view, is 
   const DetectedLamp* a = near_reflection(after);
   REQUIRE(b != nullptr);
   REQUIRE(a != nullptr);
-  // Its stripes do read as the lamp's code: without the brightness test it is "L5".
+  // Its stripes do read as the lamp's code: without the brightness test it is that lamp.
   CHECK(b->map_index == std::optional<std::size_t>(src));
   CHECK_FALSE(a->map_index.has_value());
   CHECK(a->reason == Reason::kOutlier);
@@ -607,6 +609,17 @@ TEST_CASE("a reflection carrying a lamp's code, the lamp itself out of view, is 
   REQUIRE(sc.lamps >= 4);
   CHECK(sc.correct == sc.lamps);
   CHECK(sc.wrong == 0);
+}
+
+TEST_CASE("a reflection carrying a lamp's code, the lamp itself out of view, is not read as that lamp") {
+  // The misread the accuracy bench found (docs/decoding.md).
+  check_reflection_read_as_dim(0.9, 0.35);
+}
+
+TEST_CASE("a reflection of a lamp that clips is compared with the lamps' extrapolated level") {
+  // hard's distractors: lamps 1.5x over full scale and a reflection at a third of that,
+  // half the clip level. Against the lamps' plateaus it would pass the 0.5 ratio.
+  check_reflection_read_as_dim(1.5, 0.5);
 }
 
 TEST_CASE("small lamps with short periods: the stripe ID test identifies more, never wrongly") {

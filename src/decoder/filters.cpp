@@ -55,24 +55,28 @@ void reject_dim(DecodeResult& res, const DecoderOptions& o, const std::vector<La
   // on-level to compare (its stripes are read on the halo): it is neither tested
   // nor a reference (a reflection of it is caught as a duplicate ID).
   const auto comparable = [](const DetectedLamp& L) { return L.map_index && L.conic_usable; };
-  // The level the image shows: a saturated lamp's on-level is the stripe model's
-  // extrapolation above the clip, which the clipped plateaus leave loose (lamps of
-  // one radiance at 5-20x full scale read on-levels over 2x apart: docs/decoding.md,
-  // step 6), so it is known only to reach its plateau. Capped there, a saturated lamp
-  // is never dimmer than a lamp the sensor measured, and a reflection is still
-  // compared with the level its lamp is known to have.
-  const auto level = [&](std::size_t i) {
+  // A saturated lamp's on-level is the stripe model's extrapolation above the clip,
+  // which the clipped plateaus leave loose (lamps of one radiance at 5-20x full scale
+  // read on-levels over 2x apart: docs/decoding.md, step 6). So a saturated blob is
+  // compared at its plateau with the others at theirs: it is never dimmer than a lamp
+  // the sensor clipped too. An unclipped blob among saturated lamps is compared with
+  // their extrapolated levels: lamps of one map have one radiance, so where they clip
+  // a lamp of the map does too, and a reflection at a third of a lamp 1.5x over full
+  // scale (hard's distractors) reads half the plateau but a third of the lamp.
+  const auto saturated = [&](std::size_t i) { return i < light.size() && light[i].saturated; };
+  const auto level = [&](std::size_t i, bool at_plateau) {
     const double on = res.lamps[i].on_level;
-    return i < light.size() && light[i].saturated ? std::min(on, light[i].brightness) : on;
+    return at_plateau && saturated(i) ? std::min(on, light[i].brightness) : on;
   };
   std::vector<bool> dim(res.lamps.size(), false);
   for (std::size_t i = 0; i < res.lamps.size(); ++i) {
     if (!comparable(res.lamps[i])) continue;
+    const bool at_plateau = saturated(i);
     std::vector<double> others;
     for (std::size_t j = 0; j < res.lamps.size(); ++j)
-      if (j != i && comparable(res.lamps[j])) others.push_back(level(j));
+      if (j != i && comparable(res.lamps[j])) others.push_back(level(j, at_plateau));
     if (others.empty()) continue;
-    dim[i] = level(i) < o.min_brightness_ratio * median_of(others);
+    dim[i] = level(i, at_plateau) < o.min_brightness_ratio * median_of(others);
   }
   for (std::size_t i = 0; i < res.lamps.size(); ++i) {
     if (!dim[i]) continue;
