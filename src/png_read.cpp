@@ -13,6 +13,9 @@
 #ifdef VLCLOC_HAVE_LIBDEFLATE
 #include <libdeflate.h>
 #endif
+#ifdef __SSE2__
+#include <emmintrin.h>
+#endif
 
 namespace vlcloc::detail {
 
@@ -48,11 +51,29 @@ bool unfilter(std::uint8_t type, const std::uint8_t* in, std::uint8_t* out, cons
       std::memcpy(out, in, n);
       return true;
     case 1:  // Sub
-      for (std::size_t i = 0; i < B && i < n; ++i) out[i] = in[i];
       if constexpr (B == 1) {
-        std::uint8_t a = n ? out[0] : 0;
-        for (std::size_t i = 1; i < n; ++i) out[i] = a = static_cast<std::uint8_t>(in[i] + a);
+        // A running sum mod 256 (OpenCV's writer filters every grey row so). SSE2: 16
+        // bytes at a time by a log-step prefix sum in the register plus the block
+        // before's last byte, ~4x the scalar chain of one add per byte.
+        std::size_t i = 0;
+#ifdef __SSE2__
+        __m128i carry = _mm_setzero_si128();  // every lane: out[i - 1]
+        for (; i + 16 <= n; i += 16) {
+          __m128i x = _mm_loadu_si128(reinterpret_cast<const __m128i*>(in + i));
+          x = _mm_add_epi8(x, _mm_slli_si128(x, 1));
+          x = _mm_add_epi8(x, _mm_slli_si128(x, 2));
+          x = _mm_add_epi8(x, _mm_slli_si128(x, 4));
+          x = _mm_add_epi8(x, _mm_slli_si128(x, 8));
+          x = _mm_add_epi8(x, carry);
+          _mm_storeu_si128(reinterpret_cast<__m128i*>(out + i), x);
+          const __m128i last = _mm_srli_si128(x, 15);  // byte 15 to lane 0, then to every lane
+          carry = _mm_shuffle_epi32(_mm_shufflelo_epi16(_mm_unpacklo_epi8(last, last), 0), 0);
+        }
+#endif
+        std::uint8_t a = i ? out[i - 1] : 0;
+        for (; i < n; ++i) out[i] = a = static_cast<std::uint8_t>(in[i] + a);
       } else {
+        for (std::size_t i = 0; i < B && i < n; ++i) out[i] = in[i];
         for (std::size_t i = B; i < n; ++i) out[i] = static_cast<std::uint8_t>(in[i] + out[i - B]);
       }
       return true;

@@ -389,7 +389,7 @@ TEST_CASE("still kinds: JPEG, TIFF, colour and 16-bit frames localize", "[replay
 }
 
 TEST_CASE("read_image: the same pixels as OpenCV's imread, as stored and grey") {
-  // libspng's fast path (when built with it) against OpenCV's libpng, and the
+  // vlcloc's PNG reader (when built with libdeflate) against OpenCV's libpng, and the
   // grey read against the decoder's own BGR2GRAY, on PNG/JPEG/TIFF of every depth and layout.
   TempDir t;
   std::mt19937 rng(3);
@@ -434,4 +434,24 @@ TEST_CASE("read_image: the same pixels as OpenCV's imread, as stored and grey") 
   const std::string p = (t.path / "pal.png").string();
   REQUIRE(cv::imwrite(p, pal, {cv::IMWRITE_PNG_BILEVEL, 1}));
   CHECK(cv::norm(as_mat(read_image(p)), cv::imread(p, cv::IMREAD_UNCHANGED), cv::NORM_INF) == 0.0);
+}
+
+TEST_CASE("read_image: grey rows of every width, as OpenCV's writer filters them (Sub)") {
+  // The Sub filter's vector path runs in blocks of 16 bytes with a scalar tail: every
+  // width 1-40, and a frame's, with random pixels, against libpng (cv::imread).
+  TempDir t;
+  std::mt19937 rng(7);
+  std::uniform_int_distribution<int> u(0, 255);
+  std::vector<int> widths;
+  for (int w = 1; w <= 40; ++w) widths.push_back(w);
+  widths.push_back(1920);
+  for (const int w : widths) {
+    cv::Mat m(5, w, CV_8UC1);
+    for (int y = 0; y < m.rows; ++y)
+      for (int x = 0; x < w; ++x) m.at<std::uint8_t>(y, x) = static_cast<std::uint8_t>(u(rng));
+    const std::string p = (t.path / ("w" + std::to_string(w) + ".png")).string();
+    REQUIRE(cv::imwrite(p, m));
+    INFO("width " << w);
+    CHECK(cv::norm(as_mat(read_image(p)), cv::imread(p, cv::IMREAD_UNCHANGED), cv::NORM_INF) == 0.0);
+  }
 }
