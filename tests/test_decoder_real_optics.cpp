@@ -16,8 +16,10 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
+#include <vector>
 
 using namespace vlcloc;
 using namespace vlcloc::testing;
@@ -220,4 +222,63 @@ TEST_CASE("saturated lamps of one map are not read as dim: their on-level above 
   INFO(at_core << " detections at a lamp's core, " << dim << " rejected as dim");
   CHECK(at_core >= 40);
   CHECK(dim == 0);
+}
+
+TEST_CASE("bare LEDs in their halo: centre, duty and frequency read on the halo match the renderer's truth",
+          "[decoder][real_optics]") {
+  // Six frames of the benchmark's class-2 stream (real_optics_accuracy seed 1, class
+  // 2: frames 2, 4, 10, 13, 26, 29), replayed from its seeds, where the halo reading
+  // had failed for three causes:
+  //   - the ambient, the median around the search component, lay inside the glow
+  //     (2-14 grey levels high): line levels biased towards the off level, the duty
+  //     read 0.09-0.12 low (frames 4, 29), beyond the map's tolerance;
+  //   - free line levels absorbed the envelope's fall-off along the readout axis:
+  //     with one band across the core the centre stopped 8-10 px off (frames 13, 26);
+  //   - another source's light in the disk's outer bins (a window, a neighbour's
+  //     glow) kept far lines "lit" and their levels in the profile (frames 2, 10).
+  // Every lamp the benchmark scores is identified at its core, and its features are
+  // those of the render: duty within the map's tolerance, frequency within 1%.
+  std::mt19937_64 rng(1 * 1000003ull + static_cast<unsigned>(OpticsClass::kBareLed));
+  const std::vector<int> frames = {2, 4, 10, 13, 26, 29};
+  Score s;
+  std::vector<double> centre_err_r;  // centre error / core radius
+  int checked = 0;
+  for (int k = 0; k <= frames.back(); ++k) {
+    OpticsSceneOptions o;
+    o.cls = OpticsClass::kBareLed;
+    o.readout = k % 2 == 0 ? Readout::kRows : Readout::kColumns;
+    o.phone = (k / 2) % 2 == 0;
+    const OpticsScene os = make_optics_scene(rng, o);
+    const DecoderScene& sc = os.scene;
+    const std::uint64_t render_seed = rng();
+    if (std::find(frames.begin(), frames.end(), k) == frames.end()) continue;
+    const RenderedFrame fr = render_frame(sc.camera, sc.map, sc.map_from_cam, 0.0, sc.render, render_seed);
+    const DecodeResult res = StripeDecoder(sc.camera, sc.map).decode(fr.image.view());
+    score(fr, sc.camera, sc.render, res, s);
+    for (const LampTruth& t : fr.lamps) {
+      if (!t.visible || t.on_border || t.ellipse.semi_major_px < 12.0 || lit_periods(t) < 2.0) continue;
+      for (const DetectedLamp& L : res.lamps) {
+        const double d = (L.ellipse.center_px - t.ellipse.center_px).norm();
+        if (!L.map_index || *L.map_index != t.map_index || d > 0.3 * t.ellipse.semi_major_px) continue;
+        INFO("frame " << k << " " << t.id << ": f " << L.frequency_hz << " (true " << t.frequency_hz << "), duty "
+                      << L.duty_cycle << " (" << t.duty_cycle << "), centre " << d << " px off");
+        CHECK(std::abs(L.duty_cycle - t.duty_cycle) < 0.08);
+        CHECK(std::abs(L.frequency_hz / t.frequency_hz - 1.0) < 0.01);
+        centre_err_r.push_back(d / t.ellipse.semi_major_px);
+        ++checked;
+      }
+    }
+  }
+  INFO(s.identified << " of " << s.scored << " identified at their core, " << s.off_centre << " off-centre");
+  CHECK(s.scored >= 40);
+  CHECK(s.identified == s.scored);
+  CHECK(checked == s.scored);
+  CHECK(s.wrong == 0);
+  CHECK(s.off_centre == 0);
+  CHECK(s.distractors == 0);
+  // The centre is the core's: a median error of a few hundredths of its radius (the
+  // halo's free line levels left 0.3-0.45 radii on the lamps above).
+  REQUIRE(!centre_err_r.empty());
+  std::nth_element(centre_err_r.begin(), centre_err_r.begin() + centre_err_r.size() / 2, centre_err_r.end());
+  CHECK(centre_err_r[centre_err_r.size() / 2] < 0.05);
 }

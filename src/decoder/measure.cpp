@@ -100,43 +100,69 @@ Measured measure_stripes(const RimStage& st, const cv::Mat& grey, const Search& 
   const RimFit& rf = st.rf;
   const Eigen::Matrix3d& C = rf.conic->C;
   const RimBlur& blur = st.blur;
-  LineExtent extent = st.extent;
+  const LineExtent& extent = st.extent;
   // A rim that is no conic (DecoderOptions::max_rim_rms_px: a bare LED's glare, a
   // halo) is reported with its centre only (conic_usable false); `halo`: its stripes
   // are read over every line the lamp's light reaches, normalised by its envelope
   // (read_halo_profile), not inside an outline it does not have.
   const bool conic_usable = rf.rms <= o.max_rim_rms_px;
-  LineProfile prof;
-  LinePatch wide;                                        // the halo's patch (kHaloReach)
-  Eigen::Vector2d halo_centre = Eigen::Vector2d::Zero();  // halo: the envelope's centre - the rim fit's
-  if (!halo) {
-    prof = read_line_profile(p, C, extent, blur.line_px);
-  } else {
-    const double half = 0.5 * std::max(c.box.width, c.box.height);
-    wide = cut_patch(grey, s, c, p.columns, static_cast<int>(std::ceil((kHaloReach - 1.0) * half)) + st.margin);
-    const Eigen::Vector2d shift(p.pos0 - wide.pos0, p.line0 - wide.line0);
-    const Eigen::Vector2d rim_centre = ellipse_from_conic(*rf.conic)->center_px + shift;
-    halo_centre = rim_centre;
-    // The lamp's centre lies inside its search component: the start of the centre
-    // search covers the component's half size either side of the rim fit's.
-    prof = read_halo_profile(wide, halo_centre, kHaloReach * half, lv.ambient, full_scale, half);
-    halo_centre -= rim_centre;  // the move from the rim fit's centre
-    extent.ymin = prof.first - 0.5;
-    extent.ymax = prof.first + static_cast<double>(prof.values.size()) - 0.5;
-  }
   if (!place_in_image(out.lamp, p, rf, st.cut_by_edge, grey.cols, grey.rows)) {
     out.why = "no ellipse fits the rim";
     return out;
   }
   out.lamp.conic_usable = conic_usable;
-  if (halo) {
-    // The lamp's centre is the envelope's (patch offsets are the same in image pixels,
-    // with the axes swapped for column readout).
-    out.lamp.ellipse.center_px += p.columns ? Eigen::Vector2d(halo_centre.y(), halo_centre.x()) : halo_centre;
-  }
   out.brightness = lv.amax;
-  read_stripes(out, std::move(prof), halo ? wide : p, extent, lv.ambient, blur, full_scale, cam, o, hint);
-  return out;
+  if (!halo) {
+    read_stripes(out, read_line_profile(p, C, extent, blur.line_px), p, extent, lv.ambient, blur, full_scale, cam, o,
+                 hint);
+    return out;
+  }
+  // The halo's patch (kHaloReach) and the rim fit's centre in it.
+  const double half = 0.5 * std::max(c.box.width, c.box.height);
+  const LinePatch wide =
+      cut_patch(grey, s, c, p.columns, static_cast<int>(std::ceil((kHaloReach - 1.0) * half)) + st.margin);
+  const Eigen::Vector2d shift(p.pos0 - wide.pos0, p.line0 - wide.line0);
+  const Eigen::Vector2d rim_centre = ellipse_from_conic(*rf.conic)->center_px + shift;
+  // The stripes over the halo around the envelope's centre, searched from `centre`
+  // (range, model: read_halo_profile); the lamp's centre is the envelope's (patch
+  // offsets are the same in image pixels, with the axes swapped for column readout).
+  const auto read_halo = [&](Eigen::Vector2d& centre, double& radius, double range, const StripeFit* model) {
+    Measured m = out;
+    double ambient = lv.ambient;
+    LineProfile prof = read_halo_profile(wide, centre, radius, ambient, full_scale, range, model);
+    radius = prof.lit_radius_px;
+    LineExtent e = extent;
+    e.ymin = prof.first - 0.5;
+    e.ymax = prof.first + static_cast<double>(prof.values.size()) - 0.5;
+    const Eigen::Vector2d move = centre - rim_centre;
+    m.lamp.ellipse.center_px += p.columns ? Eigen::Vector2d(move.y(), move.x()) : move;
+    read_stripes(m, std::move(prof), wide, e, ambient, blur, full_scale, cam, o, hint);
+    return m;
+  };
+  // The lamp's centre lies inside its search component: the start of the centre
+  // search covers the component's half size either side of the rim fit's.
+  Eigen::Vector2d centre = rim_centre;
+  double radius = kHaloReach * half;
+  Measured first = read_halo(centre, radius, half, nullptr);
+  if (!first.ok) return first;
+  // Free line levels absorb the envelope's fall-off along the readout axis, so where
+  // one band crosses the core nothing but the start pins the centre's line
+  // coordinate (8-12 px off in the renders); the stripes just read give the line
+  // levels m(i) up to a scale, and with those the fall-off must be the envelope's.
+  // The model's phase was read around the previous centre, so centre and stripes are
+  // read alternately until the centre settles (kHaloModelPasses, kHaloSettledPx).
+  // Each read is within the radius the lamp lights (plus the centre's largest move):
+  // beyond it the disk holds more of other sources' light than of the lamp's.
+  Measured best = std::move(first);
+  for (int pass = 0; pass < kHaloModelPasses; ++pass) {
+    radius = std::min(kHaloReach * half, radius + 2.0 * kHaloCentreStepPx);
+    const Eigen::Vector2d before = centre;
+    Measured next = read_halo(centre, radius, 0.0, &best.fit);
+    if (!next.ok) break;
+    best = std::move(next);
+    if ((centre - before).norm() < kHaloSettledPx) break;
+  }
+  return best;
 }
 
 Measured measure(const cv::Mat& grey, const Search& s, const Candidate& c, const Camera& cam, const DecoderOptions& o,

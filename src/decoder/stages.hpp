@@ -135,6 +135,13 @@ constexpr double kHaloInnerLines = 0.7;
 // is off by up to ~half a stripe period along the readout axis (its points lie on the
 // bright lines); halving steps and repeated moves reach several times that.
 constexpr double kHaloCentreStepPx = 4.0;
+// Centre and stripes of a halo are read alternately (measure_stripes: the centre with
+// the line levels of the stripes read around the previous one) at most this many
+// times after the first reading, until the centre moves less than this (px): on one
+// class-2 lamp (one band across its core) the first model pass left the centre 4 px
+// off the core, the second put it within 0.4 px.
+constexpr int kHaloModelPasses = 3;
+constexpr double kHaloSettledPx = 0.5;
 // ... on every this-many-th pixel of the halo (tens of thousands of pixels: a
 // quarter of them still gives thousands per radius bin range that fixes the centre).
 constexpr std::size_t kHaloCentreSubsample = 4;
@@ -296,20 +303,24 @@ struct LineProfile {
   int first = -1;      // patch line of values[0]
   float pmax = 0.0f;   // brightest pixel that entered it
   bool unclipped = false;  // the values are line levels of unclipped pixels only (read_halo_profile)
+  double lit_radius_px = 0.0;  // read_halo_profile: where the envelope falls below kHaloLineFraction
 };
 LineProfile read_line_profile(const LinePatch& p, const Eigen::Matrix3d& C, const LineExtent& e,
                               double blur_sigma);
 // The line profile of a lamp whose rim is no conic (a saturated core in a glare
 // halo): the glare acts before the readout, so every pixel of line i reads
 // ambient + m(i) g(x) with g the lamp's static image (core + halo). With g radial
-// around `centre` (patch coordinates), m and g are fitted alternately (least squares
-// over the unclipped pixels within `radius` of it); values[i] = ambient + m(i) * the
-// envelope's brightest unclipped level, over the lines the halo lights
-// (kHaloLineFraction).
+// around `centre` (patch coordinates), m, g and the ambient's error are fitted
+// alternately (least squares over the unclipped pixels within `radius` of it);
+// values[i] = ambient + m(i) * the envelope's brightest unclipped level, over the
+// lines the halo lights (kHaloLineFraction).
 // centre: in, the rim fit's; out, the envelope's (the one that explains the pixels best),
-// searched first over +-range_px along the readout axis.
-LineProfile read_halo_profile(const LinePatch& p, Eigen::Vector2d& centre, double radius, double ambient,
-                              double full_scale, double range_px = 0.0);
+// searched first over +-range_px along the readout axis. ambient: in, the patch's;
+// out, corrected by the fitted offset.
+// model: the stripes already read on this halo; the centre is then searched with the
+// line levels of that model (kHaloModelCentre), from `centre`, not over range_px.
+LineProfile read_halo_profile(const LinePatch& p, Eigen::Vector2d& centre, double radius, double& ambient,
+                              double full_scale, double range_px = 0.0, const StripeFit* model = nullptr);
 
 // The stripe features of a lamp from its stripe fit; line_first, line_last: the
 // lamp's extent along the readout axis (absolute lines).

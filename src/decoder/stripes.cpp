@@ -194,53 +194,76 @@ void halo_bins(const HaloPixels& h, const Eigen::Vector2d& c, int bins, std::vec
   }
 }
 
-// The envelope g (per radius bin) that best explains the pixels (in their bins
-// `bin`, halo_bins) for line levels m (least squares: g_b = sum m v / sum m^2 over
-// the bin); returns the fit's explained energy sum_b (sum m v)^2 / sum m^2 (the
-// residual is sum v^2 minus it).
+// The envelope g (per radius bin) and the offset a that best explain the pixels (in
+// their bins `bin`, halo_bins) for line levels m: v = a + m(line) g(bin), linear
+// least squares in (a, g). a is the error of the ambient the pixels were taken
+// against: the patch's ambient is the median around the search component, which
+// lies inside the glow (by 2-14 grey levels in the bare-LED renders), and a constant
+// left in v biases the line levels towards the off level by different amounts on
+// different lines (the duty read 0.1 low). Per bin g_b = (S_mv - a S_m) / S_mm; a
+// solves the normal equation with g eliminated,
+//   a (N - sum_b S_m^2 / S_mm) = S_v - sum_b S_m S_mv / S_mm,
+// (N pixels, S_v = sum v), and is left as it is when the levels do not determine it
+// (m the same on every line: the first round) or !fit_offset. Returns the explained
+// energy sum v^2 - the residual = 2 a S_v - N a^2 + sum_b (S_mv - a S_m)^2 / S_mm.
 double halo_envelope(const HaloPixels& h, const std::vector<int>& bin, const std::vector<double>& m, int bins,
-                     std::vector<double>& g) {
-  std::vector<double> num(bins, 0.0), den(bins, 0.0);
+                     std::vector<double>& g, double& a, bool fit_offset = true) {
+  std::vector<double> num(bins, 0.0), den(bins, 0.0), sum_m(bins, 0.0);
+  double sum_v = 0.0;
   for (const HaloPixels::Line& l : h.lines) {
     const double ml = m[l.line], ml2 = ml * ml;
-    int b = -1;  // the bin whose sums are held in sn, sd
-    double sn = 0.0, sd = 0.0;
+    int b = -1;  // the bin whose sums are held in sn, sd, sm
+    double sn = 0.0, sd = 0.0, sm = 0.0, sv = 0.0;
     for (std::size_t k = l.begin; k < l.end; ++k) {
       if (bin[k] != b) {
-        if (b >= 0) num[b] = sn, den[b] = sd;
+        if (b >= 0) num[b] = sn, den[b] = sd, sum_m[b] = sm;
         b = bin[k];
-        sn = num[b], sd = den[b];
+        sn = num[b], sd = den[b], sm = sum_m[b];
       }
-      sn += ml * h.px[k].v;
+      const double v = h.px[k].v;
+      sn += ml * v;
       sd += ml2;
+      sm += ml;
+      sv += v;
     }
-    if (b >= 0) num[b] = sn, den[b] = sd;
+    if (b >= 0) num[b] = sn, den[b] = sd, sum_m[b] = sm;
+    sum_v += sv;
   }
-  g.assign(bins, 0.0);
-  double explained = 0.0;
+  const double n = static_cast<double>(h.px.size());
+  double a_den = n, a_num = sum_v;
   for (int k = 0; k < bins; ++k)
     if (den[k] > 0.0) {
-      g[k] = num[k] / den[k];
-      explained += num[k] * g[k];
+      a_den -= sum_m[k] * sum_m[k] / den[k];
+      a_num -= sum_m[k] * num[k] / den[k];
+    }
+  if (fit_offset && a_den > 1e-6 * n) a = a_num / a_den;
+  g.assign(bins, 0.0);
+  double explained = 2.0 * a * sum_v - n * a * a;
+  for (int k = 0; k < bins; ++k)
+    if (den[k] > 0.0) {
+      const double r = num[k] - a * sum_m[k];
+      g[k] = r / den[k];
+      explained += r * g[k];
     }
   return explained;
 }
 
-// Alternating least squares of v = m(line) g(bin) from the current m (`rounds`)
-// around c; `bin`: out, the pixels' bins around c (halo_bins).
+// Alternating least squares of v = a + m(line) g(bin) from the current m and a
+// (`rounds`) around c; `bin`: out, the pixels' bins around c (halo_bins).
 void halo_als(const HaloPixels& h, const Eigen::Vector2d& c, int lines, int bins, std::vector<double>& m,
-              std::vector<double>& g, std::vector<char>& line_has, std::vector<int>& bin, int rounds = kHaloRounds) {
+              std::vector<double>& g, double& a, std::vector<char>& line_has, std::vector<int>& bin,
+              int rounds = kHaloRounds, bool fit_offset = true) {
   halo_bins(h, c, bins, bin);
   std::vector<double> num, den;
   for (int round = 0; round < rounds; ++round) {
-    halo_envelope(h, bin, m, bins, g);
+    halo_envelope(h, bin, m, bins, g, a, fit_offset);
     num.assign(lines, 0.0);
     den.assign(lines, 0.0);
     for (const HaloPixels::Line& l : h.lines) {
       double sn = 0.0, sd = 0.0;
       for (std::size_t k = l.begin; k < l.end; ++k) {
         const double gq = g[bin[k]];
-        sn += gq * h.px[k].v;
+        sn += gq * (h.px[k].v - a);
         sd += gq * gq;
       }
       num[l.line] = sn, den[l.line] = sd;
@@ -260,7 +283,7 @@ void halo_als(const HaloPixels& h, const Eigen::Vector2d& c, int lines, int bins
 // A trial centre met again (the way back after a move, the other axis's two after
 // a sweep without a move there) takes its value from `seen`: the same pixels,
 // levels and centre give the same value.
-Eigen::Vector2d halo_centre(const HaloPixels& h, Eigen::Vector2d c, const std::vector<double>& m, int bins) {
+Eigen::Vector2d halo_centre(const HaloPixels& h, Eigen::Vector2d c, const std::vector<double>& m, double a0, int bins) {
   std::vector<double> g;
   std::vector<int> bin;
   std::vector<std::pair<Eigen::Vector2d, double>> seen;
@@ -268,7 +291,8 @@ Eigen::Vector2d halo_centre(const HaloPixels& h, Eigen::Vector2d c, const std::v
     for (const auto& [y, e] : seen)
       if (y.x() == x.x() && y.y() == x.y()) return e;
     halo_bins(h, x, bins, bin);
-    const double e = halo_envelope(h, bin, m, bins, g);
+    double a = a0;
+    const double e = halo_envelope(h, bin, m, bins, g, a);
     seen.emplace_back(x, e);
     return e;
   };
@@ -299,7 +323,9 @@ Eigen::Vector2d halo_centre(const HaloPixels& h, Eigen::Vector2d c, const std::v
 // kHaloCentreStepPx over +-`range` (the descent refines from kHaloCentreStepPx), each
 // with line levels and envelope fitted afresh (kHaloStartRounds of halo_als: the
 // comparison needs the model's shape, not its last digit), keeping the one whose
-// rank-1 model explains the pixels best.
+// rank-1 model explains the pixels best. The offset is held at 0 there: fitted
+// from levels two rounds old it moved the grid's choice 16 px off on a bare-LED
+// render whose start at 0 was right; the rounds after the start fit it.
 Eigen::Vector2d halo_start(const HaloPixels& h, Eigen::Vector2d c, int lines, int bins, double range) {
   std::vector<double> m, g;
   std::vector<char> line_has;
@@ -311,17 +337,68 @@ Eigen::Vector2d halo_start(const HaloPixels& h, Eigen::Vector2d c, int lines, in
   for (int k = -k_max; k <= k_max; ++k) {
     const Eigen::Vector2d ck = c0 + Eigen::Vector2d(0.0, k * step);
     m.assign(lines, 1.0);
-    halo_als(h, ck, lines, bins, m, g, line_has, bin, kHaloStartRounds);
-    const double e = halo_envelope(h, bin, m, bins, g);
+    double a = 0.0;
+    halo_als(h, ck, lines, bins, m, g, a, line_has, bin, kHaloStartRounds, false);
+    const double e = halo_envelope(h, bin, m, bins, g, a, false);
     if (e > best) best = e, c = ck;
   }
   return c;
 }
 
+// The lines the halo lights, [first, last] (first < 0: none), for the line levels m
+// (on-level mmax) and the envelope g (brightest well-sampled bin gmax; count: the
+// bins' pixels on lines at least half on), and the radius (px) where the envelope
+// falls below kHaloLineFraction of the full scale.
+struct LitLines {
+  int first = -1, last = -1;
+  double radius_px = 0.0;
+};
+LitLines halo_lit_lines(const HaloPixels& h, const std::vector<int>& bin, const std::vector<double>& g,
+                        const std::vector<int>& count, const std::vector<char>& line_has, double mmax, double gmax,
+                        double centre_line, double radius, double full_scale) {
+  LitLines out;
+  const int bins = static_cast<int>(g.size()), lines = static_cast<int>(line_has.size());
+  const double level = kHaloLineFraction * full_scale;
+  // The envelope falls off with the radius: beyond its peak, a bin brighter than one
+  // nearer the centre holds another source's light (a neighbour's glow, a window
+  // within the disk), so the envelope that says which lines the lamp lights is the
+  // running minimum of g outwards (over bins with pixels).
+  std::vector<double> envelope = g;
+  int peak = 0;
+  for (int k = 0; k < bins; ++k)
+    if (count[k] >= kHaloMinBinPixels && g[k] == gmax) peak = k;
+  double low = gmax;
+  out.radius_px = radius;
+  for (int k = peak + 1; k < bins; ++k) {
+    if (count[k] == 0) continue;
+    low = std::min(low, g[k]);
+    envelope[k] = low;
+    if (mmax * low < level && out.radius_px == radius) out.radius_px = 0.5 * k;
+  }
+  // A line is lit when the envelope's brightest pixel on it, in grey levels above
+  // ambient with the line fully on (mmax g), reaches the level. The lit lines are
+  // one run about the centre: a line beyond the first unlit one that is lit again
+  // sees another source's light in the disk's outer bins, where its level is that
+  // source's, not the lamp's.
+  std::vector<double> line_peak(lines, 0.0);
+  for (std::size_t k = 0; k < h.px.size(); ++k)
+    line_peak[h.px[k].line] = std::max(line_peak[h.px[k].line], mmax * envelope[bin[k]]);
+  const auto lit = [&](int i) { return line_has[i] && line_peak[i] >= level; };
+  const auto unlit = [&](int i) { return line_has[i] && !lit(i); };
+  const int c = std::clamp(static_cast<int>(std::lround(centre_line)), 0, lines - 1);
+  if (!lit(c)) return out;
+  out.first = out.last = c;
+  for (int i = c - 1; i >= 0 && !unlit(i); --i)
+    if (lit(i)) out.first = i;
+  for (int i = c + 1; i < lines && !unlit(i); ++i)
+    if (lit(i)) out.last = i;
+  return out;
+}
+
 }  // namespace
 
-LineProfile read_halo_profile(const LinePatch& p, Eigen::Vector2d& centre, double radius, double ambient,
-                              double full_scale, double range_px) {
+LineProfile read_halo_profile(const LinePatch& p, Eigen::Vector2d& centre, double radius, double& ambient,
+                              double full_scale, double range_px, const StripeFit* model) {
   LineProfile out;
   out.unclipped = true;
   // The unclipped pixels within `radius` of the centre.
@@ -349,6 +426,7 @@ LineProfile read_halo_profile(const LinePatch& p, Eigen::Vector2d& centre, doubl
   // Bins out to the radius plus the centre's largest move.
   const int bins = static_cast<int>(2.0 * (radius + range_px + 2.0 * kHaloCentreStepPx)) + 2;
   std::vector<double> m(p.lines, 1.0), g;
+  double a = 0.0;  // the ambient's error (halo_envelope)
   std::vector<char> line_has;
   std::vector<int> bin;  // the pixels' bins around the centre (halo_bins)
   {
@@ -358,11 +436,18 @@ LineProfile read_halo_profile(const LinePatch& p, Eigen::Vector2d& centre, doubl
     sub.px.reserve(px.size() / kHaloCentreSubsample + 1);
     sub.pos.reserve(px.size() / kHaloCentreSubsample + 1);
     for (std::size_t k = 0; k < px.size(); k += kHaloCentreSubsample) sub.push(px[k]);
-    if (range_px > 0.0) centre = halo_start(sub, centre, p.lines, bins, range_px);
-    halo_als(halo, centre, p.lines, bins, m, g, line_has, bin);
-    centre = halo_centre(sub, centre, m, bins);
+    if (model) {
+      // The line levels of the stripes' model: with them the envelope's fall-off
+      // along the readout axis is no longer absorbed by free levels (measure.cpp).
+      for (int i = 0; i < p.lines; ++i) m[i] = stripe_profile_level(*model, p.line0 + i) - model->offset;
+    } else {
+      if (range_px > 0.0) centre = halo_start(sub, centre, p.lines, bins, range_px);
+      halo_als(halo, centre, p.lines, bins, m, g, a, line_has, bin);
+    }
+    centre = halo_centre(sub, centre, m, a, bins);
   }
-  halo_als(halo, centre, p.lines, bins, m, g, line_has, bin);
+  halo_als(halo, centre, p.lines, bins, m, g, a, line_has, bin);
+  ambient += a;
   // Scale: g's brightest well-sampled bin is 1 (kHaloMinBinPixels on lines at least
   // half on), m in grey levels there. "On" is relative to mmax, the lines' on-level:
   // the kHaloOnQuantile-th of m over the lines within kHaloInnerLines of the radius
@@ -384,17 +469,10 @@ LineProfile read_halo_profile(const LinePatch& p, Eigen::Vector2d& centre, doubl
   for (int k = 0; k < bins; ++k)
     if (count[k] >= kHaloMinBinPixels) gmax = std::max(gmax, g[k]);
   if (!(gmax > 0.0)) return out;
-  // The lines the halo lights: the envelope's brightest pixel on the line, in grey
-  // levels above ambient with the line fully on (mmax g), against the full scale.
-  std::vector<double> line_peak(p.lines, 0.0);
-  for (std::size_t k = 0; k < px.size(); ++k) line_peak[px[k].line] = std::max(line_peak[px[k].line], mmax * g[bin[k]]);
-  int first = -1, last = -1;
-  for (int i = 0; i < p.lines; ++i)
-    if (line_has[i] && line_peak[i] >= kHaloLineFraction * full_scale) {
-      if (first < 0) first = i;
-      last = i;
-    }
-  if (first < 0) return out;
+  const LitLines lit = halo_lit_lines(halo, bin, g, count, line_has, mmax, gmax, centre.y(), radius, full_scale);
+  if (lit.first < 0) return out;
+  out.lit_radius_px = lit.radius_px;
+  const int first = lit.first, last = lit.last;
   out.first = first;
   std::vector<double>& val = out.values;
   val.assign(static_cast<std::size_t>(last - first + 1), 0.0);
