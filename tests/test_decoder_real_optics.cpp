@@ -63,6 +63,23 @@ void score(const RenderedFrame& fr, const Camera& cam, const RenderOptions& ro, 
   }
 }
 
+// Frame k of a class-2 (bare LED) stream as real_optics_accuracy draws it: rows and
+// columns readout alternating, phone and module cameras alternating in pairs; the
+// scene and the seed of its render, both taken from rng.
+struct BareLedFrame {
+  OpticsScene scene;
+  std::uint64_t render_seed = 0;
+};
+BareLedFrame next_bare_led_frame(std::mt19937_64& rng, int k) {
+  OpticsSceneOptions o;
+  o.cls = OpticsClass::kBareLed;
+  o.readout = k % 2 == 0 ? Readout::kRows : Readout::kColumns;
+  o.phone = (k / 2) % 2 == 0;
+  BareLedFrame f{make_optics_scene(rng, o)};
+  f.render_seed = rng();
+  return f;
+}
+
 }  // namespace
 
 TEST_CASE("camera output (colour JPEG, tone curve): lamps identified by the frequency where the duty is biased",
@@ -193,15 +210,10 @@ TEST_CASE("saturated lamps of one map are not read as dim: their on-level above 
   // test's own stream.
   const auto count = [](std::mt19937_64& rng, int frames, int keep_from, int& at_core, int& dim) {
     for (int k = 0; k < frames; ++k) {
-      OpticsSceneOptions o;
-      o.cls = OpticsClass::kBareLed;
-      o.readout = k % 2 == 0 ? Readout::kRows : Readout::kColumns;
-      o.phone = (k / 2) % 2 == 0;
-      const OpticsScene os = make_optics_scene(rng, o);
-      const DecoderScene& sc = os.scene;
-      const std::uint64_t render_seed = rng();
+      const BareLedFrame f = next_bare_led_frame(rng, k);
+      const DecoderScene& sc = f.scene.scene;
       if (k < keep_from) continue;
-      const RenderedFrame fr = render_frame(sc.camera, sc.map, sc.map_from_cam, 0.0, sc.render, render_seed);
+      const RenderedFrame fr = render_frame(sc.camera, sc.map, sc.map_from_cam, 0.0, sc.render, f.render_seed);
       for (const DetectedLamp& L : StripeDecoder(sc.camera, sc.map).decode(fr.image.view()).lamps) {
         bool core = false;
         for (const LampTruth& t : fr.lamps)
@@ -244,15 +256,10 @@ TEST_CASE("bare LEDs in their halo: centre, duty and frequency read on the halo 
   std::vector<double> centre_err_r;  // centre error / core radius
   int checked = 0;
   for (int k = 0; k <= frames.back(); ++k) {
-    OpticsSceneOptions o;
-    o.cls = OpticsClass::kBareLed;
-    o.readout = k % 2 == 0 ? Readout::kRows : Readout::kColumns;
-    o.phone = (k / 2) % 2 == 0;
-    const OpticsScene os = make_optics_scene(rng, o);
-    const DecoderScene& sc = os.scene;
-    const std::uint64_t render_seed = rng();
+    const BareLedFrame f = next_bare_led_frame(rng, k);
+    const DecoderScene& sc = f.scene.scene;
     if (std::find(frames.begin(), frames.end(), k) == frames.end()) continue;
-    const RenderedFrame fr = render_frame(sc.camera, sc.map, sc.map_from_cam, 0.0, sc.render, render_seed);
+    const RenderedFrame fr = render_frame(sc.camera, sc.map, sc.map_from_cam, 0.0, sc.render, f.render_seed);
     const DecodeResult res = StripeDecoder(sc.camera, sc.map).decode(fr.image.view());
     score(fr, sc.camera, sc.render, res, s);
     for (const LampTruth& t : fr.lamps) {
