@@ -11,6 +11,7 @@
 #endif
 
 #include <cmath>
+#include <cstring>
 #include <limits>
 
 namespace vlcloc::decoder_detail {
@@ -127,6 +128,62 @@ void block_row(const Acc* col, int sw, float inv_area, T* o) {
   }
 }
 
+#ifdef __SSE2__
+// The sums of each G = 8 (or 4) neighbouring pixels of 8-bit rows over a block's
+// `scale` rows (rows[k]: its k-th row, n pixels, n a multiple of G): _mm_sad_epu8
+// against zero adds 8 bytes in one instruction (G = 4: the bytes of the other half
+// of each 8 masked off), summed down the rows in its 64-bit lanes. Integer sums, so
+// those of the column sums below: 2/3 fewer instructions than widening every pixel
+// to 16 bits and adding the rows, then the blocks' columns.
+template <int G>
+void group_sums_8u(const std::uint8_t* const* rows, int scale, int n, std::uint32_t* group) {
+  static_assert(G == 4 || G == 8, "groups of 4 or 8 pixels");
+  const __m128i zero = _mm_setzero_si128(), lo4 = _mm_set_epi32(0, -1, 0, -1);
+  int x = 0;
+  if (G == 8)  // (32 pixels a step: half the loop's overhead per row)
+    for (; x + 32 <= n; x += 32) {
+      __m128i a = zero, b = zero;
+      for (int k = 0; k < scale; ++k) {
+        const __m128i* p = reinterpret_cast<const __m128i*>(rows[k] + x);
+        a = _mm_add_epi64(a, _mm_sad_epu8(_mm_loadu_si128(p), zero));
+        b = _mm_add_epi64(b, _mm_sad_epu8(_mm_loadu_si128(p + 1), zero));
+      }
+      std::uint32_t* g = group + x / 8;
+      g[0] = static_cast<std::uint32_t>(_mm_cvtsi128_si32(a));
+      g[1] = static_cast<std::uint32_t>(_mm_cvtsi128_si32(_mm_unpackhi_epi64(a, a)));
+      g[2] = static_cast<std::uint32_t>(_mm_cvtsi128_si32(b));
+      g[3] = static_cast<std::uint32_t>(_mm_cvtsi128_si32(_mm_unpackhi_epi64(b, b)));
+    }
+  for (; x + 16 <= n; x += 16) {
+    __m128i a = zero, b = zero;
+    for (int k = 0; k < scale; ++k) {
+      const __m128i v = _mm_loadu_si128(reinterpret_cast<const __m128i*>(rows[k] + x));
+      if (G == 8) {
+        a = _mm_add_epi64(a, _mm_sad_epu8(v, zero));
+      } else {
+        a = _mm_add_epi64(a, _mm_sad_epu8(_mm_and_si128(v, lo4), zero));
+        b = _mm_add_epi64(b, _mm_sad_epu8(_mm_andnot_si128(lo4, v), zero));
+      }
+    }
+    const auto lane = [](__m128i s, int i) {
+      return static_cast<std::uint32_t>(_mm_cvtsi128_si32(i ? _mm_unpackhi_epi64(s, s) : s));
+    };
+    std::uint32_t* g = group + x / G;
+    if (G == 8) {
+      g[0] = lane(a, 0), g[1] = lane(a, 1);
+    } else {
+      g[0] = lane(a, 0), g[1] = lane(b, 0), g[2] = lane(a, 1), g[3] = lane(b, 1);
+    }
+  }
+  for (; x < n; x += G) {  // (the last groups of a row not a multiple of 16)
+    std::uint32_t sum = 0;
+    for (int k = 0; k < scale; ++k)
+      for (int q = 0; q < G; ++q) sum += rows[k][x + q];
+    group[x / G] = sum;
+  }
+}
+#endif
+
 template <typename T, typename Acc>
 void block_means(const cv::Mat& frame, const cv::Rect& r, int scale, int colour_code, cv::Mat& out) {
   const int sw = r.width / scale, sh = r.height / scale, n = sw * scale;
@@ -134,10 +191,50 @@ void block_means(const cv::Mat& frame, const cv::Rect& r, int scale, int colour_
   std::vector<Acc> col(static_cast<std::size_t>(n));
   cv::Mat row_grey;
   const float inv_area = 1.0f / static_cast<float>(scale * scale);
+#ifdef __SSE2__
+  // 8-bit blocks of a multiple of 4 pixels (8 MP frames: 4, 33 MP: 8): sums of
+  // groups of pixels (group_sums_8u), then of a block's groups.
+  const int G = scale % 8 == 0 ? 8 : 4;
+  const bool grouped = sizeof(T) == 1 && scale % 4 == 0;
+  std::vector<std::uint32_t> group(grouped ? static_cast<std::size_t>(n / G) : 0);
+  std::vector<const std::uint8_t*> rows(static_cast<std::size_t>(scale));
+#endif
   for (int by = 0; by < sh; ++by) {
     // A colour frame: the block's rows converted in one call (per row, the call's own
     // cost is a good part of converting ~1000 pixels).
     if (colour_code >= 0) cv::cvtColor(frame(cv::Rect(r.x, r.y + by * scale, n, scale)), row_grey, colour_code);
+#ifdef __SSE2__
+    if constexpr (sizeof(T) == 1) {
+      if (grouped) {
+        for (int k = 0; k < scale; ++k)
+          rows[k] =
+              colour_code >= 0 ? row_grey.ptr<std::uint8_t>(k) : frame.ptr<std::uint8_t>(r.y + by * scale + k) + r.x;
+        if (G == 8)
+          group_sums_8u<8>(rows.data(), scale, n, group.data());
+        else
+          group_sums_8u<4>(rows.data(), scale, n, group.data());
+        T* o = out.ptr<T>(by);
+        const int per = scale / G;
+        int bx = 0;
+        if (per == 1) {  // four blocks at a time: cvtps rounds half to even, as saturate_cast's cvRound
+          const __m128 inv = _mm_set1_ps(inv_area);
+          for (; bx + 4 <= sw; bx += 4) {
+            const __m128i sum = _mm_loadu_si128(reinterpret_cast<const __m128i*>(group.data() + bx));
+            const __m128i m = _mm_cvtps_epi32(_mm_mul_ps(_mm_cvtepi32_ps(sum), inv));
+            const __m128i m16 = _mm_packs_epi32(m, m);
+            const int four = _mm_cvtsi128_si32(_mm_packus_epi16(m16, m16));
+            std::memcpy(o + bx, &four, 4);
+          }
+        }
+        for (; bx < sw; ++bx) {
+          std::uint32_t sum = 0;
+          for (int q = 0; q < per; ++q) sum += group[static_cast<std::size_t>(bx) * per + q];
+          o[bx] = cv::saturate_cast<T>(static_cast<float>(sum) * inv_area);
+        }
+        continue;
+      }
+    }
+#endif
     for (int k = 0; k < scale; ++k) {
       const int y = r.y + by * scale + k;
       const T* g = colour_code >= 0 ? row_grey.ptr<T>(k) : frame.ptr<T>(y) + r.x;
