@@ -44,6 +44,8 @@ if(VLCLOC_HAVE_CERES)
   target_compile_definitions(test_refinement PRIVATE VLCLOC_HAVE_CERES)
 endif()
 vlcloc_add_test(test_decoder SOURCES test_decoder.cpp test_decoder_large.cpp LIBS ${OpenCV_LIBS})
+# test_decoder_large checks the search's reduced image (src/decoder/stages.hpp) against cv::resize.
+target_include_directories(test_decoder PRIVATE ${PROJECT_SOURCE_DIR}/src)
 vlcloc_add_test(test_decoder_real_optics SOURCES test_decoder_real_optics.cpp LIBS ${OpenCV_LIBS})
 vlcloc_add_test(test_localizer SOURCES test_localizer.cpp test_localizer_centres.cpp test_localizer_track.cpp LIBS vlcloc::localizer)
 vlcloc_add_test(test_robustness SOURCES test_robustness.cpp LIBS vlcloc::localizer)

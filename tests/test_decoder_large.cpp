@@ -2,6 +2,7 @@
 // 7712x4352): the candidate search runs on the frame reduced to
 // DecoderOptions::max_search_pixels and each lamp is measured at full resolution;
 // a colour frame is converted to grey only where it is read.
+#include <decoder/stages.hpp>
 #include <support/jpeg.hpp>
 #include <support/real_optics_scenes.hpp>
 #include <vlcloc/decoder.hpp>
@@ -130,4 +131,39 @@ TEST_CASE("33 MP colour frame: decoded exactly as its grey (cv::cvtColor) is") {
     identified += a.lamps[k].map_index.has_value();
   }
   CHECK(identified >= 3);
+}
+
+TEST_CASE("search block means: cv::resize INTER_AREA of the grey, bit for bit") {
+  // The search's reduced image (8-bit blocks of 4 or 8 pixels: sums of groups of
+  // pixels by _mm_sad_epu8; other blocks and 16-bit: column sums) against OpenCV's
+  // own area resize of the region's grey (cv::cvtColor for colour), on random
+  // frames: rows of any length (the group sums' tails), regions offset in the frame,
+  // and a saturated frame (the largest sums).
+  std::mt19937 rng(15);
+  int cases = 0;
+  for (const int scale : {2, 3, 4, 5, 8, 12, 16})
+    for (const int type : {CV_8UC1, CV_8UC3, CV_8UC4, CV_16UC1})
+      for (int trial = 0; trial < 6; ++trial) {
+        const int sw = 1 + static_cast<int>(rng() % 70), sh = 1 + static_cast<int>(rng() % 5);
+        const cv::Rect r(static_cast<int>(rng() % 9), static_cast<int>(rng() % 5), sw * scale, sh * scale);
+        cv::Mat frame(r.y + r.height + static_cast<int>(rng() % 4), r.x + r.width + static_cast<int>(rng() % 7), type);
+        const double top = CV_MAT_DEPTH(type) == CV_8U ? 256.0 : 65536.0;
+        if (trial == 0)
+          frame.setTo(cv::Scalar::all(top - 1.0));
+        else
+          cv::randu(frame, cv::Scalar::all(0.0), cv::Scalar::all(top));
+        cv::Mat out, grey, ref;
+        vlcloc::decoder_detail::search_block_means(frame, r, scale, out);
+        const int code = vlcloc::decoder_detail::grey_code(frame);
+        if (code >= 0)
+          cv::cvtColor(frame(r), grey, code);
+        else
+          grey = frame(r);
+        cv::resize(grey, ref, cv::Size(sw, sh), 0.0, 0.0, cv::INTER_AREA);
+        INFO("scale " << scale << ", type " << type << ", " << sw << " x " << sh << " blocks");
+        REQUIRE(out.type() == ref.type());
+        CHECK(cv::norm(out, ref, cv::NORM_INF) == 0.0);
+        ++cases;
+      }
+  CHECK(cases == 7 * 4 * 6);
 }

@@ -139,6 +139,9 @@ template <int G>
 void group_sums_8u(const std::uint8_t* const* rows, int scale, int n, std::uint32_t* group) {
   static_assert(G == 4 || G == 8, "groups of 4 or 8 pixels");
   const __m128i zero = _mm_setzero_si128(), lo4 = _mm_set_epi32(0, -1, 0, -1);
+  const auto lane = [](__m128i s, int i) {
+    return static_cast<std::uint32_t>(_mm_cvtsi128_si32(i ? _mm_unpackhi_epi64(s, s) : s));
+  };
   int x = 0;
   if (G == 8)  // (32 pixels a step: half the loop's overhead per row)
     for (; x + 32 <= n; x += 32) {
@@ -149,10 +152,7 @@ void group_sums_8u(const std::uint8_t* const* rows, int scale, int n, std::uint3
         b = _mm_add_epi64(b, _mm_sad_epu8(_mm_loadu_si128(p + 1), zero));
       }
       std::uint32_t* g = group + x / 8;
-      g[0] = static_cast<std::uint32_t>(_mm_cvtsi128_si32(a));
-      g[1] = static_cast<std::uint32_t>(_mm_cvtsi128_si32(_mm_unpackhi_epi64(a, a)));
-      g[2] = static_cast<std::uint32_t>(_mm_cvtsi128_si32(b));
-      g[3] = static_cast<std::uint32_t>(_mm_cvtsi128_si32(_mm_unpackhi_epi64(b, b)));
+      g[0] = lane(a, 0), g[1] = lane(a, 1), g[2] = lane(b, 0), g[3] = lane(b, 1);
     }
   for (; x + 16 <= n; x += 16) {
     __m128i a = zero, b = zero;
@@ -165,9 +165,6 @@ void group_sums_8u(const std::uint8_t* const* rows, int scale, int n, std::uint3
         b = _mm_add_epi64(b, _mm_sad_epu8(_mm_andnot_si128(lo4, v), zero));
       }
     }
-    const auto lane = [](__m128i s, int i) {
-      return static_cast<std::uint32_t>(_mm_cvtsi128_si32(i ? _mm_unpackhi_epi64(s, s) : s));
-    };
     std::uint32_t* g = group + x / G;
     if (G == 8) {
       g[0] = lane(a, 0), g[1] = lane(a, 1);
@@ -301,15 +298,10 @@ SearchImage search_image(const cv::Mat& frame, const cv::Rect& region, const Dec
   si.height = sh;
   cv::Mat small;
   const cv::Rect sub(region.x, region.y, sw * si.scale, sh * si.scale);
-  const int code = grey_code(frame);
   if (si.scale == 1)
     to_grey_roi(frame, sub, small);
-  else if (frame.depth() == CV_16U)
-    block_means<std::uint16_t, std::uint32_t>(frame, sub, si.scale, code, small);
-  else if (si.scale <= 257)
-    block_means<std::uint8_t, std::uint16_t>(frame, sub, si.scale, code, small);
   else
-    block_means<std::uint8_t, std::uint32_t>(frame, sub, si.scale, code, small);
+    search_block_means(frame, sub, si.scale, small);
   if (small.depth() == CV_16U) {
     double mx = 0.0;
     if (!level) cv::minMaxLoc(small, nullptr, &mx);
@@ -432,6 +424,16 @@ int min_blob_area(const DecoderOptions& o, int scale) {
 }
 
 }  // namespace
+
+void search_block_means(const cv::Mat& frame, const cv::Rect& r, int scale, cv::Mat& out) {
+  const int code = grey_code(frame);
+  if (frame.depth() == CV_16U)
+    block_means<std::uint16_t, std::uint32_t>(frame, r, scale, code, out);
+  else if (scale <= 257)
+    block_means<std::uint8_t, std::uint16_t>(frame, r, scale, code, out);
+  else
+    block_means<std::uint8_t, std::uint32_t>(frame, r, scale, code, out);
+}
 
 int search_scale(const cv::Rect& region, const DecoderOptions& o) {
   const double px = static_cast<double>(region.area());

@@ -202,6 +202,10 @@ struct SearchLevel {
 };
 // The search scale of a region (an integer factor: max_search_pixels).
 int search_scale(const cv::Rect& region, const DecoderOptions& o);
+// The block means of the grey of the frame's rectangle r (width and height
+// multiples of scale > 1) over scale x scale blocks, in the frame's depth: what
+// cv::resize INTER_AREA makes of that grey, bit for bit (the search's reduced image).
+void search_block_means(const cv::Mat& frame, const cv::Rect& r, int scale, cv::Mat& out);
 // level: the frame's levels (else the region's own statistics give the threshold).
 Search search_region(const cv::Mat& frame, const cv::Rect& region, Readout readout, int close_lines,
                      const DecoderOptions& o, const SearchLevel* level = nullptr);
