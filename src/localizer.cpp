@@ -134,14 +134,17 @@ double lamp_readout_time_s(const Camera& camera, const UsedLamp& l) {
   return tau / static_cast<double>(l.obs.rim_points_px.size());
 }
 
-// What a closed form sees of a lamp on a moving camera: its conic turned to the frame
-// time by the rotation at the lamp's mean rim time tau (conic_at_frame_time) and its
-// centre moved by -velocity * tau, so that the closed form solves the pose at the
+// What a closed form sees of a lamp on a moving camera: its conic at the frame time
+// (detail::rim_at_one_time; without rim points, turned by the rotation at its mean time
+// tau) and its centre moved by -velocity * tau: the closed form solves the pose at the
 // frame's timestamp with each lamp's own attitude (the sensor's gravity at its time).
 LampObservation at_frame_time(const Camera& camera, const UsedLamp& l, const ReadoutMotion& motion) {
   LampObservation o = l.obs;
   const double tau = lamp_readout_time_s(camera, l);
-  if (const auto C = normalize_conic(conic_at_frame_time(camera.K, l.obs.conic.C, motion.rotation_at(tau)))) o.conic = *C;
+  if (const auto rim = detail::rim_at_one_time(camera, l.obs.rim_points_px, motion, true))
+    o.conic = rim->conic;
+  else if (const auto C0 = normalize_conic(conic_at_frame_time(camera.K, l.obs.conic.C, motion.rotation_at(tau))))
+    o.conic = *C0;
   o.lamp_position_m = l.obs.lamp_position_m - motion.velocity_mps * tau;
   return o;
 }
@@ -259,18 +262,6 @@ std::optional<CentreLamp> centre_lamp_of(const Camera& camera, const DetectedLam
   return CentreLamp{{*ideal, lamp.position_m, lamp.radius_m}, d.ellipse.center_px, lamp.id};
 }
 
-// What the centre solvers see of a bearing on a moving camera: the ideal pixel turned
-// to the frame time by the rotation at its line's time tau (x0 ~ K R_rel(tau) K^-1 x)
-// and the lamp moved by -velocity * tau (as at_frame_time does for a conic).
-LampCentreObservation centre_at_frame_time(const Camera& camera, const LampCentreObservation& o, double tau,
-                                           const ReadoutMotion& motion) {
-  LampCentreObservation m = o;
-  const Eigen::Vector3d x = camera.K * (motion.rotation_at(tau) * (camera.K.inverse() * o.center_px.homogeneous()));
-  if (x.z() > 0.0 && is_finite(x)) m.center_px = x.hnormalized();
-  m.lamp_position_m = o.lamp_position_m - motion.velocity_mps * tau;
-  return m;
-}
-
 // The refinement's observation of a centre-only lamp.
 LampObservation centre_observation(const CentreLamp& c) {
   LampObservation o;
@@ -365,7 +356,7 @@ void solve_centre_path(const Camera& camera, const std::vector<UsedLamp>& conics
   }
   if (obs.size() > kMaxCentreLamps) obs.resize(kMaxCentreLamps);
   if (motion)
-    for (std::size_t i = 0; i < obs.size(); ++i) obs[i] = centre_at_frame_time(camera, obs[i], tau[i], *motion);
+    for (std::size_t i = 0; i < obs.size(); ++i) obs[i] = detail::centre_at_frame_time(camera, obs[i], tau[i], *motion);
   CentreSolution s;
   if (obs.size() >= 3) {
     r.method = LocalizationMethod::kPnpCentres;
@@ -590,17 +581,19 @@ LocalizationResult localize_lamps(const Camera& camera, const LedMap& map, const
                                   const LocalizerOptions& opt) {
   LocalizationResult timed = solve_frame(camera, map, decoded, q_enu_cam, motion, opt);
   if (!motion || !motion->valid() || motion->still() || opt.solver == SolverChoice::kPatent) return timed;
+  LocalizationResult one = solve_frame(camera, map, decoded, q_enu_cam, nullptr, opt);
+  const auto lamps_of = [](const LocalizationResult& r) { return r.ok() ? r.lamp_ids.size() : std::size_t{0}; };
   // A wrong measured velocity (a misread sighting, a turn) moves the lamps apart and the
-  // time model's closed form rejects one: solve again as a new track would (velocity
-  // fitted from 0, with the sensor's rotation, as readout_motion_from_track does).
+  // time model's closed form rejects one (or all): solve again as a new track would
+  // (velocity fitted from 0, with the sensor's rotation, as readout_motion_from_track does).
   ReadoutMotion refitted;
-  if (!timed.ok() && !detail::velocity_is_free(*motion, opt) && !motion->rotation.empty()) {
+  if ((!timed.ok() || lamps_of(timed) < lamps_of(one)) && !detail::velocity_is_free(*motion, opt) &&
+      !motion->rotation.empty()) {
     refitted = detail::with_velocity_refitted(*motion, opt);
     LocalizationResult again = solve_frame(camera, map, decoded, q_enu_cam, &refitted, opt);
     again.solve_ms += timed.solve_ms;
-    if (again.ok()) timed = std::move(again), motion = &refitted;
+    if (again.ok() && lamps_of(again) >= lamps_of(timed)) timed = std::move(again), motion = &refitted;
   }
-  LocalizationResult one = solve_frame(camera, map, decoded, q_enu_cam, nullptr, opt);
   const bool costs = timed.refinement_cost > 0.0 && one.refinement_cost > 0.0;
   // Schwarz's criterion charges each free parameter ln(N) / 2 in cost (N the rim points),
   // so that a wrong motion cannot win by them. A measured prior is in the cost already, as
@@ -608,17 +601,24 @@ LocalizationResult localize_lamps(const Camera& camera, const LedMap& map, const
   double n_points = 1.0;
   for (const auto& d : decoded.lamps) n_points += static_cast<double>(d.rim_points_px.size());
   const double penalty = detail::velocity_is_free(*motion, opt) ? 1.5 * std::log(n_points) : 0.0;
-  const bool use_one =
-      one.ok() &&
-      (!timed.ok() || (costs ? one.refinement_cost < timed.refinement_cost + penalty
-                             : (one.refined == timed.refined ? one.residual_px < timed.residual_px : one.refined)));
+  // The costs compare the same points only: where the two kept different lamps, the one
+  // that keeps more wins (the other's closed form found some missing, as for a wrong ID).
+  const bool same_lamps = lamps_of(timed) == lamps_of(one);
+  const auto one_fits_better = [&] {
+    if (costs) return one.refinement_cost < timed.refinement_cost + penalty;
+    return one.refined == timed.refined ? one.residual_px < timed.residual_px : one.refined;
+  };
+  const bool use_one = one.ok() && (same_lamps ? one_fits_better() : lamps_of(one) > lamps_of(timed));
   if (!use_one) {
     timed.solve_ms += one.solve_ms;
     return timed;
   }
   char buf[128];
-  std::snprintf(buf, sizeof buf, "; one pose fits better (cost %.4g, time model %.4g)", one.refinement_cost,
-                timed.ok() ? timed.refinement_cost : std::nan(""));
+  if (same_lamps)
+    std::snprintf(buf, sizeof buf, "; one pose fits better (cost %.4g, time model %.4g)", one.refinement_cost,
+                  timed.refinement_cost);
+  else
+    std::snprintf(buf, sizeof buf, "; one pose keeps more lamps (%zu, time model %zu)", lamps_of(one), lamps_of(timed));
   one.why += buf;
   one.solve_ms += timed.solve_ms;
   one.readout_motion = ReadoutMotion{};

@@ -73,37 +73,64 @@ bool velocity_from_sightings(const std::vector<LocalizerTrack::LampSighting>& pr
 
 }  // namespace
 
+std::optional<detail::RimAtOneTime> detail::rim_at_one_time(const Camera& camera,
+                                                            const std::vector<Eigen::Vector2d>& rim_px,
+                                                            const ReadoutMotion& motion, bool at_frame_time) {
+  if (rim_px.size() < 5) return std::nullopt;
+  RimAtOneTime out;
+  double tau_min = 0.0, tau_max = 0.0;
+  for (std::size_t i = 0; i < rim_px.size(); ++i) {
+    const double t = readout_time_s(camera, rim_px[i]);
+    out.tau_mean_s += t;
+    tau_min = i == 0 ? t : std::min(tau_min, t);
+    tau_max = i == 0 ? t : std::max(tau_max, t);
+  }
+  out.tau_mean_s /= static_cast<double>(rim_px.size());
+  const detail::LocalRotation local(motion, 0.5 * (tau_min + tau_max), 0.5 * (tau_max - tau_min));
+  out.R_rel_mean = local.at(out.tau_mean_s);
+  const Eigen::Matrix3d R_ref_t =
+      at_frame_time ? Eigen::Matrix3d::Identity().eval() : Eigen::Matrix3d(out.R_rel_mean.transpose());
+  const Eigen::Matrix3d Kinv = camera.K.inverse();
+  std::vector<Eigen::Vector2d> px;
+  px.reserve(rim_px.size());
+  for (const auto& p : rim_px) {
+    const auto u = undistort_pixel(camera, p);
+    if (!u) continue;
+    const Eigen::Vector3d b = R_ref_t * (local.at(readout_time_s(camera, p)) * (Kinv * u->homogeneous()));
+    if (b.z() > 0.0) px.push_back((camera.K * b).hnormalized());
+  }
+  if (px.size() < 5) return std::nullopt;
+  const auto conic = fit_conic_direct(px);
+  if (!conic) return std::nullopt;
+  out.conic = *conic;
+  out.points = px.size();
+  return out;
+}
+
+LampCentreObservation detail::centre_at_frame_time(const Camera& camera, const LampCentreObservation& o, double tau,
+                                                   const ReadoutMotion& motion) {
+  LampCentreObservation m = o;
+  const Eigen::Vector3d x = camera.K * (motion.rotation_at(tau) * (camera.K.inverse() * o.center_px.homogeneous()));
+  if (x.z() > 0.0 && is_finite(x)) m.center_px = x.hnormalized();
+  m.lamp_position_m = o.lamp_position_m - motion.velocity_mps * tau;
+  return m;
+}
+
 std::vector<LocalizerTrack::LampSighting> detail::lamp_sightings(
     const Camera& camera, const LedMap& map, const DecodeResult& decoded, const Eigen::Matrix3d& R_map_cam,
     const ReadoutMotion& rotation, std::int64_t timestamp_ns, const LocalizerOptions& opt) {
   std::vector<LocalizerTrack::LampSighting> out;
-  const Eigen::Matrix3d Kinv = camera.K.inverse();
-  std::vector<Eigen::Vector2d> px;
   for (const DetectedLamp& d : decoded.lamps) {
     if (d.reason != Reason::kOk || !d.map_index || *d.map_index >= map.lamps.size() || !d.conic_usable || d.on_border ||
         d.rim_points_px.size() < 16)
       continue;
-    double tau = 0.0, tau_min = 0.0, tau_max = 0.0;
-    for (std::size_t i = 0; i < d.rim_points_px.size(); ++i) {
-      const double t = readout_time_s(camera, d.rim_points_px[i]);
-      tau += t;
-      tau_min = i == 0 ? t : std::min(tau_min, t);
-      tau_max = i == 0 ? t : std::max(tau_max, t);
-    }
-    tau /= static_cast<double>(d.rim_points_px.size());
-    // Each rim point's ray turned to the lamp's mean time: R(tau)^T R(tau_i) b_i.
-    const detail::LocalRotation local(rotation, 0.5 * (tau_min + tau_max), 0.5 * (tau_max - tau_min));
-    const Eigen::Matrix3d R_lamp = local.at(tau);
-    px.clear();
-    for (const auto& p : d.rim_points_px) {
-      const auto u = undistort_pixel(camera, p);
-      if (!u) continue;
-      const Eigen::Vector3d b = R_lamp.transpose() * (local.at(readout_time_s(camera, p)) * (Kinv * u->homogeneous()));
-      if (b.z() > 0.0) px.push_back((camera.K * b).hnormalized());
-    }
-    const auto conic = fit_conic_direct(px);
-    if (!conic) continue;
-    const auto e = ellipse_from_conic(*conic);
+    // The rim turned to the lamp's mean time: its attitude is the sensor's then.
+    const auto rim = rim_at_one_time(camera, d.rim_points_px, rotation, false);
+    if (!rim) continue;
+    const ImageConic& conic = rim->conic;
+    const double tau = rim->tau_mean_s;
+    const Eigen::Matrix3d& R_lamp = rim->R_rel_mean;
+    const auto e = ellipse_from_conic(conic);
     if (!e) continue;
     const Lamp& lamp = map.lamps[*d.map_index];
     AttitudeMeasurement att;
@@ -111,13 +138,13 @@ std::vector<LocalizerTrack::LampSighting> detail::lamp_sightings(
     att.gravity_sigma_rad = opt.gravity_sigma_rad;
     att.yaw_sigma_rad = opt.yaw_sigma_rad;
     att.has_yaw = true;
-    const LampObservation obs{*conic, lamp.position_m, lamp.radius_m, {}};
+    const LampObservation obs{conic, lamp.position_m, lamp.radius_m, {}};
     const ExactSolution s = solve_one_lamp_compass(camera.K, Span<const LampObservation>(&obs, 1), att, opt.exact);
     if (!s.ok() || !is_finite(s.map_from_cam.t)) continue;
     // The range from the conic's size: sigma_rim / (a sqrt(M / 2)) relative (as closed_form_covariance).
     const double depth = std::abs(lamp.position_m.z() - s.map_from_cam.t.z());
     const double sigma =
-        depth * (opt.refinement.rim_sigma_px / e->semi_major_px) / std::sqrt(0.5 * static_cast<double>(px.size()));
+        depth * (opt.refinement.rim_sigma_px / e->semi_major_px) / std::sqrt(0.5 * static_cast<double>(rim->points));
     out.push_back({lamp.id, static_cast<double>(timestamp_ns) * 1e-9 + tau, s.map_from_cam.t, sigma});
   }
   return out;

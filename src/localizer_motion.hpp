@@ -2,12 +2,37 @@
 #pragma once
 
 #include <vlcloc/localizer.hpp>
+#include <vlcloc/solvers/centres.hpp>
 
 #include <cstdint>
 #include <optional>
 #include <vector>
 
 namespace vlcloc::detail {
+
+// A lamp's rim seen from the camera at one time (docs/localizer.md, "Time model"):
+// each ideal rim point's ray turned from its own line's time tau_i to the reference,
+// R_ref^T R_rel(tau_i) K^-1 u, and a conic fitted to them. One rotation for the whole
+// lamp would leave the lamp's own rolling-shutter distortion in its conic: a lamp 60
+// lines tall (1.8 ms) on a camera pitching at 100 deg/s is stretched or squeezed by
+// 3 px along the readout axis (5%), which a closed form reads as a range 2-3% off.
+// The reference is the frame's timestamp (at_frame_time, R_ref = I) or the rim
+// points' mean time (R_ref = R_rel(tau_mean_s)). Points that do not undistort are left
+// out; nullopt when fewer than 5 remain or the fit fails.
+struct RimAtOneTime {
+  ImageConic conic;  // ideal pixels (camera K)
+  double tau_mean_s = 0.0;
+  Eigen::Matrix3d R_rel_mean = Eigen::Matrix3d::Identity();  // R_rel(tau_mean_s)
+  std::size_t points = 0;
+};
+std::optional<RimAtOneTime> rim_at_one_time(const Camera& camera, const std::vector<Eigen::Vector2d>& rim_px,
+                                            const ReadoutMotion& motion, bool at_frame_time);
+
+// What the centre solvers see of a bearing on a moving camera: the ideal pixel turned
+// to the frame time by the rotation at its line's time tau (x0 ~ K R_rel(tau) K^-1 x)
+// and the lamp moved by -velocity * tau (as at_frame_time does for a conic).
+LampCentreObservation centre_at_frame_time(const Camera& camera, const LampCentreObservation& o, double tau,
+                                           const ReadoutMotion& motion);
 
 // The camera position from each matched lamp with a usable conic (not cut by the
 // border) alone: its rim points turned to its mean readout time by the sensor's rotation

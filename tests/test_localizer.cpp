@@ -9,6 +9,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -212,6 +213,43 @@ TEST_CASE("replay: an unreadable frame is skipped with a warning", "[replay]") {
   CHECK(r.summary.unreadable_images == 2);
   CHECK(r.frames[0].result.ok());
   CHECK(r.frames[3].result.ok());
+}
+
+TEST_CASE("localizer: the closed form on a camera turning fast during the readout", "[localizer][motion]") {
+  // Pure rotation at 100-200 deg/s about random axes, every line rendered from its own
+  // pose, the sensor's rotation the true rate and its attitude exact: the closed form's
+  // only errors are then the decoder's rims and how it takes the motion out of each lamp.
+  // Each lamp spans ~100 lines; turning by ~0.3 deg while they are read, its outline is
+  // stretched or sheared by several pixels. The lamps are 1.2 m apart, 2 m above.
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0), rate(100.0, 200.0);
+  int solved = 0;
+  std::vector<double> errors;
+  for (int trial = 0; trial < 12; ++trial) {
+    Shot s = two_lamp_shot(8.0, 10 + trial);
+    const Eigen::Vector3d w = deg_to_rad(rate(rng)) * Eigen::Vector3d(u(rng), u(rng), 0.3 * u(rng)).normalized();
+    const auto pose_at = [&](double tau) { return Pose{s.truth.R * testing::small_rotation(w * tau), s.truth.t}; };
+    RenderOptions ro;
+    const Image moving = render_frame_moving(s.camera, s.map, pose_at, 0.0, ro, 10 + trial).image;
+    ReadoutMotion sensor;
+    sensor.angular_velocity_rad_s = w;
+    sensor.source = "test: the true rate";
+    LocalizerOptions o;
+    o.solver = SolverChoice::kExact;
+    o.use_tracking = false;
+    const Localizer loc(s.camera, s.map, o);
+    const auto r = loc.localize(moving.view(), 1'000'000'000, s.q_enu_cam, sensor, nullptr);
+    INFO("trial " << trial << ", rate " << rad_to_deg(w.norm()) << " deg/s: " << r.why);
+    CHECK(r.ok());
+    if (!r.ok()) continue;
+    ++solved;
+    errors.push_back((r.map_from_cam.t - s.truth.t).norm());
+  }
+  REQUIRE(solved == 12);
+  std::sort(errors.begin(), errors.end());
+  INFO("position errors, m: median " << errors[errors.size() / 2] << ", max " << errors.back());
+  // As on a still frame (the test "two lamps + gravity on a rendered frame": < 5 mm).
+  CHECK(errors.back() < 0.005);
 }
 
 TEST_CASE("localizer: the time model on a moving camera, one pose on a frame held still", "[localizer][motion]") {
