@@ -583,9 +583,8 @@ LocalizationResult localize_lamps(const Camera& camera, const LedMap& map, const
   if (!motion || !motion->valid() || motion->still() || opt.solver == SolverChoice::kPatent) return timed;
   LocalizationResult one = solve_frame(camera, map, decoded, q_enu_cam, nullptr, opt);
   const auto lamps_of = [](const LocalizationResult& r) { return r.ok() ? r.lamp_ids.size() : std::size_t{0}; };
-  // A wrong measured velocity (a misread sighting, a turn) moves the lamps apart and the
-  // time model's closed form rejects one (or all): solve again as a new track would
-  // (velocity fitted from 0, with the sensor's rotation, as readout_motion_from_track does).
+  // A wrong measured velocity (a misread sighting, a turn) makes the time model's closed form
+  // reject lamps: solve again as a new track would (velocity from 0, readout_motion_from_track).
   ReadoutMotion refitted;
   if ((!timed.ok() || lamps_of(timed) < lamps_of(one)) && !detail::velocity_is_free(*motion, opt) &&
       !motion->rotation.empty()) {
@@ -601,24 +600,28 @@ LocalizationResult localize_lamps(const Camera& camera, const LedMap& map, const
   double n_points = 1.0;
   for (const auto& d : decoded.lamps) n_points += static_cast<double>(d.rim_points_px.size());
   const double penalty = detail::velocity_is_free(*motion, opt) ? 1.5 * std::log(n_points) : 0.0;
-  // The costs compare the same points only: where the two kept different lamps, the one
-  // that keeps more wins (the other's closed form found some missing, as for a wrong ID).
-  const bool same_lamps = lamps_of(timed) == lamps_of(one);
   const auto one_fits_better = [&] {
     if (costs) return one.refinement_cost < timed.refinement_cost + penalty;
     return one.refined == timed.refined ? one.residual_px < timed.residual_px : one.refined;
   };
-  const bool use_one = one.ok() && (same_lamps ? one_fits_better() : lamps_of(one) > lamps_of(timed));
+  // The costs compare the same points only. Where the two kept different lamps (the
+  // other's closed form found some missing, as for a wrong ID), the one that keeps more
+  // wins, unless the refinement rejected it and not the other.
+  const auto keeps_more = [&](const LocalizationResult& a, const LocalizationResult& b) {
+    return lamps_of(a) > lamps_of(b) && (a.refined || !b.refined);
+  };
+  const bool use_one =
+      one.ok() && (!timed.ok() || keeps_more(one, timed) || (!keeps_more(timed, one) && one_fits_better()));
   if (!use_one) {
     timed.solve_ms += one.solve_ms;
     return timed;
   }
   char buf[128];
-  if (same_lamps)
-    std::snprintf(buf, sizeof buf, "; one pose fits better (cost %.4g, time model %.4g)", one.refinement_cost,
-                  timed.refinement_cost);
-  else
+  if (timed.ok() && keeps_more(one, timed))
     std::snprintf(buf, sizeof buf, "; one pose keeps more lamps (%zu, time model %zu)", lamps_of(one), lamps_of(timed));
+  else
+    std::snprintf(buf, sizeof buf, "; one pose fits better (cost %.4g, time model %.4g)", one.refinement_cost,
+                  timed.ok() ? timed.refinement_cost : std::nan(""));
   one.why += buf;
   one.solve_ms += timed.solve_ms;
   one.readout_motion = ReadoutMotion{};
