@@ -339,8 +339,11 @@ inline ExactSolution finish(const Eigen::Matrix3d& K, const LampObservation* obs
   for (std::size_t i = 0; i < n; ++i) s.lamps_used += static_cast<int>((mask >> i) & 1u);
   if (opt.compute_residual)
     s.residual_px = conic_reprojection_residual_px(K, s.map_from_cam, Span<const LampObservation>(obs, n), mask);
-  if (!is_finite(s.map_from_cam.R) || !is_finite(s.map_from_cam.t) || !is_finite(s.yaw_rad))
-    return exact_fail(Reason::kDegenerateGeometry, "non-finite pose");
+  // Every exit returns `s` itself, so the solution is built in the caller's (no move).
+  if (!is_finite(s.map_from_cam.R) || !is_finite(s.map_from_cam.t) || !is_finite(s.yaw_rad)) {
+    s = exact_fail(Reason::kDegenerateGeometry, "non-finite pose");
+    return s;
+  }
   s.reason = Reason::kOk;
   if (opt.max_compass_disagreement_rad > 0.0 && att.has_yaw &&
       std::abs(s.compass_disagreement_rad) > opt.max_compass_disagreement_rad) {

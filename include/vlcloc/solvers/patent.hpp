@@ -86,13 +86,16 @@ struct PatentSolution {
   bool ok() const noexcept { return reason == Reason::kOk; }
 };
 
-inline PatentSolution solve_two_led_patent(const PatentProblem& p, const PatentOptions& opt = {}) noexcept {
-  PatentSolution s;
+namespace detail {
+
+// The solver's steps, writing into the caller's solution: every exit leaves `s` in
+// place, so the public function returns one named object (no copy of the result and
+// its message; the message was copied once more on every failure).
+inline void solve_two_led_patent_into(const PatentProblem& p, const PatentOptions& opt, PatentSolution& s) noexcept {
   const auto fail = [&s](Reason r, const char* why) {
     s.reason = r;
     s.why = why;
     s.position_m.setZero();
-    return s;
   };
   const double f = p.focal_px, r = p.lamp_radius_m, t = p.angles.tilt_rad;
   if (!is_finite(f) || !(f > 0.0)) return fail(Reason::kInvalidInput, "focal length must be > 0");
@@ -199,6 +202,13 @@ inline PatentSolution solve_two_led_patent(const PatentProblem& p, const PatentO
   s.position_m = Eigen::Vector3d(s.intersections[s.picked].x(), s.intersections[s.picked].y(), z_plane - s.Z);
   if (!is_finite(s.position_m)) return fail(Reason::kDegenerateGeometry, "non-finite position");
   s.reason = Reason::kOk;
+}
+
+}  // namespace detail
+
+inline PatentSolution solve_two_led_patent(const PatentProblem& p, const PatentOptions& opt = {}) noexcept {
+  PatentSolution s;
+  detail::solve_two_led_patent_into(p, opt, s);
   return s;
 }
 
