@@ -66,7 +66,9 @@ struct PatentOptions {
 
 struct PatentSolution {
   Reason reason = Reason::kInvalidInput;
-  std::string why;  // one sentence on the decision or the failure
+  // The failure in one sentence, or on success the side rule's pick (S3.5): "left point"
+  // (the intersection left of vector 1, lamp 2 -> lamp 1) or "right point".
+  std::string why;
 
   Eigen::Vector3d position_m = Eigen::Vector3d::Zero();  // camera optical centre, map frame
 
@@ -196,7 +198,9 @@ inline void solve_two_led_patent_into(const PatentProblem& p, const PatentOption
     const bool behind = dd > kPi / 2.0 && dd < 1.5 * kPi;
     const bool left = (roll > 0.0) ? behind : !behind;
     s.picked = left ? s.left_index : 1 - s.left_index;
-    s.why = left ? "side rule: camera is left of vector 1" : "side rule: camera is right of vector 1";
+    // S3.5's own words; at most 15 characters, so the message sits in std::string's
+    // inline buffer and a solve that succeeds does not allocate.
+    s.why = left ? "left point" : "right point";
   }
   const double z_plane = 0.5 * (p.lamps[0].lamp_position_m.z() + p.lamps[1].lamp_position_m.z());
   s.position_m = Eigen::Vector3d(s.intersections[s.picked].x(), s.intersections[s.picked].y(), z_plane - s.Z);
