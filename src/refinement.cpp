@@ -63,17 +63,35 @@ namespace {
 // ---- The objective and its Gauss-Newton normal equations (dense backend) --------
 
 // Parameters x = (dt, dtheta, dv): the pose update and, when the velocity is fitted
-// (VelocityPrior::fit), the velocity's; otherwise the last three are held at zero.
+// (VelocityPrior::fit), the velocity's. N = 9 then; otherwise N = 6, the pose alone: the
+// velocity's rows would be zero, and a 6x6 system is ~10% of a still refinement's time
+// cheaper to clear, swap and factor than a 9x9 one with three rows held (same numbers:
+// the held rows add exact zeros).
 using Vec9 = Eigen::Matrix<double, 9, 1>;
 using Mat9 = Eigen::Matrix<double, 9, 9>;
 
-struct Evaluation {
+template <int N>
+struct EvaluationN {
+  static_assert(N == 6 || N == 9, "the pose, or the pose and the velocity");
   double cost = 0.0;       // 0.5 * (sum rho(e) + priors^2)
   double sum_sq_px = 0.0;  // sum of squared point distances, raw pixels (no robust loss)
   double max_abs_e = 0.0;  // largest whitened point distance
-  Mat9 H = Mat9::Zero();   // sum w J^T J (IRLS weights), priors included
-  Vec9 g = Vec9::Zero();   // sum w J^T e
+  Eigen::Matrix<double, N, N> H = Eigen::Matrix<double, N, N>::Zero();  // sum w J^T J (IRLS weights), priors included
+  Eigen::Matrix<double, N, 1> g = Eigen::Matrix<double, N, 1>::Zero();  // sum w J^T e
 };
+// What refine_pose keeps of a solve (the covariance reads H): the 9-parameter form.
+using Evaluation = EvaluationN<9>;
+
+// A pose-only evaluation as the 9-parameter form (the velocity's rows zero).
+void widen(const EvaluationN<6>& e, Evaluation* out) {
+  out->cost = e.cost;
+  out->sum_sq_px = e.sum_sq_px;
+  out->max_abs_e = e.max_abs_e;
+  out->H.setZero();
+  out->H.topLeftCorner<6, 6>() = e.H;
+  out->g.setZero();
+  out->g.head<6>() = e.g;
+}
 
 // Per-lamp rows sqrt(w) de/dq and sqrt(w) e, so that Hq = B^T B is one small GEMM
 // (3x faster than 200 rank-1 updates); a moving lamp's (tau r, tau^2 r), so that its
@@ -104,7 +122,7 @@ struct Workspace {
 // (the lamp's lines span ~3 ms of its ~5-30 ms: the neglected spread only slows the
 // steps, the optimum is the gradient's).
 void add_velocity_terms(const LampData& lamp, const Eigen::Matrix3d& R, const Eigen::Vector3d& v, const Mat6& Jq,
-                        const Mat6& Jm, const Mat6& Hq, const Vec6& gt, const Vec6& gtt, Evaluation* ev) {
+                        const Mat6& Jm, const Mat6& Hq, const Vec6& gt, const Vec6& gtt, EvaluationN<9>* ev) {
   const Eigen::Matrix<double, 6, 3> J2 = conic_motion_velocity_jacobian(R, v);
   const double tau = lamp.mean_tau_s;
   const Eigen::Matrix<double, 6, 3> Jv = tau * Jq.leftCols<3>() + (tau * tau) * J2;
@@ -116,58 +134,30 @@ void add_velocity_terms(const LampData& lamp, const Eigen::Matrix3d& R, const Ei
   ev->g.tail<3>().noalias() += Jq.leftCols<3>().transpose() * gt + J2.transpose() * gtt;
 }
 
-// A moving lamp's motion terms at (t, R): q1, q2 (conic_motion_terms) and their pose
-// derivatives J1, J2, so that d q(tau) / dx = Jq + tau J1 + tau^2 J2. W1's derivative in t
-// is W2's in v (W is quadratic in t + v tau: conic_motion_velocity_jacobian); W2 does not
-// depend on t. Rotation columns as in conic_and_jacobian, with R^T W_k formed once.
-// The gradient takes them exactly (sum tau w b e and sum tau^2 w b e), the normal matrix
-// at the lamp's mean tau: with Jq alone the weakest direction of a two-lamp fit (where
-// a ~1% change of Jq is ~30%) converged linearly, 2-3x the iterations.
-struct MotionTerms {
-  Vec6 q1, q2;
-  Mat6 J1, J2;
-};
-
-void motion_terms(const LampData& lamp, const Eigen::Vector3d& t, const Eigen::Matrix3d& R, const Eigen::Vector3d& v,
-                  bool jacobians, MotionTerms* m) {
-  Eigen::Matrix3d W1, W2;
-  conic_motion_w(lamp, t, v, &W1, &W2);
-  const Eigen::Matrix3d P1 = R.transpose() * W1, P2 = R.transpose() * W2;
-  m->q1 = entries(P1 * R);
-  m->q2 = entries(P2 * R);
-  if (!jacobians) return;
-  m->J1.leftCols<3>() = conic_motion_velocity_jacobian(R, v);
-  m->J2.leftCols<3>().setZero();
-  for (int j = 0; j < 3; ++j) {
-    const Eigen::Matrix3d S = skew(Eigen::Vector3d::Unit(j)) * R;
-    const Eigen::Matrix3d M1 = P1 * S, M2 = P2 * S;
-    m->J1.col(3 + j) = entries(M1 + M1.transpose());
-    m->J2.col(3 + j) = entries(M2 + M2.transpose());
-  }
-}
-
 // A moving lamp's share of the objective (evaluate): each point's conic at its own time,
-// q + tau (q1 + tau q2); with normal, its normal equations. False when a point's conic
-// gradient vanishes.
+// q + tau (q1 + tau q2); with Normal, its normal equations. The running sums as in
+// add_still_lamp. False when a point's conic gradient vanishes.
+template <int N, bool Normal>
 bool add_moving_lamp(const LampData& lamp, const VelocityPrior& vel, double inv_sigma, double huber_k,
-                     const Eigen::Vector3d& t, const Eigen::Matrix3d& R, const Eigen::Vector3d& v, bool normal,
-                     double* rho_sum, Evaluation* ev, Workspace* ws) {
+                     const Eigen::Vector3d& t, const Eigen::Matrix3d& R, const Eigen::Vector3d& v, double* rho_sum_io,
+                     EvaluationN<N>* ev, Workspace* ws) {
   Vec6 q;
   Mat6 Jq;
   MotionTerms m;
-  conic_and_jacobian(lamp, t, R, &q, normal ? &Jq : nullptr);
-  motion_terms(lamp, t, R, v, normal, &m);
+  conic_and_jacobian(lamp, t, R, &q, Normal ? &Jq : nullptr);
+  motion_terms(lamp, t, R, v, Normal, &m);
   const Eigen::Index n = static_cast<Eigen::Index>(lamp.points.size());
+  double rho_sum = *rho_sum_io, sum_sq_px = ev->sum_sq_px, max_abs_e = ev->max_abs_e;
   Row6 de_dq;
   for (Eigen::Index i = 0; i < n; ++i) {
     double e = 0.0, d = 0.0, w = 1.0;
     const LinePoint& pt = lamp.points[static_cast<std::size_t>(i)];
     const Vec6 qi = q + pt.tau_s * (m.q1 + pt.tau_s * m.q2);
-    if (!point_residual(pt, qi, inv_sigma, &e, &d, normal ? &de_dq : nullptr)) return false;
-    *rho_sum += huber_rho(e, huber_k, &w);
-    ev->sum_sq_px += d * d;
-    ev->max_abs_e = std::max(ev->max_abs_e, std::abs(e));
-    if (normal) {
+    if (!point_residual(pt, qi, inv_sigma, &e, &d, Normal ? &de_dq : nullptr)) return false;
+    rho_sum += huber_rho(e, huber_k, &w);
+    sum_sq_px += d * d;
+    max_abs_e = std::max(max_abs_e, std::abs(e));
+    if constexpr (Normal) {
       const double sw = w == 1.0 ? 1.0 : std::sqrt(w), r = sw * e;
       ws->A.row(i).head<6>() = sw * de_dq;
       ws->A(i, 6) = r;
@@ -175,7 +165,10 @@ bool add_moving_lamp(const LampData& lamp, const VelocityPrior& vel, double inv_
       ws->A(i, 8) = (pt.tau_s * pt.tau_s) * r;
     }
   }
-  if (!normal) return true;
+  *rho_sum_io = rho_sum;
+  ev->sum_sq_px = sum_sq_px;
+  ev->max_abs_e = max_abs_e;
+  if (!Normal) return true;
   // Column by column (matrix-vector products, no packing; Hq's upper triangle only):
   // on 200 points ~2x faster than the GEMM B^T A, which packs both operands.
   const auto A = ws->A.topRows(n);
@@ -189,19 +182,61 @@ bool add_moving_lamp(const LampData& lamp, const VelocityPrior& vel, double inv_
   const Vec6 gq = G.col(0), gt = G.col(1), gtt = G.col(2);
   const double tau = lamp.mean_tau_s;
   const Mat6 Jm = Jq + tau * m.J1 + (tau * tau) * m.J2;
-  ev->H.topLeftCorner<6, 6>().noalias() += Jm.transpose() * Hq * Jm;
-  ev->g.head<6>().noalias() += Jq.transpose() * gq + m.J1.transpose() * gt + m.J2.transpose() * gtt;
-  if (vel.fit) add_velocity_terms(lamp, R, v, Jq, Jm, Hq, gt, gtt, ev);
+  ev->H.template topLeftCorner<6, 6>().noalias() += Jm.transpose() * Hq * Jm;
+  ev->g.template head<6>().noalias() += Jq.transpose() * gq + m.J1.transpose() * gt + m.J2.transpose() * gtt;
+  if constexpr (N == 9) {
+    if (vel.fit) add_velocity_terms(lamp, R, v, Jq, Jm, Hq, gt, gtt, ev);
+  }
+  return true;
+}
+
+// A still lamp's share of the objective (evaluate): its conic at (t, R) for every point;
+// with Normal, its normal equations. The running sums are kept in locals across the
+// loop (in the order evaluate adds them) and written back once; false when a point's
+// conic gradient vanishes.
+template <int N, bool Normal>
+bool add_still_lamp(const LampData& lamp, double inv_sigma, double huber_k, const Eigen::Vector3d& t,
+                    const Eigen::Matrix3d& R, double* rho_sum_io, EvaluationN<N>* ev, Workspace* ws) {
+  Vec6 q;
+  Mat6 Jq;
+  conic_and_jacobian(lamp, t, R, &q, Normal ? &Jq : nullptr);
+  const Eigen::Index n = static_cast<Eigen::Index>(lamp.points.size());
+  double rho_sum = *rho_sum_io, sum_sq_px = ev->sum_sq_px, max_abs_e = ev->max_abs_e;
+  Row6 de_dq;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    double e = 0.0, d = 0.0, w = 1.0;
+    if (!point_residual(lamp.points[static_cast<std::size_t>(i)], q, inv_sigma, &e, &d, Normal ? &de_dq : nullptr))
+      return false;
+    rho_sum += huber_rho(e, huber_k, &w);
+    sum_sq_px += d * d;
+    max_abs_e = std::max(max_abs_e, std::abs(e));
+    if constexpr (Normal) {
+      const double sw = w == 1.0 ? 1.0 : std::sqrt(w);
+      ws->B.row(i) = sw * de_dq;
+      ws->r[i] = sw * e;
+    }
+  }
+  *rho_sum_io = rho_sum;
+  ev->sum_sq_px = sum_sq_px;
+  ev->max_abs_e = max_abs_e;
+  if constexpr (Normal) {
+    const Mat6 Hq = ws->B.topRows(n).transpose() * ws->B.topRows(n);
+    const Vec6 gq = ws->B.topRows(n).transpose() * ws->r.head(n);
+    ev->H.template topLeftCorner<6, 6>().noalias() += Jq.transpose() * Hq * Jq;
+    ev->g.template head<6>().noalias() += Jq.transpose() * gq;
+  }
   return true;
 }
 
 // huber_k: threshold on the whitened distance (infinity: plain least squares).
 // With normal == false only the cost terms are computed (ws may then be null).
-// v: the velocity (used when vel.fit; otherwise each lamp's own).
+// v: the velocity (used when vel.fit; otherwise each lamp's own). N = 6 only when the
+// velocity is not fitted.
+template <int N>
 bool evaluate(const std::vector<LampData>& lamps, const Priors& priors, const VelocityPrior& vel, double inv_sigma,
               double huber_k, const Eigen::Vector3d& t, const Eigen::Matrix3d& R, const Eigen::Vector3d& v, bool normal,
-              Evaluation* out, Workspace* ws) {
-  Evaluation& ev = *out;
+              EvaluationN<N>* out, Workspace* ws) {
+  EvaluationN<N>& ev = *out;
   ev.cost = ev.sum_sq_px = ev.max_abs_e = 0.0;
   ev.H.setZero();
   ev.g.setZero();
@@ -216,42 +251,25 @@ bool evaluate(const std::vector<LampData>& lamps, const Priors& priors, const Ve
       rho_sum += r.squaredNorm();
       ev.sum_sq_px += d * d;
       if (normal) {
-        Eigen::Matrix<double, 2, 9> J9 = Eigen::Matrix<double, 2, 9>::Zero();
-        J9.leftCols<6>() = J;
-        if (vel.fit) J9.rightCols<3>() = lamp.centre->tau_s * J.leftCols<3>();  // d px/d v = tau d px/d t
-        ev.H.noalias() += J9.transpose() * J9;
-        ev.g.noalias() += J9.transpose() * r;
+        Eigen::Matrix<double, 2, N> JN = Eigen::Matrix<double, 2, N>::Zero();
+        JN.template leftCols<6>() = J;
+        if constexpr (N == 9) {
+          if (vel.fit) JN.template rightCols<3>() = lamp.centre->tau_s * J.leftCols<3>();  // d px/d v = tau d px/d t
+        }
+        ev.H.noalias() += JN.transpose() * JN;
+        ev.g.noalias() += JN.transpose() * r;
       }
       continue;
     }
     if (lamp.moving) {
-      if (!add_moving_lamp(lamp, vel, inv_sigma, huber_k, t, R, lv, normal, &rho_sum, &ev, ws)) return false;
+      const bool ok = normal ? add_moving_lamp<N, true>(lamp, vel, inv_sigma, huber_k, t, R, lv, &rho_sum, &ev, ws)
+                             : add_moving_lamp<N, false>(lamp, vel, inv_sigma, huber_k, t, R, lv, &rho_sum, &ev, ws);
+      if (!ok) return false;
       continue;
     }
-    Vec6 q;
-    Mat6 Jq;
-    conic_and_jacobian(lamp, t, R, &q, normal ? &Jq : nullptr);
-    const Eigen::Index n = static_cast<Eigen::Index>(lamp.points.size());
-    Row6 de_dq;
-    for (Eigen::Index i = 0; i < n; ++i) {
-      double e = 0.0, d = 0.0, w = 1.0;
-      if (!point_residual(lamp.points[static_cast<std::size_t>(i)], q, inv_sigma, &e, &d, normal ? &de_dq : nullptr))
-        return false;
-      rho_sum += huber_rho(e, huber_k, &w);
-      ev.sum_sq_px += d * d;
-      ev.max_abs_e = std::max(ev.max_abs_e, std::abs(e));
-      if (normal) {
-        const double sw = w == 1.0 ? 1.0 : std::sqrt(w);
-        ws->B.row(i) = sw * de_dq;
-        ws->r[i] = sw * e;
-      }
-    }
-    if (normal) {
-      const Mat6 Hq = ws->B.topRows(n).transpose() * ws->B.topRows(n);
-      const Vec6 gq = ws->B.topRows(n).transpose() * ws->r.head(n);
-      ev.H.topLeftCorner<6, 6>().noalias() += Jq.transpose() * Hq * Jq;
-      ev.g.head<6>().noalias() += Jq.transpose() * gq;
-    }
+    const bool ok = normal ? add_still_lamp<N, true>(lamp, inv_sigma, huber_k, t, R, &rho_sum, &ev, ws)
+                           : add_still_lamp<N, false>(lamp, inv_sigma, huber_k, t, R, &rho_sum, &ev, ws);
+    if (!ok) return false;
   }
   double prior_sq = 0.0;
   if (priors.gravity) {
@@ -260,7 +278,8 @@ bool evaluate(const std::vector<LampData>& lamps, const Priors& priors, const Ve
     gravity_residual(priors, R, &r, normal ? &J : nullptr);
     prior_sq += r.squaredNorm();
     if (normal)
-      ev.H.topLeftCorner<6, 6>().noalias() += J.transpose() * J, ev.g.head<6>().noalias() += J.transpose() * r;
+      ev.H.template topLeftCorner<6, 6>().noalias() += J.transpose() * J,
+          ev.g.template head<6>().noalias() += J.transpose() * r;
   }
   if (priors.yaw) {
     double r = 0.0;
@@ -268,13 +287,16 @@ bool evaluate(const std::vector<LampData>& lamps, const Priors& priors, const Ve
     yaw_residual(priors, R, &r, normal ? &J : nullptr);
     prior_sq += r * r;
     if (normal)
-      ev.H.topLeftCorner<6, 6>().noalias() += J.transpose() * J, ev.g.head<6>().noalias() += J.transpose() * r;
+      ev.H.template topLeftCorner<6, 6>().noalias() += J.transpose() * J,
+          ev.g.template head<6>().noalias() += J.transpose() * r;
   }
-  if (vel.fit) {  // 0.5 dv^T Sigma^-1 dv, dv = v - prior
-    const Eigen::Vector3d dv = v - vel.prior_mps;
-    const Eigen::Vector3d Idv = vel.information * dv;
-    prior_sq += dv.dot(Idv);
-    if (normal) ev.H.bottomRightCorner<3, 3>() += vel.information, ev.g.tail<3>() += Idv;
+  if constexpr (N == 9) {
+    if (vel.fit) {  // 0.5 dv^T Sigma^-1 dv, dv = v - prior
+      const Eigen::Vector3d dv = v - vel.prior_mps;
+      const Eigen::Vector3d Idv = vel.information * dv;
+      prior_sq += dv.dot(Idv);
+      if (normal) ev.H.template bottomRightCorner<3, 3>() += vel.information, ev.g.template tail<3>() += Idv;
+    }
   }
   ev.cost = 0.5 * (rho_sum + prior_sq);
   return std::isfinite(ev.cost) && (!normal || (is_finite(ev.H) && is_finite(ev.g)));
@@ -296,10 +318,12 @@ struct LmSettings {
 
 // The damped step (H + lambda diag(H)) dx = -g, held parameters zero, and the
 // decrease of the cost it predicts, -(g.dx + 0.5 dx^T H dx). False if not finite.
-bool lm_step(const Evaluation& ev, const std::array<bool, 9>& free, double lambda, Vec9* dx, double* predicted) {
-  Mat9 A = ev.H;
-  Vec9 g = ev.g;
-  for (int i = 0; i < 9; ++i) {
+template <int N>
+bool lm_step(const EvaluationN<N>& ev, const std::array<bool, 9>& free, double lambda, Eigen::Matrix<double, N, 1>* dx,
+             double* predicted) {
+  Eigen::Matrix<double, N, N> A = ev.H;
+  Eigen::Matrix<double, N, 1> g = ev.g;
+  for (int i = 0; i < N; ++i) {
     if (free[i]) {
       A(i, i) += lambda * std::clamp(ev.H(i, i), 1e-6, 1e32);
     } else {
@@ -309,7 +333,7 @@ bool lm_step(const Evaluation& ev, const std::array<bool, 9>& free, double lambd
       g[i] = 0.0;
     }
   }
-  const Eigen::LDLT<Mat9> ldlt(A);
+  const Eigen::LDLT<Eigen::Matrix<double, N, N>> ldlt(A);
   *dx = -ldlt.solve(g);
   *predicted = -(g.dot(*dx) + 0.5 * dx->dot(ev.H * *dx));
   return ldlt.info() == Eigen::Success && is_finite(*dx);
@@ -319,24 +343,26 @@ bool lm_step(const Evaluation& ev, const std::array<bool, 9>& free, double lambd
 // J^T J clamped to [1e-6, 1e32], Nielsen's update, min relative decrease 1e-3),
 // re-linearised about every accepted pose. Held parameters get a zero step.
 // Stops when an accepted step, or the Gauss-Newton step predicted at the new pose
-// (a 9x9 solve, no evaluation), lowers the cost by less than function_tolerance
+// (an N x N solve, no evaluation), lowers the cost by less than function_tolerance
 // of it: the cheap prediction saves the evaluation of a last, useless candidate.
 // On return *x and *ev hold the best state and its evaluation (with H, g).
-bool levenberg_marquardt(const std::vector<LampData>& lamps, const Priors& priors, const VelocityPrior& vel,
-                         double inv_sigma, const LmSettings& s, State* x, Evaluation* ev, int* iterations,
-                         Workspace* ws) {
-  if (!evaluate(lamps, priors, vel, inv_sigma, s.huber_k, x->t, x->R, x->v, true, ev, ws)) return false;
+template <int N>
+bool lm_solve(const std::vector<LampData>& lamps, const Priors& priors, const VelocityPrior& vel, double inv_sigma,
+              const LmSettings& s, State* x, EvaluationN<N>* ev, int* iterations, Workspace* ws) {
+  using VecN = Eigen::Matrix<double, N, 1>;
+  if (!evaluate<N>(lamps, priors, vel, inv_sigma, s.huber_k, x->t, x->R, x->v, true, ev, ws)) return false;
   double lambda = 1e-4, nu = 2.0;
-  Evaluation cand;
+  EvaluationN<N> cand;
   for (int it = 0; it < s.max_iterations; ++it) {
-    if (ev->g.lpNorm<Eigen::Infinity>() <= 1e-10) break;  // stationary
-    Vec9 dx;
+    if (ev->g.template lpNorm<Eigen::Infinity>() <= 1e-10) break;  // stationary
+    VecN dx;
     double predicted = 0.0;
-    if (!lm_step(*ev, s.free, lambda, &dx, &predicted)) return false;
+    if (!lm_step<N>(*ev, s.free, lambda, &dx, &predicted)) return false;
     if (dx.norm() <= s.parameter_tolerance * (x->t.norm() + s.parameter_tolerance)) break;
     ++*iterations;
-    State next{x->t + dx.head<3>(), exp_so3(dx.segment<3>(3)) * x->R, x->v + dx.tail<3>()};
-    const bool ok = evaluate(lamps, priors, vel, inv_sigma, s.huber_k, next.t, next.R, next.v, true, &cand, ws);
+    State next{x->t + dx.template head<3>(), exp_so3(dx.template segment<3>(3)) * x->R, x->v};
+    if constexpr (N == 9) next.v += dx.template tail<3>();
+    const bool ok = evaluate<N>(lamps, priors, vel, inv_sigma, s.huber_k, next.t, next.R, next.v, true, &cand, ws);
     const double actual = ok ? ev->cost - cand.cost : -1.0;
     const double rho = predicted > 0.0 ? actual / predicted : -1.0;
     if (ok && actual > 0.0 && rho > 1e-3) {
@@ -346,9 +372,9 @@ bool levenberg_marquardt(const std::vector<LampData>& lamps, const Priors& prior
       lambda *= std::max(1.0 / 3.0, 1.0 - std::pow(2.0 * rho - 1.0, 3));
       lambda = std::max(lambda, 1e-16);
       nu = 2.0;
-      Vec9 step;
+      VecN step;
       double next_predicted = 0.0;
-      if (!converged && lm_step(*ev, s.free, 0.0, &step, &next_predicted))
+      if (!converged && lm_step<N>(*ev, s.free, 0.0, &step, &next_predicted))
         converged = next_predicted <= s.function_tolerance * ev->cost;
       if (converged) break;
     } else {
@@ -358,6 +384,27 @@ bool levenberg_marquardt(const std::vector<LampData>& lamps, const Priors& prior
     }
   }
   return true;
+}
+
+// The solve in the velocity's dimension: 9 parameters when it is fitted, else the pose's 6.
+bool levenberg_marquardt(const std::vector<LampData>& lamps, const Priors& priors, const VelocityPrior& vel,
+                         double inv_sigma, const LmSettings& s, State* x, Evaluation* ev, int* iterations,
+                         Workspace* ws) {
+  if (vel.fit) return lm_solve<9>(lamps, priors, vel, inv_sigma, s, x, ev, iterations, ws);
+  EvaluationN<6> e;
+  const bool ok = lm_solve<6>(lamps, priors, vel, inv_sigma, s, x, &e, iterations, ws);
+  widen(e, ev);
+  return ok;
+}
+
+// evaluate() in the velocity's dimension, into the 9-parameter form.
+bool evaluate_any(const std::vector<LampData>& lamps, const Priors& priors, const VelocityPrior& vel, double inv_sigma,
+                  double huber_k, const State& x, bool normal, Evaluation* out, Workspace* ws) {
+  if (vel.fit) return evaluate<9>(lamps, priors, vel, inv_sigma, huber_k, x.t, x.R, x.v, normal, out, ws);
+  EvaluationN<6> e;
+  const bool ok = evaluate<6>(lamps, priors, vel, inv_sigma, huber_k, x.t, x.R, x.v, normal, &e, ws);
+  widen(e, out);
+  return ok;
 }
 
 // The covariance: the inverse Gauss-Newton matrix of the whitened residuals at the
@@ -424,8 +471,7 @@ struct RefineRun {
     return false;
   }
   bool evaluate_at(const State& x, bool normal_equations) {
-    return evaluate(prep.lamps, prep.priors, prep.velocity, inv_sigma, huber_k, x.t, x.R, x.v, normal_equations, &ev,
-                    &ws);
+    return evaluate_any(prep.lamps, prep.priors, prep.velocity, inv_sigma, huber_k, x, normal_equations, &ev, &ws);
   }
 
   // Stage 1 (with a sensor): the tilt held at the sensor's, position and yaw free.
@@ -573,8 +619,8 @@ RefinementResult refine_pose(const Camera& camera, const std::vector<LampObserva
   run.ws.reserve(prep.lamps);
   // The objective is the Huber cost plus the priors. Its value at the start is
   // what the result must not exceed.
-  if (!evaluate(prep.lamps, prep.priors, vel, run.inv_sigma, run.huber_k, start.t, start.R, run.v0, false,
-                &run.start_eval, nullptr)) {
+  if (!evaluate_any(prep.lamps, prep.priors, vel, run.inv_sigma, run.huber_k, State{start.t, start.R, run.v0}, false,
+                    &run.start_eval, nullptr)) {
     result.reason = Reason::kRejected;
     result.why = "cost undefined at the start";
     return result;
@@ -596,8 +642,8 @@ RefinementResult refine_pose(const Camera& camera, const std::vector<LampObserva
   if (const auto closed =
           options.closed_form_start ? closed_form_start(camera, prep.lamps, attitude, start) : std::nullopt) {
     Evaluation closed_eval;
-    if (evaluate(prep.lamps, prep.priors, vel, run.inv_sigma, run.huber_k, closed->t, closed->R, run.v0, false,
-                 &closed_eval, nullptr)) {
+    if (evaluate_any(prep.lamps, prep.priors, vel, run.inv_sigma, run.huber_k, State{closed->t, closed->R, run.v0},
+                     false, &closed_eval, nullptr)) {
       have_second = true;
       second = *closed;
       second_rms = run.rms_of(closed_eval);

@@ -51,7 +51,8 @@ struct CentrePoint {
 };
 
 // A rim point with the readout time of its line (s after the frame's timestamp,
-// readout_time_s); with a readout motion its b and Mt are turned to the frame time.
+// readout_time_s; 0 without a readout motion, whose model has no time); with a readout
+// motion its b and Mt are turned to the frame time.
 struct LinePoint : RimPoint {
   double tau_s = 0.0;
 };
@@ -168,6 +169,36 @@ inline Eigen::Matrix<double, 6, 3> conic_motion_velocity_jacobian(const Eigen::M
   dW << 2.0 * v.z(), 0.0, -v.x(), 0.0, 2.0 * v.z(), -v.y(), -v.x(), -v.y(), 0.0;
   J.col(2) = entries(Rt * dW * R);
   return J;
+}
+
+// A moving lamp's motion terms at (t, R): q1, q2 (conic_motion_terms) and their pose
+// derivatives J1, J2, so that d q(tau) / dx = Jq + tau J1 + tau^2 J2. W1's derivative in t
+// is W2's in v (W is quadratic in t + v tau: conic_motion_velocity_jacobian); W2 does not
+// depend on t. Rotation columns as in conic_and_jacobian, with R^T W_k formed once.
+// The gradient takes them exactly (sum tau w b e and sum tau^2 w b e), the normal matrix
+// at the lamp's mean tau: with Jq alone the weakest direction of a two-lamp fit (where
+// a ~1% change of Jq is ~30%) converged linearly, 2-3x the iterations.
+struct MotionTerms {
+  Vec6 q1, q2;
+  Mat6 J1, J2;
+};
+
+inline void motion_terms(const LampData& lamp, const Eigen::Vector3d& t, const Eigen::Matrix3d& R,
+                         const Eigen::Vector3d& v, bool jacobians, MotionTerms* m) {
+  Eigen::Matrix3d W1, W2;
+  conic_motion_w(lamp, t, v, &W1, &W2);
+  const Eigen::Matrix3d P1 = R.transpose() * W1, P2 = R.transpose() * W2;
+  m->q1 = entries(P1 * R);
+  m->q2 = entries(P2 * R);
+  if (!jacobians) return;
+  m->J1.leftCols<3>() = conic_motion_velocity_jacobian(R, v);
+  m->J2.leftCols<3>().setZero();
+  for (int j = 0; j < 3; ++j) {
+    const Eigen::Matrix3d S = skew(Eigen::Vector3d::Unit(j)) * R;
+    const Eigen::Matrix3d M1 = P1 * S, M2 = P2 * S;
+    m->J1.col(3 + j) = entries(M1 + M1.transpose());
+    m->J2.col(3 + j) = entries(M2 + M2.transpose());
+  }
 }
 
 // The conic entries for one point: q, or with motion q + tau q1 + tau^2 q2.

@@ -153,12 +153,15 @@ Reason prepare(const Camera& camera, const std::vector<LampObservation>& lamps, 
     for (const Eigen::Vector2d& px : obs.rim_points_px) {
       if (!is_finite(px)) return *why = "rim point is NaN/Inf", Reason::kInvalidInput;
       // Skipped outside the distortion model's invertible range.
-      if (const auto rp = detail::rim_point_from_pixel(camera, px)) lamp.points.push_back({*rp, readout_time_s(camera, px)});
+      // The readout time only with a motion (a still camera's model has none).
+      if (const auto rp = detail::rim_point_from_pixel(camera, px))
+        lamp.points.push_back({*rp, motion ? readout_time_s(camera, px) : 0.0});
     }
     if (motion) move_to_frame_time(*motion, out->velocity.fit, &lamp);
     if (static_cast<int>(lamp.points.size()) < options.min_rim_points_per_lamp) continue;
     out->points_used += static_cast<int>(lamp.points.size());
-    for (const LinePoint& p : lamp.points) out->mean_tau_s += p.tau_s;
+    if (motion)
+      for (const LinePoint& p : lamp.points) out->mean_tau_s += p.tau_s;
     out->lamps.push_back(std::move(lamp));
   }
   if (out->points_used + out->centres_used > 0) out->mean_tau_s /= out->points_used + out->centres_used;
