@@ -66,7 +66,9 @@ struct PatentOptions {
 
 struct PatentSolution {
   Reason reason = Reason::kInvalidInput;
-  std::string why;  // one sentence on the decision or the failure
+  // The failure in one sentence, or on success the side rule's pick (S3.5): "left point"
+  // (the intersection left of vector 1, lamp 2 -> lamp 1) or "right point".
+  std::string why;
 
   Eigen::Vector3d position_m = Eigen::Vector3d::Zero();  // camera optical centre, map frame
 
@@ -86,13 +88,16 @@ struct PatentSolution {
   bool ok() const noexcept { return reason == Reason::kOk; }
 };
 
-inline PatentSolution solve_two_led_patent(const PatentProblem& p, const PatentOptions& opt = {}) noexcept {
-  PatentSolution s;
+namespace detail {
+
+// The solver's steps, writing into the caller's solution: every exit leaves `s` in
+// place, so the public function returns one named object (no copy of the result and
+// its message; the message was copied once more on every failure).
+inline void solve_two_led_patent_into(const PatentProblem& p, const PatentOptions& opt, PatentSolution& s) noexcept {
   const auto fail = [&s](Reason r, const char* why) {
     s.reason = r;
     s.why = why;
     s.position_m.setZero();
-    return s;
   };
   const double f = p.focal_px, r = p.lamp_radius_m, t = p.angles.tilt_rad;
   if (!is_finite(f) || !(f > 0.0)) return fail(Reason::kInvalidInput, "focal length must be > 0");
@@ -193,12 +198,21 @@ inline PatentSolution solve_two_led_patent(const PatentProblem& p, const PatentO
     const bool behind = dd > kPi / 2.0 && dd < 1.5 * kPi;
     const bool left = (roll > 0.0) ? behind : !behind;
     s.picked = left ? s.left_index : 1 - s.left_index;
-    s.why = left ? "side rule: camera is left of vector 1" : "side rule: camera is right of vector 1";
+    // S3.5's own words; at most 15 characters, so the message sits in std::string's
+    // inline buffer and a solve that succeeds does not allocate.
+    s.why = left ? "left point" : "right point";
   }
   const double z_plane = 0.5 * (p.lamps[0].lamp_position_m.z() + p.lamps[1].lamp_position_m.z());
   s.position_m = Eigen::Vector3d(s.intersections[s.picked].x(), s.intersections[s.picked].y(), z_plane - s.Z);
   if (!is_finite(s.position_m)) return fail(Reason::kDegenerateGeometry, "non-finite position");
   s.reason = Reason::kOk;
+}
+
+}  // namespace detail
+
+inline PatentSolution solve_two_led_patent(const PatentProblem& p, const PatentOptions& opt = {}) noexcept {
+  PatentSolution s;
+  detail::solve_two_led_patent_into(p, opt, s);
   return s;
 }
 
