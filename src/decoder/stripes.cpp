@@ -137,10 +137,17 @@ struct HaloPixels {
   std::vector<HaloPx> px;
   std::vector<double> pos;
   std::vector<Line> lines;
+  // Per line, the sum of its pixels' v in their order (halo_envelope's S_v: the
+  // same for every centre and levels, so summed once, not at every trial centre).
+  std::vector<double> line_sum;
   void push(const HaloPx& q) {
-    if (lines.empty() || lines.back().line != q.line) lines.push_back({q.line, px.size(), px.size()});
+    if (lines.empty() || lines.back().line != q.line) {
+      lines.push_back({q.line, px.size(), px.size()});
+      line_sum.push_back(0.0);
+    }
     px.push_back(q);
     pos.push_back(q.pos);
+    line_sum.back() += q.v;
     ++lines.back().end;
   }
 };
@@ -194,6 +201,11 @@ void halo_bins(const HaloPixels& h, const Eigen::Vector2d& c, int bins, std::vec
   }
 }
 
+// One radius bin's sums in halo_envelope: S_mv = sum m v, S_mm = sum m^2, S_m = sum m.
+struct alignas(32) BinSums {
+  double mv = 0.0, mm = 0.0, m = 0.0, pad = 0.0;
+};
+
 // The envelope g (per radius bin) and the offset a that best explain the pixels (in
 // their bins `bin`, halo_bins) for line levels m: v = a + m(line) g(bin), linear
 // least squares in (a, g). a is the error of the ambient the pixels were taken
@@ -208,44 +220,104 @@ void halo_bins(const HaloPixels& h, const Eigen::Vector2d& c, int bins, std::vec
 // energy sum v^2 - the residual = 2 a S_v - N a^2 + sum_b (S_mv - a S_m)^2 / S_mm.
 double halo_envelope(const HaloPixels& h, const std::vector<int>& bin, const std::vector<double>& m, int bins,
                      std::vector<double>& g, double& a, bool fit_offset = true) {
-  std::vector<double> num(bins, 0.0), den(bins, 0.0), sum_m(bins, 0.0);
+  // Each bin's sums (S_mv, S_mm, S_m) side by side, added to in place pixel by pixel:
+  // a line crosses a half-pixel bin in runs of 1-2 pixels, so holding a run's sums
+  // in registers saved little and cost a branch per pixel. The same additions in
+  // the same order as any other grouping of them by bin.
+  std::vector<BinSums> sums(static_cast<std::size_t>(bins));
   double sum_v = 0.0;
-  for (const HaloPixels::Line& l : h.lines) {
+  const HaloPx* px = h.px.data();
+  const int* bn = bin.data();
+  for (std::size_t li = 0; li < h.lines.size(); ++li) {
+    const HaloPixels::Line& l = h.lines[li];
     const double ml = m[l.line], ml2 = ml * ml;
-    int b = -1;  // the bin whose sums are held in sn, sd, sm
-    double sn = 0.0, sd = 0.0, sm = 0.0, sv = 0.0;
+#ifdef __SSE2__
+    const __m128d vml = _mm_set1_pd(ml), vml2 = _mm_set_sd(ml2);
     for (std::size_t k = l.begin; k < l.end; ++k) {
-      if (bin[k] != b) {
-        if (b >= 0) num[b] = sn, den[b] = sd, sum_m[b] = sm;
-        b = bin[k];
-        sn = num[b], sd = den[b], sm = sum_m[b];
-      }
-      const double v = h.px[k].v;
-      sn += ml * v;
-      sd += ml2;
-      sm += ml;
-      sv += v;
+      BinSums& q = sums[static_cast<std::size_t>(bn[k])];
+      // (S_mv, S_mm) += (ml v, ml2) in one packed add
+      const __m128d add = _mm_unpacklo_pd(_mm_mul_sd(vml, _mm_load_sd(&px[k].v)), vml2);
+      _mm_store_pd(&q.mv, _mm_add_pd(_mm_load_pd(&q.mv), add));
+      q.m += ml;
     }
-    if (b >= 0) num[b] = sn, den[b] = sd, sum_m[b] = sm;
-    sum_v += sv;
+#else
+    for (std::size_t k = l.begin; k < l.end; ++k) {
+      BinSums& q = sums[static_cast<std::size_t>(bn[k])];
+      q.mv += ml * px[k].v;
+      q.mm += ml2;
+      q.m += ml;
+    }
+#endif
+    sum_v += h.line_sum[li];
   }
   const double n = static_cast<double>(h.px.size());
   double a_den = n, a_num = sum_v;
-  for (int k = 0; k < bins; ++k)
-    if (den[k] > 0.0) {
-      a_den -= sum_m[k] * sum_m[k] / den[k];
-      a_num -= sum_m[k] * num[k] / den[k];
+  for (int k = 0; k < bins; ++k) {
+    const BinSums& q = sums[static_cast<std::size_t>(k)];
+    if (q.mm > 0.0) {
+      a_den -= q.m * q.m / q.mm;
+      a_num -= q.m * q.mv / q.mm;
     }
+  }
   if (fit_offset && a_den > 1e-6 * n) a = a_num / a_den;
   g.assign(bins, 0.0);
   double explained = 2.0 * a * sum_v - n * a * a;
-  for (int k = 0; k < bins; ++k)
-    if (den[k] > 0.0) {
-      const double r = num[k] - a * sum_m[k];
-      g[k] = r / den[k];
+  for (int k = 0; k < bins; ++k) {
+    const BinSums& q = sums[static_cast<std::size_t>(k)];
+    if (q.mm > 0.0) {
+      const double r = q.mv - a * q.m;
+      g[k] = r / q.mm;
       explained += r * g[k];
     }
+  }
   return explained;
+}
+
+// Each line's sums S_gv = sum g (v - a) and S_gg = sum g^2 over its pixels (g of
+// their bins), into num and den (indexed by line). Each line's sums are a chain of
+// additions in pixel order; two lines' chains run side by side in the two lanes
+// of an SSE2 register (one line's additions in its own order: the same sums as one
+// line at a time, in half the additions' latency).
+void halo_line_sums(const HaloPixels& h, const std::vector<int>& bin, const std::vector<double>& g, double a,
+                    std::vector<double>& num, std::vector<double>& den) {
+  const HaloPx* px = h.px.data();
+  const int* bn = bin.data();
+  const double* gb = g.data();
+  const auto tail = [&](const HaloPixels::Line& l, std::size_t from, double& sn, double& sd) {
+    for (std::size_t k = from; k < l.end; ++k) {
+      const double gq = gb[bn[k]];
+      sn += gq * (px[k].v - a);
+      sd += gq * gq;
+    }
+  };
+  std::size_t li = 0;
+#ifdef __SSE2__
+  const __m128d va = _mm_set1_pd(a);
+  for (; li + 2 <= h.lines.size(); li += 2) {
+    const HaloPixels::Line &l0 = h.lines[li], &l1 = h.lines[li + 1];
+    const std::size_t n = std::min(l0.end - l0.begin, l1.end - l1.begin);
+    __m128d sn = _mm_setzero_pd(), sd = _mm_setzero_pd();
+    for (std::size_t j = 0; j < n; ++j) {
+      const std::size_t k0 = l0.begin + j, k1 = l1.begin + j;
+      const __m128d gq = _mm_set_pd(gb[bn[k1]], gb[bn[k0]]);
+      const __m128d v = _mm_set_pd(px[k1].v, px[k0].v);
+      sn = _mm_add_pd(sn, _mm_mul_pd(gq, _mm_sub_pd(v, va)));
+      sd = _mm_add_pd(sd, _mm_mul_pd(gq, gq));
+    }
+    alignas(16) double s[2], d[2];
+    _mm_store_pd(s, sn);
+    _mm_store_pd(d, sd);
+    tail(l0, l0.begin + n, s[0], d[0]);
+    tail(l1, l1.begin + n, s[1], d[1]);
+    num[l0.line] = s[0], den[l0.line] = d[0];
+    num[l1.line] = s[1], den[l1.line] = d[1];
+  }
+#endif
+  for (; li < h.lines.size(); ++li) {
+    double sn = 0.0, sd = 0.0;
+    tail(h.lines[li], h.lines[li].begin, sn, sd);
+    num[h.lines[li].line] = sn, den[h.lines[li].line] = sd;
+  }
 }
 
 // Alternating least squares of v = a + m(line) g(bin) from the current m and a
@@ -259,15 +331,7 @@ void halo_als(const HaloPixels& h, const Eigen::Vector2d& c, int lines, int bins
     halo_envelope(h, bin, m, bins, g, a, fit_offset);
     num.assign(lines, 0.0);
     den.assign(lines, 0.0);
-    for (const HaloPixels::Line& l : h.lines) {
-      double sn = 0.0, sd = 0.0;
-      for (std::size_t k = l.begin; k < l.end; ++k) {
-        const double gq = g[bin[k]];
-        sn += gq * (h.px[k].v - a);
-        sd += gq * gq;
-      }
-      num[l.line] = sn, den[l.line] = sd;
-    }
+    halo_line_sums(h, bin, g, a, num, den);
     line_has.assign(lines, 0);
     for (int i = 0; i < lines; ++i) {
       line_has[i] = den[i] > 0.0;
