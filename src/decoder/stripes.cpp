@@ -164,6 +164,36 @@ inline int halo_bin_near_edge(int b, double t, double dx, double dy) noexcept {
   return f > kBinEdge && f < 1.0 - kBinEdge ? b : static_cast<int>(2.0 * std::hypot(dx, dy));
 }
 
+#ifdef __SSE2__
+// The bins of two neighbouring pixels of one line (positions pos[0], pos[1]; dy:
+// the line's offset from the centre, dy2 = dy^2), at most bins - 1: the same IEEE
+// operations as the scalar halo_bin below, two at a time.
+inline void halo_bin_pair(const double* pos, double cx, double dy, __m128d vcx, __m128d vdy2, int bins, int& b0,
+                          int& b1) noexcept {
+  const __m128d dx = _mm_sub_pd(_mm_loadu_pd(pos), vcx);
+  const __m128d t = _mm_mul_pd(_mm_set1_pd(2.0), _mm_sqrt_pd(_mm_add_pd(_mm_mul_pd(dx, dx), vdy2)));
+  const __m128i b = _mm_cvttpd_epi32(t);
+  const __m128d f = _mm_sub_pd(t, _mm_cvtepi32_pd(b));
+  const int inside =
+      _mm_movemask_pd(_mm_and_pd(_mm_cmpgt_pd(f, _mm_set1_pd(kBinEdge)), _mm_cmplt_pd(f, _mm_set1_pd(1.0 - kBinEdge))));
+  b0 = _mm_cvtsi128_si32(b), b1 = _mm_cvtsi128_si32(_mm_srli_si128(b, 4));
+  if (inside != 3) {
+    alignas(16) double tt[2];
+    _mm_store_pd(tt, t);
+    b0 = halo_bin_near_edge(b0, tt[0], pos[0] - cx, dy);
+    b1 = halo_bin_near_edge(b1, tt[1], pos[1] - cx, dy);
+  }
+  b0 = std::min(bins - 1, b0);
+  b1 = std::min(bins - 1, b1);
+}
+#endif
+
+// The bin (at most bins - 1) of a pixel at dx, dy from the centre (dy2 = dy^2).
+inline int halo_bin(double dx, double dy, double dy2, int bins) noexcept {
+  const double t = 2.0 * std::sqrt(dx * dx + dy2);
+  return std::min(bins - 1, halo_bin_near_edge(static_cast<int>(t), t, dx, dy));
+}
+
 // The bins (halo_bin, at most bins - 1) of every pixel around c.
 void halo_bins(const HaloPixels& h, const Eigen::Vector2d& c, int bins, std::vector<int>& bin) {
   bin.resize(h.px.size());
@@ -173,31 +203,10 @@ void halo_bins(const HaloPixels& h, const Eigen::Vector2d& c, int bins, std::vec
     const double dy = l.line - cy, dy2 = dy * dy;
     std::size_t k = l.begin;
 #ifdef __SSE2__
-    // Two pixels at a time: the same IEEE operations as the scalar loop below.
-    const __m128d vcx = _mm_set1_pd(cx), vdy2 = _mm_set1_pd(dy2), two = _mm_set1_pd(2.0);
-    const __m128d lo = _mm_set1_pd(kBinEdge), hi = _mm_set1_pd(1.0 - kBinEdge);
-    for (; k + 2 <= l.end; k += 2) {
-      const __m128d dx = _mm_sub_pd(_mm_loadu_pd(pos + k), vcx);
-      const __m128d t = _mm_mul_pd(two, _mm_sqrt_pd(_mm_add_pd(_mm_mul_pd(dx, dx), vdy2)));
-      const __m128i b = _mm_cvttpd_epi32(t);
-      const __m128d f = _mm_sub_pd(t, _mm_cvtepi32_pd(b));
-      const int inside = _mm_movemask_pd(_mm_and_pd(_mm_cmpgt_pd(f, lo), _mm_cmplt_pd(f, hi)));
-      int b0 = _mm_cvtsi128_si32(b), b1 = _mm_cvtsi128_si32(_mm_srli_si128(b, 4));
-      if (inside != 3) {
-        alignas(16) double tt[2];
-        _mm_store_pd(tt, t);
-        b0 = halo_bin_near_edge(b0, tt[0], pos[k] - cx, dy);
-        b1 = halo_bin_near_edge(b1, tt[1], pos[k + 1] - cx, dy);
-      }
-      bin[k] = std::min(bins - 1, b0);
-      bin[k + 1] = std::min(bins - 1, b1);
-    }
+    const __m128d vcx = _mm_set1_pd(cx), vdy2 = _mm_set1_pd(dy2);
+    for (; k + 2 <= l.end; k += 2) halo_bin_pair(pos + k, cx, dy, vcx, vdy2, bins, bin[k], bin[k + 1]);
 #endif
-    for (; k < l.end; ++k) {
-      const double dx = pos[k] - cx;
-      const double t = 2.0 * std::sqrt(dx * dx + dy2);
-      bin[k] = std::min(bins - 1, halo_bin_near_edge(static_cast<int>(t), t, dx, dy));
-    }
+    for (; k < l.end; ++k) bin[k] = halo_bin(pos[k] - cx, dy, dy2, bins);
   }
 }
 
@@ -218,12 +227,29 @@ struct alignas(32) BinSums {
 // (N pixels, S_v = sum v), and is left as it is when the levels do not determine it
 // (m the same on every line: the first round) or !fit_offset. Returns the explained
 // energy sum v^2 - the residual = 2 a S_v - N a^2 + sum_b (S_mv - a S_m)^2 / S_mm.
+// Adds a pixel of level v on a line of level ml (vml: ml in both lanes, vml2: ml^2
+// in the low one) to its bin's sums: (S_mv, S_mm) += (ml v, ml^2) in one packed add.
+inline void add_to_bin(BinSums& q, double v, double ml, double ml2) noexcept {
+#ifdef __SSE2__
+  const __m128d add = _mm_unpacklo_pd(_mm_mul_sd(_mm_set_sd(ml), _mm_set_sd(v)), _mm_set_sd(ml2));
+  _mm_store_pd(&q.mv, _mm_add_pd(_mm_load_pd(&q.mv), add));
+#else
+  q.mv += ml * v;
+  q.mm += ml2;
+#endif
+  q.m += ml;
+}
+
+// halo_envelope's solution from the bins' sums (sum_v: S_v).
+double envelope_from_sums(const std::vector<BinSums>& sums, double sum_v, std::size_t pixels, std::vector<double>& g,
+                          double& a, bool fit_offset);
+
+// Each bin's sums (S_mv, S_mm, S_m) side by side, added to in place pixel by pixel:
+// a line crosses a half-pixel bin in runs of 1-2 pixels, so holding a run's sums in
+// registers saved little and cost a branch per pixel. The same additions in the same
+// order as any other grouping of them by bin.
 double halo_envelope(const HaloPixels& h, const std::vector<int>& bin, const std::vector<double>& m, int bins,
                      std::vector<double>& g, double& a, bool fit_offset = true) {
-  // Each bin's sums (S_mv, S_mm, S_m) side by side, added to in place pixel by pixel:
-  // a line crosses a half-pixel bin in runs of 1-2 pixels, so holding a run's sums
-  // in registers saved little and cost a branch per pixel. The same additions in
-  // the same order as any other grouping of them by bin.
   std::vector<BinSums> sums(static_cast<std::size_t>(bins));
   double sum_v = 0.0;
   const HaloPx* px = h.px.data();
@@ -231,26 +257,48 @@ double halo_envelope(const HaloPixels& h, const std::vector<int>& bin, const std
   for (std::size_t li = 0; li < h.lines.size(); ++li) {
     const HaloPixels::Line& l = h.lines[li];
     const double ml = m[l.line], ml2 = ml * ml;
-#ifdef __SSE2__
-    const __m128d vml = _mm_set1_pd(ml), vml2 = _mm_set_sd(ml2);
-    for (std::size_t k = l.begin; k < l.end; ++k) {
-      BinSums& q = sums[static_cast<std::size_t>(bn[k])];
-      // (S_mv, S_mm) += (ml v, ml2) in one packed add
-      const __m128d add = _mm_unpacklo_pd(_mm_mul_sd(vml, _mm_load_sd(&px[k].v)), vml2);
-      _mm_store_pd(&q.mv, _mm_add_pd(_mm_load_pd(&q.mv), add));
-      q.m += ml;
-    }
-#else
-    for (std::size_t k = l.begin; k < l.end; ++k) {
-      BinSums& q = sums[static_cast<std::size_t>(bn[k])];
-      q.mv += ml * px[k].v;
-      q.mm += ml2;
-      q.m += ml;
-    }
-#endif
+    for (std::size_t k = l.begin, end = l.end; k < end; ++k)
+      add_to_bin(sums[static_cast<std::size_t>(bn[k])], px[k].v, ml, ml2);
     sum_v += h.line_sum[li];
   }
-  const double n = static_cast<double>(h.px.size());
+  return envelope_from_sums(sums, sum_v, h.px.size(), g, a, fit_offset);
+}
+
+// halo_envelope around the centre c, the pixels' bins computed as they are added
+// (halo_bins, not stored: the centre search reads each trial centre's bins once).
+double halo_envelope_around(const HaloPixels& h, const Eigen::Vector2d& c, const std::vector<double>& m, int bins,
+                            std::vector<double>& g, double& a) {
+  std::vector<BinSums> sums(static_cast<std::size_t>(bins));
+  double sum_v = 0.0;
+  const HaloPx* px = h.px.data();
+  const double cx = c.x(), cy = c.y();
+  const double* pos = h.pos.data();
+  for (std::size_t li = 0; li < h.lines.size(); ++li) {
+    const HaloPixels::Line& l = h.lines[li];
+    const double ml = m[l.line], ml2 = ml * ml;
+    const double dy = l.line - cy, dy2 = dy * dy;
+    std::size_t k = l.begin;
+    const std::size_t end = l.end;
+#ifdef __SSE2__
+    const __m128d vcx = _mm_set1_pd(cx), vdy2 = _mm_set1_pd(dy2);
+    for (; k + 2 <= end; k += 2) {
+      int b0, b1;
+      halo_bin_pair(pos + k, cx, dy, vcx, vdy2, bins, b0, b1);
+      add_to_bin(sums[static_cast<std::size_t>(b0)], px[k].v, ml, ml2);
+      add_to_bin(sums[static_cast<std::size_t>(b1)], px[k + 1].v, ml, ml2);
+    }
+#endif
+    for (; k < end; ++k)
+      add_to_bin(sums[static_cast<std::size_t>(halo_bin(pos[k] - cx, dy, dy2, bins))], px[k].v, ml, ml2);
+    sum_v += h.line_sum[li];
+  }
+  return envelope_from_sums(sums, sum_v, h.px.size(), g, a, true);
+}
+
+double envelope_from_sums(const std::vector<BinSums>& sums, double sum_v, std::size_t pixels, std::vector<double>& g,
+                          double& a, bool fit_offset) {
+  const int bins = static_cast<int>(sums.size());
+  const double n = static_cast<double>(pixels);
   double a_den = n, a_num = sum_v;
   for (int k = 0; k < bins; ++k) {
     const BinSums& q = sums[static_cast<std::size_t>(k)];
@@ -349,14 +397,12 @@ void halo_als(const HaloPixels& h, const Eigen::Vector2d& c, int lines, int bins
 // levels and centre give the same value.
 Eigen::Vector2d halo_centre(const HaloPixels& h, Eigen::Vector2d c, const std::vector<double>& m, double a0, int bins) {
   std::vector<double> g;
-  std::vector<int> bin;
   std::vector<std::pair<Eigen::Vector2d, double>> seen;
   const auto value = [&](const Eigen::Vector2d& x) {
     for (const auto& [y, e] : seen)
       if (y.x() == x.x() && y.y() == x.y()) return e;
-    halo_bins(h, x, bins, bin);
     double a = a0;
-    const double e = halo_envelope(h, bin, m, bins, g, a);
+    const double e = halo_envelope_around(h, x, m, bins, g, a);
     seen.emplace_back(x, e);
     return e;
   };
