@@ -3,7 +3,7 @@
 add_custom_target(vlcloc_apps)
 function(vlcloc_add_app name)
   add_executable(${name} ${name}.cpp)
-  target_link_libraries(${name} PRIVATE vlcloc::vlcloc ${ARGN})
+  target_link_libraries(${name} PRIVATE vlcloc::core ${ARGN})
   vlcloc_set_warnings(${name})
   install(TARGETS ${name} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
   add_dependencies(vlcloc_apps ${name})

@@ -2,7 +2,7 @@ find_package(benchmark REQUIRED)
 
 function(vlcloc_add_benchmark name)
   add_executable(${name} ${name}.cpp)
-  target_link_libraries(${name} PRIVATE vlcloc::vlcloc benchmark::benchmark ${ARGN})
+  target_link_libraries(${name} PRIVATE vlcloc::core benchmark::benchmark ${ARGN})
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
   vlcloc_set_warnings(${name})
 endfunction()
@@ -24,7 +24,7 @@ vlcloc_add_benchmark(closed_form_accuracy)
 
 # Accuracy tables (programs that print markdown for docs/), not timing benchmarks.
 add_executable(accuracy_patent accuracy_patent.cpp)
-target_link_libraries(accuracy_patent PRIVATE vlcloc::vlcloc)
+target_link_libraries(accuracy_patent PRIVATE vlcloc::core)
 target_include_directories(accuracy_patent PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 vlcloc_set_warnings(accuracy_patent)
 

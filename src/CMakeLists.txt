@@ -12,8 +12,8 @@ target_link_libraries(vlcloc_geometry INTERFACE Eigen3::Eigen)
 set_target_properties(vlcloc_geometry PROPERTIES EXPORT_NAME geometry)
 install(TARGETS vlcloc_geometry EXPORT vlclocGeometryTargets)
 
-# vlcloc::vlcloc: the header-mostly library plus its compiled parts (file I/O,
-# OpenCV decoding and rendering). OpenCV and yaml-cpp stay private.
+# vlcloc::core: the compiled layer above geometry (file I/O, OpenCV decoding and
+# rendering). OpenCV and yaml-cpp stay private.
 add_library(vlcloc STATIC
   version.cpp
   decoder.cpp
@@ -44,10 +44,10 @@ add_library(vlcloc STATIC
   simulation_yaml.cpp
   motion.cpp
 )
-add_library(vlcloc::vlcloc ALIAS vlcloc)
+add_library(vlcloc::core ALIAS vlcloc)
 target_link_libraries(vlcloc PUBLIC vlcloc_geometry PRIVATE ${OpenCV_LIBS} yaml-cpp)
 target_compile_definitions(vlcloc PRIVATE VLCLOC_VERSION="${PROJECT_VERSION}")
-set_target_properties(vlcloc PROPERTIES EXPORT_NAME vlcloc)
+set_target_properties(vlcloc PROPERTIES EXPORT_NAME core)
 vlcloc_set_warnings(vlcloc)
 install(TARGETS vlcloc EXPORT vlclocTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
@@ -111,3 +111,11 @@ install(TARGETS vlcloc_lampsurvey EXPORT vlclocTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+# vlcloc::vlcloc: everything in one line, the target of the umbrella header
+# vlcloc/vlcloc.hpp (the survey layer and every layer below it).
+add_library(vlcloc_all INTERFACE)
+target_link_libraries(vlcloc_all INTERFACE vlcloc_lampsurvey)
+set_target_properties(vlcloc_all PROPERTIES EXPORT_NAME vlcloc)
+add_library(vlcloc::vlcloc ALIAS vlcloc_all)
+install(TARGETS vlcloc_all EXPORT vlclocTargets)

@@ -1,7 +1,12 @@
-// A consumer of the installed package: solves the built-in two-lamp scene.
+// A consumer of the installed package through vlcloc::vlcloc alone (every layer):
+// a conic from the geometry layer, a Localizer (localizer and refine layers) that
+// finds no lamp in a dark frame (core layer: the decoder), and the survey layer.
 #include <vlcloc/vlcloc.hpp>
 
+#include <cstdint>
 #include <cstdio>
+#include <string>
+#include <vector>
 
 int main() {
   using namespace vlcloc;
@@ -14,5 +19,19 @@ int main() {
   if (!c1 || !c2) return 1;
   std::printf("vlcloc %s: conic of lamp 1 has ellipse centre %.3f %.3f\n", version(),
               ellipse_from_conic(*c1)->center_px.x(), ellipse_from_conic(*c1)->center_px.y());
-  return 0;
+
+  Camera camera;
+  camera.width = 1280;
+  camera.height = 720;
+  camera.K = K;
+  camera.line_time_s = 20e-6;
+  LedMap map;
+  map.lamps = {{"L1", l1, 0.1, 1000.0, 0.5, true}, {"L2", l2, 0.1, 1500.0, 0.5, true}};
+  const Localizer localizer(camera, map);
+  const std::vector<std::uint8_t> dark(static_cast<std::size_t>(camera.width) * camera.height, 0);
+  const ImageView frame{dark.data(), camera.width, camera.height, 1, PixelDepth::k8U, camera.width};
+  const LocalizationResult r = localizer.localize(frame, 0, std::nullopt);
+  std::printf("dark frame: %s (%s); survey %s\n", std::string(to_string(r.reason)).c_str(), r.why.c_str(),
+              survey_available() ? "available" : "unavailable (no Ceres)");
+  return r.reason == Reason::kNoLamp ? 0 : 4;
 }

@@ -13,7 +13,7 @@ if(VLCLOC_BUILD_FUZZERS)
 endif()
 
 foreach(name ${VLCLOC_FUZZ_TARGETS})
-  set(libs vlcloc::vlcloc)
+  set(libs vlcloc::core)
   if(name MATCHES "^decoder_|^png_")
     list(APPEND libs ${OpenCV_LIBS})
   endif()

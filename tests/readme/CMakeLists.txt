@@ -24,7 +24,7 @@ foreach(_block IN LISTS _blocks)
   set(_src ${CMAKE_CURRENT_BINARY_DIR}/readme_block_${_i}.cpp)
   file(CONFIGURE OUTPUT ${_src} CONTENT "// Generated from README.md's ```cpp block ${_i}.\n${_code}" @ONLY)
   add_executable(readme_block_${_i} ${_src})
-  target_link_libraries(readme_block_${_i} PRIVATE vlcloc::localizer)
+  target_link_libraries(readme_block_${_i} PRIVATE vlcloc::vlcloc)
   vlcloc_set_warnings(readme_block_${_i})
 endforeach()
 
