@@ -44,8 +44,16 @@ lib_sources=()
 for f in "${sources[@]}"; do
   case "$f" in bindings/*) ;; *) lib_sources+=("$f") ;; esac
 done
+# GCC 12 compiles C++17 without a -std flag, so compile_commands.json names none, while
+# clang-tidy 14 defaults to C++14 (and parsing fails): the standard is given here. A
+# file that does not parse is an error, never a silent pass.
 if [ ${#lib_sources[@]} -gt 0 ]; then
-  out=$(clang-tidy -p "$build" --quiet "${lib_sources[@]}" 2>/dev/null || true)
+  out=$(clang-tidy -p "$build" --quiet --extra-arg=-std=c++17 "${lib_sources[@]}" 2>&1 || true)
+  if grep -q "Error while processing" <<<"$out"; then
+    grep -E "error:|Error while processing" <<<"$out" | head -20
+    echo "clang-tidy could not parse the files above: function sizes not checked"
+    status=1
+  fi
   if grep -q "readability-function-size" <<<"$out"; then
     grep -A2 "readability-function-size" <<<"$out"
     status=1
