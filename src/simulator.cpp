@@ -2,6 +2,7 @@
 #include <vlcloc/simulator.hpp>
 
 #include "lamp_optics_raster.hpp"
+#include "pwm_on_time.hpp"
 #include "render_raster.hpp"
 #include "render_sensor.hpp"
 #include "splitmix64.hpp"
@@ -27,16 +28,9 @@ using detail::clip_box;
 using detail::coverage;
 using detail::coverage_per_line;
 using detail::gaussian_blur;
+using detail::pwm_on_time;
 using detail::SourceRaster;
 using detail::splitmix64;
-
-// ---- Square-wave integral --------------------------------------------------------
-// Cumulative on-time of a unit-period wave that is on in [n, n + duty):
-// F(x) = floor(x) * duty + min(frac(x), duty).
-double pwm_cumulative(double x, double duty) noexcept {
-  const double n = std::floor(x);
-  return n * duty + std::min(x - n, duty);
-}
 
 void check(bool ok, const std::string& what) {
   if (!ok) throw std::invalid_argument("render_frame: " + what);
@@ -546,7 +540,7 @@ double pwm_on_fraction(double c0, double width_cycles, double duty) noexcept {
   duty = std::clamp(duty, 0.0, 1.0);
   const double a = c0 - std::floor(c0);  // the wave has period 1: shift for precision
   if (!(width_cycles > 0.0)) return a < duty ? 1.0 : 0.0;
-  const double f = (pwm_cumulative(a + width_cycles, duty) - pwm_cumulative(a, duty)) / width_cycles;
+  const double f = (pwm_on_time(a + width_cycles, duty) - pwm_on_time(a, duty)) / width_cycles;
   return std::clamp(f, 0.0, 1.0);
 }
 

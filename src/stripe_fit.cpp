@@ -11,6 +11,8 @@
 // undoes the exposure smoothing of the duty cycle.
 #include <vlcloc/decoder.hpp>
 
+#include "pwm_on_time.hpp"
+
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 
@@ -30,14 +32,13 @@ struct Smoothed {
 };
 
 // The square wave averaged over the exposure window [c0, c0 + w1]:
-// (I(c0 + w1) - I(c0)) / w1 with the on-time integral I(c) = floor(c) duty +
-// min(frac(c), duty), and its derivatives; piecewise linear in c0, continuous as
-// long as w1 > 0.
+// (I(c0 + w1) - I(c0)) / w1 with the on-time integral I (pwm_on_time.hpp), and its
+// derivatives; piecewise linear in c0, continuous as long as w1 > 0.
 inline Smoothed box_square(double c0, double w1, double duty) noexcept {
   c0 -= std::floor(c0);
   const double c1 = c0 + w1;
   const double n0 = std::floor(c0), f0 = c0 - n0, n1 = std::floor(c1), f1 = c1 - n1;
-  const double I0 = n0 * duty + std::min(f0, duty), I1 = n1 * duty + std::min(f1, duty);
+  const double I0 = detail::pwm_on_time(c0, duty), I1 = detail::pwm_on_time(c1, duty);
   const double on0 = f0 < duty ? 1.0 : 0.0, on1 = f1 < duty ? 1.0 : 0.0;
   const double dI0 = n0 + (f0 > duty ? 1.0 : 0.0), dI1 = n1 + (f1 > duty ? 1.0 : 0.0);
   Smoothed s;
