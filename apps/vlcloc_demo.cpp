@@ -36,7 +36,7 @@ int main(int argc, char** argv) {
 
   PatentProblem problem;
   problem.focal_px = K(0, 0);
-  problem.principal_point = {K(0, 2), K(1, 2)};
+  problem.principal_point_px = {K(0, 2), K(1, 2)};
   problem.lamp_radius_m = radius;
   problem.map_north_rad = map_north;
   problem.angles = patent_angles_from_attitude(R_enu_cam);
@@ -59,8 +59,8 @@ int main(int argc, char** argv) {
     std::printf("patent solver failed: %s (%s)\n", std::string(to_string(s.reason)).c_str(), s.why.c_str());
     return 1;
   }
-  std::printf("Z candidates: %.4f %.4f %.4f %.4f m -> Z = %.4f m (pair %d,%d)\n", s.z_candidates[0],
-              s.z_candidates[1], s.z_candidates[2], s.z_candidates[3], s.Z, s.chosen_pair[0] + 1,
+  std::printf("Z candidates: %.4f %.4f %.4f %.4f m -> Z = %.4f m (pair %d,%d)\n", s.z_candidates_m[0],
+              s.z_candidates_m[1], s.z_candidates_m[2], s.z_candidates_m[3], s.Z_m, s.chosen_pair[0] + 1,
               s.chosen_pair[1] + 1);
   std::printf("%s\n", s.why.c_str());
   std::printf("recovered position: %8.4f %8.4f %8.4f m\n", s.position_m.x(), s.position_m.y(), s.position_m.z());

@@ -97,7 +97,7 @@ int main(int argc, char** argv) {
         const double map_north = U(rng);
         PatentProblem p;
         p.focal_px = s.camera.fx();
-        p.principal_point = s.camera.principal_point();
+        p.principal_point_px = s.camera.principal_point();
         p.lamp_radius_m = s.lamp_radius;
         p.map_north_rad = map_north;
         p.angles = patent_angles_from_attitude(enu_from_map(map_north) * att.R_map_cam);

@@ -25,7 +25,7 @@ void bind_attitude(py::module_& m) {
   m.def("map_from_enu", &map_from_enu, py::arg("map_north_rad"), "R_map_enu = Rz(map_north).");
   m.def("bearing_enu", &bearing_enu, py::arg("d_enu"),
         "Bearing of a horizontal ENU direction, clockwise from north, in [0, 2 pi).");
-  m.def("up_in_camera", &up_in_camera, py::arg("R_world_cam"), "World +z (up) in the camera frame.");
+  m.def("up_in_camera", &up_in_camera, py::arg("R_map_cam"), "Map +z (up) in the camera frame.");
 
   py::class_<AndroidOrientation>(m, "AndroidOrientation",
                                  "Android SensorManager.getOrientation angles of the device (radians).")

@@ -1,6 +1,6 @@
 // vlcloc._core: the compiled half of the Python package `vlcloc`.
-// The module is split into translation units by area (geometry, solvers,
-// pipeline) to keep each pybind11 compile small.
+// One translation unit per header (bindings/<header>.cpp defines bind_<header>, called
+// below), to keep each pybind11 compile small; bind.hpp holds what they share.
 #include "bind.hpp"
 
 #include <vlcloc/common.hpp>
@@ -14,39 +14,9 @@ using namespace vlcloc;
 
 namespace vlcloc::python {
 
-std::string reason_name(Reason r) {
-  return std::string("Reason.") + [r] {
-    switch (r) {
-      case Reason::kOk:
-        return "OK";
-      case Reason::kInvalidInput:
-        return "INVALID_INPUT";
-      case Reason::kDegenerateGeometry:
-        return "DEGENERATE_GEOMETRY";
-      case Reason::kNoIntersection:
-        return "NO_INTERSECTION";
-      case Reason::kAmbiguous:
-        return "AMBIGUOUS";
-      case Reason::kNotEnoughLamps:
-        return "NOT_ENOUGH_LAMPS";
-      case Reason::kNoAttitude:
-        return "NO_ATTITUDE";
-      case Reason::kNoLamp:
-        return "NO_LAMP";
-      case Reason::kUnknownLamp:
-        return "UNKNOWN_LAMP";
-      case Reason::kOutlier:
-        return "OUTLIER";
-      case Reason::kNotConverged:
-        return "NOT_CONVERGED";
-      case Reason::kUnavailable:
-        return "UNAVAILABLE";
-      case Reason::kRejected:
-        return "REJECTED";
-    }
-    return "?";
-  }();
-}
+// "Reason.OK", ...: the name the enum's binding below gives the value (so the names
+// are listed once, there).
+std::string reason_name(Reason r) { return py::str(py::cast(r)); }
 
 }  // namespace vlcloc::python
 

@@ -49,12 +49,12 @@ void bind_solvers(py::module_& m) {
                        const PatentAngles& angles,
                        double north) { return PatentProblem{lamps, r, f, pp, angles, north}; }),
            py::arg("lamps"), py::arg("lamp_radius_m"), py::arg("focal_px"),
-           py::arg("principal_point") = Eigen::Vector2d(Eigen::Vector2d::Zero()), py::arg("angles") = PatentAngles{},
+           py::arg("principal_point_px") = Eigen::Vector2d(Eigen::Vector2d::Zero()), py::arg("angles") = PatentAngles{},
            py::arg("map_north_rad") = 0.0, "lamps: a pair of PatentLampObservation.")
       .def_readwrite("lamps", &PatentProblem::lamps, "The two lamps (a copy; assign a pair to replace).")
       .def_readwrite("lamp_radius_m", &PatentProblem::lamp_radius_m, "r, metres.")
       .def_readwrite("focal_px", &PatentProblem::focal_px, "f, pixels.")
-      .def_readwrite("principal_point", &PatentProblem::principal_point, "The patent's image centre.")
+      .def_readwrite("principal_point_px", &PatentProblem::principal_point_px, "The patent's image centre.")
       .def_readwrite("angles", &PatentProblem::angles, "tilt, AZIMUTH, ROLL.")
       .def_readwrite("map_north_rad", &PatentProblem::map_north_rad, "Angle 3.");
 
@@ -70,11 +70,11 @@ void bind_solvers(py::module_& m) {
       .def_property_readonly(
           "why", [](const PatentSolution& s) { return std::string(s.why); }, "The decision or the failure, in words.")
       .def_readonly("position_m", &PatentSolution::position_m, "Camera optical centre, map frame.")
-      .def_readonly("h", &PatentSolution::h, "h11, h12, h21, h22 (pixels).")
-      .def_readonly("z_candidates", &PatentSolution::z_candidates, "Z1..Z4 (metres below the lamp plane).")
+      .def_readonly("h_px", &PatentSolution::h_px, "h11, h12, h21, h22.")
+      .def_readonly("z_candidates_m", &PatentSolution::z_candidates_m, "Z1..Z4, below the lamp plane.")
       .def_readonly("chosen_pair", &PatentSolution::chosen_pair)
-      .def_readonly("Z", &PatentSolution::Z, "Depth of the camera below the lamp plane.")
-      .def_readonly("circle_radius", &PatentSolution::circle_radius)
+      .def_readonly("Z_m", &PatentSolution::Z_m, "Depth of the camera below the lamp plane.")
+      .def_readonly("circle_radius_m", &PatentSolution::circle_radius_m)
       .def_readonly("intersections", &PatentSolution::intersections)
       .def_readonly("circles_missed", &PatentSolution::circles_missed)
       .def_readonly("left_index", &PatentSolution::left_index)

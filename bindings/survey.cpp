@@ -121,7 +121,7 @@ void bind_survey(py::module_& m) {
       .def_readonly("duty_cycle", &LampCode::duty_cycle)
       .def_readonly("period_lines", &LampCode::period_lines)
       .def_readonly("periods_in_view", &LampCode::periods_in_view)
-      .def_readonly("note", &LampCode::note);
+      .def_readonly("why", &LampCode::why, "Why it may not be read at all (too few periods, ...), or empty.");
 
   py::class_<CodePairCheck>(m, "CodePairCheck", "One pair of codes: distance, renders, verdict, suggestion.")
       .def_readonly("a", &CodePairCheck::a)

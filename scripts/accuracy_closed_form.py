@@ -15,16 +15,26 @@ import argparse
 import csv
 import io
 import math
+import pathlib
 import platform
+import re
 import subprocess
 import sys
 
 import numpy as np
 import poselib
 
-# Reason codes (include/vlcloc/common.hpp).
-REASONS = ["ok", "invalid input", "degenerate geometry", "no intersection", "ambiguous", "not enough lamps",
-           "no attitude", "no lamp", "unknown lamp", "outlier", "not converged", "unavailable", "rejected"]
+# The CSV's reason columns hold Reason codes (the enum's order); their words are
+# to_string's, both read from include/vlcloc/common.hpp so that they are listed once.
+def _reason_words():
+    text = (pathlib.Path(__file__).resolve().parents[1] / "include" / "vlcloc" / "common.hpp").read_text()
+    enum = re.search(r"enum class Reason \{(.*?)\};", text, re.S).group(1)
+    names = re.findall(r"^\s*(k\w+)", enum, re.M)
+    words = dict(re.findall(r'case Reason::(k\w+): return "([^"]+)";', text))
+    return [words[n] for n in names]
+
+
+REASONS = _reason_words()
 
 # PoseLib's upright solvers rotate about the camera's and world's y axis; ours
 # about map z. P takes map z to y (a proper rotation: Rx(-90 deg)).

@@ -118,9 +118,9 @@ CodeCheckResult check_codes(const Camera& camera, const LedMap& map, const CodeC
     c.period_lines = 1.0 / (l.frequency_hz * camera.line_time_s);
     c.periods_in_view = 2.0 * o.min_radius_px / c.period_lines;
     if (l.frequency_hz < lo)
-      c.note = "fewer than the decoder's min_periods stripe periods across a lamp of this size: frequency not measured";
+      c.why = "fewer than the decoder's min_periods stripe periods across a lamp of this size: frequency not measured";
     else if (l.frequency_hz > hi)
-      c.note = "stripe period under 4 lines or exposure over half a period: stripes smoothed away";
+      c.why = "stripe period under 4 lines or exposure over half a period: stripes smoothed away";
     res.lamps.push_back(std::move(c));
   }
   const std::size_t n = map.lamps.size();
@@ -188,9 +188,9 @@ std::string code_check_text(const CodeCheckResult& r, const LedMap& map) {
   std::snprintf(buf, sizeof buf, "line time %.3f us, exposure %.1f us\n", 1e6 * r.line_time_s, 1e6 * r.exposure_s);
   os << buf;
   for (const LampCode& c : r.lamps) {
-    std::snprintf(buf, sizeof buf, "%-8s %8.1f Hz duty %.2f  period %.1f lines, %.1f periods across%s%s\n", c.id.c_str(),
-                  c.frequency_hz, c.duty_cycle, c.period_lines, c.periods_in_view, c.note.empty() ? "" : "  -- ",
-                  c.note.c_str());
+    std::snprintf(buf, sizeof buf, "%-8s %8.1f Hz duty %.2f  period %.1f lines, %.1f periods across%s%s\n",
+                  c.id.c_str(), c.frequency_hz, c.duty_cycle, c.period_lines, c.periods_in_view,
+                  c.why.empty() ? "" : "  -- ", c.why.c_str());
     os << buf;
   }
   int shown = 0;
@@ -217,7 +217,7 @@ std::string code_check_json(const CodeCheckResult& r, const LedMap& map) {
     const LampCode& c = r.lamps[i];
     os << (i ? "," : "") << "\n    {\"id\": " << json_string(c.id) << ", \"frequency_hz\": " << c.frequency_hz
        << ", \"duty_cycle\": " << c.duty_cycle << ", \"period_lines\": " << c.period_lines
-       << ", \"periods_in_view\": " << c.periods_in_view << ", \"note\": " << json_string(c.note) << "}";
+       << ", \"periods_in_view\": " << c.periods_in_view << ", \"why\": " << json_string(c.why) << "}";
   }
   os << "\n  ],\n  \"pairs\": [";
   for (std::size_t i = 0; i < r.pairs.size(); ++i) {

@@ -69,7 +69,7 @@ void check_exact(const ExactSolution& s) {
 void check_patent(const PatentSolution& s) {
   INFO("reason: " << to_string(s.reason) << " (" << s.why << ")");
   CHECK(is_finite(s.position_m));
-  CHECK(is_finite(s.Z));
+  CHECK(is_finite(s.Z_m));
   if (!s.ok()) CHECK_FALSE(s.why.empty());
 }
 
@@ -318,7 +318,7 @@ TEST_CASE("solvers: NaN/Inf/zero/negative in every input give a reason and finit
         PatentProblem pp = patent_problem_of(s, 0.0);
         if (p.what == "lamp_radius") pp.lamp_radius_m = v;
         if (p.what == "K(0,0)") pp.focal_px = v;
-        if (p.what == "K(0,2)") pp.principal_point.x() = v;
+        if (p.what == "K(0,2)") pp.principal_point_px.x() = v;
         if (p.what == "lamp_position[2]") pp.lamps[1].lamp_position_m.z() = v;
         if (p.what == "conic(0,0)") pp.lamps[0].semi_major_px = v;
         if (p.what == "conic(0,2)") pp.lamps[0].ellipse_center_px.x() = v;

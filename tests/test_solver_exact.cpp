@@ -84,7 +84,7 @@ TEST_CASE("solve_two_lamp_exact: exact on 10,000 noise-free poses (any, pitch-on
       // The patent on the same scene (ROLL = 0 and pitch-only are its gaps).
       PatentProblem p;
       p.focal_px = s.camera.fx();
-      p.principal_point = s.camera.principal_point();
+      p.principal_point_px = s.camera.principal_point();
       p.lamp_radius_m = s.lamp_radius;
       p.angles = patent_angles_from_attitude(enu_from_map(0.0) * s.map_from_cam.R);
       for (int k = 0; k < 2; ++k)

@@ -51,7 +51,7 @@ TEST_CASE("patent solver: exact for a level camera (one intersection is the came
     CHECK(std::abs(sol.position_m.z() - s.map_from_cam.t.z()) < 1e-7);
     double amplification = 1.0;
     for (int k = 0; k < 2; ++k)
-      amplification = std::max(amplification, sol.Z / std::max(sol.circle_radius[k], 1e-3));
+      amplification = std::max(amplification, sol.Z_m / std::max(sol.circle_radius_m[k], 1e-3));
     CHECK((best - s.map_from_cam.t.head<2>()).norm() < 1e-6 * amplification);
   }
 }
@@ -121,7 +121,7 @@ TEST_CASE("patent solver: Z pairing readings agree for a level camera", "[patent
     const auto a = solve_two_led_patent(p, cross), b = solve_two_led_patent(p);
     REQUIRE(a.ok());
     REQUIRE(b.ok());
-    CHECK(a.Z == Approx(b.Z).epsilon(1e-8));  // at t = 0 all four Z candidates coincide (up to rounding)
+    CHECK(a.Z_m == Approx(b.Z_m).epsilon(1e-8));  // at t = 0 all four Z candidates coincide (up to rounding)
   }
 }
 

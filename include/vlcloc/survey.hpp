@@ -173,7 +173,7 @@ struct LampCode {
   double frequency_hz = 0.0, duty_cycle = 0.0;
   double period_lines = 0.0;     // stripe period along the readout axis
   double periods_in_view = 0.0;  // across a lamp of min_radius_px (2 r / period)
-  std::string note;              // why it may not be read at all (too few periods, ...), or empty
+  std::string why;               // why it may not be read at all (too few periods, ...), or empty
 };
 
 struct CodePairCheck {

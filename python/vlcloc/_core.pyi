@@ -1521,14 +1521,16 @@ class LampCode:
     def id(self) -> str:
         ...
     @property
-    def note(self) -> str:
-        ...
-    @property
     def period_lines(self) -> float:
         ...
     @property
     def periods_in_view(self) -> float:
         ...
+    @property
+    def why(self) -> str:
+        """
+        Why it may not be read at all (too few periods, ...), or empty.
+        """
 class LampObservation:
     """
     What the solvers take per lamp: its image conic in ideal (undistorted) pixels, the matched lamp's position and radius, optionally the raw rim points.
@@ -2402,7 +2404,7 @@ class PatentProblem:
     """
     Inputs of the patent's two-LED solver.
     """
-    def __init__(self, lamps: typing.Annotated[collections.abc.Sequence[PatentLampObservation], "FixedSize(2)"], lamp_radius_m: typing.SupportsFloat | typing.SupportsIndex, focal_px: typing.SupportsFloat | typing.SupportsIndex, principal_point: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"] = ..., angles: PatentAngles = ..., map_north_rad: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> None:
+    def __init__(self, lamps: typing.Annotated[collections.abc.Sequence[PatentLampObservation], "FixedSize(2)"], lamp_radius_m: typing.SupportsFloat | typing.SupportsIndex, focal_px: typing.SupportsFloat | typing.SupportsIndex, principal_point_px: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"] = ..., angles: PatentAngles = ..., map_north_rad: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> None:
         """
         lamps: a pair of PatentLampObservation.
         """
@@ -2447,12 +2449,12 @@ class PatentProblem:
     def map_north_rad(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
-    def principal_point(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
+    def principal_point_px(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
         """
         The patent's image centre.
         """
-    @principal_point.setter
-    def principal_point(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]) -> None:
+    @principal_point_px.setter
+    def principal_point_px(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]) -> None:
         ...
 class PatentRollConvention:
     """
@@ -2510,7 +2512,7 @@ class PatentSolution:
     def __repr__(self) -> str:
         ...
     @property
-    def Z(self) -> float:
+    def Z_m(self) -> float:
         """
         Depth of the camera below the lamp plane.
         """
@@ -2524,15 +2526,15 @@ class PatentSolution:
     def chosen_pair(self) -> typing.Annotated[list[int], "FixedSize(2)"]:
         ...
     @property
-    def circle_radius(self) -> typing.Annotated[list[float], "FixedSize(2)"]:
+    def circle_radius_m(self) -> typing.Annotated[list[float], "FixedSize(2)"]:
         ...
     @property
     def circles_missed(self) -> bool:
         ...
     @property
-    def h(self) -> typing.Annotated[list[float], "FixedSize(4)"]:
+    def h_px(self) -> typing.Annotated[list[float], "FixedSize(4)"]:
         """
-        h11, h12, h21, h22 (pixels).
+        h11, h12, h21, h22.
         """
     @property
     def intersections(self) -> typing.Annotated[list[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]], "FixedSize(2)"]:
@@ -2562,9 +2564,9 @@ class PatentSolution:
         The decision or the failure, in words.
         """
     @property
-    def z_candidates(self) -> typing.Annotated[list[float], "FixedSize(4)"]:
+    def z_candidates_m(self) -> typing.Annotated[list[float], "FixedSize(4)"]:
         """
-        Z1..Z4 (metres below the lamp plane).
+        Z1..Z4, below the lamp plane.
         """
 class PatentZPairing:
     """
@@ -4438,9 +4440,9 @@ def tum_line(timestamp_ns: typing.SupportsInt | typing.SupportsIndex, map_from_c
     """
     One TUM line 'timestamp_s x y z qx qy qz qw\\n'.
     """
-def up_in_camera(R_world_cam: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 3]"]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+def up_in_camera(R_map_cam: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 3]"]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
     """
-    World +z (up) in the camera frame.
+    Map +z (up) in the camera frame.
     """
 def vanishing_line(K: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 3]"], n_cam: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
     """

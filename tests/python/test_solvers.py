@@ -94,11 +94,11 @@ def test_patent_solver_on_a_level_camera():
     angles = vlcloc.patent_angles_from_attitude(R_enu_cam)
     angles.roll_rad = 0.01  # the side rule needs a sign of ROLL
     prob = vlcloc.PatentProblem(lamps=(obs[0], obs[1]), lamp_radius_m=RADIUS, focal_px=1200.0,
-                                principal_point=[640.0, 360.0], angles=angles)
+                                principal_point_px=[640.0, 360.0], angles=angles)
     s = vlcloc.solve_two_led_patent(prob, vlcloc.PatentOptions(snap_when_circles_miss=True))
     assert s.reason in (vlcloc.Reason.OK,)
     assert abs(s.position_m[2] - pose.t[2]) < 0.05
-    assert len(s.z_candidates) == 4 and s.why
+    assert len(s.z_candidates_m) == 4 and s.why
     assert "PatentSolution(" in repr(s)
 
 

@@ -84,3 +84,8 @@ def test_check_codes_flags_a_close_pair():
     far = [p for p in r.pairs if p.b == 2]
     assert all(not p.rendered and not p.confused for p in far)
     assert vlcloc.code_distance(leds.lamps[0], leds.lamps[1]) == pytest.approx(ab.distance)
+    assert [lamp.why for lamp in r.lamps] == ["", "", ""]  # every code readable at 24 px
+    # 200 Hz: a 75-line period, 0.64 periods across a 24 px lamp.
+    slow = vlcloc.check_codes(cam, vlcloc.LedMap([vlcloc.Lamp("S", [0, 0, 3], 0.06, 200.0, 0.5)]),
+                              vlcloc.CodeCheckOptions(min_radius_px=24.0))
+    assert "min_periods" in slow.lamps[0].why

@@ -141,7 +141,7 @@ inline double percentile(std::vector<double> v, double q) {
 inline PatentProblem patent_problem_of(const Scene& s, double map_north_rad) {
   PatentProblem p;
   p.focal_px = s.camera.fx();
-  p.principal_point = s.camera.principal_point();
+  p.principal_point_px = s.camera.principal_point();
   p.lamp_radius_m = s.lamp_radius;
   p.map_north_rad = map_north_rad;
   p.angles = patent_angles_from_attitude(enu_from_map(map_north_rad) * s.map_from_cam.R);

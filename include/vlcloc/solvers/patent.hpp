@@ -32,7 +32,7 @@ struct PatentProblem {
   std::array<PatentLampObservation, 2> lamps;
   double lamp_radius_m = 0.0;                                // r, metres
   double focal_px = 0.0;                                     // f
-  Eigen::Vector2d principal_point = Eigen::Vector2d::Zero(); // the patent's "image centre"
+  Eigen::Vector2d principal_point_px = Eigen::Vector2d::Zero();  // the patent's "image centre"
   PatentAngles angles;                                       // t, AZIMUTH, ROLL
   double map_north_rad = 0.0;                                // angle 3
 };
@@ -72,12 +72,12 @@ struct PatentSolution {
 
   Eigen::Vector3d position_m = Eigen::Vector3d::Zero();  // camera optical centre, map frame
 
-  // Intermediates, in the patent's names.
-  std::array<double, 4> h{};            // h11, h12, h21, h22 (pixels)
-  std::array<double, 4> z_candidates{}; // Z1..Z4 (metres below the lamp plane)
+  // Intermediates, in the patent's names with their units.
+  std::array<double, 4> h_px{};            // h11, h12, h21, h22
+  std::array<double, 4> z_candidates_m{};  // Z1..Z4, below the lamp plane
   std::array<int, 2> chosen_pair{{-1, -1}};
-  double Z = 0.0;                       // depth of the camera below the lamp plane
-  std::array<double, 2> circle_radius{};  // horizontal distance to lamp 1 and lamp 2
+  double Z_m = 0.0;                         // depth of the camera below the lamp plane
+  std::array<double, 2> circle_radius_m{};  // horizontal distance to lamp 1 and lamp 2
   std::array<Eigen::Vector2d, 2> intersections{{Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero()}};
   bool circles_missed = false;
   int left_index = -1;                  // which intersection lies left of vector 1
@@ -102,7 +102,7 @@ inline void solve_two_led_patent_into(const PatentProblem& p, const PatentOption
   const double f = p.focal_px, r = p.lamp_radius_m, t = p.angles.tilt_rad;
   if (!is_finite(f) || !(f > 0.0)) return fail(Reason::kInvalidInput, "focal length must be > 0");
   if (!is_finite(r) || !(r > 0.0)) return fail(Reason::kInvalidInput, "lamp radius must be > 0");
-  if (!is_finite(p.principal_point) || !is_finite(p.map_north_rad) || !is_finite(t) ||
+  if (!is_finite(p.principal_point_px) || !is_finite(p.map_north_rad) || !is_finite(t) ||
       !is_finite(p.angles.azimuth_rad) || !is_finite(p.angles.roll_rad))
     return fail(Reason::kInvalidInput, "an angle or the principal point is not finite");
   if (!(t >= 0.0) || !(t < kPi / 2.0)) return fail(Reason::kInvalidInput, "tilt must be in [0, 90) degrees");
@@ -119,42 +119,42 @@ inline void solve_two_led_patent_into(const PatentProblem& p, const PatentOption
   std::array<Eigen::Vector2d, 2> ij;
   std::array<double, 2> a{};
   for (int k = 0; k < 2; ++k) {
-    ij[k] = p.lamps[k].ellipse_center_px - p.principal_point;
+    ij[k] = p.lamps[k].ellipse_center_px - p.principal_point_px;
     a[k] = p.lamps[k].semi_major_px;
     const double d = ij[k].norm();
-    s.h[2 * k] = (f - d * std::tan(t)) * std::cos(t);
-    s.h[2 * k + 1] = (f + d * std::tan(t)) * std::cos(t);
+    s.h_px[2 * k] = (f - d * std::tan(t)) * std::cos(t);
+    s.h_px[2 * k + 1] = (f + d * std::tan(t)) * std::cos(t);
   }
   // S2.3: similar triangles Z / h = r / a.
-  for (int m = 0; m < 4; ++m) s.z_candidates[m] = s.h[m] * r / a[m / 2];
+  for (int m = 0; m < 4; ++m) s.z_candidates_m[m] = s.h_px[m] * r / a[m / 2];
   // Huge finite inputs overflow here; no pair would then be chosen below.
-  for (const double z : s.z_candidates)
+  for (const double z : s.z_candidates_m)
     if (!is_finite(z)) return fail(Reason::kInvalidInput, "a height candidate overflowed (input out of range)");
   double best = INFINITY;
   for (int m = 0; m < 4; ++m)
     for (int n = m + 1; n < 4; ++n) {
       if (opt.z_pairing == PatentZPairing::kCrossLamps && m / 2 == n / 2) continue;
-      const double diff = std::abs(s.z_candidates[m] - s.z_candidates[n]);
+      const double diff = std::abs(s.z_candidates_m[m] - s.z_candidates_m[n]);
       if (diff < best) {
         best = diff;
         s.chosen_pair = {m, n};
       }
     }
-  s.Z = 0.5 * (s.z_candidates[s.chosen_pair[0]] + s.z_candidates[s.chosen_pair[1]]);
-  if (!(s.Z > 0.0)) return fail(Reason::kDegenerateGeometry, "height Z is not positive");
+  s.Z_m = 0.5 * (s.z_candidates_m[s.chosen_pair[0]] + s.z_candidates_m[s.chosen_pair[1]]);
+  if (!(s.Z_m > 0.0)) return fail(Reason::kDegenerateGeometry, "height Z is not positive");
 
   // S3.1: r / |camera - lamp| = a / sqrt(f^2 + i^2 + j^2), so the horizontal distance
   // to each lamp is sqrt(range^2 - Z^2): two circles about the lamps.
   for (int k = 0; k < 2; ++k) {
     const double range = r * std::sqrt(f * f + ij[k].squaredNorm()) / a[k];
-    const double rho2 = range * range - s.Z * s.Z;
+    const double rho2 = range * range - s.Z_m * s.Z_m;
     if (!(rho2 >= 0.0)) return fail(Reason::kNoIntersection, "a lamp's range is shorter than Z");
-    s.circle_radius[k] = std::sqrt(rho2);
+    s.circle_radius_m[k] = std::sqrt(rho2);
   }
   // S3.2: intersect the two circles.
   const Eigen::Vector2d c1 = p.lamps[0].lamp_position_m.head<2>(), c2 = p.lamps[1].lamp_position_m.head<2>();
   const Eigen::Vector2d c21 = c2 - c1;
-  const double D = c21.norm(), r1 = s.circle_radius[0], r2 = s.circle_radius[1];
+  const double D = c21.norm(), r1 = s.circle_radius_m[0], r2 = s.circle_radius_m[1];
   const Eigen::Vector2d u = c21 / D, n(-u.y(), u.x());
   double along = (D * D + r1 * r1 - r2 * r2) / (2.0 * D);
   double across2 = r1 * r1 - along * along;
@@ -203,7 +203,7 @@ inline void solve_two_led_patent_into(const PatentProblem& p, const PatentOption
     s.why = left ? "left point" : "right point";
   }
   const double z_plane = 0.5 * (p.lamps[0].lamp_position_m.z() + p.lamps[1].lamp_position_m.z());
-  s.position_m = Eigen::Vector3d(s.intersections[s.picked].x(), s.intersections[s.picked].y(), z_plane - s.Z);
+  s.position_m = Eigen::Vector3d(s.intersections[s.picked].x(), s.intersections[s.picked].y(), z_plane - s.Z_m);
   if (!is_finite(s.position_m)) return fail(Reason::kDegenerateGeometry, "non-finite position");
   s.reason = Reason::kOk;
 }
@@ -230,7 +230,7 @@ inline PatentSolution solve_two_led_patent(const Eigen::Matrix3d& K, Span<const 
   }
   PatentProblem p;
   p.focal_px = 0.5 * (K(0, 0) + K(1, 1));
-  p.principal_point = Eigen::Vector2d(K(0, 2), K(1, 2));
+  p.principal_point_px = Eigen::Vector2d(K(0, 2), K(1, 2));
   p.map_north_rad = map_north_rad;
   p.angles = patent_angles_from_attitude(enu_from_map(map_north_rad) * att.R_map_cam);
   for (int k = 0; k < 2; ++k) {
