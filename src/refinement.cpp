@@ -103,6 +103,7 @@ struct Workspace {
   // A moving lamp's rows (sqrt(w) de/dq, r, tau r, tau^2 r): Hq and its three gradient
   // moments are then one 6x9 GEMM, B^T A, instead of a GEMM, a GEMV and a second GEMM.
   Eigen::Matrix<double, Eigen::Dynamic, 9> A;
+  RimScratch rim;  // one lamp's point residuals in passes (rim_residuals)
   void reserve(const std::vector<LampData>& lamps) {
     std::size_t n = 0, n_moving = 0;
     for (const LampData& l : lamps) {
@@ -112,8 +113,31 @@ struct Workspace {
     B.resize(static_cast<Eigen::Index>(n), 6);
     r.resize(static_cast<Eigen::Index>(n));
     A.resize(static_cast<Eigen::Index>(n_moving), 9);
+    rim.resize(n);
   }
 };
+
+// One lamp's point residuals (rim_residuals) with the robust loss: `use(i, e, w, de_dq)`
+// gets each point's whitened distance, IRLS weight and derivative. The sums in the order
+// of one loop over point_residual; false when a point's conic gradient vanishes.
+template <bool Normal, typename ConicAt, typename Use>
+bool point_loop(const LampData& lamp, ConicAt conic_at, double inv_sigma, double huber_k, double* rho_sum_io,
+                double* sum_sq_px_io, double* max_abs_e_io, Workspace* ws, Use use) {
+  double rho_sum = *rho_sum_io, sum_sq_px = *sum_sq_px_io, max_abs_e = *max_abs_e_io;
+  const bool ok = rim_residuals<Normal>(lamp.points, conic_at, inv_sigma, &ws->rim,
+                                        [&](std::size_t i, double e, double d, const Row6& de_dq) {
+                                          double w = 1.0;
+                                          rho_sum += huber_rho(e, huber_k, &w);
+                                          sum_sq_px += d * d;
+                                          max_abs_e = std::max(max_abs_e, std::abs(e));
+                                          if constexpr (Normal) use(static_cast<Eigen::Index>(i), e, w, de_dq);
+                                        });
+  if (!ok) return false;
+  *rho_sum_io = rho_sum;
+  *sum_sq_px_io = sum_sq_px;
+  *max_abs_e_io = max_abs_e;
+  return true;
+}
 
 // A fitted velocity's share of one lamp's normal equations. Point i's conic is
 // q + tau_i q1 + tau_i^2 q2 with q1 = (dq/dt) v, so de_i/dv = de_i/dq (tau_i dq/dt +
@@ -147,27 +171,17 @@ bool add_moving_lamp(const LampData& lamp, const VelocityPrior& vel, double inv_
   conic_and_jacobian(lamp, t, R, &q, Normal ? &Jq : nullptr);
   motion_terms(lamp, t, R, v, Normal, &m);
   const Eigen::Index n = static_cast<Eigen::Index>(lamp.points.size());
-  double rho_sum = *rho_sum_io, sum_sq_px = ev->sum_sq_px, max_abs_e = ev->max_abs_e;
-  Row6 de_dq;
-  for (Eigen::Index i = 0; i < n; ++i) {
-    double e = 0.0, d = 0.0, w = 1.0;
-    const LinePoint& pt = lamp.points[static_cast<std::size_t>(i)];
-    const Vec6 qi = q + pt.tau_s * (m.q1 + pt.tau_s * m.q2);
-    if (!point_residual(pt, qi, inv_sigma, &e, &d, Normal ? &de_dq : nullptr)) return false;
-    rho_sum += huber_rho(e, huber_k, &w);
-    sum_sq_px += d * d;
-    max_abs_e = std::max(max_abs_e, std::abs(e));
-    if constexpr (Normal) {
-      const double sw = w == 1.0 ? 1.0 : std::sqrt(w), r = sw * e;
-      ws->A.row(i).head<6>() = sw * de_dq;
-      ws->A(i, 6) = r;
-      ws->A(i, 7) = pt.tau_s * r;
-      ws->A(i, 8) = (pt.tau_s * pt.tau_s) * r;
-    }
-  }
-  *rho_sum_io = rho_sum;
-  ev->sum_sq_px = sum_sq_px;
-  ev->max_abs_e = max_abs_e;
+  const auto conic_at = [&](const LinePoint& pt) -> Vec6 { return q + pt.tau_s * (m.q1 + pt.tau_s * m.q2); };
+  const auto use = [&](Eigen::Index i, double e, double w, const Row6& de_dq) {
+    const double tau = lamp.points[static_cast<std::size_t>(i)].tau_s;
+    const double sw = w == 1.0 ? 1.0 : std::sqrt(w), r = sw * e;
+    ws->A.row(i).head<6>() = sw * de_dq;
+    ws->A(i, 6) = r;
+    ws->A(i, 7) = tau * r;
+    ws->A(i, 8) = (tau * tau) * r;
+  };
+  if (!point_loop<Normal>(lamp, conic_at, inv_sigma, huber_k, rho_sum_io, &ev->sum_sq_px, &ev->max_abs_e, ws, use))
+    return false;
   if (!Normal) return true;
   // Column by column (matrix-vector products, no packing; Hq's upper triangle only):
   // on 200 points ~2x faster than the GEMM B^T A, which packs both operands.
@@ -201,24 +215,14 @@ bool add_still_lamp(const LampData& lamp, double inv_sigma, double huber_k, cons
   Mat6 Jq;
   conic_and_jacobian(lamp, t, R, &q, Normal ? &Jq : nullptr);
   const Eigen::Index n = static_cast<Eigen::Index>(lamp.points.size());
-  double rho_sum = *rho_sum_io, sum_sq_px = ev->sum_sq_px, max_abs_e = ev->max_abs_e;
-  Row6 de_dq;
-  for (Eigen::Index i = 0; i < n; ++i) {
-    double e = 0.0, d = 0.0, w = 1.0;
-    if (!point_residual(lamp.points[static_cast<std::size_t>(i)], q, inv_sigma, &e, &d, Normal ? &de_dq : nullptr))
-      return false;
-    rho_sum += huber_rho(e, huber_k, &w);
-    sum_sq_px += d * d;
-    max_abs_e = std::max(max_abs_e, std::abs(e));
-    if constexpr (Normal) {
-      const double sw = w == 1.0 ? 1.0 : std::sqrt(w);
-      ws->B.row(i) = sw * de_dq;
-      ws->r[i] = sw * e;
-    }
-  }
-  *rho_sum_io = rho_sum;
-  ev->sum_sq_px = sum_sq_px;
-  ev->max_abs_e = max_abs_e;
+  const auto conic_at = [&](const LinePoint&) -> const Vec6& { return q; };
+  const auto use = [&](Eigen::Index i, double e, double w, const Row6& de_dq) {
+    const double sw = w == 1.0 ? 1.0 : std::sqrt(w);
+    ws->B.row(i) = sw * de_dq;
+    ws->r[i] = sw * e;
+  };
+  if (!point_loop<Normal>(lamp, conic_at, inv_sigma, huber_k, rho_sum_io, &ev->sum_sq_px, &ev->max_abs_e, ws, use))
+    return false;
   if constexpr (Normal) {
     const Mat6 Hq = ws->B.topRows(n).transpose() * ws->B.topRows(n);
     const Vec6 gq = ws->B.topRows(n).transpose() * ws->r.head(n);
@@ -620,7 +624,7 @@ RefinementResult refine_pose(const Camera& camera, const std::vector<LampObserva
   // The objective is the Huber cost plus the priors. Its value at the start is
   // what the result must not exceed.
   if (!evaluate_any(prep.lamps, prep.priors, vel, run.inv_sigma, run.huber_k, State{start.t, start.R, run.v0}, false,
-                    &run.start_eval, nullptr)) {
+                    &run.start_eval, &run.ws)) {
     result.reason = Reason::kRejected;
     result.why = "cost undefined at the start";
     return result;
@@ -643,7 +647,7 @@ RefinementResult refine_pose(const Camera& camera, const std::vector<LampObserva
           options.closed_form_start ? closed_form_start(camera, prep.lamps, attitude, start) : std::nullopt) {
     Evaluation closed_eval;
     if (evaluate_any(prep.lamps, prep.priors, vel, run.inv_sigma, run.huber_k, State{closed->t, closed->R, run.v0},
-                     false, &closed_eval, nullptr)) {
+                     false, &closed_eval, &run.ws)) {
       have_second = true;
       second = *closed;
       second_rms = run.rms_of(closed_eval);

@@ -30,9 +30,11 @@ using Row6 = Eigen::Matrix<double, 1, 6>;
 
 // The rim point, its residual and the conic entries: src/rim_residual.hpp (shared
 // with the survey).
-using detail::RimPoint;
-using detail::point_residual;
 using detail::huber_residual;
+using detail::point_residual;
+using detail::rim_residuals;
+using detail::RimPoint;
+using detail::RimScratch;
 // Exp(dtheta) R_ref for any scalar type: src/rotation_vector.hpp (shared with the survey).
 using detail::Dual;
 using detail::rotation_from;

@@ -48,8 +48,9 @@ const char* prepare_centre(const Camera& camera, const LampObservation& obs, con
 // point), the raw-pixel metric carried through that map, Mt' = Mt J^T with
 // J = d b' / d b; the lamp marked moving when there is a velocity (conic_motion_terms).
 // Points the turn puts behind the camera are dropped. `fit_velocity`: the lamp is moving
-// whatever the motion's velocity (the fit may move it).
-void move_to_frame_time(const ReadoutMotion& motion, bool fit_velocity, LampData* lamp) {
+// whatever the motion's velocity (the fit may move it). Each kept point's time is also
+// added to *frame_tau_sum, in order (the frame's mean time, Prepared::mean_tau_s).
+void move_to_frame_time(const ReadoutMotion& motion, bool fit_velocity, LampData* lamp, double* frame_tau_sum) {
   double tau_sum = 0.0, tau_min = 0.0, tau_max = 0.0;
   for (std::size_t i = 0; i < lamp->points.size(); ++i) {
     const double tau = lamp->points[i].tau_s;
@@ -74,6 +75,7 @@ void move_to_frame_time(const ReadoutMotion& motion, bool fit_velocity, LampData
     out.Mt = Mt_new;
     out.tau_s = tau;
     tau_sum += tau;
+    *frame_tau_sum += tau;
   }
   lamp->points.resize(kept);
   lamp->mean_tau_s = kept == 0 ? 0.0 : tau_sum / static_cast<double>(kept);
@@ -157,11 +159,11 @@ Reason prepare(const Camera& camera, const std::vector<LampObservation>& lamps, 
       if (const auto rp = detail::rim_point_from_pixel(camera, px))
         lamp.points.push_back({*rp, motion ? readout_time_s(camera, px) : 0.0});
     }
-    if (motion) move_to_frame_time(*motion, out->velocity.fit, &lamp);
+    double tau_sum = out->mean_tau_s;  // committed with the lamp
+    if (motion) move_to_frame_time(*motion, out->velocity.fit, &lamp, &tau_sum);
     if (static_cast<int>(lamp.points.size()) < options.min_rim_points_per_lamp) continue;
     out->points_used += static_cast<int>(lamp.points.size());
-    if (motion)
-      for (const LinePoint& p : lamp.points) out->mean_tau_s += p.tau_s;
+    out->mean_tau_s = tau_sum;
     out->lamps.push_back(std::move(lamp));
   }
   if (out->points_used + out->centres_used > 0) out->mean_tau_s /= out->points_used + out->centres_used;
