@@ -101,7 +101,7 @@ struct Workspace {
   Eigen::Matrix<double, Eigen::Dynamic, 6> B;
   Eigen::VectorXd r;
   // A moving lamp's rows (sqrt(w) de/dq, r, tau r, tau^2 r): Hq and its three gradient
-  // moments are then one 6x9 GEMM, B^T A, instead of a GEMM, a GEMV and a second GEMM.
+  // moments are then products of A's columns (add_moving_lamp).
   Eigen::Matrix<double, Eigen::Dynamic, 9> A;
   RimScratch rim;  // one lamp's point residuals in passes (rim_residuals)
   void reserve(const std::vector<LampData>& lamps) {
@@ -233,7 +233,8 @@ bool add_still_lamp(const LampData& lamp, double inv_sigma, double huber_k, cons
 }
 
 // huber_k: threshold on the whitened distance (infinity: plain least squares).
-// With normal == false only the cost terms are computed (ws may then be null).
+// With normal == false only the cost terms are computed (ws still holds the points'
+// scratch, rim_residuals).
 // v: the velocity (used when vel.fit; otherwise each lamp's own). N = 6 only when the
 // velocity is not fitted.
 template <int N>
