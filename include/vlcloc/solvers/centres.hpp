@@ -134,7 +134,8 @@ inline bool lamps_above_and_in_front(const Pose& pose, const LampCentreObservati
   return true;
 }
 
-inline CentreSolution centre_fail(Reason r, const char* why) noexcept {
+// Out of line and cold, as exact_fail: the message copy stays out of the hot paths.
+[[gnu::cold, gnu::noinline]] inline CentreSolution centre_fail(Reason r, const char* why) noexcept {
   CentreSolution s;
   s.reason = r;
   s.why = why;

@@ -237,7 +237,8 @@ struct ExactSolution {
 
 namespace detail {
 
-inline ExactSolution exact_fail(Reason r, const char* why) noexcept {
+// Out of line and cold: the failures' message copies stay out of the solvers' hot paths.
+[[gnu::cold, gnu::noinline]] inline ExactSolution exact_fail(Reason r, const char* why) noexcept {
   ExactSolution s;
   s.reason = r;
   s.why = why;
