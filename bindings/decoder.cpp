@@ -219,7 +219,10 @@ void bind_decoder(py::module_& m) {
       py::arg("image"), py::arg("result"), "BGR uint8 picture of what the decoder saw (H x W x 3).");
 
   py::class_<StripeFit>(m, "StripeFit", "Square-wave fit of one line profile.")
-      .def_readonly("ok", &StripeFit::ok)
+      .def_readonly("reason", &StripeFit::reason,
+                    "OK; INVALID_INPUT, DEGENERATE_GEOMETRY (nothing periodic) or NOT_CONVERGED.")
+      .def_readonly("why", &StripeFit::why, "The failure in words (empty when ok).")
+      .def_property_readonly("ok", &StripeFit::ok, "reason == Reason.OK")
       .def_readonly("period_lines", &StripeFit::period_lines)
       .def_readonly("phase", &StripeFit::phase)
       .def_readonly("duty", &StripeFit::duty)
@@ -234,8 +237,8 @@ void bind_decoder(py::module_& m) {
       .def_readonly("blur_sigma_se_lines", &StripeFit::blur_sigma_se_lines)
       .def("__repr__", [](const StripeFit& f) {
         std::ostringstream os;
-        os << "StripeFit(ok=" << (f.ok ? "True" : "False") << ", period_lines=" << f.period_lines << ", duty=" << f.duty
-           << ", phase=" << f.phase << ", r2=" << f.r2 << ")";
+        os << "StripeFit(ok=" << (f.ok() ? "True" : "False") << ", period_lines=" << f.period_lines
+           << ", duty=" << f.duty << ", phase=" << f.phase << ", r2=" << f.r2 << ")";
         return os.str();
       });
   m.def("fit_stripe_profile", &fit_stripe_profile, py::arg("profile"), py::arg("first_line") = 0.0,
@@ -258,7 +261,9 @@ void bind_decoder(py::module_& m) {
         return os.str();
       });
   py::class_<StripeHypothesis>(m, "StripeHypothesis", "Outcome of test_stripe_hypothesis.")
-      .def_readonly("ok", &StripeHypothesis::ok, "False on invalid input.")
+      .def_readonly("reason", &StripeHypothesis::reason, "OK, INVALID_INPUT or NOT_CONVERGED.")
+      .def_readonly("why", &StripeHypothesis::why, "The failure in words (empty when ok).")
+      .def_property_readonly("ok", &StripeHypothesis::ok, "reason == Reason.OK")
       .def_readonly("distance", &StripeHypothesis::distance,
                     "sqrt(max(0, cost under the code - free cost) / residual variance): about the Mahalanobis "
                     "distance of the free estimate from the code (1 = at the tolerance).")
@@ -266,10 +271,10 @@ void bind_decoder(py::module_& m) {
       .def_readonly("free_fit", &StripeHypothesis::free_fit,
                     "A deeper free minimum than `fitted` found from the code's solution (the distance is measured "
                     "from it), else None.")
-      .def("__bool__", [](const StripeHypothesis& h) { return h.ok; })
+      .def("__bool__", [](const StripeHypothesis& h) { return h.ok(); })
       .def("__repr__", [](const StripeHypothesis& h) {
         std::ostringstream os;
-        os << "StripeHypothesis(ok=" << (h.ok ? "True" : "False") << ", distance=" << h.distance
+        os << "StripeHypothesis(ok=" << (h.ok() ? "True" : "False") << ", distance=" << h.distance
            << ", duty=" << h.fit.duty << ", period_lines=" << h.fit.period_lines
            << ", free_fit=" << (h.free_fit ? "StripeFit(...)" : "None") << ")";
         return os.str();

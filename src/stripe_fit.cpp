@@ -20,6 +20,7 @@
 #include <array>
 #include <cmath>
 #include <complex>
+#include <utility>
 #include <vector>
 
 namespace vlcloc {
@@ -302,25 +303,40 @@ void fit_uncertainty(const Problem& pr, const Params& p, StripeFit& out) {
 }
 
 // Mean, range and total sum of squares of a line profile; !ok when a value is not
-// finite or the profile is flat (nothing to fit).
+// finite (kInvalidInput) or the profile is flat (kDegenerateGeometry: nothing to fit).
 struct ProfileStats {
-  bool ok = false;
+  Reason reason = Reason::kInvalidInput;
+  const char* why = "the profile is empty";
   double mean = 0.0, lo = 0.0, hi = 0.0, sst = 0.0;
+  bool ok() const noexcept { return reason == Reason::kOk; }
 };
 ProfileStats profile_stats(const std::vector<double>& y) noexcept {
   ProfileStats st;
   if (y.empty()) return st;
   st.lo = st.hi = y[0];
   for (double v : y) {
-    if (!is_finite(v)) return st;
+    if (!is_finite(v)) {
+      st.why = "the profile holds a value that is not finite";
+      return st;
+    }
     st.mean += v;
     st.lo = std::min(st.lo, v);
     st.hi = std::max(st.hi, v);
   }
   st.mean /= static_cast<double>(y.size());
   for (double v : y) st.sst += (v - st.mean) * (v - st.mean);
-  st.ok = st.hi > st.lo && st.sst > 0.0;
+  const bool flat = !(st.hi > st.lo && st.sst > 0.0);
+  st.reason = flat ? Reason::kDegenerateGeometry : Reason::kOk;
+  st.why = flat ? "the profile is flat: no stripes to fit" : "";
   return st;
+}
+
+// A failed fit's outcome: its reason and the sentence that says why.
+template <typename Result>
+Result failed(Result out, Reason reason, const char* why) {
+  out.reason = reason;
+  out.why = why;
+  return out;
 }
 
 // The fitted model's fields of `out` from the parameters p of problem pr (phase
@@ -440,13 +456,14 @@ StripeFit fit_stripe_profile(const std::vector<double>& y, double first_line, do
                              double blur_prior_sigma_lines) {
   StripeFit out;
   const int n = static_cast<int>(y.size());
-  if (n < 6 || !is_finite(first_line)) return out;
+  if (n < 6 || !is_finite(first_line))
+    return failed(std::move(out), Reason::kInvalidInput, "fewer than 6 lines, or the first line is not finite");
   const ProfileStats st = profile_stats(y);
-  if (!st.ok) return out;
+  if (!st.ok()) return failed(std::move(out), st.reason, st.why);
   const double mean = st.mean, lo = st.lo, hi = st.hi, sst = st.sst;
 
   const std::vector<Peak> peaks = periodogram_peaks(y, mean);
-  if (peaks.empty()) return out;
+  if (peaks.empty()) return failed(std::move(out), Reason::kDegenerateGeometry, "no period in the profile's spectrum");
 
   Problem pr{y, exposure_lines > 0.0 ? exposure_lines : -1.0, clip_level,
              blur_sigma_lines > 0.0 && is_finite(blur_sigma_lines) ? std::min(blur_sigma_lines, 20.0) : 0.0,
@@ -470,7 +487,7 @@ StripeFit fit_stripe_profile(const std::vector<double>& y, double first_line, do
   };
   Params best{};
   double best_cost = fit_from_peaks(pr, best);
-  if (best_cost < 0.0) return out;
+  if (best_cost < 0.0) return failed(std::move(out), Reason::kNotConverged, "no start of the fit converged");
   const Problem* used = &pr;
   Problem pb = pr;
   if (blur_prior_sigma_lines > 0.0 && is_finite(blur_prior_sigma_lines) && pr.known_exposure >= 0.0) {
@@ -501,7 +518,7 @@ StripeFit fit_stripe_profile(const std::vector<double>& y, double first_line, do
     best_cost = c - pb.blur_weight * (q[6] - pb.sigma) * (q[6] - pb.sigma);
     used = &pb;
   }
-  out.ok = true;
+  out.reason = Reason::kOk;
   set_model(out, *used, best, first_line);
   out.r2 = std::clamp(1.0 - best_cost / sst, 0.0, 1.0);
   fit_uncertainty(*used, best, out);
@@ -512,9 +529,11 @@ StripeFit refit_stripe_profile(const std::vector<double>& y, double first_line, 
                                double clip_level, double off_level, const StripeFit& previous) {
   StripeFit out;
   const int n = static_cast<int>(y.size());
-  if (n < 6 || !is_finite(first_line) || !previous.ok || !(previous.period_lines > 1.2)) return out;
+  if (n < 6 || !is_finite(first_line) || !previous.ok() || !(previous.period_lines > 1.2))
+    return failed(std::move(out), Reason::kInvalidInput,
+                  "fewer than 6 lines, a non-finite first line or no previous fit");
   const ProfileStats st = profile_stats(y);
-  if (!st.ok) return out;
+  if (!st.ok()) return failed(std::move(out), st.reason, st.why);
   const double mean = st.mean, lo = st.lo, hi = st.hi, sst = st.sst;
   // The lamp's code (period, duty) and the blur carry over from the previous frame;
   // its phase does not (free-running driver, unknown frame interval): the phase of
@@ -539,7 +558,7 @@ StripeFit refit_stripe_profile(const std::vector<double>& y, double first_line, 
   const double w = pr.smoothing(p) / P;
   p[1] = (std::arg(z) + kPi * p[2]) / (2.0 * kPi) - 0.5 * w + (std::sin(kPi * w) < 0.0 ? 0.5 : 0.0);  // as above
   const double cost = levenberg_marquardt(pr, p, 30);
-  out.ok = true;
+  out.reason = Reason::kOk;
   set_model(out, pr, p, first_line);
   out.r2 = std::clamp(1.0 - (cost - (pr.off_level >= 0.0 ? pr.off_weight * (p[4] - pr.off_level) * (p[4] - pr.off_level) : 0.0)) / sst, 0.0, 1.0);
   fit_uncertainty(pr, p, out);
@@ -554,12 +573,13 @@ StripeHypothesis test_stripe_hypothesis(const std::vector<double>& y, double fir
                                         double blur_prior_sigma_lines, const StripeFit& fitted, const StripeCode& code) {
   StripeHypothesis out;
   const int n = static_cast<int>(y.size());
-  if (n < 6 || !is_finite(first_line) || !fitted.ok || !(fitted.period_lines > 1.2) || !(code.period_lines > 1.2) ||
-      !(code.period_tolerance_lines > 0.0) || !(code.duty > 0.0 && code.duty < 1.0) || !(code.duty_tolerance > 0.0) ||
-      !is_finite(code.period_lines + code.period_tolerance_lines + code.duty_tolerance))
-    return out;
+  if (n < 6 || !is_finite(first_line) || !fitted.ok() || !(fitted.period_lines > 1.2))
+    return failed(std::move(out), Reason::kInvalidInput, "fewer than 6 lines, a non-finite first line or no free fit");
+  if (!(code.period_lines > 1.2) || !(code.period_tolerance_lines > 0.0) || !(code.duty > 0.0 && code.duty < 1.0) ||
+      !(code.duty_tolerance > 0.0) || !is_finite(code.period_lines + code.period_tolerance_lines + code.duty_tolerance))
+    return failed(std::move(out), Reason::kInvalidInput, "the code's period, duty or tolerances are out of range");
   const ProfileStats st = profile_stats(y);
-  if (!st.ok) return out;
+  if (!st.ok()) return failed(std::move(out), Reason::kInvalidInput, st.why);
   // The free fit's problem, as fit_stripe_profile (or refit_stripe_profile, blur
   // held) posed it.
   Problem pr{y, exposure_lines > 0.0 ? exposure_lines : -1.0, clip_level,
@@ -574,13 +594,14 @@ StripeHypothesis test_stripe_hypothesis(const std::vector<double>& y, double fir
   free[5] = pr.known_exposure >= 0.0 ? 0.0 : fitted.exposure_lines;
   free[6] = fitted.blur_sigma_lines;
   for (double v : free)
-    if (!is_finite(v)) return out;
+    if (!is_finite(v)) return failed(std::move(out), Reason::kInvalidInput, "the free fit's parameters are not finite");
   pr.clamp(free);
   // Residual variance of the free fit (as fit_uncertainty: the parameters it fits,
   // the 8-bit quantisation as a floor): the unit of every weight and of the distance.
   const bool blur_free = blur_prior_sigma_lines > 0.0 && is_finite(blur_prior_sigma_lines) && pr.known_exposure >= 0.0;
   const int fitted_params = 5 + (pr.known_exposure < 0.0) + blur_free;
-  if (n - fitted_params < 1) return out;
+  if (n - fitted_params < 1)
+    return failed(std::move(out), Reason::kInvalidInput, "fewer lines than the fit has parameters");
   const double s2 = std::max(residual_sse(pr, free) / (n - fitted_params), 1.0 / 12.0);
   if (blur_free) {
     pr.blur_free = true;
@@ -612,7 +633,8 @@ StripeHypothesis test_stripe_hypothesis(const std::vector<double>& y, double fir
       best = q;
     }
   }
-  if (!(best_cost >= 0.0) || !is_finite(best_cost)) return out;
+  if (!(best_cost >= 0.0) || !is_finite(best_cost))
+    return failed(std::move(out), Reason::kNotConverged, "the fit under the code did not converge");
   // Released from the code's priors, does the hypothesis' solution fall into a
   // deeper free minimum? Then the free fit had stopped in a local one.
   {
@@ -622,7 +644,7 @@ StripeHypothesis test_stripe_hypothesis(const std::vector<double>& y, double fir
     // minimum met again to the LM's tolerance)
     if (c < free_cost - 0.01 * s2 && is_finite(c)) {
       StripeFit f;
-      f.ok = true;
+      f.reason = Reason::kOk;
       set_model(f, pr, q, first_line);
       f.r2 = std::clamp(1.0 - residual_sse(pr, q) / st.sst, 0.0, 1.0);
       fit_uncertainty(pr, q, f);
@@ -634,17 +656,17 @@ StripeHypothesis test_stripe_hypothesis(const std::vector<double>& y, double fir
   if (!is_finite(out.distance)) {
     out.distance = 0.0;
     out.free_fit.reset();
-    return out;
+    return failed(std::move(out), Reason::kNotConverged, "the likelihood-ratio distance is not finite");
   }
-  out.ok = true;
-  out.fit.ok = true;
+  out.reason = Reason::kOk;
+  out.fit.reason = Reason::kOk;
   set_model(out.fit, ph, best, first_line);
   out.fit.r2 = std::clamp(1.0 - residual_sse(ph, best) / st.sst, 0.0, 1.0);
   return out;
 }
 
 double stripe_profile_level(const StripeFit& fit, double line) noexcept {
-  if (!fit.ok || !(fit.period_lines > 0.0)) return 0.0;
+  if (!fit.ok() || !(fit.period_lines > 0.0)) return 0.0;
   // Same as Problem::evaluate, with the phase referred to line 0.
   const double P = fit.period_lines;
   const LineKernel k(fit.blur_sigma_lines);

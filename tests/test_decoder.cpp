@@ -9,9 +9,10 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include <cstring>
-#include <limits>
 #include <iostream>
+#include <limits>
 #include <random>
+#include <string>
 
 using namespace vlcloc;
 using namespace vlcloc::testing;
@@ -136,7 +137,7 @@ TEST_CASE("fit_stripe_profile recovers period and duty of an exposure-smoothed s
         y.push_back(12.0 + 180.0 * pwm_on_fraction((first + i) / P + phase, E / P, duty) + 0.5 * N(rng));
       const StripeFit f = fit_stripe_profile(y, first, E, 0.0, 0.0, 12.0);
       INFO("duty " << duty << " P " << P);
-      REQUIRE(f.ok);
+      REQUIRE(f.ok());
       CHECK(f.period_lines == Approx(P).epsilon(0.01));
       CHECK(std::abs(f.duty - duty) < 0.03);
       CHECK(std::abs(std::remainder(f.phase - phase, 1.0)) < 0.03);
@@ -152,7 +153,7 @@ TEST_CASE("fit_stripe_profile recovers period and duty of an exposure-smoothed s
       y.push_back(12.0 + 180.0 * pwm_on_fraction((first + i) / P + phase, E / P, duty) + 0.3 * N(rng));
     const StripeFit f = fit_stripe_profile(y, first, E, 0.0, 0.0, 12.0);
     INFO("long exposure, duty " << duty);
-    REQUIRE(f.ok);
+    REQUIRE(f.ok());
     CHECK(f.period_lines == Approx(P).epsilon(0.01));
     CHECK(std::abs(f.duty - duty) < 0.05);
     CHECK(f.r2 > 0.95);
@@ -162,8 +163,16 @@ TEST_CASE("fit_stripe_profile recovers period and duty of an exposure-smoothed s
     CHECK(f.period_sigma_lines > 0.0);
     CHECK(f.period_sigma_lines < 0.1);
   }
-  CHECK_FALSE(fit_stripe_profile({1, 2, 3}, 0.0, 1.0).ok);
-  CHECK_FALSE(fit_stripe_profile(std::vector<double>(50, 7.0), 0.0, 1.0).ok);  // flat: no stripes
+  // Failures come back with a reason and a sentence; a success has neither.
+  const StripeFit short_fit = fit_stripe_profile({1, 2, 3}, 0.0, 1.0);
+  CHECK(short_fit.reason == Reason::kInvalidInput);
+  CHECK_FALSE(short_fit.why.empty());
+  const StripeFit flat = fit_stripe_profile(std::vector<double>(50, 7.0), 0.0, 1.0);  // flat: no stripes
+  CHECK(flat.reason == Reason::kDegenerateGeometry);
+  CHECK(flat.why.find("flat") != std::string::npos);
+  std::vector<double> with_nan(50, 7.0);
+  with_nan[9] = std::numeric_limits<double>::quiet_NaN();
+  CHECK(fit_stripe_profile(with_nan, 0.0, 1.0).reason == Reason::kInvalidInput);
 }
 
 namespace {
@@ -206,11 +215,11 @@ TEST_CASE("test_stripe_hypothesis: where the stripes are sharp it is the standar
     const double P = 8.0 + 12.0 * U(rng), duty = 0.3 + 0.4 * U(rng), E = 1.5, phase = U(rng), first = 50.0;
     const std::vector<double> y = smoothed_profile(static_cast<int>(3.5 * P), first, P, E, duty, phase, 0.0, 1.0, rng);
     const StripeFit f = fit_stripe_profile(y, first, E, 0.0, 0.0, 12.0);
-    REQUIRE(f.ok);
+    REQUIRE(f.ok());
     for (double dd : {0.0, 0.06, -0.12, 0.2}) {
       const double d = std::clamp(duty + dd, 0.05, 0.95);
       const StripeHypothesis h = test_stripe_hypothesis(y, first, E, 0.0, 12.0, 0.0, 0.0, f, code_of(P, d));
-      REQUIRE(h.ok);
+      REQUIRE(h.ok());
       CHECK(std::isfinite(h.distance));
       // Quadratic: the duty's offset over diag(tol^2) + the fit's variance (the
       // period is the true one, a small fraction of its tolerance off).
@@ -231,11 +240,13 @@ TEST_CASE("test_stripe_hypothesis: where the stripes are sharp it is the standar
             << rel.back() << " (" << rel.size() << " codes)\n";
   CHECK(med < 0.05);
   StripeFit bad;
-  CHECK_FALSE(test_stripe_hypothesis({1, 2, 3}, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, bad, code_of(5.0, 0.5)).ok);
+  CHECK_FALSE(test_stripe_hypothesis({1, 2, 3}, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, bad, code_of(5.0, 0.5)).ok());
   const std::vector<double> y = smoothed_profile(30, 0.0, 6.0, 1.0, 0.5, 0.2, 0.0, 0.5, rng);
   const StripeFit f = fit_stripe_profile(y, 0.0, 1.0, 0.0, 0.0, 12.0);
-  CHECK_FALSE(test_stripe_hypothesis(y, 0.0, 1.0, 0.0, 12.0, 0.0, 0.0, f, code_of(6.0, 1.5)).ok);
-  CHECK_FALSE(test_stripe_hypothesis(y, 0.0, 1.0, 0.0, 12.0, 0.0, 0.0, f, code_of(-6.0, 0.5)).ok);
+  const StripeHypothesis bad_duty = test_stripe_hypothesis(y, 0.0, 1.0, 0.0, 12.0, 0.0, 0.0, f, code_of(6.0, 1.5));
+  CHECK(bad_duty.reason == Reason::kInvalidInput);
+  CHECK(bad_duty.why.find("code") != std::string::npos);
+  CHECK_FALSE(test_stripe_hypothesis(y, 0.0, 1.0, 0.0, 12.0, 0.0, 0.0, f, code_of(-6.0, 0.5)).ok());
   // Not-a-number anywhere: !ok, never a NaN distance.
   const double nan = std::numeric_limits<double>::quiet_NaN();
   for (int field = 0; field < 6; ++field) {
@@ -243,16 +254,16 @@ TEST_CASE("test_stripe_hypothesis: where the stripes are sharp it is the standar
     double* v[6] = {&g.period_lines, &g.phase, &g.duty, &g.amplitude, &g.offset, &g.blur_sigma_lines};
     *v[field] = nan;
     const StripeHypothesis h = test_stripe_hypothesis(y, 0.0, 1.0, 0.0, 12.0, 0.0, 0.0, g, code_of(6.0, 0.5));
-    CHECK_FALSE(h.ok);
+    CHECK_FALSE(h.ok());
     CHECK(std::isfinite(h.distance));
   }
   std::vector<double> ynan = y;
   ynan[3] = nan;
-  CHECK_FALSE(test_stripe_hypothesis(ynan, 0.0, 1.0, 0.0, 12.0, 0.0, 0.0, f, code_of(6.0, 0.5)).ok);
-  CHECK_FALSE(test_stripe_hypothesis(y, nan, 1.0, 0.0, 12.0, 0.0, 0.0, f, code_of(6.0, 0.5)).ok);
+  CHECK_FALSE(test_stripe_hypothesis(ynan, 0.0, 1.0, 0.0, 12.0, 0.0, 0.0, f, code_of(6.0, 0.5)).ok());
+  CHECK_FALSE(test_stripe_hypothesis(y, nan, 1.0, 0.0, 12.0, 0.0, 0.0, f, code_of(6.0, 0.5)).ok());
   StripeCode c = code_of(6.0, 0.5);
   c.duty_tolerance = nan;
-  CHECK_FALSE(test_stripe_hypothesis(y, 0.0, 1.0, 0.0, 12.0, 0.0, 0.0, f, c).ok);
+  CHECK_FALSE(test_stripe_hypothesis(y, 0.0, 1.0, 0.0, 12.0, 0.0, 0.0, f, c).ok());
 }
 
 TEST_CASE("test_stripe_hypothesis: where only the fundamental survives, the true code is found the fit missed") {
@@ -269,12 +280,12 @@ TEST_CASE("test_stripe_hypothesis: where only the fundamental survives, the true
     const double phase = U(rng), first = 20.0;
     const std::vector<double> y = smoothed_profile(28, first, P, E, duty, phase, isp, 1.0, rng);
     const StripeFit f = fit_stripe_profile(y, first, E, 0.0, 0.6, 12.0, 0.4);
-    if (!f.ok) continue;
+    if (!f.ok()) continue;
     ++total;
     const double dq = std::hypot((f.duty - duty) / std::hypot(0.08, f.duty_sigma),
                                  (f.period_lines - P) / std::hypot(0.04 * P, f.period_sigma_lines));
     const StripeHypothesis h = test_stripe_hypothesis(y, first, E, 0.0, 12.0, 0.6, 0.4, f, code_of(P, duty));
-    REQUIRE(h.ok);
+    REQUIRE(h.ok());
     quad_ok += dq <= 1.0;
     exact_ok += h.distance <= 1.0;
     exact_ok_quad_missed += h.distance <= 1.0 && dq > 1.0;

@@ -250,7 +250,8 @@ Image draw_decode_overlay(const ImageView& image, const DecodeResult& result);
 // Features of one line profile (intensity per line across a lamp), exposed for
 // tests and tools: fits a box-smoothed square wave by Levenberg-Marquardt.
 struct StripeFit {
-  bool ok = false;
+  Reason reason = Reason::kInvalidInput;  // kOk; kInvalidInput, kDegenerateGeometry (nothing periodic), kNotConverged
+  std::string why;                        // the failure in words; empty when ok()
   double period_lines = 0.0;
   double phase = 0.0;   // cycle position at line 0 (start of exposure), [0, 1)
   double duty = 0.0;
@@ -267,6 +268,8 @@ struct StripeFit {
   double duty_sigma = 0.0;
   double period_duty_correlation = 0.0;
   double blur_sigma_se_lines = 0.0;  // standard error of blur_sigma_lines (0: the blur was held fixed)
+
+  bool ok() const noexcept { return reason == Reason::kOk; }
 };
 // profile[i] is the mean intensity of line first_line + i. exposure_lines <= 0:
 // the exposure smoothing is fitted too. clip_level > 0: samples at or above it are
@@ -308,12 +311,15 @@ struct StripeCode {
 // which the normal matrix at one of them does not see. If the code's solution,
 // released, falls into a deeper free minimum than `fitted`, that fit is returned as
 // free_fit (the free fit had stopped in a local minimum) and the distance is
-// measured from it. !ok on invalid input.
+// measured from it. !ok() on invalid input (kInvalidInput) or a fit that fails (kNotConverged).
 struct StripeHypothesis {
-  bool ok = false;
+  Reason reason = Reason::kInvalidInput;
+  std::string why;  // the failure in words; empty when ok()
   double distance = 0.0;
   StripeFit fit;                      // the profile fitted under the code
   std::optional<StripeFit> free_fit;  // a deeper free minimum found from there
+
+  bool ok() const noexcept { return reason == Reason::kOk; }
 };
 StripeHypothesis test_stripe_hypothesis(const std::vector<double>& profile, double first_line, double exposure_lines,
                                         double clip_level, double off_level, double blur_sigma_lines,
@@ -321,7 +327,7 @@ StripeHypothesis test_stripe_hypothesis(const std::vector<double>& profile, doub
                                         const StripeCode& code);
 // The fitted model's line level at (absolute) line `line`, without the clip: what
 // a saturated line would read with an unlimited sensor (offset + amplitude * the
-// smoothed square wave). 0 when !fit.ok.
+// smoothed square wave). 0 when !fit.ok().
 double stripe_profile_level(const StripeFit& fit, double line) noexcept;
 
 }  // namespace vlcloc

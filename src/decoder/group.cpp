@@ -95,7 +95,7 @@ std::optional<StripeFit> track_hint(const DetectedLamp* previous) {
   std::optional<StripeFit> hint;
   if (previous && previous->period_lines > 0.0) {
     hint.emplace();
-    hint->ok = true;
+    hint->reason = Reason::kOk;
     hint->period_lines = previous->period_lines;
     hint->duty = previous->duty_cycle;
     hint->blur_sigma_lines = previous->stripe_blur_lines;

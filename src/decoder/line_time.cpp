@@ -29,7 +29,7 @@ std::optional<StripeFit> fit_flat_field(const cv::Mat& grey, Readout readout, do
   // A line's mean reaches the clip only when the whole line is clipped.
   const double clip = *hi >= decoder_detail::kClip * full_scale ? decoder_detail::kClip * full_scale : 0.0;
   const StripeFit fit = fit_stripe_profile(prof, 0.0, exposure_lines, clip);
-  if (!fit.ok || fit.r2 < o.min_fit_r2 || !(prof.size() / fit.period_lines >= o.min_periods)) return std::nullopt;
+  if (!fit.ok() || fit.r2 < o.min_fit_r2 || !(prof.size() / fit.period_lines >= o.min_periods)) return std::nullopt;
   return fit;
 }
 

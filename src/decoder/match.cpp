@@ -68,7 +68,7 @@ std::size_t stripe_id_test(Measured& m, const Camera& cam, const LedMap& map, co
                            std::vector<double>& dist, std::vector<double>& dist_f) {
   DetectedLamp& L = m.lamp;
   std::size_t tested = 0;
-  for (int pass = 0; pass < 2 && !m.profile.empty() && m.fit.ok && cam.line_time_s > 0.0; ++pass) {
+  for (int pass = 0; pass < 2 && !m.profile.empty() && m.fit.ok() && cam.line_time_s > 0.0; ++pass) {
     std::vector<std::pair<std::size_t, double>> exact;
     bool refit = false;
     for (std::size_t i = 0; i < map.lamps.size() && !refit; ++i) {
@@ -89,7 +89,7 @@ std::size_t stripe_id_test(Measured& m, const Camera& cam, const LedMap& map, co
       code.duty_tolerance = duty_tol;
       const StripeHypothesis h = test_stripe_hypothesis(m.profile, m.profile_first_line, m.exposure_lines, m.clip,
                                                         m.ambient, m.blur_centre_lines, m.blur_prior_lines, m.fit, code);
-      if (!h.ok) continue;
+      if (!h.ok()) continue;
       if (h.free_fit && pass == 0) {
         // The free fit had stopped in a local minimum: the lamp's features are
         // re-read from the deeper one, and every lamp is tested again from there.
@@ -121,7 +121,7 @@ std::size_t stripe_id_test(Measured& m, const Camera& cam, const LedMap& map, co
 // gamma of 2.2 crosses at ~0.22 of the linear swing: +0.56 E / P); half of that
 // width is added to the map's tolerance in quadrature. A linear response adds nothing.
 double duty_tolerance_for(const Measured& m, const DecoderOptions& o, bool tone_curve_unknown) {
-  if (!tone_curve_unknown || !m.fit.ok || !(m.fit.period_lines > 0.0)) return o.duty_tolerance;
+  if (!tone_curve_unknown || !m.fit.ok() || !(m.fit.period_lines > 0.0)) return o.duty_tolerance;
   const double ramp = std::max(0.0, m.fit.exposure_lines) + 2.0 * std::max(0.0, m.fit.blur_sigma_lines);
   const double allow = std::min(0.5, 0.5 * ramp / m.fit.period_lines);
   return std::hypot(o.duty_tolerance, allow);

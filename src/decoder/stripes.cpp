@@ -664,13 +664,13 @@ void read_stripes(Measured& out, LineProfile&& lp, const LinePatch& p, const Lin
   // if that run does not land near it, fit from scratch.
   StripeFit fit;
   if (hint) fit = refit_stripe_profile(prof, p.line0 + first, exposure_lines, clip, ambient, *hint);
-  const bool refitted = hint && fit.ok && fit.r2 >= o.min_fit_r2 &&
+  const bool refitted = hint && fit.ok() && fit.r2 >= o.min_fit_r2 &&
                         std::abs(fit.period_lines / hint->period_lines - 1.0) <= kRefitPeriodTolerance;
   if (!refitted)
     fit = fit_stripe_profile(prof, p.line0 + first, exposure_lines, clip,
                              o.stripe_blur_from_rim ? blur_sigma : o.stripe_blur_sigma_px, ambient,
                              o.stripe_blur_from_rim ? 0.0 : o.stripe_blur_prior_px);
-  if (!fit.ok || fit.r2 < o.min_fit_r2) {
+  if (!fit.ok() || fit.r2 < o.min_fit_r2) {
     out.why = "no periodic stripes";
     return;
   }

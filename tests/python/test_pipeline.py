@@ -128,10 +128,10 @@ def test_stripe_hypothesis_on_a_smoothed_square_wave():
     assert "StripeHypothesis(ok=True" in repr(true)
     # Invalid input is a value, not an exception.
     no_fit = vlcloc.fit_stripe_profile([1.0, 2.0, 3.0], 0.0, 1.0)
-    assert not no_fit.ok
+    assert not no_fit.ok and no_fit.reason == vlcloc.Reason.INVALID_INPUT and no_fit.why
     bad = vlcloc.test_stripe_hypothesis([1.0, 2.0, 3.0], 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, no_fit,
                                         vlcloc.StripeCode(period_lines=5.0, duty=0.5))
-    assert not bad.ok and not bad
+    assert not bad.ok and not bad and bad.reason == vlcloc.Reason.INVALID_INPUT and bad.why
 
 
 def test_stripe_code_and_decoder_option():
