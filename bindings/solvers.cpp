@@ -135,8 +135,8 @@ void bind_solvers(py::module_& m) {
 
   py::class_<LampRelative>(m, "LampRelative", "A lamp located relative to the camera, in the gravity frame.")
       .def_readonly("reason", &LampRelative::reason)
-      .def_readonly("p_grav", &LampRelative::p_grav, "Lamp centre minus optical centre, gravity frame, metres.")
-      .def_readonly("range", &LampRelative::range)
+      .def_readonly("p_grav_m", &LampRelative::p_grav_m, "Lamp centre minus optical centre, gravity frame, metres.")
+      .def_readonly("range_m", &LampRelative::range_m, "|p_grav_m|, metres.")
       .def_readonly("center_px", &LampRelative::center_px, "Image of the lamp centre (ideal pixels).")
       .def_readonly("weight", &LampRelative::weight)
       .def_property_readonly("ok", &LampRelative::ok);

@@ -38,12 +38,12 @@ TEST_CASE("locate_lamp_gravity: lamp centre and relative position are exact", "[
     const Eigen::Vector3d Xc = s.map_from_cam.to_camera(s.lamp_positions[0]);
     const Eigen::Vector2d centre_px = (K * (Xc / Xc.z())).head<2>();
     CHECK((rel.center_px - centre_px).norm() < 1e-6);
-    CHECK((rel.p_grav - (s.lamp_positions[0] - s.map_from_cam.t)).norm() < 1e-9);
+    CHECK((rel.p_grav_m - (s.lamp_positions[0] - s.map_from_cam.t)).norm() < 1e-9);
     // The up-only overload: same range and height, any yaw.
     const auto rel_up = locate_lamp_gravity(K, s.conics[0], up_in_camera(s.map_from_cam.R), s.lamp_radius);
     REQUIRE(rel_up.ok());
-    CHECK(std::abs(rel_up.range - rel.range) < 1e-9);
-    CHECK(std::abs(rel_up.p_grav.z() - rel.p_grav.z()) < 1e-9);
+    CHECK(std::abs(rel_up.range_m - rel.range_m) < 1e-9);
+    CHECK(std::abs(rel_up.p_grav_m.z() - rel.p_grav_m.z()) < 1e-9);
   }
 }
 

@@ -46,8 +46,8 @@ constexpr std::size_t kMaxExactLamps = 64;
 // R_grav_cam passed in).
 struct LampRelative {
   Reason reason = Reason::kInvalidInput;
-  Eigen::Vector3d p_grav = Eigen::Vector3d::Zero();   // lamp centre minus optical centre, in G, metres
-  double range = 0.0;                                  // |p_grav|
+  Eigen::Vector3d p_grav_m = Eigen::Vector3d::Zero();  // lamp centre minus optical centre, in G, metres
+  double range_m = 0.0;                                // |p_grav_m|, metres
   Eigen::Vector2d center_px = Eigen::Vector2d::Zero(); // image of the lamp centre (the pole), ideal pixels
   // Expected precisions, 1/sigma^2 up to a common factor (docs/exact-solver.md):
   double weight = 0.0;        // of the horizontal position once the depth is known, 1/m^2
@@ -120,15 +120,15 @@ inline LampRelative locate_lamp_gravity_P(const Eigen::Matrix3d& K, const Eigen:
   const Eigen::Vector3d ray_cam = R_grav_cam.transpose() * Eigen::Vector3d(cx, cy, 1.0);
   if (!(ray_cam.z() > 1e-9 * ray_cam.norm()) || !is_finite(p) || !(depth > 0.0)) return out;
   const Eigen::Vector3d px = K * (ray_cam / ray_cam.z());
-  out.p_grav = p;
-  out.range = p.norm();
+  out.p_grav_m = p;
+  out.range_m = p.norm();
   out.center_px = px.head<2>();
   // Expected errors: the depth from the conic's size errs relatively as the
   // fit's size error over the ellipse's size (~ f r / range pixels), so
   // sigma_depth ~ depth * range / r; a direction error sigma moves the lamp
   // sideways by range * sigma / cos(off-vertical angle) = range^2 / depth * sigma.
-  out.depth_weight = (radius_m / (depth * out.range)) * (radius_m / (depth * out.range));
-  out.weight = (depth * depth) / (out.range * out.range * out.range * out.range);
+  out.depth_weight = (radius_m / (depth * out.range_m)) * (radius_m / (depth * out.range_m));
+  out.weight = (depth * depth) / (out.range_m * out.range_m * out.range_m * out.range_m);
   if (!is_finite(out.center_px) || !is_finite(out.weight) || !is_finite(out.depth_weight)) return out;
   out.reason = Reason::kOk;
   return out;
@@ -263,9 +263,9 @@ struct YawFit {
 // The lamp vector rescaled to the fitted height; false if the lamp would be
 // at or below the camera.
 inline bool rescaled(const LampRelative& rel, const Eigen::Vector3d& L, double t_z, Eigen::Vector3d& p) noexcept {
-  const double s = (L.z() - t_z) / rel.p_grav.z();
+  const double s = (L.z() - t_z) / rel.p_grav_m.z();
   if (!(s > 0.0)) return false;
-  p = s * rel.p_grav;
+  p = s * rel.p_grav_m;
   return true;
 }
 
@@ -276,7 +276,7 @@ bool fit_yaw_translation(const LampRelative* rel, Position position, std::uint64
   for (std::size_t i = 0; i < n; ++i) {
     if (!((mask >> i) & 1u)) continue;
     Wz += rel[i].depth_weight;
-    tz += rel[i].depth_weight * (position(i).z() - rel[i].p_grav.z());
+    tz += rel[i].depth_weight * (position(i).z() - rel[i].p_grav_m.z());
   }
   if (!(Wz > 0.0)) return false;
   tz /= Wz;
@@ -370,7 +370,7 @@ inline ExactSolution solve_one_lamp_compass(const Eigen::Matrix3d& K, Span<const
   const LampRelative rel = locate_lamp_gravity(K, obs.conic, att.R_map_cam, obs.lamp_radius_m);
   if (!rel.ok()) return detail::exact_fail(rel.reason, "the lamp's conic cannot be located");
   detail::YawFit fit;  // no yaw correction: the compass's
-  fit.t = obs.lamp_position_m - rel.p_grav;
+  fit.t = obs.lamp_position_m - rel.p_grav_m;
   ExactOptions o = opt;
   o.max_compass_disagreement_rad = 0.0;  // the yaw is the compass's
   return detail::finish(K, &obs, 1, att.R_map_cam, fit, 1u, att, o);
@@ -397,8 +397,8 @@ inline ExactSolution solve_two_lamp_exact(const Eigen::Matrix3d& K, Span<const L
     return detail::exact_fail(Reason::kDegenerateGeometry, "the two lamps coincide");
   // fit_yaw_translation for two lamps, unrolled (same steps, same numbers).
   detail::YawFit fit;
-  const double tz = (rel[0].depth_weight * (L[0]->z() - rel[0].p_grav.z()) +
-                     rel[1].depth_weight * (L[1]->z() - rel[1].p_grav.z())) /
+  const double tz = (rel[0].depth_weight * (L[0]->z() - rel[0].p_grav_m.z()) +
+                     rel[1].depth_weight * (L[1]->z() - rel[1].p_grav_m.z())) /
                     (rel[0].depth_weight + rel[1].depth_weight);
   std::array<Eigen::Vector3d, 2> p;
   if (!detail::rescaled(rel[0], *L[0], tz, p[0]) || !detail::rescaled(rel[1], *L[1], tz, p[1]))
