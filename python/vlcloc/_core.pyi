@@ -1662,13 +1662,15 @@ class LampRelative:
     def ok(self) -> bool:
         ...
     @property
-    def p_grav(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+    def p_grav_m(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
         """
         Lamp centre minus optical centre, gravity frame, metres.
         """
     @property
-    def range(self) -> float:
-        ...
+    def range_m(self) -> float:
+        """
+        |p_grav_m|, metres.
+        """
     @property
     def reason(self) -> Reason:
         ...
@@ -3635,7 +3637,9 @@ class StripeFit:
         ...
     @property
     def ok(self) -> bool:
-        ...
+        """
+        reason == Reason.OK
+        """
     @property
     def period_duty_correlation(self) -> float:
         ...
@@ -3653,6 +3657,16 @@ class StripeFit:
     @property
     def r2(self) -> float:
         ...
+    @property
+    def reason(self) -> Reason:
+        """
+        OK; INVALID_INPUT, DEGENERATE_GEOMETRY (nothing periodic) or NOT_CONVERGED.
+        """
+    @property
+    def why(self) -> str:
+        """
+        The failure in words (empty when ok).
+        """
 class StripeHypothesis:
     """
     Outcome of test_stripe_hypothesis.
@@ -3679,7 +3693,17 @@ class StripeHypothesis:
     @property
     def ok(self) -> bool:
         """
-        False on invalid input.
+        reason == Reason.OK
+        """
+    @property
+    def reason(self) -> Reason:
+        """
+        OK, INVALID_INPUT or NOT_CONVERGED.
+        """
+    @property
+    def why(self) -> str:
+        """
+        The failure in words (empty when ok).
         """
 class SurveyOptions:
     """
