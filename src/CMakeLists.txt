@@ -18,6 +18,7 @@ add_library(vlcloc STATIC
   version.cpp
   decoder.cpp
   decoder/search.cpp
+  decoder/grey.cpp
   decoder/patch.cpp
   decoder/rim.cpp
   decoder/stripes.cpp

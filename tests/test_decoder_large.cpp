@@ -167,3 +167,52 @@ TEST_CASE("search block means: cv::resize INTER_AREA of the grey, bit for bit") 
       }
   CHECK(cases == 7 * 4 * 6);
 }
+
+TEST_CASE("colour to grey where read: cv::cvtColor's values for every 8-bit colour") {
+  // to_grey_roi (the patches, the search rows) and colour_group_sums_8u (the search's
+  // block sums) against OpenCV's own conversion: all 2^24 BGR colours (and BGRA, alpha
+  // drawn), then regions of every width up to 70 ending at the frame's last column
+  // (the conversion's tails must not read past the row), and the group sums of 4 and 8
+  // pixels over 1-9 rows (where that path exists: AVX2).
+  for (const int cn : {3, 4}) {
+    cv::Mat all(4096, 4096, CV_8UC(cn));
+    for (int y = 0; y < 4096; ++y) {
+      std::uint8_t* p = all.ptr<std::uint8_t>(y);
+      for (int x = 0; x < 4096; ++x, p += cn) {
+        const int c = y * 4096 + x;
+        p[0] = static_cast<std::uint8_t>(c & 255);
+        p[1] = static_cast<std::uint8_t>((c >> 8) & 255);
+        p[2] = static_cast<std::uint8_t>(c >> 16);
+        if (cn == 4) p[3] = static_cast<std::uint8_t>((c * 37) >> 5);
+      }
+    }
+    const int code = vlcloc::decoder_detail::grey_code(all);
+    cv::Mat ref, grey;
+    cv::cvtColor(all, ref, code);
+    vlcloc::decoder_detail::to_grey_roi(all, cv::Rect(0, 0, all.cols, all.rows), grey);
+    INFO(cn << " channels");
+    REQUIRE(grey.type() == CV_8UC1);
+    CHECK(cv::norm(grey, ref, cv::NORM_INF) == 0.0);
+    std::mt19937 rng(cn);
+    cv::Mat frame(12, 97, CV_8UC(cn));  // a frame of its own: its last row ends its buffer
+    cv::randu(frame, cv::Scalar::all(0.0), cv::Scalar::all(256.0));
+    int mismatches = 0, summed = 0;
+    for (int w = 1; w <= 70; ++w) {
+      const cv::Rect r(frame.cols - w, static_cast<int>(rng() % 3), w, 1 + static_cast<int>(rng() % 9));
+      cv::Mat g, gr;
+      vlcloc::decoder_detail::to_grey_roi(frame, r, g);
+      cv::cvtColor(frame(r), gr, code);
+      mismatches += cv::norm(g, gr, cv::NORM_INF) != 0.0;
+      for (const int G : {4, 8}) {
+        if (w % G != 0) continue;
+        std::vector<std::uint32_t> group(static_cast<std::size_t>(w / G), 0u);
+        if (!vlcloc::decoder_detail::colour_group_sums_8u(frame, r, G, group.data())) continue;
+        ++summed;
+        for (int k = 0; k < w / G; ++k)
+          mismatches += group[k] != static_cast<std::uint32_t>(cv::sum(gr(cv::Rect(k * G, 0, G, r.height)))[0]);
+      }
+    }
+    CHECK(mismatches == 0);
+    CHECK((summed == 0 || summed == 17 + 8));
+  }
+}

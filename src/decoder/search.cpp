@@ -110,9 +110,10 @@ inline void add_run(Candidate& c, std::array<int, 4>& e, const Run& r, int index
 
 // Block means of the frame's grey over scale x scale blocks, exactly as cv::resize
 // INTER_AREA computes them for an integer factor (its rounding below), without a
-// full-resolution grey image: a colour frame is converted a row at a time into a row
-// buffer (cv::cvtColor, the same grey as to_grey), and the rows are summed down the
-// block into per-column sums, then across it. One read of the frame: cv::resize's
+// full-resolution grey image: 8-bit colour blocks of 4 or 8 pixels are summed as the
+// frame is converted (colour_group_sums_8u), other colour frames converted a block of
+// rows at a time into a buffer (to_grey_roi), and the rows are summed down the block
+// into per-column sums, then across it. One read of the frame: cv::resize's
 // area path for factors other than 2 ran ~3x slower, and a full-frame grey copy of a
 // 33 MP colour photo cost more than the rest of its decode (page faults included).
 // Acc: the column sums' type (uint16 holds 8-bit sums of up to 257 rows).
@@ -197,19 +198,28 @@ void block_means(const cv::Mat& frame, const cv::Rect& r, int scale, int colour_
   std::vector<const std::uint8_t*> rows(static_cast<std::size_t>(scale));
 #endif
   for (int by = 0; by < sh; ++by) {
-    // A colour frame: the block's rows converted in one call (per row, the call's own
-    // cost is a good part of converting ~1000 pixels).
-    if (colour_code >= 0) cv::cvtColor(frame(cv::Rect(r.x, r.y + by * scale, n, scale)), row_grey, colour_code);
+    const cv::Rect block_rows(r.x, r.y + by * scale, n, scale);
+    // A colour frame: 8-bit groups summed as they are converted (colour_group_sums_8u),
+    // else the block's rows converted in one call (per row, the call's own cost is a
+    // good part of converting ~1000 pixels).
+#ifdef __SSE2__
+    const bool summed = grouped && colour_code >= 0 && colour_group_sums_8u(frame, block_rows, G, group.data());
+#else
+    const bool summed = false;
+#endif
+    if (colour_code >= 0 && !summed) to_grey_roi(frame, block_rows, row_grey);
 #ifdef __SSE2__
     if constexpr (sizeof(T) == 1) {
       if (grouped) {
-        for (int k = 0; k < scale; ++k)
-          rows[k] =
-              colour_code >= 0 ? row_grey.ptr<std::uint8_t>(k) : frame.ptr<std::uint8_t>(r.y + by * scale + k) + r.x;
-        if (G == 8)
-          group_sums_8u<8>(rows.data(), scale, n, group.data());
-        else
-          group_sums_8u<4>(rows.data(), scale, n, group.data());
+        if (!summed) {
+          for (int k = 0; k < scale; ++k)
+            rows[k] =
+                colour_code >= 0 ? row_grey.ptr<std::uint8_t>(k) : frame.ptr<std::uint8_t>(r.y + by * scale + k) + r.x;
+          if (G == 8)
+            group_sums_8u<8>(rows.data(), scale, n, group.data());
+          else
+            group_sums_8u<4>(rows.data(), scale, n, group.data());
+        }
         T* o = out.ptr<T>(by);
         const int per = scale / G;
         int bx = 0;
@@ -440,36 +450,6 @@ int search_scale(const cv::Rect& region, const DecoderOptions& o) {
   return std::max(1, static_cast<int>(std::ceil(std::sqrt(px / std::max(1.0, o.max_search_pixels)))));
 }
 
-bool to_frame(const ImageView& v, cv::Mat& frame) {
-  if (v.empty() || v.width > kMaxSide || v.height > kMaxSide) return false;
-  if (v.channels != 1 && v.channels != 3 && v.channels != 4) return false;
-  const int bps = bytes_per_sample(v.depth);
-  if (v.stride_bytes < static_cast<std::ptrdiff_t>(v.width) * v.channels * bps) return false;
-  const int depth = v.depth == PixelDepth::k8U ? CV_8U : CV_16U;
-  frame = cv::Mat(v.height, v.width, CV_MAKETYPE(depth, v.channels), const_cast<void*>(v.data),
-                  static_cast<std::size_t>(v.stride_bytes));
-  return true;
-}
-
-bool to_grey(const ImageView& v, cv::Mat& grey) {
-  cv::Mat m;
-  if (!to_frame(v, m)) return false;
-  to_grey_roi(m, cv::Rect(0, 0, m.cols, m.rows), grey);
-  return true;
-}
-
-int grey_code(const cv::Mat& frame) {
-  return frame.channels() == 3 ? cv::COLOR_BGR2GRAY : frame.channels() == 4 ? cv::COLOR_BGRA2GRAY : -1;
-}
-
-void to_grey_roi(const cv::Mat& frame, const cv::Rect& r, cv::Mat& grey) {
-  const int code = grey_code(frame);
-  if (code < 0)
-    grey = frame(r);
-  else
-    cv::cvtColor(frame(r), grey, code);
-}
-
 double full_scale_of(const ImageView& v) { return v.depth == PixelDepth::k8U ? 255.0 : 65535.0; }
 
 int close_lines_for(const Camera& cam, const LedMap& map, const DecoderOptions& o, int image_lines) {
@@ -603,7 +583,7 @@ void block_max_and_samples(const cv::Mat& frame, int scale, int step, cv::Mat& o
   for (int by = 0; by < sh; ++by) {
     std::fill(col.begin(), col.end(), T{0});
     const int y0 = by * scale, y1 = std::min(frame.rows, (by + 1) * scale);
-    if (code >= 0) cv::cvtColor(frame.rowRange(y0, y1), row_grey, code);  // (the block's rows in one call)
+    if (code >= 0) to_grey_roi(frame, cv::Rect(0, y0, frame.cols, y1 - y0), row_grey);  // (the block's rows at once)
     for (int y = y0; y < y1; ++y) {
       const T* g = code >= 0 ? row_grey.ptr<T>(y - y0) : frame.ptr<T>(y);
       T* c = col.data();

@@ -181,16 +181,22 @@ struct Search {
 };
 
 // The frame the stages read: a view of the input (1, 3 or 4 channels, 8U or 16U),
-// no copy. A colour frame is converted to grey only where it is read: rows of the
-// search (search.cpp block_means) and the patches (cut_patch), with the conversion
-// to_grey makes, so a colour frame decodes exactly as its grey would.
+// no copy (grey.cpp). A colour frame is converted to grey only where it is read: the
+// search's block sums (search.cpp block_means, colour_group_sums_8u) and rows, and the
+// patches (cut_patch), with the conversion cv::cvtColor makes, so a colour frame
+// decodes exactly as its grey would.
 bool to_frame(const ImageView& v, cv::Mat& frame);
 // Single-channel 8U or 16U copy (view for grey input) of any supported input.
 bool to_grey(const ImageView& v, cv::Mat& grey);
 // The cv::cvtColor code to grey of a frame (-1: already grey), and the grey of its
-// rectangle r (a view when already grey).
+// rectangle r (a view when already grey; else cv::cvtColor's values).
 int grey_code(const cv::Mat& frame);
 void to_grey_roi(const cv::Mat& frame, const cv::Rect& r, cv::Mat& grey);
+// The sums over the rows of r of the grey of each group_px (4 or 8) neighbouring
+// pixels of an 8-bit colour frame (group[k]: columns r.x + k group_px on), the grey as
+// to_grey_roi's, converted in registers (the frame read once, no grey rows written);
+// false, nothing written, where that path is not available (then convert and sum).
+bool colour_group_sums_8u(const cv::Mat& frame, const cv::Rect& r, int group_px, std::uint32_t* group);
 double full_scale_of(const ImageView& v);
 // The close along the readout axis, in lines (DecoderOptions::close_lines).
 int close_lines_for(const Camera& cam, const LedMap& map, const DecoderOptions& o, int image_lines);
