@@ -159,10 +159,15 @@ bool matches_opencv() {
   return true;
 }
 
-// AVX2 on this CPU, and the conversion checked (once per process: a thread-safe static).
+// AVX2 on this CPU, and the conversion checked (once per process: thread-safe statics;
+// __builtin_cpu_init for a first call made before the constructors ran).
 bool use_avx2(int channels) {
-  static const bool bgr = __builtin_cpu_supports("avx2") && matches_opencv<3>();
-  static const bool bgra = __builtin_cpu_supports("avx2") && matches_opencv<4>();
+  static const bool avx2 = [] {
+    __builtin_cpu_init();
+    return __builtin_cpu_supports("avx2") != 0;
+  }();
+  static const bool bgr = avx2 && matches_opencv<3>();
+  static const bool bgra = avx2 && matches_opencv<4>();
   return channels == 3 ? bgr : channels == 4 && bgra;
 }
 #endif

@@ -1,5 +1,6 @@
 // The stripe decoder's stages (docs/decoding.md), internal to src/decoder/:
 //
+//   grey.cpp       the frame as the stages read it; a colour frame's grey where read
 //   search.cpp     bright runs of a (downscaled) frame, grouped by a close along the
 //                  readout axis into candidate blobs; a blob split at its widest gap
 //   patch.cpp      a candidate cut out in line coordinates (one row per line)
