@@ -142,20 +142,18 @@ bool point_loop(const LampData& lamp, ConicAt conic_at, double inv_sigma, double
 // A fitted velocity's share of one lamp's normal equations. Point i's conic is
 // q + tau_i q1 + tau_i^2 q2 with q1 = (dq/dt) v, so de_i/dv = de_i/dq (tau_i dq/dt +
 // tau_i^2 dq2/dv) exactly: the gradient uses that (sum tau_i w b_i e_i and sum tau_i^2
-// w b_i e_i, gt and gtt), the normal matrix takes the lamp's mean tau for every point
-// (the lamp's lines span ~3 ms of its ~5-30 ms: the neglected spread only slows the
-// steps, the optimum is the gradient's).
-void add_velocity_terms(const LampData& lamp, const Eigen::Matrix3d& R, const Eigen::Vector3d& v, const Mat6& Jq,
-                        const Mat6& Jm, const Mat6& Hq, const Vec6& gt, const Vec6& gtt, EvaluationN<9>* ev) {
-  const Eigen::Matrix<double, 6, 3> J2 = conic_motion_velocity_jacobian(R, v);
-  const double tau = lamp.mean_tau_s;
+// w b_i e_i, gt and gtt: add_moving_lamp), the normal matrix takes the mean tau of
+// the point's time group (LampData::split_tau_s; Hq, Jm: the group's) for every point of
+// the group (add_velocity_normal; the neglected spread only slows the steps, the optimum
+// is the gradient's).
+void add_velocity_normal(const Mat6& Jq, const Eigen::Matrix<double, 6, 3>& J2, double tau, const Mat6& Jm,
+                         const Mat6& Hq, EvaluationN<9>* ev) {
   const Eigen::Matrix<double, 6, 3> Jv = tau * Jq.leftCols<3>() + (tau * tau) * J2;
   const Eigen::Matrix<double, 6, 3> HJv = Hq * Jv;
   const Eigen::Matrix<double, 6, 3> C = Jm.transpose() * HJv;
   ev->H.block<6, 3>(0, 6) += C;
   ev->H.block<3, 6>(6, 0) += C.transpose();
   ev->H.block<3, 3>(6, 6).noalias() += Jv.transpose() * HJv;
-  ev->g.tail<3>().noalias() += Jq.leftCols<3>().transpose() * gt + J2.transpose() * gtt;
 }
 
 // A moving lamp's share of the objective (evaluate): each point's conic at its own time,
@@ -172,34 +170,48 @@ bool add_moving_lamp(const LampData& lamp, const VelocityPrior& vel, double inv_
   motion_terms(lamp, t, R, v, Normal, &m);
   const Eigen::Index n = static_cast<Eigen::Index>(lamp.points.size());
   const auto conic_at = [&](const LinePoint& pt) -> Vec6 { return q + pt.tau_s * (m.q1 + pt.tau_s * m.q2); };
+  // A's rows by time group: the first group's from the top, the second's from the bottom.
+  Eigen::Index first = 0, second = n;
   const auto use = [&](Eigen::Index i, double e, double w, const Row6& de_dq) {
     const double tau = lamp.points[static_cast<std::size_t>(i)].tau_s;
     const double sw = w == 1.0 ? 1.0 : std::sqrt(w), r = sw * e;
-    ws->A.row(i).head<6>() = sw * de_dq;
-    ws->A(i, 6) = r;
-    ws->A(i, 7) = tau * r;
-    ws->A(i, 8) = (tau * tau) * r;
+    const Eigen::Index row = tau < lamp.split_tau_s ? first++ : --second;
+    ws->A.row(row).head<6>() = sw * de_dq;
+    ws->A(row, 6) = r;
+    ws->A(row, 7) = tau * r;
+    ws->A(row, 8) = (tau * tau) * r;
   };
   if (!point_loop<Normal>(lamp, conic_at, inv_sigma, huber_k, rho_sum_io, &ev->sum_sq_px, &ev->max_abs_e, ws, use))
     return false;
   if (!Normal) return true;
-  // Column by column (matrix-vector products, no packing; Hq's upper triangle only):
-  // on 200 points ~2x faster than the GEMM B^T A, which packs both operands.
+  // The gradient moments as matrix-vector products (no packing: on 200 points ~2x faster
+  // than the GEMM B^T A); each group's Hq (upper triangle) as dot products of columns.
   const auto A = ws->A.topRows(n);
-  Mat6 Hq;
-  for (int j = 0; j < 6; ++j) {
-    Hq.col(j).head(j + 1).noalias() = A.leftCols(j + 1).transpose() * A.col(j);
-    Hq.row(j).head(j) = Hq.col(j).head(j).transpose();
-  }
   Eigen::Matrix<double, 6, 3> G;
   for (int j = 0; j < 3; ++j) G.col(j).noalias() = A.leftCols<6>().transpose() * A.col(6 + j);
   const Vec6 gq = G.col(0), gt = G.col(1), gtt = G.col(2);
-  const double tau = lamp.mean_tau_s;
-  const Mat6 Jm = Jq + tau * m.J1 + (tau * tau) * m.J2;
-  ev->H.template topLeftCorner<6, 6>().noalias() += Jm.transpose() * Hq * Jm;
   ev->g.template head<6>().noalias() += Jq.transpose() * gq + m.J1.transpose() * gt + m.J2.transpose() * gtt;
+  Eigen::Matrix<double, 6, 3> J2v = Eigen::Matrix<double, 6, 3>::Zero();
   if constexpr (N == 9) {
-    if (vel.fit) add_velocity_terms(lamp, R, v, Jq, Jm, Hq, gt, gtt, ev);
+    if (vel.fit) {
+      J2v = conic_motion_velocity_jacobian(R, v);
+      ev->g.template tail<3>().noalias() += Jq.leftCols<3>().transpose() * gt + J2v.transpose() * gtt;
+    }
+  }
+  // The normal matrix per time group: its rows' Hq, the motion Jacobian at its mean time.
+  for (int grp = 0; grp < 2; ++grp) {
+    const Eigen::Index begin = grp == 0 ? 0 : first, rows = grp == 0 ? first : n - first;
+    Mat6 Hq;
+    for (int j = 0; j < 6; ++j) {
+      const auto cj = A.col(j).segment(begin, rows);
+      for (int k = 0; k <= j; ++k) Hq(k, j) = Hq(j, k) = A.col(k).segment(begin, rows).dot(cj);
+    }
+    const double tau = lamp.group_tau_s[grp];
+    const Mat6 Jm = Jq + tau * m.J1 + (tau * tau) * m.J2;
+    ev->H.template topLeftCorner<6, 6>().noalias() += Jm.transpose() * Hq * Jm;
+    if constexpr (N == 9) {
+      if (vel.fit) add_velocity_normal(Jq, J2v, tau, Jm, Hq, ev);
+    }
   }
   return true;
 }

@@ -18,6 +18,7 @@
 #include <Eigen/Core>
 
 #include <cmath>
+#include <cstddef>
 #include <optional>
 #include <string>
 #include <vector>
@@ -70,6 +71,13 @@ struct LampData {
   bool moving = false;
   Eigen::Vector3d velocity = Eigen::Vector3d::Zero();
   double mean_tau_s = 0.0;
+  // With a readout motion, the points in two groups by readout time: before the lamp's
+  // middle line (tau_s < split_tau_s) and from it on; group_tau_s their mean times.
+  // The dense backend's normal matrix takes each group's motion Jacobian at its mean time
+  // (bench_refinement, 4 lamps moving: 3.42 iterations; one mean time per lamp 3.59, each
+  // point's own time 3.41). Stage 1's subsampled lamps keep their lamp's groups.
+  double split_tau_s = 0.0;
+  double group_tau_s[2] = {0.0, 0.0};
 };
 
 // The velocity as three more parameters (docs/refinement.md, "Moving camera"): a
@@ -178,8 +186,9 @@ inline Eigen::Matrix<double, 6, 3> conic_motion_velocity_jacobian(const Eigen::M
 // is W2's in v (W is quadratic in t + v tau: conic_motion_velocity_jacobian); W2 does not
 // depend on t. Rotation columns as in conic_and_jacobian, with R^T W_k formed once.
 // The gradient takes them exactly (sum tau w b e and sum tau^2 w b e), the normal matrix
-// at the lamp's mean tau: with Jq alone the weakest direction of a two-lamp fit (where
-// a ~1% change of Jq is ~30%) converged linearly, 2-3x the iterations.
+// at each time group's mean tau (LampData::split_tau_s): with Jq alone the weakest
+// direction of a two-lamp fit (where a ~1% change of Jq is ~30%) converged linearly, 2-3x
+// the iterations.
 struct MotionTerms {
   Vec6 q1, q2;
   Mat6 J1, J2;

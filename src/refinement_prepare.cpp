@@ -58,6 +58,9 @@ void move_to_frame_time(const ReadoutMotion& motion, bool fit_velocity, LampData
     tau_max = i == 0 ? tau : std::max(tau_max, tau);
   }
   const detail::LocalRotation rotation(motion, 0.5 * (tau_min + tau_max), 0.5 * (tau_max - tau_min));
+  lamp->split_tau_s = 0.5 * (tau_min + tau_max);
+  double group_sum[2] = {0.0, 0.0};
+  std::size_t group_count[2] = {0, 0};
   std::size_t kept = 0;  // the points kept, compacted in place
   for (std::size_t i = 0; i < lamp->points.size(); ++i) {
     const LinePoint& p = lamp->points[i];
@@ -76,9 +79,14 @@ void move_to_frame_time(const ReadoutMotion& motion, bool fit_velocity, LampData
     out.tau_s = tau;
     tau_sum += tau;
     *frame_tau_sum += tau;
+    const int g = tau < lamp->split_tau_s ? 0 : 1;
+    group_sum[g] += tau;
+    ++group_count[g];
   }
   lamp->points.resize(kept);
   lamp->mean_tau_s = kept == 0 ? 0.0 : tau_sum / static_cast<double>(kept);
+  for (int g = 0; g < 2; ++g)
+    lamp->group_tau_s[g] = group_count[g] > 0 ? group_sum[g] / static_cast<double>(group_count[g]) : lamp->mean_tau_s;
   lamp->moving = fit_velocity || !motion.velocity_mps.isZero(0.0);
   lamp->velocity = motion.velocity_mps;
 }
