@@ -18,7 +18,6 @@
 #include <Eigen/Core>
 
 #include <cmath>
-#include <cstddef>
 #include <optional>
 #include <string>
 #include <vector>
