@@ -101,6 +101,18 @@ def errors(truth, surveyed, ids):
     return pos, rad
 
 
+def paired_change_mm(csv_ref, csv_other):
+    """Median over the frames both replays localized of (error with the other map - error
+    with the reference map), mm: the change frame by frame, which the ratio of two medians
+    of a spread-out error distribution does not show."""
+    def errors_by_frame(path):
+        with open(path) as f:
+            return {r["index"]: float(r["position_error_m"]) for r in csv.DictReader(f)
+                    if r["ok"] == "1" and r["position_error_m"]}
+    ref, other = errors_by_frame(csv_ref), errors_by_frame(csv_other)
+    return median_or_nan([1e3 * (other[k] - ref[k]) for k in ref if k in other])
+
+
 def median_or_nan(v):
     return statistics.median(v) if v else float("nan")
 
@@ -189,7 +201,8 @@ def main():
             d = os.path.join(base, "replay_" + label)
             variant(truth_dir, d, [dict(l, s=True) for l in lamps], north)
             rj = os.path.join(base, "replay_%s.json" % label)
-            run([replay, d, "--report", rj, "--threads", str(a.threads), "--quiet"] + sensor_args(preset))
+            rc = os.path.join(base, "replay_%s.csv" % label)
+            run([replay, d, "--report", rj, "--csv", rc, "--threads", str(a.threads), "--quiet"] + sensor_args(preset))
             res[label] = json.load(open(rj))
         t = res["true"]["position_error_mm"]["median"]
         rows_replay.append((name, res["true"]["coverage"], t, res["prior"]["position_error_mm"]["median"],
@@ -197,7 +210,10 @@ def main():
                             res["surveyed_nogt"]["position_error_mm"]["median"],
                             res["surveyed_gt"]["position_error_mm"]["median"] / t,
                             res["surveyed_nogt"]["position_error_mm"]["median"] / t,
-                            res["surveyed_gt"]["coverage"], res["surveyed_nogt"]["coverage"]))
+                            res["surveyed_gt"]["coverage"], res["surveyed_nogt"]["coverage"],
+                            *(paired_change_mm(os.path.join(base, "replay_true.csv"),
+                                               os.path.join(base, "replay_%s.csv" % m))
+                              for m in ("surveyed_gt", "surveyed_nogt"))))
 
     load = os.getloadavg()
     print("machine: %s, %d cores, load %.1f %.1f %.1f" % (platform.processor() or platform.machine(), os.cpu_count(), *load))
@@ -222,10 +238,10 @@ def main():
         print("| all | | | %d | | %s | %s | %.2f | |" % (len(p), fmt_mm(statistics.median(p)), fmt_mm(max(p)),
                                                         100 * max(x[1] for x in all_nogt)))
     print("\n### Replay (vlcloc_replay, refined) with each map: median position error, mm\n")
-    print("| walk | coverage (true map) | true map | prior map | surveyed (gt) | surveyed (no gt) | ratio gt/true | ratio no-gt/true | coverage gt / no-gt |")
-    print("|---|---|---|---|---|---|---|---|---|")
+    print("| walk | coverage (true map) | true map | prior map | surveyed (gt) | surveyed (no gt) | ratio gt/true | ratio no-gt/true | coverage gt / no-gt | per-frame change gt / no-gt, median mm |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     for r in rows_replay:
-        print("| %s | %.3f | %.2f | %.2f | %.2f | %.2f | %.3f | %.3f | %.3f / %.3f |" % r)
+        print("| %s | %.3f | %.2f | %.2f | %.2f | %.2f | %.3f | %.3f | %.3f / %.3f | %+.2f / %+.2f |" % r)
 
 
 if __name__ == "__main__":
