@@ -30,28 +30,17 @@ include(VlclocWarnings)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d videoio)
 find_package(yaml-cpp REQUIRED)
+find_package(PkgConfig QUIET)
+include(VlclocOptionalPackage)
 # libdeflate (Debian libdeflate-dev; libtiff, and so OpenCV, depends on it) inflates
 # the datasets' PNGs for the fast reader (src/png_read.cpp, docs/dataset.md);
 # without it OpenCV reads them. libspng (libspng-dev) only for bench_dataset's comparison.
-set(VLCLOC_WITH_LIBDEFLATE "AUTO" CACHE STRING "Fast PNG reader with libdeflate: AUTO (when found), ON, OFF")
-set_property(CACHE VLCLOC_WITH_LIBDEFLATE PROPERTY STRINGS AUTO ON OFF)
-set(VLCLOC_HAVE_LIBDEFLATE OFF)
-find_package(PkgConfig QUIET)
-if(NOT VLCLOC_WITH_LIBDEFLATE STREQUAL "OFF")
-  if(PkgConfig_FOUND)
-    if(VLCLOC_WITH_LIBDEFLATE STREQUAL "ON")
-      pkg_check_modules(LIBDEFLATE REQUIRED IMPORTED_TARGET libdeflate)
-    else()
-      pkg_check_modules(LIBDEFLATE QUIET IMPORTED_TARGET libdeflate)
-    endif()
-  elseif(VLCLOC_WITH_LIBDEFLATE STREQUAL "ON")
-    message(FATAL_ERROR "VLCLOC_WITH_LIBDEFLATE=ON needs pkg-config")
-  endif()
-  if(LIBDEFLATE_FOUND)
-    set(VLCLOC_HAVE_LIBDEFLATE ON)
-  endif()
-endif()
-message(STATUS "vlcloc: fast PNG reader (libdeflate) ${VLCLOC_HAVE_LIBDEFLATE}")
+vlcloc_optional_pkg_config(LIBDEFLATE LIBDEFLATE "fast PNG reader (libdeflate)" libdeflate)
+# FFmpeg's libraries (Debian libavcodec-dev, libavformat-dev, libswscale-dev; OpenCV's
+# videoio depends on them) encode H.264 with x264's quality setting (src/video_h264.cpp),
+# which OpenCV 4.6's writer lacks; without them H.264 cannot be written (FFV1 can).
+vlcloc_optional_pkg_config(LIBAV LIBAV "H.264 writer with a quality setting (libavcodec)" libavformat libavcodec
+                           libavutil libswscale)
 set(VLCLOC_HAVE_CERES OFF)
 if(NOT VLCLOC_WITH_CERES STREQUAL "OFF")
   if(VLCLOC_WITH_CERES STREQUAL "ON")

@@ -29,6 +29,18 @@ class ArgReader {
     }
     return argv_[++i_];
   }
+  // The current flag's value as a whole number in [lo, hi]; anything else ends the
+  // program with status 2 and "APP: FLAG takes a whole number from LO to HI".
+  int int_value(int lo, int hi) {
+    const std::string v = value();
+    char* end = nullptr;
+    const long n = std::strtol(v.c_str(), &end, 10);
+    if (v.empty() || !end || *end || n < lo || n > hi) {
+      std::fprintf(stderr, "%s: %s takes a whole number from %d to %d\n", app_, arg_.c_str(), lo, hi);
+      std::exit(2);
+    }
+    return static_cast<int>(n);
+  }
   // The next argument without consuming it (an optional value), or nullptr.
   const char* peek() const { return i_ + 1 < argc_ ? argv_[i_ + 1] : nullptr; }
   void skip() { ++i_; }

@@ -15,22 +15,25 @@ namespace {
 
 void usage(std::FILE* out) {
   std::fprintf(out,
-               "usage: vlcloc_convert DATASET --out DIR --to FORMAT [--jpeg-quality Q]\n"
+               "usage: vlcloc_convert DATASET --out DIR --to FORMAT [--jpeg-quality Q] [--crf N]\n"
                "Writes DATASET's frames in another encoding into DIR (may be DATASET itself)\n"
                "and copies camera.yaml, leds.yaml, imu.csv, groundtruth.csv, truth.csv.\n\n"
                "  --to png|jpeg|tiff  stills, named like the originals\n"
                "  --to mkv            one video frames/video.mkv, FFV1 (lossless)\n"
-               "  --to mp4            one video frames/video.mp4, H.264 (lossy, OpenCV's bit rate)\n"
+               "  --to mp4            one video frames/video.mp4, H.264 (lossy: x264, preset medium)\n"
                "  --jpeg-quality Q    1-100 (default 95)\n"
+               "  --crf N             x264's constant rate factor for mp4, 0-51, lower keeps more\n"
+               "                      (default %d; x264's own 23 moves the lamps' rims: docs/dataset.md)\n"
                "  --quiet             no progress\n"
-               "Exit status: 0 on success, 1 for a dataset or encoding error, 2 for bad arguments.\n");
+               "Exit status: 0 on success, 1 for a dataset or encoding error, 2 for bad arguments.\n",
+               kDefaultH264Crf);
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
   std::string in, out, to;
-  int quality = 95;
+  int quality = 95, crf = kDefaultH264Crf;
   bool quiet = false;
   for (cli::ArgReader args("vlcloc_convert", argc, argv); args.next();) {
     const std::string& a = args.arg();
@@ -42,14 +45,9 @@ int main(int argc, char** argv) {
     } else if (a == "--to") {
       to = args.value();
     } else if (a == "--jpeg-quality") {
-      const std::string v = args.value();
-      char* end = nullptr;
-      const long q = std::strtol(v.c_str(), &end, 10);
-      if (!end || *end || q < 1 || q > 100) {
-        std::fprintf(stderr, "vlcloc_convert: --jpeg-quality takes a whole number from 1 to 100\n");
-        return 2;
-      }
-      quality = static_cast<int>(q);
+      quality = args.int_value(1, 100);
+    } else if (a == "--crf") {
+      crf = args.int_value(0, 51);
     } else if (a == "--quiet") {
       quiet = true;
     } else if (!a.empty() && a[0] == '-') {
@@ -64,6 +62,7 @@ int main(int argc, char** argv) {
   }
   FrameEncoding enc;
   enc.jpeg_quality = quality;
+  enc.h264_crf = crf;
   if (to == "png" || to == "jpeg" || to == "tiff") {
     enc.still_extension = to == "png" ? ".png" : to == "jpeg" ? ".jpg" : ".tiff";
   } else if (to == "mkv" || to == "mp4") {

@@ -21,8 +21,8 @@ namespace {
 
 void usage(std::FILE* out) {
   std::fprintf(out,
-               "usage: vlcloc_simulate --preset NAME --out DIR [--seed N] [--frames N] [--video [mkv|mp4]]\n"
-               "       vlcloc_simulate SCENE.yaml --out DIR [--seed N] [--frames N] [--video [mkv|mp4]]\n"
+               "usage: vlcloc_simulate --preset NAME --out DIR [--seed N] [--frames N] [--video [mkv|mp4]] [--crf N]\n"
+               "       vlcloc_simulate SCENE.yaml --out DIR [--seed N] [--frames N] [--video [mkv|mp4]] [--crf N]\n"
                "       vlcloc_simulate --list-presets\n"
                "\n"
                "Renders rolling-shutter frames of PWM-modulated ceiling lamps and writes a\n"
@@ -38,10 +38,12 @@ void usage(std::FILE* out) {
                "  --list-presets    print the preset names, one per line\n"
                "  --quiet           no progress bar\n"
                "  --video [mkv|mp4] write the frames as one video frames/video.mkv (FFV1, lossless;\n"
-               "                    the default) or frames/video.mp4 (H.264, lossy, OpenCV's bit rate)\n"
-               "                    instead of PNGs; frames.csv then names video.mkv#0, #1, ...\n"
+               "                    the default) or frames/video.mp4 (H.264, lossy) instead of PNGs;\n"
+               "                    frames.csv then names video.mkv#0, #1, ...\n"
+               "  --crf N           x264's constant rate factor for --video mp4, 0-51 (default %d)\n"
                "\n"
-               "Presets:\n");
+               "Presets:\n",
+               kDefaultH264Crf);
   for (const auto& n : simulation_preset_names())
     std::fprintf(out, "  %-24s %s\n", n.c_str(), simulation_preset_description(n).c_str());
   std::fprintf(out,
@@ -67,6 +69,7 @@ int main(int argc, char** argv) {
   std::uint64_t seed = 1, frames = 0;
   bool quiet = false;
   std::optional<VideoCodec> video;
+  int crf = kDefaultH264Crf;
   for (cli::ArgReader args("vlcloc_simulate", argc, argv); args.next();) {
     const std::string& a = args.arg();
     if (a == "--help" || a == "-h") {
@@ -98,6 +101,8 @@ int main(int argc, char** argv) {
         video = std::strcmp(codec, "mp4") == 0 ? VideoCodec::kH264 : VideoCodec::kFfv1;
         args.skip();
       }
+    } else if (a == "--crf") {
+      crf = args.int_value(0, 51);
     } else if (!a.empty() && a[0] == '-') {
       std::fprintf(stderr, "vlcloc_simulate: unknown option %s\n", a.c_str());
       usage(stderr);
@@ -138,6 +143,7 @@ int main(int argc, char** argv) {
       enc.kind = FrameEncoding::Kind::kVideo;
       enc.codec = *video;
       enc.fps = scene.frame_rate_hz;
+      enc.h264_crf = crf;
       if (!quiet) std::fprintf(stderr, "vlcloc_simulate: encoding the frames as one video\n");
       convert_dataset(out, out, enc);
     }

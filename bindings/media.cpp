@@ -33,7 +33,10 @@ void bind_media(py::module_& m) {
 
   py::enum_<VideoCodec>(m, "VideoCodec", "Video codec and container of VideoWriter / convert_dataset.")
       .value("FFV1", VideoCodec::kFfv1, "FFV1 in .mkv, lossless")
-      .value("H264", VideoCodec::kH264, "H.264 (libx264) in .mp4, lossy, OpenCV's bit rate");
+      .value("H264", VideoCodec::kH264, "H.264 (libx264, preset medium, at an x264 CRF) in .mp4, lossy");
+  m.attr("DEFAULT_H264_CRF") = kDefaultH264Crf;
+  m.def("video_codec_available", &video_codec_available, py::arg("codec"),
+        "Whether VideoWriter can write `codec` in this build (H264 needs vlcloc built with libavcodec).");
 
   py::class_<VideoReader>(m, "VideoReader",
                           "Reads a video's frames in order (never seeks). read() -> numpy BGR uint8, or grey "
@@ -65,8 +68,10 @@ void bind_media(py::module_& m) {
       .def_property_readonly("path", &VideoReader::path);
 
   py::class_<VideoWriter>(m, "VideoWriter", "Writes 8-bit frames (grey or BGR) of one size into one video file.")
-      .def(py::init<const std::string&, VideoCodec, int, int, bool, double>(), py::arg("path"), py::arg("codec"),
-           py::arg("width"), py::arg("height"), py::arg("colour"), py::arg("fps") = 30.0)
+      .def(py::init<const std::string&, VideoCodec, int, int, bool, double, int>(), py::arg("path"), py::arg("codec"),
+           py::arg("width"), py::arg("height"), py::arg("colour"), py::arg("fps") = 30.0,
+           py::arg("h264_crf") = kDefaultH264Crf,
+           "h264_crf: x264's constant rate factor for H264, 0-51, lower keeps more (DEFAULT_H264_CRF).")
       .def(
           "write",
           [](VideoWriter& w, const py::object& frame) {
@@ -92,7 +97,8 @@ void bind_media(py::module_& m) {
       .def_readwrite("jpeg_quality", &FrameEncoding::jpeg_quality, "STILLS, JPEG: 1-100.")
       .def_readwrite("codec", &FrameEncoding::codec, "VIDEO: FFV1 (.mkv) or H264 (.mp4).")
       .def_readwrite("video_name", &FrameEncoding::video_name, "VIDEO: file in frames/; '' = video.mkv / video.mp4.")
-      .def_readwrite("fps", &FrameEncoding::fps, "VIDEO: the container's nominal rate.");
+      .def_readwrite("fps", &FrameEncoding::fps, "VIDEO: the container's nominal rate.")
+      .def_readwrite("h264_crf", &FrameEncoding::h264_crf, "VIDEO, H264: x264's constant rate factor, 0-51.");
   m.def(
       "convert_dataset",
       [](const std::string& in_dir, const std::string& out_dir, const FrameEncoding& e) {

@@ -6,6 +6,7 @@ set -euo pipefail
 VLCLOC_DEBIAN_PACKAGES=(
   cmake ninja-build g++ pkg-config
   libeigen3-dev libopencv-dev libceres-dev libyaml-cpp-dev libdeflate-dev libspng-dev
+  libavcodec-dev libavformat-dev libswscale-dev
   catch2 libbenchmark-dev pybind11-dev
   python3 python3-venv python3-dev
   ccache

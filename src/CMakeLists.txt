@@ -35,6 +35,7 @@ add_library(vlcloc STATIC
   image_io.cpp
   png_read.cpp
   video_io.cpp
+  video_h264.cpp
   dataset_convert.cpp
   simulator.cpp
   render_raster.cpp
@@ -62,6 +63,11 @@ if(VLCLOC_HAVE_LIBDEFLATE)
   # shared library by path, so that its consumers link it too.
   target_link_libraries(vlcloc PRIVATE $<BUILD_INTERFACE:PkgConfig::LIBDEFLATE> $<INSTALL_INTERFACE:${LIBDEFLATE_LINK_LIBRARIES}>)
   target_compile_definitions(vlcloc PRIVATE VLCLOC_HAVE_LIBDEFLATE)
+endif()
+if(VLCLOC_HAVE_LIBAV)
+  # Linked like libdeflate above.
+  target_link_libraries(vlcloc PRIVATE $<BUILD_INTERFACE:PkgConfig::LIBAV> $<INSTALL_INTERFACE:${LIBAV_LINK_LIBRARIES}>)
+  target_compile_definitions(vlcloc PRIVATE VLCLOC_HAVE_LIBAV)
 endif()
 
 # vlcloc::refine: the pose refinement (include/vlcloc/refinement.hpp), always built.

@@ -1,5 +1,8 @@
-// Video frames through OpenCV's FFmpeg backend (include/vlcloc/video.hpp).
+// Video frames through OpenCV's FFmpeg backend, and H.264 written through
+// libavcodec (video_h264.cpp) (include/vlcloc/video.hpp).
 #include <vlcloc/video.hpp>
+
+#include "video_h264.hpp"
 
 #include <vlcloc/dataset.hpp>
 
@@ -123,14 +126,27 @@ const std::string& VideoReader::path() const noexcept { return impl_->path; }
 
 // ---- VideoWriter -----------------------------------------------------------------
 
+bool video_codec_available(VideoCodec codec) noexcept {
+  return codec == VideoCodec::kFfv1 || video_detail::h264_encoder_built();
+}
+
 struct VideoWriter::Impl {
   std::string path;
-  cv::VideoWriter writer;
+  cv::VideoWriter ffv1;                            // kFfv1
+  std::unique_ptr<video_detail::H264Encoder> h264; // kH264
   int width = 0, height = 0, channels = 1;
   std::int64_t written = 0;
+  bool closed = false;
+
+  void release() {
+    closed = true;
+    ffv1.release();
+    h264.reset();  // finishes the file, without throwing
+  }
 };
 
-VideoWriter::VideoWriter(const std::string& path, VideoCodec codec, int width, int height, bool colour, double fps)
+VideoWriter::VideoWriter(const std::string& path, VideoCodec codec, int width, int height, bool colour, double fps,
+                         int h264_crf)
     : impl_(std::make_unique<Impl>()) {
   Impl& s = *impl_;
   s.path = path;
@@ -138,35 +154,39 @@ VideoWriter::VideoWriter(const std::string& path, VideoCodec codec, int width, i
   s.height = height;
   s.channels = colour ? 3 : 1;
   if (width <= 0 || height <= 0) throw DatasetError(path, 0, "video", "frame size must be positive");
-  if (!(fps > 0.0)) throw DatasetError(path, 0, "video", "fps must be > 0");
-  // H.264 in yuv420p needs even sides.
-  if (codec == VideoCodec::kH264 && (width % 2 || height % 2))
-    throw DatasetError(path, 0, "video", "H.264 needs an even width and height, found " + std::to_string(width) + "x" +
-                                             std::to_string(height));
-  const int fourcc = codec == VideoCodec::kFfv1 ? cv::VideoWriter::fourcc('F', 'F', 'V', '1')
-                                                : cv::VideoWriter::fourcc('a', 'v', 'c', '1');
+  if (!(fps > 0.0) || !(fps <= 1.0e6)) throw DatasetError(path, 0, "video", "fps must be in (0, 1e6]");
+  if (codec == VideoCodec::kH264) {
+    if (h264_crf < 0 || h264_crf > 51)
+      throw DatasetError(path, 0, "video", "H.264 CRF must be 0-51, found " + std::to_string(h264_crf));
+    // H.264 in yuv420p needs even sides.
+    if (width % 2 || height % 2)
+      throw DatasetError(path, 0, "video", "H.264 needs an even width and height, found " + std::to_string(width) +
+                                               "x" + std::to_string(height));
+    s.h264 = std::make_unique<video_detail::H264Encoder>(path, width, height, colour, fps, h264_crf);
+    return;
+  }
   bool opened = false;
   try {
-    opened = s.writer.open(path, cv::CAP_FFMPEG, fourcc, fps, cv::Size(width, height),
-                           {cv::VIDEOWRITER_PROP_IS_COLOR, colour ? 1 : 0});
+    opened = s.ffv1.open(path, cv::CAP_FFMPEG, cv::VideoWriter::fourcc('F', 'F', 'V', '1'), fps,
+                         cv::Size(width, height), {cv::VIDEOWRITER_PROP_IS_COLOR, colour ? 1 : 0});
   } catch (const cv::Exception& e) {
     throw DatasetError(path, 0, "video", std::string("cannot create: ") + e.what());
   }
   if (!opened)
     throw DatasetError(path, 0, "video",
-                       std::string("cannot create (") + (codec == VideoCodec::kFfv1 ? "FFV1" : "H.264") +
-                           " encoder or container missing in OpenCV's FFmpeg, or the folder is not writable)");
+                       "cannot create (FFV1 encoder or container missing in OpenCV's FFmpeg, or the folder is not "
+                       "writable)");
 }
 
 VideoWriter::~VideoWriter() {
-  if (impl_) impl_->writer.release();
+  if (impl_) impl_->release();
 }
 VideoWriter::VideoWriter(VideoWriter&&) noexcept = default;
 VideoWriter& VideoWriter::operator=(VideoWriter&&) noexcept = default;
 
 void VideoWriter::write(const ImageView& f) {
   Impl& s = *impl_;
-  if (!s.writer.isOpened()) throw DatasetError(s.path, 0, "video", "writer is closed");
+  if (s.closed) throw DatasetError(s.path, 0, "video", "writer is closed");
   if (f.empty() || f.width != s.width || f.height != s.height)
     throw DatasetError(s.path, 0, "video",
                        "frame " + std::to_string(s.written) + " is " + std::to_string(f.width) + "x" +
@@ -178,18 +198,26 @@ void VideoWriter::write(const ImageView& f) {
     throw DatasetError(s.path, 0, "video",
                        "frame " + std::to_string(s.written) + " has " + std::to_string(f.channels) +
                            " channels, the video " + std::to_string(s.channels));
-  const cv::Mat m(f.height, f.width, CV_MAKETYPE(CV_8U, f.channels), const_cast<void*>(f.data),
-                  static_cast<std::size_t>(f.stride_bytes));
-  try {
-    s.writer.write(m);
-  } catch (const cv::Exception& e) {
-    throw DatasetError(s.path, 0, "video", std::string("cannot encode frame: ") + e.what());
+  if (s.h264) {
+    s.h264->write(f);
+  } else {
+    const cv::Mat m(f.height, f.width, CV_MAKETYPE(CV_8U, f.channels), const_cast<void*>(f.data),
+                    static_cast<std::size_t>(f.stride_bytes));
+    try {
+      s.ffv1.write(m);
+    } catch (const cv::Exception& e) {
+      throw DatasetError(s.path, 0, "video", std::string("cannot encode frame: ") + e.what());
+    }
   }
   ++s.written;
 }
 
 void VideoWriter::close() {
-  if (impl_) impl_->writer.release();
+  if (!impl_ || impl_->closed) return;
+  Impl& s = *impl_;
+  s.closed = true;
+  if (s.h264) s.h264->finish();  // reports a failure to finish the file
+  s.release();
 }
 
 std::int64_t VideoWriter::frames_written() const noexcept { return impl_->written; }

@@ -164,6 +164,50 @@ TEST_CASE("VideoWriter/VideoReader: FFV1 in .mkv is lossless, grey and colour; H
   }
 }
 
+TEST_CASE("VideoWriter: H.264's CRF trades size for fidelity, as x264's scale says") {
+  REQUIRE(video_codec_available(VideoCodec::kFfv1));
+  REQUIRE(video_codec_available(VideoCodec::kH264));  // this suite's build has libavcodec (scripts/setup.sh)
+  TempDir t;
+  const int w = 160, h = 120, n = 8;
+  // Mean difference from the original and file size at each CRF, over the same frames.
+  struct Run {
+    double diff = 0.0;
+    std::uintmax_t bytes = 0;
+  };
+  const auto encode = [&](int crf) {
+    const std::string path = (t.path / ("c" + std::to_string(crf) + ".mp4")).string();
+    {
+      VideoWriter wr(path, VideoCodec::kH264, w, h, false, 30.0, crf);
+      for (int k = 0; k < n; ++k) wr.write(pattern(w, h, k, 1).view());
+      wr.close();
+      CHECK_THROWS_AS(wr.write(pattern(w, h, 0, 1).view()), DatasetError);  // closed
+    }
+    Run r;
+    r.bytes = fs::file_size(path);
+    VideoReader rd(path, /*grey=*/true);
+    Image img;
+    for (int k = 0; k < n; ++k) {
+      REQUIRE(rd.read(img));
+      r.diff += mean_abs_diff(img, pattern(w, h, k, 1)) / n;
+    }
+    CHECK_FALSE(rd.read(img));
+    return r;
+  };
+  const Run fine = encode(0), medium = encode(kDefaultH264Crf), coarse = encode(40);
+  INFO("mean |diff| " << fine.diff << " " << medium.diff << " " << coarse.diff << ", bytes " << fine.bytes << " "
+                      << medium.bytes << " " << coarse.bytes);
+  // CRF 0 is lossless in YUV: only the 8-bit grey -> limited-range luma -> grey
+  // round trip remains (a level at most).
+  CHECK(fine.diff < 0.6);
+  CHECK(fine.diff <= medium.diff);
+  CHECK(medium.diff < coarse.diff);
+  CHECK(fine.bytes > medium.bytes);
+  CHECK(medium.bytes > coarse.bytes);
+  for (const int bad : {-1, 52})
+    CHECK_THROWS_AS(VideoWriter((t.path / "bad.mp4").string(), VideoCodec::kH264, w, h, false, 30.0, bad),
+                    DatasetError);
+}
+
 TEST_CASE("VideoReader: grey output, skip_to forward only, end of stream") {
   TempDir t;
   const std::string path = (t.path / "g.mkv").string();
@@ -198,6 +242,15 @@ TEST_CASE("VideoReader and VideoWriter: errors are DatasetErrors naming the file
   }
   CHECK_THROWS_AS(VideoWriter((t.path / "odd.mp4").string(), VideoCodec::kH264, 63, 48, false), DatasetError);
   CHECK_THROWS_AS(VideoWriter((t.path / "no" / "dir" / "x.mkv").string(), VideoCodec::kFfv1, 64, 48, false), DatasetError);
+  for (const char* name : {"no/dir/x.mp4", "x.not-a-container"}) {
+    try {
+      VideoWriter wr((t.path / name).string(), VideoCodec::kH264, 64, 48, false);
+      FAIL("no DatasetError for " << name);
+    } catch (const DatasetError& e) {
+      CHECK(fs::path(e.file).filename() == fs::path(name).filename());
+      CHECK(e.field == "video");
+    }
+  }
   VideoWriter wr((t.path / "ok.mkv").string(), VideoCodec::kFfv1, 64, 48, false);
   CHECK_THROWS_AS(wr.write(pattern(32, 48, 0, 1).view()), DatasetError);
   CHECK_THROWS_AS(wr.write(pattern(64, 48, 0, 3).view()), DatasetError);

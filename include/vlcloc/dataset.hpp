@@ -158,6 +158,7 @@ struct FrameEncoding {
   VideoCodec codec = VideoCodec::kFfv1;  // kVideo: FFV1 in .mkv (lossless) or H.264 in .mp4
   std::string video_name;                // kVideo: file in frames/; empty: "video.mkv" / "video.mp4"
   double fps = 30.0;                     // kVideo: the container's nominal rate (frames.csv has the times)
+  int h264_crf = kDefaultH264Crf;        // kVideo, H.264: x264's constant rate factor, 0-51 (video.hpp)
 };
 
 // Rewrites a dataset's frames in another encoding: stills named like the

@@ -61,16 +61,30 @@ class VideoReader {
 
 enum class VideoCodec {
   kFfv1,  // FFV1 (lossless) in Matroska (.mkv): the pixels read back bit-exact
-  kH264,  // H.264 (libx264, lossy) in MPEG-4 (.mp4), at OpenCV's own bit rate
+  kH264,  // H.264 (libx264, lossy, at an x264 CRF) in MPEG-4 (.mp4); needs a build with libavcodec
 };
 
+// x264's constant rate factor for H.264 (0-51; lower keeps more; 0 is lossless): the
+// default 12 keeps the rims of a lamp's stripes, so that a dataset stored as .mp4
+// localizes within 1.3x + 0.5 mm of its PNGs on the simulator's presets; x264's own
+// default, 23, does not (docs/dataset.md, "Accuracy of the media users record").
+inline constexpr int kDefaultH264Crf = 12;
+
+// Whether VideoWriter can write `codec` in this build: FFV1 always (OpenCV's FFmpeg
+// backend), H.264 when vlcloc was built with FFmpeg's libavcodec (VLCLOC_WITH_LIBAV).
+bool video_codec_available(VideoCodec codec) noexcept;
+
 // Writes 8-bit frames (grey or BGR) of one size into one video file. Grey
-// frames go in as grey (FFV1: gray pixel format, lossless; H.264: the luma plane).
+// frames go in as grey (FFV1: gray pixel format, lossless, through OpenCV's writer;
+// H.264: the luma plane of yuv420p, through libavcodec: x264 preset medium at
+// h264_crf, the encoder `ffmpeg -c:v libx264 -crf N -pix_fmt yuv420p` runs).
 class VideoWriter {
  public:
   // Throws DatasetError(path, 0, "video", ...) when the codec or container is
-  // not available or the file cannot be created.
-  VideoWriter(const std::string& path, VideoCodec codec, int width, int height, bool colour, double fps = 30.0);
+  // not available (video_codec_available), h264_crf is outside 0-51, or the file
+  // cannot be created.
+  VideoWriter(const std::string& path, VideoCodec codec, int width, int height, bool colour, double fps = 30.0,
+              int h264_crf = kDefaultH264Crf);
   ~VideoWriter();
   VideoWriter(VideoWriter&&) noexcept;
   VideoWriter& operator=(VideoWriter&&) noexcept;

@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['AndroidOrientation', 'AttitudeMeasurement', 'AttitudeNoise', 'AttitudeSample', 'CalibrationFormat', 'Camera', 'CameraFile', 'CameraResponse', 'CentrePose', 'CentreSolution', 'CodeCheckOptions', 'CodeCheckResult', 'CodePairCheck', 'CrlbResult', 'Dataset', 'DatasetError', 'DecodeResult', 'DecoderOptions', 'DetectedLamp', 'DeviceMounting', 'Distractor', 'Ellipse', 'ErrorStats', 'ExactOptions', 'ExactSolution', 'FrameEncoding', 'FrameOutcome', 'FrameRecord', 'GlarePsf', 'GroundTruthSample', 'ImageConic', 'Lamp', 'LampCentreObservation', 'LampCode', 'LampObservation', 'LampRadiance', 'LampRelative', 'LampSighting', 'LampSurvey', 'LampSurveyStatus', 'LampTruth', 'LedMap', 'LineTimeEstimate', 'LocalizationMethod', 'LocalizationResult', 'Localizer', 'LocalizerOptions', 'LocalizerTrack', 'MeasuredCode', 'P3pOptions', 'PI', 'PatentAngles', 'PatentLampObservation', 'PatentOptions', 'PatentProblem', 'PatentRollConvention', 'PatentSolution', 'PatentZPairing', 'PnpOptions', 'Pose', 'Readout', 'ReadoutMotion', 'ReadoutRotationOptions', 'Reason', 'RefinementBackend', 'RefinementOptions', 'RefinementResult', 'RejectedBlob', 'RenderOptions', 'RenderedFrame', 'ReplayOptions', 'ReplayResult', 'ReplaySummary', 'SimulationScene', 'SimulationSummary', 'SolverChoice', 'StripeCode', 'StripeDecoder', 'StripeFit', 'StripeHypothesis', 'SurveyOptions', 'SurveyResult', 'ToneCurve', 'Trajectory', 'Up2pOptions', 'VideoCodec', 'VideoReader', 'VideoWriter', 'YawOffset', 'android_orientation', 'attitude_from_patent_angles', 'bearing_enu', 'built_with_ceres', 'centre_reprojection_residual_px', 'check_codes', 'code_distance', 'conic_from_ellipse', 'conic_reprojection_residual_px', 'convert_dataset', 'deg_to_rad', 'disk_image_conic', 'distort_normalized', 'draw_decode_overlay', 'ellipse_from_conic', 'enu_from_android', 'enu_from_map', 'error_stats', 'estimate_line_time_s', 'fit_conic_direct', 'fit_stripe_profile', 'glare_halo_profile', 'glare_halo_radius_px', 'groundtruth_at', 'interpolate_attitude', 'lamp_image_center_px', 'lamp_radiance', 'load_camera', 'load_camera_file', 'load_led_map', 'load_simulation_scene', 'localize_lamps', 'locate_lamp_gravity', 'map_from_enu', 'normalize_conic', 'normalized_to_pixel', 'parse_solver_choice', 'parse_video_frame_name', 'patent_angles_from_attitude', 'pixel_to_normalized', 'polar', 'pole', 'pose_crlb', 'pwm_on_fraction', 'rad_to_deg', 'read_dataset', 'read_image', 'readout_duration_s', 'readout_rotation_from_imu', 'readout_time_s', 'refine_pose', 'refinement_backend_available', 'render_frame', 'replay_dataset', 'rot_x', 'rot_y', 'rot_z', 'sampson_distance', 'sampson_distances', 'save_camera', 'save_led_map', 'scene_frame_count', 'simulate_dataset', 'simulation_preset', 'simulation_preset_description', 'simulation_preset_names', 'solve_multi_lamp_gravity', 'solve_one_lamp_compass', 'solve_p3p_centres', 'solve_pnp_lamps', 'solve_two_lamp_exact', 'solve_two_led_patent', 'solve_up2p_centres', 'summary_text', 'survey', 'survey_available', 'test_stripe_hypothesis', 'trajectory_pose', 'tum_line', 'up_in_camera', 'vanishing_line', 'version', 'video_frame_name', 'vignetting_factor', 'wrap_2pi', 'wrap_pi', 'write_dataset_index', 'write_error_plot', 'write_frame_table_csv', 'write_image', 'write_png', 'write_report_json', 'write_tum_trajectory']
+__all__: list[str] = ['AndroidOrientation', 'AttitudeMeasurement', 'AttitudeNoise', 'AttitudeSample', 'CalibrationFormat', 'Camera', 'CameraFile', 'CameraResponse', 'CentrePose', 'CentreSolution', 'CodeCheckOptions', 'CodeCheckResult', 'CodePairCheck', 'CrlbResult', 'DEFAULT_H264_CRF', 'Dataset', 'DatasetError', 'DecodeResult', 'DecoderOptions', 'DetectedLamp', 'DeviceMounting', 'Distractor', 'Ellipse', 'ErrorStats', 'ExactOptions', 'ExactSolution', 'FrameEncoding', 'FrameOutcome', 'FrameRecord', 'GlarePsf', 'GroundTruthSample', 'ImageConic', 'Lamp', 'LampCentreObservation', 'LampCode', 'LampObservation', 'LampRadiance', 'LampRelative', 'LampSighting', 'LampSurvey', 'LampSurveyStatus', 'LampTruth', 'LedMap', 'LineTimeEstimate', 'LocalizationMethod', 'LocalizationResult', 'Localizer', 'LocalizerOptions', 'LocalizerTrack', 'MeasuredCode', 'P3pOptions', 'PI', 'PatentAngles', 'PatentLampObservation', 'PatentOptions', 'PatentProblem', 'PatentRollConvention', 'PatentSolution', 'PatentZPairing', 'PnpOptions', 'Pose', 'Readout', 'ReadoutMotion', 'ReadoutRotationOptions', 'Reason', 'RefinementBackend', 'RefinementOptions', 'RefinementResult', 'RejectedBlob', 'RenderOptions', 'RenderedFrame', 'ReplayOptions', 'ReplayResult', 'ReplaySummary', 'SimulationScene', 'SimulationSummary', 'SolverChoice', 'StripeCode', 'StripeDecoder', 'StripeFit', 'StripeHypothesis', 'SurveyOptions', 'SurveyResult', 'ToneCurve', 'Trajectory', 'Up2pOptions', 'VideoCodec', 'VideoReader', 'VideoWriter', 'YawOffset', 'android_orientation', 'attitude_from_patent_angles', 'bearing_enu', 'built_with_ceres', 'centre_reprojection_residual_px', 'check_codes', 'code_distance', 'conic_from_ellipse', 'conic_reprojection_residual_px', 'convert_dataset', 'deg_to_rad', 'disk_image_conic', 'distort_normalized', 'draw_decode_overlay', 'ellipse_from_conic', 'enu_from_android', 'enu_from_map', 'error_stats', 'estimate_line_time_s', 'fit_conic_direct', 'fit_stripe_profile', 'glare_halo_profile', 'glare_halo_radius_px', 'groundtruth_at', 'interpolate_attitude', 'lamp_image_center_px', 'lamp_radiance', 'load_camera', 'load_camera_file', 'load_led_map', 'load_simulation_scene', 'localize_lamps', 'locate_lamp_gravity', 'map_from_enu', 'normalize_conic', 'normalized_to_pixel', 'parse_solver_choice', 'parse_video_frame_name', 'patent_angles_from_attitude', 'pixel_to_normalized', 'polar', 'pole', 'pose_crlb', 'pwm_on_fraction', 'rad_to_deg', 'read_dataset', 'read_image', 'readout_duration_s', 'readout_rotation_from_imu', 'readout_time_s', 'refine_pose', 'refinement_backend_available', 'render_frame', 'replay_dataset', 'rot_x', 'rot_y', 'rot_z', 'sampson_distance', 'sampson_distances', 'save_camera', 'save_led_map', 'scene_frame_count', 'simulate_dataset', 'simulation_preset', 'simulation_preset_description', 'simulation_preset_names', 'solve_multi_lamp_gravity', 'solve_one_lamp_compass', 'solve_p3p_centres', 'solve_pnp_lamps', 'solve_two_lamp_exact', 'solve_two_led_patent', 'solve_up2p_centres', 'summary_text', 'survey', 'survey_available', 'test_stripe_hypothesis', 'trajectory_pose', 'tum_line', 'up_in_camera', 'vanishing_line', 'version', 'video_codec_available', 'video_frame_name', 'vignetting_factor', 'wrap_2pi', 'wrap_pi', 'write_dataset_index', 'write_error_plot', 'write_frame_table_csv', 'write_image', 'write_png', 'write_report_json', 'write_tum_trajectory']
 class AndroidOrientation:
     """
     Android SensorManager.getOrientation angles of the device (radians).
@@ -1255,6 +1255,14 @@ class FrameEncoding:
         """
     @fps.setter
     def fps(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def h264_crf(self) -> int:
+        """
+        VIDEO, H264: x264's constant rate factor, 0-51.
+        """
+    @h264_crf.setter
+    def h264_crf(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def jpeg_quality(self) -> int:
@@ -4030,7 +4038,7 @@ class VideoCodec:
     
       FFV1 : FFV1 in .mkv, lossless
     
-      H264 : H.264 (libx264) in .mp4, lossy, OpenCV's bit rate
+      H264 : H.264 (libx264, preset medium, at an x264 CRF) in .mp4, lossy
     """
     FFV1: typing.ClassVar[VideoCodec]  # value = <VideoCodec.FFV1: 0>
     H264: typing.ClassVar[VideoCodec]  # value = <VideoCodec.H264: 1>
@@ -4104,8 +4112,10 @@ class VideoWriter:
         ...
     def __exit__(self, *args) -> None:
         ...
-    def __init__(self, path: str, codec: VideoCodec, width: typing.SupportsInt | typing.SupportsIndex, height: typing.SupportsInt | typing.SupportsIndex, colour: bool, fps: typing.SupportsFloat | typing.SupportsIndex = 30.0) -> None:
-        ...
+    def __init__(self, path: str, codec: VideoCodec, width: typing.SupportsInt | typing.SupportsIndex, height: typing.SupportsInt | typing.SupportsIndex, colour: bool, fps: typing.SupportsFloat | typing.SupportsIndex = 30.0, h264_crf: typing.SupportsInt | typing.SupportsIndex = 12) -> None:
+        """
+        h264_crf: x264's constant rate factor for H264, 0-51, lower keeps more (DEFAULT_H264_CRF).
+        """
     def close(self) -> None:
         """
         Flushes and closes the file.
@@ -4476,6 +4486,10 @@ def version() -> str:
     """
     The C++ library's version, 'MAJOR.MINOR.PATCH'.
     """
+def video_codec_available(codec: VideoCodec) -> bool:
+    """
+    Whether VideoWriter can write `codec` in this build (H264 needs vlcloc built with libavcodec).
+    """
 def video_frame_name(video: str, index: typing.SupportsInt | typing.SupportsIndex) -> str:
     """
     (NAME, INDEX) -> 'NAME#INDEX'.
@@ -4520,5 +4534,6 @@ def write_tum_trajectory(path: str, result: ReplayResult) -> None:
     """
     TUM trajectory of the localized frames.
     """
+DEFAULT_H264_CRF: int = 12
 PI: float = 3.141592653589793
 __version__: str = '0.1.0'

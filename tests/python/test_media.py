@@ -64,3 +64,22 @@ def test_convert_and_replay_a_video_dataset(tmp_path):
     assert r.summary.localized == ref.summary.localized == 3
     for a, b in zip(r.frames, ref.frames):
         np.testing.assert_allclose(a.result.map_from_cam.t, b.result.map_from_cam.t, atol=1e-9)
+
+
+def test_h264_crf(tmp_path):
+    assert vlcloc.video_codec_available(vlcloc.VideoCodec.H264)
+    frames = [np.tile(np.arange(64, dtype=np.uint8) * 3 + k, (48, 1)) for k in range(4)]
+    sizes = {}
+    for crf in (vlcloc.DEFAULT_H264_CRF, 40):
+        path = tmp_path / f"c{crf}.mp4"
+        with vlcloc.VideoWriter(str(path), vlcloc.VideoCodec.H264, 64, 48, colour=False, h264_crf=crf) as w:
+            for f in frames:
+                w.write(f)
+        sizes[crf] = path.stat().st_size
+        r = vlcloc.VideoReader(str(path), grey=True)
+        assert np.abs(r.read().astype(int) - frames[0]).mean() < (3 if crf < 20 else 20)
+    assert sizes[vlcloc.DEFAULT_H264_CRF] > sizes[40]
+    with pytest.raises(vlcloc.DatasetError):
+        vlcloc.VideoWriter(str(tmp_path / "bad.mp4"), vlcloc.VideoCodec.H264, 64, 48, colour=False, h264_crf=60)
+    enc = vlcloc.FrameEncoding(kind=vlcloc.FrameEncoding.Kind.VIDEO, codec=vlcloc.VideoCodec.H264, h264_crf=18)
+    assert enc.h264_crf == 18

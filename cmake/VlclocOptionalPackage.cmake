@@ -1,0 +1,27 @@
+# vlcloc_optional_pkg_config(NAME PREFIX DESCRIPTION MODULE...): an optional
+# dependency found with pkg-config, chosen by the cache variable VLCLOC_WITH_<NAME>
+# (AUTO: when found, ON: required, OFF: not used). Sets VLCLOC_HAVE_<NAME> and, when
+# found, the imported target PkgConfig::<PREFIX> and <PREFIX>_LINK_LIBRARIES.
+function(vlcloc_optional_pkg_config name prefix description)
+  set(VLCLOC_WITH_${name} "AUTO" CACHE STRING "${description}: AUTO (when found), ON, OFF")
+  set_property(CACHE VLCLOC_WITH_${name} PROPERTY STRINGS AUTO ON OFF)
+  set(have OFF)
+  if(NOT VLCLOC_WITH_${name} STREQUAL "OFF")
+    find_package(PkgConfig QUIET)
+    if(PkgConfig_FOUND)
+      if(VLCLOC_WITH_${name} STREQUAL "ON")
+        pkg_check_modules(${prefix} REQUIRED IMPORTED_TARGET GLOBAL ${ARGN})
+      else()
+        pkg_check_modules(${prefix} QUIET IMPORTED_TARGET GLOBAL ${ARGN})
+      endif()
+    elseif(VLCLOC_WITH_${name} STREQUAL "ON")
+      message(FATAL_ERROR "VLCLOC_WITH_${name}=ON needs pkg-config")
+    endif()
+    if(${prefix}_FOUND)
+      set(have ON)
+      set(${prefix}_LINK_LIBRARIES "${${prefix}_LINK_LIBRARIES}" PARENT_SCOPE)
+    endif()
+  endif()
+  set(VLCLOC_HAVE_${name} ${have} PARENT_SCOPE)
+  message(STATUS "vlcloc: ${description} ${have}")
+endfunction()
