@@ -667,20 +667,16 @@ LocalizationResult Localizer::localize(const ImageView& image, std::int64_t time
   // The compass's yaw offset from the track (LocalizerOptions::carry_yaw_offset); the
   // sightings above keep the sensor's own yaw, whose bias cancels between frames.
   const bool gyro_grade = sensor_rotation && sensor_rotation->valid() && !sensor_rotation->rotation.empty();
-  const auto compass = detail::compass_correction(track, timestamp_ns, q_enu_cam, gyro_grade, options_);
-  std::optional<LocalizerOptions> corrected;
-  if (compass.applied) corrected.emplace(options_).yaw_sigma_rad = compass.yaw_sigma_rad;
+  const double north = decoder_.map().map_north_rad;
+  const auto compass = detail::compass_correction(track, timestamp_ns, q_enu_cam, gyro_grade, north, options_);
+  const std::optional<LocalizerOptions> corrected = detail::corrected_options(compass, options_);
   LocalizationResult r = localize_lamps(decoder_.camera(), decoder_.map(), decoded, compass.q_enu_cam,
                                         motion ? &*motion : nullptr, corrected ? *corrected : options_);
   r.timestamp_ns = timestamp_ns;
-  if (compass.applied && r.ok()) {
-    char buf[96];
-    std::snprintf(buf, sizeof buf, "; compass yaw offset %+.2f deg (sigma %.2f deg) from the track",
-                  rad_to_deg(compass.offset_rad), rad_to_deg(compass.yaw_sigma_rad));
-    r.why += buf;
-  }
+  if (r.ok()) r.why += detail::describe(compass);
   if (track) {
-    detail::update_yaw_offset(*track, r, q_enu_cam, compass, gyro_grade, decoder_.map().map_north_rad, options_);
+    detail::update_yaw_offset(*track, r, q_enu_cam, compass, gyro_grade, north, options_);
+    detail::update_tilt_offset(*track, r, q_enu_cam, compass, gyro_grade, north, options_);
     track->previous = decoded;
     // This frame's sightings, and the older ones of lamps not seen again (within the gap).
     for (const auto& p : track->sightings)

@@ -303,17 +303,79 @@ std::optional<LocalizerTrack::YawOffset> predicted_offset(const LocalizerTrack& 
   if (!(o.variance_rad2 < opt.yaw_sigma_rad * opt.yaw_sigma_rad) || !std::isfinite(o.offset_rad)) return std::nullopt;
   return o;
 }
+// The larger axis of the tilt offset's covariance (its 1-sigma cone, conservatively
+// isotropic: the refinement's gravity prior has one sigma).
+double tilt_sigma(const LocalizerTrack::TiltOffset& o) {
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(o.covariance_rad2);
+  return std::sqrt(std::max(0.0, es.eigenvalues().maxCoeff()));
+}
+
+// The track's tilt offset predicted to t_ns: its covariance grown by the drift's random walk.
+std::optional<LocalizerTrack::TiltOffset> predicted_tilt(const LocalizerTrack& track, std::int64_t t_ns,
+                                                         const LocalizerOptions& opt) {
+  if (!track.tilt_offset || t_ns <= track.tilt_offset->timestamp_ns) return std::nullopt;
+  LocalizerTrack::TiltOffset o = *track.tilt_offset;
+  const double q = opt.tilt_offset_drift_rad_per_sqrt_s;
+  o.covariance_rad2 += q * q * (t_ns - o.timestamp_ns) * 1e-9 * Eigen::Matrix2d::Identity();
+  o.timestamp_ns = t_ns;
+  if (!(tilt_sigma(o) < opt.gravity_sigma_rad) || !is_finite(o.offset_rad)) return std::nullopt;
+  return o;
+}
 }  // namespace
+
+std::string detail::describe(const CompassCorrection& c) {
+  std::string out;
+  char buf[96];
+  if (c.applied) {
+    std::snprintf(buf, sizeof buf, "; compass yaw offset %+.2f deg (sigma %.2f deg) from the track",
+                  rad_to_deg(c.offset_rad), rad_to_deg(c.yaw_sigma_rad));
+    out += buf;
+  }
+  if (c.tilt_applied) {
+    std::snprintf(buf, sizeof buf, "; tilt offset (%+.3f, %+.3f) deg (sigma %.3f deg) from the track",
+                  rad_to_deg(c.tilt_offset_rad.x()), rad_to_deg(c.tilt_offset_rad.y()),
+                  rad_to_deg(c.gravity_sigma_rad));
+    out += buf;
+  }
+  return out;
+}
+
+std::optional<LocalizerOptions> detail::corrected_options(const CompassCorrection& c, const LocalizerOptions& opt) {
+  if (!c.applied && !c.tilt_applied) return std::nullopt;
+  LocalizerOptions o = opt;
+  o.yaw_sigma_rad = c.yaw_sigma_rad;
+  o.gravity_sigma_rad = c.gravity_sigma_rad;
+  return o;
+}
 
 detail::CompassCorrection detail::compass_correction(const LocalizerTrack* track, std::int64_t t_ns,
                                                      const std::optional<Eigen::Quaterniond>& q, bool gyro_grade,
-                                                     const LocalizerOptions& opt) {
-  CompassCorrection c{q, opt.yaw_sigma_rad, false, 0.0};
-  if (!track || !opt.carry_yaw_offset || !gyro_grade || !q || !is_finite(q->coeffs()) || !(q->norm() > 0.5)) return c;
+                                                     double map_north_rad, const LocalizerOptions& opt) {
+  CompassCorrection c;
+  c.q_enu_cam = q;
+  c.yaw_sigma_rad = opt.yaw_sigma_rad;
+  c.gravity_sigma_rad = opt.gravity_sigma_rad;
+  if (!track || !gyro_grade || !q || !is_finite(q->coeffs()) || !(q->norm() > 0.5)) return c;
+  if (opt.carry_tilt_offset) {
+    if (const auto o = predicted_tilt(*track, t_ns, opt)) {
+      // The tilt about the map's horizontal axes, turned into ENU.
+      const Eigen::Vector3d w =
+          enu_from_map(map_north_rad) * Eigen::Vector3d(o->offset_rad.x(), o->offset_rad.y(), 0.0);
+      const double angle = w.norm();
+      const Eigen::Quaterniond tilt =
+          angle > 0.0 ? Eigen::Quaterniond(Eigen::AngleAxisd(angle, w / angle)) : Eigen::Quaterniond::Identity();
+      c.q_enu_cam = (tilt * q->normalized()).normalized();
+      c.gravity_sigma_rad = tilt_sigma(*o);
+      c.tilt_applied = true;
+      c.tilt_offset_rad = o->offset_rad;
+    }
+  }
+  if (!opt.carry_yaw_offset) return c;
   const auto o = predicted_offset(*track, t_ns, opt);
   if (!o) return c;
   // Map and ENU differ by a turn about the vertical, so the offset turns either.
-  c.q_enu_cam = Eigen::Quaterniond(Eigen::AngleAxisd(o->offset_rad, Eigen::Vector3d::UnitZ())) * q->normalized();
+  c.q_enu_cam =
+      Eigen::Quaterniond(Eigen::AngleAxisd(o->offset_rad, Eigen::Vector3d::UnitZ())) * c.q_enu_cam->normalized();
   c.yaw_sigma_rad = std::sqrt(o->variance_rad2);
   c.applied = true;
   c.offset_rad = o->offset_rad;
@@ -371,6 +433,95 @@ void detail::update_yaw_offset(LocalizerTrack& track, const LocalizationResult& 
   o.variance_rad2 *= 1.0 - gain;
   o.timestamp_ns = r.timestamp_ns;
   track.yaw_offset = o;
+}
+
+void detail::update_tilt_offset(LocalizerTrack& track, const LocalizationResult& r,
+                                const std::optional<Eigen::Quaterniond>& q, const CompassCorrection& used,
+                                bool gyro_grade, double map_north_rad, const LocalizerOptions& opt) {
+  if (!opt.carry_tilt_offset || !gyro_grade || !q || !used.q_enu_cam) {
+    track.tilt_offset.reset();
+    return;
+  }
+  const auto predicted = predicted_tilt(track, r.timestamp_ns, opt);
+  if (!predicted) track.tilt_offset.reset();
+  // A closed form with gravity takes the sensor's tilt: only the refinement measures it.
+  const bool measures =
+      r.ok() && r.refined &&
+      (r.method == LocalizationMethod::kTwoLampGravity || r.method == LocalizationMethod::kMultiLampGravity);
+  if (!measures) return;
+  using Mat6 = Eigen::Matrix<double, 6, 6>;
+  using Vec6 = Eigen::Matrix<double, 6, 1>;
+  const Eigen::Matrix3d R_enu_map = enu_from_map(map_north_rad);
+  const Eigen::Matrix3d R_sensor = R_enu_map.transpose() * q->normalized().toRotationMatrix();
+  const Eigen::Matrix3d R_prior = R_enu_map.transpose() * used.q_enu_cam->normalized().toRotationMatrix();
+  const Eigen::Matrix3d& R = r.map_from_cam.R;
+  // The priors' Gauss-Newton terms at the solution (as src/refinement_model.hpp's
+  // gravity_residual and yaw_residual): J^T J out of the normal matrix, J^T r out of
+  // the estimate, x_l = x + I_l^-1 J^T r (at the optimum the lamps' gradient is -J^T r).
+  Mat6 W = Mat6::Zero();
+  Vec6 g = Vec6::Zero();
+  {
+    const Eigen::Vector3d v = R * (R_prior.transpose() * Eigen::Vector3d::UnitZ());
+    const double w = 1.0 / used.gravity_sigma_rad;
+    Eigen::Matrix<double, 2, 6> J = Eigen::Matrix<double, 2, 6>::Zero();
+    J(0, 4) = v.z(), J(0, 5) = -v.y();
+    J(1, 3) = -v.z(), J(1, 5) = v.x();
+    J *= w;
+    W += J.transpose() * J;
+    g += J.transpose() * (v.head<2>() * w);
+  }
+  if (opt.refinement.use_yaw_prior) {
+    const Eigen::Matrix3d D = R * R_prior.transpose();
+    const double s = D(1, 0) - D(0, 1), c = D(0, 0) + D(1, 1);
+    const double w = 1.0 / used.yaw_sigma_rad;
+    const double n = w / (s * s + c * c);
+    Vec6 J = Vec6::Zero();
+    J(3) = (c * -D(2, 0) - s * -D(2, 1)) * n;
+    J(4) = (c * -D(2, 1) - s * D(2, 0)) * n;
+    J(5) = (c * c + s * s) * n;
+    W += J * J.transpose();
+    g += J * (yaw_difference_rad(R, R_prior) * w);
+  }
+  const Eigen::SelfAdjointEigenSolver<Mat6> es(r.covariance);
+  const auto& l = es.eigenvalues();
+  if (es.info() != Eigen::Success || !(l.minCoeff() > 1e-12 * l.maxCoeff()) || !(l.minCoeff() > 0.0)) return;
+  const Mat6 I = es.eigenvectors() * l.cwiseInverse().asDiagonal() * es.eigenvectors().transpose() - W;
+  const Eigen::LDLT<Mat6> ldlt(0.5 * (I + I.transpose()));
+  if (ldlt.info() != Eigen::Success || !ldlt.isPositive()) return;
+  const Vec6 dx = ldlt.solve(g);
+  const Mat6 C = ldlt.solve(Mat6::Identity());
+  if (!is_finite(dx) || !is_finite(C)) return;
+  // The lamps' own attitude (a left rotation in the map frame), and the tilt that takes
+  // the sensor's "up" to theirs: Exp(o)^T e_z = R_sensor R_l^T e_z = u, o = the rotation
+  // from u to e_z, about the horizontal axis u x e_z.
+  const Eigen::Vector3d d = dx.tail<3>();
+  const Eigen::Matrix3d R_l =
+      (d.norm() > 0.0 ? Eigen::Matrix3d(Eigen::AngleAxisd(d.norm(), d.normalized())) : Eigen::Matrix3d::Identity()) * R;
+  const Eigen::Vector3d u = (R_sensor * R_l.transpose()).col(2);
+  const double h = u.head<2>().norm();
+  const Eigen::Vector2d z =
+      h > 0.0 ? Eigen::Vector2d(std::atan2(h, u.z()) * Eigen::Vector2d(u.y(), -u.x()) / h) : Eigen::Vector2d::Zero();
+  Eigen::Matrix2d S = C.block<2, 2>(3, 3);
+  S = 0.5 * (S + S.transpose());
+  if (!is_finite(z) || !(S.determinant() > 0.0) || !(S.trace() > 0.0)) return;
+  // Kalman update of the prediction (without one: the sensor's error, N(0, sigma_g^2 I)),
+  // gated as the yaw offset's (chi-square, 2 dof, 1e-3).
+  LocalizerTrack::TiltOffset o =
+      predicted
+          ? *predicted
+          : LocalizerTrack::TiltOffset{r.timestamp_ns, Eigen::Vector2d::Zero(),
+                                       opt.gravity_sigma_rad * opt.gravity_sigma_rad * Eigen::Matrix2d::Identity()};
+  constexpr double kGateChi2 = 13.816;
+  const Eigen::Vector2d innovation = z - o.offset_rad;
+  const Eigen::Matrix2d T = o.covariance_rad2 + S;
+  const Eigen::LDLT<Eigen::Matrix2d> t_ldlt(T);
+  if (t_ldlt.info() != Eigen::Success || !(innovation.dot(t_ldlt.solve(innovation)) <= kGateChi2)) return;
+  const Eigen::Matrix2d gain = o.covariance_rad2 * T.inverse();
+  o.offset_rad += gain * innovation;
+  o.covariance_rad2 = (Eigen::Matrix2d::Identity() - gain) * o.covariance_rad2;
+  o.covariance_rad2 = 0.5 * (o.covariance_rad2 + o.covariance_rad2.transpose()).eval();
+  o.timestamp_ns = r.timestamp_ns;
+  if (is_finite(o.offset_rad) && is_finite(o.covariance_rad2)) track.tilt_offset = o;
 }
 
 }  // namespace vlcloc

@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <optional>
+#include <string>
 #include <vector>
 
 namespace vlcloc::detail {
@@ -60,15 +61,26 @@ LocalizerTrack::Localized localized_record(const LocalizationResult& r);
 // carry_yaw_offset) and the yaw sigma that goes with it: the offset predicted to
 // timestamp_ns when the track has one, the sensor's rotation is gyro grade and the
 // offset is better than yaw_sigma_rad; else the sensor's own (applied false).
+// Likewise the tilt offset (LocalizerOptions::carry_tilt_offset): applied first,
+// q_enu_cam = Rz(yaw offset) R_enu_map Exp(tilt offset) R_map_enu q_sensor, with
+// gravity_sigma_rad its covariance's larger axis.
 struct CompassCorrection {
   std::optional<Eigen::Quaterniond> q_enu_cam;
   double yaw_sigma_rad = 0.0;
   bool applied = false;
   double offset_rad = 0.0;
+  double gravity_sigma_rad = 0.0;
+  bool tilt_applied = false;
+  Eigen::Vector2d tilt_offset_rad = Eigen::Vector2d::Zero();
 };
+// What the correction applied, for LocalizationResult::why ("" when nothing).
+std::string describe(const CompassCorrection& c);
+// The options with the correction's yaw and gravity sigmas; nullopt when it applied
+// nothing (the options as they are).
+std::optional<LocalizerOptions> corrected_options(const CompassCorrection& c, const LocalizerOptions& options);
 CompassCorrection compass_correction(const LocalizerTrack* track, std::int64_t timestamp_ns,
                                      const std::optional<Eigen::Quaterniond>& q_enu_cam, bool gyro_grade,
-                                     const LocalizerOptions& options);
+                                     double map_north_rad, const LocalizerOptions& options);
 
 // The track's compass offset after a frame: a frame solved from two or more lamps with
 // gravity measures it (its yaw without the yaw prior it was solved with, `used`, minus
@@ -77,5 +89,14 @@ CompassCorrection compass_correction(const LocalizerTrack* track, std::int64_t t
 void update_yaw_offset(LocalizerTrack& track, const LocalizationResult& r,
                        const std::optional<Eigen::Quaterniond>& q_enu_cam, const CompassCorrection& used,
                        bool gyro_grade, double map_north_rad, const LocalizerOptions& options);
+
+// The track's tilt offset after a frame: a refined frame of two or more lamps with
+// gravity measures it (its attitude without the gravity and yaw priors it was solved
+// with: the priors' Gauss-Newton terms taken out of its normal matrix and estimate),
+// a Kalman update of the prediction; without a gyro-grade rotation or a sensor
+// attitude the offset is dropped.
+void update_tilt_offset(LocalizerTrack& track, const LocalizationResult& r,
+                        const std::optional<Eigen::Quaterniond>& q_enu_cam, const CompassCorrection& used,
+                        bool gyro_grade, double map_north_rad, const LocalizerOptions& options);
 
 }  // namespace vlcloc::detail

@@ -182,6 +182,60 @@ TEST_CASE("localizer track: a two-lamp yaw far off the carried offset leaves it 
   }
 }
 
+TEST_CASE("localizer track: a one-lamp frame after a two-lamp frame takes the carried tilt", "[localizer][track]") {
+  // The angle sensor's gravity is off by 0.4 deg about the map's x axis (the same in both
+  // frames): 2 m below its lamp that is 14 mm, of which the one-lamp frame's refinement
+  // recovers part from its conic (measured: 5.3 mm left); the two-lamp frame's conics
+  // measure the tilt (-0.31 deg), and the track carries it (measured: 2.2 mm).
+  const Camera camera = testing::test_camera();
+  const LedMap map = track_test_map();
+  const TrackFrame two = render_track_frame(
+      camera, map, {testing::upward_camera_rotation(0.3, deg_to_rad(8.0), 1.0), {0.55, -0.1, 1.0}}, 1);
+  const TrackFrame one =
+      render_track_frame(camera, map, {testing::upward_camera_rotation(0.5, deg_to_rad(6.0), 2.0), {3.5, 0.3, 1.0}}, 2);
+  const Eigen::Vector3d tilt_map(deg_to_rad(0.4), 0.0, 0.0);
+  const auto sensor = [&](const Pose& truth) {
+    return Eigen::Quaterniond(enu_from_map(map.map_north_rad) *
+                              Eigen::AngleAxisd(tilt_map.norm(), tilt_map.normalized()).toRotationMatrix() * truth.R);
+  };
+  const std::int64_t t0 = 1'000'000'000, t1 = t0 + 33'333'333;
+  const ReadoutMotion gyro = gyro_still_rotation(camera);
+  LocalizerOptions o;
+  o.use_tracking = false;
+  LocalizerOptions no_carry = o;
+  no_carry.carry_tilt_offset = false;
+  const Localizer loc(camera, map, o), loc_no_carry(camera, map, no_carry);
+  const auto run = [&](const Localizer& l, LocalizerTrack& track) {
+    const auto a = l.localize(two.image.view(), t0, sensor(two.truth), gyro, &track);
+    INFO(a.why);
+    REQUIRE(a.ok());
+    REQUIRE(a.lamp_ids.size() == 2);
+    REQUIRE(a.refined);
+    return l.localize(one.image.view(), t1, sensor(one.truth), gyro, &track);
+  };
+  LocalizerTrack track, track_no_carry;
+  const auto b = run(loc, track);
+  const auto c = run(loc_no_carry, track_no_carry);
+  INFO(b.why << " | " << c.why);
+  REQUIRE(b.ok());
+  REQUIRE(c.ok());
+  REQUIRE(b.method == LocalizationMethod::kOneLampCompass);
+  CHECK(b.why.find("tilt offset") != std::string::npos);
+  CHECK(c.why.find("tilt offset") == std::string::npos);
+  CHECK_FALSE(track_no_carry.tilt_offset);
+  // The offset the track holds: the sensor's error undone (Exp(o) R_sensor = R_true).
+  REQUIRE(track.tilt_offset);
+  INFO("offset " << rad_to_deg(track.tilt_offset->offset_rad.x()) << ", "
+                 << rad_to_deg(track.tilt_offset->offset_rad.y()) << " deg");
+  CHECK((track.tilt_offset->offset_rad + tilt_map.head<2>()).norm() < deg_to_rad(0.15));
+  CHECK(std::sqrt(track.tilt_offset->covariance_rad2.trace()) < o.gravity_sigma_rad);
+  const double e_carry = (b.map_from_cam.t - one.truth.t).head<2>().norm();
+  const double e_sensor = (c.map_from_cam.t - one.truth.t).head<2>().norm();
+  INFO("horizontal error " << 1e3 * e_carry << " mm carried, " << 1e3 * e_sensor << " mm with the sensor's tilt");
+  CHECK(e_sensor > 0.004);
+  CHECK(e_carry < 0.5 * e_sensor);
+}
+
 TEST_CASE("replay: blocks warmed on the previous block's frames, the same with 1 and 2 threads", "[replay][track]") {
   const fs::path dir = fs::temp_directory_path() / "vlcloc_test_localizer_track_walk";
   fs::remove_all(dir);

@@ -111,6 +111,15 @@ struct LocalizerOptions {
   // = 1.9 deg per sqrt(s).
   bool carry_yaw_offset = true;
   double yaw_offset_drift_rad_per_sqrt_s = deg_to_rad(2.0);
+  // The same for the angle sensor's tilt error (docs/localizer.md, "Tilt offset"): a
+  // refined frame of two or more lamps with gravity measures the tilt from its conics
+  // (the gravity and yaw priors taken out), and the track's next frames take the
+  // sensor's attitude tilted by the offset, with its sigma as gravity_sigma_rad, while
+  // the rotation is gyro grade, until it is no better than gravity_sigma_rad. A fused
+  // gravity error of 0.3 deg wandering over ~5 s changes by ~sqrt(2 sigma^2 / 5 s) =
+  // 0.19 deg per sqrt(s).
+  bool carry_tilt_offset = true;
+  double tilt_offset_drift_rad_per_sqrt_s = deg_to_rad(0.2);
 };
 
 struct LocalizationResult {
@@ -201,6 +210,17 @@ struct LocalizerTrack {
     double variance_rad2 = 0.0;
   };
   std::optional<YawOffset> yaw_offset;
+  // The angle sensor's tilt offset (LocalizerOptions::carry_tilt_offset): the rotation
+  // about the map's horizontal axes (x, y) that takes the sensor's "up" to the one the
+  // lamps measured, a Kalman estimate over the track's frames (a random walk from
+  // N(0, gravity_sigma_rad^2 I)) as of timestamp_ns. The frame's attitude is
+  // Rz(yaw offset) Exp(offset) R_sensor (map frame).
+  struct TiltOffset {
+    std::int64_t timestamp_ns = 0;
+    Eigen::Vector2d offset_rad = Eigen::Vector2d::Zero();
+    Eigen::Matrix2d covariance_rad2 = Eigen::Matrix2d::Zero();
+  };
+  std::optional<TiltOffset> tilt_offset;
 };
 
 // The camera's motion over the frame at timestamp_ns: the rotation from the angle
