@@ -39,6 +39,7 @@ void usage(std::FILE* out) {
                "  --warm-up N       warm each block's track on the previous block's last N frames\n"
                "                    (default 4; 0: each block starts a new track)\n"
                "  --no-yaw-offset   do not carry the compass's yaw offset along the track\n"
+               "  --no-tilt-offset  do not carry the angle sensor's tilt offset along the track\n"
                "  --quiet           no progress bar\n"
                "  -h, --help        this text\n"
                "Exit status: 0 on success, 1 for a broken dataset (the message names file, line, field),\n"
@@ -113,6 +114,8 @@ int main(int argc, char** argv) {
       (a == "--block" ? opt.block_frames : opt.warm_up_frames) = static_cast<int>(n);
     } else if (a == "--no-yaw-offset") {
       opt.localizer.carry_yaw_offset = false;
+    } else if (a == "--no-tilt-offset") {
+      opt.localizer.carry_tilt_offset = false;
     } else if (a == "--gravity-sigma-deg" || a == "--yaw-sigma-deg") {
       // The sensor's stated accuracy weights its priors in the refinement and
       // bounds how far a refined attitude may move from it.

@@ -72,7 +72,12 @@ void bind_localizer(py::module_& m) {
       .def_readwrite("carry_yaw_offset", &LocalizerOptions::carry_yaw_offset,
                      "Carry the compass's yaw offset, measured by frames with 2+ lamps, along the track.")
       .def_readwrite("yaw_offset_drift_rad_per_sqrt_s", &LocalizerOptions::yaw_offset_drift_rad_per_sqrt_s,
-                     "The carried offset's uncertainty grows by this times sqrt(its age in s).");
+                     "The carried offset's uncertainty grows by this times sqrt(its age in s).")
+      .def_readwrite("carry_tilt_offset", &LocalizerOptions::carry_tilt_offset,
+                     "Carry the angle sensor's tilt offset, measured by refined frames with 2+ lamps and gravity, "
+                     "along the track while its rotation is gyro grade (docs/localizer.md, 'Tilt offset').")
+      .def_readwrite("tilt_offset_drift_rad_per_sqrt_s", &LocalizerOptions::tilt_offset_drift_rad_per_sqrt_s,
+                     "The carried tilt offset's uncertainty grows by this times sqrt(its age in s), per axis.");
 
   py::class_<LocalizationResult>(m, "LocalizationResult",
                                  "One frame's pose, or why there is none (reason, why). Never raises per frame.")

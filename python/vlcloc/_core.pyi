@@ -2173,6 +2173,14 @@ class LocalizerOptions:
     def acceleration_sigma_mps2(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
+    def carry_tilt_offset(self) -> bool:
+        """
+        Carry the angle sensor's tilt offset, measured by refined frames with 2+ lamps and gravity, along the track while its rotation is gyro grade (docs/localizer.md, 'Tilt offset').
+        """
+    @carry_tilt_offset.setter
+    def carry_tilt_offset(self, arg0: bool) -> None:
+        ...
+    @property
     def carry_yaw_offset(self) -> bool:
         """
         Carry the compass's yaw offset, measured by frames with 2+ lamps, along the track.
@@ -2221,6 +2229,14 @@ class LocalizerOptions:
         """
     @per_line_motion.setter
     def per_line_motion(self, arg0: bool) -> None:
+        ...
+    @property
+    def tilt_offset_drift_rad_per_sqrt_s(self) -> float:
+        """
+        The carried tilt offset's uncertainty grows by this times sqrt(its age in s), per axis.
+        """
+    @tilt_offset_drift_rad_per_sqrt_s.setter
+    def tilt_offset_drift_rad_per_sqrt_s(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def track_max_gap_s(self) -> float:
