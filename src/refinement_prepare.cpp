@@ -50,39 +50,47 @@ const char* prepare_centre(const Camera& camera, const LampObservation& obs, con
 // Points the turn puts behind the camera are dropped. `fit_velocity`: the lamp is moving
 // whatever the motion's velocity (the fit may move it). Each kept point's time is also
 // added to *frame_tau_sum, in order (the frame's mean time, Prepared::mean_tau_s).
-void move_to_frame_time(const ReadoutMotion& motion, bool fit_velocity, LampData* lamp, double* frame_tau_sum) {
-  double tau_sum = 0.0, tau_min = 0.0, tau_max = 0.0;
-  for (std::size_t i = 0; i < lamp->points.size(); ++i) {
-    const double tau = lamp->points[i].tau_s;
-    tau_min = i == 0 ? tau : std::min(tau_min, tau);
-    tau_max = i == 0 ? tau : std::max(tau_max, tau);
-  }
+void move_to_frame_time(const ReadoutMotion& motion, bool fit_velocity, double tau_min, double tau_max, LampData* lamp,
+                        double* frame_tau_sum) {
   const detail::LocalRotation rotation(motion, 0.5 * (tau_min + tau_max), 0.5 * (tau_max - tau_min));
   lamp->split_tau_s = 0.5 * (tau_min + tau_max);
+  // R_rel = R0 + (tau - tau0) R0_rate entry by entry, in scalars (the same operations in
+  // the same order as the 3x3 expressions; Eigen's temporaries went through the stack).
+  const Eigen::Matrix3d& R0 = rotation.R0;
+  const Eigen::Matrix3d& Rr = rotation.R0_rate;
+  const double tau0 = rotation.tau0_s, split = lamp->split_tau_s;
+  double tau_sum = 0.0, frame_sum = *frame_tau_sum;
   double group_sum[2] = {0.0, 0.0};
   std::size_t group_count[2] = {0, 0};
   std::size_t kept = 0;  // the points kept, compacted in place
-  for (std::size_t i = 0; i < lamp->points.size(); ++i) {
-    const LinePoint& p = lamp->points[i];
-    const Eigen::Matrix3d R_rel = rotation.at(p.tau_s);
-    const Eigen::Vector3d b3 = R_rel * p.b.homogeneous();
-    if (!(b3.z() > 1e-9)) continue;
+  LinePoint* points = lamp->points.data();
+  const std::size_t n = lamp->points.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const double bx = points[i].b.x(), by = points[i].b.y(), tau = points[i].tau_s, dt = tau - tau0;
+    const double r00 = R0(0, 0) + dt * Rr(0, 0), r01 = R0(0, 1) + dt * Rr(0, 1), r02 = R0(0, 2) + dt * Rr(0, 2);
+    const double r10 = R0(1, 0) + dt * Rr(1, 0), r11 = R0(1, 1) + dt * Rr(1, 1), r12 = R0(1, 2) + dt * Rr(1, 2);
+    const double r20 = R0(2, 0) + dt * Rr(2, 0), r21 = R0(2, 1) + dt * Rr(2, 1), r22 = R0(2, 2) + dt * Rr(2, 2);
+    const double z = (r20 * bx + r21 * by) + r22;
+    if (!(z > 1e-9)) continue;
     // pi(x) = x.xy / x.z: d pi / dx = (I2, -b') / x.z, so J = (R_rel[0:2, 0:2] - b' R_rel[2, 0:2]) / x.z.
-    const double inv_z = 1.0 / b3.z();
-    const Eigen::Vector2d b_new = b3.head<2>() * inv_z;
-    const Eigen::Matrix2d J = (R_rel.topLeftCorner<2, 2>() - b_new * R_rel.block<1, 2>(2, 0)) * inv_z;
-    const Eigen::Matrix2d Mt_new = p.Mt * J.transpose();
-    const double tau = p.tau_s;
-    LinePoint& out = lamp->points[kept++];  // kept <= i: p is read before out is written
-    out.b = b_new;
-    out.Mt = Mt_new;
+    const double inv_z = 1.0 / z;
+    const double nx = ((r00 * bx + r01 * by) + r02) * inv_z, ny = ((r10 * bx + r11 * by) + r12) * inv_z;
+    const double j00 = (r00 - nx * r20) * inv_z, j01 = (r01 - nx * r21) * inv_z;
+    const double j10 = (r10 - ny * r20) * inv_z, j11 = (r11 - ny * r21) * inv_z;
+    const Eigen::Matrix2d& Mt = points[i].Mt;
+    const double m00 = Mt(0, 0), m01 = Mt(0, 1), m10 = Mt(1, 0), m11 = Mt(1, 1);
+    LinePoint& out = points[kept++];  // kept <= i: point i is read before out is written
+    out.b = Eigen::Vector2d(nx, ny);
+    // Mt' = Mt J^T.
+    out.Mt << m00 * j00 + m01 * j01, m00 * j10 + m01 * j11, m10 * j00 + m11 * j01, m10 * j10 + m11 * j11;
     out.tau_s = tau;
     tau_sum += tau;
-    *frame_tau_sum += tau;
-    const int g = tau < lamp->split_tau_s ? 0 : 1;
+    frame_sum += tau;
+    const int g = tau < split ? 0 : 1;
     group_sum[g] += tau;
     ++group_count[g];
   }
+  *frame_tau_sum = frame_sum;
   lamp->points.resize(kept);
   lamp->mean_tau_s = kept == 0 ? 0.0 : tau_sum / static_cast<double>(kept);
   for (int g = 0; g < 2; ++g)
@@ -160,15 +168,22 @@ Reason prepare(const Camera& camera, const std::vector<LampObservation>& lamps, 
     lamp.center = obs.lamp_position_m;
     lamp.radius = obs.lamp_radius_m;
     lamp.points.reserve(obs.rim_points_px.size());
+    double tau_min = 0.0, tau_max = 0.0;  // a moving camera's: the kept points' readout times
     for (const Eigen::Vector2d& px : obs.rim_points_px) {
       if (!is_finite(px)) return *why = "rim point is NaN/Inf", Reason::kInvalidInput;
       // Skipped outside the distortion model's invertible range.
       // The readout time only with a motion (a still camera's model has none).
-      if (const auto rp = detail::rim_point_from_pixel(camera, px))
-        lamp.points.push_back({*rp, motion ? readout_time_s(camera, px) : 0.0});
+      if (const auto rp = detail::rim_point_from_pixel(camera, px)) {
+        const double tau = motion ? readout_time_s(camera, px) : 0.0;
+        if (motion) {
+          tau_min = lamp.points.empty() ? tau : std::min(tau_min, tau);
+          tau_max = lamp.points.empty() ? tau : std::max(tau_max, tau);
+        }
+        lamp.points.push_back({*rp, tau});
+      }
     }
     double tau_sum = out->mean_tau_s;  // committed with the lamp
-    if (motion) move_to_frame_time(*motion, out->velocity.fit, &lamp, &tau_sum);
+    if (motion) move_to_frame_time(*motion, out->velocity.fit, tau_min, tau_max, &lamp, &tau_sum);
     if (static_cast<int>(lamp.points.size()) < options.min_rim_points_per_lamp) continue;
     out->points_used += static_cast<int>(lamp.points.size());
     out->mean_tau_s = tau_sum;
@@ -207,30 +222,35 @@ std::optional<Pose> closed_form_of(const Eigen::Matrix3d& K, const std::vector<L
 // the camera, and from t + v tau_m it is X + R^T v (tau - tau_m). `at` gives R, t: an
 // estimate is enough (the correction is ~1 px at 1 m/s; a pose 5 cm off at 2 m changes it
 // by ~3%). b unchanged where the geometry does not hold (e.g. a start above the lamps).
-class MeanTimeView {
- public:
-  MeanTimeView(const LampData& lamp, const Pose& at)
-      : lamp_(lamp), up_(at.R.row(2)), shift_(at.R.transpose() * lamp.velocity), height_(lamp.center.z() - at.t.z()) {}
-  // With X m_z = h (b, 1) + m_z (tau - tau_m) R^T v, h = m_z s: one division.
-  Eigen::Vector2d operator()(const LinePoint& p) const {
-    const double mz = up_.dot(p.b.homogeneous());
-    const double h = height_ - lamp_.velocity.z() * p.tau_s;
-    const Eigen::Vector3d Xm = h * p.b.homogeneous() + (mz * (p.tau_s - lamp_.mean_tau_s)) * shift_;
-    if (!(mz > 0.0) || !(h > 0.0) || !(Xm.z() > 0.0)) return p.b;
-    return Xm.head<2>() / Xm.z();
+// With X m_z = h (b, 1) + m_z (tau - tau_m) R^T v, h = m_z s: one division. Written to
+// px[i] as ideal pixels (K (b', 1), K's last row (0, 0, 1)), in scalars: the same
+// operations in the same order as the vector expressions.
+void seen_at_mean_time(const Eigen::Matrix3d& K, const LampData& lamp, const Pose& at, Eigen::Vector2d* px) {
+  const double u0 = at.R(2, 0), u1 = at.R(2, 1), u2 = at.R(2, 2);  // R's last row: m_z = u . (b, 1)
+  const Eigen::Vector3d shift = at.R.transpose() * lamp.velocity;
+  const double height = lamp.center.z() - at.t.z(), vz = lamp.velocity.z(), mean_tau = lamp.mean_tau_s;
+  const double k00 = K(0, 0), k01 = K(0, 1), k02 = K(0, 2), k10 = K(1, 0), k11 = K(1, 1), k12 = K(1, 2);
+  const std::size_t n = lamp.points.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const LinePoint& p = lamp.points[i];
+    double x = p.b.x(), y = p.b.y();
+    const double mz = (u0 * x + u1 * y) + u2;
+    const double h = height - vz * p.tau_s;
+    const double c = mz * (p.tau_s - mean_tau);
+    const double Xz = h + c * shift.z();
+    if (mz > 0.0 && h > 0.0 && Xz > 0.0) {
+      const double Xx = h * x + c * shift.x(), Xy = h * y + c * shift.y();
+      x = Xx / Xz;
+      y = Xy / Xz;
+    }
+    px[i] = Eigen::Vector2d((k00 * x + k01 * y) + k02, (k10 * x + k11 * y) + k12);
   }
-
- private:
-  const LampData& lamp_;
-  Eigen::RowVector3d up_;
-  Eigen::Vector3d shift_;
-  double height_;
-};
+}
 
 // The lamps as the closed forms take them: a conic fitted to each lamp's undistorted
 // points (ideal pixels). A moving lamp (its points turned to the frame time already) is
 // moved by -velocity * its mean time and its points are first moved to that time
-// (MeanTimeView, depths from `at`): the translation across its own lines (~1 px at
+// (seen_at_mean_time, depths from `at`): the translation across its own lines (~1 px at
 // 1 m/s, ~3 ms) shears the fitted conic otherwise, and the start then fits the rims at
 // ~0.8 px rms where a still camera's fits them at the noise (0.3 px; bench_refinement's
 // moving cases), which costs the tilt-held stage 1 and iterations.
@@ -241,12 +261,12 @@ std::vector<LampObservation> closed_form_input(const Eigen::Matrix3d& K, const s
   std::vector<Eigen::Vector2d> px;
   for (const LampData& lamp : data) {
     if (lamp.centre) continue;  // the closed forms take conics
-    px.clear();
     // K's last row is (0, 0, 1) (validate): the ideal pixel is the product's first two rows.
     if (lamp.moving) {
-      const MeanTimeView seen_at_mean_time(lamp, at);
-      for (const LinePoint& p : lamp.points) px.push_back((K * seen_at_mean_time(p).homogeneous()).head<2>());
+      px.resize(lamp.points.size());
+      seen_at_mean_time(K, lamp, at, px.data());
     } else {
+      px.clear();
       for (const LinePoint& p : lamp.points) px.push_back((K * p.b.homogeneous()).head<2>());
     }
     const auto conic = fit_conic_direct(px);
