@@ -31,6 +31,7 @@
 // dense backend and refine_pose.
 #include <vlcloc/refinement.hpp>
 
+#include "column_dots.hpp"
 #include "refinement_model.hpp"
 
 #include <Eigen/Cholesky>
@@ -184,11 +185,12 @@ bool add_moving_lamp(const LampData& lamp, const VelocityPrior& vel, double inv_
   if (!point_loop<Normal>(lamp, conic_at, inv_sigma, huber_k, rho_sum_io, &ev->sum_sq_px, &ev->max_abs_e, ws, use))
     return false;
   if (!Normal) return true;
-  // The gradient moments as matrix-vector products (no packing: on 200 points ~2x faster
-  // than the GEMM B^T A); each group's Hq (upper triangle) as dot products of columns.
-  const auto A = ws->A.topRows(n);
+  // The gradient moments and each group's Hq (upper triangle) as dot products of A's
+  // columns, several at once (src/column_dots.hpp: Eigen's sums, ~2x faster than one at a time).
+  const double* col[9];
+  for (int j = 0; j < 9; ++j) col[j] = ws->A.data() + j * ws->A.outerStride();
   Eigen::Matrix<double, 6, 3> G;
-  for (int j = 0; j < 3; ++j) G.col(j).noalias() = A.leftCols<6>().transpose() * A.col(6 + j);
+  detail::cross_dots6x3(col, col + 6, n, &G);
   const Vec6 gq = G.col(0), gt = G.col(1), gtt = G.col(2);
   ev->g.template head<6>().noalias() += Jq.transpose() * gq + m.J1.transpose() * gt + m.J2.transpose() * gtt;
   Eigen::Matrix<double, 6, 3> J2v = Eigen::Matrix<double, 6, 3>::Zero();
@@ -202,10 +204,7 @@ bool add_moving_lamp(const LampData& lamp, const VelocityPrior& vel, double inv_
   for (int grp = 0; grp < 2; ++grp) {
     const Eigen::Index begin = grp == 0 ? 0 : first, rows = grp == 0 ? first : n - first;
     Mat6 Hq;
-    for (int j = 0; j < 6; ++j) {
-      const auto cj = A.col(j).segment(begin, rows);
-      for (int k = 0; k <= j; ++k) Hq(k, j) = Hq(j, k) = A.col(k).segment(begin, rows).dot(cj);
-    }
+    detail::gram6(col, begin, rows, &Hq);
     const double tau = lamp.group_tau_s[grp];
     const Mat6 Jm = Jq + tau * m.J1 + (tau * tau) * m.J2;
     ev->H.template topLeftCorner<6, 6>().noalias() += Jm.transpose() * Hq * Jm;
