@@ -50,6 +50,7 @@ const char* prepare_centre(const Camera& camera, const LampObservation& obs, con
 // Points the turn puts behind the camera are dropped. `fit_velocity`: the lamp is moving
 // whatever the motion's velocity (the fit may move it). Each kept point's time is also
 // added to *frame_tau_sum, in order (the frame's mean time, Prepared::mean_tau_s).
+// tau_min, tau_max: the range of the points' times (taken by prepare as it adds them).
 void move_to_frame_time(const ReadoutMotion& motion, bool fit_velocity, double tau_min, double tau_max, LampData* lamp,
                         double* frame_tau_sum) {
   const detail::LocalRotation rotation(motion, 0.5 * (tau_min + tau_max), 0.5 * (tau_max - tau_min));
