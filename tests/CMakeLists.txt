@@ -35,9 +35,9 @@ vlcloc_add_test(test_dataset SOURCES test_dataset.cpp LIBS ${OpenCV_LIBS})
 vlcloc_add_test(test_simulator SOURCES test_simulator.cpp LIBS ${OpenCV_LIBS})
 vlcloc_add_test(test_lamp_optics SOURCES test_lamp_optics.cpp)
 vlcloc_add_test(test_refinement SOURCES test_refinement.cpp test_refinement_centres.cpp test_motion.cpp test_dual.cpp
-                LIBS vlcloc::refine)
+                test_column_dots.cpp LIBS vlcloc::refine)
 # test_dual.cpp tests the refinement's private model headers (src/), and with Ceres
-# compares them with ceres::Jet.
+# compares them with ceres::Jet; test_column_dots.cpp src/column_dots.hpp.
 target_include_directories(test_refinement PRIVATE ${PROJECT_SOURCE_DIR}/src)
 if(VLCLOC_HAVE_CERES)
   target_link_libraries(test_refinement PRIVATE Ceres::ceres)
