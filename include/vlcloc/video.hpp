@@ -64,10 +64,10 @@ enum class VideoCodec {
   kH264,  // H.264 (libx264, lossy, at an x264 CRF) in MPEG-4 (.mp4); needs a build with libavcodec
 };
 
-// x264's constant rate factor for H.264 (0-51; lower keeps more; 0 is lossless): the
-// default 12 keeps the rims of a lamp's stripes, so that a dataset stored as .mp4
-// localizes within 1.3x + 0.5 mm of its PNGs on the simulator's presets; x264's own
-// default, 23, does not (docs/dataset.md, "Accuracy of the media users record").
+// x264's constant rate factor for H.264 (0-51; lower keeps more; 0 is lossless in YUV).
+// At 12 a frame's position error changes by a median of +0.03 to +0.11 mm against its
+// PNG (grid-walk and hard, 3 seeds each), about what JPEG quality 90 does; x264's own
+// default, 23, adds +0.4 to +1.6 mm (docs/dataset.md, "Accuracy of the media users record").
 inline constexpr int kDefaultH264Crf = 12;
 
 // Whether VideoWriter can write `codec` in this build: FFV1 always (OpenCV's FFmpeg
