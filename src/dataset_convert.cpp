@@ -43,7 +43,8 @@ void convert_dataset(const std::string& in_dir, const std::string& out_dir, cons
         throw DatasetError(in_dir + "/frames.csv", in.frames[i].line, "filename",
                            "the frames are a video already");
       const Image img = read_image(in.frame_path(i));
-      if (!writer) writer.emplace(path.string(), enc.codec, img.width, img.height, img.channels != 1, enc.fps, enc.h264_crf);
+      if (!writer)
+        writer.emplace(path.string(), enc.codec, img.width, img.height, img.channels != 1, enc.fps, enc.h264_crf);
       writer->write(img.view());
       out.frames[i].filename = video_frame_name(name, static_cast<std::int64_t>(i));
       if (progress) progress(i + 1, n);

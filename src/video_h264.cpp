@@ -117,8 +117,8 @@ H264Encoder::H264Encoder(const std::string& path, int width, int height, bool co
   s.frame->width = width;
   s.frame->height = height;
   if ((err = av_frame_get_buffer(s.frame, 0)) < 0) s.fail("cannot create", err);
-  s.sws = sws_getContext(width, height, colour ? AV_PIX_FMT_BGR24 : AV_PIX_FMT_GRAY8, width, height,
-                         AV_PIX_FMT_YUV420P, SWS_BICUBIC, nullptr, nullptr, nullptr);
+  s.sws = sws_getContext(width, height, colour ? AV_PIX_FMT_BGR24 : AV_PIX_FMT_GRAY8, width, height, AV_PIX_FMT_YUV420P,
+                         SWS_BICUBIC, nullptr, nullptr, nullptr);
   if (!s.sws) s.fail("cannot create the pixel format conversion", 0);
 }
 

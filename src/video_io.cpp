@@ -132,8 +132,8 @@ bool video_codec_available(VideoCodec codec) noexcept {
 
 struct VideoWriter::Impl {
   std::string path;
-  cv::VideoWriter ffv1;                            // kFfv1
-  std::unique_ptr<video_detail::H264Encoder> h264; // kH264
+  cv::VideoWriter ffv1;                             // kFfv1
+  std::unique_ptr<video_detail::H264Encoder> h264;  // kH264
   int width = 0, height = 0, channels = 1;
   std::int64_t written = 0;
   bool closed = false;
@@ -160,8 +160,9 @@ VideoWriter::VideoWriter(const std::string& path, VideoCodec codec, int width, i
       throw DatasetError(path, 0, "video", "H.264 CRF must be 0-51, found " + std::to_string(h264_crf));
     // H.264 in yuv420p needs even sides.
     if (width % 2 || height % 2)
-      throw DatasetError(path, 0, "video", "H.264 needs an even width and height, found " + std::to_string(width) +
-                                               "x" + std::to_string(height));
+      throw DatasetError(
+          path, 0, "video",
+          "H.264 needs an even width and height, found " + std::to_string(width) + "x" + std::to_string(height));
     s.h264 = std::make_unique<video_detail::H264Encoder>(path, width, height, colour, fps, h264_crf);
     return;
   }
