@@ -36,6 +36,16 @@ TrackFrame render_track_frame(const Camera& camera, const LedMap& map, const Pos
   return {truth, render_frame(camera, map, truth, 0.0, RenderOptions{}, seed).image};
 }
 
+// The track tests' scene: a frame that sees two lamps, then one that sees one.
+TrackFrame two_lamp_frame(const Camera& camera, const LedMap& map) {
+  return render_track_frame(camera, map,
+                            {testing::upward_camera_rotation(0.3, deg_to_rad(8.0), 1.0), {0.55, -0.1, 1.0}}, 1);
+}
+TrackFrame one_lamp_frame(const Camera& camera, const LedMap& map) {
+  return render_track_frame(camera, map, {testing::upward_camera_rotation(0.5, deg_to_rad(6.0), 2.0), {3.5, 0.3, 1.0}},
+                            2);
+}
+
 // The angle sensor's reading: the true attitude with its compass off by bias_rad.
 Eigen::Quaterniond biased_attitude(const LedMap& map, const Pose& truth, double bias_rad) {
   return Eigen::Quaterniond(rot_z(bias_rad) * enu_from_map(map.map_north_rad) * truth.R);
@@ -55,10 +65,8 @@ ReadoutMotion gyro_still_rotation(const Camera& camera) {
 TEST_CASE("localizer track: a one-lamp frame after a two-lamp frame takes the carried yaw", "[localizer][track]") {
   const Camera camera = testing::test_camera();
   const LedMap map = track_test_map();
-  const TrackFrame two = render_track_frame(
-      camera, map, {testing::upward_camera_rotation(0.3, deg_to_rad(8.0), 1.0), {0.55, -0.1, 1.0}}, 1);
-  const TrackFrame one =
-      render_track_frame(camera, map, {testing::upward_camera_rotation(0.5, deg_to_rad(6.0), 2.0), {3.5, 0.3, 1.0}}, 2);
+  const TrackFrame two = two_lamp_frame(camera, map);
+  const TrackFrame one = one_lamp_frame(camera, map);
   const double bias = deg_to_rad(4.0);  // the compass's error, the same in both frames
   const std::int64_t t0 = 1'000'000'000, t1 = t0 + 33'333'333;
   const ReadoutMotion gyro = gyro_still_rotation(camera);
@@ -153,8 +161,7 @@ TEST_CASE("localizer track: a two-lamp yaw far off the carried offset leaves it 
   // offset stays, 0.2 deg from it the Kalman update takes it.
   const Camera camera = testing::test_camera();
   const LedMap map = track_test_map();
-  const TrackFrame two = render_track_frame(
-      camera, map, {testing::upward_camera_rotation(0.3, deg_to_rad(8.0), 1.0), {0.55, -0.1, 1.0}}, 1);
+  const TrackFrame two = two_lamp_frame(camera, map);
   const double bias = deg_to_rad(4.0);  // the measured offset is -bias
   const std::int64_t t0 = 1'000'000'000, t1 = t0 + 33'333'333;
   LocalizerOptions o;
@@ -189,10 +196,8 @@ TEST_CASE("localizer track: a one-lamp frame after a two-lamp frame takes the ca
   // measure the tilt (-0.31 deg), and the track carries it (measured: 2.2 mm).
   const Camera camera = testing::test_camera();
   const LedMap map = track_test_map();
-  const TrackFrame two = render_track_frame(
-      camera, map, {testing::upward_camera_rotation(0.3, deg_to_rad(8.0), 1.0), {0.55, -0.1, 1.0}}, 1);
-  const TrackFrame one =
-      render_track_frame(camera, map, {testing::upward_camera_rotation(0.5, deg_to_rad(6.0), 2.0), {3.5, 0.3, 1.0}}, 2);
+  const TrackFrame two = two_lamp_frame(camera, map);
+  const TrackFrame one = one_lamp_frame(camera, map);
   const Eigen::Vector3d tilt_map(deg_to_rad(0.4), 0.0, 0.0);
   const auto sensor = [&](const Pose& truth) {
     return Eigen::Quaterniond(enu_from_map(map.map_north_rad) *
